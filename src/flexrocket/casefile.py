@@ -38,6 +38,9 @@ hold (every one optional; the defaults are named here and in the user guide):
     ``rtol`` (1e-6), ``max_step`` (1 s), ``output_rate`` (200 Hz), ``max_time`` (600 s),
     ``to_ground`` (false: the ascent ends at apogee), ``shapes`` (the reduction spec, default
     `config.DEFAULT_SHAPES`), ``damping`` (0.02).
+``[sensors]``, ``[actuators]``
+    the default outputs and inputs of ``flexrocket linearize``: name = spec, e.g.
+    ``nose_gyro = "gyro@station:0.3m"``, ``tvc = "tvc"`` (`control.signals`).
 
 Every wrong key, unit or value is a `ConfigError` naming its key path.
 """
@@ -61,7 +64,8 @@ from .errors import ConfigError
 from .geometry import PointMass, Vehicle, load_vehicle
 from .propulsion import ThrustCurve, read_thrust_curve
 
-CASE_TABLES = ("motor", "launch", "aero", "wind", "drop", "flight", "fe_model", "sweep")
+CASE_TABLES = ("motor", "launch", "aero", "wind", "drop", "flight", "fe_model", "sweep",
+               "sensors", "actuators")
 MOTOR_KEYS = ("file", "thrust", "position", "propellant_mass", "loaded_mass", "length",
               "diameter", "propellant_station", "point_masses", "misalignment", "offset",
               "jet_damping")
@@ -169,6 +173,8 @@ class CaseSpec:
     drop: DropSpec
     flight: FlightSpec
     sweep: SweepDefaults = field(default_factory=lambda: SweepDefaults())
+    sensors: dict = field(default_factory=dict)
+    actuators: dict = field(default_factory=dict)
 
     @property
     def base_dir(self) -> Path:
@@ -198,8 +204,13 @@ def _case(path: Path, vehicle: Vehicle) -> CaseSpec:
     wind = _wind(extra.get("wind", {}), base, launch)
     drop = _drop(extra.get("drop", {}))
     flight = _flight(extra.get("flight", {}))
+    from .control.signals import INPUT_KINDS, OUTPUT_KINDS, check_table
+
     return CaseSpec(path=path, vehicle=vehicle, motor=motor, launch=launch, aero=aero,
-                    wind=wind, drop=drop, flight=flight, sweep=_sweep(extra.get("sweep", {})))
+                    wind=wind, drop=drop, flight=flight, sweep=_sweep(extra.get("sweep", {})),
+                    sensors=check_table(extra.get("sensors", {}), "sensors", OUTPUT_KINDS),
+                    actuators=check_table(extra.get("actuators", {}), "actuators",
+                                          INPUT_KINDS))
 
 
 def _sweep(value) -> SweepDefaults:

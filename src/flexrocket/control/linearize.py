@@ -1,0 +1,137 @@
+"""The plants of a case (the CLI's ``linearize`` and `case.Case.plant`/`plants`): at a trim of
+the stability analysis, at a powered steady trim, or frozen in time along the ascent."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from ..dynamics.equations import FREE
+from ..errors import ConfigError
+from .plant import Plant, build_plant, flight_point, held_system, powered_trim
+from .signals import parse_inputs, parse_outputs
+
+DEFAULT_OUTPUTS = ("gyro@cg", "accel@cg", "alpha", "beta")
+
+
+def default_inputs(case, powered: bool) -> list[str] | dict:
+    if case.spec.actuators:
+        return case.spec.actuators
+    return ["tvc"] if powered and case.spec.motor is not None else ["wind"]
+
+
+def _signals(case, sys, inputs, outputs, powered: bool, labels):
+    body = sys.mass.full
+    n_fins = sum(1 for c in sys.vehicle.components.components if c.kind == "fin")
+    nozzle = None if case.spec.motor is None else _nozzle_node(case, body)
+    cg_station = float(-body.c[0] / body.mass)
+    ins = parse_inputs(default_inputs(case, powered) if inputs is None else inputs, body,
+                       n_fins=n_fins, nozzle=nozzle, cg_station=cg_station,
+                       where="--inputs" if inputs is not None or not case.spec.actuators
+                       else f"{case.path}: actuators")
+    outs = parse_outputs((case.spec.sensors or list(DEFAULT_OUTPUTS)) if outputs is None
+                         else outputs, body, n_fins=n_fins, nozzle=nozzle,
+                         cg_station=cg_station, state_labels=labels,
+                         where="--outputs" if outputs is not None or not case.spec.sensors
+                         else f"{case.path}: sensors")
+    return ins, outs
+
+
+def _nozzle_node(case, body) -> int:
+    rows = body.node_index(body.groups.get("body", body.node_ids))
+    target = np.array([-case.spec.motor.position, 0.0, 0.0])
+    return int(body.node_ids[rows[int(np.argmin(np.linalg.norm(body.coords[rows] - target,
+                                                                axis=1)))]])
+
+
+def _fin_tips(case, body):
+    if not case.vehicle.fins:
+        return None
+    from ..vehicle import structural_probes
+
+    return structural_probes(body, case.vehicle).fin_tip_deflection
+
+
+def _labels(sys, point) -> tuple[str, ...]:
+    from ..stability.linear import state_map
+
+    return state_map(sys, point)[2]
+
+
+def _plant(case, sys, point, inputs, outputs, powered, time=None) -> Plant:
+    from ..dynamics.flight import Simulator, SolverOptions
+
+    ins, outs = _signals(case, sys, inputs, outputs, powered, _labels(sys, point))
+    sim = Simulator(sys, SolverOptions())
+    return build_plant(sys, point, ins, outs, kernel=sim if sim.compiled else None,
+                       fin_tips=_fin_tips(case, sys.mass.full), time=time)
+
+
+def plant_at(case, *, mach: float, altitude: float | None = None, gamma: float | None = None,
+             powered: bool = False, inputs=None, outputs=None, rigid: bool = False) -> Plant:
+    """The plant at a trim: the terminal fall at ``mach`` (the stability analysis' trim), or
+    steady flight at ``mach``, ``altitude`` and ``gamma`` [rad] — with ``powered``, the thrust
+    balancing drag and weight along the path (at the loaded mass)."""
+    from ..dynamics.flight import Simulator, SolverOptions
+    from ..stability.trim import steady_trim, terminal_trim
+
+    if powered:
+        if altitude is None:
+            raise ConfigError("linearize: --powered needs --altitude (steady powered flight)")
+        sys = case.flight_system(rigid=rigid, rail=False)
+        g = np.pi / 2 if gamma is None else gamma
+        sys, point = powered_trim(sys, mach=mach, altitude=altitude, gamma=g)
+        return _plant(case, sys, point, inputs, outputs, True)
+    sys = case.drop_system(rigid=rigid)
+    f = Simulator(sys, SolverOptions()).f(FREE)
+    if altitude is not None:
+        point = steady_trim(sys, mach=mach, altitude=altitude,
+                            gamma=-np.pi / 2 if gamma is None else gamma, f_free=f)
+    elif gamma is not None:
+        raise ConfigError("linearize: --gamma needs --altitude (steady flight)")
+    else:
+        point = terminal_trim(sys, mach=mach, f_free=f)
+    return _plant(case, sys, point, inputs, outputs, False)
+
+
+def ascent_state(run, time: float) -> np.ndarray:
+    """The state of an ascent ``run`` at ``time`` [s] (in free flight), integrated from the
+    last sample before it."""
+    from ..dynamics.flight import Segment, Simulator
+
+    T = run.times
+    if not T[0] < time <= T[-1]:
+        raise ConfigError(f"linearize: --time {time:g} s is outside the ascent (0 to "
+                          f"{T[-1]:.3f} s)")
+    k = int(np.searchsorted(T, time, side="right") - 1)
+    if run.phases[k] != FREE or (k + 1 < T.size and run.phases[k + 1] != FREE):
+        raise ConfigError(f"linearize: at t = {time:g} s the vehicle is not yet in free flight "
+                          "(on the launcher or the rail): a plant needs free flight")
+    if T[k] == time:
+        return run.states[k].copy()
+    sim = Simulator(run.system, run.options)
+    seg = sim.run(run.states[k], float(T[k]), [Segment(FREE, (), t_end=float(time))])
+    return seg.states[-1].copy()
+
+
+def plants_along_ascent(case, times, *, inputs=None, outputs=None, rigid: bool = False,
+                        flight=None) -> list[Plant]:
+    """Frozen-time plants at ``times`` [s] of the case's ascent (flown once, or ``flight``)."""
+    times = [float(t) for t in times]
+    if not times:
+        raise ConfigError("linearize: --time needs at least one time")
+    flight = flight or case.fly(rigid=rigid)
+    run = flight.run
+    out = []
+    for t in times:
+        y = ascent_state(run, t)
+        held = held_system(run.system, t)
+        point = flight_point(held, y, time=t)
+        plant = _plant(case, held, point, inputs, outputs, held.thrust is not None, time=t)
+        out.append(replace(plant, notes=plant.notes + (
+            "the wind's gusts are not linearized (the case's steady profile only)",)))
+    return out
+
+
+__all__ = ["DEFAULT_OUTPUTS", "ascent_state", "plant_at", "plants_along_ascent"]

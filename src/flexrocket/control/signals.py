@@ -1,0 +1,260 @@
+"""The inputs and outputs of a control-design plant, from their text specs.
+
+A spec names one signal group; each group expands to one or more scalar signals:
+
+inputs
+    ``tvc`` — the thrust vector's gimbal angles ``tvc_pitch``, ``tvc_yaw`` [rad] at the nozzle
+    key node, about B's y and z; ``wind`` — the wind's components ``wind_x``, ``wind_y``,
+    ``wind_z`` [m/s] in the trim's body axes; ``force@LOC`` and ``moment@LOC`` — a force [N] or
+    moment [N·m] (x, y, z in B) at a node; ``fin:K`` — the deflection [rad] of fin K (a
+    rotation about its outward span direction, right-handed, through its key node: the
+    hinge line), ``fins`` every fin.
+outputs
+    ``gyro@LOC`` — angular velocity [rad/s] (x, y, z) of the structure at a node, in the
+    node's deformed frame: the rigid ω plus the elastic rotation rate there;
+    ``accel@LOC`` — the specific force [m/s²] an accelerometer there measures, in the node's
+    frame; ``alpha``, ``beta`` [rad] of the CG's air-relative velocity; ``attitude`` — the
+    rotation vector θ [rad] from the trim attitude; ``fin_tip`` — each fin's tip deflection
+    along its normal [m]; ``state:LABEL`` — any state of the plant (its label).
+
+A location LOC is ``node:ID``, ``station:VALUE`` (the body node nearest that station, e.g.
+``station:1.2m``), ``cg`` (the body node nearest the CG) or ``nozzle`` (the nozzle key node).
+In a case file, ``[sensors]`` and ``[actuators]`` map names to specs (``nose_gyro =
+"gyro@station:0.3m"``); the name then prefixes its signals (``nose_gyro_y``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..configtable import did_you_mean
+from ..errors import ConfigError
+from ..units import parse_quantity
+
+INPUT_KINDS = ("tvc", "wind", "force", "moment", "fin", "fins")
+OUTPUT_KINDS = ("gyro", "accel", "alpha", "beta", "attitude", "fin_tip", "state")
+LOCATED = ("force", "moment", "gyro", "accel")
+AXES = "xyz"
+
+
+@dataclass(frozen=True)
+class Signal:
+    """One scalar input or output: its ``name``, ``kind`` (the spec's), ``unit``, the node
+    (``node``; −1 for none), the component index ``index`` (axis 0–2, fin number − 1, state
+    index), and the ``spec`` it came from."""
+
+    name: str
+    kind: str
+    unit: str
+    node: int = -1
+    index: int = 0
+    spec: str = ""
+
+
+def _body_rows(body) -> np.ndarray:
+    return body.node_index(body.groups.get("body", body.node_ids))
+
+
+def resolve_location(loc: str, body, *, nozzle: int | None, cg_station: float,
+                     where: str) -> int:
+    """The node id of a location (module docstring) on ``body``."""
+    check_location(loc, where)
+    loc = loc.strip()
+    if loc == "cg":
+        return _nearest_body_node(body, cg_station)
+    if loc == "nozzle":
+        if nozzle is None:
+            raise ConfigError(f"{where}: 'nozzle' needs a motor (the case has no [motor])")
+        return int(nozzle)
+    kind, _, value = loc.partition(":")
+    if kind == "node":
+        node = int(value)
+        try:
+            body.node_index([node])
+        except KeyError:
+            raise ConfigError(f"{where}: node {node} is not in the flexible body (its node ids "
+                              f"run {int(body.node_ids.min())}–{int(body.node_ids.max())})") \
+                from None
+        return node
+    return _nearest_body_node(body, parse_quantity(value, "length", where))
+
+
+def _nearest_body_node(body, station: float) -> int:
+    rows = _body_rows(body)
+    x = body.coords[rows]
+    d = np.hypot(x[:, 0] + station, np.hypot(x[:, 1], x[:, 2]))  # stations aft: x = −station
+    return int(body.node_ids[rows[int(np.argmin(d))]])
+
+
+def check_location(loc: str, where: str) -> None:
+    """Check a location's syntax (no body needed: the case file's check)."""
+    loc = loc.strip()
+    if loc in ("cg", "nozzle"):
+        return
+    kind, _, value = loc.partition(":")
+    if kind == "node":
+        try:
+            int(value)
+        except ValueError:
+            raise ConfigError(f"{where}: expected node:ID with an integer id, got {loc!r}") \
+                from None
+        return
+    if kind == "station":
+        parse_quantity(value, "length", where)
+        return
+    raise ConfigError(f"{where}: expected a location node:ID, station:VALUE, cg or nozzle, got "
+                      f"{loc!r}")
+
+
+def check_table(value, where: str, kinds: tuple[str, ...]) -> dict[str, str]:
+    """A case file's ``[sensors]`` or ``[actuators]`` table checked: name → spec strings of
+    known kinds with well-formed locations."""
+    if not isinstance(value, dict):
+        raise ConfigError(f"{where}: expected a table of name = \"spec\", got {value!r}")
+    out = {}
+    for label, spec, w in _entries(value, where):
+        head, loc = _split(spec, w, kinds)
+        if loc is not None:
+            check_location(loc, w)
+        if head.startswith("fin:"):
+            _fin_number(head, 10**9, w)
+        out[label] = spec
+    return out
+
+
+def _split(spec: str, where: str, kinds: tuple[str, ...]) -> tuple[str, str | None]:
+    spec = spec.strip()
+    head, at, loc = spec.partition("@")
+    head = head.strip()
+    base = head.split(":", 1)[0]
+    if base not in kinds:
+        raise ConfigError(f"{where}: unknown signal {head!r}{did_you_mean(base, kinds)}; "
+                          f"expected one of {', '.join(kinds)}")
+    if base in LOCATED and not at:
+        raise ConfigError(f"{where}: {base!r} needs a location, e.g. {base}@station:1.2m or "
+                          f"{base}@node:ID")
+    if base not in LOCATED and at:
+        raise ConfigError(f"{where}: {base!r} takes no location, got {spec!r}")
+    return head, (loc if at else None)
+
+
+def parse_inputs(specs, body, *, n_fins: int, nozzle: int | None, cg_station: float,
+                 where: str = "--inputs") -> tuple[Signal, ...]:
+    """The scalar inputs of ``specs``: a list of spec strings, or a dict name → spec (the
+    case's ``[actuators]``)."""
+    out: list[Signal] = []
+    for label, spec, w in _entries(specs, where):
+        head, loc = _split(spec, w, INPUT_KINDS)
+        base = head.split(":", 1)[0]
+        tag = f"@{loc.strip()}" if loc else ""
+        prefix = label or base
+        if base == "tvc":
+            if nozzle is None:
+                raise ConfigError(f"{w}: 'tvc' needs thrust: the case has no [motor]")
+            out += [Signal(f"{prefix}_{a}", "tvc", "rad", int(nozzle), i, spec)
+                    for i, a in enumerate(("pitch", "yaw"))]
+        elif base == "wind":
+            out += [Signal(f"{prefix}_{a}", "wind", "m/s", -1, i, spec)
+                    for i, a in enumerate(AXES)]
+        elif base in ("force", "moment"):
+            node = resolve_location(loc, body, nozzle=nozzle, cg_station=cg_station, where=w)
+            unit = "N" if base == "force" else "N*m"
+            out += [Signal(f"{prefix}_{a}{'' if label else tag}", base, unit, node, i, spec)
+                    for i, a in enumerate(AXES)]
+        else:
+            fins = range(n_fins) if base == "fins" else [_fin_number(head, n_fins, w) - 1]
+            if not n_fins:
+                raise ConfigError(f"{w}: the vehicle has no fins")
+            for k in fins:
+                name = f"{label}" if label and base == "fin" else \
+                    f"{label + '_' if label else ''}fin{k + 1}_deflection"
+                out.append(Signal(name, "fin", "rad", -1, k, spec))
+    return _unique(out, where)
+
+
+def parse_outputs(specs, body, *, n_fins: int, nozzle: int | None, cg_station: float,
+                  state_labels: tuple[str, ...], where: str = "--outputs") -> tuple[Signal, ...]:
+    """The scalar outputs of ``specs`` (list, or dict name → spec: the case's ``[sensors]``)."""
+    out: list[Signal] = []
+    for label, spec, w in _entries(specs, where):
+        head, loc = _split(spec, w, OUTPUT_KINDS)
+        base = head.split(":", 1)[0]
+        tag = f"@{loc.strip()}" if loc else ""
+        prefix = label or base
+        if base in ("gyro", "accel"):
+            node = resolve_location(loc, body, nozzle=nozzle, cg_station=cg_station, where=w)
+            unit = "rad/s" if base == "gyro" else "m/s^2"
+            out += [Signal(f"{prefix}_{a}{'' if label else tag}", base, unit, node, i, spec)
+                    for i, a in enumerate(AXES)]
+        elif base in ("alpha", "beta"):
+            out.append(Signal(label or base, base, "rad", -1, 0, spec))
+        elif base == "attitude":
+            out += [Signal(f"{label or 'theta'}_{a}", "attitude", "rad", -1, i, spec)
+                    for i, a in enumerate(AXES)]
+        elif base == "fin_tip":
+            if not n_fins:
+                raise ConfigError(f"{w}: the vehicle has no fins")
+            out += [Signal(f"{label + '_' if label else ''}fin{k + 1}_tip", "fin_tip", "m", -1,
+                           k, spec) for k in range(n_fins)]
+        else:
+            name = head.split(":", 1)[1].strip() if ":" in head else ""
+            if name not in state_labels:
+                raise ConfigError(f"{w}: unknown state {name!r}{did_you_mean(name, state_labels)}"
+                                  f"; the states are: {', '.join(state_labels)}")
+            i = state_labels.index(name)
+            out.append(Signal(label or name, "state", _state_unit(name), -1, i, spec))
+    return _unique(out, where)
+
+
+def _state_unit(label: str) -> str:
+    if label.startswith(("theta", "omega")):
+        return "rad" if label.startswith("theta") else "rad/s"
+    if label.startswith("v_"):
+        return "m/s"
+    return "1" if label.startswith("q[") else "1/s"
+
+
+def _fin_number(head: str, n_fins: int, where: str) -> int:
+    _, _, k = head.partition(":")
+    try:
+        num = int(k)
+    except ValueError:
+        raise ConfigError(f"{where}: expected fin:K with a fin number, got {head!r}") from None
+    if not 1 <= num <= n_fins:
+        raise ConfigError(f"{where}: fin {num} does not exist (the vehicle has fins 1–{n_fins})")
+    return num
+
+
+def _entries(specs, where: str):
+    """(label, spec, where) of each entry: a list or comma-separated string of specs, or a
+    dict name → spec."""
+    if isinstance(specs, str):
+        specs = [s for s in specs.split(",") if s.strip()]
+    if isinstance(specs, dict):
+        for name, spec in specs.items():
+            if not isinstance(spec, str):
+                raise ConfigError(f"{where}.{name}: expected a signal spec such as "
+                                  f"'gyro@station:1.2m', got {spec!r}")
+            yield str(name), spec, f"{where}.{name}"
+        return
+    for spec in specs:
+        if not isinstance(spec, str):
+            raise ConfigError(f"{where}: expected signal specs (strings), got {spec!r}")
+        yield "", spec, where
+    if not specs:
+        raise ConfigError(f"{where}: no signals given")
+
+
+def _unique(sigs: list[Signal], where: str) -> tuple[Signal, ...]:
+    seen: set[str] = set()
+    for s in sigs:
+        if s.name in seen:
+            raise ConfigError(f"{where}: the signal {s.name!r} is given twice")
+        seen.add(s.name)
+    return tuple(sigs)
+
+
+__all__ = ["INPUT_KINDS", "OUTPUT_KINDS", "Signal", "check_location", "check_table",
+           "parse_inputs", "parse_outputs", "resolve_location"]
