@@ -19,6 +19,8 @@ References:
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from scipy.io import loadmat
@@ -35,6 +37,7 @@ from flexrocket.errors import ConfigError
 from flexrocket.stability.timedomain import frozen_atmosphere
 
 MACH, ALT = 0.6, 2000.0
+EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "sounding_rocket.toml"
 
 
 def _signals(sys, inputs, outputs, labels=()):
@@ -352,3 +355,67 @@ def test_bad_input_specs_and_unpowered_tvc(example_case):
             build_plant(example_case.drop_system(), example_case.stability(mach=1.2).trim,
                         parse_inputs(["tvc"], body, **{**kw, "nozzle": 1}),
                         parse_outputs(["alpha"], body, state_labels=(), **kw))
+
+
+def _case_with(tmp_path, extra: str):
+    import shutil
+
+    from flexrocket.case import load_case
+
+    shutil.copytree(EXAMPLE.parent / "motors", tmp_path / "motors")
+    path = tmp_path / "case.toml"
+    path.write_text(EXAMPLE.read_text() + "\n" + extra)
+    return load_case(path)
+
+
+def test_sensors_and_actuators_tables_are_checked_and_used(tmp_path):
+    case = _case_with(tmp_path, '[sensors]\nnose_gyro = "gyro@station:0.3m"\n'
+                                'tail_accel = "accel@nozzle"\n\n[actuators]\nrcs = '
+                                '"force@station:0.2m"\n')
+    plant = case.plant(mach=1.2)
+    assert plant.input_names == ["rcs_x", "rcs_y", "rcs_z"]
+    assert plant.output_names[:3] == ["nose_gyro_x", "nose_gyro_y", "nose_gyro_z"]
+    # A lateral force at the nose turns the vehicle: the gyro's response has the force's
+    # moment about the CG over I (no direct feedthrough to a gyro).
+    assert np.all(plant.D[:3] == 0.0)
+    for bad, match in (('[sensors]\ng = "gyro@statoin:1m"\n', "sensors.g: expected a location"),
+                       ('[sensors]\ng = "gyros@cg"\n', "did you mean 'gyro'"),
+                       ('[actuators]\nf = "force"\n', "actuators.f: 'force' needs a location"),
+                       ('[sensors]\ng = 3\n', "sensors.g: expected a signal spec")):
+        sub = tmp_path / f"c{abs(hash(bad))}"
+        sub.mkdir()
+        with pytest.raises(ConfigError, match=match):
+            _case_with(sub, bad)
+
+
+def test_cli_linearize_json_and_files(tmp_path, capsys):
+    import json
+
+    from flexrocket.cli import main
+
+    rc = main(["linearize", str(EXAMPLE), "--time", "1.0,2.5", "--inputs", "tvc,wind",
+               "--outputs", "gyro@station:1.2m,alpha", "--format", "npz", "--out",
+               str(tmp_path), "--json"])
+    assert rc == 0
+    out = json.loads(capsys.readouterr().out)
+    for key in ("states", "inputs", "outputs", "poles", "file", "plants"):
+        assert key in out
+    assert out["inputs"] == ["tvc_pitch", "tvc_yaw", "wind_x", "wind_y", "wind_z"]
+    assert set(out["poles"][0]) >= {"real", "imag", "frequency_hz", "damping_ratio", "kind"}
+    assert len(out["poles"]) == len(out["states"])
+    assert [p["time_s"] for p in out["plants"]] == [1.0, 2.5]
+    for p in out["plants"]:
+        z = np.load(p["file"])
+        assert z["A"].shape == (len(out["states"]),) * 2
+    assert main(["linearize", str(EXAMPLE), "--mach", "1.2", "--time", "1"]) == 2
+    assert main(["linearize", str(EXAMPLE), "--mach", "1.2", "--inputs", "tvc"]) == 2
+    assert "needs thrust" in capsys.readouterr().err
+
+
+def test_the_example_script_runs(tmp_path, monkeypatch, capsys):
+    import runpy
+
+    monkeypatch.chdir(tmp_path)
+    runpy.run_path(str(EXAMPLE.parent / "control_plant.py"), run_name="__main__")
+    out = capsys.readouterr().out
+    assert "bending" in out and (tmp_path / "out" / "tvc_plant.mat").is_file()

@@ -250,6 +250,26 @@ class Case:
         return stability_at(self, mach=mach, altitude=altitude, model=model, rigid=rigid,
                             planar_dof=planar_dof, gamma=gamma)
 
+    # ------------------------------------------------------------------ control
+    def plant(self, *, mach: float, altitude: float | None = None, gamma: float | None = None,
+              powered: bool = False, inputs=None, outputs=None, rigid: bool = False):
+        """The linear plant (A, B, C, D) at a trim — the terminal fall at ``mach``, steady
+        flight at ``mach``, ``altitude`` and ``gamma`` [rad], ``powered`` with the thrust
+        balancing drag and weight — with ``inputs`` and ``outputs`` (spec strings,
+        `control.signals`; default: the case's [actuators] and [sensors]): a
+        `control.plant.Plant`."""
+        from .control.linearize import plant_at
+
+        return plant_at(self, mach=mach, altitude=altitude, gamma=gamma, powered=powered,
+                        inputs=inputs, outputs=outputs, rigid=rigid)
+
+    def plants(self, times, *, inputs=None, outputs=None, rigid: bool = False, flight=None):
+        """Frozen-time plants at ``times`` [s] of the ascent (flown once, or ``flight``)."""
+        from .control.linearize import plants_along_ascent
+
+        return plants_along_ascent(self, times, inputs=inputs, outputs=outputs, rigid=rigid,
+                                   flight=flight)
+
     # ------------------------------------------------------------------ flight
     def flight_system(self, *, rigid: bool = False, wind=None, rail: bool = True):
         """The `FlightSystem` of an ascent (with the rail) or a drop (``rail=False``)."""

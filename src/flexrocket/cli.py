@@ -335,6 +335,73 @@ def _cmd_sweep(args) -> dict:
     return out
 
 
+def _cmd_linearize(args) -> dict:
+    from pathlib import Path
+
+    from .case import load_case
+    from .control.export import write_plant
+    from .units import parse_quantity
+
+    case = load_case(args.config)
+    if args.thickness is not None:
+        case = case.with_fin_thickness(parse_quantity(args.thickness, "length", "--thickness"))
+    if (args.mach is None) == (args.time is None):
+        raise FlexrocketError("linearize: give --mach (a trim) or --time T1,T2,... (frozen-time "
+                              "plants along the ascent), not both")
+    gamma = None if args.gamma is None else parse_quantity(args.gamma, "angle", "--gamma")
+    inputs = None if args.inputs is None else args.inputs.split(",")
+    outputs = None if args.outputs is None else args.outputs.split(",")
+    if args.mach is not None:
+        plants = [case.plant(mach=args.mach, altitude=args.altitude, gamma=gamma,
+                             powered=args.powered, inputs=inputs, outputs=outputs,
+                             rigid=args.rigid)]
+    else:
+        if args.altitude is not None or args.gamma is not None or args.powered:
+            raise FlexrocketError("linearize: --altitude, --gamma and --powered go with --mach; "
+                                  "--time takes the ascent's own state")
+        times = [parse_quantity(t, "time", "--time") for t in args.time.split(",") if t.strip()]
+        plants = case.plants(times, inputs=inputs, outputs=outputs, rigid=args.rigid)
+    files = []
+    if args.out:
+        out = Path(args.out)
+        for p in plants:
+            stem = "plant" if p.time is None else f"plant_t{p.time:g}s"
+            files.append(str(write_plant(p, out / f"{stem}.{args.format}", args.format)))
+        if args.bode:
+            from .control.linearize import bode_study
+            from .results.controlplot import plot_bode
+
+            point = plants[0].point
+            study = bode_study(case, mach=point.mach, altitude=point.altitude,
+                               gamma=point.gamma if point.kind == "powered" else np.pi / 2)
+            plot_bode(study, out / "bode.png")
+            files.append(str(out / "bode.png"))
+    res = plants[0].as_dict()
+    res["file"] = files[0] if files else None
+    res["files"] = files
+    if len(plants) > 1:
+        res["plants"] = [{**p.as_dict(), "file": f} for p, f in
+                         zip(plants, files or [None] * len(plants), strict=False)]
+    if not args.json:
+        for p, f in zip(plants, files or [None] * len(plants), strict=False):
+            pt = p.point
+            when = f"t = {p.time:g} s of the ascent" if p.time is not None else pt.kind
+            print(f"plant at {when}: Mach {pt.mach:.4f}, {pt.altitude / 1e3:.3f} km, "
+                  f"{pt.speed:.2f} m/s, γ = {np.degrees(pt.gamma):.2f}°")
+            print(f"  {len(p.states)} states, inputs {', '.join(p.input_names)}")
+            print(f"  outputs {', '.join(p.output_names)}")
+            print(f"  {'Re λ [1/s]':>12} {'f [Hz]':>10} {'ζ':>8}  kind")
+            for e in p.pole_table():
+                if e["imag"] >= 0:
+                    print(f"  {e['real']:12.5g} {e['frequency_hz']:10.4g} "
+                          f"{e['damping_ratio']:8.4f}  {e['kind']}")
+            if f:
+                print(f"  written: {f}")
+        if args.out and args.bode:
+            print(f"Bode plot: {files[-1]}")
+    return res
+
+
 def _cmd_demo(args) -> dict:
     from .demo import run_demo
 
@@ -465,6 +532,38 @@ def build_parser() -> argparse.ArgumentParser:
                          "time-domain fit at N Mach numbers (thickest fin)")
     sw.add_argument("--json", action="store_true", help="one JSON object on stdout")
     sw.set_defaults(func=_cmd_sweep)
+
+    li = sub.add_parser("linearize", help="linear state-space plant (A, B, C, D) with sensors "
+                                          "and actuators on the structure")
+    li.add_argument("config", help="case file")
+    li.add_argument("--mach", type=float, default=None,
+                    help="a trim: the terminal fall at this Mach (with --altitude: steady "
+                         "flight there)")
+    li.add_argument("--time", default=None, metavar="T1,T2,...",
+                    help="or frozen-time plants at these times of the ascent [s]")
+    li.add_argument("--altitude", type=float, default=None,
+                    help="with --mach: steady flight at this altitude above sea level [m]")
+    li.add_argument("--gamma", default=None,
+                    help="with --altitude: flight-path angle (default -90deg, or 90deg powered)")
+    li.add_argument("--powered", action="store_true",
+                    help="with --altitude: thrust balancing drag and weight along the path")
+    li.add_argument("--inputs", default=None,
+                    help="comma-separated: tvc, wind, force@LOC, moment@LOC, fin:K, fins "
+                         "(default: the case's [actuators], else tvc when powered, else wind)")
+    li.add_argument("--outputs", default=None,
+                    help="comma-separated: gyro@LOC, accel@LOC, alpha, beta, attitude, fin_tip, "
+                         "state:LABEL; LOC = node:ID, station:VALUE, cg or nozzle (default: "
+                         "the case's [sensors], else gyro@cg,accel@cg,alpha,beta)")
+    li.add_argument("--thickness", default=None, help="fin thickness, e.g. 2mm")
+    li.add_argument("--rigid", action="store_true", help="the vehicle without its shapes")
+    li.add_argument("--format", default="mat", choices=["mat", "npz", "nc"],
+                    help="file format under --out (default mat)")
+    li.add_argument("--out", metavar="DIR", help="write the plant file(s) to DIR")
+    li.add_argument("--bode", action="store_true",
+                    help="with --out: also the Bode plot of TVC → gyro/accelerometer ahead of "
+                         "and behind the first bending antinode, flexible and rigid (bode.png)")
+    li.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    li.set_defaults(func=_cmd_linearize)
 
     d = sub.add_parser("demo", help="run the main job on a vehicle and write results")
     d.add_argument("config", nargs="?", default=None,

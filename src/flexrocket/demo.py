@@ -47,7 +47,7 @@ def run_demo(config: str | None, out_dir: str | Path) -> dict:
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     timings: dict[str, float] = {}
-    steps = tqdm(total=9, desc="demo", unit="step", file=sys.stderr)
+    steps = tqdm(total=10, desc="demo", unit="step", file=sys.stderr)
 
     def step(label: str) -> None:
         steps.set_postfix_str(label)
@@ -102,17 +102,41 @@ def run_demo(config: str | None, out_dir: str | Path) -> dict:
         plot_sweep(sweep, out / "stability_diagram.png",
                    title=f"{case.spec.vehicle.name}: σ_d over fin thickness × Mach")
     step("stability sweep")
+    control = demo_control(case, out)
+    step("control plant")
     summary = model.summary()
     write_text_atomic(out / "report.md", demo_report(
         path, case.vehicle, summary, free, fin, body, case.spec.flight.shapes, aero_report,
-        flights, drop, timings, sweep))
+        flights, drop, timings, sweep, control))
     step("report")
     steps.close()
     print(f"results written to {out}/", file=sys.stderr)
     return {"model": summary, "free_free": free.table(), "fin_root_clamped": fin.table(),
             "reduced_frequencies_hz": body.frequencies_reduced_hz.tolist(), "aero": aero_report,
             "flights": {k: f.summary for k, f in flights.items()}, "drop": drop.summary,
-            "sweep": None if sweep is None else sweep.as_dict()}
+            "sweep": None if sweep is None else sweep.as_dict(),
+            "control": None if control is None else control["plant"].as_dict()}
+
+
+DEMO_PLANT = (0.6, 2000.0)  # the demo's TVC plant: a powered vertical climb at Mach, altitude
+
+
+def demo_control(case, out: Path) -> dict | None:
+    """The TVC plant of a powered vertical climb (`tvc_plant.mat`) and its Bode plot
+    (`bode.png`), for a case with a motor and bending shapes; None otherwise."""
+    from .control.export import write_plant
+    from .control.linearize import bode_study
+    from .results.controlplot import plot_bode
+
+    body = case.body()
+    if case.spec.motor is None or not any("bending" in s for s in body.shape_labels):
+        return None
+    mach, alt = DEMO_PLANT
+    study = bode_study(case, mach=mach, altitude=alt)
+    plot_bode(study, out / "bode.png")
+    write_plant(study["flexible"], out / "tvc_plant.mat")
+    return {"plant": study["flexible"], "stations": study["stations"],
+            "antinode": study["antinode"]}
 
 
 def coarse_sweep_spec(case, n_thickness: int = DEMO_SWEEP[0], n_mach: int = DEMO_SWEEP[1]):

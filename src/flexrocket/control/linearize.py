@@ -45,9 +45,13 @@ def _nozzle_node(case, body) -> int:
                                                                 axis=1)))]])
 
 
-def _fin_tips(case, body):
-    if not case.vehicle.fins:
+def _fin_tips(case, body, outputs):
+    """The fin-tip rows (n_fin, n) when an output needs them (a rigid body: n = 0)."""
+    if not case.vehicle.fins or not any(o.kind == "fin_tip" for o in outputs):
         return None
+    n_fin = sum(fs.count for fs in case.vehicle.fins)
+    if body.n_q == 0:
+        return np.zeros((n_fin, 0))
     from ..vehicle import structural_probes
 
     return structural_probes(body, case.vehicle).fin_tip_deflection
@@ -65,7 +69,7 @@ def _plant(case, sys, point, inputs, outputs, powered, time=None) -> Plant:
     ins, outs = _signals(case, sys, inputs, outputs, powered, _labels(sys, point))
     sim = Simulator(sys, SolverOptions())
     return build_plant(sys, point, ins, outs, kernel=sim if sim.compiled else None,
-                       fin_tips=_fin_tips(case, sys.mass.full), time=time)
+                       fin_tips=_fin_tips(case, sys.mass.full, outs), time=time)
 
 
 def plant_at(case, *, mach: float, altitude: float | None = None, gamma: float | None = None,
@@ -135,3 +139,44 @@ def plants_along_ascent(case, times, *, inputs=None, outputs=None, rigid: bool =
 
 
 __all__ = ["DEFAULT_OUTPUTS", "ascent_state", "plant_at", "plants_along_ascent"]
+
+
+def bending_antinode_station(body) -> float:
+    """The station [m] of the first free-free bending shape's displacement antinode on the
+    body (where its slope is zero): a gyro ahead of it and one behind see that mode with
+    opposite phase."""
+    rows = body.node_index(body.groups.get("body", body.node_ids))
+    rows = rows[np.argsort(body.coords[rows, 0])]
+    k = [i for i, lab in enumerate(body.shape_labels) if "bending" in lab]
+    if not k:
+        raise ConfigError("the reduced model has no bending shape: no antinode to place "
+                          "sensors around")
+    S = body.node_shapes[rows][:, :, k]
+    j = int(np.argmax(np.abs(S[:, 2]).max(axis=0)))  # the one bending in the x–z plane
+    slope = S[:, 4, j]
+    x = body.coords[rows, 0]
+    flips = np.nonzero(np.diff(np.sign(slope)))[0]
+    if not flips.size:
+        raise ConfigError("the first bending shape's slope does not change sign on the body")
+    i = int(flips[np.argmin(np.abs(x[flips] - x.mean()))])
+    xz = x[i] + slope[i] / (slope[i] - slope[i + 1]) * (x[i + 1] - x[i])
+    return float(-xz)
+
+
+def bode_study(case, *, mach: float, altitude: float, gamma: float = np.pi / 2,
+               offset: float | None = None) -> dict:
+    """The control engineer's first figure: TVC → pitch gyro and → normal accelerometer at
+    two stations, ahead of and behind the first bending antinode (± ``offset`` [m], default
+    a sixth of the body), for the flexible and the rigid vehicle at a powered steady trim.
+    Returns {"flexible": Plant, "rigid": Plant, "stations": (fwd, aft), "antinode": station}."""
+    body = case.body()
+    x_anti = bending_antinode_station(body)
+    length = float(np.ptp(body.coords[:, 0]))
+    d = length / 6 if offset is None else float(offset)
+    fwd, aft = max(x_anti - d, 0.0), min(x_anti + d, length)
+    outs = {"gyro_fwd": f"gyro@station:{fwd:.4f}m", "gyro_aft": f"gyro@station:{aft:.4f}m",
+            "accel_fwd": f"accel@station:{fwd:.4f}m", "accel_aft": f"accel@station:{aft:.4f}m"}
+    plants = {label: plant_at(case, mach=mach, altitude=altitude, gamma=gamma, powered=True,
+                              inputs=["tvc"], outputs=outs, rigid=rigid)
+              for label, rigid in (("flexible", False), ("rigid", True))}
+    return {**plants, "stations": (fwd, aft), "antinode": x_anti}

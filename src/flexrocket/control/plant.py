@@ -419,8 +419,7 @@ def build_plant(sys: FlightSystem, point: Trim, inputs: tuple[Signal, ...],
                           "terminal fall or a coast); use a powered trim or a time of the burn")
     if any(o.kind == "fin_tip" for o in outputs) and fin_tips is None:
         raise ConfigError("the fin_tip output needs the vehicle's fin geometry")
-    f = (lambda t, y: rhs(sys, 0.0, y, FREE))
-    lin = analyse(sys, point, f if kernel is None else kernel.f(FREE), kernel=kernel)
+    lin = analyse(sys, point, None if kernel is None else kernel.f(FREE), kernel=kernel)
     to_full, from_full, labels, scales, x0 = state_map(sys, point)
     y0 = to_full(x0)
     h_rel = rel_step if rel_step is not None else np.finfo(float).eps ** (1 / 3)

@@ -68,8 +68,27 @@ def _sweep_rows(sweep, seconds: float) -> list[str]:
     return lines + [""]
 
 
+def _control_rows(control: dict) -> list[str]:
+    """The control plant's section: the flight point, the stations, the structural poles."""
+    p = control["plant"]
+    pt = p.point
+    fwd, aft = control["stations"]
+    lines = ["## Control plant: TVC in a powered vertical climb", "",
+             f"`flexrocket linearize --mach {pt.mach:.2g} --altitude {pt.altitude:.0f} --gamma "
+             f"90deg --powered --bode`: {len(p.states)} states; thrust = drag + weight. Gyros "
+             f"and accelerometers at stations {fwd:.2f} m and {aft:.2f} m, ahead of and behind "
+             f"the first bending antinode ({control['antinode']:.2f} m): `bode.png`; the plant "
+             "for MATLAB: `tvc_plant.mat`.", "",
+             "| pole | f [Hz] | ζ | Re λ [1/s] |", "|---|---:|---:|---:|"]
+    for e in p.pole_table():
+        if e["imag"] >= 0 and abs(e["real"]) + abs(e["imag"]) > 1e-6:
+            lines.append(f"| {e['kind']} | {e['frequency_hz']:.2f} | {e['damping_ratio']:.4f} "
+                         f"| {e['real']:.4g} |")
+    return lines + [""]
+
+
 def demo_report(path, vehicle, summary, free, fin, body, shapes_spec, aero, flights: dict,
-                drop, timings: dict, sweep=None) -> str:
+                drop, timings: dict, sweep=None, control=None) -> str:
     """The report's Markdown text."""
     lines = [
         f"# flexrocket demo: {vehicle.name}", "", f"Case file: `{path}`", "",
@@ -117,11 +136,15 @@ def demo_report(path, vehicle, summary, free, fin, body, shapes_spec, aero, flig
                   *_flight_rows({"drop": drop}), ""]
     if sweep is not None:
         lines += _sweep_rows(sweep, timings.get("sweep_s", float("nan")))
+    if control is not None:
+        lines += _control_rows(control)
     lines += ["Plots: `modes_free_free.png`, `modes_fin_root.png`, `aero.png`, `flight.png`, "
               "`drop.png`" + (", `stability_diagram.png`" if sweep is not None else "")
+              + (", `bode.png`" if control is not None else "")
               + ". Data: `modes.nc`, `frequencies.csv`, `model.npz`, `body.npz`, "
               "`flight.nc`, `flight_rigid.nc`, `drop.nc`"
-              + (", `sweep.nc`" if sweep is not None else "") + ".", ""]
+              + (", `sweep.nc`" if sweep is not None else "")
+              + (", `tvc_plant.mat`" if control is not None else "") + ".", ""]
     return "\n".join(lines)
 
 
