@@ -160,13 +160,11 @@ def parse_inputs(specs, body, *, n_fins: int, nozzle: int | None, cg_station: fl
                     for i, a in enumerate(AXES)]
         elif base in ("force", "moment"):
             node = resolve_location(loc, body, nozzle=nozzle, cg_station=cg_station, where=w)
-            unit = "N" if base == "force" else "N*m"
-            out += [Signal(f"{prefix}_{a}{'' if label else tag}", base, unit, node, i, spec)
-                    for i, a in enumerate(AXES)]
+            out += _three_axes(base, "N" if base == "force" else "N*m", node, label, tag, spec)
         else:
-            fins = range(n_fins) if base == "fins" else [_fin_number(head, n_fins, w) - 1]
             if not n_fins:
                 raise ConfigError(f"{w}: the vehicle has no fins")
+            fins = range(n_fins) if base == "fins" else [_fin_number(head, n_fins, w) - 1]
             for k in fins:
                 name = f"{label}" if label and base == "fin" else \
                     f"{label + '_' if label else ''}fin{k + 1}_deflection"
@@ -182,12 +180,10 @@ def parse_outputs(specs, body, *, n_fins: int, nozzle: int | None, cg_station: f
         head, loc = _split(spec, w, OUTPUT_KINDS)
         base = head.split(":", 1)[0]
         tag = f"@{loc.strip()}" if loc else ""
-        prefix = label or base
         if base in ("gyro", "accel"):
             node = resolve_location(loc, body, nozzle=nozzle, cg_station=cg_station, where=w)
-            unit = "rad/s" if base == "gyro" else "m/s^2"
-            out += [Signal(f"{prefix}_{a}{'' if label else tag}", base, unit, node, i, spec)
-                    for i, a in enumerate(AXES)]
+            out += _three_axes(base, "rad/s" if base == "gyro" else "m/s^2", node, label, tag,
+                               spec)
         elif base in ("alpha", "beta"):
             out.append(Signal(label or base, base, "rad", -1, 0, spec))
         elif base == "attitude":
@@ -206,6 +202,14 @@ def parse_outputs(specs, body, *, n_fins: int, nozzle: int | None, cg_station: f
             i = state_labels.index(name)
             out.append(Signal(label or name, "state", _state_unit(name), -1, i, spec))
     return _unique(out, where)
+
+
+def _three_axes(kind: str, unit: str, node: int, label: str, tag: str,
+                spec: str) -> list[Signal]:
+    """x, y, z signals of a located kind: ``label_x`` for a named one, ``kind_x@LOC``
+    otherwise."""
+    return [Signal(f"{label or kind}_{a}{'' if label else tag}", kind, unit, node, i, spec)
+            for i, a in enumerate(AXES)]
 
 
 def _state_unit(label: str) -> str:
