@@ -17,6 +17,7 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -60,12 +61,14 @@ def rigid_body_fields(
     rf = np.zeros((n, 6))
     trans = comp < 3
     rows = np.nonzero(trans)[0]
-    rf[rows, comp[trans]] = 1.0
-    for a in range(3):
-        e = np.zeros(3)
-        e[a] = 1.0
-        disp = np.cross(e, x[rows])  # (e_a × x) at each translation DOF's node
-        rf[rows, 3 + a] = disp[np.arange(rows.size), comp[trans]]
+    c = comp[trans]
+    rf[rows, c] = 1.0
+    # (e_a × x)_c at each translation DOF's node: e_x × x = (0, −z, y), e_y × x = (z, 0, −x),
+    # e_z × x = (−y, x, 0).
+    X, Y, Z = x[rows, 0], x[rows, 1], x[rows, 2]
+    zero = np.zeros_like(X)
+    for a, parts in enumerate(((zero, -Z, Y), (Z, zero, -X), (-Y, X, zero))):
+        rf[rows, 3 + a] = np.choose(c, parts)
     rot_rows = np.nonzero(~trans)[0]
     rf[rot_rows, 3 + comp[~trans] - 3] = 1.0
     return rf
@@ -198,9 +201,10 @@ class FEModel:
             raise KeyError(f"unknown node ids {bad.tolist()}")
         return rows
 
-    @property
+    @cached_property
     def dof_node_index(self) -> np.ndarray:
-        """(n_dof,) row of ``coords`` of each DOF's node."""
+        """(n_dof,) row of ``coords`` of each DOF's node (computed once: the model is
+        frozen)."""
         return self.node_rows(self.dofs[:, 0])
 
     def dof_mask(self, nodes: np.ndarray | None = None, components=None) -> np.ndarray:
@@ -226,7 +230,12 @@ class FEModel:
 
     # ------------------------------------------------------------ rigid body
     def rigid_body_fields(self) -> np.ndarray:
-        """R (n_dof × 6): rigid translations and small rotations about the B origin."""
+        """R (n_dof × 6): rigid translations and small rotations about the B origin (a
+        copy of the fields computed once)."""
+        return self._rigid_fields.copy()
+
+    @cached_property
+    def _rigid_fields(self) -> np.ndarray:
         return rigid_body_fields(self.coords, self.dof_node_index, self.dofs[:, 1])
 
     def admissible_rigid_motions(self) -> tuple[np.ndarray, list[str]]:
@@ -391,7 +400,9 @@ def _check_matrices(model: FEModel) -> None:
     for name, mat in (("M", model.M), ("K", model.K)):
         if mat.nnz and not np.all(np.isfinite(mat.data)):
             raise ModelError(f"{name} has non-finite entries")
-        scale = float(np.abs(mat).max()) if mat.nnz else 0.0
+        scale = float(np.abs(mat.data).max()) if mat.nnz else 0.0
+        if _exactly_symmetric(mat):
+            continue
         asym = (mat - mat.T).tocoo()
         if asym.nnz:
             k = int(np.argmax(np.abs(asym.data)))
@@ -419,6 +430,16 @@ def _check_matrices(model: FEModel) -> None:
         raise ModelError(f"K has a negative diagonal at {_lab(model, i)}: {dk[i]:.3e}")
 
 
+def _exactly_symmetric(A: sp.csr_matrix) -> bool:
+    """A == Aᵀ entry for entry (the common case, e.g. a matrix built from one triangle), by
+    comparing A's CSR arrays with those of its transpose — cheaper than forming A − Aᵀ."""
+    At = A.T.tocsr()
+    a = A if A.has_sorted_indices else A.sorted_indices()
+    At.sort_indices()
+    return (np.array_equal(a.indptr, At.indptr) and np.array_equal(a.indices, At.indices)
+            and np.array_equal(a.data, At.data))
+
+
 def _lab(model: FEModel, i: int) -> str:
     return dof_label(*model.dofs[i])
 
@@ -431,6 +452,11 @@ def _node_groups(model: FEModel, nodes: np.ndarray) -> str:
 def _check_connected(model: FEModel) -> None:
     """The stiffness graph over nodes must be one piece, or a part flies away unrestrained."""
     node_index = model.dof_node_index
+    if model.n_dof:
+        # Most models: the DOF graph of K is already one piece (so are its nodes).
+        n_dof_parts, _ = csgraph.connected_components(model.K, directed=False)
+        if n_dof_parts == 1:
+            return
     k = model.K.tocoo()
     graph = sp.coo_matrix(
         (np.ones(k.nnz), (node_index[k.row], node_index[k.col])),
@@ -470,7 +496,9 @@ def _check_rigid_residual(model: FEModel) -> None:
         return
     rf = model.rigid_body_fields() @ basis
     resid = model.K @ rf
-    scale = abs(model.K) @ np.abs(rf)
+    K_abs = model.K.copy()
+    K_abs.data = np.abs(K_abs.data)
+    scale = K_abs @ np.abs(rf)
     # Rows whose scale is itself round-off (a DOF the motion barely reaches) are measured
     # against the largest scale of rows of the same kind (force or moment rows), per motion.
     floor = np.empty_like(scale)
@@ -481,7 +509,7 @@ def _check_rigid_residual(model: FEModel) -> None:
     # axis moves rotations only) is measured on the other kind against its overall scale.
     floor = np.maximum(floor, 1e-9 * scale.max(axis=0))
     # Round-off of the largest entries (e.g. after rotating nodal frames) sets the last floor.
-    k_max = float(abs(model.K).max()) if model.K.nnz else 0.0
+    k_max = float(K_abs.data.max()) if model.K.nnz else 0.0
     floor = np.maximum(floor, 1e-4 * k_max * np.abs(rf).max(axis=0)) + 1e-300
     rel = np.abs(resid) / np.maximum(scale, floor)
     worst = np.unravel_index(int(np.argmax(rel)), rel.shape)

@@ -59,7 +59,13 @@ import scipy.sparse.linalg as spla
 from ...atomic import atomic_path
 from ...errors import ModelError
 from ..model import COMPONENT_NAMES, FEModel
-from .common import CONSTRAINED_DIAGONAL, MatrixTriplets, build_model, unit_system
+from .common import (
+    CONSTRAINED_DIAGONAL,
+    LabelledMatrix,
+    build_model,
+    numeric_table,
+    unit_system,
+)
 
 FORMATS = ("abaqus-mtx", "abaqus-inp")
 
@@ -897,15 +903,19 @@ def read_mtx(path: str | Path) -> MtxData:
         text = path.read_text(encoding="latin-1")
     except OSError as exc:
         raise ModelError(f"{path}: cannot read ({exc.strerror or exc})") from exc
+    if text.strip() and not text.endswith(("\n", "\r")):
+        raise ModelError(
+            f"{path.name} line {text.count(chr(10)) + 1}: the file ends in the middle of a "
+            "line, so it looks truncated (Abaqus ends every line; add a newline if the file "
+            "is complete)"
+        )
+    fast = _read_mtx_fast(path, text)
+    if fast is not None:
+        return fast
     raw = text.splitlines()
     keep = [(i + 1, s) for i, s in enumerate(raw) if s.strip() and not s.lstrip().startswith("**")]
     if not keep:
         raise ModelError(f"{path.name}: no matrix entries (empty file)")
-    if text and not text.endswith(("\n", "\r")):
-        raise ModelError(
-            f"{path.name} line {len(raw)}: the file ends in the middle of a line, so it looks "
-            "truncated (Abaqus ends every line; add a newline if the file is complete)"
-        )
     first_no, first = keep[0]
     if first.lstrip().startswith("*"):
         raise ModelError(f"{path.name} line {first_no}: a keyword line ({first.strip()!r}) in a "
@@ -976,6 +986,28 @@ def read_mtx(path: str | Path) -> MtxData:
     return MtxData(path, form, rows, cols, arr[:, -1].copy(), line_no)
 
 
+def _read_mtx_fast(path: Path, text: str) -> MtxData | None:
+    """`read_mtx` by NumPy's C parser for a clean file — every line an entry of five
+    comma-separated (labelled) or three blank-separated (coordinate) numbers, no comments or
+    blank lines — whose labels are integral and positive and whose values are finite; None
+    for anything else (the careful parser then names the line)."""
+    head = text.lstrip()[:200]
+    if not head[:1].isdigit():
+        return None
+    labelled = "," in head.split("\n", 1)[0]
+    arr = numeric_table(text, 5 if labelled else 3, "," if labelled else None, source=path)
+    if arr is None:
+        return None
+    ints = arr[:, :-1]
+    if not np.all(ints == np.round(ints)) or not np.all(ints >= 1):
+        return None
+    ints = ints.astype(np.int64)
+    lines = np.arange(1, arr.shape[0] + 1) + (len(text) - len(text.lstrip("\n")))
+    if labelled:
+        return MtxData(path, "labelled", ints[:, 0:2], ints[:, 2:4], arr[:, -1].copy(), lines)
+    return MtxData(path, "coordinate", ints[:, 0], ints[:, 1], arr[:, -1].copy(), lines)
+
+
 # ============================================================================ assembly
 def _coordinate_labels(inp: InpData, overrides, n_eq_files: dict[str, int]) -> np.ndarray:
     """(n_eq, 2) labels of the equations of a coordinate-form file (module docstring)."""
@@ -1023,7 +1055,22 @@ def _entries(mtx: MtxData, labels_of_eq: np.ndarray | None):
 
 
 def _triangle_and_dups(mtx: MtxData, ri: np.ndarray, ci: np.ndarray, n: int, what: str) -> bool:
-    """Check duplicates; return True if both triangles are stored, False for one triangle."""
+    """Check duplicates; return True if both triangles are stored, False for one triangle.
+    The common cases are told by the sparsity pattern (no sort of the entries); anything
+    else goes to the entry-by-entry check, which names the line."""
+    P = sp.csr_matrix((np.ones(ri.size), (ri, ci)), shape=(n, n))  # duplicates summed
+    if P.nnz == ri.size:
+        off = P - sp.diags(P.diagonal())
+        both = off.multiply(off.T).nnz
+        if both == 0:
+            return False
+        if both == off.nnz:
+            return True
+    return _triangle_and_dups_by_entry(mtx, ri, ci, n, what)
+
+
+def _triangle_and_dups_by_entry(mtx: MtxData, ri: np.ndarray, ci: np.ndarray, n: int,
+                                what: str) -> bool:
     key = ri * n + ci
     order = np.argsort(key, kind="stable")
     dup = np.nonzero(np.diff(key[order]) == 0)[0]
@@ -1108,8 +1155,18 @@ def _assemble(
     k_rows, k_cols = _entries(K, eq_labels)
     m_rows, m_cols = _entries(M, eq_labels)
     all_lab = np.concatenate([k_rows, k_cols, m_rows, m_cols])
-    labels, inv = np.unique(all_lab, axis=0, return_inverse=True)
-    inv = inv.ravel()
+    # One integer key per label (node, DOF): a 1-D unique, far faster than unique(axis=0).
+    node_min = int(all_lab[:, 0].min())
+    span = int(all_lab[:, 1].max()) + 1
+    code = (all_lab[:, 0] - node_min) * span + all_lab[:, 1]
+    keys = np.unique(code)
+    if keys[-1] < 64 * keys.size + 1024:  # compact ids: a look-up table, no sort
+        lut = np.empty(int(keys[-1]) + 1, dtype=np.int64)
+        lut[keys] = np.arange(keys.size)
+        inv = lut[code]
+    else:
+        inv = np.searchsorted(keys, code)
+    labels = np.column_stack([keys // span + node_min, keys % span])
     n = labels.shape[0]
     nk, nm = k_rows.shape[0], m_rows.shape[0]
     kr, kc = inv[:nk], inv[nk:2 * nk]
@@ -1182,11 +1239,12 @@ def _assemble(
     if held:
         notes.append(f"{len(held)} DOF held by *Boundary and absent from the matrices")
 
-    coo_m, coo_k = Mm.tocoo(), Km.tocoo()
     held_lab = np.asarray(held, dtype=np.int64).reshape(-1, 2)
-    k_rows = np.concatenate([labels[coo_k.row], held_lab])
-    k_cols = np.concatenate([labels[coo_k.col], held_lab])
-    k_vals = np.concatenate([coo_k.data, np.full(len(held), 10.0 * CONSTRAINED_DIAGONAL)])
+    if held:  # the held DOF: a penalty diagonal in K, no mass
+        nh = held_lab.shape[0]
+        Km = sp.block_diag([Km, sp.identity(nh) * (10.0 * CONSTRAINED_DIAGONAL)], format="csr")
+        Mm = sp.block_diag([Mm, sp.csr_matrix((nh, nh))], format="csr")
+        labels = np.concatenate([labels, held_lab])
     L = us.length
     materials = {}
     for name, props in inp.materials.items():
@@ -1209,9 +1267,7 @@ def _assemble(
     })
     frames = {nid: f for nid, f in inp.transforms.items()}
     return build_model(
-        M=MatrixTriplets(labels[coo_m.row], labels[coo_m.col], coo_m.data, symmetric=False,
-                         name="M"),
-        K=MatrixTriplets(k_rows, k_cols, k_vals, symmetric=False, name="K"),
+        M=LabelledMatrix(labels, Mm, "M"), K=LabelledMatrix(labels, Km, "K"),
         node_ids=inp.node_ids, coords=inp.coords, frames=frames or None,
         groups=inp.groups(), element_kinds=inp.element_kinds(), metadata=meta, units=units,
         source=f"{K.path.name} + {M.path.name} + {inp.path.name}",
@@ -1335,13 +1391,12 @@ def _mtx_text(A: sp.csr_matrix, dofs: np.ndarray) -> str:
     c = sp.tril(A).tocoo()  # lower triangle in DOF-table order (row ≥ col)
     order = np.lexsort((c.col, c.row))
     r, k, v = c.row[order], c.col[order], c.data[order]
-    rn, rd = dofs[r, 0], dofs[r, 1]
-    cn, cd = dofs[k, 0], dofs[k, 1]
-    return "".join(
-        f"{a},{b}, {e},{f}, {x!r}\n"
-        for a, b, e, f, x in zip(rn.tolist(), rd.tolist(), cn.tolist(), cd.tolist(),
-                                 v.tolist(), strict=True)
-    )
+    # Each DOF's "node,dof" once; then one C-level % over all entries (values as repr: the
+    # shortest text that reads back exactly).
+    lab = np.array([f"{a},{b}" for a, b in np.asarray(dofs).tolist()], dtype=object)
+    flat = np.empty(3 * v.size, dtype=object)
+    flat[0::3], flat[1::3], flat[2::3] = lab[r], lab[k], v.tolist()
+    return ("%s, %s, %r\n" * v.size) % tuple(flat.tolist())
 
 
 def write(model: FEModel, path: str | Path) -> list[Path]:

@@ -46,7 +46,7 @@ from .common import (
     COMPONENT_CODES,
     CONSTRAINED_DIAGONAL,
     UNIT_SYSTEMS,
-    MatrixTriplets,
+    LabelledMatrix,
     _fail,
     _head,
     _head_text,
@@ -54,9 +54,13 @@ from .common import (
     _to_float,
     build_model,
     check_length_unit,
-    full_triplets,
+    count_tokens,
+    format_rows,
+    labelled_matrix,
     matrix_role,
+    numeric_table,
     read_node_table,
+    read_text,
 )
 
 FORMATS: tuple[str, ...] = ("ansys-hbmat", "ansys-full", "ansys-cdb")
@@ -168,7 +172,7 @@ def _read_fixed(
             fast = np.fromstring(text, sep=" ")  # stops at the first token it cannot read
         except ValueError:
             fast = np.zeros(0)
-    if fast.size == n_values and len(text.split()) == n_values:
+    if fast.size == n_values and count_tokens(text.encode("latin-1")) == n_values:
         if not integer:
             return fast
         if np.all(fast == np.round(fast)) and np.abs(fast).max(initial=0) < 2**53:
@@ -327,6 +331,9 @@ def read_hbmat_mapping(path: str | Path) -> np.ndarray:
     """Read an HBMAT ``.mapping`` file (``Matrix Eqn  Node  DOF`` lines) into an (n, 2) array
     of (node id, component 1..6), indexed by equation number − 1."""
     path = Path(path)
+    fast = _hbmat_mapping_fast(path)
+    if fast is not None:
+        return fast
     eqs: list[int] = []
     labels: list[tuple[int, int]] = []
     lines = _read_lines(path)
@@ -365,11 +372,32 @@ def read_hbmat_mapping(path: str | Path) -> np.ndarray:
     return out
 
 
-def _hb_triplets(hb: HBMatrix, labels: np.ndarray, name: str, mapping: Path) -> MatrixTriplets:
+_DOF_TOKEN = re.compile(r"(?<=\s)(UX|UY|UZ|ROTX|ROTY|ROTZ)(?=\s|$)", re.MULTILINE)
+
+
+def _hbmat_mapping_fast(path: Path) -> np.ndarray | None:
+    """`read_hbmat_mapping` by NumPy's C parser for a clean file (a header line, then
+    ``equation node DOF`` lines in equation order with ANSYS' DOF names); None otherwise."""
+    text = read_text(path)
+    first, _, body = text.partition("\n")
+    if not first.strip() or first.split()[0].lstrip("+-").isdigit():
+        return None
+    codes = {"UX": "1", "UY": "2", "UZ": "3", "ROTX": "4", "ROTY": "5", "ROTZ": "6"}
+    arr = numeric_table(_DOF_TOKEN.sub(lambda m: codes[m.group(1)], body), 3, None)
+    if arr is None or not np.all(arr == np.round(arr)):
+        return None
+    out = arr.astype(np.int64)
+    if not np.array_equal(out[:, 0], np.arange(1, out.shape[0] + 1)) or \
+            np.unique(out[:, 1] * 8 + out[:, 2]).size != out.shape[0]:
+        return None
+    return out[:, 1:].copy()
+
+
+def _hb_triplets(hb: HBMatrix, labels: np.ndarray, name: str, mapping: Path) -> LabelledMatrix:
     if labels.shape[0] != hb.shape[0]:
         raise ModelError(f"{hb.path}: {name} has {hb.shape[0]} equations but {mapping} maps "
                          f"{labels.shape[0]}")
-    return full_triplets(hb.rows, hb.cols, hb.values, labels, hb.symmetric, name)
+    return labelled_matrix(hb.rows, hb.cols, hb.values, labels, hb.symmetric, name)
 
 
 def read_hbmat(
@@ -420,30 +448,34 @@ def write_hbmat_matrix(path: str | Path, A: sp.spmatrix, title: str, key: str) -
     per_int = max(1, 80 // w_int)
     per_val = 3
 
-    def card_lines(items: list[str], per: int) -> list[str]:
-        return ["".join(items[i:i + per]) for i in range(0, len(items), per)]
+    def cards(n_items: int, per: int) -> int:
+        return -(-n_items // per)
 
-    ptr_lines = card_lines([f"{v:{w_int}d}" for v in ptr.tolist()], per_int)
-    ind_lines = card_lines([f"{v:{w_int}d}" for v in idx.tolist()], per_int)
-    val_lines = card_lines(_fmt_d(low.data), per_val)
-    tot = len(ptr_lines) + len(ind_lines) + len(val_lines)
+    ptr_text = format_rows(ptr, f"%{w_int}d", per_int)
+    ind_text = format_rows(idx, f"%{w_int}d", per_int)
+    val_text = format_rows(low.data, "%25.16E", per_val).replace("E", "D")
+    n_ptr, n_ind, n_val = cards(ptr.size, per_int), cards(idx.size, per_int), \
+        cards(low.nnz, per_val)
+    tot = n_ptr + n_ind + n_val
     head = [
         f"{title[:72]:<72}{key[:8]:<8}",
-        f"{tot:14d}{len(ptr_lines):14d}{len(ind_lines):14d}{len(val_lines):14d}{0:14d}",
+        f"{tot:14d}{n_ptr:14d}{n_ind:14d}{n_val:14d}{0:14d}",
         f"{'RSA':<3}{'':11}{n:14d}{n:14d}{nnz:14d}{0:14d}",
         f"{f'({per_int}I{w_int})':<16}{f'({per_int}I{w_int})':<16}{f'({per_val}D25.16)':<20}"
         f"{'':<20}",
     ]
-    write_text_atomic(path, "\n".join(head + ptr_lines + ind_lines + val_lines) + "\n")
+    write_text_atomic(path, "\n".join(head) + "\n" + ptr_text + ind_text + val_text)
     return path
 
 
 def write_hbmat_mapping(path: str | Path, dofs: np.ndarray) -> Path:
     """Write an HBMAT ``.mapping`` file for the DOF table (equation i+1 ↔ ``dofs[i]``)."""
-    lines = [" Matrix Eqn   Node   DOF"]
-    lines += [f"{i + 1:11d}{int(n):7d}   {DOF_NAMES[int(c) - 1]}"
-              for i, (n, c) in enumerate(np.asarray(dofs).tolist())]
-    write_text_atomic(path, "\n".join(lines) + "\n")
+    dofs = np.asarray(dofs, dtype=np.int64).reshape(-1, 2)
+    n = dofs.shape[0]
+    names = np.asarray(DOF_NAMES)[dofs[:, 1] - 1].tolist()
+    flat = [v for row in zip(range(1, n + 1), dofs[:, 0].tolist(), names, strict=True)
+            for v in row]
+    write_text_atomic(path, " Matrix Eqn   Node   DOF\n" + ("%11d%7d   %s\n" * n) % tuple(flat))
     return Path(path)
 
 
@@ -1193,8 +1225,8 @@ def read_full(path: str | Path, *, nodes=None, units: str | None = None) -> FEMo
     meta.update({"format": "ansys-full", "files": [str(path)], "ansys_version": fm.version,
                  "ansys_title": fm.title, "full_header": fm.header})
     return build_model(
-        K=full_triplets(kr, kc, kv, fm.dofs, True, "K"),
-        M=full_triplets(mr, mc, mv, fm.dofs, True, "M"),
+        K=labelled_matrix(kr, kc, kv, fm.dofs, True, "K"),
+        M=labelled_matrix(mr, mc, mv, fm.dofs, True, "M"),
         node_ids=nd.node_ids, coords=nd.coords, frames=nd.frames or None, groups=nd.groups,
         element_kinds=nd.element_kinds, units=units, source=str(path), metadata=meta,
     )

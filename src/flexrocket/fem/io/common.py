@@ -20,6 +20,7 @@ from a stored triangle, and telling K from M by a file's name.
 
 from __future__ import annotations
 
+import io
 import re
 import warnings
 from collections.abc import Mapping, Sequence
@@ -88,6 +89,62 @@ class MatrixTriplets:
     values: np.ndarray
     symmetric: bool = True
     name: str = "matrix"
+
+
+@dataclass(frozen=True)
+class LabelledMatrix:
+    """A sparse symmetric matrix over its own DOF labels: ``labels`` (n, 2) of (node id,
+    component 1..6), one per row and column, and ``matrix`` the n × n CSR with both triangles
+    (what a reader with a DOF table builds directly, without expanding the labels per entry).
+    """
+
+    labels: np.ndarray
+    matrix: sp.csr_matrix
+    name: str = "matrix"
+
+
+def labelled_matrix(rows: np.ndarray, cols: np.ndarray, values: np.ndarray, labels: np.ndarray,
+                    symmetric: bool, name: str) -> LabelledMatrix:
+    """The `LabelledMatrix` of 0-based (row, col, value) entries over ``labels``: duplicates
+    summed (as a coordinate file means them), zeros dropped, and a symmetric file's stored
+    triangle mirrored (``symmetric``; the entries must all be on one side, as the readers
+    check)."""
+    n = labels.shape[0]
+    vals = np.asarray(values, dtype=float)
+    if symmetric:  # one triangle (either): its off-diagonal entries written out twice
+        off = rows != cols
+        rows, cols = np.concatenate([rows, cols[off]]), np.concatenate([cols, rows[off]])
+        vals = np.concatenate([vals, vals[off]])
+    A = sp.csr_matrix((vals, (rows, cols)), shape=(n, n))  # duplicates summed
+    A.eliminate_zeros()
+    return LabelledMatrix(labels=np.asarray(labels, dtype=np.int64), matrix=A, name=name)
+
+
+def _aligned(mats: Sequence[LabelledMatrix]) -> tuple[np.ndarray, list[sp.csr_matrix]]:
+    """(sorted label keys of all, each matrix over them): a matrix whose labels are already
+    those keys in order is passed through; the others are permuted (and padded)."""
+    keys = [_label_key(m.labels) for m in mats]
+    if all(np.array_equal(k, keys[0]) for k in keys[1:]) and bool(np.all(np.diff(keys[0]) > 0)):
+        return keys[0], [m.matrix for m in mats]
+    union = np.unique(np.concatenate(keys))
+    out = []
+    for m, k in zip(mats, keys, strict=True):
+        if np.array_equal(k, union):
+            out.append(m.matrix)
+            continue
+        pos = np.searchsorted(union, k)
+        coo = m.matrix.tocoo()
+        out.append(sp.csr_matrix((coo.data, (pos[coo.row], pos[coo.col])),
+                                 shape=(union.size, union.size)))
+    return union, out
+
+
+def _scaled(A: sp.csr_matrix, d: np.ndarray, factor: float) -> sp.csr_matrix:
+    """factor · diag(d) A diag(d) (CSR, in place on a copy of the data)."""
+    A = A.tocsr(copy=True)
+    rows = np.repeat(np.arange(A.shape[0]), np.diff(A.indptr))
+    A.data *= factor * d[rows] * d[A.indices]
+    return A
 
 
 def _label_key(labels: np.ndarray) -> np.ndarray:
@@ -161,8 +218,8 @@ def rotation_to_basic(labels: np.ndarray, frames: Mapping[int, np.ndarray]) -> s
 
 def build_model(
     *,
-    M: MatrixTriplets,
-    K: MatrixTriplets,
+    M: MatrixTriplets | LabelledMatrix,
+    K: MatrixTriplets | LabelledMatrix,
     node_ids: np.ndarray,
     coords: np.ndarray,
     frames: Mapping[int, np.ndarray] | None = None,
@@ -179,10 +236,21 @@ def build_model(
     matrix whose columns are that node's displacement axes in basic components.
     """
     us = unit_system(units)
-    labels = np.unique(
-        np.concatenate([_label_key(M.rows), _label_key(M.cols), _label_key(K.rows),
-                        _label_key(K.cols)])
-    )
+    if isinstance(M, LabelledMatrix) and isinstance(K, LabelledMatrix):
+        labels, (Mm, Km) = _aligned([M, K])
+        # A DOF without a single entry in either matrix is not part of the model (as with
+        # triplets, whose labels come from the entries).
+        used = (np.diff(Mm.indptr) > 0) | (np.diff(Km.indptr) > 0)
+        if not used.all():
+            keep = np.nonzero(used)[0]
+            labels, Mm, Km = labels[keep], Mm[keep][:, keep], Km[keep][:, keep]
+    else:
+        labels = np.unique(
+            np.concatenate([_label_key(M.rows), _label_key(M.cols), _label_key(K.rows),
+                            _label_key(K.cols)])
+        )
+        Mm = _to_matrix(M, labels, source)
+        Km = _to_matrix(K, labels, source)
     dofs = np.column_stack([labels // 8, labels % 8])
     node_ids = np.asarray(node_ids, dtype=np.int64)
     missing = np.setdiff1d(dofs[:, 0], node_ids)
@@ -191,8 +259,6 @@ def build_model(
             f"{source}: the matrices have DOF on node(s) {missing[:8].tolist()} that have no "
             "coordinates"
         )
-    Mm = _to_matrix(M, labels, source)
-    Km = _to_matrix(K, labels, source)
 
     meta = dict(metadata or {})
     meta.setdefault("source", source)
@@ -214,11 +280,11 @@ def build_model(
         Km = (T @ Km @ T.T).tocsr()
 
     # 3. units: SI entry = entry × F·L / (s_i s_j), s = L for translations, 1 for rotations.
-    s = np.where(dofs[:, 1] <= 3, us.length, 1.0)
-    inv = sp.diags(1.0 / s)
     energy = us.force * us.length
-    Km = (energy * (inv @ Km @ inv)).tocsr()
-    Mm = (energy * us.time**2 * (inv @ Mm @ inv)).tocsr()
+    if (us.length, energy, us.time) != (1.0, 1.0, 1.0):
+        inv = 1.0 / np.where(dofs[:, 1] <= 3, us.length, 1.0)
+        Km = _scaled(Km, inv, energy)
+        Mm = _scaled(Mm, inv, energy * us.time**2)
     xyz = np.asarray(coords, dtype=float) * us.length
 
     # 4. massless DOF.
@@ -287,6 +353,103 @@ def _read_lines(path: Path) -> list[str]:
     except UnicodeDecodeError:
         text = raw.decode("latin-1")
     return text.splitlines()
+
+
+def read_text(path: Path) -> str:
+    """The file's text (UTF-8, else Latin-1), as `_read_lines` decodes it."""
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise ModelError(f"{path}: cannot read ({exc.strerror or exc})") from exc
+    if b"\x00" in raw[:_SNIFF_BYTES]:
+        raise ModelError(f"{path}: binary data where a text file was expected")
+    try:
+        return raw.decode("utf-8-sig")
+    except UnicodeDecodeError:
+        return raw.decode("latin-1")
+
+
+def count_tokens(text: bytes) -> int:
+    """The number of white-space separated tokens in ``text`` (vectorized: no token list)."""
+    b = np.frombuffer(text, dtype=np.uint8)
+    if not b.size:
+        return 0
+    word = b > 32
+    return int(np.count_nonzero(word[1:] & ~word[:-1])) + int(word[0])
+
+
+def format_rows(values, item: str, per_line: int) -> str:
+    """Lines of ``per_line`` values each (the last one shorter), every value formatted by
+    the printf-style ``item`` (``"%25.16E"``, ``"%8d"``): one C-level ``%`` over the whole
+    array instead of a Python call per value."""
+    vals = np.asarray(values).tolist()
+    full, rest = divmod(len(vals), per_line)
+    fmt = (item * per_line + "\n") * full + (item * rest + "\n" if rest else "")
+    return fmt % tuple(vals)
+
+
+def tokens_per_line(body: bytes) -> np.ndarray:
+    """The number of white-space separated tokens on each ``\\n``-ended line of ``body``
+    (vectorized over the token starts and line ends, not over every byte)."""
+    b = np.frombuffer(body, dtype=np.uint8)
+    n_lines = int(np.count_nonzero(b == 10)) + int(not body.endswith(b"\n"))
+    if not b.size:
+        return np.zeros(n_lines, dtype=np.int64)
+    word = b > 32
+    starts = np.flatnonzero(word[1:] & ~word[:-1]) + 1
+    if word[0]:
+        starts = np.concatenate([[0], starts])
+    ends = np.flatnonzero(b == 10)
+    return np.bincount(np.searchsorted(ends, starts), minlength=n_lines)
+
+
+def split_header(text: str, delim_of=None) -> tuple[str, str | None, str | None]:
+    """(body, delimiter, header line or None) of a table's text: its first line that is
+    neither blank nor a comment (``#``, ``!``, ``%``) sets the delimiter (tab, semicolon,
+    comma or white space; ``delim_of`` overrides the choice) and is a header when its first
+    field is not a number; the body is everything after it (or from it)."""
+    pos = 0
+    while pos < len(text):
+        end = text.find("\n", pos)
+        end = len(text) if end < 0 else end
+        line = text[pos:end]
+        s = line.strip()
+        if s and s[0] not in "#!%":
+            delim = delim_of(line) if delim_of else (
+                "," if "," in line else ("\t" if "\t" in line else (";" if ";" in line
+                                                                     else None)))
+            first = _split_fields(line, delim)[0]
+            if _is_number(first):
+                return text[pos:], delim, None
+            return text[end + 1:], delim, line
+        pos = end + 1
+    return "", None, None
+
+
+def numeric_table(body: str, ncols: int, delim: str | None,
+                  source: Path | None = None) -> np.ndarray | None:
+    """The rows of a clean numeric table body — ``ncols`` numbers on every line, separated by
+    ``delim`` (None: white space), no blank or comment lines — as an (n, ncols) float array
+    by NumPy's C reader (`numpy.loadtxt`, which checks the column count of every row); None
+    when the body is anything else, so that the careful line-by-line parser names the fault
+    (a Fortran ``D`` exponent, a decimal comma, a missing field, ``nan`` …). ``source``: the
+    file whose whole text ``body`` is, which NumPy then reads itself (no in-memory copy).
+    """
+    if source is None:
+        body = body.strip("\r\n")
+    if not body.strip() or "\n\n" in body.strip("\r\n") or "\n\r\n" in body:
+        return None
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")  # an empty input warns: not a table
+            arr = np.loadtxt(io.StringIO(body) if source is None else source,
+                             delimiter=delim, dtype=float, ndmin=2, comments=None,
+                             encoding="latin-1")
+    except (ValueError, UserWarning):
+        return None
+    if arr.shape[1] != ncols or not np.all(np.isfinite(arr)):
+        return None
+    return arr
 
 
 def _head(path: Path, n: int = _SNIFF_BYTES) -> bytes:
@@ -388,6 +551,9 @@ def read_node_table(path: str | Path) -> NodeTable:
     The first column is the node id, the next three x, y, z; further columns are ignored.
     """
     path = Path(path)
+    fast = _node_table_fast(path)
+    if fast is not None:
+        return fast
     lines = _read_lines(path)
     rows: list[tuple[int, list[str]]] = []
     header: list[str] | None = None
@@ -428,14 +594,34 @@ def read_node_table(path: str | Path) -> NodeTable:
         dup = int(uniq[counts > 1][0])
         again = [k for (k, f) in rows if int(f[0]) == dup][1]
         raise _fail(path, again, f"node {dup} is listed twice")
-    unit = None
+    return NodeTable(path=path, node_ids=ids, coords=xyz, length_unit=_header_unit(header))
+
+
+def _header_unit(header: Sequence[str] | None) -> str | None:
     if header is not None:
         for h in header[1:4]:
             m = _UNIT_RE.search(h)
             if m:
-                unit = m.group(1).lower()
-                break
-    return NodeTable(path=path, node_ids=ids, coords=xyz, length_unit=unit)
+                return m.group(1).lower()
+    return None
+
+
+def _node_table_fast(path: Path) -> NodeTable | None:
+    """`read_node_table` by NumPy's C parser for a clean table of exactly four columns with
+    unique integer ids; None for anything else (the careful parser reads it)."""
+    body, delim, header = split_header(read_text(path),
+                                       lambda ln: _pick_delimiter(ln)[0])
+    if delim is None and header is None and "," in body.split("\n", 1)[0]:
+        return None  # "1 0,15 0,2 0,3": decimal commas
+    arr = numeric_table(body, 4, delim)
+    if arr is None:
+        return None
+    ids = arr[:, 0]
+    if not np.all(ids == np.round(ids)) or np.unique(ids).size != ids.size:
+        return None
+    return NodeTable(path=path, node_ids=ids.astype(np.int64), coords=arr[:, 1:4].copy(),
+                     length_unit=_header_unit(None if header is None
+                                              else _split_fields(header, delim)))
 
 
 def check_length_unit(path: Path, unit: str | None, units: str | None) -> None:

@@ -27,7 +27,6 @@ the line and the field.
 
 from __future__ import annotations
 
-import io
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -36,13 +35,14 @@ from pathlib import Path
 import numpy as np
 import scipy.sparse as sp
 
-from ...atomic import write_text_atomic
+from ...atomic import atomic_path, write_text_atomic
 from ...errors import ModelError
 from ..model import FEModel
 from .ansys import load_nodes
 from .ansys import sniff as ansys_sniff
 from .common import (
-    MatrixTriplets,
+    _SNIFF_BYTES,
+    LabelledMatrix,
     NodeTable,
     _fail,
     _head_text,
@@ -51,9 +51,13 @@ from .common import (
     _to_float,
     build_model,
     component_code,
-    full_triplets,
+    labelled_matrix,
     matrix_role,
+    numeric_table,
     read_node_table,
+    read_text,
+    split_header,
+    tokens_per_line,
 )
 
 FORMATS: tuple[str, ...] = ("matrix-market", "ansys-mmf")
@@ -113,12 +117,112 @@ def _mm_banner(line: str, path: Path) -> tuple[str, str, str]:
 
 
 def read_mm(path: str | Path) -> MMFile:
-    """Read a Matrix Market file (our own parser, so every error names its line).
+    """Read a Matrix Market file: SciPy's fast_matrix_market (C++) for a clean coordinate
+    body, and our own parser, which names the line of every fault, for anything else
+    (`_fmm_coordinate` says what "clean" is).
 
     The size line's counts are checked against the entries read: a truncated file is an error,
     never a smaller matrix.
     """
     path = Path(path)
+    fast = _fmm_coordinate(path)
+    if fast is not None:
+        return fast
+    return _read_mm_careful(path)
+
+
+# Bytes a clean numeric coordinate body may hold: anything else (a comment, a Fortran 'D'
+# exponent, a decimal comma, 'nan') sends the file to the careful parser.
+_CLEAN_BODY = b"0123456789.+-eE \t\r\n"
+
+
+def _fmm_coordinate(path: Path) -> MMFile | None:
+    """A ``coordinate`` ``real``/``integer`` file read by fast_matrix_market, or None when
+    the file is not plainly well-formed: its header must pass our checks, its body hold only
+    numbers and white space, exactly three tokens per entry on the size line's count of
+    lines, finite values and (symmetric) one triangle. fast_matrix_market alone would read
+    ``1.5D+03`` as 1.5 and drop a fourth field, so those are ruled out first."""
+    try:
+        from scipy.io._fast_matrix_market import _get_read_cursor, _read_body_coo
+    except ImportError:  # another SciPy: the careful parser reads everything
+        return None
+    try:
+        raw = path.read_bytes()
+    except OSError:
+        return None
+    if b"\x00" in raw[:_SNIFF_BYTES]:
+        return None
+    # Header: the banner, comments and the size line (our checks and messages).
+    pos, comments, size_line = 0, [], None
+    banner = None
+    while pos < len(raw):
+        end = raw.find(b"\n", pos)
+        end = len(raw) if end < 0 else end
+        line = raw[pos:end].decode("latin-1")
+        pos = end + 1
+        if banner is None:
+            banner = line
+            continue
+        if not line.strip() or line.lstrip().startswith("%"):
+            if line.lstrip().startswith("%"):
+                comments.append(line.lstrip()[1:].strip())
+            continue
+        size_line = line
+        break
+    if banner is None or size_line is None:
+        return None
+    try:
+        layout, fld, sym = _mm_banner(banner, path)
+    except ModelError:
+        return None
+    tok = size_line.split()
+    if layout != "coordinate" or fld not in ("real", "integer") or len(tok) != 3 or \
+            not all(t.isdigit() for t in tok):
+        return None
+    nr, nc, nnz = (int(t) for t in tok)
+    if sym == "symmetric" and nr != nc:
+        return None
+    # The body, without copying it: any byte outside the clean set, then the counts.
+    if len(raw.translate(None, _CLEAN_BODY)) != len(raw[:pos].translate(None, _CLEAN_BODY)) \
+            or nnz == 0:
+        return None
+    # Single-spaced: exactly 2·nnz spaces leave no room for a fourth token on any line once
+    # every entry holds three (fast_matrix_market refuses fewer, and more lines or fewer
+    # than nnz); blank lines are harmless.
+    single = (raw.count(b" ", pos) == 2 * nnz and raw.find(b"\t", pos) < 0
+              and raw.find(b"\r", pos) < 0)
+    if not single:
+        counts = tokens_per_line(raw[pos:])
+        if np.count_nonzero(counts) != nnz or not np.all((counts == 3) | (counts == 0)):
+            return None
+    try:
+        cursor, stream = _get_read_cursor(str(path))
+        try:
+            (vals, (rows, cols)), shape = _read_body_coo(cursor, generalize_symmetry=False)
+        finally:
+            if stream is not None:
+                stream.close()
+    except (ValueError, RuntimeError, OverflowError):
+        return None
+    if tuple(shape) != (nr, nc) or vals.size != nnz or (fld == "real" and
+                                                          not np.all(np.isfinite(vals))):
+        return None
+    rows, cols = rows.astype(np.int64), cols.astype(np.int64)
+    if rows.size and (rows.min() < 0 or rows.max() >= nr or cols.min() < 0 or cols.max() >= nc):
+        return None
+    if sym == "symmetric":
+        upper = rows < cols
+        if upper.any():
+            if (rows > cols).any():
+                return None  # mixed triangles: the careful parser says which entry
+            rows, cols = cols, rows
+    return MMFile(path=path, shape=(nr, nc), rows=rows, cols=cols,
+                  values=vals.astype(float) if fld == "real" else vals.astype(np.int64),
+                  layout=layout, field=fld, symmetry=sym, comments=tuple(comments))
+
+
+def _read_mm_careful(path: Path) -> MMFile:
+    """`read_mm` by our own parser: every fault named by its line."""
     lines = _read_lines(path)
     if not lines:
         raise _fail(path, None, "empty file")
@@ -277,19 +381,16 @@ def _floats(tokens: list[str], body, path: Path, what: str) -> np.ndarray:
 
 def write_mm(path: str | Path, A: sp.spmatrix, comments: Sequence[str] = ()) -> Path:
     """Write a symmetric matrix as ``coordinate real symmetric`` (lower triangle, 1-based,
-    17 significant digits: exact round trip), atomically."""
+    column by column, each value in the shortest form that reads back exactly), atomically —
+    by SciPy's fast_matrix_market."""
+    from scipy.io import mmwrite
+
     path = Path(path)
-    low = sp.tril(sp.csr_matrix(A)).tocoo()
-    order = np.lexsort((low.row, low.col))  # column by column, as ANSYS and scipy write
-    buf = io.StringIO()
-    buf.write("%%MatrixMarket matrix coordinate real symmetric\n")
-    for c in comments:
-        buf.write(f"% {c}\n")
-    buf.write(f"{A.shape[0]} {A.shape[1]} {low.nnz}\n")
-    if low.nnz:
-        np.savetxt(buf, np.column_stack([low.row[order] + 1, low.col[order] + 1,
-                                         low.data[order]]), fmt=("%d", "%d", "%.17g"))
-    write_text_atomic(path, buf.getvalue())
+    low = sp.tril(sp.csr_matrix(A)).tocsc()  # column by column, as ANSYS and scipy write
+    low.sort_indices()
+    with atomic_path(path) as tmp:
+        mmwrite(tmp, low, comment="\n".join(f" {c}" for c in comments), field="real",
+                symmetry="symmetric")
     return path
 
 
@@ -301,6 +402,14 @@ def read_dof_table(path: str | Path) -> np.ndarray:
     Returns an (n, 2) int array of (node id, component).
     """
     path = Path(path)
+    body, delim, _ = split_header(read_text(path))
+    arr = numeric_table(body, 2, delim)
+    if arr is not None and np.all(arr == np.round(arr)):
+        out = arr.astype(np.int64)
+        comp = out[:, 1]
+        if np.all((comp >= 1) & (comp <= 6)) and \
+                np.unique(out[:, 0] * 8 + comp).size == out.shape[0]:
+            return out
     lines = _read_lines(path)
     out: list[tuple[int, int]] = []
     seen: dict[tuple[int, int], int] = {}
@@ -383,7 +492,7 @@ def labels_from_mapping_vector(mapping: MMFile, n_rows: int) -> np.ndarray:
     return np.column_stack([np.repeat(nodes, k), np.tile(np.arange(1, k + 1), nodes.size)])
 
 
-def _triplets(mm: MMFile, labels: np.ndarray, name: str) -> MatrixTriplets:
+def _triplets(mm: MMFile, labels: np.ndarray, name: str) -> LabelledMatrix:
     n = mm.shape[0]
     if mm.shape[0] != mm.shape[1]:
         raise ModelError(f"{mm.path}: {name} must be square, it is {mm.shape[0]}×{mm.shape[1]}")
@@ -392,7 +501,7 @@ def _triplets(mm: MMFile, labels: np.ndarray, name: str) -> MatrixTriplets:
                          f"{labels.shape[0]} DOF")
     if mm.field == "pattern":
         raise ModelError(f"{mm.path}: {name} is a 'pattern' matrix (no values)")
-    return full_triplets(mm.rows, mm.cols, mm.values, labels, mm.symmetry == "symmetric", name)
+    return labelled_matrix(mm.rows, mm.cols, mm.values, labels, mm.symmetry == "symmetric", name)
 
 
 # ----------------------------------------------------------------------------- element tables
