@@ -64,6 +64,7 @@ from .common import (
     LabelledMatrix,
     build_model,
     numeric_table,
+    unique_ints,
     unit_system,
 )
 
@@ -1159,7 +1160,7 @@ def _assemble(
     node_min = int(all_lab[:, 0].min())
     span = int(all_lab[:, 1].max()) + 1
     code = (all_lab[:, 0] - node_min) * span + all_lab[:, 1]
-    keys = np.unique(code)
+    keys = unique_ints(code)
     if keys[-1] < 64 * keys.size + 1024:  # compact ids: a look-up table, no sort
         lut = np.empty(int(keys[-1]) + 1, dtype=np.int64)
         lut[keys] = np.arange(keys.size)

@@ -52,6 +52,7 @@ from .common import (
     _head_text,
     _read_lines,
     _to_float,
+    all_distinct,
     build_model,
     check_length_unit,
     count_tokens,
@@ -388,7 +389,7 @@ def _hbmat_mapping_fast(path: Path) -> np.ndarray | None:
         return None
     out = arr.astype(np.int64)
     if not np.array_equal(out[:, 0], np.arange(1, out.shape[0] + 1)) or \
-            np.unique(out[:, 1] * 8 + out[:, 2]).size != out.shape[0]:
+            not all_distinct(out[:, 1] * 8 + out[:, 2]):
         return None
     return out[:, 1:].copy()
 
@@ -1171,7 +1172,7 @@ def _full_matrix(f: _Words, ptr: int, neqn: int, nterm: int, name: str) -> sp.cs
         raise ModelError(f"{f.path}: {name} has a row index outside 1..{neqn}")
     lo, hi = np.maximum(r, c), np.minimum(r, c)
     A = sp.coo_matrix((v, (lo, hi)), shape=(neqn, neqn)).tocsr()
-    if np.unique(lo * neqn + hi).size != lo.size:
+    if not all_distinct(lo * neqn + hi):
         raise ModelError(f"{f.path}: {name} stores an entry twice (both triangles?)")
     return (A + sp.tril(A, -1).T).tocsr()
 

@@ -91,6 +91,21 @@ class MatrixTriplets:
     name: str = "matrix"
 
 
+def unique_ints(a: np.ndarray) -> np.ndarray:
+    """Sorted unique values of an integer array, by a sort (NumPy 2's hash-based
+    ``np.unique`` is many times slower on millions of distinct integers)."""
+    s = np.sort(np.asarray(a).ravel())
+    if s.size:
+        s = s[np.concatenate([[True], s[1:] != s[:-1]])]
+    return s
+
+
+def all_distinct(a: np.ndarray) -> bool:
+    """True if no value of the integer array repeats (a sort, no hash)."""
+    s = np.sort(np.asarray(a).ravel())
+    return not bool(np.any(s[1:] == s[:-1]))
+
+
 @dataclass(frozen=True)
 class LabelledMatrix:
     """A sparse symmetric matrix over its own DOF labels: ``labels`` (n, 2) of (node id,
@@ -126,7 +141,7 @@ def _aligned(mats: Sequence[LabelledMatrix]) -> tuple[np.ndarray, list[sp.csr_ma
     keys = [_label_key(m.labels) for m in mats]
     if all(np.array_equal(k, keys[0]) for k in keys[1:]) and bool(np.all(np.diff(keys[0]) > 0)):
         return keys[0], [m.matrix for m in mats]
-    union = np.unique(np.concatenate(keys))
+    union = unique_ints(np.concatenate(keys))
     out = []
     for m, k in zip(mats, keys, strict=True):
         if np.array_equal(k, union):
@@ -245,7 +260,7 @@ def build_model(
             keep = np.nonzero(used)[0]
             labels, Mm, Km = labels[keep], Mm[keep][:, keep], Km[keep][:, keep]
     else:
-        labels = np.unique(
+        labels = unique_ints(
             np.concatenate([_label_key(M.rows), _label_key(M.cols), _label_key(K.rows),
                             _label_key(K.cols)])
         )
@@ -617,7 +632,7 @@ def _node_table_fast(path: Path) -> NodeTable | None:
     if arr is None:
         return None
     ids = arr[:, 0]
-    if not np.all(ids == np.round(ids)) or np.unique(ids).size != ids.size:
+    if not np.all(ids == np.round(ids)) or not all_distinct(ids.astype(np.int64)):
         return None
     return NodeTable(path=path, node_ids=ids.astype(np.int64), coords=arr[:, 1:4].copy(),
                      length_unit=_header_unit(None if header is None

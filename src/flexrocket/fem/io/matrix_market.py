@@ -49,6 +49,7 @@ from .common import (
     _read_lines,
     _split_fields,
     _to_float,
+    all_distinct,
     build_model,
     component_code,
     labelled_matrix,
@@ -408,7 +409,7 @@ def read_dof_table(path: str | Path) -> np.ndarray:
         out = arr.astype(np.int64)
         comp = out[:, 1]
         if np.all((comp >= 1) & (comp <= 6)) and \
-                np.unique(out[:, 0] * 8 + comp).size == out.shape[0]:
+                all_distinct(out[:, 0] * 8 + comp):
             return out
     lines = _read_lines(path)
     out: list[tuple[int, int]] = []

@@ -41,6 +41,7 @@ import re
 import warnings
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -50,7 +51,7 @@ from ...atomic import atomic_path
 from ...errors import ModelError
 from ..model import FEModel
 from . import op4
-from .common import MatrixTriplets
+from .common import MatrixTriplets, all_distinct
 from .nastran_bulk import (
     BASIC,
     MAX_INCLUDE_DEPTH,
@@ -61,14 +62,14 @@ from .nastran_bulk import (
     _Deck,
     _fast_real,
     _keys,
-    _large_card,
     _read_text,
-    _real16,
     _unique_labels,
+    cards_of,
     model_from_bulk,
     parse_real,
     pick_matrices,
     read_bdf_grids,
+    real16_array,
     sniff,
     write_bdf,
 )
@@ -102,12 +103,12 @@ class DMIGMatrix:
     def is_complex(self) -> bool:
         return self.tin in (3, 4)
 
-    @property
+    @cached_property
     def labels(self) -> np.ndarray:
         """Sorted unique (grid, component) labels of rows and columns (square forms)."""
         return _unique_labels(np.concatenate([self.rows, self.cols]))
 
-    @property
+    @cached_property
     def column_labels(self) -> np.ndarray:
         return _unique_labels(self.cols)
 
@@ -197,6 +198,26 @@ class DMIGMatrix:
         )
 
 
+def _dmig_header(card: Card, name: str, heads: dict) -> None:
+    """Record the header card of DMIG ``name`` in ``heads`` (its form, types and NCOL)."""
+    if name in heads:
+        raise ModelError(
+            f"{card.file} line {card.line}: DMIG {name}: second header card (the "
+            f"first is on line {heads[name]['line']})"
+        )
+    ifo = card.integer(3, "IFO")
+    if ifo not in (1, 2, 6, 9):
+        raise card.error(3, "IFO", "form 1, 2, 6 or 9")
+    tin = card.integer(4, "TIN")
+    if tin not in (1, 2, 3, 4):
+        raise card.error(4, "TIN", "type 1-4")
+    heads[name] = dict(
+        line=card.line, form=ifo, tin=tin, tout=card.integer(5, "TOUT", 0),
+        polar=card.integer(6, "POLAR", 0), ncol=card.integer(8, "NCOL", 0),
+        g=[], c=[], gj=[], cj=[], a=[], b=[], lines=[], columns=0,
+    )
+
+
 def _dmig_from_cards(cards: Iterator[Card], names: set[str] | None, source: str
                      ) -> dict[str, DMIGMatrix]:
     heads: dict[str, dict] = {}
@@ -209,22 +230,7 @@ def _dmig_from_cards(cards: Iterator[Card], names: set[str] | None, source: str
         if names is not None and name not in names:
             continue
         if card.raw(2) == "0":  # header card
-            if name in heads:
-                raise ModelError(
-                    f"{card.file} line {card.line}: DMIG {name}: second header card (the "
-                    f"first is on line {heads[name]['line']})"
-                )
-            ifo = card.integer(3, "IFO")
-            if ifo not in (1, 2, 6, 9):
-                raise card.error(3, "IFO", "form 1, 2, 6 or 9")
-            tin = card.integer(4, "TIN")
-            if tin not in (1, 2, 3, 4):
-                raise card.error(4, "TIN", "type 1-4")
-            heads[name] = dict(
-                line=card.line, form=ifo, tin=tin, tout=card.integer(5, "TOUT", 0),
-                polar=card.integer(6, "POLAR", 0), ncol=card.integer(8, "NCOL", 0),
-                g=[], c=[], gj=[], cj=[], a=[], b=[], lines=[], columns=0,
-            )
+            _dmig_header(card, name, heads)
             continue
         h = heads.get(name)
         if h is None:
@@ -279,6 +285,11 @@ def _dmig_from_cards(cards: Iterator[Card], names: set[str] | None, source: str
         h["gj"].extend([gj] * n_entries)
         h["cj"].extend([cj] * n_entries)
 
+    return _dmig_matrices(heads, source)
+
+
+def _dmig_matrices(heads: dict, source: str) -> dict[str, DMIGMatrix]:
+    """The `DMIGMatrix` of each header with its entries (lists or arrays), checked."""
     out: dict[str, DMIGMatrix] = {}
     for name, h in heads.items():
         rows = np.column_stack([np.asarray(h["g"], dtype=np.int64),
@@ -305,6 +316,14 @@ def _dmig_from_cards(cards: Iterator[Card], names: set[str] | None, source: str
 def _check_duplicates(name, rows, cols, lines, source) -> None:
     if rows.shape[0] < 2:
         return
+    # One integer key per (row, column) label pair: unique by hash, no sort, when all fit.
+    lo = min(int(rows[:, 0].min()), int(cols[:, 0].min()))
+    span = max(int(rows[:, 0].max()), int(cols[:, 0].max())) - lo + 1
+    if span * 7 < 2**31:
+        key = ((rows[:, 0] - lo) * 7 + rows[:, 1]) * (span * 7) + (cols[:, 0] - lo) * 7 \
+            + cols[:, 1]
+        if all_distinct(key):
+            return
     order = np.lexsort((cols[:, 1], cols[:, 0], rows[:, 1], rows[:, 0]))
     r, c = rows[order], cols[order]
     same = np.all(r[1:] == r[:-1], axis=1) & np.all(c[1:] == c[:-1], axis=1)
@@ -347,16 +366,169 @@ def _check_columns(m: DMIGMatrix) -> None:
 
 
 def read_dmig(path: str | Path, names: Sequence[str] | None = None) -> dict[str, DMIGMatrix]:
-    """All DMIG matrices of ``path`` (punch or bulk data), or only those in ``names``."""
+    """All DMIG matrices of ``path`` (punch or bulk data), or only those in ``names``.
+
+    A clean large-field punch (`_dmig_fast`) is parsed as arrays; anything else, card by
+    card (which names the line and field of any fault)."""
     path = Path(path)
     wanted = None if names is None else {n.upper() for n in names}
-    deck = _Deck(path)
-    mats = _dmig_from_cards(deck.cards(), wanted, path.name)
+    mats = _dmig_fast(path, wanted)
+    if mats is None:
+        mats = _dmig_from_cards(_Deck(path).cards(), wanted, path.name)
     if wanted is not None:
         missing = sorted(wanted - set(mats))
         if missing:
             raise ModelError(f"{path.name}: no DMIG matrix {', '.join(missing)} in the file")
     return mats
+
+
+def _fortran_reals(fields: np.ndarray) -> np.ndarray:
+    """Floats of fixed-width byte fields with ``E``, ``D`` or ``d`` exponents (NumPy's C
+    conversion; ValueError for anything else, e.g. Nastran's ``1.5+3``)."""
+    b = np.ascontiguousarray(fields).copy()
+    u = b.view(np.uint8)
+    u[(u == ord("D")) | (u == ord("d"))] = ord("E")
+    return b.astype(float)
+
+
+_LINE_WIDTH = 80  # a bulk-data line: 72 data columns and an optional continuation field
+
+
+def _dmig_fast(path: Path, names: set[str] | None) -> dict[str, DMIGMatrix] | None:
+    """The DMIG matrices of a clean punch file, parsed as arrays: every line blank, a ``$``
+    comment, a ``DMIG`` card start or a ``*`` continuation; the column cards large-field
+    (``DMIG*``, as Nastran punches and flexrocket writes them: name, GJ, CJ on the first line,
+    one entry GI, CI, A, B per continuation line); reals with ``E``/``D`` exponents; no tabs,
+    commas, INCLUDEs or inline comments. Header cards are parsed card by card. None for
+    anything else — and for any fault, which the careful reader then names."""
+    try:
+        raw = path.read_bytes()
+    except OSError:
+        return None
+    if not raw.endswith(b"\n") or b"\r" in raw or b"\x00" in raw:
+        return None
+    lines = raw.split(b"\n")[:-1]
+    if not lines:
+        return None
+    length = np.fromiter(map(len, lines), dtype=np.int64, count=len(lines))
+    if length.max() > _LINE_WIDTH:
+        return None
+    a = np.array(lines, dtype=f"S{_LINE_WIDTH}").view(np.uint8).reshape(len(lines),
+                                                                         _LINE_WIDTH)
+    lineno = np.arange(1, len(lines) + 1)
+    c0 = a[:, 0]
+    comment = c0 == ord("$")
+    blank = length == 0
+    cont = c0 == ord("*")
+    start = np.all(a[:, :4] == np.frombuffer(b"DMIG", np.uint8), axis=1)
+    large = start & (a[:, 4] == ord("*"))
+    if not np.all(comment | blank | cont | start):
+        return None
+    # An inline comment, a free-field comma or a tab outside the comment lines: the careful
+    # reader (each occurrence is looked at; a clean punch has them in comments only).
+    for ch in (b"$", b",", b"\t"):
+        pos = raw.find(ch)
+        while pos >= 0:
+            if raw[raw.rfind(b"\n", 0, pos) + 1] != ord("$"):
+                return None
+            pos = raw.find(ch, raw.find(b"\n", pos) + 1)
+    data = ~(comment | blank)
+    rows_i = np.flatnonzero(data)
+    card = np.cumsum(start[rows_i]) - 1  # the card each data line belongs to
+    if card[0] < 0:
+        return None  # a continuation before any card
+    starts = rows_i[start[rows_i]]
+
+    def field(lines_idx, k):  # field k (1..4) of large-field lines: columns 8+16(k−1)…
+        return a[lines_idx, 8 + 16 * (k - 1):8 + 16 * k].copy().view("S16").ravel()
+
+    def field8(lines_idx, k):  # field k (1..8) of small-field lines
+        return a[lines_idx, 8 * k:8 * k + 8].copy().view("S8").ravel()
+
+    # Names and GJ of every card: a header card has GJ = 0.
+    name = np.where(large[starts][:, None], field(starts, 1)[:, None], field8(starts, 1)[:, None]
+                    ).ravel()
+    gj_text = np.where(large[starts][:, None], field(starts, 2)[:, None],
+                       field8(starts, 2)[:, None]).ravel()
+    names_s = np.char.upper(np.char.strip(name.astype("U16")))
+    gj_s = np.char.strip(gj_text.astype("U16"))
+    is_head = gj_s == "0"
+    heads: dict = {}
+    fname = path.name
+    for k in np.flatnonzero(is_head):
+        if names is not None and names_s[k] not in names:
+            continue
+        text = [(lines[i].decode("latin-1"), int(i) + 1, fname)
+                for i in rows_i[card == k]]
+        (hc,) = list(cards_of(iter(text)))
+        try:
+            _dmig_header(hc, str(names_s[k]), heads)
+        except ModelError:
+            return None
+    col = np.flatnonzero(~is_head)
+    if names is not None:
+        col = col[np.isin(names_s[col], list(names))]
+    if not np.all(large[starts[col]]) or not set(names_s[col]) <= set(heads):
+        return None
+    for nm in set(names_s[col]):
+        first = starts[col[names_s[col] == nm]].min()
+        if first < starts[np.flatnonzero(is_head & (names_s == nm))].min():
+            return None  # a column card before its header
+    if col.size == 0:
+        return _dmig_matrices(heads, fname) if heads else None
+    try:
+        gj = gj_s[col].astype(np.int64)
+        cj_s = np.char.strip(field(starts[col], 3).astype("U16"))
+        cj = np.where(cj_s == "", "0", cj_s).astype(np.int64)
+    except ValueError:
+        return None
+    if np.any((cj < 0) | (cj > 6)):
+        return None
+    # Entry lines: the continuation lines of the column cards, one entry each.
+    in_col = np.zeros(starts.size, dtype=bool)
+    in_col[col] = True
+    ent = rows_i[cont[rows_i] & in_col[card]]
+    ent_card = card[cont[rows_i] & in_col[card]]
+    keep = length[ent] > 8  # a bare "*" line is an empty entry slot
+    ent, ent_card = ent[keep], ent_card[keep]
+    # The four 16-column fields of every entry line in one gather: (n, 4, 16) bytes.
+    ef = a[ent, 8:72].reshape(ent.size, 4, 16)
+    keep = np.ones(ent.size, dtype=bool)
+    ci_b = ef[:, 1].copy()
+    ci_b[np.all(ci_b == 32, axis=1), 0] = ord("0")  # a blank CI is component 0
+    f1, f2, f3, f4 = (np.ascontiguousarray(x).view("S16").ravel()
+                      for x in (ef[:, 0], ci_b, ef[:, 2], ef[:, 3]))
+    try:
+        gi = f1.astype(np.int64)
+        ci = f2.astype(np.int64)
+        av = _fortran_reals(f3)
+    except ValueError:
+        return None
+    if np.any((ci < 0) | (ci > 6)) or not np.all(np.isfinite(av)):
+        return None
+    b_blank = np.all(ef[:, 3] == 32, axis=1) | np.all(ef[:, 3] == 0, axis=1)
+    pos = np.searchsorted(col, ent_card)
+    col_names, col_code = np.unique(names_s[col], return_inverse=True)
+    ent_code = col_code.ravel()[pos]
+    for nm, h in heads.items():
+        hits = np.flatnonzero(col_names == nm)
+        sel = ent_code == (hits[0] if hits.size else -1)
+        cplx = h["tin"] in (3, 4)
+        if not cplx and not np.all(b_blank[sel]):
+            return None
+        bv = np.zeros(int(sel.sum()))
+        if cplx and not np.all(b_blank[sel]):
+            try:
+                bs = f4[sel]
+                bv = _fortran_reals(np.where(np.char.strip(bs) == b"", b"0", bs))
+            except ValueError:
+                return None
+        h.update(g=gi[sel], c=ci[sel], gj=gj[pos[sel]], cj=cj[pos[sel]], a=av[sel], b=bv,
+                 lines=lineno[ent[sel]], columns=int(np.sum(names_s[col] == nm)))
+    try:
+        return _dmig_matrices(heads, fname)
+    except ModelError:
+        return None
 
 
 # ------------------------------------------------------------------------ writing DMIG
@@ -372,26 +544,44 @@ def write_dmig(path: str | Path, matrices: Mapping[str, DMIGMatrix] | Sequence[D
             f"{'DMIG':<8}{m.name:<8}{0:>8}{m.form:>8}{m.tin:>8}{m.tout:>8}"
             f"{'' if not m.polar else m.polar:>8}{'':8}{m.ncol:>8}".rstrip()
         )
-        cplx = m.is_complex
-        order = np.lexsort((m.rows[:, 1], m.rows[:, 0], m.cols[:, 1], m.cols[:, 0]))
-        rows, cols, vals = m.rows[order], m.cols[order], np.asarray(m.values)[order]
-        if rows.shape[0]:
-            brk = np.nonzero(np.any(cols[1:] != cols[:-1], axis=1))[0] + 1
-            starts = np.concatenate([[0], brk])
-            ends = np.concatenate([brk, [rows.shape[0]]])
-        else:
-            starts = ends = np.zeros(0, dtype=int)
-        for s, e in zip(starts, ends, strict=True):
-            fields = [m.name, str(cols[s, 0]), str(cols[s, 1]), ""]
-            for k in range(s, e):
-                v = vals[k]
-                fields += [str(rows[k, 0]), str(rows[k, 1]),
-                           _real16(v.real if cplx else v), _real16(v.imag) if cplx else ""]
-            out.extend(_large_card("DMIG", fields))
+        out.extend(_column_cards(m))
     path = Path(path)
     with atomic_path(path) as tmp:
         tmp.write_text("\n".join(out) + "\n", encoding="ascii")
     return path
+
+
+def _column_cards(m: DMIGMatrix) -> list[str]:
+    """The large-field column cards of ``m`` — per column ``DMIG* NAME GJ CJ``, then one
+    ``* GI CI A [B]`` line per entry — formatted by whole arrays."""
+    cplx = m.is_complex
+    order = np.lexsort((m.rows[:, 1], m.rows[:, 0], m.cols[:, 1], m.cols[:, 0]))
+    rows, cols, vals = m.rows[order], m.cols[order], np.asarray(m.values)[order]
+    n = rows.shape[0]
+    if n == 0:
+        return []
+    brk = np.nonzero(np.any(cols[1:] != cols[:-1], axis=1))[0] + 1
+    starts = np.concatenate([[0], brk])
+    head = (("DMIG*   %16s%16d%16d\n" * starts.size) % tuple(
+        v for k in starts.tolist() for v in (m.name, cols[k, 0], cols[k, 1]))).split("\n")[:-1]
+    a = real16_array(vals.real if cplx else vals)
+    if cplx:
+        b = real16_array(vals.imag)
+        ent = (("*       %16d%16d%16s%16s\n" * n) % tuple(
+            v for row in zip(rows[:, 0].tolist(), rows[:, 1].tolist(), a, b, strict=True)
+            for v in row)).split("\n")[:-1]
+    else:
+        ent = (("*       %16d%16d%16s\n" * n) % tuple(
+            v for row in zip(rows[:, 0].tolist(), rows[:, 1].tolist(), a, strict=True)
+            for v in row)).split("\n")[:-1]
+    # Interleave: the header of column j goes before its first entry.
+    lines = np.empty(n + starts.size, dtype=object)
+    head_at = starts + np.arange(starts.size)
+    mask = np.ones(lines.size, dtype=bool)
+    mask[head_at] = False
+    lines[head_at] = head
+    lines[mask] = ent
+    return lines.tolist()
 
 
 def write(model: FEModel, path: str | Path) -> list[Path]:

@@ -21,7 +21,7 @@ import numpy as np
 from ...atomic import atomic_path
 from ...errors import ModelError
 from ..model import FEModel
-from .common import MatrixTriplets, build_model
+from .common import MatrixTriplets, build_model, unique_ints
 
 SNIFF_BYTES = 16384
 MAX_INCLUDE_DEPTH = 16
@@ -232,53 +232,59 @@ class _Deck:
             )
 
     def cards(self) -> Iterator[Card]:
-        card: Card | None = None
-        for text, lineno, fname in self._lines(self.path, 0):
-            cut = text.find("$")
-            if cut >= 0:
-                text = text[:cut]
-            if not text.strip():
-                continue
-            if "\t" in text:
-                text = text.expandtabs(8)
-            if "," in text:
-                parts = text.split(",")
-                head = parts[0].strip()
-                cont = head == "" or head[0] in "+*"
-                large = head.startswith("*") if cont else head.endswith("*")
-                n = 4 if large else 8
-                data = [p.strip() for p in parts[1:]]
-                if any(p for p in data[n + 1:]):
-                    raise ModelError(
-                        f"{fname} line {lineno}: {head or 'continuation'}: more than {n} "
-                        "data fields on one free-field line"
-                    )
-                data = data[:n] + [""] * (n - min(n, len(data)))
-                pos = range(2, 2 + n)
+        return cards_of(self._lines(self.path, 0))
+
+
+def cards_of(lines: Iterator[tuple[str, int, str]]) -> Iterator[Card]:
+    """The cards of bulk-data lines (text, line number, file name): small, large and
+    free field, continuations joined, ``$`` comments cut."""
+    card: Card | None = None
+    for text, lineno, fname in lines:
+        cut = text.find("$")
+        if cut >= 0:
+            text = text[:cut]
+        if not text.strip():
+            continue
+        if "\t" in text:
+            text = text.expandtabs(8)
+        if "," in text:
+            parts = text.split(",")
+            head = parts[0].strip()
+            cont = head == "" or head[0] in "+*"
+            large = head.startswith("*") if cont else head.endswith("*")
+            n = 4 if large else 8
+            data = [p.strip() for p in parts[1:]]
+            if any(p for p in data[n + 1:]):
+                raise ModelError(
+                    f"{fname} line {lineno}: {head or 'continuation'}: more than {n} "
+                    "data fields on one free-field line"
+                )
+            data = data[:n] + [""] * (n - min(n, len(data)))
+            pos = range(2, 2 + n)
+        else:
+            head = text[:8].strip()
+            cont = head == "" or head[0] in "+*"
+            large = head.startswith("*") if cont else head.endswith("*")
+            if large:
+                data = [text[8 + 16 * k:24 + 16 * k] for k in range(4)]
+                pos = range(2, 6)
             else:
-                head = text[:8].strip()
-                cont = head == "" or head[0] in "+*"
-                large = head.startswith("*") if cont else head.endswith("*")
-                if large:
-                    data = [text[8 + 16 * k:24 + 16 * k] for k in range(4)]
-                    pos = range(2, 6)
-                else:
-                    data = [text[8 + 8 * k:16 + 8 * k] for k in range(8)]
-                    pos = range(2, 10)
-            if cont:
-                if card is None:
-                    raise ModelError(
-                        f"{fname} line {lineno}: a continuation line with no card before it"
-                    )
-                card.fields.extend(data)
-                card.where.extend((lineno, p) for p in pos)
-                continue
-            if card is not None:
-                yield card
-            name = head.rstrip("*").upper()
-            card = Card(name, [name, *data], [(lineno, 1), *((lineno, p) for p in pos)], fname)
+                data = [text[8 + 8 * k:16 + 8 * k] for k in range(8)]
+                pos = range(2, 10)
+        if cont:
+            if card is None:
+                raise ModelError(
+                    f"{fname} line {lineno}: a continuation line with no card before it"
+                )
+            card.fields.extend(data)
+            card.where.extend((lineno, p) for p in pos)
+            continue
         if card is not None:
             yield card
+        name = head.rstrip("*").upper()
+        card = Card(name, [name, *data], [(lineno, 1), *((lineno, p) for p in pos)], fname)
+    if card is not None:
+        yield card
 
 
 # ------------------------------------------------------------------- writing bulk data
@@ -295,6 +301,39 @@ def _real16(x: float, exp: str = "D") -> str:
         if len(s) <= 16:
             return s
     raise ModelError(f"cannot write {x!r} in 16 columns")  # pragma: no cover
+
+
+_MANTISSA_ZEROS = re.compile(r"0+(?=E)")
+_EXPONENT = re.compile(r"E([+-])0*(\d)")
+
+
+def real16_array(values, exp: str = "D") -> list[str]:
+    """`_real16` of every value (the same text), formatted by whole arrays: the digits that
+    fit 16 columns follow from the sign and the exponent's width, each group of equal
+    digits is one C-level ``%``, and the trailing zeros and exponent are tidied by regular
+    expressions over the whole text; a value whose rounding changes its exponent's width is
+    redone one by one."""
+    x = np.asarray(values, dtype=float).ravel()
+    if not np.all(np.isfinite(x)):
+        bad = x[~np.isfinite(x)][0]
+        raise ModelError(f"cannot write the non-finite value {bad!r}")
+    out = np.empty(x.size, dtype=object)
+    zero = x == 0.0
+    out[zero] = "0."
+    nz = np.flatnonzero(~zero)
+    if nz.size:
+        e = np.floor(np.log10(np.abs(x[nz]))).astype(np.int64)
+        e_width = 1 + np.where(np.abs(e) < 10, 1, np.where(np.abs(e) < 100, 2, 3))
+        digits = np.minimum(15, 16 - (x[nz] < 0) - 2 - 1 - e_width)
+        for d in np.unique(digits).tolist():
+            idx = nz[digits == d]
+            text = (f"%.{d}E\n" * idx.size) % tuple(x[idx].tolist())
+            text = _EXPONENT.sub(rf"{exp}\1\2", _MANTISSA_ZEROS.sub("", text))
+            out[idx] = text.split("\n")[:-1]
+        long = [i for i in nz.tolist() if len(out[i]) > 16]
+        for i in long:
+            out[i] = _real16(x[i], exp)
+    return out.tolist()
 
 
 def _large_card(name: str, fields: Sequence[str]) -> list[str]:
@@ -822,7 +861,7 @@ def pick_matrices(names: Sequence[str], stiffness: str | None, mass: str | None,
 def _unique_labels(labels: np.ndarray) -> np.ndarray:
     """Sorted unique (id, component) rows (ids ≥ 0, components 0..7)."""
     labels = np.asarray(labels, dtype=np.int64).reshape(-1, 2)
-    k = np.unique(labels[:, 0] * 8 + labels[:, 1])
+    k = unique_ints(labels[:, 0] * 8 + labels[:, 1])
     return np.column_stack([k // 8, k % 8])
 
 
@@ -858,7 +897,7 @@ def model_from_bulk(
     held_keys = _keys(held)
     K = _drop_labels(K, held_keys)
     M = _drop_labels(M, held_keys)
-    labels = np.unique(np.concatenate([_keys(K.rows), _keys(K.cols), _keys(M.rows),
+    labels = unique_ints(np.concatenate([_keys(K.rows), _keys(K.cols), _keys(M.rows),
                                        _keys(M.cols)]))
     present = np.column_stack([labels // 8, labels % 8])
     condensed = bulk.condensed_dofs.reshape(-1, 2)
@@ -912,7 +951,7 @@ _DMIG_RE = re.compile(r"^DMIG[ *,]", re.M | re.I)
 _BDF_RE = re.compile(
     r"^\s*(?:BEGIN\s+BULK|SOL\s+\w|CEND\b|(?:GRID|GRDSET|CORD[12][RCS]|CBAR|CBEAM|CROD|"
     r"CQUAD4|CQUAD8|CTRIA3|CTRIA6|CHEXA|CTETRA|CPENTA|CONM2|CELAS[12]|RBE[23]|MAT1|PSHELL|"
-    r"PBAR|PBARL|PBEAM|PROD|PSOLID|SPC1?|EIGRL)[ *,])",
+    r"PBAR|PBARL|PBEAM|PROD|PSOLID|SPC1?|EIGRL|SET1|PARAM|SPOINT)[ *,])",
     re.M | re.I,
 )
 
