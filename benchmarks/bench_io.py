@@ -207,6 +207,14 @@ def _hb_write(model: FEModel, d: Path) -> list[Path]:
     return ansys.write(model, d / "beam")
 
 
+def _dmig_write(model: FEModel, d: Path) -> list[Path]:
+    return nastran.write(model, d / "beam.pch")
+
+
+def _abaqus_write(model: FEModel, d: Path) -> list[Path]:
+    return abaqus.write(model, d / "beam")
+
+
 def _npz_write(model: FEModel, d: Path) -> list[Path]:
     path = d / "beam.npz"
     native.save_npz(model, path)
@@ -216,6 +224,8 @@ def _npz_write(model: FEModel, d: Path) -> list[Path]:
 WRITERS: list[tuple[str, str, Callable, Callable]] = [
     ("Matrix Market", "matrix_market.write / .read", _mm_write, mmio.read),
     ("ANSYS HBMAT+CDB", "ansys.write / .read", _hb_write, ansys.read),
+    ("Nastran DMIG+BDF", "nastran.write / .read", _dmig_write, nastran.read),
+    ("Abaqus inp+mtx", "abaqus.write / .read", _abaqus_write, abaqus.read),
     ("native .npz", "native.save_npz / .load_npz", _npz_write, lambda p: native.load_npz(p[0])),
 ]
 
@@ -261,6 +271,15 @@ def part2(repeat: int, profile: bool) -> None:
             if profile:
                 log(f"[2] {fmt}: profiling the read ...")
                 profiles.append((fmt, profile_top(lambda r=read, f=files: r(f))))
+        # SciPy side by side in the same run: mmwrite and mmread of K and M (symmetric).
+        import scipy.io
+
+        sd = Path(tmp) / "scipy"
+        sd.mkdir()
+        log("[2] scipy.io.mmwrite / mmread of K and M ...")
+        t_sw = best_of(lambda: [scipy.io.mmwrite(sd / f"{k}.mtx", m, symmetry="symmetric")
+                                for k, m in (("K", model.K), ("M", model.M))], repeat)[0]
+        t_sr = best_of(lambda: [scipy.io.mmread(sd / f"{k}.mtx") for k in "KM"], repeat)[0]
     mem = matrix_bytes(model)
     print(f"\n(2) Generated beam line: {model.n_dof} DOF ({N_NODES} nodes × 6), "
           f"K/M nnz {model.K.nnz}/{model.M.nnz} ({mem / MB:.1f} MB as CSR), built in "
@@ -278,6 +297,19 @@ def part2(repeat: int, profile: bool) -> None:
     print("MB/s: file bytes per second; CSR MB/s: the model's in-memory K and M per second "
           "(the same yardstick for every format); read-checks: read time less the "
           "construction checks below; max rel err: K and M read back vs written, by DOF label.")
+    mm = next(r for r in rows if r[0] == "Matrix Market")
+    mm_rate = mm[3] / MB / mm[5]
+    print(f"\nSide by side with SciPy {__import__('scipy').__version__} (fast_matrix_market), "
+          "the same run:")
+    print(f"  scipy.io.mmread  K + M   {t_sr:7.3f} s;  matrix_market.read (whole model, "
+          f"checks included) {mm[5]:.3f} s = {mm[5] / t_sr:.2f} × (aim ≤ 3 ×)")
+    print(f"  scipy.io.mmwrite K + M   {t_sw:7.3f} s;  matrix_market.write (K, M, tables) "
+          f"{mm[4]:.3f} s = {mm[4] / t_sw:.2f} × (aim ≤ 3 ×)")
+    print(f"  read MB/s against the Matrix Market path's {mm_rate:.1f} MB/s (aim ≥ 50 %):")
+    for fmt, _, _, size, _, t_r, *_ in rows:
+        if fmt in ("ANSYS HBMAT+CDB", "Nastran DMIG+BDF", "Abaqus inp+mtx"):
+            rate = size / MB / t_r
+            print(f"    {fmt:<18} {rate:6.1f} MB/s = {100 * rate / mm_rate:5.0f} %")
     print(f"\nFEModel construction checks on the {model.n_dof}-DOF model (run once per read):")
     for name, t in checks.items():
         print(f"  {name:<22} {t:7.3f} s")

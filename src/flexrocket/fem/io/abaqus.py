@@ -258,6 +258,8 @@ class _Instance:
 
 def _split_fields(text: str) -> list[str]:
     """Comma-separated fields, honouring double quotes; stripped."""
+    if '"' not in text:  # the common case: a plain split
+        return [f.strip() for f in text.split(",")]
     out, cur, quoted = [], [], False
     for ch in text:
         if ch == '"':

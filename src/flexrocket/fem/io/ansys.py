@@ -156,6 +156,18 @@ def _data_fields(fields: list[FortranField]) -> int:
     return sum(f.kind != "x" for f in fields)
 
 
+_NUMERIC_BYTES = b"0123456789.+-Ee \n"
+
+
+def _last_token_is(text: str, values: np.ndarray) -> bool:
+    """The text's last token is the last value read (no unreadable token after it)."""
+    tail = text.rsplit(None, 1)
+    try:
+        return bool(tail) and float(tail[-1]) == float(values[-1])
+    except ValueError:
+        return False
+
+
 def _read_fixed(
     path: Path, lines: list[str], first: int, n_lines: int, fields: list[FortranField],
     n_values: int, what: str, integer: bool,
@@ -173,7 +185,13 @@ def _read_fixed(
             fast = np.fromstring(text, sep=" ")  # stops at the first token it cannot read
         except ValueError:
             fast = np.zeros(0)
-    if fast.size == n_values and count_tokens(text.encode("latin-1")) == n_values:
+    # The C parser read exactly n_values numbers; nothing may follow them: a block of
+    # digits, signs, points, exponents and blanks only has no token left over (any other
+    # byte gets the full token count).
+    body = text.encode("latin-1")
+    if fast.size == n_values and ((not body.translate(None, _NUMERIC_BYTES)
+                                   and _last_token_is(text, fast))
+                                  or count_tokens(body) == n_values):
         if not integer:
             return fast
         if np.all(fast == np.round(fast)) and np.abs(fast).max(initial=0) < 2**53:

@@ -339,6 +339,8 @@ def _fast_coordinate(body: list[str], nnz: int, nr: int, nc: int, sym: str):
     if data.size != 3 * nnz or len([ln for ln in body if ln.strip()]) != nnz:
         return None
     ij = data[: 3 * nnz].reshape(nnz, 3)
+    if not np.all(np.isfinite(ij)):
+        return None  # the careful parser names the line
     idx, jdx = ij[:, 0], ij[:, 1]
     if (np.any(idx != np.round(idx)) or np.any(jdx != np.round(jdx)) or np.any(idx < 1)
             or np.any(idx > nr) or np.any(jdx < 1) or np.any(jdx > nc)):

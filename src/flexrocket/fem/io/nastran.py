@@ -394,6 +394,33 @@ def _fortran_reals(fields: np.ndarray) -> np.ndarray:
 _LINE_WIDTH = 80  # a bulk-data line: 72 data columns and an optional continuation field
 
 
+def _line_grid(raw: bytes) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """(lines as an (n, 80) byte array padded with zeros, line lengths, line starts) of a
+    text that ends with a newline, or None if a line is longer than 80 columns. Runs of
+    equal-length lines (a punch is mostly such runs) are copied as strided views of the
+    text, not line by line."""
+    buf = np.frombuffer(raw, dtype=np.uint8)
+    ends = np.flatnonzero(buf == 10)
+    starts = np.concatenate([[0], ends[:-1] + 1])
+    length = ends - starts
+    if not length.size or length.max() > _LINE_WIDTH:
+        return None
+    a = np.zeros((length.size, _LINE_WIDTH), dtype=np.uint8)
+    brk = np.flatnonzero(np.diff(length)) + 1
+    run_starts = np.concatenate([[0], brk])
+    run_ends = np.concatenate([brk, [length.size]])
+    if run_starts.size > 4096:  # ragged lines: one copy per line is as good
+        lines = raw.split(b"\n")[:-1]
+        a = np.array(lines, dtype=f"S{_LINE_WIDTH}").view(np.uint8).reshape(-1, _LINE_WIDTH)
+        return a, length, starts
+    for i0, i1 in zip(run_starts.tolist(), run_ends.tolist(), strict=True):
+        L = int(length[i0])
+        if L:
+            a[i0:i1, :L] = np.lib.stride_tricks.as_strided(
+                buf[starts[i0]:], shape=(i1 - i0, L), strides=(L + 1, 1), writeable=False)
+    return a, length, starts
+
+
 def _dmig_fast(path: Path, names: set[str] | None) -> dict[str, DMIGMatrix] | None:
     """The DMIG matrices of a clean punch file, parsed as arrays: every line blank, a ``$``
     comment, a ``DMIG`` card start or a ``*`` continuation; the column cards large-field
@@ -407,15 +434,12 @@ def _dmig_fast(path: Path, names: set[str] | None) -> dict[str, DMIGMatrix] | No
         return None
     if not raw.endswith(b"\n") or b"\r" in raw or b"\x00" in raw:
         return None
-    lines = raw.split(b"\n")[:-1]
-    if not lines:
+    grid = _line_grid(raw)
+    if grid is None:
         return None
-    length = np.fromiter(map(len, lines), dtype=np.int64, count=len(lines))
-    if length.max() > _LINE_WIDTH:
-        return None
-    a = np.array(lines, dtype=f"S{_LINE_WIDTH}").view(np.uint8).reshape(len(lines),
-                                                                         _LINE_WIDTH)
-    lineno = np.arange(1, len(lines) + 1)
+    a, length, line_start = grid
+    n_lines = length.size
+    lineno = np.arange(1, n_lines + 1)
     c0 = a[:, 0]
     comment = c0 == ord("$")
     blank = length == 0
@@ -458,8 +482,8 @@ def _dmig_fast(path: Path, names: set[str] | None) -> dict[str, DMIGMatrix] | No
     for k in np.flatnonzero(is_head):
         if names is not None and names_s[k] not in names:
             continue
-        text = [(lines[i].decode("latin-1"), int(i) + 1, fname)
-                for i in rows_i[card == k]]
+        text = [(raw[line_start[i]:line_start[i] + length[i]].decode("latin-1"), int(i) + 1,
+                 fname) for i in rows_i[card == k]]
         (hc,) = list(cards_of(iter(text)))
         try:
             _dmig_header(hc, str(names_s[k]), heads)

@@ -1,0 +1,177 @@
+"""The readers' fast paths (SciPy's fast_matrix_market, NumPy's C table reader, the array
+parse of DMIG punches) against the careful line-by-line parsers they stand in for.
+
+Reference: the careful parsers themselves — every file read both ways must give the same
+model to the last bit; files the fast paths must not take (a Fortran ``D`` exponent that
+fast_matrix_market would read as a shorter number, a fourth field it would drop, comments,
+decimal commas, Nastran's implicit exponents) must reach the careful parser, which reads them
+right or names the line.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from flexrocket.errors import ModelError
+from flexrocket.fem.io import abaqus, ansys, common, nastran
+from flexrocket.fem.io import matrix_market as mmio
+from flexrocket.fem.model import FEModel
+from test_femodel import beam_parts
+from test_io_matrix_market import assert_same_model, rotor_files
+
+
+@pytest.fixture(scope="module")
+def beam():
+    M, K, ids, x, dofs = beam_parts(12)
+    return FEModel(M=M, K=K, node_ids=ids, coords=x, dofs=dofs,
+                   groups={"body": ids, "tip": ids[-2:]})
+
+
+@pytest.fixture
+def careful(monkeypatch):
+    """Turn every fast path off: the readers then take their careful parsers only."""
+    def off(monkeypatch_=monkeypatch):
+        for mod in (common, mmio, ansys, abaqus):
+            if hasattr(mod, "numeric_table"):
+                monkeypatch_.setattr(mod, "numeric_table", lambda *a, **k: None)
+        monkeypatch_.setattr(mmio, "_fmm_coordinate", lambda path: None)
+        monkeypatch_.setattr(nastran, "_dmig_fast", lambda path, names: None)
+        monkeypatch_.setattr(ansys, "_hbmat_mapping_fast", lambda path: None)
+        monkeypatch_.setattr(common, "_node_table_fast", lambda path: None)
+    return off
+
+
+WRITERS = {
+    "matrix-market": (mmio.write, mmio.read, "b"),
+    "hbmat": (ansys.write, ansys.read, "b"),
+    "dmig": (nastran.write, nastran.read, "b.pch"),
+    "abaqus": (abaqus.write, abaqus.read, "b"),
+}
+
+
+@pytest.mark.parametrize("fmt", list(WRITERS))
+def test_fast_and_careful_reads_agree_on_written_models(beam, tmp_path, careful, fmt):
+    write, read, name = WRITERS[fmt]
+    files = write(beam, tmp_path / name)
+    fast = read(files)
+    careful()
+    slow = read(files)
+    assert_same_model(fast, slow)
+    # (DMIG: 16-column reals, 11–12 significant digits)
+    assert_same_model(fast, beam, rtol=0.0 if fmt != "dmig" else 1e-11)
+
+
+def test_fast_and_careful_reads_agree_on_the_fixtures(fixtures, careful):
+    cases = [
+        (mmio.read, rotor_files(fixtures)),
+        (nastran.read, [fixtures / "nastran" / "sol103_swept_plane.pch1",
+                        fixtures / "nastran" / "sol103_swept_plane.bdf"]),
+        (abaqus.read, [fixtures / "acceptance" / "abaqus" / n
+                       for n in ("blockC3D4.inp", "blockC3D4_STIF1.mtx",
+                                 "blockC3D4_MASS1.mtx")]),
+    ]
+    fast = [read(files) for read, files in cases]
+    careful()
+    for (read, files), a in zip(cases, fast, strict=True):
+        assert_same_model(a, read(files))
+
+
+def test_the_fast_paths_are_taken_on_clean_files(beam, tmp_path):
+    # Otherwise the agreement above would hold trivially.
+    files = mmio.write(beam, tmp_path / "b")
+    assert mmio._fmm_coordinate(files[0]) is not None
+    assert common._node_table_fast(files[3]) is not None
+    pch, _ = nastran.write(beam, tmp_path / "b.pch")
+    assert nastran._dmig_fast(pch, None) is not None
+    hb = ansys.write(beam, tmp_path / "h")
+    assert ansys._hbmat_mapping_fast(next(p for p in hb if p.suffix == ".mapping")) is not None
+    inp, stif, _ = abaqus.write(beam, tmp_path / "a")
+    assert abaqus._read_mtx_fast(stif, stif.read_text()) is not None
+
+
+MM_HEAD = "%%MatrixMarket matrix coordinate real symmetric\n% test\n3 3 3\n"
+
+
+def test_matrix_market_tokens_fast_matrix_market_would_misread_go_to_our_parser(tmp_path):
+    p = tmp_path / "d.mtx"
+    # fast_matrix_market reads "1.5D+03" as 1.5: ours reads 1500.
+    p.write_text(MM_HEAD + "1 1 2.0\n2 1 1.5D+03\n3 3 4\n")
+    assert mmio._fmm_coordinate(p) is None
+    assert mmio.read_mm(p).values.tolist() == [2.0, 1500.0, 4.0]
+    # A fourth field (fast_matrix_market drops it silently) is an error naming the line.
+    p.write_text(MM_HEAD + "1 1 2.0\n2 1 1 7\n3 3 4\n")
+    with pytest.raises(ModelError, match=r"line 5: entry 2: expected 3 fields"):
+        mmio.read_mm(p)
+    # Not single-spaced, but clean: the fast path still takes it (tokens counted per line).
+    p.write_text(MM_HEAD + "1  1   2.0\n 2 1 -1\n3 3 4\n")
+    assert mmio._fmm_coordinate(p) is not None
+    assert mmio.read_mm(p).values.tolist() == [2.0, -1.0, 4.0]
+    # A comment inside the body, a NaN, mixed triangles: our parser (and its message).
+    p.write_text(MM_HEAD + "1 1 2.0\n% note\n2 1 1\n3 3 4\n")
+    assert mmio._fmm_coordinate(p) is None and mmio.read_mm(p).values.size == 3
+    p.write_text(MM_HEAD + "1 1 nan\n2 1 1\n3 3 4\n")
+    with pytest.raises(ModelError, match="not finite"):
+        mmio.read_mm(p)
+    p.write_text(MM_HEAD + "1 1 2.0\n1 2 1\n3 2 4\n")
+    with pytest.raises(ModelError, match="above the diagonal while others are below"):
+        mmio.read_mm(p)
+
+
+def test_tables_the_c_reader_refuses_go_to_the_careful_parser(tmp_path):
+    p = tmp_path / "nodes.txt"
+    p.write_text("Knotennummer\tX-Position (m)\tY-Position (m)\tZ-Position (m)\n"
+                 "1\t0,15\t0\t0,5\n2\t1,25\t0\t0\n")
+    t = common.read_node_table(p)  # decimal commas: the careful parser
+    assert t.coords.tolist() == [[0.15, 0.0, 0.5], [1.25, 0.0, 0.0]] and t.length_unit == "m"
+    p.write_text("node,x,y,z\n1,0,0,0\n2,1,0\n")
+    with pytest.raises(ModelError, match="line 3: expected 4 fields"):
+        common.read_node_table(p)
+    d = tmp_path / "dofs.csv"
+    d.write_text("node,component\n1,ux\n1,UY\n# a comment\n2,3\n")
+    assert mmio.read_dof_table(d).tolist() == [[1, 1], [1, 2], [2, 3]]
+    d.write_text("node,component\n1,1\n1,1\n")
+    with pytest.raises(ModelError, match="listed twice"):
+        mmio.read_dof_table(d)
+
+
+def test_dmig_cards_the_array_parse_refuses_go_to_the_card_reader(beam, tmp_path):
+    pch, bdf = nastran.write(beam, tmp_path / "b.pch")
+    text = pch.read_text()
+    ref = nastran.read_dmig(pch)
+    # Nastran's implicit exponent ("1.5+3"): the card reader's real parser.
+    lines = text.splitlines()
+    k = next(i for i, ln in enumerate(lines) if ln.startswith("*"))
+    value = lines[k][40:56]
+    lines[k] = lines[k][:40] + f"{nastran.parse_real(value):16.9E}".replace("E", "")[:16]
+    implicit = tmp_path / "implicit.pch"
+    implicit.write_text("\n".join(lines) + "\n")
+    assert nastran._dmig_fast(implicit, None) is None
+    got = nastran.read_dmig(implicit)["KAAX"].values
+    assert got == pytest.approx(ref["KAAX"].values, rel=1e-8)
+    # An inline comment and a free-field line: the card reader.
+    lines = text.splitlines()
+    lines[k] = lines[k] + "$ note"
+    inline = tmp_path / "inline.pch"
+    inline.write_text("\n".join(lines) + "\n")
+    assert nastran._dmig_fast(inline, None) is None
+    assert np.array_equal(nastran.read_dmig(inline)["KAAX"].values, ref["KAAX"].values)
+    # A column card before its header: the card reader's message.
+    lines = text.splitlines()
+    hdr = next(i for i, ln in enumerate(lines) if ln.startswith("DMIG    KAAX"))
+    moved = lines[:hdr] + lines[hdr + 1:hdr + 4] + [lines[hdr]] + lines[hdr + 4:]
+    early = tmp_path / "early.pch"
+    early.write_text("\n".join(moved) + "\n")
+    with pytest.raises(ModelError, match="column card before its header card"):
+        nastran.read_dmig(early)
+
+
+def test_abaqus_matrix_with_comments_goes_to_the_careful_parser(beam, tmp_path):
+    inp, stif, mass = abaqus.write(beam, tmp_path / "a")
+    text = stif.read_text()
+    stif.write_text("** written by hand\n" + text)
+    assert abaqus._read_mtx_fast(stif, stif.read_text()) is None
+    assert_same_model(abaqus.read([inp, stif, mass]), beam)
+    stif.write_text(text.replace(",", ",,", 1))
+    with pytest.raises(ModelError, match="line 1: matrix entry"):
+        abaqus.read([inp, stif, mass])
