@@ -208,9 +208,7 @@ def _fmm_coordinate(path: Path) -> MMFile | None:
     if tuple(shape) != (nr, nc) or vals.size != nnz or (fld == "real" and
                                                           not np.all(np.isfinite(vals))):
         return None
-    rows, cols = rows.astype(np.int64), cols.astype(np.int64)
-    if rows.size and (rows.min() < 0 or rows.max() >= nr or cols.min() < 0 or cols.max() >= nc):
-        return None
+    # (fast_matrix_market checks every index against the size line itself.)
     if sym == "symmetric":
         upper = rows < cols
         if upper.any():
@@ -218,7 +216,7 @@ def _fmm_coordinate(path: Path) -> MMFile | None:
                 return None  # mixed triangles: the careful parser says which entry
             rows, cols = cols, rows
     return MMFile(path=path, shape=(nr, nc), rows=rows, cols=cols,
-                  values=vals.astype(float) if fld == "real" else vals.astype(np.int64),
+                  values=np.asarray(vals, dtype=float if fld == "real" else np.int64),
                   layout=layout, field=fld, symmetry=sym, comments=tuple(comments))
 
 
