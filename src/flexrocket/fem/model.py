@@ -239,6 +239,13 @@ class FEModel:
         return rigid_body_fields(self.coords, self.dof_node_index, self.dofs[:, 1])
 
     def admissible_rigid_motions(self) -> tuple[np.ndarray, list[str]]:
+        """Basis (6 × n_adm) of the rigid motions the DOF set allows, and their names (see
+        `_admissible`; computed once: the model is frozen)."""
+        basis, names = self._admissible
+        return basis.copy(), list(names)
+
+    @cached_property
+    def _admissible(self) -> tuple[np.ndarray, list[str]]:
         """Basis (6 × n_adm) of the rigid motions the DOF set allows, and their names.
 
         A node that carries any rotation DOF is taken to have six; a node with translations

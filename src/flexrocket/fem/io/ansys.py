@@ -391,9 +391,6 @@ def read_hbmat_mapping(path: str | Path) -> np.ndarray:
     return out
 
 
-_DOF_TOKEN = re.compile(r"(?<=\s)(UX|UY|UZ|ROTX|ROTY|ROTZ)(?=\s|$)", re.MULTILINE)
-
-
 def _hbmat_mapping_fast(path: Path) -> np.ndarray | None:
     """`read_hbmat_mapping` by NumPy's C parser for a clean file (a header line, then
     ``equation node DOF`` lines in equation order with ANSYS' DOF names); None otherwise."""
@@ -401,8 +398,10 @@ def _hbmat_mapping_fast(path: Path) -> np.ndarray | None:
     first, _, body = text.partition("\n")
     if not first.strip() or first.split()[0].lstrip("+-").isdigit():
         return None
-    codes = {"UX": "1", "UY": "2", "UZ": "3", "ROTX": "4", "ROTY": "5", "ROTZ": "6"}
-    arr = numeric_table(_DOF_TOKEN.sub(lambda m: codes[m.group(1)], body), 3, None)
+    for name, code in (("ROTX", "4"), ("ROTY", "5"), ("ROTZ", "6"), ("UX", "1"), ("UY", "2"),
+                       ("UZ", "3")):
+        body = body.replace(name, code)  # any other word stays, and the C reader refuses it
+    arr = numeric_table(body, 3, None)
     if arr is None or not np.all(arr == np.round(arr)):
         return None
     out = arr.astype(np.int64)

@@ -167,11 +167,21 @@ def _label_key(labels: np.ndarray) -> np.ndarray:
     return labels[:, 0] * 8 + labels[:, 1]
 
 
+def _positions(keys: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """Index of each of ``values`` in the sorted ``keys`` (all present): a look-up table when
+    the keys are compact (node ids from a mesher or a numbered deck), else a binary search."""
+    if keys.size and 0 <= keys[0] and keys[-1] < 16 * keys.size + 4096:
+        lut = np.empty(int(keys[-1]) + 1, dtype=np.int64)
+        lut[keys] = np.arange(keys.size)
+        return lut[values]
+    return np.searchsorted(keys, values)
+
+
 def _to_matrix(t: MatrixTriplets, keys: np.ndarray, source: str) -> sp.csr_matrix:
     """Sparse matrix over the sorted label keys. With ``symmetric``, the stored entries may be
     one triangle in any label order (mirrored here) or both triangles (taken as they are)."""
-    pos_r = np.searchsorted(keys, _label_key(t.rows))
-    pos_c = np.searchsorted(keys, _label_key(t.cols))
+    pos_r = _positions(keys, _label_key(t.rows))
+    pos_c = _positions(keys, _label_key(t.cols))
     n = keys.size
     vals = np.asarray(t.values, dtype=float)
     m = sp.coo_matrix((vals, (pos_r, pos_c)), shape=(n, n)).tocsr()
