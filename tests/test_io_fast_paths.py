@@ -10,6 +10,8 @@ right or names the line.
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pytest
 
@@ -38,6 +40,7 @@ def careful(monkeypatch):
         monkeypatch_.setattr(mmio, "_fmm_coordinate", lambda path: None)
         monkeypatch_.setattr(nastran, "_dmig_fast", lambda path, names: None)
         monkeypatch_.setattr(ansys, "_hbmat_mapping_fast", lambda path: None)
+        monkeypatch_.setattr(ansys, "_nblock_fast", lambda *a: None)
         monkeypatch_.setattr(common, "_node_table_fast", lambda path: None)
     return off
 
@@ -70,11 +73,17 @@ def test_fast_and_careful_reads_agree_on_the_fixtures(fixtures, careful):
         (abaqus.read, [fixtures / "acceptance" / "abaqus" / n
                        for n in ("blockC3D4.inp", "blockC3D4_STIF1.mtx",
                                  "blockC3D4_MASS1.mtx")]),
+        (ansys.read, [fixtures / "acceptance" / "ansys" / "file.full",
+                      fixtures / "acceptance" / "ansys" / "HexBeam.cdb"]),
     ]
-    fast = [read(files) for read, files in cases]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the HexBeam FULL/CDB density warning, by design
+        fast = [read(files) for read, files in cases]
     careful()
-    for (read, files), a in zip(cases, fast, strict=True):
-        assert_same_model(a, read(files))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for (read, files), a in zip(cases, fast, strict=True):
+            assert_same_model(a, read(files))
 
 
 def test_the_fast_paths_are_taken_on_clean_files(beam, tmp_path):
@@ -88,6 +97,10 @@ def test_the_fast_paths_are_taken_on_clean_files(beam, tmp_path):
     assert ansys._hbmat_mapping_fast(next(p for p in hb if p.suffix == ".mapping")) is not None
     inp, stif, _ = abaqus.write(beam, tmp_path / "a")
     assert abaqus._read_mtx_fast(stif, stif.read_text()) is not None
+    cdb = next(p for p in hb if p.suffix == ".cdb")
+    lines = cdb.read_text().splitlines()
+    nb = next(i for i, ln in enumerate(lines) if ln.startswith("NBLOCK"))
+    assert ansys._nblock_fast(lines, nb + 2, 1, 3) is not None
 
 
 MM_HEAD = "%%MatrixMarket matrix coordinate real symmetric\n% test\n3 3 3\n"

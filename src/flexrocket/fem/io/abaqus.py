@@ -48,6 +48,7 @@ from __future__ import annotations
 
 import math
 import re
+import warnings
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -380,8 +381,10 @@ class _InpParser:
     def run(self) -> InpData:
         handler: Callable[[list[str], str, _Loc], None] | None = None
         pending: tuple[str, _Loc] | None = None  # an *Element line continued by a comma
+        nodes: list[tuple[_Loc, str]] = []  # *Node data lines, parsed as one block
         for loc, line in _deck_lines(self.path):
             if line.startswith("*"):
+                self._node_block(nodes)
                 if pending is not None:
                     raise ModelError(
                         f"{pending[1]}: *Element entry ends with a comma but no node list "
@@ -392,6 +395,9 @@ class _InpParser:
                 continue
             if handler is None:
                 continue
+            if handler == self._node:
+                nodes.append((loc, line))
+                continue
             if handler == self._element:
                 if pending is not None:
                     line = pending[0] + " " + line
@@ -401,6 +407,7 @@ class _InpParser:
                     pending = (line, loc)
                     continue
             handler(_split_fields(line), line, loc)
+        self._node_block(nodes)
         if pending is not None:
             raise ModelError(
                 f"{pending[1]}: *Element entry ends with a comma at the end of the file "
@@ -519,6 +526,27 @@ class _InpParser:
             return [float(f.replace("d", "e").replace("D", "e")) if f else 0.0 for f in fields]
         except ValueError:
             raise ModelError(f"{loc}: {what}: expected {expect!r}, got {text!r}") from None
+
+    def _node_block(self, block: list[tuple[_Loc, str]]) -> None:
+        """The *Node lines of one block: NumPy's C reader when every line is ``id, x, y, z``
+        with an integer id and finite coordinates, else line by line (`_node`, which names
+        the line of a fault). Empties ``block``."""
+        if not block:
+            return
+        arr = numeric_table("\n".join(t for _, t in block), 4, ",")
+        if arr is None or not np.all(arr[:, 0] == np.round(arr[:, 0])):
+            for loc, line in block:
+                self._node(_split_fields(line), line, loc)
+            block.clear()
+            return
+        ids = arr[:, 0].astype(np.int64).tolist()
+        self.scope.nodes.extend(
+            (nid, x, y, z, loc) for nid, (x, y, z), (loc, _) in
+            zip(ids, arr[:, 1:].tolist(), block, strict=True))
+        if isinstance(self.node_nset, str):
+            self.scope.nsets.setdefault(self.node_nset.lower(), []).append(
+                ("ids", ids, block[0][0]))
+        block.clear()
 
     def _node(self, fields: list[str], text: str, loc: _Loc) -> None:
         while fields and fields[-1] == "":
@@ -903,18 +931,20 @@ def read_mtx(path: str | Path) -> MtxData:
     """Read one Abaqus matrix file in either form (detected from the first data line)."""
     path = Path(path)
     try:
-        text = path.read_text(encoding="latin-1")
+        data = path.read_bytes()
     except OSError as exc:
         raise ModelError(f"{path}: cannot read ({exc.strerror or exc})") from exc
-    if text.strip() and not text.endswith(("\n", "\r")):
+    if data.strip() and not data.endswith((b"\n", b"\r")):
+        n_lines = data.count(b"\n") + 1
         raise ModelError(
-            f"{path.name} line {text.count(chr(10)) + 1}: the file ends in the middle of a "
+            f"{path.name} line {n_lines}: the file ends in the middle of a "
             "line, so it looks truncated (Abaqus ends every line; add a newline if the file "
             "is complete)"
         )
-    fast = _read_mtx_fast(path, text)
+    fast = _read_mtx_fast(path, data)
     if fast is not None:
         return fast
+    text = data.decode("latin-1")
     raw = text.splitlines()
     keep = [(i + 1, s) for i, s in enumerate(raw) if s.strip() and not s.lstrip().startswith("**")]
     if not keep:
@@ -989,26 +1019,38 @@ def read_mtx(path: str | Path) -> MtxData:
     return MtxData(path, form, rows, cols, arr[:, -1].copy(), line_no)
 
 
-def _read_mtx_fast(path: Path, text: str) -> MtxData | None:
-    """`read_mtx` by NumPy's C parser for a clean file — every line an entry of five
-    comma-separated (labelled) or three blank-separated (coordinate) numbers, no comments or
-    blank lines — whose labels are integral and positive and whose values are finite; None
-    for anything else (the careful parser then names the line)."""
-    head = text.lstrip()[:200]
-    if not head[:1].isdigit():
+def _read_mtx_fast(path: Path, data: bytes | str) -> MtxData | None:
+    """`read_mtx` by NumPy's C parser for a clean file (``data``: its bytes) — every line an
+    entry of five comma-separated (labelled) or three blank-separated (coordinate) numbers,
+    no comments or blank lines — whose labels are integral and positive and whose values are
+    finite; None for anything else (the careful parser then names the line)."""
+    if isinstance(data, str):
+        data = data.encode("latin-1")
+    if not data[:1].isdigit() or b"\n\n" in data or b"\r" in data or b"*" in data:
         return None
-    labelled = "," in head.split("\n", 1)[0]
-    arr = numeric_table(text, 5 if labelled else 3, "," if labelled else None, source=path)
-    if arr is None:
+    first = data[:200].split(b"\n", 1)[0]
+    labelled = b"," in first
+    n_int = 4 if labelled else 2
+    # Integer label columns and a float value: numpy.loadtxt parses the integers as such
+    # (faster than floats, and a non-integer label is an error, not a rounding).
+    dtype = np.dtype([(f"i{k}", np.int64) for k in range(n_int)] + [("v", float)])
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            rec = np.loadtxt(path, delimiter="," if labelled else None, dtype=dtype, ndmin=1,
+                             comments=None, encoding="latin-1")
+    except (ValueError, UserWarning):
         return None
-    ints = arr[:, :-1]
-    if not np.all(ints == np.round(ints)) or not np.all(ints >= 1):
+    if rec.shape[0] != data.count(b"\n"):
         return None
-    ints = ints.astype(np.int64)
-    lines = np.arange(1, arr.shape[0] + 1) + (len(text) - len(text.lstrip("\n")))
+    ints = np.column_stack([rec[f"i{k}"] for k in range(n_int)])
+    vals = np.ascontiguousarray(rec["v"])
+    if not np.all(ints >= 1) or not np.all(np.isfinite(vals)):
+        return None
+    lines = np.arange(1, rec.shape[0] + 1)
     if labelled:
-        return MtxData(path, "labelled", ints[:, 0:2], ints[:, 2:4], arr[:, -1].copy(), lines)
-    return MtxData(path, "coordinate", ints[:, 0], ints[:, 1], arr[:, -1].copy(), lines)
+        return MtxData(path, "labelled", ints[:, 0:2], ints[:, 2:4], vals, lines)
+    return MtxData(path, "coordinate", ints[:, 0], ints[:, 1], vals, lines)
 
 
 # ============================================================================ assembly

@@ -691,6 +691,29 @@ def _is_terminator(line: str) -> bool:
     return s == "-1" or s.startswith("N,R5.3,LOC,-1") or s.startswith("N,R5.3,LOC,-1,")
 
 
+def _nblock_fast(lines: list[str], first: int, n_int: int, n_real: int):
+    """(ids, xyz, angles, index of the terminator) of an NBLOCK whose records are blank-
+    separated numbers, every record with all of its fields or all but the three angles, by
+    NumPy's C reader; None for anything else (blank lines, fields run together, a missing
+    coordinate: the record-by-record parse reads those)."""
+    end = next((j for j in range(first, len(lines)) if _is_terminator(lines[j])), None)
+    if end is None or end == first:
+        return None
+    text = "\n".join(lines[first:end])
+    for ncols in dict.fromkeys((n_int + n_real, n_int + 3)):
+        arr = numeric_table(text, ncols, None)
+        if arr is not None:
+            break
+    else:
+        return None
+    ints = arr[:, :n_int]
+    if not np.all(ints == np.round(ints)):
+        return None
+    reals = np.zeros((arr.shape[0], 6))
+    reals[:, :arr.shape[1] - n_int] = arr[:, n_int:n_int + 6]
+    return ints[:, 0].astype(np.int64), reals[:, :3], reals[:, 3:6], end
+
+
 def _nblock(path, lines, i, ids, xyz, ang) -> int:
     head = _cmd_fields(lines[i])
     k0 = i + 1
@@ -703,6 +726,13 @@ def _nblock(path, lines, i, ids, xyz, ang) -> int:
                     "number and 3 coordinates")
     names = ["node number"] + [f"integer field {j + 2}" for j in range(n_int - 1)] + list(
         _NB_REALS[:n_real])
+    fast = _nblock_fast(lines, i + 2, n_int, n_real)
+    if fast is not None and (ndsel is None or fast[0].size == ndsel):
+        f_ids, f_xyz, f_ang, end = fast
+        ids.extend(f_ids.tolist())
+        xyz.extend(f_xyz.tolist())
+        ang.extend(f_ang.tolist())
+        return end + 1
     j = i + 2
     count = 0
     while True:

@@ -451,24 +451,29 @@ def split_header(text: str, delim_of=None) -> tuple[str, str | None, str | None]
     return "", None, None
 
 
-def numeric_table(body: str, ncols: int, delim: str | None,
-                  source: Path | None = None) -> np.ndarray | None:
+def numeric_table(body: str, ncols: int, delim: str | None) -> np.ndarray | None:
     """The rows of a clean numeric table body — ``ncols`` numbers on every line, separated by
     ``delim`` (None: white space), no blank or comment lines — as an (n, ncols) float array
     by NumPy's C reader (`numpy.loadtxt`, which checks the column count of every row); None
     when the body is anything else, so that the careful line-by-line parser names the fault
-    (a Fortran ``D`` exponent, a decimal comma, a missing field, ``nan`` …). ``source``: the
-    file whose whole text ``body`` is, which NumPy then reads itself (no in-memory copy).
-    """
-    if source is None:
-        body = body.strip("\r\n")
-    if not body.strip() or "\n\n" in body.strip("\r\n") or "\n\r\n" in body:
+    (a Fortran ``D`` exponent, a decimal comma, a missing field, ``nan`` …)."""
+    body = body.strip("\r\n")
+    if not body or body.isspace() or "\n\n" in body or "\n\r\n" in body:
         return None
+    return _loadtxt(io.StringIO(body), ncols, delim)
+
+
+def numeric_file(path: Path, ncols: int, delim: str | None) -> np.ndarray | None:
+    """`numeric_table` of a whole file, read by NumPy itself (no copy of its text); the
+    caller checks for blank lines, which `numpy.loadtxt` skips."""
+    return _loadtxt(path, ncols, delim)
+
+
+def _loadtxt(source, ncols: int, delim: str | None) -> np.ndarray | None:
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("error")  # an empty input warns: not a table
-            arr = np.loadtxt(io.StringIO(body) if source is None else source,
-                             delimiter=delim, dtype=float, ndmin=2, comments=None,
+            arr = np.loadtxt(source, delimiter=delim, dtype=float, ndmin=2, comments=None,
                              encoding="latin-1")
     except (ValueError, UserWarning):
         return None

@@ -21,7 +21,7 @@ import numpy as np
 from ...atomic import atomic_path
 from ...errors import ModelError
 from ..model import FEModel
-from .common import MatrixTriplets, build_model, unique_ints
+from .common import LabelledMatrix, MatrixTriplets, _to_matrix, build_model, unique_ints
 
 SNIFF_BYTES = 16384
 MAX_INCLUDE_DEPTH = 16
@@ -937,8 +937,11 @@ def model_from_bulk(
             f"{source}: the matrices have DOF on grid(s) {missing[:8].tolist()} that "
             f"{bulk.source} does not define"
         )
+    # The matrices over the labels just found (build_model need not find them again).
     return build_model(
-        M=M, K=K, node_ids=bulk.node_ids, coords=bulk.coords, frames=bulk.frames,
+        M=LabelledMatrix(present, _to_matrix(M, labels, source), M.name),
+        K=LabelledMatrix(present, _to_matrix(K, labels, source), K.name),
+        node_ids=bulk.node_ids, coords=bulk.coords, frames=bulk.frames,
         groups=bulk.groups, element_kinds=bulk.element_kinds, metadata=meta, units=units,
         source=source,
     )
