@@ -367,21 +367,11 @@ def _fail(path: Path | str, line: int | None, msg: str) -> ModelError:
 
 def _read_lines(path: Path) -> list[str]:
     """The file's lines (UTF-8, else Latin-1: ANSYS on Windows writes ANSI text)."""
-    try:
-        raw = path.read_bytes()
-    except OSError as exc:
-        raise ModelError(f"{path}: cannot read ({exc.strerror or exc})") from exc
-    if b"\x00" in raw[:_SNIFF_BYTES]:
-        raise ModelError(f"{path}: binary data where a text file was expected")
-    try:
-        text = raw.decode("utf-8-sig")
-    except UnicodeDecodeError:
-        text = raw.decode("latin-1")
-    return text.splitlines()
+    return read_text(path).splitlines()
 
 
 def read_text(path: Path) -> str:
-    """The file's text (UTF-8, else Latin-1), as `_read_lines` decodes it."""
+    """The file's text (UTF-8, else Latin-1: ANSYS on Windows writes ANSI text)."""
     try:
         raw = path.read_bytes()
     except OSError as exc:
