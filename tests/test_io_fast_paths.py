@@ -188,3 +188,76 @@ def test_abaqus_matrix_with_comments_goes_to_the_careful_parser(beam, tmp_path):
     stif.write_text(text.replace(",", ",,", 1))
     with pytest.raises(ModelError, match="line 1: matrix entry"):
         abaqus.read([inp, stif, mass])
+
+
+# ----------------------------------------------------------------------------- mutations
+MUTANT_BYTES = b"0123456789 \t\n,.-+eEDd%$*#xZ"
+
+
+def _mutants(data: bytes, rng, n: int):
+    """``n`` damaged copies of ``data``: cut short, a byte replaced, a line doubled or
+    dropped."""
+    lines = data.split(b"\n")
+    for k in range(n):
+        kind = k % 4
+        if kind == 0:
+            yield data[: int(rng.integers(1, len(data)))]
+        elif kind == 1:
+            b = bytearray(data)
+            for _ in range(int(rng.integers(1, 4))):
+                b[int(rng.integers(0, len(b)))] = MUTANT_BYTES[int(rng.integers(0,
+                                                                          len(MUTANT_BYTES)))]
+            yield bytes(b)
+        elif kind == 2:
+            i = int(rng.integers(0, len(lines)))
+            yield b"\n".join(lines[:i + 1] + lines[i:])
+        else:
+            i = int(rng.integers(0, len(lines)))
+            yield b"\n".join(lines[:i] + lines[i + 1:])
+
+
+def _outcome(fn, path):
+    """What a reader makes of a file: its arrays, or its ModelError's message."""
+    try:
+        out = fn(path)
+    except ModelError as exc:
+        return ("error", str(exc))
+    if isinstance(out, dict):  # read_dmig
+        return ("ok", {k: (m.rows.tolist(), m.cols.tolist(), np.asarray(m.values).tolist())
+                       for k, m in out.items()})
+    if isinstance(out, np.ndarray):
+        return ("ok", out.tolist())
+    fields = [getattr(out, a) for a in ("node_ids", "coords", "rows", "cols", "values")
+              if hasattr(out, a)]
+    return ("ok", [np.asarray(f).tolist() for f in fields])
+
+
+READERS = {
+    "mm": (lambda b, d: mmio.write(b, d / "m")[0], mmio.read_mm),
+    "dofs": (lambda b, d: mmio.write(b, d / "m")[2], mmio.read_dof_table),
+    "nodes": (lambda b, d: mmio.write(b, d / "m")[3], common.read_node_table),
+    "mtx": (lambda b, d: abaqus.write(b, d / "a")[1], abaqus.read_mtx),
+    "mapping": (lambda b, d: next(p for p in ansys.write(b, d / "h") if p.suffix == ".mapping"),
+                ansys.read_hbmat_mapping),
+    "dmig": (lambda b, d: nastran.write(b, d / "n.pch")[0], nastran.read_dmig),
+}
+
+
+@pytest.mark.parametrize("name", list(READERS))
+def test_damaged_files_read_the_same_with_and_without_the_fast_paths(beam, tmp_path, careful,
+                                                                    name):
+    # Differential check: whatever a damaged file holds, the fast path either reads exactly
+    # what the careful parser reads or leaves it to the careful parser (same error message).
+    write, read = READERS[name]
+    src = write(beam, tmp_path)
+    rng = np.random.default_rng(sum(map(ord, name)))
+    mutants = []
+    for k, data in enumerate(_mutants(src.read_bytes(), rng, 24)):
+        p = tmp_path / f"mut{k}{src.suffix}"
+        p.write_bytes(data)
+        mutants.append(p)
+    fast = [_outcome(read, p) for p in mutants]
+    careful()
+    slow = [_outcome(read, p) for p in mutants]
+    for p, a, b in zip(mutants, fast, slow, strict=True):
+        assert a == b, p.name
