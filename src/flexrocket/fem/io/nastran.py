@@ -588,16 +588,15 @@ def _column_cards(m: DMIGMatrix) -> list[str]:
     starts = np.concatenate([[0], brk])
     head = (("DMIG*   %16s%16d%16d\n" * starts.size) % tuple(
         v for k in starts.tolist() for v in (m.name, cols[k, 0], cols[k, 1]))).split("\n")[:-1]
-    a = real16_array(vals.real if cplx else vals)
+    parts = [rows[:, 0].tolist(), rows[:, 1].tolist(), real16_array(vals.real if cplx
+                                                                      else vals)]
     if cplx:
-        b = real16_array(vals.imag)
-        ent = (("*       %16d%16d%16s%16s\n" * n) % tuple(
-            v for row in zip(rows[:, 0].tolist(), rows[:, 1].tolist(), a, b, strict=True)
-            for v in row)).split("\n")[:-1]
-    else:
-        ent = (("*       %16d%16d%16s\n" * n) % tuple(
-            v for row in zip(rows[:, 0].tolist(), rows[:, 1].tolist(), a, strict=True)
-            for v in row)).split("\n")[:-1]
+        parts.append(real16_array(vals.imag))
+    flat = np.empty(len(parts) * n, dtype=object)  # interleaved GI, CI, A[, B] per entry
+    for k, col in enumerate(parts):
+        flat[k::len(parts)] = col
+    item = "*       %16d%16d%16s" + ("%16s" if cplx else "") + "\n"
+    ent = ((item * n) % tuple(flat.tolist())).split("\n")[:-1]
     # Interleave: the header of column j goes before its first entry.
     lines = np.empty(n + starts.size, dtype=object)
     head_at = starts + np.arange(starts.size)

@@ -304,7 +304,6 @@ def _real16(x: float, exp: str = "D") -> str:
 
 
 _MANTISSA_ZEROS = re.compile(r"0+(?=E)")
-_EXPONENT = re.compile(r"E([+-])0*(\d)")
 
 
 def real16_array(values, exp: str = "D") -> list[str]:
@@ -328,7 +327,10 @@ def real16_array(values, exp: str = "D") -> list[str]:
         for d in np.unique(digits).tolist():
             idx = nz[digits == d]
             text = (f"%.{d}E\n" * idx.size) % tuple(x[idx].tolist())
-            text = _EXPONENT.sub(rf"{exp}\1\2", _MANTISSA_ZEROS.sub("", text))
+            # "E+05" → "D+5", "E+00" → "D+0", "E-12" → "D-12" (plain replaces: a template
+            # with group references is expanded in Python, match by match).
+            text = (_MANTISSA_ZEROS.sub("", text).replace("E+0", exp + "+")
+                    .replace("E-0", exp + "-").replace("E+", exp + "+").replace("E-", exp + "-"))
             out[idx] = text.split("\n")[:-1]
         long = [i for i in nz.tolist() if len(out[i]) > 16]
         for i in long:
@@ -368,12 +370,11 @@ def write_bdf(model: FEModel, path: str | Path, *, matrices: str = "") -> Path:
         if len(members):
             lines.extend(_large_card("SET1", [str(sid), *(str(int(g)) for g in members)]))
     order = np.argsort(model.node_ids)
-    for r in order:
+    xyz = np.asarray(real16_array(model.coords[order], "E"), dtype=object).reshape(-1, 3)
+    for k, r in enumerate(order.tolist()):
         ps = "".join(str(c + 1) for c in range(6) if not present[r, c])
-        x = model.coords[r]
         lines.extend(_large_card("GRID", [
-            str(int(model.node_ids[r])), "", _real16(x[0], "E"), _real16(x[1], "E"),
-            _real16(x[2], "E"), "", ps,
+            str(int(model.node_ids[r])), "", xyz[k, 0], xyz[k, 1], xyz[k, 2], "", ps,
         ]))
     lines.append("ENDDATA")
     with atomic_path(path) as tmp:  # UTF-8: only group names in comments may need it
