@@ -419,3 +419,34 @@ def test_the_example_script_runs(tmp_path, monkeypatch, capsys):
     runpy.run_path(str(EXAMPLE.parent / "control_plant.py"), run_name="__main__")
     out = capsys.readouterr().out
     assert "bending" in out and (tmp_path / "out" / "tvc_plant.mat").is_file()
+
+
+def test_cli_linearize_bode_and_argument_errors(tmp_path, capsys):
+    from flexrocket.cli import main
+
+    rc = main(["linearize", str(EXAMPLE), "--mach", "0.6", "--altitude", "2000", "--gamma",
+               "90deg", "--powered", "--outputs", "gyro@station:0.5m,alpha", "--out",
+               str(tmp_path), "--bode"])
+    assert rc == 0
+    out = capsys.readouterr().out
+    assert "bending-y" in out and (tmp_path / "bode.png").stat().st_size > 10_000
+    assert (tmp_path / "plant.mat").is_file()
+    # --powered without --altitude, --time with trim options, and a bad location: exit 2.
+    for argv, match in ((["--mach", "0.6", "--powered"], "needs --altitude"),
+                        (["--time", "1", "--powered"], "go with --mach"),
+                        (["--mach", "1.2", "--outputs", "gyro@station:1.2kg"],
+                         "expected a length")):
+        assert main(["linearize", str(EXAMPLE), *argv]) == 2
+        assert match in capsys.readouterr().err
+
+
+def test_bending_antinode_is_where_the_first_bending_slope_vanishes(example_case):
+    from flexrocket.control.linearize import bending_antinode_station
+
+    body = example_case.body()
+    x = bending_antinode_station(body)
+    # The free-free first bending of a uniform-ish beam: its antinode near mid-length
+    # (0.5 L for a uniform free-free beam, Blevins table 8-1); the example's mass
+    # distribution moves it, but not out of the middle third.
+    length = float(np.ptp(body.coords[:, 0]))
+    assert length / 3 < x < 2 * length / 3
