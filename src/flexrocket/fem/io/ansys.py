@@ -182,7 +182,9 @@ def _read_fixed(
         text = text.replace("D", "E").replace("d", "e")
     with np.errstate(all="ignore"):
         try:
-            fast = np.fromstring(text, sep=" ")  # stops at the first token it cannot read
+            # stops at the first token it cannot read (integers as integers: faster, and
+            # "1.5" in an index block stops it)
+            fast = np.fromstring(text, dtype=np.int64 if integer else float, sep=" ")
         except ValueError:
             fast = np.zeros(0)
     # The C parser read exactly n_values numbers; nothing may follow them: a block of
@@ -192,10 +194,7 @@ def _read_fixed(
     if fast.size == n_values and ((not body.translate(None, _NUMERIC_BYTES)
                                    and _last_token_is(text, fast))
                                   or count_tokens(body) == n_values):
-        if not integer:
-            return fast
-        if np.all(fast == np.round(fast)) and np.abs(fast).max(initial=0) < 2**53:
-            return fast.astype(np.int64)
+        return fast
     vals: list[float | int] = []
     for k, line in enumerate(chunk):
         pos = 0
