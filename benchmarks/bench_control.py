@@ -25,6 +25,7 @@ try:
 except ImportError:  # a checkout without an installed package: use its src/
     sys.path.insert(0, str(ROOT / "src"))
 
+from bench_stability import baseline  # noqa: E402  (the same machine baseline)
 from flexrocket import load_case  # noqa: E402
 
 EXAMPLE = ROOT / "examples" / "sounding_rocket.toml"
@@ -37,15 +38,6 @@ def best(fn, repeat: int = 3) -> tuple[float, object]:
         out = fn()
         t = min(t, time.perf_counter() - t0)
     return t, out
-
-
-def baseline() -> float:
-    """Seconds for 50 eigen-solves of a fixed 60 × 60 matrix (the size of a linearization)."""
-    A = np.random.default_rng(0).standard_normal((60, 60))
-    t0 = time.perf_counter()
-    for _ in range(50):
-        np.linalg.eig(A)
-    return time.perf_counter() - t0
 
 
 def main() -> None:
