@@ -284,10 +284,8 @@ def _measure(sys, body, o, C, R, v, w, q, qd, s, x, ydot, fin_tips):
         return x[0:3]
     if o.kind == "fin_tip":
         return fin_tips @ q
-    return x if o.kind == "state" else _unknown(o)
-
-
-def _unknown(o):
+    if o.kind == "state":
+        return x
     raise ConfigError(f"unknown output kind {o.kind!r}")
 
 

@@ -453,12 +453,6 @@ def numeric_table(body: str, ncols: int, delim: str | None) -> np.ndarray | None
     return _loadtxt(io.StringIO(body), ncols, delim)
 
 
-def numeric_file(path: Path, ncols: int, delim: str | None) -> np.ndarray | None:
-    """`numeric_table` of a whole file, read by NumPy itself (no copy of its text); the
-    caller checks for blank lines, which `numpy.loadtxt` skips."""
-    return _loadtxt(path, ncols, delim)
-
-
 def _loadtxt(source, ncols: int, delim: str | None) -> np.ndarray | None:
     try:
         with warnings.catch_warnings():

@@ -517,7 +517,6 @@ def _dmig_fast(path: Path, names: set[str] | None) -> dict[str, DMIGMatrix] | No
     ent, ent_card = ent[keep], ent_card[keep]
     # The four 16-column fields of every entry line in one gather: (n, 4, 16) bytes.
     ef = a[ent, 8:72].reshape(ent.size, 4, 16)
-    keep = np.ones(ent.size, dtype=bool)
     ci_b = ef[:, 1].copy()
     ci_b[np.all(ci_b == 32, axis=1), 0] = ord("0")  # a blank CI is component 0
     f1, f2, f3, f4 = (np.ascontiguousarray(x).view("S16").ravel()
