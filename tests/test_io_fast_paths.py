@@ -133,6 +133,31 @@ def test_matrix_market_tokens_fast_matrix_market_would_misread_go_to_our_parser(
         mmio.read_mm(p)
 
 
+@pytest.mark.parametrize("token", ["1.5.3", "1.5-03", "1e5e3", "1e-5.3", "5-3", "1.5+3",
+                                   "1.5E-3-", "+-2", "1e+-3", "2.-1"])
+def test_matrix_market_numbers_fast_matrix_market_would_read_short_are_errors(tmp_path, token):
+    # fast_matrix_market reads the longest number at the start of each token and drops the
+    # rest ("1.5.3" → 1.5, Fortran's "1.5-03" → 1.5): clean bytes, a silently wrong value.
+    # The skeleton check sends them to our parser, whose float() refuses them by line.
+    p = tmp_path / "d.mtx"
+    p.write_text(MM_HEAD + f"1 1 2.0\n2 1 {token}\n3 3 4\n")
+    assert mmio._fmm_coordinate(p) is None
+    with pytest.raises(ModelError, match=r"line 5: value '.+' is not a number"):
+        mmio.read_mm(p)
+
+
+def test_matrix_market_fast_path_keeps_plain_negative_integers_and_refuses_a_cut_exponent(
+        tmp_path):
+    p = tmp_path / "d.mtx"
+    p.write_text(MM_HEAD + "1 1 -7\n2 1 3\n3 3 -1.5e-3\n")
+    assert mmio._fmm_coordinate(p) is not None  # bare signs: the body shows no digit before
+    assert mmio.read_mm(p).values.tolist() == [-7.0, 3.0, -1.5e-3]
+    p.write_text(MM_HEAD + "1 1 2.0\n2 1 1\n3 3 1.234e")  # cut inside the last exponent
+    assert mmio._fmm_coordinate(p) is None
+    with pytest.raises(ModelError, match=r"line 6: value '1.234e' is not a number"):
+        mmio.read_mm(p)
+
+
 def test_tables_the_c_reader_refuses_go_to_the_careful_parser(tmp_path):
     p = tmp_path / "nodes.txt"
     p.write_text("Knotennummer\tX-Position (m)\tY-Position (m)\tZ-Position (m)\n"

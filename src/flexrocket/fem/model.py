@@ -405,9 +405,11 @@ def _check_tables(model: FEModel) -> None:
 
 def _check_matrices(model: FEModel) -> None:
     for name, mat in (("M", model.M), ("K", model.K)):
-        if mat.nnz and not np.all(np.isfinite(mat.data)):
+        # The extremes say both: max and min propagate a NaN, and an inf is one of them.
+        hi, lo = (float(mat.data.max()), float(mat.data.min())) if mat.nnz else (0.0, 0.0)
+        if not (np.isfinite(hi) and np.isfinite(lo)):
             raise ModelError(f"{name} has non-finite entries")
-        scale = float(np.abs(mat.data).max()) if mat.nnz else 0.0
+        scale = max(hi, -lo)
         if _exactly_symmetric(mat):
             continue
         asym = (mat - mat.T).tocoo()
@@ -460,7 +462,14 @@ def _check_connected(model: FEModel) -> None:
     """The stiffness graph over nodes must be one piece, or a part flies away unrestrained."""
     node_index = model.dof_node_index
     if model.n_dof:
-        # Most models: the DOF graph of K is already one piece (so are its nodes).
+        # Most models: the DOF graph of K is already one piece (so are its nodes). A search
+        # along K's rows from DOF 0 that reaches every DOF proves it without the transpose
+        # an undirected component count builds (K is symmetric, checked before; a pattern
+        # that is not falls through to the count below).
+        reached = csgraph.breadth_first_order(model.K, 0, directed=True,
+                                              return_predecessors=False)
+        if reached.size == model.n_dof:
+            return
         n_dof_parts, _ = csgraph.connected_components(model.K, directed=False)
         if n_dof_parts == 1:
             return
@@ -503,8 +512,8 @@ def _check_rigid_residual(model: FEModel) -> None:
         return
     rf = model.rigid_body_fields() @ basis
     resid = model.K @ rf
-    K_abs = model.K.copy()
-    K_abs.data = np.abs(K_abs.data)
+    K = model.K
+    K_abs = sp.csr_matrix((np.abs(K.data), K.indices, K.indptr), shape=K.shape)  # shares K's index
     scale = K_abs @ np.abs(rf)
     # Rows whose scale is itself round-off (a DOF the motion barely reaches) are measured
     # against the largest scale of rows of the same kind (force or moment rows), per motion.

@@ -91,18 +91,39 @@ class MatrixTriplets:
     name: str = "matrix"
 
 
+def _compact_offset(a: np.ndarray) -> int | None:
+    """The minimum of an integer array whose values span little more than its size (DOF
+    keys of a numbered model), so that a table over the span is cheap; None otherwise."""
+    if not a.size:
+        return None
+    lo, hi = int(a.min()), int(a.max())
+    return lo if hi - lo < 4 * a.size + (1 << 20) else None
+
+
 def unique_ints(a: np.ndarray) -> np.ndarray:
-    """Sorted unique values of an integer array, by a sort (NumPy 2's hash-based
-    ``np.unique`` is many times slower on millions of distinct integers)."""
-    s = np.sort(np.asarray(a).ravel())
+    """Sorted unique values of an integer array: by a table over the values' span when it
+    is compact, else by a sort (NumPy 2's hash-based ``np.unique`` is many times slower on
+    millions of distinct integers)."""
+    a = np.asarray(a).ravel()
+    lo = _compact_offset(a)
+    if lo is not None:
+        seen = np.zeros(int(a.max()) - lo + 1, dtype=bool)
+        seen[a - lo] = True
+        return (np.flatnonzero(seen) + lo).astype(a.dtype, copy=False)
+    s = np.sort(a)
     if s.size:
         s = s[np.concatenate([[True], s[1:] != s[:-1]])]
     return s
 
 
 def all_distinct(a: np.ndarray) -> bool:
-    """True if no value of the integer array repeats (a sort, no hash)."""
-    s = np.sort(np.asarray(a).ravel())
+    """True if no value of the integer array repeats (a count over a compact span, else a
+    sort; no hash)."""
+    a = np.asarray(a).ravel()
+    lo = _compact_offset(a)
+    if lo is not None:
+        return not bool(np.any(np.bincount(a - lo) > 1))
+    s = np.sort(a)
     return not bool(np.any(s[1:] == s[:-1]))
 
 
@@ -290,19 +311,19 @@ def build_model(
     meta["units"] = f"SI (converted from {us.name})" if us.name not in ("si", "m-kg-s") else "SI"
 
     # 1. constrained DOF (penalty diagonals).
-    con = (np.abs(Km.diagonal()) >= CONSTRAINED_DIAGONAL) | (
-        np.abs(Mm.diagonal()) >= CONSTRAINED_DIAGONAL
-    )
+    m_diag = Mm.diagonal()
+    con = (np.abs(Km.diagonal()) >= CONSTRAINED_DIAGONAL) | (np.abs(m_diag) >= CONSTRAINED_DIAGONAL)
     if con.any():
         keep = np.nonzero(~con)[0]
         meta["constrained_dofs"] = dofs[con]
-        Mm, Km, dofs = Mm[keep][:, keep], Km[keep][:, keep], dofs[keep]
+        Mm, Km, dofs, m_diag = Mm[keep][:, keep], Km[keep][:, keep], dofs[keep], m_diag[keep]
 
     # 2. nodal frames → basic.
     if frames:
         T = rotation_to_basic(dofs, frames)
         Mm = (T @ Mm @ T.T).tocsr()
         Km = (T @ Km @ T.T).tocsr()
+        m_diag = Mm.diagonal()
 
     # 3. units: SI entry = entry × F·L / (s_i s_j), s = L for translations, 1 for rotations.
     energy = us.force * us.length
@@ -312,8 +333,8 @@ def build_model(
         Mm = _scaled(Mm, inv, energy * us.time**2)
     xyz = np.asarray(coords, dtype=float) * us.length
 
-    # 4. massless DOF.
-    if condense and np.any(~(Mm.diagonal() > 0)):
+    # 4. massless DOF (positive scaling keeps a diagonal's sign).
+    if condense and np.any(~(m_diag > 0)):
         Mm, Km, dofs, dropped = condense_massless(Mm, Km, dofs)
         meta["condensed_dofs"] = dropped
         notes = list(meta.get("notes", []))

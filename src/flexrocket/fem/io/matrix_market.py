@@ -133,9 +133,53 @@ def read_mm(path: str | Path) -> MMFile:
     return _read_mm_careful(path)
 
 
-# Bytes a clean numeric coordinate body may hold: anything else (a comment, a Fortran 'D'
-# exponent, a decimal comma, 'nan') sends the file to the careful parser.
-_CLEAN_BODY = b"0123456789.+-eE \t\r\n"
+# Bytes a clean numeric coordinate body may hold besides digits: anything else (a comment, a
+# Fortran 'D' exponent, a decimal comma, 'nan') sends the file to the careful parser.
+_DIGITS = b"0123456789"
+
+
+def _numbers_well_formed(skeleton: bytes, body: bytes) -> bool:
+    """Whether every token of a clean ``body`` is a well-placed number, judged first on its
+    ``skeleton`` (the body without its digits: signs s, points p, exponent letters e, white
+    space).
+
+    A number's skeleton is ``s? p? (e s?)?`` (``-1.5e+03`` → ``-.e+``); this holds exactly
+    when no ``ss pp ps ep ee`` pair and no ``esp ese`` triple occurs. What fast_matrix_market
+    would read short without a word — ``1.5.3``, Fortran's ``1.5-03``, ``1e5e3``,
+    ``1e-5.3`` — breaks one. A bare sign in the skeleton is ``-7`` or ``5-3``: then the body
+    itself is searched for a sign right after a digit. Missing exponent digits (``1.5e``
+    looks like ``1.5e3``) are caught at the file's end only (`_last_entry_parses`); inside
+    the body they are read as the mantissa, as SciPy's own reader reads them.
+    """
+    b = np.frombuffer(b"\n" + skeleton + b"\n", dtype=np.uint8)
+    sign = (b == 43) | (b == 45)
+    point = b == 46
+    expo = (b | 32) == 101
+    pe = point | expo
+    bad = (sign[:-1] & sign[1:]) | (point[:-1] & (point[1:] | sign[1:])) | (expo[:-1] & pe[1:])
+    if bad.any():
+        return False
+    mid = sign[1:-1]
+    if np.any(mid & expo[:-2] & pe[2:]):
+        return False
+    space = ~(sign | pe)
+    if not np.any(mid & space[:-2] & space[2:]):
+        return True
+    raw = np.frombuffer(body, dtype=np.uint8)
+    at = np.flatnonzero((raw[1:] == 43) | (raw[1:] == 45))
+    before = raw[at]
+    return not bool(np.any((before >= 48) & (before <= 57)))
+
+
+def _last_entry_parses(raw: bytes, pos: int) -> bool:
+    """Whether the body's last line reads as three numbers by Python's own parsers (a file
+    cut inside its last exponent, ``1.234e``, would otherwise be read as its mantissa)."""
+    tail = raw[max(pos, len(raw) - 512):].rstrip().rsplit(b"\n", 1)[-1].split()
+    try:
+        int(tail[0]), int(tail[1]), float(tail[2])
+    except (ValueError, IndexError):
+        return False
+    return len(tail) == 3
 
 
 def _fmm_coordinate(path: Path) -> MMFile | None:
@@ -184,16 +228,23 @@ def _fmm_coordinate(path: Path) -> MMFile | None:
     nr, nc, nnz = (int(t) for t in tok)
     if sym == "symmetric" and nr != nc:
         return None
-    # The body, without copying it: any byte outside the clean set, then the counts.
-    if len(raw.translate(None, _CLEAN_BODY)) != len(raw[:pos].translate(None, _CLEAN_BODY)) \
-            or nnz == 0:
+    if nnz == 0:
+        return None
+    # The body, by its skeleton: the bytes that are not digits, in order (one pass). Any
+    # byte outside the clean set, or a number whose signs, point and exponent are out of
+    # place, sends the file to the careful parser, which names the line.
+    skeleton = raw.translate(None, _DIGITS)
+    body_skeleton = skeleton[len(raw[:pos].translate(None, _DIGITS)):]
+    rest = body_skeleton.translate(None, b" \n.eE+-")
+    plain = not rest
+    if not plain and rest.translate(None, b"\t\r"):
+        return None
+    if not _numbers_well_formed(body_skeleton, raw[pos:]) or not _last_entry_parses(raw, pos):
         return None
     # Single-spaced: exactly 2·nnz spaces leave no room for a fourth token on any line once
     # every entry holds three (fast_matrix_market refuses fewer, and more lines or fewer
-    # than nnz); blank lines are harmless.
-    single = (raw.count(b" ", pos) == 2 * nnz and raw.find(b"\t", pos) < 0
-              and raw.find(b"\r", pos) < 0)
-    if not single:
+    # than nnz); blank lines are harmless. Tabs or CRs: counted line by line.
+    if not plain or body_skeleton.count(b" ") != 2 * nnz:
         counts = tokens_per_line(raw[pos:])
         if np.count_nonzero(counts) != nnz or not np.all((counts == 3) | (counts == 0)):
             return None

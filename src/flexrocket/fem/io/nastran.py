@@ -385,10 +385,12 @@ def read_dmig(path: str | Path, names: Sequence[str] | None = None) -> dict[str,
 def _fortran_reals(fields: np.ndarray) -> np.ndarray:
     """Floats of fixed-width byte fields with ``E``, ``D`` or ``d`` exponents (NumPy's C
     conversion; ValueError for anything else, e.g. Nastran's ``1.5+3``)."""
-    b = np.ascontiguousarray(fields).copy()
-    u = b.view(np.uint8)
-    u[(u == ord("D")) | (u == ord("d"))] = ord("E")
-    return b.astype(float)
+    fields = np.ascontiguousarray(fields)
+    text = fields.tobytes().translate(_D_TO_E)  # one C pass, not a mask per letter
+    return np.frombuffer(text, dtype=fields.dtype).astype(float)
+
+
+_D_TO_E = bytes.maketrans(b"Dd", b"EE")
 
 
 _LINE_WIDTH = 80  # a bulk-data line: 72 data columns and an optional continuation field
