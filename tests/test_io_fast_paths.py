@@ -299,3 +299,23 @@ def test_damaged_files_read_the_same_with_and_without_the_fast_paths(beam, tmp_p
     slow = [_outcome(read, p) for p in mutants]
     for p, a, b in zip(mutants, fast, slow, strict=True):
         assert a == b, p.name
+
+
+def test_dmig_fast_path_reads_complex_columns_as_the_card_reader(tmp_path):
+    # A large-field punch holding a complex matrix (B in field 5 of some entry lines only:
+    # 0. written, or left out) beside a real one: the array path takes it and agrees with the
+    # card-by-card reader entry for entry.
+    rows = np.array([[1, 3], [2, 1], [2, 2]])
+    cols = np.array([[1, 3], [1, 3], [2, 2]])
+    mats = [nastran.DMIGMatrix(name="CRI", form=1, tin=3, tout=0, polar=0, ncol=0, rows=rows,
+                               cols=cols, values=np.array([1.5 - 2j, 0.3 + 0j, 2 + 1j])),
+            nastran.DMIGMatrix(name="RR", form=6, tin=1, tout=0, polar=0, ncol=0, rows=rows,
+                               cols=cols, values=np.array([1.5, 0.3, 2.0]))]
+    p = nastran.write_dmig(tmp_path / "c.pch", mats)
+    fast = nastran._dmig_fast(p, None)
+    assert fast is not None
+    cards = nastran._dmig_from_cards(nastran._Deck(p).cards(), None, p.name)
+    for name in ("CRI", "RR"):
+        assert fast[name].values.tolist() == cards[name].values.tolist()
+        assert fast[name].rows.tolist() == cards[name].rows.tolist()
+    assert fast["CRI"].values.tolist() == [1.5 - 2j, 0.3 + 0j, 2 + 1j]

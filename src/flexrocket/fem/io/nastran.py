@@ -393,6 +393,33 @@ def _fortran_reals(fields: np.ndarray) -> np.ndarray:
 _D_TO_E = bytes.maketrans(b"Dd", b"EE")
 
 
+def _component_field(fields: np.ndarray) -> np.ndarray:
+    """Component numbers of (n, 16) byte fields: blank is 0. The common field, one digit in
+    the last column after 15 spaces, is checked eight bytes at a time; anything else goes
+    through NumPy's conversion (ValueError for what is not an integer)."""
+    f = np.ascontiguousarray(fields)
+    w = f.view(np.uint64).reshape(-1, 2)  # a field's two 8-byte words, first column first
+    spaces = 0x2020202020202020
+    if np.all(w[:, 0] == spaces) and np.all(
+            (w[:, 1] & 0x00FFFFFFFFFFFFFF) == (spaces & 0x00FFFFFFFFFFFFFF)):
+        last = f[:, 15]
+        digit = last - np.uint8(48)
+        if np.all((digit < 10) | (last == 32)):
+            return np.where(last == 32, 0, digit).astype(np.int64)
+    f = f.copy()
+    f[np.all(f == 32, axis=1), 0] = ord("0")
+    return f.view("S16").ravel().astype(np.int64)
+
+
+def _selection(codes: np.ndarray, code: int) -> slice | np.ndarray:
+    """The entries whose code is ``code``: a slice when they are one run (a punch writes each
+    matrix as one block, so its columns need no gather), else their indices."""
+    idx = np.flatnonzero(codes == code)
+    if idx.size and idx[-1] - idx[0] + 1 == idx.size:
+        return slice(int(idx[0]), int(idx[-1]) + 1)
+    return idx
+
+
 _LINE_WIDTH = 80  # a bulk-data line: 72 data columns and an optional continuation field
 
 
@@ -517,35 +544,36 @@ def _dmig_fast(path: Path, names: set[str] | None) -> dict[str, DMIGMatrix] | No
     ent_card = card[cont[rows_i] & in_col[card]]
     keep = length[ent] > 8  # a bare "*" line is an empty entry slot
     ent, ent_card = ent[keep], ent_card[keep]
-    # The four 16-column fields of every entry line in one gather: (n, 4, 16) bytes.
-    ef = a[ent, 8:72].reshape(ent.size, 4, 16)
-    ci_b = ef[:, 1].copy()
-    ci_b[np.all(ci_b == 32, axis=1), 0] = ord("0")  # a blank CI is component 0
-    f1, f2, f3, f4 = (np.ascontiguousarray(x).view("S16").ravel()
-                      for x in (ef[:, 0], ci_b, ef[:, 2], ef[:, 3]))
+    # GI, CI and A of every entry line in one gather: (n, 3, 16) bytes. B (field 4) is read
+    # only from the lines long enough to hold one.
+    ef = a[ent, 8:56].reshape(ent.size, 3, 16)
     try:
-        gi = f1.astype(np.int64)
-        ci = f2.astype(np.int64)
-        av = _fortran_reals(f3)
+        gi = np.ascontiguousarray(ef[:, 0]).view("S16").ravel().astype(np.int64)
+        ci = _component_field(ef[:, 1])
+        av = _fortran_reals(np.ascontiguousarray(ef[:, 2]).view("S16").ravel())
     except ValueError:
         return None
     if np.any((ci < 0) | (ci > 6)) or not np.all(np.isfinite(av)):
         return None
-    b_blank = np.all(ef[:, 3] == 32, axis=1) | np.all(ef[:, 3] == 0, axis=1)
+    has_b = np.flatnonzero(length[ent] > 56)
+    b_text = np.ascontiguousarray(a[ent[has_b], 56:72]).view("S16").ravel()
+    b_given = np.zeros(ent.size, dtype=bool)
+    b_given[has_b] = np.char.strip(b_text) != b""
     pos = np.searchsorted(col, ent_card)
     col_names, col_code = np.unique(names_s[col], return_inverse=True)
     ent_code = col_code.ravel()[pos]
     for nm, h in heads.items():
         hits = np.flatnonzero(col_names == nm)
-        sel = ent_code == (hits[0] if hits.size else -1)
+        sel = _selection(ent_code, hits[0] if hits.size else -1)
         cplx = h["tin"] in (3, 4)
-        if not cplx and not np.all(b_blank[sel]):
+        if not cplx and b_given[sel].any():
             return None
-        bv = np.zeros(int(sel.sum()))
-        if cplx and not np.all(b_blank[sel]):
+        bv = np.zeros(av[sel].size)
+        if cplx:
+            mine = np.flatnonzero(b_given[sel])
             try:
-                bs = f4[sel]
-                bv = _fortran_reals(np.where(np.char.strip(bs) == b"", b"0", bs))
+                where = np.searchsorted(has_b, np.arange(ent.size)[sel][mine])
+                bv[mine] = _fortran_reals(b_text[where])
             except ValueError:
                 return None
         h.update(g=gi[sel], c=ci[sel], gj=gj[pos[sel]], cj=cj[pos[sel]], a=av[sel], b=bv,

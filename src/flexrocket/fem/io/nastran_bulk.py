@@ -14,6 +14,7 @@ from __future__ import annotations
 import re
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
+from itertools import repeat
 from pathlib import Path
 
 import numpy as np
@@ -235,6 +236,10 @@ class _Deck:
         return cards_of(self._lines(self.path, 0))
 
 
+_LARGE_POS = (2, 3, 4, 5)
+_SMALL_POS = (2, 3, 4, 5, 6, 7, 8, 9)
+
+
 def cards_of(lines: Iterator[tuple[str, int, str]]) -> Iterator[Card]:
     """The cards of bulk-data lines (text, line number, file name): small, large and
     free field, continuations joined, ``$`` comments cut."""
@@ -266,23 +271,24 @@ def cards_of(lines: Iterator[tuple[str, int, str]]) -> Iterator[Card]:
             cont = head == "" or head[0] in "+*"
             large = head.startswith("*") if cont else head.endswith("*")
             if large:
-                data = [text[8 + 16 * k:24 + 16 * k] for k in range(4)]
-                pos = range(2, 6)
+                data = [text[8:24], text[24:40], text[40:56], text[56:72]]
+                pos = _LARGE_POS
             else:
-                data = [text[8 + 8 * k:16 + 8 * k] for k in range(8)]
-                pos = range(2, 10)
+                data = [text[8:16], text[16:24], text[24:32], text[32:40], text[40:48],
+                        text[48:56], text[56:64], text[64:72]]
+                pos = _SMALL_POS
         if cont:
             if card is None:
                 raise ModelError(
                     f"{fname} line {lineno}: a continuation line with no card before it"
                 )
             card.fields.extend(data)
-            card.where.extend((lineno, p) for p in pos)
+            card.where.extend(zip(repeat(lineno), pos))  # (line, field position) pairs
             continue
         if card is not None:
             yield card
         name = head.rstrip("*").upper()
-        card = Card(name, [name, *data], [(lineno, 1), *((lineno, p) for p in pos)], fname)
+        card = Card(name, [name, *data], [(lineno, 1), *zip(repeat(lineno), pos)], fname)
     if card is not None:
         yield card
 
@@ -561,6 +567,40 @@ class NastranBulk:
         return np.asarray(out, dtype=np.int64).reshape(-1, 2)
 
 
+def _grid_fields_fast(cards: Sequence[Card], d_cp: int, d_cd: int):
+    """(CP, X1–X3, CD, PS components or None where blank) of GRID cards converted as whole
+    columns (blank fields take their defaults), or None when a field is not a plain integer,
+    a real NumPy reads (``E`` or ``D`` exponents) or component digits — the card-by-card
+    loop then names it (and reads Nastran's compact ``1.5-3``)."""
+    def column(i: int) -> np.ndarray:
+        return np.char.strip(np.array([c.fields[i] if i < len(c.fields) else "" for c in cards],
+                                      dtype="U16"))
+
+    def ints(i: int, default: int) -> np.ndarray:
+        col = column(i)
+        if not all(np.char.isdigit(np.char.lstrip(col[col != ""], "-"))):
+            raise ValueError
+        return np.where(col == "", str(default), col).astype(np.int64)
+
+    def reals(i: int) -> np.ndarray:
+        col = column(i)
+        if not set("".join(col.tolist())) <= _REAL_CHARS:  # NumPy would take "1_0", "inf"
+            raise ValueError
+        return np.char.replace(np.char.upper(np.where(col == "", "0", col)), "D", "E"
+                               ).astype(float)
+
+    try:
+        cp, cd = ints(2, d_cp), ints(6, d_cd)
+        xyz = np.column_stack([reals(3), reals(4), reals(5)])
+        ps = [_components(t) if t else None for t in column(7).tolist()]
+    except ValueError:
+        return None
+    return cp, xyz, cd, ps
+
+
+_REAL_CHARS = set("0123456789.+-eEdD")
+
+
 def read_bdf_grids(path: str | Path) -> NastranBulk:
     """Grids, coordinate systems, constraints and elements of a bulk-data deck."""
     path = Path(path)
@@ -648,17 +688,23 @@ def read_bdf_grids(path: str | Path) -> NastranBulk:
         d_ps = grdset.comps(7, "PS")
 
     ids = np.array(sorted(grids), dtype=np.int64)
-    raw = np.zeros((ids.size, 3))
-    cp = np.zeros(ids.size, dtype=np.int64)
-    cd = np.zeros(ids.size, dtype=np.int64)
-    ps: list[tuple[int, int]] = []
-    for k, gid in enumerate(ids.tolist()):
-        c = grids[gid]
-        cp[k] = c.integer(2, "CP", d_cp)
-        raw[k] = [c.real(3, "X1", 0.0), c.real(4, "X2", 0.0), c.real(5, "X3", 0.0)]
-        cd[k] = c.integer(6, "CD", d_cd)
-        comps = c.comps(7, "PS") if c.raw(7) else d_ps
-        ps.extend((gid, q) for q in comps)
+    ordered = [grids[g] for g in ids.tolist()]
+    fast = _grid_fields_fast(ordered, d_cp, d_cd)
+    if fast is not None:
+        cp, raw, cd, ps_given = fast
+        ps = [(g, q) for g, given in zip(ids.tolist(), ps_given, strict=True)
+              for q in (d_ps if given is None else given)]
+    else:  # card by card: the first bad field is named
+        raw = np.zeros((ids.size, 3))
+        cp = np.zeros(ids.size, dtype=np.int64)
+        cd = np.zeros(ids.size, dtype=np.int64)
+        ps = []
+        for k, c in enumerate(ordered):
+            cp[k] = c.integer(2, "CP", d_cp)
+            raw[k] = [c.real(3, "X1", 0.0), c.real(4, "X2", 0.0), c.real(5, "X3", 0.0)]
+            cd[k] = c.integer(6, "CD", d_cd)
+            comps = c.comps(7, "PS") if c.raw(7) else d_ps
+            ps.extend((int(ids[k]), q) for q in comps)
 
     geo = _Geometry(path.name, cords, grids, ids, raw, cp)
     coords = np.zeros_like(raw)
