@@ -510,24 +510,21 @@ def _check_rigid_residual(model: FEModel) -> None:
     basis, names = model.admissible_rigid_motions()
     if basis.shape[1] == 0:
         return
-    rf = model.rigid_body_fields() @ basis
-    resid = model.K @ rf
+    rf = model._rigid_fields
+    if basis.shape != (6, 6) or not np.array_equal(basis, np.eye(6)):
+        rf = rf @ basis
     K = model.K
+    resid = K @ rf
+    rf_abs = np.abs(rf)
     K_abs = sp.csr_matrix((np.abs(K.data), K.indices, K.indptr), shape=K.shape)  # shares K's index
-    scale = K_abs @ np.abs(rf)
-    # Rows whose scale is itself round-off (a DOF the motion barely reaches) are measured
-    # against the largest scale of rows of the same kind (force or moment rows), per motion.
-    floor = np.empty_like(scale)
-    for kind in (model.dofs[:, 1] <= 3, model.dofs[:, 1] > 3):
-        if kind.any():
-            floor[kind] = 1e-9 * scale[kind].max(axis=0)
-    # A motion that reaches only one kind of row (spin about the axis of a beam on the
-    # axis moves rotations only) is measured on the other kind against its overall scale.
-    floor = np.maximum(floor, 1e-9 * scale.max(axis=0))
-    # Round-off of the largest entries (e.g. after rotating nodal frames) sets the last floor.
-    k_max = float(K_abs.data.max()) if model.K.nnz else 0.0
-    floor = np.maximum(floor, 1e-4 * k_max * np.abs(rf).max(axis=0)) + 1e-300
-    rel = np.abs(resid) / np.maximum(scale, floor)
+    scale = K_abs @ rf_abs
+    # Rows whose scale is itself round-off (a DOF the motion barely reaches, or a motion that
+    # reaches only one kind of row: spin about the axis of a beam on the axis moves rotations
+    # only) are measured against the motion's largest row scale; round-off of the largest
+    # entries (e.g. after rotating nodal frames) sets the last floor. One value per motion.
+    k_max = float(K_abs.data.max()) if K.nnz else 0.0
+    floor = np.maximum(1e-9 * scale.max(axis=0), 1e-4 * k_max * rf_abs.max(axis=0)) + 1e-300
+    rel = np.abs(resid, out=resid) / np.maximum(scale, floor, out=scale)
     worst = np.unravel_index(int(np.argmax(rel)), rel.shape)
     if rel[worst] > RIGID_RESIDUAL_RTOL:
         i, c = worst
