@@ -319,3 +319,26 @@ def test_dmig_fast_path_reads_complex_columns_as_the_card_reader(tmp_path):
         assert fast[name].values.tolist() == cards[name].values.tolist()
         assert fast[name].rows.tolist() == cards[name].rows.tolist()
     assert fast["CRI"].values.tolist() == [1.5 - 2j, 0.3 + 0j, 2 + 1j]
+
+
+def test_number_skeleton_check_is_the_grammar_of_a_number():
+    # Oracle: each white-space separated token of the skeleton (a number without its digits)
+    # must match s? p? (e s?)? — checked here token by token with a regular expression,
+    # against the byte-coded triples of `_numbers_well_formed`, on random skeletons.
+    hypothesis = pytest.importorskip("hypothesis")
+    import re
+
+    from hypothesis import strategies as st
+    token = re.compile(r"[+-]?\.?(?:[eE][+-]?)?\Z")
+
+    @hypothesis.settings(max_examples=400, deadline=None, derandomize=True)
+    @hypothesis.given(st.text(alphabet=" \n+-.eE", max_size=24))
+    def check(text):
+        tokens = text.split()
+        expected = all(token.match(t) for t in tokens)
+        # The body holds no digits, so a bare sign ("-7" with its digits gone) is good.
+        body = (" " + text).encode()
+        got = mmio._numbers_well_formed(text.encode(), body)
+        assert got == expected, (text, tokens)
+
+    check()
