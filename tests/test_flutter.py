@@ -318,7 +318,7 @@ def test_fin_strips_carry_the_fe_modes(case):
     assert abs(h[-1, 0]) > 5 * abs(h[0, 0])
     # the strips' w at the tip strip's Gauss points agrees with the nearest FE node there
     fins = model.metadata["fins"][0]
-    tip = fins.coords[-1]
+    tip = fins.coords[np.searchsorted(fins.node_ids, fins.grid[-1])]  # the tip row
     e_t = np.array([0.0, 0.0, 1.0])  # fin 1 along +y: normal +z
     rows = [np.nonzero((model.dofs[:, 0] == n) & (model.dofs[:, 1] == 3))[0][0]
             for n in fins.grid[-1]]

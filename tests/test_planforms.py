@@ -134,9 +134,17 @@ def test_planforms_round_trip_and_bad_input(vehicle):
     mat = vehicle.fins[0].material
     with pytest.raises(ConfigError, match="did you mean 'elliptical'"):
         FinSet(4, 0.3, None, 0.15, None, 0.003, 2.6, 0.0, mat, planform="eliptical")
-    with pytest.raises(ConfigError, match="crosses the outline 4 times"):
+    # a notched outline (a span line crosses it four times) is taken; one that crosses
+    # itself is not, and the message names the edges
+    notched = FinSet(4, 0.0, None, 0.0, None, 0.003, 2.6, 0.0, mat, planform="free-form",
+                     points=((0, 0), (0.1, 0.2), (0.15, 0.05), (0.2, 0.2), (0.3, 0)))
+    assert not notched.shape().single_chord
+    with pytest.raises(ConfigError, match=r"crosses itself \(edge 1, from point 1, meets "
+                                          r"edge 3\)"):
         FinSet(4, 0.0, None, 0.0, None, 0.003, 2.6, 0.0, mat, planform="free-form",
-               points=((0, 0), (0.1, 0.2), (0.15, 0.05), (0.2, 0.2), (0.3, 0)))
+               points=((0, 0), (0.3, 0.2), (0.3, 0), (0, 0.2)))
+    with pytest.raises(ConfigError, match="mesh.fin_mesh: expected one of"):
+        vehicle_from_dict(dict(vehicle_to_dict(vehicle), mesh={"fin_mesh": "paved"}))
     with pytest.raises(ConfigError, match="only a free-form"):
         FinSet(4, 0.3, 0.1, 0.15, 0.1, 0.003, 2.6, 0.0, mat, points=((0, 0), (1, 1), (2, 0)))
 

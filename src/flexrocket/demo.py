@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import sys
 import time
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -179,6 +180,12 @@ def demo_flutter(case, out: Path, flight, sweep) -> dict | None:
     from .results.flutterplot import plot_margins, plot_thickness, plot_vg
 
     if not case.vehicle.fins:
+        return None
+    split = [k + 1 for k, fs in enumerate(case.vehicle.fins) if not fs.shape().single_chord]
+    if split:  # the modal strips need one chord per span station (`finmodel`)
+        warnings.warn(f"fin flutter left out of the demo: fin set(s) {split} have span "
+                      "stations with several chord pieces; `flexrocket flutter --method "
+                      "tn4197` estimates them", stacklevel=2)
         return None
     results = case.flutter(altitude=0.0)
     for r in results:

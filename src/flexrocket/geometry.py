@@ -472,17 +472,27 @@ class PointMass:
         _set(self, "inertia", inertia)
 
 
+FIN_MESHES = ("auto", "structured", "unstructured")
+
+
 @dataclass(frozen=True)
 class MeshSettings:
-    """Finite-element mesh density: body element length [m] and fin elements per fin."""
+    """Finite-element mesh density: body element length [m] and fin elements per fin, and the
+    fin mesher: ``"structured"`` (a chord × span grid; every span station one chord piece),
+    ``"unstructured"`` (any outline: about chordwise × spanwise quadrilaterals from a
+    triangulation) or ``"auto"`` (structured where it can be)."""
 
     body_element_length: float = 0.03
     fin_chordwise: int = 10
     fin_spanwise: int = 6
+    fin_mesh: str = "auto"
 
     def __post_init__(self) -> None:
         _floats(self, "body_element_length")
         _positive(self, "body_element_length")
+        if self.fin_mesh not in FIN_MESHES:
+            raise _FieldError("MeshSettings", "fin_mesh",
+                              f"expected one of {FIN_MESHES}, got {self.fin_mesh!r}")
         for name in ("fin_chordwise", "fin_spanwise"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
@@ -849,7 +859,7 @@ _TABLE_KEYS: dict[str, tuple[str, ...]] = {
     "fins": ("count", "root_chord", "tip_chord", "span", "sweep", "thickness", "position",
              "roll_offset", "material", "planform", "points"),
     "point_mass": ("name", "station", "mass", "inertia"),
-    "mesh": ("body_element_length", "fin_chordwise", "fin_spanwise"),
+    "mesh": ("body_element_length", "fin_chordwise", "fin_spanwise", "fin_mesh"),
 }  # fmt: skip
 _OWNED = tuple(_TABLE_KEYS)
 
@@ -984,6 +994,7 @@ def _parse_mesh(value: Any) -> MeshSettings:
                                        default=default.body_element_length),
         fin_chordwise=t.integer("fin_chordwise", 1, default=default.fin_chordwise),
         fin_spanwise=t.integer("fin_spanwise", 1, default=default.fin_spanwise),
+        fin_mesh=t.string("fin_mesh", default.fin_mesh, FIN_MESHES),
     )  # fmt: skip
 
 
@@ -1129,6 +1140,8 @@ def vehicle_to_dict(vehicle: Vehicle) -> dict[str, Any]:
         "fin_chordwise": m.fin_chordwise,
         "fin_spanwise": m.fin_spanwise,
     }
+    if m.fin_mesh != "auto":
+        out["mesh"]["fin_mesh"] = m.fin_mesh
     for key, value in vehicle.extra.items():
         out[key] = value
     return out

@@ -2,16 +2,20 @@
 
 A planform is described in its own coordinates: x aft of the root leading edge [m], y from the
 root along the span [m], η = y / s. Each kind gives the leading edge x_LE(η) and the chord
-c(η) at every span station (one chord per station: a free-form outline that a span line
-crosses more than twice is refused), its outline polygon, and the span integrals the
-aerodynamics and the structure need, exactly:
+c(η) at every span station, its outline polygon, and the span integrals the aerodynamics and
+the structure need, exactly:
 
 - trapezoid: x_LE = x_t η, c = c_r + (c_t − c_r) η (TD eqs. 3.30–3.34, 3.70);
 - elliptical (OpenRocket's: the half ellipse on the root chord): x_LE = (c_r/2)(1 − √(1−η²)),
   c = c_r √(1−η²); area π c_r s/4, MAC 8c_r/(3π), MAC leading edge c_r/2 − 4c_r/(3π), MAC
   span 4s/(3π), roll integral ∫c (r+y)² dy = c_r s (π r²/4 + 2 r s/3 + π s²/16);
-- free-form: a polygon of (x, y) points; between its vertices' span stations x_LE and c are
-  linear, so 3-point Gauss on each interval is exact for every integral below.
+- free-form: any simple polygon of (x, y) points with its root on y = 0, convex or not. A
+  span line may cross it more than twice (a notched or forked fin): the station then holds
+  several chord pieces, c(η) is their summed length (what the area integrals need) and
+  x_LE(η) the foremost leading edge. Between its vertices' span stations the crossings are
+  linear in y, so 3-point Gauss on each interval is exact for every integral below.
+  `Planform.single_chord` says whether every station is one piece (the structured fin mesh
+  and the flutter strips need it; the mesher meshes any other outline unstructured).
 
 Every kind also has an equivalent trapezoid — the same root chord, span and area, swept to
 put its centroid where the planform's is — for the parts of flexrocket that model fins as
@@ -57,12 +61,37 @@ def _check_points(points: np.ndarray, where: str) -> np.ndarray:
 
 
 def _intersections(p: np.ndarray, y: float) -> np.ndarray:
-    """x of the outline's crossings of the span line y (vertices counted once)."""
+    """x of the outline's crossings of the span line y, sorted (vertices counted once), so
+    that pairs (x₀, x₁), (x₂, x₃), … are the chord pieces inside the outline."""
     a, b = p, np.roll(p, -1, axis=0)
     lo, hi = np.minimum(a[:, 1], b[:, 1]), np.maximum(a[:, 1], b[:, 1])
     sel = (lo <= y) & (y < hi) & (hi > lo)
     t = (y - a[sel, 1]) / (b[sel, 1] - a[sel, 1])
-    return a[sel, 0] + t * (b[sel, 0] - a[sel, 0])
+    return np.sort(a[sel, 0] + t * (b[sel, 0] - a[sel, 0]))
+
+
+def _segments_cross(p: np.ndarray) -> tuple[int, int] | None:
+    """The first pair of non-adjacent outline edges that touch or cross, else None (repeated
+    points, e.g. a closing copy of the first, are passed over)."""
+    keep = np.any(p != np.roll(p, -1, axis=0), axis=1)
+    p = p[keep]
+    a, b = p, np.roll(p, -1, axis=0)
+    n = len(p)
+    d = b - a
+    for i in range(n):
+        j = np.arange(i + 2, n if i > 0 else n - 1)  # edges not sharing a vertex with i
+        if not j.size:
+            continue
+        # solve a_i + t d_i = a_j + u d_j for t, u in [0, 1]
+        den = d[i, 0] * d[j, 1] - d[i, 1] * d[j, 0]
+        w = a[j] - a[i]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = (w[:, 0] * d[j, 1] - w[:, 1] * d[j, 0]) / den
+            u = (w[:, 0] * d[i, 1] - w[:, 1] * d[i, 0]) / den
+        hit = (np.abs(den) > 1e-300) & (t >= 0) & (t <= 1) & (u >= 0) & (u <= 1)
+        if hit.any():
+            return i, int(j[np.argmax(hit)])
+    return None
 
 
 @dataclass(frozen=True)
@@ -81,15 +110,22 @@ class Planform:
             raise ConfigError(f"fin planform: expected one of {PLANFORMS}, got {self.kind!r}")
         if self.kind == "free-form":
             p = _check_points(self.points, "fin points")
-            ys = np.unique(p[:, 1])
-            mids = 0.5 * (ys[1:] + ys[:-1])
-            for y in mids:
-                n = _intersections(p, y).size
-                if n != 2:
-                    raise ConfigError(
-                        f"fin points: the span line y = {y:.4g} m crosses the outline {n} "
-                        "times; flexrocket takes planforms whose every span station is one "
-                        "chord")
+            hit = _segments_cross(p)
+            if hit is not None:
+                i, j = hit
+                raise ConfigError(
+                    f"fin points: the outline crosses itself (edge {i + 1}, from point "
+                    f"{i + 1}, meets edge {j + 1}); expected a simple polygon")
+
+    @property
+    def single_chord(self) -> bool:
+        """True when every span station is one chord piece (always, but for free-form
+        outlines that a span line crosses more than twice)."""
+        if self.kind != "free-form":
+            return True
+        p = self._pts()
+        ys = np.unique(p[:, 1])
+        return all(_intersections(p, y).size == 2 for y in 0.5 * (ys[1:] + ys[:-1]))
 
     # -- shape -------------------------------------------------------------------------------
     def _pts(self) -> np.ndarray:
@@ -105,26 +141,31 @@ class Planform:
         return self._edges(e)[0]
 
     def chord(self, eta) -> np.ndarray:
-        """c(η) [m]."""
+        """c(η) [m]: the summed length of the station's chord pieces."""
         e = np.clip(np.asarray(eta, dtype=float), 0.0, 1.0)
         if self.kind == "trapezoid":
             return self.root_chord + (self.tip_chord - self.root_chord) * e
         if self.kind == "elliptical":
             return self.root_chord * np.sqrt(np.maximum(1.0 - e * e, 0.0))
-        lo, hi = self._edges(e)
-        return hi - lo
+        return self._edges(e)[1]
 
     def _edges(self, e: np.ndarray):
+        """(foremost leading edge, summed chord, first moment Σ(x₁² − x₀²)/2) of the chord
+        pieces at stations η, x from the root leading edge."""
         p = self._pts()
         x0 = p[np.abs(p[:, 1]) <= 1e-12, 0].min()  # the root leading edge
         flat = np.atleast_1d(e)
-        lo, hi = np.empty(flat.size), np.empty(flat.size)
+        lead, chord, moment = np.zeros(flat.size), np.zeros(flat.size), np.zeros(flat.size)
         top = p[:, 1].max()
         for i, ei in enumerate(flat):
             y = min(ei * self.span, top * (1 - 1e-12))
-            xs = _intersections(p, y)
-            lo[i], hi[i] = (xs.min() - x0, xs.max() - x0) if xs.size else (0.0, 0.0)
-        return lo.reshape(np.shape(e)), hi.reshape(np.shape(e))
+            xs = _intersections(p, y) - x0
+            if xs.size >= 2:
+                a, b = xs[0:-1:2], xs[1::2]
+                lead[i], chord[i] = xs[0], float(np.sum(b - a))
+                moment[i] = 0.5 * float(np.sum(b * b - a * a))
+        shape = np.shape(e)
+        return lead.reshape(shape), chord.reshape(shape), moment.reshape(shape)
 
     def outline(self, n: int = 2000) -> np.ndarray:
         """The outline (k, 2) of (x aft of the root LE, y): leading edge root to tip, then the
@@ -165,13 +206,11 @@ class Planform:
         a, b = ys[:-1], ys[1:]
         y = (0.5 * (a + b)[:, None] + 0.5 * (b - a)[:, None] * _G3X[None, :]).ravel()
         w = (0.5 * (b - a)[:, None] * _G3W[None, :]).ravel()
-        lo, hi = self._edges(y / s)
-        c = hi - lo
+        lo, c, moment = self._edges(y / s)
         area = float(w @ c)
         mac = float(w @ (c * c)) / area
         return SpanIntegrals(area, mac, float(w @ (lo * c)) / area, float(w @ (y * c)) / area,
-                             float(w @ (c * (r + y) ** 2)),
-                             float(w @ (c * (lo + 0.5 * c))) / area)
+                             float(w @ (c * (r + y) ** 2)), float(w @ moment) / area)
 
     def equivalent_trapezoid(self) -> tuple[float, float]:
         """(tip chord, sweep) of the trapezoid with this root chord, span, area and centroid."""

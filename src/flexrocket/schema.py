@@ -73,8 +73,8 @@ VEHICLE = {
         "planform": ("string", "trapezoid", "trapezoid, elliptical (the half ellipse on the root "
                      "chord) or free-form"),
         "points": ("list of [x, y] lengths", "free-form only", "the outline: x aft of the root "
-                   "leading edge, y along the span, the root on y = 0; every span station one "
-                   "chord")}),
+                   "leading edge, y along the span, the root on y = 0; any simple polygon, "
+                   "notched or forked outlines too")}),
     "point_mass": Table("[[point_mass]]", True, "Lumped masses on the axis (payload, "
                         "avionics, motor parts).", {
         "name": ("string", "massN", "name (motor.point_masses refers to it)"),
@@ -84,7 +84,11 @@ VEHICLE = {
     "mesh": Table("[mesh]", False, "The mesher's density.", {
         "body_element_length": ("length", "0.03 m", "body beam element length"),
         "fin_chordwise": ("integer", "10", "shell elements along a fin's chord"),
-        "fin_spanwise": ("integer", "6", "shell elements along a fin's span")}),
+        "fin_spanwise": ("integer", "6", "shell elements along a fin's span"),
+        "fin_mesh": ("auto, structured or unstructured", "auto", "the fin mesher: a chord × "
+                     "span grid, or quadrilaterals from a triangulation of any outline (about "
+                     "chordwise × spanwise of them); auto takes the grid where every span "
+                     "station is one chord")}),
 }
 
 CASE = {

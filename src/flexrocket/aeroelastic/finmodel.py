@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import CloughTocher2DInterpolator, NearestNDInterpolator
 
-from ..errors import ModelError
+from ..errors import ConfigError, ModelError
 from ..fem.modal import ModalResult, clamped_modes, fin_root_dofs
 from ..fem.model import FEModel
 from ..geometry import FinSet, Vehicle
@@ -37,11 +37,22 @@ class FinFlutterModel:
 
     fin_set: int
     group: str
-    structure: ModalStructure
-    strips: LiftingStrips
+    structure: ModalStructure | None  # None: a TN 4197-only model (`tn4197_fin_model`)
+    strips: LiftingStrips | None
     planform: FinPlanform
     shear_modulus: float
     frequencies_hz: np.ndarray
+
+
+def tn4197_fin_model(vehicle: Vehicle, fin_set: int) -> FinFlutterModel:
+    """Fin set ``fin_set`` (0-based) for the TN 4197 estimate alone: its equivalent trapezoid
+    and shear modulus, no FE modes."""
+    fs = vehicle.fins[fin_set]
+    first = 1 + sum(f.count for f in vehicle.fins[:fin_set])  # its first fin, as meshed
+    return FinFlutterModel(
+        fin_set=fin_set + 1, group=f"fin-{first}", structure=None, strips=None,
+        planform=FinPlanform(fs.root_chord, fs.tip_chord, fs.span, fs.thickness),
+        shear_modulus=fs.material.G, frequencies_hz=np.zeros(0))
 
 
 def fin_groups_of_sets(model: FEModel, vehicle: Vehicle) -> list[list[str]]:
@@ -98,6 +109,12 @@ def fin_flutter_model(model: FEModel, vehicle: Vehicle, fin_set: int, *, n_modes
                       ) -> FinFlutterModel:
     """The flutter model of fin set ``fin_set`` (0-based) from its first fin (or ``group``)."""
     fs = vehicle.fins[fin_set]
+    if not fs.shape().single_chord:
+        raise ConfigError(
+            f"fin set {fin_set + 1}: the modal flutter analysis lays the fin out in chordwise "
+            "strips, one chord per span station, and this free-form outline has stations "
+            "with several chord pieces (a notch or fork); use the TN 4197 estimate "
+            "(--method tn4197), which takes its equivalent trapezoid")
     group = group or fin_groups_of_sets(model, vehicle)[fin_set][0]
     if modes is None:
         modes = clamped_modes(model, ~fin_root_dofs(model, group), n_modes,

@@ -20,7 +20,7 @@ from .analysis import (
     margins_along_flight,
     required_thickness,
 )
-from .finmodel import STRUCTURAL_DAMPING, FinFlutterModel, fin_flutter_model
+from .finmodel import STRUCTURAL_DAMPING, FinFlutterModel, fin_flutter_model, tn4197_fin_model
 
 
 @dataclass(frozen=True)
@@ -44,11 +44,15 @@ class FlutterOptions:
             raise ConfigError(f"flutter: --damping must be in [0, 1), got {self.damping_ratio}")
 
 
-def fin_models(case, options: FlutterOptions = FlutterOptions()) -> list[FinFlutterModel]:
-    """One flutter model per fin set (its first fin)."""
+def fin_models(case, options: FlutterOptions = FlutterOptions(), method: str = "both"
+               ) -> list[FinFlutterModel]:
+    """One flutter model per fin set (its first fin); for ``method="tn4197"`` the planforms
+    and materials only (no FE modes, so any outline)."""
     vehicle = case.vehicle
     if not vehicle.fins:
         raise ConfigError(f"{case.path}: the vehicle has no fins")
+    if method == "tn4197":
+        return [tn4197_fin_model(vehicle, k) for k in range(len(vehicle.fins))]
     model = case.model()
     return [fin_flutter_model(model, vehicle, k, n_modes=options.n_modes,
                               n_strips=options.n_strips, damping_ratio=options.damping_ratio)
@@ -60,7 +64,7 @@ def flutter_of_case(case, altitude: float = 0.0, *, method: str = "both",
     """Every fin set at ``altitude`` [m]."""
     return [flutter_at_altitude(fm, altitude, method=method, max_mach=options.max_mach,
                                 piston=options.piston, transonic=options.transonic)
-            for fm in fin_models(case, options)]
+            for fm in fin_models(case, options, method)]
 
 
 def flight_margins(case, flight, *, method: str = "both",
@@ -74,7 +78,7 @@ def flight_margins(case, flight, *, method: str = "both",
     return [margins_along_flight(fm, t, h, v, method=method, max_mach=options.max_mach,
                                  piston=options.piston, transonic=options.transonic,
                                  progress=progress)
-            for fm in fin_models(case, options)]
+            for fm in fin_models(case, options, method)]
 
 
 def governing_minimum(margins: Sequence[FlightMargins]) -> dict | None:

@@ -5,8 +5,10 @@
   r_o(s) and max(r_o(s) − t, 0) — averaged over each element by 3-point Gauss quadrature, so the
   element mass is that of the wall it stands for.
 * Fins: flat 4-node shells (membrane + Mindlin plate with MITC4 shear + drilling penalty, 6 DOF
-  per node) on a structured chordwise × spanwise grid over the trapezoidal planform, in the fin
-  plane spanned by the axis and e_r = (0, cos φ, sin φ).
+  per node) over the exact planform (`fin_mesh`): a structured chordwise × spanwise grid where
+  every span station is one chord, else (or on request, ``[mesh] fin_mesh``) quadrilaterals
+  cut from a boundary-conforming triangulation of the outline; in the fin plane spanned by
+  the axis and e_r = (0, cos φ, sin φ).
 * Each fin's root row of nodes is tied to the body beam by rigid links (exact multipoint
   constraints u_s = u_m + θ_m × d, θ_s = θ_m, eliminated by the transformation T, so that
   K = Tᵀ K_full T). Body nodes are placed at the fin-root node stations, so d is radial.
@@ -21,9 +23,16 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from ..geometry import Vehicle
+from ..errors import ConfigError
+from ..geometry import FinSet, MeshSettings, Vehicle
 from .assembly import assemble, rotate_element_matrices
 from .beam import BeamSection, beam_frame, beam_matrices, cowper_kappa_hollow_circle
+from .fin_mesh import (
+    PlanformMesh,
+    element_size,
+    structured_planform_mesh,
+    unstructured_planform_mesh,
+)
 from .geometric import BeamElements, ElementData, ShellElements
 from .model import FEModel, ThicknessPart, ThicknessSplit
 from .shell import local_frame, shell_matrices
@@ -35,26 +44,30 @@ MIN_TIP_CHORD = 0.02  # fraction of the root chord below which a fin tip counts 
 
 @dataclass(frozen=True)
 class FinMesh:
-    """Drawing/lookup data of one meshed fin: node ids on the (chord+1) × (span+1) grid,
-    row 0 is the root (nodes eliminated by the rigid links, kept here for drawing)."""
+    """Drawing/lookup data of one meshed fin: its node ids and positions, its shell
+    quadrilaterals and its root nodes (eliminated by the rigid links, kept here for drawing)
+    with the body node each is tied to. ``grid`` is the (n_span+1, n_chord+1) array of node
+    ids of a structured mesh (row 0 the root), None for an unstructured one."""
 
     name: str
-    grid: np.ndarray  # (n_span+1, n_chord+1) node ids
-    coords: np.ndarray  # (n_span+1, n_chord+1, 3) m, B frame
-    root_masters: np.ndarray  # (n_chord+1,) body node id tied to each root node
+    node_ids: np.ndarray  # (n,)
+    coords: np.ndarray  # (n, 3) m, B frame
+    quads: np.ndarray  # (m, 4) node ids
+    root_ids: np.ndarray  # (k,) node ids on the root, fore to aft
+    root_masters: np.ndarray  # (k,) body node id tied to each root node
     roll_angle: float
+    grid: np.ndarray | None = None
 
 
-def _body_stations(vehicle: Vehicle) -> np.ndarray:
-    """Stations of the body nodes: segment ends, point masses, fin-root node stations, and
-    uniform subdivision to the requested element length."""
+def _body_stations(vehicle: Vehicle, fin_roots: list[np.ndarray]) -> np.ndarray:
+    """Stations of the body nodes: segment ends, point masses, the fin-root node stations
+    ``fin_roots`` [m], and uniform subdivision to the requested element length."""
     h = vehicle.mesh.body_element_length
     segments = vehicle.segments()
     fixed = [seg.s0 for seg in segments] + [segments[-1].s1]
     fixed += [pm.station for pm in vehicle.point_masses]
-    for fs in vehicle.fins:
-        nc = vehicle.mesh.fin_chordwise
-        fixed += list(fs.position + fs.root_chord * np.arange(nc + 1) / nc)
+    for stations in fin_roots:
+        fixed += list(stations)
     fixed = np.unique(np.round(np.asarray(fixed, dtype=float), 12))
     # Merge stations closer than a tenth of an element: keep the earlier one.
     keep = [fixed[0]]
@@ -128,65 +141,88 @@ def _skew(d: np.ndarray) -> np.ndarray:
     return out
 
 
+def planform_mesh(fs: FinSet, mesh: MeshSettings) -> tuple[PlanformMesh, str | None]:
+    """The shell mesh of one fin of ``fs`` in its planform coordinates (`fin_mesh`), and a note
+    when the mesh leaves part of the planform out (a pointed tip)."""
+    shape = fs.shape()
+    nc, ns = mesh.fin_chordwise, mesh.fin_spanwise
+    kind = mesh.fin_mesh
+    if kind == "auto":
+        kind = "structured" if shape.single_chord else "unstructured"
+    if kind == "unstructured":
+        area = shape.integrals(0.0).area
+        return unstructured_planform_mesh(shape.outline(), element_size(area, nc * ns)), None
+    if not shape.single_chord:
+        raise ConfigError("mesh.fin_mesh: a structured fin mesh needs every span station to be "
+                          "one chord; this free-form outline is not (use 'unstructured' or "
+                          "'auto')")
+    # A pointed (delta) tip would collapse the last row of quads: mesh the panel up to
+    # where its chord is MIN_TIP_CHORD of the root's, leaving out a tip sliver of
+    # MIN_TIP_CHORD² of the panel's area.
+    eta_max, note = 1.0, None
+    if fs.planform == "trapezoid" and fs.tip_chord < MIN_TIP_CHORD * fs.root_chord:
+        eta_max = (1 - MIN_TIP_CHORD) * fs.root_chord / (fs.root_chord - fs.tip_chord)
+    elif fs.planform != "trapezoid" and float(shape.chord(1.0)) < MIN_TIP_CHORD * fs.root_chord:
+        lo, hi = 0.0, 1.0  # where the chord falls to MIN_TIP_CHORD of the root's
+        for _ in range(60):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if float(shape.chord(mid)) > MIN_TIP_CHORD * \
+                fs.root_chord else (lo, mid)
+        eta_max = lo
+    if eta_max < 1.0:
+        note = (f"pointed tip meshed to {100 * eta_max:.2f} % of the span (the rest, under "
+                "0.1 % of the panel area, left out)")
+    eta = np.linspace(0.0, eta_max, ns + 1)
+    if fs.planform == "trapezoid":
+        lead, chord = fs.sweep * eta, fs.root_chord + (fs.tip_chord - fs.root_chord) * eta
+    else:
+        lead, chord = shape.leading_edge(eta), shape.chord(eta)
+    return structured_planform_mesh(lead, chord, eta, fs.span, nc), note
+
+
 def mesh_vehicle(vehicle: Vehicle) -> FEModel:
     """Build the detailed FE model of ``vehicle`` at its mesh settings."""
-    stations = _body_stations(vehicle)
+    plans, notes = [], []
+    for set_no, fs in enumerate(vehicle.fins, start=1):
+        pm, note = planform_mesh(fs, vehicle.mesh)
+        plans.append(pm)
+        if note:
+            notes.append(f"fin set {set_no}: {note}")
+    stations = _body_stations(vehicle, [fs.position + pm.xy[pm.root, 0]
+                                        for fs, pm in zip(vehicle.fins, plans, strict=True)])
     nb = stations.size
     body_ids = np.arange(1, nb + 1)
     body_xyz = np.zeros((nb, 3))
     body_xyz[:, 0] = -stations
 
-    # --- fins: node grids in the full (pre-constraint) numbering -------------------------
-    nc, ns = vehicle.mesh.fin_chordwise, vehicle.mesh.fin_spanwise
+    # --- fins: each fin set's planform mesh placed at every roll angle -------------------
     fins: list[FinMesh] = []
     next_id = nb + 1
     fin_index = 0
-    notes = []
-    for set_no, fs in enumerate(vehicle.fins, start=1):
+    for fs, pm in zip(vehicle.fins, plans, strict=True):
         radius = float(vehicle.body_radius_at(fs.position + 0.5 * fs.root_chord))
-        # A pointed (delta) tip would collapse the last row of quads: mesh the panel up to
-        # where its chord is MIN_TIP_CHORD of the root's, leaving out a tip sliver of
-        # MIN_TIP_CHORD² of the panel's area.
-        eta_max = 1.0
-        shape = fs.shape()
-        if fs.planform == "trapezoid" and fs.tip_chord < MIN_TIP_CHORD * fs.root_chord:
-            eta_max = (1 - MIN_TIP_CHORD) * fs.root_chord / (fs.root_chord - fs.tip_chord)
-        elif fs.planform != "trapezoid" and float(shape.chord(1.0)) < MIN_TIP_CHORD * \
-                fs.root_chord:
-            lo, hi = 0.0, 1.0  # where the chord falls to MIN_TIP_CHORD of the root's
-            for _ in range(60):
-                mid = 0.5 * (lo + hi)
-                lo, hi = (mid, hi) if float(shape.chord(mid)) > MIN_TIP_CHORD * \
-                    fs.root_chord else (lo, mid)
-            eta_max = lo
-        if eta_max < 1.0:
-            notes.append(f"fin set {set_no}: pointed tip meshed to {100 * eta_max:.2f} % of the "
-                         "span (the rest, under 0.1 % of the panel area, left out)")
-        eta = np.linspace(0.0, eta_max, ns + 1)[:, None]
-        chi = np.linspace(0.0, 1.0, nc + 1)[None, :]
-        if fs.planform == "trapezoid":
-            chord = fs.root_chord + (fs.tip_chord - fs.root_chord) * eta
-            s = fs.position + fs.sweep * eta + chord * chi
-        else:
-            s = fs.position + shape.leading_edge(eta) + shape.chord(eta) * chi
-        r = radius + fs.span * eta + 0.0 * chi
+        s = fs.position + pm.xy[:, 0]
+        r = radius + pm.xy[:, 1]
+        root = pm.root
         for phi in fs.roll_angles():
             fin_index += 1
-            xyz = np.stack([-s, r * np.cos(phi), r * np.sin(phi)], axis=-1)
-            grid = next_id + np.arange((ns + 1) * (nc + 1)).reshape(ns + 1, nc + 1)
-            next_id += grid.size
-            masters = body_ids[np.argmin(np.abs(stations[None, :] - s[0][:, None]), axis=1)]
-            fins.append(FinMesh(f"fin-{fin_index}", grid, xyz, masters, float(phi)))
+            ids = next_id + np.arange(len(pm.xy))
+            next_id += ids.size
+            xyz = np.column_stack([-s, r * np.cos(phi), r * np.sin(phi)])
+            masters = body_ids[np.argmin(np.abs(stations[None, :] - s[root][:, None]), axis=1)]
+            fins.append(FinMesh(f"fin-{fin_index}", ids, xyz, ids[pm.quads], ids[root],
+                                masters, float(phi),
+                                None if pm.grid is None else ids[pm.grid]))
 
-    all_ids = np.concatenate([body_ids] + [f.grid.ravel() for f in fins])
-    all_xyz = np.concatenate([body_xyz] + [f.coords.reshape(-1, 3) for f in fins])
+    all_ids = np.concatenate([body_ids] + [f.node_ids for f in fins])
+    all_xyz = np.concatenate([body_xyz] + [f.coords for f in fins])
     n_full = 6 * all_ids.size
     row_of = {int(i): k for k, i in enumerate(all_ids)}
 
     # --- constraint transformation T: full DOF → independent DOF -------------------------
     slave = np.zeros(all_ids.size, dtype=bool)
     for f in fins:
-        slave[[row_of[int(i)] for i in f.grid[0]]] = True
+        slave[[row_of[int(i)] for i in f.root_ids]] = True
     indep_rows = np.nonzero(~slave)[0]
     indep_index = -np.ones(all_ids.size, dtype=np.int64)
     indep_index[indep_rows] = np.arange(indep_rows.size)
@@ -198,7 +234,7 @@ def mesh_vehicle(vehicle: Vehicle) -> FEModel:
         t_cols.extend(range(base_i, base_i + 6))
         t_vals.extend([1.0] * 6)
     for f in fins:
-        for node, master in zip(f.grid[0], f.root_masters, strict=True):
+        for node, master in zip(f.root_ids, f.root_masters, strict=True):
             ks, km = row_of[int(node)], row_of[int(master)]
             d = all_xyz[ks] - all_xyz[km]
             block = np.eye(6)
@@ -232,10 +268,7 @@ def mesh_vehicle(vehicle: Vehicle) -> FEModel:
         mats = [sp.csr_matrix((n_full, n_full)) for _ in range(4)]
         for _ in range(fs.count):
             f = next(fin_iter)
-            g = f.grid
-            quads = np.stack([g[:-1, :-1], g[:-1, 1:], g[1:, 1:], g[1:, :-1]], axis=-1)
-            quads = quads.reshape(-1, 4)
-            rows = np.vectorize(row_of.get)(quads)
+            rows = np.vectorize(row_of.get)(f.quads)
             xyz = all_xyz[rows]
             rot, xy = local_frame(xyz)
             sm = shell_matrices(xy, fs.material.E, fs.material.nu, fs.material.rho)
@@ -245,7 +278,7 @@ def mesh_vehicle(vehicle: Vehicle) -> FEModel:
             edof = (6 * rows[:, :, None] + np.arange(6)[None, None, :]).reshape(-1, 24)
             for i, local in enumerate((sm.K1, sm.K3, sm.M1, sm.M3)):
                 mats[i] = mats[i] + assemble(n_full, edof, rotate_element_matrices(local, rot))
-            n_shell += quads.shape[0]
+            n_shell += f.quads.shape[0]
         k1, k3, m1, m3 = (_project(T, m) for m in mats)
         parts.append(
             ThicknessPart(
@@ -260,8 +293,8 @@ def mesh_vehicle(vehicle: Vehicle) -> FEModel:
     dofs = np.column_stack([np.repeat(ind_ids, 6), np.tile(np.arange(1, 7), ind_ids.size)])
     groups = {"body": body_ids}
     for f in fins:
-        groups[f.name] = f.grid[1:].ravel()
-    links = [(int(n), int(m)) for f in fins for n, m in zip(f.grid[0], f.root_masters,
+        groups[f.name] = np.setdiff1d(f.node_ids, f.root_ids)
+    links = [(int(n), int(m)) for f in fins for n, m in zip(f.root_ids, f.root_masters,
                                                            strict=True)]
     return FEModel(
         M=M, K=K, node_ids=ind_ids, coords=all_xyz[indep_rows], dofs=dofs, groups=groups,

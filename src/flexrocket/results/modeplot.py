@@ -18,21 +18,25 @@ def node_displacements(model: FEModel, shape: np.ndarray) -> tuple[np.ndarray, n
     return u[:, :3], u[:, 3:]
 
 
-def _fin_grids(model: FEModel, trans: np.ndarray, rot: np.ndarray):
-    """Deformed fin grids of a meshed model, root rows rebuilt from the rigid links."""
+def _fin_meshes(model: FEModel, trans: np.ndarray, rot: np.ndarray):
+    """(edges (e, 2, 3) of each fin's quadrilaterals, their displacements) of a meshed model,
+    the root nodes' displacements rebuilt from the rigid links."""
     fins = model.metadata.get("fins")
     if not fins:
         return []
     out = []
     for f in fins:
-        grid_xyz = f.coords.copy()
-        disp = np.zeros_like(grid_xyz)
-        inner = model.node_rows(f.grid[1:].ravel())
-        disp[1:] = trans[inner].reshape(disp[1:].shape)
+        disp = np.zeros_like(f.coords)
+        pos = {int(n): k for k, n in enumerate(f.node_ids.tolist())}
+        free = np.setdiff1d(f.node_ids, f.root_ids)
+        disp[[pos[int(n)] for n in free]] = trans[model.node_rows(free)]
         m = model.node_rows(f.root_masters)
-        d = f.coords[0] - model.coords[m]
-        disp[0] = trans[m] + np.cross(rot[m], d)
-        out.append((grid_xyz, disp))
+        at = [pos[int(n)] for n in f.root_ids]
+        disp[at] = trans[m] + np.cross(rot[m], f.coords[at] - model.coords[m])
+        quad = np.vectorize(pos.get)(f.quads)
+        edges = np.stack([quad, np.roll(quad, -1, axis=1)], axis=-1).reshape(-1, 2)
+        edges = np.unique(np.sort(edges, axis=1), axis=0)  # each shared edge drawn once
+        out.append((f.coords[edges], disp[edges]))
     return out
 
 
@@ -45,6 +49,7 @@ def plot_modes(
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from mpl_toolkits.mplot3d.art3d import Line3DCollection
 
     idx = [j for j in range(modes.shapes.shape[1]) if not (skip_rigid and j < modes.n_rigid)]
     idx = idx[:max_modes]
@@ -66,13 +71,17 @@ def plot_modes(
             x1 = x0 + scale * trans[order]
             ax.plot(x0[:, 0], x0[:, 1], x0[:, 2], color="0.7", lw=1)
             ax.plot(x1[:, 0], x1[:, 1], x1[:, 2], color="C0", lw=2)
-        grids = _fin_grids(model, trans, rot)
+        grids = _fin_meshes(model, trans, rot)
         for xyz, disp in grids:
-            for lines, color in ((xyz, "0.75"), (xyz + scale * disp, "C3")):
-                for row in lines:
-                    ax.plot(row[:, 0], row[:, 1], row[:, 2], color=color, lw=0.6)
-                for col in lines.transpose(1, 0, 2):
-                    ax.plot(col[:, 0], col[:, 1], col[:, 2], color=color, lw=0.6)
+            for segments, color in ((xyz, "0.75"), (xyz + scale * disp, "C3")):
+                ax.add_collection3d(Line3DCollection(segments, colors=color, linewidths=0.6))
+        if grids:  # collections do not widen the axes: take the fins' extent in
+            ext = np.vstack([np.vstack([x.reshape(-1, 3), (x + scale * d).reshape(-1, 3)])
+                             for x, d in grids])
+            if body is not None:
+                ext = np.vstack([ext, model.coords[body],
+                                 model.coords[body] + scale * trans[body]])
+            ax.auto_scale_xyz(ext[:, 0], ext[:, 1], ext[:, 2])
         if body is None and not grids:
             x1 = model.coords + scale * trans
             ax.scatter(*model.coords.T, s=2, color="0.7")
