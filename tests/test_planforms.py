@@ -206,3 +206,65 @@ def test_elliptical_fin_clamped_at_its_root_against_a_ritz_plate(vehicle, valida
                    "Rayleigh–Ritz Kirchhoff plate, degree 10", f[1][k] / r10[k] - 1, "2 %")
     err = np.abs(f / r10 - 1)
     assert np.all(err[2] < err[1]) and np.all(err[1] < err[0])  # converging to the plate
+
+
+def _argyris_half_ellipse(c, s, E, nu, rho, h, n_ring):
+    """First three frequencies [Hz] of the Kirchhoff plate over the half ellipse on the chord c
+    (span s), clamped along the root y = 0, by scikit-fem's Argyris triangles (C¹ quintics)
+    on a polar triangulation of the half disk mapped onto the ellipse: w, its gradient and
+    its second derivatives along the root held, w_yy (the root curvature) free."""
+    from scipy.sparse.linalg import eigsh
+    from scipy.spatial import Delaunay
+    from skfem import Basis, BilinearForm, ElementTriArgyris, MeshTri, asm, condense
+    from skfem.helpers import dd, ddot, eye, trace
+
+    pts = [(0.0, 0.0)]
+    for k in range(1, n_ring + 1):
+        r = k / n_ring
+        th = np.linspace(0.0, np.pi, max(2, round(1.2 * np.pi * r * n_ring)) + 1)
+        pts += list(zip(r * np.cos(th), r * np.sin(th), strict=True))
+    p = np.array(pts)
+    xy = np.column_stack([0.5 * c * (1 - p[:, 0]), s * p[:, 1]])
+    mesh = MeshTri(np.ascontiguousarray(xy.T), np.ascontiguousarray(Delaunay(p).simplices.T))
+    basis = Basis(mesh, ElementTriArgyris())
+
+    @BilinearForm
+    def stiffness(u, v, _):  # D [(1 − ν) w,ij v,ij + ν ∇²w ∇²v] as h³/12 C(dd w) : dd v
+        return h**3 / 12.0 * ddot(E / (1 + nu) * (dd(u) + nu / (1 - nu) * eye(trace(dd(u)), 2)),
+                                  dd(v))
+
+    @BilinearForm
+    def mass(u, v, _):
+        return rho * h * u * v
+
+    root = mesh.facets_satisfying(lambda x: np.abs(x[1]) < 1e-12)
+    held = basis.get_dofs(root).all(["u", "u_x", "u_y", "u_xx", "u_xy", "u_n"])
+    K, M, _, _ = condense(asm(stiffness, basis), asm(mass, basis), D=held)
+    return np.sqrt(np.sort(eigsh(K, 3, M, sigma=0.0)[0])) / (2 * np.pi)
+
+
+def test_elliptical_fin_against_scikit_fems_argyris_plate(vehicle, validation):
+    # Another package side by side: scikit-fem's Argyris Kirchhoff plate of the same half
+    # ellipse (converged to 3e-4 between 16 and 24 rings), the in-test Ritz solution within
+    # 0.3 % of it, and the meshed fin converging to it, structured and unstructured, within
+    # 1 % at 24 × 24 (the shells are Mindlin plates: thickness adds a little flexibility).
+    pytest.importorskip("skfem")
+    v = _with(vehicle, planform="elliptical", tip_chord=None, sweep=None)
+    fin = v.fins[0]
+    mat = fin.material
+    args = (fin.root_chord, fin.span, mat.E, mat.nu, mat.rho, fin.thickness)
+    a16, a24 = _argyris_half_ellipse(*args, 16), _argyris_half_ellipse(*args, 24)
+    np.testing.assert_allclose(a16, a24, rtol=3e-4)
+    np.testing.assert_allclose(_ritz_half_ellipse(*args, 10), a24, rtol=3e-3)
+    for kind in ("structured", "unstructured"):
+        err = []
+        for n in (10, 16, 24):
+            mesh = dataclasses.replace(v.mesh, fin_chordwise=n, fin_spanwise=n, fin_mesh=kind)
+            f = fin_root_clamped_modes(mesh_vehicle(dataclasses.replace(v, mesh=mesh)), 3)
+            err.append(f["fin-1"].frequencies_hz / a24 - 1)
+        err = np.array(err)
+        assert np.all(np.abs(err[-1]) < 0.01)
+        assert np.all(np.abs(err[2]) < np.abs(err[0]))  # converging to the plate
+        for k in range(3):
+            validation(f"elliptical fin, {kind} mesh 24 × 24, root clamped, mode {k + 1}",
+                       "scikit-fem Argyris Kirchhoff plate", err[-1, k], "1 %")

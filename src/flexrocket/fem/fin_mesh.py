@@ -9,7 +9,8 @@ Two meshers:
   which a span line crosses more than twice). A boundary-conforming Delaunay triangulation of
   the outline sampled at the element size plus a triangular lattice inside it, each triangle
   then cut into three quadrilaterals (vertex, edge midpoints, centroid), so the MITC4 shells
-  cover the outline exactly; every quadrilateral so made is convex.
+  cover a polygonal outline exactly (a curve drawn with many points, like an ellipse, is
+  sampled at the element size between its corners); every quadrilateral so made is convex.
 
 Both return a `PlanformMesh`: node positions, counter-clockwise quadrilaterals and the nodes
 on the root.
@@ -74,7 +75,8 @@ def unstructured_planform_mesh(outline: np.ndarray, size: float, *,
                                max_rounds: int = 12) -> PlanformMesh:
     """Quadrilaterals over the simple polygon ``outline`` (k, 2) at element size ``size`` [m].
 
-    The outline's edges are split into equal parts no longer than ``size``; lattice points
+    The outline is sampled at its corners and at equal arc lengths no longer than ``size``
+    between them (`_sample_outline`); lattice points
     (spacing ``size``) at least 0.6 ``size`` inside it are added; the Delaunay triangulation
     of all of them (inside a far bounding triangle, so that collinear outline points stay
     vertices) is kept where the triangles' centroids are inside. A Delaunay triangulation need
@@ -110,6 +112,7 @@ def unstructured_planform_mesh(outline: np.ndarray, size: float, *,
             f"{max_rounds} refinements (a corner too sharp for the element size {size:.3g} m?)")
     covered = 0.5 * float(np.sum(np.abs(_cross2(pts[tri[:, 1]] - pts[tri[:, 0]],
                                                  pts[tri[:, 2]] - pts[tri[:, 0]]))))
+    area = _signed_area(boundary)  # the polygon meshed: curves drawn finer are sampled
     if abs(covered - area) > 1e-9 * area:
         raise ModelError(f"fin outline: the triangles cover {covered:.6g} m² of its "
                          f"{area:.6g} m² (an outline that crosses itself?)")
@@ -125,12 +128,35 @@ def _cross2(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
 
 
+CORNER_DEG = 5.0  # an outline vertex turning more than this is kept as a mesh node
+
+
 def _sample_outline(poly: np.ndarray, size: float) -> np.ndarray:
-    """The outline's vertices and equal subdivisions of every edge, in order."""
+    """Points along the outline, in order: its corners (vertices turning by more than
+    CORNER_DEG, and the ends of the root edges) and, between them, equal arc lengths no
+    longer than ``size`` along the outline. A finely drawn curve (an ellipse given as 2000
+    points) is so sampled at the element size, not at its drawing's points."""
     a, b = poly, np.roll(poly, -1, axis=0)
-    n = np.maximum(1, np.ceil(np.linalg.norm(b - a, axis=1) / size - 1e-9)).astype(int)
-    t = [np.arange(k) / k for k in n.tolist()]
-    return np.vstack([a[i] + (b[i] - a[i]) * ti[:, None] for i, ti in enumerate(t)])
+    prev = poly - np.roll(poly, 1, axis=0)
+    turn = np.degrees(np.abs(np.arctan2(_cross2(prev, b - a), np.sum(prev * (b - a), axis=1))))
+    span = float(np.ptp(poly[:, 1])) or 1.0
+    on_root = np.abs(poly[:, 1]) <= ROOT_TOL * span
+    root_end = on_root & ~(np.roll(on_root, 1) & np.roll(on_root, -1))
+    corners = np.flatnonzero((turn > CORNER_DEG) | root_end)
+    if not corners.size:
+        corners = np.array([0])
+    seg = np.linalg.norm(b - a, axis=1)
+    out = []
+    for k, i in enumerate(corners.tolist()):
+        j = corners[(k + 1) % corners.size]
+        idx = (np.arange(i, j if j > i else j + len(poly)) % len(poly))  # edges of this run
+        cum = np.concatenate([[0.0], np.cumsum(seg[idx])])
+        n = max(1, int(np.ceil(cum[-1] / size - 1e-9)))
+        at = cum[-1] * np.arange(n) / n
+        e = np.clip(np.searchsorted(cum, at, side="right") - 1, 0, idx.size - 1)
+        t = ((at - cum[e]) / np.maximum(seg[idx][e], 1e-300))[:, None]
+        out.append(a[idx][e] + t * (b[idx][e] - a[idx][e]))
+    return np.vstack(out)
 
 
 def _lattice_inside(poly: np.ndarray, path, size: float) -> np.ndarray:
