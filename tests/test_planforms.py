@@ -183,31 +183,6 @@ def _ritz_half_ellipse(c, s, E, nu, rho, h, deg):
     M = rho * h * (P * W) @ P.T
     return np.sqrt(sla.eigh(K, M, eigvals_only=True)[:3]) / (2 * np.pi)
 
-
-def test_elliptical_fin_clamped_at_its_root_against_a_ritz_plate(vehicle, validation):
-    # no published value of this plate was at hand: the reference is an independent
-    # Rayleigh–Ritz solution (above), converged to 5e-4 between degrees 8 and 10
-    v = _with(vehicle, planform="elliptical", tip_chord=None, sweep=None)
-    fin = v.fins[0]
-    mat = fin.material
-    args = (fin.root_chord, fin.span, mat.E, mat.nu, mat.rho, fin.thickness)
-    r8, r10 = _ritz_half_ellipse(*args, 8), _ritz_half_ellipse(*args, 10)
-    np.testing.assert_allclose(r8, r10, rtol=5e-4)
-    assert np.all(r10 <= r8)  # Ritz converges from above
-    f = []
-    for n in (10, 16, 24):
-        vm = dataclasses.replace(v, mesh=dataclasses.replace(v.mesh, fin_chordwise=n,
-                                                             fin_spanwise=n))
-        f.append(fin_root_clamped_modes(mesh_vehicle(vm), 3)["fin-1"].frequencies_hz)
-    f = np.array(f)
-    np.testing.assert_allclose(f[1], r10, rtol=0.02)  # 16 × 16: +1.3 %, +0.5 %, +1.0 %
-    for k in range(3):
-        validation(f"elliptical fin, root clamped, mode {k + 1} (16 × 16 shells)",
-                   "Rayleigh–Ritz Kirchhoff plate, degree 10", f[1][k] / r10[k] - 1, "2 %")
-    err = np.abs(f / r10 - 1)
-    assert np.all(err[2] < err[1]) and np.all(err[1] < err[0])  # converging to the plate
-
-
 def _argyris_half_ellipse(c, s, E, nu, rho, h, n_ring):
     """First three frequencies [Hz] of the Kirchhoff plate over the half ellipse on the chord c
     (span s), clamped along the root y = 0, by scikit-fem's Argyris triangles (C¹ quintics)
@@ -243,19 +218,26 @@ def _argyris_half_ellipse(c, s, E, nu, rho, h, n_ring):
     return np.sqrt(np.sort(eigsh(K, 3, M, sigma=0.0)[0])) / (2 * np.pi)
 
 
-def test_elliptical_fin_against_scikit_fems_argyris_plate(vehicle, validation):
-    # Another package side by side: scikit-fem's Argyris Kirchhoff plate of the same half
-    # ellipse (converged to 3e-4 between 16 and 24 rings), the in-test Ritz solution within
-    # 0.3 % of it, and the meshed fin converging to it, structured and unstructured, within
-    # 1 % at 24 × 24 (the shells are Mindlin plates: thickness adds a little flexibility).
+def test_elliptical_fin_clamped_at_its_root_against_two_plate_solutions(vehicle, validation):
+    # No published value of this plate was found. References: another package side by side,
+    # scikit-fem's Argyris Kirchhoff plate of the same half ellipse (converged to 3e-4
+    # between 16 and 24 rings), and the Rayleigh–Ritz solution above (converged to 5e-4
+    # between degrees 8 and 10, from above), the two within 0.3 %. The meshed fin converges
+    # to them, structured and unstructured, within 1 % at 24 × 24 (the shells are Mindlin
+    # plates: the thickness adds a little flexibility).
     pytest.importorskip("skfem")
     v = _with(vehicle, planform="elliptical", tip_chord=None, sweep=None)
     fin = v.fins[0]
     mat = fin.material
     args = (fin.root_chord, fin.span, mat.E, mat.nu, mat.rho, fin.thickness)
+    r8, r10 = _ritz_half_ellipse(*args, 8), _ritz_half_ellipse(*args, 10)
+    np.testing.assert_allclose(r8, r10, rtol=5e-4)
+    assert np.all(r10 <= r8)  # Ritz converges from above
     a16, a24 = _argyris_half_ellipse(*args, 16), _argyris_half_ellipse(*args, 24)
     np.testing.assert_allclose(a16, a24, rtol=3e-4)
-    np.testing.assert_allclose(_ritz_half_ellipse(*args, 10), a24, rtol=3e-3)
+    np.testing.assert_allclose(r10, a24, rtol=3e-3)
+    validation("half-elliptical C-F plate, Rayleigh–Ritz degree 10, mode 1",
+               "scikit-fem Argyris Kirchhoff plate", r10[0] / a24[0] - 1, "0.3 %")
     for kind in ("structured", "unstructured"):
         err = []
         for n in (10, 16, 24):
