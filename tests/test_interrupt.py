@@ -99,8 +99,13 @@ def test_sweep_resumes_after_a_kill(tmp_path, sig):
     _wait_for_points(out / "points.jsonl", 4, p)
     p.send_signal(sig)
     rc = p.wait(timeout=60)
-    assert rc == (130 if sig == signal.SIGINT else -signal.SIGKILL)
-    assert not (out / "sweep.nc").exists()  # no result from an unfinished sweep
+    # SIGINT: 130 from the CLI's handler, or death by SIGINT itself (CPython exits so when
+    # the interrupt landed inside C code that ran Python through its C API); a shell shows
+    # both as 130
+    assert rc in ((130, -signal.SIGINT) if sig == signal.SIGINT else (-signal.SIGKILL,))
+    if (out / "sweep.nc").exists():  # only the partial result written every tenth of rows
+        with xr.open_dataset(out / "sweep.nc") as ds:
+            assert "partial" in ds.attrs["notes"]
     logged = sum(1 for line in (out / "points.jsonl").read_text().splitlines()
                  if '"i"' in line)
     q = _sweep(out, "--resume")

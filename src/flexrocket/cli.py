@@ -815,6 +815,8 @@ def main(argv: list[str] | None = None) -> int:
     logging.basicConfig(level=level, format="%(levelname)s %(name)s: %(message)s")
     try:
         out = args.func(args)
+        if args.json:
+            _print_json(out)
     except RunError as exc:
         print(f"flexrocket: run failed: {exc}", file=sys.stderr)
         return 1
@@ -830,15 +832,19 @@ def main(argv: list[str] | None = None) -> int:
         print(f"flexrocket: internal error: {type(exc).__name__}: {exc} (run with -v for the "
               "traceback, and please report it)", file=sys.stderr)
         return 1
-    if args.json:
-        try:
-            json.dump(out, sys.stdout, indent=2)
-            sys.stdout.write("\n")
-            sys.stdout.flush()
-        except BrokenPipeError:  # `flexrocket … --json | head`: the reader left, not an error
-            devnull = os.open(os.devnull, os.O_WRONLY)
-            os.dup2(devnull, sys.stdout.fileno())
     return getattr(args, "exit_code", 0)
+
+
+def _print_json(out) -> None:
+    """The command's result as one JSON object on stdout (inside `main`'s handlers, so that
+    an interrupt while it is written is an interrupt, not a traceback)."""
+    try:
+        json.dump(out, sys.stdout, indent=2)
+        sys.stdout.write("\n")
+        sys.stdout.flush()
+    except BrokenPipeError:  # `flexrocket … --json | head`: the reader left, not an error
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
 
 
 if __name__ == "__main__":
