@@ -91,25 +91,35 @@ class MatrixTriplets:
     name: str = "matrix"
 
 
-def _compact_offset(a: np.ndarray) -> int | None:
-    """The minimum of an integer array whose values span little more than its size (DOF
+def _compact_span(*arrays: np.ndarray) -> tuple[int, int] | None:
+    """(min, max) of integer arrays whose values span little more than their size (DOF
     keys of a numbered model), so that a table over the span is cheap; None otherwise."""
-    if not a.size:
+    full = [a for a in arrays if a.size]
+    if not full:
         return None
-    lo, hi = int(a.min()), int(a.max())
-    return lo if hi - lo < 4 * a.size + (1 << 20) else None
+    lo = min(int(a.min()) for a in full)
+    hi = max(int(a.max()) for a in full)
+    return (lo, hi) if hi - lo < 4 * sum(a.size for a in full) + (1 << 20) else None
 
 
-def unique_ints(a: np.ndarray) -> np.ndarray:
-    """Sorted unique values of an integer array: by a table over the values' span when it
-    is compact, else by a sort (NumPy 2's hash-based ``np.unique`` is many times slower on
-    millions of distinct integers)."""
-    a = np.asarray(a).ravel()
-    lo = _compact_offset(a)
-    if lo is not None:
-        seen = np.zeros(int(a.max()) - lo + 1, dtype=bool)
-        seen[a - lo] = True
-        return (np.flatnonzero(seen) + lo).astype(a.dtype, copy=False)
+def _compact_offset(a: np.ndarray) -> int | None:
+    span = _compact_span(a)
+    return None if span is None else span[0]
+
+
+def unique_ints(*arrays: np.ndarray) -> np.ndarray:
+    """Sorted unique values of one or more integer arrays (of their union): by a table over
+    the values' span when it is compact, else by a sort (NumPy 2's hash-based ``np.unique``
+    is many times slower on millions of distinct integers)."""
+    arrays = [np.asarray(a).ravel() for a in arrays]
+    span = _compact_span(*arrays)
+    if span is not None:
+        lo, hi = span
+        seen = np.zeros(hi - lo + 1, dtype=bool)
+        for a in arrays:
+            seen[a - lo] = True
+        return (np.flatnonzero(seen) + lo).astype(np.result_type(*arrays), copy=False)
+    a = np.concatenate(arrays) if len(arrays) > 1 else arrays[0]
     s = np.sort(a)
     if s.size:
         s = s[np.concatenate([[True], s[1:] != s[:-1]])]

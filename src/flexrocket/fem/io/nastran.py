@@ -106,7 +106,7 @@ class DMIGMatrix:
     @cached_property
     def labels(self) -> np.ndarray:
         """Sorted unique (grid, component) labels of rows and columns (square forms)."""
-        return _unique_labels(np.concatenate([self.rows, self.cols]))
+        return _unique_labels(self.rows, self.cols)
 
     @cached_property
     def column_labels(self) -> np.ndarray:

@@ -905,10 +905,10 @@ def pick_matrices(names: Sequence[str], stiffness: str | None, mass: str | None,
     )
 
 
-def _unique_labels(labels: np.ndarray) -> np.ndarray:
-    """Sorted unique (id, component) rows (ids ≥ 0, components 0..7)."""
-    labels = np.asarray(labels, dtype=np.int64).reshape(-1, 2)
-    k = unique_ints(labels[:, 0] * 8 + labels[:, 1])
+def _unique_labels(*labels: np.ndarray) -> np.ndarray:
+    """Sorted unique (id, component) rows (ids ≥ 0, components 0..7) of one or more (n, 2)
+    label arrays (their union: no concatenated copy of the labels)."""
+    k = unique_ints(*(_keys(a) for a in labels))
     return np.column_stack([k // 8, k % 8])
 
 
