@@ -26,6 +26,7 @@ from flexrocket.errors import FlexrocketError  # noqa: E402
 from flexrocket.fem.io import read_model, write_model  # noqa: E402
 from flexrocket.fem.mesher import mesh_vehicle  # noqa: E402
 from flexrocket.geometry import MeshSettings, load_vehicle, vehicle_from_dict  # noqa: E402
+from test_io_fast_paths import fast_paths_off  # noqa: E402
 
 EXAMPLE = Path("examples/sounding_rocket.toml")
 DATA = Path(__file__).parent / "data"
@@ -35,7 +36,9 @@ FUZZ = settings(max_examples=int(os.environ.get("FLEXROCKET_FUZZ_EXAMPLES", "25"
                 suppress_health_check=[HealthCheck.function_scoped_fixture,
                                        HealthCheck.too_slow])
 BAD_TOKENS = ["nan", "NaN", "inf", "-inf", "1e999", "-", "1.5D+03", "abc", "", "0x10", "1,5",
-              "9" * 40, "-0", "1e-400", "+", "e5"]
+              "9" * 40, "-0", "1e-400", "+", "e5",
+              # numbers a C parser reads short without a word (fast_matrix_market: 1.5)
+              "1.5.3", "1.5-03", "1e5e3", "5-3", "1e-5.3", "+-2"]
 
 
 @pytest.fixture(scope="module")
@@ -104,9 +107,16 @@ def test_fe_readers_fail_cleanly(written, tmp_path, suffix):
         except Exception as exc:  # noqa: BLE001 — what kind of exception is the test
             _assert_clean_failure(exc, names)
             return
-        # a model that loads holds finite numbers only
+        # a model that loads holds finite numbers only, and is the model the careful parsers
+        # read: no fast path takes a file they would read otherwise
         assert np.all(np.isfinite(model.K.data)) and np.all(np.isfinite(model.M.data))
         assert np.all(np.isfinite(model.coords))
+        with pytest.MonkeyPatch.context() as mp, warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            fast_paths_off(mp)
+            careful = read_model(paths)
+        assert np.array_equal(careful.dofs, model.dofs)
+        assert (careful.K != model.K).nnz == 0 and (careful.M != model.M).nnz == 0
 
     check()
 

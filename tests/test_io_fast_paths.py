@@ -10,13 +10,14 @@ right or names the line.
 
 from __future__ import annotations
 
+import re
 import warnings
 
 import numpy as np
 import pytest
 
 from flexrocket.errors import ModelError
-from flexrocket.fem.io import abaqus, ansys, common, nastran
+from flexrocket.fem.io import abaqus, ansys, common, nastran, nastran_bulk
 from flexrocket.fem.io import matrix_market as mmio
 from flexrocket.fem.model import FEModel
 from test_femodel import beam_parts
@@ -30,20 +31,26 @@ def beam():
                    groups={"body": ids, "tip": ids[-2:]})
 
 
+def fast_paths_off(mp) -> None:
+    """Every reader's fast path returns None (``mp`` a pytest MonkeyPatch): the careful
+    parsers then read everything."""
+    for mod in (common, mmio, ansys, abaqus):
+        if hasattr(mod, "numeric_table"):
+            mp.setattr(mod, "numeric_table", lambda *a, **k: None)
+    mp.setattr(mmio, "_fmm_coordinate", lambda path: None)
+    mp.setattr(mmio, "_group_table_fast", lambda path: None)
+    mp.setattr(nastran, "_dmig_fast", lambda path, names: None)
+    mp.setattr(nastran_bulk, "_grid_fields_fast", lambda *a: None)
+    mp.setattr(ansys, "_hbmat_mapping_fast", lambda path: None)
+    mp.setattr(ansys, "_nblock_fast", lambda *a: None)
+    mp.setattr(common, "_node_table_fast", lambda path: None)
+    mp.setattr(abaqus, "_read_mtx_fast", lambda path, data: None)
+
+
 @pytest.fixture
 def careful(monkeypatch):
     """Turn every fast path off: the readers then take their careful parsers only."""
-    def off(monkeypatch_=monkeypatch):
-        for mod in (common, mmio, ansys, abaqus):
-            if hasattr(mod, "numeric_table"):
-                monkeypatch_.setattr(mod, "numeric_table", lambda *a, **k: None)
-        monkeypatch_.setattr(mmio, "_fmm_coordinate", lambda path: None)
-        monkeypatch_.setattr(mmio, "_group_table_fast", lambda path: None)
-        monkeypatch_.setattr(nastran, "_dmig_fast", lambda path, names: None)
-        monkeypatch_.setattr(ansys, "_hbmat_mapping_fast", lambda path: None)
-        monkeypatch_.setattr(ansys, "_nblock_fast", lambda *a: None)
-        monkeypatch_.setattr(common, "_node_table_fast", lambda path: None)
-    return off
+    return lambda: fast_paths_off(monkeypatch)
 
 
 WRITERS = {
@@ -342,3 +349,42 @@ def test_number_skeleton_check_is_the_grammar_of_a_number():
         assert got == expected, (text, tokens)
 
     check()
+
+
+SHORT_READ = ["1.5.3", "1.5-03", "1e5e3", "5-3", "1e-5.3", "+-2", "1.5+3", "2.-1"]
+
+
+@pytest.mark.parametrize("suffix", [".mtx", ".matrix", ".pch", ".op4", ".inp"])
+def test_numbers_a_c_parser_reads_short_load_only_as_the_careful_parser_reads_them(
+        beam, tmp_path, suffix):
+    # One mass value of a written model replaced by each number form a C parser reads short
+    # without a word: the read either fails, or gives the model the careful parsers give
+    # (Nastran and OP4 read 1.5-03 as 1.5e-3, as Fortran does; the others refuse it).
+    from flexrocket.fem.io import read_model, write_model
+
+    for token in SHORT_READ:
+        d = tmp_path / f"{suffix.strip('.')}-{SHORT_READ.index(token)}"
+        d.mkdir()
+        files = write_model(beam, d / f"b{suffix}")
+        target = next(p for p in files if "MASS" in p.name.upper() or "_M" in p.name) \
+            if len(files) > 2 else files[0]
+        text = target.read_text(encoding="latin-1")
+        values = list(re.finditer(r"-?\d+\.\d+(?:[eEdD][-+]?\d+)?", text))
+        m = values[len(values) // 2]
+        target.write_text(text[:m.start()] + token + text[m.end():], encoding="latin-1")
+        outcome = []
+        for fast in (True, False):
+            with pytest.MonkeyPatch.context() as mp, warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                if not fast:
+                    fast_paths_off(mp)
+                try:
+                    outcome.append(read_model(files))
+                except ModelError as exc:
+                    outcome.append(type(exc))
+        got, want = outcome
+        if isinstance(want, type):
+            assert got is want, (suffix, token, "the fast path loaded what the careful refuses")
+        else:
+            assert not isinstance(got, type), (suffix, token)
+            assert (got.M != want.M).nnz == 0 and (got.K != want.K).nnz == 0, (suffix, token)
