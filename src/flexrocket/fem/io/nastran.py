@@ -421,11 +421,12 @@ def _selection(codes: np.ndarray, code: int) -> slice | np.ndarray:
 
 
 _LINE_WIDTH = 80  # a bulk-data line: 72 data columns and an optional continuation field
+_SHORT_WIDTH = 56  # the name and three large fields (a DMIG entry without its B field)
 
 
 def _line_grid(raw: bytes) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
-    """(lines as an (n, 80) byte array padded with zeros, line lengths, line starts) of a
-    text that ends with a newline, or None if a line is longer than 80 columns. Runs of
+    """(lines as an (n, 56 or 80) byte array padded with zeros, line lengths, line starts) of
+    a text that ends with a newline, or None if a line is longer than 80 columns. Runs of
     equal-length lines (a punch is mostly such runs) are copied as strided views of the
     text, not line by line."""
     buf = np.frombuffer(raw, dtype=np.uint8)
@@ -434,13 +435,15 @@ def _line_grid(raw: bytes) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
     length = ends - starts
     if not length.size or length.max() > _LINE_WIDTH:
         return None
-    a = np.zeros((length.size, _LINE_WIDTH), dtype=np.uint8)
+    # As wide as the lines need: a punch of real matrices (no B field) ends at column 56.
+    width = _SHORT_WIDTH if length.max() <= _SHORT_WIDTH else _LINE_WIDTH
+    a = np.zeros((length.size, width), dtype=np.uint8)
     brk = np.flatnonzero(np.diff(length)) + 1
     run_starts = np.concatenate([[0], brk])
     run_ends = np.concatenate([brk, [length.size]])
     if run_starts.size > 4096:  # ragged lines: one copy per line is as good
         lines = raw.split(b"\n")[:-1]
-        a = np.array(lines, dtype=f"S{_LINE_WIDTH}").view(np.uint8).reshape(-1, _LINE_WIDTH)
+        a = np.array(lines, dtype=f"S{width}").view(np.uint8).reshape(-1, width)
         return a, length, starts
     for i0, i1 in zip(run_starts.tolist(), run_ends.tolist(), strict=True):
         L = int(length[i0])
