@@ -26,6 +26,7 @@ from flexrocket.errors import FlexrocketError  # noqa: E402
 from flexrocket.fem.io import read_model, write_model  # noqa: E402
 from flexrocket.fem.mesher import mesh_vehicle  # noqa: E402
 from flexrocket.geometry import MeshSettings, load_vehicle, vehicle_from_dict  # noqa: E402
+from test_geometry import with_key  # noqa: E402
 from test_io_fast_paths import fast_paths_off  # noqa: E402
 
 EXAMPLE = Path("examples/sounding_rocket.toml")
@@ -197,27 +198,13 @@ VALUES = st.one_of(
     st.text(max_size=12))
 
 
-def _set(doc, path, value):
-    import copy
-
-    d = copy.deepcopy(doc)
-    cur = d
-    for k in path[:-1]:
-        cur = cur[k]
-    if value is _DELETE:
-        del cur[path[-1]]
-    else:
-        cur[path[-1]] = value
-    return d
-
-
 _DELETE = object()
 
 
 @FUZZ
 @given(st.sampled_from(KEYS), st.one_of(VALUES, st.just(_DELETE)))
 def test_case_loader_fails_cleanly(path, value):
-    doc = _set(DOC, path, value)
+    doc = with_key(DOC, path, value, _DELETE)
     try:
         vehicle = vehicle_from_dict(doc, source="case.toml")
         _case(EXAMPLE, vehicle)

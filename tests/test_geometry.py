@@ -439,16 +439,22 @@ def _example_dict():
         return tomllib.load(fh)
 
 
-def _mutate(path, value):
-    d = copy.deepcopy(_example_dict())
+def with_key(doc, path, value, delete=KeyError):
+    """A deep copy of ``doc`` with the key at ``path`` set to ``value``, or removed when
+    ``value is delete``."""
+    d = copy.deepcopy(doc)
     node = d
     for key in path[:-1]:
         node = node[key]
-    if value is KeyError:
+    if value is delete:
         del node[path[-1]]
     else:
         node[path[-1]] = value
     return d
+
+
+def _mutate(path, value):
+    return with_key(_example_dict(), path, value)
 
 
 @pytest.mark.parametrize(

@@ -22,8 +22,7 @@ from flexrocket.geometry import (
     vehicle_to_dict,
 )
 from flexrocket.planform import Planform
-
-SEA = dict(density=1.225, speed_of_sound=340.294, dynamic_viscosity=1.789e-5)
+from test_estimator import SEA_LEVEL as SEA
 
 
 @pytest.fixture(scope="module")

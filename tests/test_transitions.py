@@ -23,8 +23,7 @@ from flexrocket.geometry import (
     vehicle_from_dict,
     vehicle_to_dict,
 )
-
-SEA = dict(density=1.225, speed_of_sound=340.294, dynamic_viscosity=1.789e-5)
+from test_estimator import SEA_LEVEL as SEA
 
 
 @pytest.fixture(scope="module")

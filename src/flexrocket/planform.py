@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -94,6 +95,18 @@ def _segments_cross(p: np.ndarray) -> tuple[int, int] | None:
     return None
 
 
+@lru_cache(maxsize=64)
+def _outline_facts(points: tuple) -> tuple[tuple[int, int] | None, bool]:
+    """(the first pair of edges that cross, or None; whether every span station is one chord
+    piece) of a free-form outline. Both are O(n²) in its points and a planform is rebuilt
+    wherever a fin set is (a thickness study, every ``FinSet.shape()``): worked out once per
+    outline."""
+    p = np.asarray(points, dtype=float)
+    ys = np.unique(p[:, 1])
+    single = all(_intersections(p, y).size == 2 for y in 0.5 * (ys[1:] + ys[:-1]))
+    return _segments_cross(p), single
+
+
 @dataclass(frozen=True)
 class Planform:
     """One fin's planform (module docstring). ``points`` only for free-form fins."""
@@ -109,8 +122,8 @@ class Planform:
         if self.kind not in PLANFORMS:
             raise ConfigError(f"fin planform: expected one of {PLANFORMS}, got {self.kind!r}")
         if self.kind == "free-form":
-            p = _check_points(self.points, "fin points")
-            hit = _segments_cross(p)
+            _check_points(self.points, "fin points")
+            hit = _outline_facts(tuple(map(tuple, self.points)))[0]
             if hit is not None:
                 i, j = hit
                 raise ConfigError(
@@ -121,11 +134,7 @@ class Planform:
     def single_chord(self) -> bool:
         """True when every span station is one chord piece (always, but for free-form
         outlines that a span line crosses more than twice)."""
-        if self.kind != "free-form":
-            return True
-        p = self._pts()
-        ys = np.unique(p[:, 1])
-        return all(_intersections(p, y).size == 2 for y in 0.5 * (ys[1:] + ys[:-1]))
+        return self.kind != "free-form" or _outline_facts(tuple(map(tuple, self.points)))[1]
 
     # -- shape -------------------------------------------------------------------------------
     def _pts(self) -> np.ndarray:

@@ -204,12 +204,13 @@ def mesh_vehicle(vehicle: Vehicle) -> FEModel:
         s = fs.position + pm.xy[:, 0]
         r = radius + pm.xy[:, 1]
         root = pm.root
+        # every fin of the set: its root nodes on the body nodes at their stations
+        masters = body_ids[np.argmin(np.abs(stations[None, :] - s[root][:, None]), axis=1)]
         for phi in fs.roll_angles():
             fin_index += 1
             ids = next_id + np.arange(len(pm.xy))
             next_id += ids.size
             xyz = np.column_stack([-s, r * np.cos(phi), r * np.sin(phi)])
-            masters = body_ids[np.argmin(np.abs(stations[None, :] - s[root][:, None]), axis=1)]
             fins.append(FinMesh(f"fin-{fin_index}", ids, xyz, ids[pm.quads], ids[root],
                                 masters, float(phi),
                                 None if pm.grid is None else ids[pm.grid]))

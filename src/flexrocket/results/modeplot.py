@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -18,25 +19,49 @@ def node_displacements(model: FEModel, shape: np.ndarray) -> tuple[np.ndarray, n
     return u[:, :3], u[:, 3:]
 
 
-def _fin_meshes(model: FEModel, trans: np.ndarray, rot: np.ndarray):
-    """(edges (e, 2, 3) of each fin's quadrilaterals, their displacements) of a meshed model,
-    the root nodes' displacements rebuilt from the rigid links."""
-    fins = model.metadata.get("fins")
-    if not fins:
-        return []
+@dataclass(frozen=True)
+class _FinLayout:
+    """What drawing one meshed fin needs, mode after mode: its node positions, its unique
+    quadrilateral edges as node indices, and where its free and root nodes' displacements
+    come from (model rows; the root nodes follow their body masters by the rigid links)."""
+
+    coords: np.ndarray
+    edges: np.ndarray
+    free_at: np.ndarray
+    free_rows: np.ndarray
+    root_at: np.ndarray
+    master_rows: np.ndarray
+    offsets: np.ndarray
+
+
+def _fin_layouts(model: FEModel) -> list[_FinLayout]:
     out = []
-    for f in fins:
-        disp = np.zeros_like(f.coords)
-        pos = {int(n): k for k, n in enumerate(f.node_ids.tolist())}
+    for f in model.metadata.get("fins") or ():
+        def at(ids, node_ids=f.node_ids):  # index of each id in the fin's node list
+            order = np.argsort(node_ids)
+            return order[np.searchsorted(node_ids[order], ids)]
+
         free = np.setdiff1d(f.node_ids, f.root_ids)
-        disp[[pos[int(n)] for n in free]] = trans[model.node_rows(free)]
-        m = model.node_rows(f.root_masters)
-        at = [pos[int(n)] for n in f.root_ids]
-        disp[at] = trans[m] + np.cross(rot[m], f.coords[at] - model.coords[m])
-        quad = np.vectorize(pos.get)(f.quads)
+        quad = at(f.quads)
         edges = np.stack([quad, np.roll(quad, -1, axis=1)], axis=-1).reshape(-1, 2)
-        edges = np.unique(np.sort(edges, axis=1), axis=0)  # each shared edge drawn once
-        out.append((f.coords[edges], disp[edges]))
+        masters = model.node_rows(f.root_masters)
+        root_at = at(f.root_ids)
+        out.append(_FinLayout(
+            f.coords, np.unique(np.sort(edges, axis=1), axis=0),  # each shared edge once
+            at(free), model.node_rows(free), root_at, masters,
+            f.coords[root_at] - model.coords[masters]))
+    return out
+
+
+def _fin_meshes(layouts: list[_FinLayout], trans: np.ndarray, rot: np.ndarray):
+    """(edges (e, 2, 3) of each fin's quadrilaterals, their displacements) in one mode."""
+    out = []
+    for L in layouts:
+        disp = np.zeros_like(L.coords)
+        disp[L.free_at] = trans[L.free_rows]
+        m = L.master_rows
+        disp[L.root_at] = trans[m] + np.cross(rot[m], L.offsets)
+        out.append((L.coords[L.edges], disp[L.edges]))
     return out
 
 
@@ -61,6 +86,7 @@ def plot_modes(
     length = float(np.ptp(model.coords[:, 0])) or 1.0
     body = model.node_rows(model.groups["body"]) if "body" in model.groups else None
     freqs = modes.frequencies_hz
+    layouts = _fin_layouts(model)
     for panel, j in enumerate(idx):
         ax = fig.add_subplot(nrow, ncol, panel + 1, projection="3d")
         trans, rot = node_displacements(model, modes.shapes[:, j])
@@ -71,7 +97,7 @@ def plot_modes(
             x1 = x0 + scale * trans[order]
             ax.plot(x0[:, 0], x0[:, 1], x0[:, 2], color="0.7", lw=1)
             ax.plot(x1[:, 0], x1[:, 1], x1[:, 2], color="C0", lw=2)
-        grids = _fin_meshes(model, trans, rot)
+        grids = _fin_meshes(layouts, trans, rot)
         for xyz, disp in grids:
             for segments, color in ((xyz, "0.75"), (xyz + scale * disp, "C3")):
                 ax.add_collection3d(Line3DCollection(segments, colors=color, linewidths=0.6))

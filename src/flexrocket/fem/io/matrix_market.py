@@ -133,8 +133,9 @@ def read_mm(path: str | Path) -> MMFile:
     return _read_mm_careful(path)
 
 
-# Bytes a clean numeric coordinate body may hold besides digits: anything else (a comment, a
-# Fortran 'D' exponent, a decimal comma, 'nan') sends the file to the careful parser.
+# A body's skeleton is the body without these: what is left must be signs, points, exponent
+# letters and white space; anything else (a comment, a Fortran 'D' exponent, a decimal comma,
+# 'nan') sends the file to the careful parser.
 _DIGITS = b"0123456789"
 
 

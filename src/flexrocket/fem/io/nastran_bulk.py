@@ -578,7 +578,7 @@ def _grid_fields_fast(cards: Sequence[Card], d_cp: int, d_cd: int):
 
     def ints(i: int, default: int) -> np.ndarray:
         col = column(i)
-        if not all(np.char.isdigit(np.char.lstrip(col[col != ""], "-"))):
+        if not np.char.isdigit(np.char.lstrip(col[col != ""], "-")).all():
             raise ValueError
         return np.where(col == "", str(default), col).astype(np.int64)
 
