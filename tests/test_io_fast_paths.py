@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 from flexrocket.errors import ModelError
-from flexrocket.fem.io import abaqus, ansys, common, nastran, nastran_bulk
+from flexrocket.fem.io import abaqus, ansys, common, nastran, nastran_bulk, numbers
 from flexrocket.fem.io import matrix_market as mmio
 from flexrocket.fem.model import FEModel
 from test_femodel import beam_parts
@@ -331,7 +331,7 @@ def test_dmig_fast_path_reads_complex_columns_as_the_card_reader(tmp_path):
 def test_number_skeleton_check_is_the_grammar_of_a_number():
     # Oracle: each white-space separated token of the skeleton (a number without its digits)
     # must match s? p? (e s?)? — checked here token by token with a regular expression,
-    # against the byte-coded triples of `_numbers_well_formed`, on random skeletons.
+    # against the byte-coded triples of `numbers_well_formed`, on random skeletons.
     hypothesis = pytest.importorskip("hypothesis")
     import re
 
@@ -345,7 +345,7 @@ def test_number_skeleton_check_is_the_grammar_of_a_number():
         expected = all(token.match(t) for t in tokens)
         # The body holds no digits, so a bare sign ("-7" with its digits gone) is good.
         body = (" " + text).encode()
-        got = mmio._numbers_well_formed(text.encode(), body)
+        got = numbers.numbers_well_formed(text.encode(), body)
         assert got == expected, (text, tokens)
 
     check()

@@ -1119,6 +1119,8 @@ def _triangle_and_dups(mtx: MtxData, ri: np.ndarray, ci: np.ndarray, n: int, wha
     else goes to the entry-by-entry check, which names the line."""
     P = sp.csr_matrix((np.ones(ri.size), (ri, ci)), shape=(n, n))  # duplicates summed
     if P.nnz == ri.size:
+        if np.all(ri >= ci) or np.all(ri <= ci):
+            return False  # one triangle, as Abaqus writes a symmetric matrix
         off = P - sp.diags(P.diagonal())
         both = off.multiply(off.T).nnz
         if both == 0:
@@ -1257,11 +1259,11 @@ def _assemble(
             )
 
     def full(r, c, v, both):
-        A = sp.coo_matrix((v, (r, c)), shape=(n, n)).tocsr()
-        if not both:
-            d = sp.diags(A.diagonal())
-            A = (A + A.T - d).tocsr()
-        return A
+        if not both:  # mirror the triangle's entries (no duplicates: checked above)
+            off = r != c
+            r, c, v = (np.concatenate([r, c[off]]), np.concatenate([c, r[off]]),
+                       np.concatenate([v, v[off]]))
+        return sp.coo_matrix((v, (r, c)), shape=(n, n)).tocsr()
 
     Km = full(kr, kc, K.values, k_both)
     Mm = full(mr, mc, M.values, m_both)

@@ -43,6 +43,7 @@ from ...atomic import write_text_atomic
 from ...errors import ModelError
 from ..model import FEModel
 from .common import (
+    _SNIFF_BYTES,
     COMPONENT_CODES,
     CONSTRAINED_DIAGONAL,
     UNIT_SYSTEMS,
@@ -63,6 +64,7 @@ from .common import (
     read_node_table,
     read_text,
 )
+from .numbers import read_reals, read_unsigned
 
 FORMATS: tuple[str, ...] = ("ansys-hbmat", "ansys-full", "ansys-cdb")
 
@@ -282,11 +284,25 @@ def _hb_formats(path: Path, line: str, k: int) -> list[str]:
     return fmts
 
 
-def read_hbmat_matrix(path: str | Path) -> HBMatrix:
-    """Read one Harwell-Boeing matrix file as ANSYS HBMAT writes it (``D`` exponents, any
-    fixed-width Fortran formats). Assembled real matrices only (``RSA``, ``RUA``)."""
-    path = Path(path)
-    lines = _read_lines(path)
+@dataclass(frozen=True)
+class _HBHeader:
+    """What the four or five header lines of a Harwell-Boeing file say."""
+
+    title: str
+    key: str
+    cards: tuple[int, int, int, int]  # PTRCRD, INDCRD, VALCRD, RHSCRD
+    mxtype: str
+    n: int  # NROW = NCOL
+    nnz: int
+    fields: tuple[list[FortranField], list[FortranField], list[FortranField]]
+    start: int  # 0-based index of the first data line
+
+    @property
+    def ends(self) -> int:
+        return self.start + sum(self.cards[:3])
+
+
+def _hb_header(path: Path, lines: Sequence[str]) -> _HBHeader:
     if len(lines) < 4:
         raise _fail(path, len(lines), "a Harwell-Boeing file has at least 4 header lines")
     title, key = lines[0][:72].strip(), lines[0][72:80].strip()
@@ -310,39 +326,134 @@ def read_hbmat_matrix(path: str | Path) -> HBMatrix:
     if totcrd != ptrcrd + indcrd + valcrd + rhscrd:
         raise _fail(path, 2, f"TOTCRD {totcrd} ≠ PTRCRD + INDCRD + VALCRD + RHSCRD = "
                     f"{ptrcrd + indcrd + valcrd + rhscrd}")
-    start = 5 if rhscrd > 0 else 4
-    if len(lines) < start + totcrd:
-        raise _fail(path, len(lines), f"the header declares {totcrd} data lines after line "
-                    f"{start}, the file has {len(lines) - start} (truncated?)")
     parsed = []
     for name, f in zip(("pointer", "row index", "value"), fmts[:3], strict=True):
         try:
             parsed.append(parse_fortran_format(f))
         except ValueError as exc:
             raise _fail(path, 4, f"{name} format {f!r}: {exc}") from None
-    ptr = _read_fixed(path, lines, start, ptrcrd, parsed[0], ncol + 1, "column pointer", True)
-    idx = _read_fixed(path, lines, start + ptrcrd, indcrd, parsed[1], nnz, "row index", True)
-    val = _read_fixed(path, lines, start + ptrcrd + indcrd, valcrd, parsed[2], nnz, "value",
+    return _HBHeader(title=title, key=key, cards=(ptrcrd, indcrd, valcrd, rhscrd),
+                     mxtype=mxtype, n=nrow, nnz=nnz, fields=tuple(parsed),
+                     start=5 if rhscrd > 0 else 4)
+
+
+def read_hbmat_matrix(path: str | Path) -> HBMatrix:
+    """Read one Harwell-Boeing matrix file as ANSYS HBMAT writes it (``D`` exponents, any
+    fixed-width Fortran formats). Assembled real matrices only (``RSA``, ``RUA``)."""
+    path = Path(path)
+    fast = _hbmat_fast(path)
+    if fast is not None:
+        return fast
+    lines = _read_lines(path)
+    h = _hb_header(path, lines)
+    if len(lines) < h.start + sum(h.cards):
+        raise _fail(path, len(lines), f"the header declares {sum(h.cards)} data lines after "
+                    f"line {h.start}, the file has {len(lines) - h.start} (truncated?)")
+    ptrcrd, indcrd, valcrd, _ = h.cards
+    f_ptr, f_idx, f_val = h.fields
+    ptr = _read_fixed(path, lines, h.start, ptrcrd, f_ptr, h.n + 1, "column pointer", True)
+    idx = _read_fixed(path, lines, h.start + ptrcrd, indcrd, f_idx, h.nnz, "row index", True)
+    val = _read_fixed(path, lines, h.start + ptrcrd + indcrd, valcrd, f_val, h.nnz, "value",
                       False)
-    ptr_line = start + 1
+    return _hb_matrix(path, h, ptr, idx, val)
+
+
+_PLAIN_HEADER = re.compile(rb"[^\x20-\x7e\t\r\n]")  # what could split a line as str does
+
+
+def _hbmat_fast(path: Path) -> HBMatrix | None:
+    """`read_hbmat_matrix` for a plainly clean file, on its bytes: the data blocks found by
+    their line counts (`_line_blocks`), the pointers and indices by NumPy's integer parser,
+    the values by fast_matrix_market (`numbers.read_reals`, D exponents made E). Fields
+    must be blank-separated, with no X, A or P-scaled descriptors. None for anything else,
+    or any fault: the careful reader then names the line."""
+    try:
+        raw = path.read_bytes()
+    except OSError:
+        return None
+    raw = raw[3:] if raw.startswith(b"\xef\xbb\xbf") else raw
+    head = raw[:_SNIFF_BYTES].split(b"\n", 5)
+    if len(head) < 6 or _PLAIN_HEADER.search(b"".join(head[:5])):
+        return None  # (five whole lines, or the careful reader says what is wrong)
+    head = head[:5]
+    try:
+        h = _hb_header(path, [ln.decode("ascii").rstrip("\r") for ln in head])
+    except ModelError:
+        return None
+    kinds = [{f.kind for f in fs} | {f.scale for f in fs} for fs in h.fields]
+    if kinds[0] != {"i", 0} or kinds[1] != {"i", 0} or kinds[2] != {"r", 0}:
+        return None
+    if b"\r" in raw and raw.count(b"\r") != raw.count(b"\r\n"):
+        return None  # a lone CR is a line break to the careful reader's str.splitlines
+    begin = sum(len(ln) + 1 for ln in head[:h.start])
+    bounds = _line_blocks(raw, begin, h.cards[:3])
+    if bounds is None:
+        return None
+    blocks = [raw[a:b] for a, b in zip(bounds[:-1], bounds[1:], strict=True)]
+    ptr = read_unsigned(blocks[0], h.n + 1)
+    idx = read_unsigned(blocks[1], h.nnz) if ptr is not None else None
+    val = read_reals(blocks[2], h.nnz, fortran_d=True) if idx is not None else None
+    if val is None:
+        return None
+    try:
+        return _hb_matrix(path, h, ptr, idx, val)
+    except ModelError:
+        return None
+
+
+def _line_blocks(raw: bytes, begin: int, counts: Sequence[int]) -> list[int] | None:
+    """Byte offsets [begin, end₁, end₂, …] of consecutive blocks of ``counts`` lines from
+    ``begin`` (a line start), or None when the text has fewer lines. Each block's end is
+    first guessed from its first line's length (fixed-width records make every full line
+    alike) and kept when it holds the block's count of line ends; else all line ends are
+    found once."""
+    text = raw if raw.endswith(b"\n") else raw + b"\n"
+    bounds = [begin]
+    for n in counts:
+        a = bounds[-1]
+        if n == 0:
+            bounds.append(a)
+            continue
+        stride = text.find(b"\n", a) + 1 - a
+        if stride <= 0:
+            return None
+        end = text.find(b"\n", a + (n - 1) * stride) + 1
+        if end <= 0 or text.count(b"\n", a, end) != n:
+            break
+        bounds.append(end)
+    else:
+        return bounds
+    ends = np.flatnonzero(np.frombuffer(text, dtype=np.uint8) == 10) + 1
+    first = int(np.searchsorted(ends, begin, side="right"))  # lines before `begin`
+    at = first + np.cumsum(counts) - 1
+    if at[-1] >= ends.size:
+        return None
+    return [begin, *ends[at].tolist()]
+
+
+def _hb_matrix(path: Path, h: _HBHeader, ptr: np.ndarray, idx: np.ndarray,
+               val: np.ndarray) -> HBMatrix:
+    """The matrix of a file's pointers, indices and values, after their checks."""
+    ptrcrd, indcrd, _, _ = h.cards
+    nnz, nrow = h.nnz, h.n
     if ptr[0] != 1 or ptr[-1] != nnz + 1 or np.any(np.diff(ptr) < 0):
-        raise _fail(path, ptr_line, f"column pointers must rise from 1 to NNZERO+1 = {nnz + 1}, "
-                    f"they run from {ptr[0]} to {ptr[-1]}")
+        raise _fail(path, h.start + 1, f"column pointers must rise from 1 to NNZERO+1 = "
+                    f"{nnz + 1}, they run from {ptr[0]} to {ptr[-1]}")
     bad = np.nonzero((idx < 1) | (idx > nrow))[0]
     if bad.size:
-        raise _fail(path, start + ptrcrd + 1, f"row index {int(bad[0]) + 1} is {idx[bad[0]]}, "
-                    f"outside 1..{nrow}")
+        raise _fail(path, h.start + ptrcrd + 1, f"row index {int(bad[0]) + 1} is "
+                    f"{idx[bad[0]]}, outside 1..{nrow}")
     if not np.all(np.isfinite(val)):
-        raise _fail(path, start + ptrcrd + indcrd + 1, "a value is not finite")
-    cols = np.repeat(np.arange(ncol), np.diff(ptr))
+        raise _fail(path, h.start + ptrcrd + indcrd + 1, "a value is not finite")
+    cols = np.repeat(np.arange(h.n), np.diff(ptr))
     rows = idx - 1
-    if mxtype[1] == "S":
+    if h.mxtype[1] == "S":
         if np.any(rows < cols) and np.any(rows > cols):
-            raise _fail(path, start + ptrcrd + 1, "a symmetric (RSA) matrix stores one "
+            raise _fail(path, h.start + ptrcrd + 1, "a symmetric (RSA) matrix stores one "
                         "triangle, this one has entries above and below the diagonal")
         rows, cols = np.maximum(rows, cols), np.minimum(rows, cols)
-    return HBMatrix(path=path, shape=(nrow, ncol), rows=rows, cols=cols, values=val,
-                    mxtype=mxtype, title=title, key=key)
+    return HBMatrix(path=path, shape=(h.n, h.n), rows=rows, cols=cols, values=val,
+                    mxtype=h.mxtype, title=h.title, key=h.key)
 
 
 def read_hbmat_mapping(path: str | Path) -> np.ndarray:

@@ -61,6 +61,7 @@ from .common import (
     split_header,
     tokens_per_line,
 )
+from .numbers import DIGITS, numbers_well_formed
 
 FORMATS: tuple[str, ...] = ("matrix-market", "ansys-mmf")
 
@@ -133,58 +134,6 @@ def read_mm(path: str | Path) -> MMFile:
     return _read_mm_careful(path)
 
 
-# A body's skeleton is the body without these: what is left must be signs, points, exponent
-# letters and white space; anything else (a comment, a Fortran 'D' exponent, a decimal comma,
-# 'nan') sends the file to the careful parser.
-_DIGITS = b"0123456789"
-
-
-# The skeleton's classes — white space 0, sign 1, point 2, exponent letter 3 — as bytes.
-_CLASS_OF = bytes(1 if ch in b"+-" else 2 if ch == ord(".") else 3 if ch in b"eE" else 0
-                  for ch in range(256))
-_BAD_PAIRS = {(1, 1), (2, 2), (2, 1), (3, 2), (3, 3)}  # ss pp ps ep ee
-
-
-def _triple_is_good(a: int, b: int, c: int) -> bool:
-    return (a, b) not in _BAD_PAIRS and (b, c) not in _BAD_PAIRS and \
-        not (a == 3 and b == 1 and c in (2, 3))  # esp, ese
-
-
-_BARE_SIGN = bytes([0 << 4 | 1 << 2 | 0])
-_GOOD_TRIPLES = bytes(a << 4 | b << 2 | c for a in range(4) for b in range(4) for c in range(4)
-                      if _triple_is_good(a, b, c)).replace(_BARE_SIGN, b"")
-
-
-def _numbers_well_formed(skeleton: bytes, body: bytes) -> bool:
-    """Whether every token of a clean ``body`` is a well-placed number, judged first on its
-    ``skeleton`` (the body without its digits: signs s, points p, exponent letters e, white
-    space).
-
-    A number's skeleton is ``s? p? (e s?)?`` (``-1.5e+03`` → ``-.e+``); this holds exactly
-    when no ``ss pp ps ep ee`` pair and no ``esp ese`` triple occurs. What fast_matrix_market
-    would read short without a word — ``1.5.3``, Fortran's ``1.5-03``, ``1e5e3``,
-    ``1e-5.3`` — breaks one. Every triple of classes is coded in one byte and the good codes
-    are deleted (C passes, no mask per pattern); what is left is bad. A bare sign in the
-    skeleton is ``-7`` or ``5-3``: then the body itself is searched for a sign right after a
-    digit. Missing exponent digits (``1.5e`` looks like ``1.5e3``) are caught at the file's
-    end only (`_last_entry_parses`); inside the body they are read as the mantissa, as
-    SciPy's own reader reads them.
-    """
-    c = np.frombuffer(b"\0" + skeleton.translate(_CLASS_OF) + b"\0", dtype=np.uint8)
-    triple = c[:-2] << 4
-    triple |= c[1:-1] << 2
-    triple |= c[2:]
-    left = triple.tobytes().translate(None, _GOOD_TRIPLES)
-    if not left:
-        return True
-    if left.translate(None, _BARE_SIGN):
-        return False
-    raw = np.frombuffer(body, dtype=np.uint8)
-    at = np.flatnonzero((raw[1:] == 43) | (raw[1:] == 45))
-    before = raw[at]
-    return not bool(np.any((before >= 48) & (before <= 57)))
-
-
 def _last_entry_parses(raw: bytes, pos: int) -> bool:
     """Whether the body's last line reads as three numbers by Python's own parsers (a file
     cut inside its last exponent, ``1.234e``, would otherwise be read as its mantissa)."""
@@ -247,13 +196,13 @@ def _fmm_coordinate(path: Path) -> MMFile | None:
     # The body, by its skeleton: the bytes that are not digits, in order (one pass). Any
     # byte outside the clean set, or a number whose signs, point and exponent are out of
     # place, sends the file to the careful parser, which names the line.
-    skeleton = raw.translate(None, _DIGITS)
-    body_skeleton = skeleton[len(raw[:pos].translate(None, _DIGITS)):]
+    skeleton = raw.translate(None, DIGITS)
+    body_skeleton = skeleton[len(raw[:pos].translate(None, DIGITS)):]
     rest = body_skeleton.translate(None, b" \n.eE+-")
     plain = not rest
     if not plain and rest.translate(None, b"\t\r"):
         return None
-    if not _numbers_well_formed(body_skeleton, raw[pos:]) or not _last_entry_parses(raw, pos):
+    if not numbers_well_formed(body_skeleton, raw[pos:]) or not _last_entry_parses(raw, pos):
         return None
     # Single-spaced: exactly 2·nnz spaces leave no room for a fourth token on any line once
     # every entry holds three (fast_matrix_market refuses fewer, and more lines or fewer

@@ -73,6 +73,7 @@ from .nastran_bulk import (
     sniff,
     write_bdf,
 )
+from .numbers import field_lines, read_reals, read_unsigned, right_justified_unsigned
 
 FORMATS = ("nastran-dmig", "nastran-bdf", "nastran-f06")
 
@@ -383,21 +384,20 @@ def read_dmig(path: str | Path, names: Sequence[str] | None = None) -> dict[str,
 
 
 def _fortran_reals(fields: np.ndarray) -> np.ndarray:
-    """Floats of fixed-width byte fields with ``E``, ``D`` or ``d`` exponents (NumPy's C
-    conversion; ValueError for anything else, e.g. Nastran's ``1.5+3``)."""
-    fields = np.ascontiguousarray(fields)
-    text = fields.tobytes().translate(_D_TO_E)  # one C pass, not a mask per letter
-    return np.frombuffer(text, dtype=fields.dtype).astype(float)
-
-
-_D_TO_E = bytes.maketrans(b"Dd", b"EE")
+    """Floats of fixed-width byte fields (a 1-D ``S<w>`` array) with ``E``, ``D`` or ``d`` exponents
+    (`numbers.read_reals`; ValueError for anything else, e.g. Nastran's ``1.5+3``, or a
+    blank field)."""
+    vals = read_reals(field_lines(fields), fields.shape[0], fortran_d=True)
+    if vals is None:
+        raise ValueError("not plainly numbers")
+    return vals
 
 
 def _component_field(fields: np.ndarray) -> np.ndarray:
-    """Component numbers of (n, 16) byte fields: blank is 0. The common field, one digit in
-    the last column after 15 spaces, is checked eight bytes at a time; anything else goes
-    through NumPy's conversion (ValueError for what is not an integer)."""
-    f = np.ascontiguousarray(fields)
+    """Component numbers of 16-byte fields (a 1-D ``S16`` array): blank is 0. The common
+    field, one digit in the last column after 15 spaces, is checked eight bytes at a time;
+    anything else goes through NumPy's conversion (ValueError for what is not an integer)."""
+    f = np.ascontiguousarray(fields).view(np.uint8).reshape(-1, 16)
     w = f.view(np.uint64).reshape(-1, 2)  # a field's two 8-byte words, first column first
     spaces = 0x2020202020202020
     if np.all(w[:, 0] == spaces) and np.all(
@@ -411,6 +411,13 @@ def _component_field(fields: np.ndarray) -> np.ndarray:
     return f.view("S16").ravel().astype(np.int64)
 
 
+def _unsigned_fields(fields: np.ndarray) -> np.ndarray | None:
+    """Grid ids of fixed-width fields: right-justified ones (as Nastran punches them) word by
+    word, any other layout by NumPy's parser; None if a field is not an unsigned integer."""
+    vals = right_justified_unsigned(fields)
+    return vals if vals is not None else read_unsigned(field_lines(fields), fields.size)
+
+
 def _selection(codes: np.ndarray, code: int) -> slice | np.ndarray:
     """The entries whose code is ``code``: a slice when they are one run (a punch writes each
     matrix as one block, so its columns need no gather), else their indices."""
@@ -421,36 +428,48 @@ def _selection(codes: np.ndarray, code: int) -> slice | np.ndarray:
 
 
 _LINE_WIDTH = 80  # a bulk-data line: 72 data columns and an optional continuation field
-_SHORT_WIDTH = 56  # the name and three large fields (a DMIG entry without its B field)
 
 
-def _line_grid(raw: bytes) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
-    """(lines as an (n, 56 or 80) byte array padded with zeros, line lengths, line starts) of
-    a text that ends with a newline, or None if a line is longer than 80 columns. Runs of
-    equal-length lines (a punch is mostly such runs) are copied as strided views of the
-    text, not line by line."""
-    buf = np.frombuffer(raw, dtype=np.uint8)
-    ends = np.flatnonzero(buf == 10)
-    starts = np.concatenate([[0], ends[:-1] + 1])
-    length = ends - starts
-    if not length.size or length.max() > _LINE_WIDTH:
-        return None
-    # As wide as the lines need: a punch of real matrices (no B field) ends at column 56.
-    width = _SHORT_WIDTH if length.max() <= _SHORT_WIDTH else _LINE_WIDTH
-    a = np.zeros((length.size, width), dtype=np.uint8)
-    brk = np.flatnonzero(np.diff(length)) + 1
-    run_starts = np.concatenate([[0], brk])
-    run_ends = np.concatenate([brk, [length.size]])
-    if run_starts.size > 4096:  # ragged lines: one copy per line is as good
-        lines = raw.split(b"\n")[:-1]
-        a = np.array(lines, dtype=f"S{width}").view(np.uint8).reshape(-1, width)
-        return a, length, starts
-    for i0, i1 in zip(run_starts.tolist(), run_ends.tolist(), strict=True):
-        L = int(length[i0])
-        if L:
-            a[i0:i1, :L] = np.lib.stride_tricks.as_strided(
-                buf[starts[i0]:], shape=(i1 - i0, L), strides=(L + 1, 1), writeable=False)
-    return a, length, starts
+@dataclass(frozen=True)
+class _Lines:
+    """A text's lines (``\\n``-ended) by their offsets, and fixed columns of any of them
+    gathered straight from the text's bytes: no grid of padded lines is built."""
+
+    raw: bytes
+    start: np.ndarray  # offset of each line's first byte
+    length: np.ndarray  # its length without the line end
+
+    @classmethod
+    def of(cls, raw: bytes) -> _Lines:
+        ends = np.flatnonzero(np.frombuffer(raw, dtype=np.uint8) == 10)
+        start = np.concatenate([[0], ends[:-1] + 1])
+        return cls(raw, start, ends - start)
+
+    def field(self, lines: np.ndarray | slice, col: int, width: int) -> np.ndarray:
+        """Columns ``col … col + width − 1`` of ``lines`` as an ``S<width>`` array; columns
+        past a line's end are blanks. One gather from a view of the text that has a field
+        at every byte offset."""
+        n_raw = len(self.raw)
+        if n_raw < width:
+            return np.full(self.start[lines].size, b" " * width, dtype=f"S{width}")
+        at_every_byte = np.ndarray((n_raw - width + 1,), dtype=f"S{width}", buffer=self.raw,
+                                   strides=(1,))
+        off = self.start[lines] + col
+        out = at_every_byte[np.minimum(off, n_raw - width)]
+        room = self.length[lines] - col  # the line's bytes from `col` on
+        short = np.flatnonzero(room < width)
+        if short.size:  # blank what lies past the line end (or the text's end)
+            u = out.view(np.uint8).reshape(-1, width)
+            keep = np.minimum(np.maximum(room[short], 0), width)
+            clipped = off[short] > n_raw - width
+            for k in np.flatnonzero(clipped):  # the last few lines of the text only
+                i = short[k]
+                piece = self.raw[off[i]:off[i] + keep[k]]
+                u[i] = np.frombuffer(piece.ljust(width), dtype=np.uint8)
+            rows = u[short]
+            rows[np.arange(width) >= keep[:, None]] = 32
+            u[short] = rows
+        return out
 
 
 def _dmig_fast(path: Path, names: set[str] | None) -> dict[str, DMIGMatrix] | None:
@@ -466,18 +485,19 @@ def _dmig_fast(path: Path, names: set[str] | None) -> dict[str, DMIGMatrix] | No
         return None
     if not raw.endswith(b"\n") or b"\r" in raw or b"\x00" in raw:
         return None
-    grid = _line_grid(raw)
-    if grid is None:
+    punch = _Lines.of(raw)
+    length, line_start = punch.length, punch.start
+    if length.max() > _LINE_WIDTH:
         return None
-    a, length, line_start = grid
     n_lines = length.size
     lineno = np.arange(1, n_lines + 1)
-    c0 = a[:, 0]
-    comment = c0 == ord("$")
+    every = slice(None)
+    c0 = punch.field(every, 0, 1)
+    comment = c0 == b"$"
     blank = length == 0
-    cont = c0 == ord("*")
-    start = np.all(a[:, :4] == np.frombuffer(b"DMIG", np.uint8), axis=1)
-    large = start & (a[:, 4] == ord("*"))
+    cont = c0 == b"*"
+    start = punch.field(every, 0, 4) == b"DMIG"
+    large = start & (punch.field(every, 4, 1) == b"*")
     if not np.all(comment | blank | cont | start):
         return None
     # An inline comment, a free-field comma or a tab outside the comment lines: the careful
@@ -496,46 +516,53 @@ def _dmig_fast(path: Path, names: set[str] | None) -> dict[str, DMIGMatrix] | No
     starts = rows_i[start[rows_i]]
 
     def field(lines_idx, k):  # field k (1..4) of large-field lines: columns 8+16(k−1)…
-        return a[lines_idx, 8 + 16 * (k - 1):8 + 16 * k].copy().view("S16").ravel()
+        return punch.field(lines_idx, 8 + 16 * (k - 1), 16)
 
     def field8(lines_idx, k):  # field k (1..8) of small-field lines
-        return a[lines_idx, 8 * k:8 * k + 8].copy().view("S8").ravel()
+        return punch.field(lines_idx, 8 * k, 8)
 
-    # Names and GJ of every card: a header card has GJ = 0.
-    name = np.where(large[starts][:, None], field(starts, 1)[:, None], field8(starts, 1)[:, None]
-                    ).ravel()
-    gj_text = np.where(large[starts][:, None], field(starts, 2)[:, None],
-                       field8(starts, 2)[:, None]).ravel()
-    names_s = np.char.upper(np.char.strip(name.astype("U16")))
-    gj_s = np.char.strip(gj_text.astype("U16"))
-    is_head = gj_s == "0"
+    # Names and GJ of every card: a header card has GJ = 0. A matrix's cards come in runs,
+    # so names are cleaned once per run and carried as codes into `table`.
+    name = np.where(large[starts], field(starts, 1), field8(starts, 1))
+    gj_text = np.where(large[starts], field(starts, 2), field8(starts, 2))
+    run = np.flatnonzero(np.concatenate([[True], name[1:] != name[:-1]]))
+    table, run_code = np.unique(np.char.upper(np.char.strip(name[run].astype("U16"))),
+                                return_inverse=True)
+    code = np.repeat(run_code.ravel(), np.diff(np.append(run, name.size)))
+    is_head = np.char.strip(gj_text) == b"0"
     heads: dict = {}
+    head_code: dict[str, int] = {}
     fname = path.name
     for k in np.flatnonzero(is_head):
-        if names is not None and names_s[k] not in names:
+        nm = str(table[code[k]])
+        if names is not None and nm not in names:
             continue
         text = [(raw[line_start[i]:line_start[i] + length[i]].decode("latin-1"), int(i) + 1,
                  fname) for i in rows_i[card == k]]
         (hc,) = list(cards_of(iter(text)))
         try:
-            _dmig_header(hc, str(names_s[k]), heads)
+            _dmig_header(hc, nm, heads)
         except ModelError:
             return None
+        head_code.setdefault(nm, int(code[k]))
     col = np.flatnonzero(~is_head)
     if names is not None:
-        col = col[np.isin(names_s[col], list(names))]
-    if not np.all(large[starts[col]]) or not set(names_s[col]) <= set(heads):
+        col = col[np.isin(code[col], [c for c, nm in enumerate(table) if nm in names])]
+    col_code = code[col]
+    if not np.all(large[starts[col]]) or \
+            not {str(table[c]) for c in np.unique(col_code)} <= set(heads):
         return None
-    for nm in set(names_s[col]):
-        first = starts[col[names_s[col] == nm]].min()
-        if first < starts[np.flatnonzero(is_head & (names_s == nm))].min():
+    for c in head_code.values():
+        mine = col[col_code == c]
+        if mine.size and starts[mine].min() < starts[np.flatnonzero(is_head & (code == c))].min():
             return None  # a column card before its header
     if col.size == 0:
         return _dmig_matrices(heads, fname) if heads else None
+    gj = _unsigned_fields(field(starts[col], 2))
+    if gj is None:
+        return None
     try:
-        gj = gj_s[col].astype(np.int64)
-        cj_s = np.char.strip(field(starts[col], 3).astype("U16"))
-        cj = np.where(cj_s == "", "0", cj_s).astype(np.int64)
+        cj = _component_field(field(starts[col], 3))
     except ValueError:
         return None
     if np.any((cj < 0) | (cj > 6)):
@@ -547,27 +574,26 @@ def _dmig_fast(path: Path, names: set[str] | None) -> dict[str, DMIGMatrix] | No
     ent_card = card[cont[rows_i] & in_col[card]]
     keep = length[ent] > 8  # a bare "*" line is an empty entry slot
     ent, ent_card = ent[keep], ent_card[keep]
-    # GI, CI and A of every entry line in one gather: (n, 3, 16) bytes. B (field 4) is read
-    # only from the lines long enough to hold one.
-    ef = a[ent, 8:56].reshape(ent.size, 3, 16)
+    # GI, CI and A of every entry line; B (field 4) only from the lines long enough to
+    # hold one.
+    gi = _unsigned_fields(field(ent, 1))
+    if gi is None:
+        return None
     try:
-        gi = np.ascontiguousarray(ef[:, 0]).view("S16").ravel().astype(np.int64)
-        ci = _component_field(ef[:, 1])
-        av = _fortran_reals(np.ascontiguousarray(ef[:, 2]).view("S16").ravel())
+        ci = _component_field(field(ent, 2))
+        av = _fortran_reals(field(ent, 3))
     except ValueError:
         return None
     if np.any((ci < 0) | (ci > 6)) or not np.all(np.isfinite(av)):
         return None
     has_b = np.flatnonzero(length[ent] > 56)
-    b_text = np.ascontiguousarray(a[ent[has_b], 56:72]).view("S16").ravel()
+    b_fields = field(ent[has_b], 4) if has_b.size else np.zeros(0, dtype="S16")
     b_given = np.zeros(ent.size, dtype=bool)
-    b_given[has_b] = np.char.strip(b_text) != b""
+    b_given[has_b] = np.char.strip(b_fields) != b""
     pos = np.searchsorted(col, ent_card)
-    col_names, col_code = np.unique(names_s[col], return_inverse=True)
-    ent_code = col_code.ravel()[pos]
+    ent_code = col_code[pos]
     for nm, h in heads.items():
-        hits = np.flatnonzero(col_names == nm)
-        sel = _selection(ent_code, hits[0] if hits.size else -1)
+        sel = _selection(ent_code, head_code[nm])
         cplx = h["tin"] in (3, 4)
         if not cplx and b_given[sel].any():
             return None
@@ -576,11 +602,12 @@ def _dmig_fast(path: Path, names: set[str] | None) -> dict[str, DMIGMatrix] | No
             mine = np.flatnonzero(b_given[sel])
             try:
                 where = np.searchsorted(has_b, np.arange(ent.size)[sel][mine])
-                bv[mine] = _fortran_reals(b_text[where])
+                bv[mine] = _fortran_reals(b_fields[where])
             except ValueError:
                 return None
         h.update(g=gi[sel], c=ci[sel], gj=gj[pos[sel]], cj=cj[pos[sel]], a=av[sel], b=bv,
-                 lines=lineno[ent[sel]], columns=int(np.sum(names_s[col] == nm)))
+                 lines=lineno[ent[sel]],
+                 columns=int(np.count_nonzero(col_code == head_code[nm])))
     try:
         return _dmig_matrices(heads, fname)
     except ModelError:

@@ -1,0 +1,169 @@
+"""Bulk numbers of a text, read by fast_matrix_market's C++ parser — only when every token is
+provably read whole.
+
+The FE formats' fast paths hand blocks of white-space separated numbers to a C parser, which
+is 5–8× faster than NumPy's (``np.fromstring``, ``np.loadtxt``, ``astype``) but reads some
+malformed tokens *short* without a word: ``1.5.3`` as 1.5, Fortran's ``1.5-03`` as 1.5,
+``1e5e3`` as 1e5. So a block is parsed only after its *skeleton* — the block without its
+digits — shows that every token is a number (`numbers_well_formed`); anything else returns
+None, and the format's careful parser then reads the file and names the line of the fault.
+
+One hole is left, as in SciPy's own reader: a token that lost its exponent digits inside a
+block (``1.5e``) reads as its mantissa (its skeleton is that of ``1.5e3``). Only the block's
+last token is checked for that (the trace of a truncated file).
+"""
+
+from __future__ import annotations
+
+import io
+
+import numpy as np
+
+DIGITS = b"0123456789"
+
+# The skeleton's classes — white space 0, sign 1, point 2, exponent letter 3 — as bytes.
+_CLASS_OF = bytes(1 if ch in b"+-" else 2 if ch == ord(".") else 3 if ch in b"eE" else 0
+                  for ch in range(256))
+_CLASS_OF_D = bytes(3 if ch in b"Dd" else c for ch, c in enumerate(_CLASS_OF))
+_BAD_PAIRS = {(1, 1), (2, 2), (2, 1), (3, 2), (3, 3)}  # ss pp ps ep ee
+
+
+def _triple_is_good(a: int, b: int, c: int) -> bool:
+    return (a, b) not in _BAD_PAIRS and (b, c) not in _BAD_PAIRS and \
+        not (a == 3 and b == 1 and c in (2, 3))  # esp, ese
+
+
+_BARE_SIGN = bytes([0 << 4 | 1 << 2 | 0])
+_GOOD_TRIPLES = bytes(a << 4 | b << 2 | c for a in range(4) for b in range(4) for c in range(4)
+                      if _triple_is_good(a, b, c)).replace(_BARE_SIGN, b"")
+
+
+def numbers_well_formed(skeleton: bytes, body: bytes, *, fortran_d: bool = False) -> bool:
+    """Whether every token of a clean ``body`` is a well-placed number, judged first on its
+    ``skeleton`` (the body without its digits: signs s, points p, exponent letters e, white
+    space; ``fortran_d``: ``D``/``d`` are exponent letters too).
+
+    A number's skeleton is ``s? p? (e s?)?`` (``-1.5e+03`` → ``-.e+``); this holds exactly
+    when no ``ss pp ps ep ee`` pair and no ``esp ese`` triple occurs. What a C parser reads
+    short without a word — ``1.5.3``, Fortran's ``1.5-03``, ``1e5e3``, ``1e-5.3`` — breaks
+    one. Every triple of classes is coded in one byte and the good codes are deleted (C
+    passes, no mask per pattern); what is left is bad. A bare sign in the skeleton is ``-7``
+    or ``5-3``: then the body itself is searched for a sign right after a digit.
+    """
+    classes = skeleton.translate(_CLASS_OF_D if fortran_d else _CLASS_OF)
+    c = np.frombuffer(b"\0" + classes + b"\0", dtype=np.uint8)
+    triple = c[:-2] << 4
+    triple |= c[1:-1] << 2
+    triple |= c[2:]
+    left = triple.tobytes().translate(None, _GOOD_TRIPLES)
+    if not left:
+        return True
+    if left.translate(None, _BARE_SIGN):
+        return False
+    raw = np.frombuffer(body, dtype=np.uint8)
+    at = np.flatnonzero((raw[1:] == 43) | (raw[1:] == 45))
+    before = raw[at]
+    return not bool(np.any((before >= 48) & (before <= 57)))
+
+
+_NUMBER_BYTES = b" \n\t\r.eE+-"
+_TO_LINES = bytes.maketrans(b" \t\r", b"\n\n\n")
+_TO_LINES_D = bytes.maketrans(b" \t\rDd", b"\n\n\nEE")
+
+
+def read_reals(text: bytes, count: int, *, fortran_d: bool = False) -> np.ndarray | None:
+    """Exactly ``count`` floats from the white-space separated numbers of ``text`` (``D``/``d``
+    exponents too when ``fortran_d``), correctly rounded; None when a token is not plainly a
+    number, the count differs, a value is not finite or SciPy has no fast_matrix_market.
+
+    The tokens go to fast_matrix_market as a one-column ``array`` body, one token per line
+    (it reads only the first token of a line; blank lines it skips).
+    """
+    if count <= 0:
+        return None
+    try:
+        from scipy.io._fast_matrix_market import _get_read_cursor, _read_body_array
+    except ImportError:  # another SciPy: the careful parsers read everything
+        return None
+    skeleton = text.translate(None, DIGITS)
+    allowed = _NUMBER_BYTES + b"Dd" if fortran_d else _NUMBER_BYTES
+    if skeleton.translate(None, allowed) or \
+            not numbers_well_formed(skeleton, text, fortran_d=fortran_d):
+        return None
+    lines = text.translate(_TO_LINES_D if fortran_d else _TO_LINES)
+    head = b"%%%%MatrixMarket matrix array real general\n%d 1\n" % count
+    try:
+        cursor, _ = _get_read_cursor(io.BytesIO(head + lines))
+        vals = _read_body_array(cursor).ravel()
+    except (ValueError, RuntimeError, OverflowError):
+        return None
+    if vals.size != count or not np.isfinite(vals).all() or \
+            not _last_token_reads(lines, float(vals[-1])):
+        return None
+    return vals
+
+
+def _last_token_reads(lines: bytes, value: float) -> bool:
+    """Whether the last token of one-token-a-line ``lines`` reads, by Python's own parser,
+    as ``value`` (a block cut inside its last exponent, ``1.234e``, would else be read as
+    its mantissa)."""
+    tail = lines[-64:].rstrip().rsplit(b"\n", 1)[-1]
+    try:
+        return float(tail) == value
+    except ValueError:
+        return False
+
+
+def read_unsigned(text: bytes, count: int) -> np.ndarray | None:
+    """Exactly ``count`` integers (int64) from white-space separated unsigned decimal tokens
+    (indices, labels), by NumPy's integer parser, which refuses a token it cannot read to its
+    end; None for any other byte, another count or an overflow."""
+    if text.translate(None, DIGITS + b" \n\t\r"):
+        return None
+    try:
+        vals = np.fromstring(text, dtype=np.int64, sep=" ")
+    except (ValueError, OverflowError):
+        return None
+    if vals.size != count or (count and vals.max() == np.iinfo(np.int64).max):
+        return None  # (a token past int64 saturates, without a word)
+    return vals
+
+
+def field_lines(fields: np.ndarray) -> bytes:
+    """Fixed-width byte fields, a 1-D ``S<w>`` array, as text of one field a line (fields
+    that touch, e.g. ``1`` then ``2.5E+03`` in 16-column Nastran fields, come apart). One
+    copy per field: a record of the field and its line end."""
+    out = np.empty(fields.shape[0], dtype=np.dtype([("f", fields.dtype), ("nl", np.uint8)]))
+    out["f"] = fields
+    out["nl"] = 10
+    return out.tobytes()
+
+
+_BLANKS = np.uint64(0x2020202020202020)
+_LEADING_BLANKS = np.array([sum(1 << (8 * i) for i in range(k)) for k in range(8)],
+                           dtype=np.uint64)  # blank masks of 0..7 leading blanks
+
+
+def right_justified_unsigned(fields: np.ndarray) -> np.ndarray | None:
+    """Integers of fixed-width fields (a 1-D ``S<w>`` array, w a multiple of 8) that hold
+    1 to 8 decimal digits right-justified after blanks, as Nastran punches grid ids; None
+    for any other field. Eight bytes are read as one word and combined in three
+    multiply-shift steps (the SWAR digit parse of simdjson), not byte by byte."""
+    w = fields.dtype.itemsize
+    if w % 8 or not fields.size:
+        return None
+    words = np.ascontiguousarray(fields).view(np.uint64).reshape(fields.size, w // 8)
+    if w > 8 and not np.all(words[:, :-1] == _BLANKS):
+        return None
+    x = np.ascontiguousarray(words[:, -1])  # the first byte of a field is the low byte
+    b = x.view(np.uint8).reshape(-1, 8)
+    digit = (b - np.uint8(48)) < 10
+    blank = b == 32
+    if not np.all(digit | blank) or \
+            not np.isin(blank.view(np.uint64).ravel(), _LEADING_BLANKS).all():
+        return None
+    x = x | np.uint64(0x1010101010101010)  # blank 0x20 → '0' 0x30; digits keep
+    x = ((x & np.uint64(0x0F0F0F0F0F0F0F0F)) * np.uint64(2561)) >> np.uint64(8)
+    x = ((x & np.uint64(0x00FF00FF00FF00FF)) * np.uint64(6553601)) >> np.uint64(16)
+    x = ((x & np.uint64(0x0000FFFF0000FFFF)) * np.uint64(42949672960001)) >> np.uint64(32)
+    return x.astype(np.int64)
