@@ -42,6 +42,7 @@ def fast_paths_off(mp) -> None:
     mp.setattr(nastran, "_dmig_fast", lambda path, names: None)
     mp.setattr(nastran_bulk, "_grid_fields_fast", lambda *a: None)
     mp.setattr(ansys, "_hbmat_mapping_fast", lambda path: None)
+    mp.setattr(ansys, "_hbmat_fast", lambda path: None)
     mp.setattr(ansys, "_nblock_fast", lambda *a: None)
     mp.setattr(common, "_node_table_fast", lambda path: None)
     mp.setattr(abaqus, "_read_mtx_fast", lambda path, data: None)
@@ -351,7 +352,8 @@ def test_number_skeleton_check_is_the_grammar_of_a_number():
     check()
 
 
-SHORT_READ = ["1.5.3", "1.5-03", "1e5e3", "5-3", "1e-5.3", "+-2", "1.5+3", "2.-1"]
+SHORT_READ = ["1.5.3", "1.5-03", "1e5e3", "5-3", "1e-5.3", "+-2", "1.5+3", "2.-1", "5-e3", "5-.3",
+              "1e5-3"]
 
 
 @pytest.mark.parametrize("suffix", [".mtx", ".matrix", ".pch", ".op4", ".inp"])

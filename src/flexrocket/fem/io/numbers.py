@@ -33,37 +33,54 @@ def _triple_is_good(a: int, b: int, c: int) -> bool:
         not (a == 3 and b == 1 and c in (2, 3))  # esp, ese
 
 
-_BARE_SIGN = bytes([0 << 4 | 1 << 2 | 0])
 _GOOD_TRIPLES = bytes(a << 4 | b << 2 | c for a in range(4) for b in range(4) for c in range(4)
-                      if _triple_is_good(a, b, c)).replace(_BARE_SIGN, b"")
+                      if _triple_is_good(a, b, c))
 
 
 def numbers_well_formed(skeleton: bytes, body: bytes, *, fortran_d: bool = False) -> bool:
-    """Whether every token of a clean ``body`` is a well-placed number, judged first on its
-    ``skeleton`` (the body without its digits: signs s, points p, exponent letters e, white
-    space; ``fortran_d``: ``D``/``d`` are exponent letters too).
+    """Whether every token of a clean ``body`` (digits, signs, points, exponent letters and
+    white space only) is a well-placed number, judged on its ``skeleton`` (the body without
+    its digits: signs s, points p, exponent letters e, white space; ``fortran_d``: ``D``/``d``
+    are exponent letters too) and, where it has signs, on the body's bytes before them.
 
     A number's skeleton is ``s? p? (e s?)?`` (``-1.5e+03`` → ``-.e+``); this holds exactly
     when no ``ss pp ps ep ee`` pair and no ``esp ese`` triple occurs. What a C parser reads
-    short without a word — ``1.5.3``, Fortran's ``1.5-03``, ``1e5e3``, ``1e-5.3`` — breaks
-    one. Every triple of classes is coded in one byte and the good codes are deleted (C
-    passes, no mask per pattern); what is left is bad. A bare sign in the skeleton is ``-7``
-    or ``5-3``: then the body itself is searched for a sign right after a digit.
+    short without a word — ``1.5.3``, ``1e5e3``, ``1e-5.3`` — breaks one. Every triple of
+    classes is coded in one byte and the good codes are deleted (C passes, no mask per
+    pattern); what is left is bad. The skeleton cannot see digits before a sign (``5-3``,
+    ``5-e3``, ``1e5-3``, Fortran's ``1.5-03`` where the point is gone): no sign may follow
+    a digit in the body (`_digit_before_sign`).
     """
     classes = skeleton.translate(_CLASS_OF_D if fortran_d else _CLASS_OF)
     c = np.frombuffer(b"\0" + classes + b"\0", dtype=np.uint8)
     triple = c[:-2] << 4
     triple |= c[1:-1] << 2
     triple |= c[2:]
-    left = triple.tobytes().translate(None, _GOOD_TRIPLES)
-    if not left:
-        return True
-    if left.translate(None, _BARE_SIGN):
+    if triple.tobytes().translate(None, _GOOD_TRIPLES):
         return False
-    raw = np.frombuffer(body, dtype=np.uint8)
-    at = np.flatnonzero((raw[1:] == 43) | (raw[1:] == 45))
-    before = raw[at]
-    return not bool(np.any((before >= 48) & (before <= 57)))
+    has_sign = b"-" in skeleton or b"+" in skeleton
+    return not (has_sign and _digit_before_sign(body))
+
+
+def _digit_before_sign(body: bytes, chunk: int = 1 << 16) -> bool:
+    """Whether a sign follows a digit anywhere in ``body`` (which holds no ``)*/`` bytes).
+    Block by block through small reused buffers: masks over the whole body would cost
+    more in fresh pages than in arithmetic."""
+    u = np.frombuffer(body, dtype=np.uint8)
+    a = np.empty(chunk, dtype=np.uint8)
+    digit = np.empty(chunk, dtype=bool)
+    sign = np.empty(chunk, dtype=bool)
+    for s in range(1, u.size, chunk):
+        e = min(s + chunk, u.size)
+        k = e - s
+        np.subtract(u[s - 1:e - 1], np.uint8(48), out=a[:k])
+        np.less(a[:k], 10, out=digit[:k])
+        np.bitwise_or(u[s:e], np.uint8(6), out=a[:k])  # '+' 43 and '-' 45 (and )*/) → 47
+        np.equal(a[:k], 47, out=sign[:k])
+        np.logical_and(digit[:k], sign[:k], out=digit[:k])
+        if digit[:k].any():
+            return True
+    return False
 
 
 _NUMBER_BYTES = b" \n\t\r.eE+-"

@@ -1,0 +1,150 @@
+"""The bulk-number parsers behind the FE readers' fast paths (`fem.io.numbers`), against
+Python's own ``float``/``int`` as the oracle: what they return is what the careful parsers
+read, and whatever those refuse they refuse (None), except the one documented hole."""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+import pytest
+
+from flexrocket.fem.io import ansys, nastran
+from flexrocket.fem.io.numbers import (
+    field_lines,
+    read_reals,
+    read_unsigned,
+    right_justified_unsigned,
+)
+from flexrocket.fem.model import FEModel
+from test_femodel import beam_parts
+from test_io_fast_paths import fast_paths_off
+
+hypothesis = pytest.importorskip("hypothesis")
+st = hypothesis.strategies
+
+# A token of digits, signs, points and exponent letters, mostly numbers, often not.
+TOKEN = st.one_of(
+    st.floats(allow_nan=False, allow_infinity=False).map(repr),
+    st.floats(allow_nan=False, allow_infinity=False, width=32).map(lambda v: f"{v:.7E}"),
+    st.integers(-10**12, 10**12).map(str),
+    st.text(alphabet="0123456789.+-eE", min_size=1, max_size=8),
+)
+# Missing exponent digits inside a block read as the mantissa (as SciPy's reader reads
+# them): the documented hole, the only token the parser may read where float() refuses.
+LOST_EXPONENT = re.compile(r"(.*[0-9.])[eE][+-]?\Z")
+
+
+def _oracle(tokens: list[str]) -> list[float] | None:
+    try:
+        vals = [float(t) for t in tokens]
+    except ValueError:
+        return None
+    return vals if all(np.isfinite(vals)) else None
+
+
+@hypothesis.settings(max_examples=300, deadline=None, derandomize=True)
+@hypothesis.given(st.lists(TOKEN, min_size=1, max_size=12),
+                  st.sampled_from([" ", "\n", "  ", "\t", " \r\n"]))
+def test_read_reals_reads_what_float_reads_or_refuses(tokens, sep):
+    text = sep.join(tokens).encode() + b"\n"
+    got = read_reals(text, len(tokens))
+    want = _oracle(tokens)
+    if want is not None:
+        # Correctly rounded, bit for bit; or refused (the careful parser then reads it):
+        # fast_float takes no leading '+', nor anything but plain forms.
+        plain = all(re.fullmatch(r"-?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?", t) for t in tokens)
+        assert got.tolist() == want if got is not None else not plain, tokens
+        return
+    if got is None:
+        return
+    # Loaded though float() refuses a token: only the lost-exponent hole, never the last
+    # token, each read as its mantissa.
+    for k, (t, v) in enumerate(zip(tokens, got.tolist(), strict=True)):
+        try:
+            assert float(t) == v
+        except ValueError:
+            m = LOST_EXPONENT.match(t)
+            assert m and k < len(tokens) - 1 and float(m.group(1)) == v, (tokens, k)
+
+
+@pytest.mark.parametrize("token", ["1.5.3", "1.5-03", "1e5e3", "5-3", "1e-5.3", "+-2", "5-e3",
+                                   "1.5+3", "2.-1", "nan", "inf", "1,5", "0x10", "1_0"])
+def test_read_reals_refuses_what_a_c_parser_reads_short(token):
+    assert read_reals(f"1.0 {token} 2.0\n".encode(), 3) is None
+    assert read_reals(f"1.0 2.0 {token}\n".encode(), 3) is None
+
+
+def test_read_reals_counts_and_fortran_exponents():
+    assert read_reals(b"1.5D+03 -2.0d-1\n", 2, fortran_d=True).tolist() == [1500.0, -0.2]
+    assert read_reals(b"1.5D+03 -2.0d-1\n", 2) is None  # D only when asked for
+    assert read_reals(b"1 2 3\n", 2) is None and read_reals(b"1 2 3\n", 4) is None
+    assert read_reals(b"1e999\n", 1) is None  # not finite
+    assert read_reals(b"1 2 1.5e\n", 3) is None  # a block cut inside its last exponent
+
+
+@hypothesis.settings(max_examples=200, deadline=None, derandomize=True)
+@hypothesis.given(st.lists(st.one_of(st.integers(0, 10**20).map(str),
+                                     st.text(alphabet="0123456789+-.e", min_size=1,
+                                             max_size=6)), min_size=1, max_size=10))
+def test_read_unsigned_reads_what_int_reads(tokens):
+    got = read_unsigned(" ".join(tokens).encode(), len(tokens))
+    ok = all(t.isdigit() for t in tokens) and all(int(t) < 2**63 - 1 for t in tokens)
+    if ok:
+        assert got is not None and got.tolist() == [int(t) for t in tokens]
+    else:
+        assert got is None, tokens
+
+
+@hypothesis.settings(max_examples=200, deadline=None, derandomize=True)
+@hypothesis.given(st.lists(st.text(alphabet="0123456789 ", min_size=16, max_size=16),
+                           min_size=1, max_size=10))
+def test_right_justified_fields_by_words_as_int_reads_them(fields):
+    got = right_justified_unsigned(np.array([f.encode() for f in fields], dtype="S16"))
+    plain = [re.fullmatch(r" *([0-9]{1,8})", f) for f in fields]
+    if all(plain):
+        assert got is not None and got.tolist() == [int(m.group(1)) for m in plain]
+    else:
+        assert got is None, fields  # left-justified, inner blanks, blank, > 8 digits
+
+
+def test_field_lines_part_fields_that_touch():
+    f = np.array([b"               1", b"2.8752287714D+10"], dtype="S16")
+    assert field_lines(f) == b"               1\n2.8752287714D+10\n"
+
+
+def test_punch_columns_past_a_line_end_are_blanks():
+    # Oracle: each line padded with blanks to 80 columns and sliced.
+    raw = b"DMIG*   KAAX\n\n*       1               1      2.5E+03\nab\nlast line here\n"
+    lines = nastran._Lines.of(raw)
+    text = raw.decode().split("\n")[:-1]
+    for col, width in ((0, 1), (0, 4), (8, 16), (24, 16), (40, 16), (4, 1), (10, 8)):
+        got = lines.field(slice(None), col, width).tolist()
+        want = [ln.ljust(80)[col:col + width].encode() for ln in text]
+        assert [g.ljust(width) for g in got] == want, (col, width)
+
+
+@pytest.mark.parametrize("lines", [
+    [b"x" * 10] * 7,  # fixed-width records: found by the guess
+    [b"x" * (k % 5 + 1) for k in range(7)],  # ragged: found from all line ends
+])
+def test_hbmat_line_blocks_are_the_lines_splitlines_gives(lines):
+    raw = b"head\n" + b"\n".join(lines) + b"\n"
+    bounds = ansys._line_blocks(raw, 5, (2, 0, 3, 2))
+    got = [raw[a:b].splitlines() for a, b in zip(bounds[:-1], bounds[1:], strict=True)]
+    assert got == [lines[:2], [], lines[2:5], lines[5:7]]
+    assert ansys._line_blocks(raw, 5, (4, 4)) is None  # more lines than the text has
+
+
+def test_hbmat_fast_path_reads_crlf_files_as_the_careful_reader(tmp_path, monkeypatch):
+    M, K, ids, x, dofs = beam_parts(12)
+    files = ansys.write(FEModel(M=M, K=K, node_ids=ids, coords=x, dofs=dofs), tmp_path / "b")
+    for p in files:
+        p.write_bytes(p.read_bytes().replace(b"\n", b"\r\n"))
+    stiff = next(p for p in files if p.name.endswith("_stiff.matrix"))
+    fast = ansys._hbmat_fast(stiff)
+    assert fast is not None
+    fast_paths_off(monkeypatch)
+    slow = ansys.read_hbmat_matrix(stiff)
+    for name in ("rows", "cols", "values"):
+        assert np.array_equal(getattr(fast, name), getattr(slow, name))
