@@ -516,13 +516,19 @@ def _check_rigid_residual(model: FEModel) -> None:
     K = model.K
     resid = K @ rf
     rf_abs = np.abs(rf)
+    k_max = float(np.abs(K.data).max()) if K.nnz else 0.0
+    # Every row's denominator below is at least the last floor term: residuals within the
+    # tolerance of it pass whatever their row scale (a sound model, round-off only), and
+    # the |K|·|R| product is needed only when some are not.
+    sure = RIGID_RESIDUAL_RTOL * 1e-4 * k_max * rf_abs.max(axis=0)
+    if np.all(np.abs(resid) <= sure):
+        return
     K_abs = sp.csr_matrix((np.abs(K.data), K.indices, K.indptr), shape=K.shape)  # shares K's index
     scale = K_abs @ rf_abs
     # Rows whose scale is itself round-off (a DOF the motion barely reaches, or a motion that
     # reaches only one kind of row: spin about the axis of a beam on the axis moves rotations
     # only) are measured against the motion's largest row scale; round-off of the largest
     # entries (e.g. after rotating nodal frames) sets the last floor. One value per motion.
-    k_max = float(K_abs.data.max()) if K.nnz else 0.0
     floor = np.maximum(1e-9 * scale.max(axis=0), 1e-4 * k_max * rf_abs.max(axis=0)) + 1e-300
     rel = np.abs(resid, out=resid) / np.maximum(scale, floor, out=scale)
     worst = np.unravel_index(int(np.argmax(rel)), rel.shape)

@@ -202,7 +202,8 @@ def _fmm_coordinate(path: Path) -> MMFile | None:
     plain = not rest
     if not plain and rest.translate(None, b"\t\r"):
         return None
-    if not numbers_well_formed(body_skeleton, raw[pos:]) or not _last_entry_parses(raw, pos):
+    if not numbers_well_formed(body_skeleton, memoryview(raw)[pos:]) or \
+            not _last_entry_parses(raw, pos):
         return None
     # Single-spaced: exactly 2·nnz spaces leave no room for a fourth token on any line once
     # every entry holds three (fast_matrix_market refuses fewer, and more lines or fewer

@@ -37,7 +37,8 @@ _GOOD_TRIPLES = bytes(a << 4 | b << 2 | c for a in range(4) for b in range(4) fo
                       if _triple_is_good(a, b, c))
 
 
-def numbers_well_formed(skeleton: bytes, body: bytes, *, fortran_d: bool = False) -> bool:
+def numbers_well_formed(skeleton: bytes, body: bytes | memoryview, *,
+                        fortran_d: bool = False) -> bool:
     """Whether every token of a clean ``body`` (digits, signs, points, exponent letters and
     white space only) is a well-placed number, judged on its ``skeleton`` (the body without
     its digits: signs s, points p, exponent letters e, white space; ``fortran_d``: ``D``/``d``
@@ -51,22 +52,32 @@ def numbers_well_formed(skeleton: bytes, body: bytes, *, fortran_d: bool = False
     ``5-e3``, ``1e5-3``, Fortran's ``1.5-03`` where the point is gone): no sign may follow
     a digit in the body (`_digit_before_sign`).
     """
-    classes = skeleton.translate(_CLASS_OF_D if fortran_d else _CLASS_OF)
-    c = np.frombuffer(b"\0" + classes + b"\0", dtype=np.uint8)
-    triple = c[:-2] << 4
-    triple |= c[1:-1] << 2
-    triple |= c[2:]
-    if triple.tobytes().translate(None, _GOOD_TRIPLES):
-        return False
+    classes = b"\0" + skeleton.translate(_CLASS_OF_D if fortran_d else _CLASS_OF) + b"\0"
+    c = np.frombuffer(classes, dtype=np.uint8)
+    chunk = _CHUNK
+    triple = np.empty(chunk, dtype=np.uint8)
+    work = np.empty(chunk, dtype=np.uint8)
+    for s in range(0, c.size - 2, chunk):  # (block by block: see `_digit_before_sign`)
+        k = min(chunk, c.size - 2 - s)
+        np.left_shift(c[s:s + k], 4, out=triple[:k])
+        np.left_shift(c[s + 1:s + 1 + k], 2, out=work[:k])
+        triple[:k] |= work[:k]
+        triple[:k] |= c[s + 2:s + 2 + k]
+        if triple[:k].tobytes().translate(None, _GOOD_TRIPLES):
+            return False
     has_sign = b"-" in skeleton or b"+" in skeleton
     return not (has_sign and _digit_before_sign(body))
 
 
-def _digit_before_sign(body: bytes, chunk: int = 1 << 16) -> bool:
+_CHUNK = 1 << 16  # bytes a block of the scans: reused buffers that stay in cache
+
+
+def _digit_before_sign(body: bytes | memoryview) -> bool:
     """Whether a sign follows a digit anywhere in ``body`` (which holds no ``)*/`` bytes).
     Block by block through small reused buffers: masks over the whole body would cost
-    more in fresh pages than in arithmetic."""
+    more in fresh pages than in arithmetic (40 ms against 10 ms for 31 MB here)."""
     u = np.frombuffer(body, dtype=np.uint8)
+    chunk = _CHUNK
     a = np.empty(chunk, dtype=np.uint8)
     digit = np.empty(chunk, dtype=bool)
     sign = np.empty(chunk, dtype=bool)
