@@ -9,7 +9,8 @@ import re
 import numpy as np
 import pytest
 
-from flexrocket.fem.io import ansys, nastran
+from flexrocket.fem.io import ansys
+from flexrocket.fem.io.columns import TextLines
 from flexrocket.fem.io.numbers import (
     field_lines,
     read_reals,
@@ -116,7 +117,7 @@ def test_field_lines_part_fields_that_touch():
 def test_punch_columns_past_a_line_end_are_blanks():
     # Oracle: each line padded with blanks to 80 columns and sliced.
     raw = b"DMIG*   KAAX\n\n*       1               1      2.5E+03\nab\nlast line here\n"
-    lines = nastran._Lines.of(raw)
+    lines = TextLines.of(raw)
     text = raw.decode().split("\n")[:-1]
     for col, width in ((0, 1), (0, 4), (8, 16), (24, 16), (40, 16), (4, 1), (10, 8)):
         got = lines.field(slice(None), col, width).tolist()
@@ -148,3 +149,92 @@ def test_hbmat_fast_path_reads_crlf_files_as_the_careful_reader(tmp_path, monkey
     slow = ansys.read_hbmat_matrix(stiff)
     for name in ("rows", "cols", "values"):
         assert np.array_equal(getattr(fast, name), getattr(slow, name))
+
+
+# ----------------------------------------------------------- GRID cards read as columns
+def _grid_card(rng, gid: int, large: bool, cp: str, cd: str, ps: str, x: list[str]) -> list[str]:
+    if large:
+        return [f"{'GRID*':<8}{gid:>16}{cp:>16}{x[0]:>16}{x[1]:>16}",
+                f"{'*':<8}{x[2]:>16}{cd:>16}{ps:>16}"]
+    left = rng.random() < 0.5  # small fields either way justified
+    fmt = (lambda v: f"{v:<8}") if left else (lambda v: f"{v:>8}")
+    return [f"{'GRID':<8}" + "".join(fmt(v) for v in (gid, cp, *x, cd, ps))]
+
+
+def _random_deck(seed: int) -> tuple[str, bool]:
+    """A bulk deck of GRIDs (and a CORD2R, GRDSET, SET1) with, at random, the forms the
+    column path must refuse or read exactly as the card loop does; and whether it is plain
+    (the column path should take it)."""
+    rng = np.random.default_rng(seed)
+    plain = True
+    lines = ["SOL 103", "CEND", "BEGIN BULK"] if rng.random() < 0.5 else []
+    lines += ["$ a comment, with a comma", "CORD2R         7       0      0.      0.      0."
+              "      0.      0.      1.", "+             1.      0.      0."]
+    if rng.random() < 0.3:
+        lines.append("GRDSET          " + f"{7:<8}" + " " * 24 + f"{7:<8}")
+    n = int(rng.integers(1, 12))
+    ids = rng.permutation(np.arange(1, 40))[:n]
+    for gid in ids.tolist():
+        x = [repr(float(v)) if rng.random() < 0.8 else "" for v in rng.normal(0, 2, 3)]
+        x = [v[:8] if len(v) > 8 else v for v in x]
+        cp = "7" if rng.random() < 0.2 else ("0" if rng.random() < 0.3 else "")
+        cd = "7" if rng.random() < 0.2 else ""
+        ps = "126" if rng.random() < 0.15 else ""
+        large = rng.random() < 0.5
+        card = _grid_card(rng, gid, large, cp, cd, ps, x)
+        roll = rng.random()
+        if roll < 0.04:
+            card[0] = card[0].replace("GRID", "grid")  # the same card to both readers
+        elif roll < 0.08 and large:
+            card.insert(1, "$ between")  # a comment between a card and its continuation
+        elif roll < 0.11 and large:
+            card.insert(1, "")
+        elif roll < 0.14:
+            card.append("+       " + "1.".rjust(8))  # a continuation the column path refuses
+            plain = False
+        elif roll < 0.17:
+            card[0] = card[0][:8] + card[0][8:].replace(" 0.", "1.5-3", 1)  # Fortran real
+        elif roll < 0.19:
+            card[-1] = card[-1] + "  $ inline"
+            plain = False
+        elif roll < 0.21:
+            card = [f"GRID,{gid},,1.,2.,3."]
+            plain = False
+        lines += card
+    if rng.random() < 0.1:
+        lines += _grid_card(rng, int(ids[0]), False, "", "", "", ["1.", "2.", "3."])  # twice
+        plain = False
+    lines.append("SET1           1" + "".join(f"{int(g):>8}" for g in ids[:7]))
+    if lines[0] == "SOL 103" or rng.random() < 0.3:
+        lines.append("ENDDATA")
+        if rng.random() < 0.5:
+            lines.append("GRID         999       0      9.      9.      9.")  # ignored
+    return "\n".join(lines) + "\n", plain
+
+
+@pytest.mark.parametrize("seed", range(60))
+def test_grid_columns_read_decks_as_the_card_loop_does(seed, tmp_path):
+    from flexrocket.errors import ModelError
+    from flexrocket.fem.io import nastran_bulk as nb
+
+    text, plain = _random_deck(seed)
+    path = tmp_path / "deck.bdf"
+    path.write_text(text)
+    if plain and "1.5-3" not in text:
+        assert nb._grid_columns(text.encode()) is not None, text
+    outcome = []
+    for read in (nb.read_bdf_grids, lambda p: nb._read_bdf_grids(p, None)):
+        try:
+            outcome.append(read(path))
+        except ModelError as exc:
+            outcome.append(str(exc))
+    got, want = outcome
+    if isinstance(want, str):
+        assert got == want
+        return
+    for name in ("node_ids", "coords", "cp", "cd", "ps_dofs", "spc_dofs"):
+        assert np.array_equal(getattr(got, name), getattr(want, name)), (name, text)
+    assert {k: v.tolist() for k, v in got.frames.items()} == \
+        {k: v.tolist() for k, v in want.frames.items()}
+    assert {k: v.tolist() for k, v in got.groups.items()} == \
+        {k: v.tolist() for k, v in want.groups.items()}

@@ -32,6 +32,7 @@ import scipy.sparse as sp
 
 from ...errors import ModelError
 from ..model import FEModel, condense_massless
+from .numbers import DIGITS, read_reals
 
 CONSTRAINED_DIAGONAL = 1e30
 
@@ -481,7 +482,31 @@ def numeric_table(body: str, ncols: int, delim: str | None) -> np.ndarray | None
     body = body.strip("\r\n")
     if not body or body.isspace() or "\n\n" in body or "\n\r\n" in body:
         return None
+    if delim == ",":
+        fast = _comma_table(body, ncols)
+        if fast is not None:
+            return fast
     return _loadtxt(io.StringIO(body), ncols, delim)
+
+
+_TABLE_NUMBER_BYTES = DIGITS + b".eE+-"
+_COMMA_TO_LINE = bytes.maketrans(b",", b"\n")
+
+
+def _comma_table(body: str, ncols: int) -> np.ndarray | None:
+    """`numeric_table` of a comma-separated body without blanks, by `numbers.read_reals`
+    (faster than `numpy.loadtxt` and as exact): every line must hold ncols − 1 commas and
+    no empty field, so that its tokens are its fields; None otherwise."""
+    if not body.isascii():
+        return None
+    raw = body.encode("ascii") + b"\n"
+    n_rows = raw.count(b"\n")
+    if raw.translate(None, _TABLE_NUMBER_BYTES) != (b"," * (ncols - 1) + b"\n") * n_rows:
+        return None  # another byte (a blank, a letter), or another count of commas
+    if b",," in raw or b",\n" in raw or b"\n," in raw or raw.startswith(b","):
+        return None
+    vals = read_reals(raw.translate(_COMMA_TO_LINE), n_rows * ncols)
+    return None if vals is None else vals.reshape(n_rows, ncols)
 
 
 def _loadtxt(source, ncols: int, delim: str | None) -> np.ndarray | None:

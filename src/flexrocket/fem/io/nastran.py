@@ -51,6 +51,7 @@ from ...atomic import atomic_path
 from ...errors import ModelError
 from ..model import FEModel
 from . import op4
+from .columns import TextLines
 from .common import MatrixTriplets, all_distinct
 from .nastran_bulk import (
     BASIC,
@@ -430,48 +431,6 @@ def _selection(codes: np.ndarray, code: int) -> slice | np.ndarray:
 _LINE_WIDTH = 80  # a bulk-data line: 72 data columns and an optional continuation field
 
 
-@dataclass(frozen=True)
-class _Lines:
-    """A text's lines (``\\n``-ended) by their offsets, and fixed columns of any of them
-    gathered straight from the text's bytes: no grid of padded lines is built."""
-
-    raw: bytes
-    start: np.ndarray  # offset of each line's first byte
-    length: np.ndarray  # its length without the line end
-
-    @classmethod
-    def of(cls, raw: bytes) -> _Lines:
-        ends = np.flatnonzero(np.frombuffer(raw, dtype=np.uint8) == 10)
-        start = np.concatenate([[0], ends[:-1] + 1])
-        return cls(raw, start, ends - start)
-
-    def field(self, lines: np.ndarray | slice, col: int, width: int) -> np.ndarray:
-        """Columns ``col … col + width − 1`` of ``lines`` as an ``S<width>`` array; columns
-        past a line's end are blanks. One gather from a view of the text that has a field
-        at every byte offset."""
-        n_raw = len(self.raw)
-        if n_raw < width:
-            return np.full(self.start[lines].size, b" " * width, dtype=f"S{width}")
-        at_every_byte = np.ndarray((n_raw - width + 1,), dtype=f"S{width}", buffer=self.raw,
-                                   strides=(1,))
-        off = self.start[lines] + col
-        out = at_every_byte[np.minimum(off, n_raw - width)]
-        room = self.length[lines] - col  # the line's bytes from `col` on
-        short = np.flatnonzero(room < width)
-        if short.size:  # blank what lies past the line end (or the text's end)
-            u = out.view(np.uint8).reshape(-1, width)
-            keep = np.minimum(np.maximum(room[short], 0), width)
-            clipped = off[short] > n_raw - width
-            for k in np.flatnonzero(clipped):  # the last few lines of the text only
-                i = short[k]
-                piece = self.raw[off[i]:off[i] + keep[k]]
-                u[i] = np.frombuffer(piece.ljust(width), dtype=np.uint8)
-            rows = u[short]
-            rows[np.arange(width) >= keep[:, None]] = 32
-            u[short] = rows
-        return out
-
-
 def _dmig_fast(path: Path, names: set[str] | None) -> dict[str, DMIGMatrix] | None:
     """The DMIG matrices of a clean punch file, parsed as arrays: every line blank, a ``$``
     comment, a ``DMIG`` card start or a ``*`` continuation; the column cards large-field
@@ -485,7 +444,7 @@ def _dmig_fast(path: Path, names: set[str] | None) -> dict[str, DMIGMatrix] | No
         return None
     if not raw.endswith(b"\n") or b"\r" in raw or b"\x00" in raw:
         return None
-    punch = _Lines.of(raw)
+    punch = TextLines.of(raw)
     length, line_start = punch.length, punch.start
     if length.max() > _LINE_WIDTH:
         return None

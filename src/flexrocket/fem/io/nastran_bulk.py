@@ -22,7 +22,16 @@ import numpy as np
 from ...atomic import atomic_path
 from ...errors import ModelError
 from ..model import FEModel
-from .common import LabelledMatrix, MatrixTriplets, _to_matrix, build_model, unique_ints
+from .columns import TextLines
+from .common import (
+    LabelledMatrix,
+    MatrixTriplets,
+    _to_matrix,
+    all_distinct,
+    build_model,
+    unique_ints,
+)
+from .numbers import field_lines, read_reals, read_unsigned
 
 SNIFF_BYTES = 16384
 MAX_INCLUDE_DEPTH = 16
@@ -176,6 +185,7 @@ class _Deck:
         self.spc_selected: list[int] = []
         self.notes: list[tuple[str, int, str]] = []  # $FLEXROCKET comment lines
         self.has_bulk_section = False
+        self.skip: frozenset[int] = frozenset()  # top-file lines read otherwise (1-based)
 
     # -- physical lines of the bulk section: (text, line number, file name)
     def _lines(self, path: Path, depth: int) -> Iterator[tuple[str, int, str]]:
@@ -202,7 +212,10 @@ class _Deck:
                     f"{name}: the deck has case control (CEND) but no BEGIN BULK: truncated?"
                 )
         ended = False
+        skip = self.skip if top else frozenset()
         for k in range(start, len(lines)):
+            if k + 1 in skip:
+                continue
             s = lines[k]
             if _ENDDATA_RE.match(s):
                 ended = True
@@ -601,12 +614,153 @@ def _grid_fields_fast(cards: Sequence[Card], d_cp: int, d_cd: int):
 _REAL_CHARS = set("0123456789.+-eEdD")
 
 
+@dataclass(frozen=True)
+class _GridColumns:
+    """The GRID cards of a deck read as columns (`_grid_columns`): fields as given, blank
+    CP/CD as −1 (GRDSET's defaults apply), PS as text (None: blank)."""
+
+    ids: np.ndarray
+    cp: np.ndarray
+    xyz: np.ndarray
+    cd: np.ndarray
+    ps: list[str | None]
+    card_lines: dict[int, tuple[int, ...]]  # grid id → its 1-based line numbers
+
+
+class _LazyGrids(Mapping):
+    """Grid id → its `Card`, built from the deck's text only when asked for (a message or a
+    CORD1 definition needs it)."""
+
+    def __init__(self, text_lines: list[str], fname: str, card_lines: dict[int, tuple]):
+        self._text, self._fname, self._where = text_lines, fname, card_lines
+
+    def __getitem__(self, gid: int) -> Card:
+        lines = [(self._text[k - 1], k, self._fname) for k in self._where[gid]]
+        (card,) = cards_of(iter(lines))
+        return card
+
+    def __iter__(self):
+        return iter(self._where)
+
+    def __len__(self) -> int:
+        return len(self._where)
+
+
+_BEGIN_BULK_BYTES = re.compile(rb"(?im)^ *BEGIN +BULK")
+_ENDDATA_BYTES = re.compile(rb"(?im)^ *ENDDATA")
+_INCLUDE_BYTES = re.compile(rb"(?im)^ *INCLUDE")
+_OTHER_BREAKS = (b"\x0b", b"\x0c", b"\x1c", b"\x1d", b"\x1e", b"\x85", b"\xe2\x80\xa8",
+                 b"\xe2\x80\xa9", b"\r", b"\t", b"\x00")
+
+
+def _grid_columns(raw: bytes) -> _GridColumns | None:
+    """The GRID cards of a plain fixed-field deck, fields gathered as columns from the
+    text's bytes, or None (the card loop then reads them). Plain: one file (no INCLUDE), no
+    tabs, CRs or other line breaks, no free-field or inline ``$`` comment in the bulk
+    section and no line past column 80, every
+    GRID card one small-field line or a GRID* line with one ``*`` continuation, plain ids,
+    components and reals (E or D exponents). The card structure — which lines are
+    continuations, blank or comments — is decided as `cards_of` decides it."""
+    if any(b in raw for b in _OTHER_BREAKS) or _INCLUDE_BYTES.search(raw):
+        return None
+    text = TextLines.of(raw if raw.endswith(b"\n") else raw + b"\n")
+    n_lines = text.length.size
+    begin = _BEGIN_BULK_BYTES.search(raw)
+    first = int(np.searchsorted(text.start, begin.start(), side="right")) if begin else 0
+    end = _ENDDATA_BYTES.search(raw, text.start[first] if first < n_lines else len(raw))
+    stop = int(np.searchsorted(text.start, end.start(), side="right")) - 1 if end else n_lines
+    bulk = np.arange(first, stop)
+    every = text.field(bulk, 0, 80)
+    comment = np.char.startswith(every, b"$")
+    if np.any(text.length[bulk] > 80) or np.any(~comment & (
+            (np.char.find(every, b"$") >= 0) | (np.char.find(every, b",") >= 0))):
+        return None  # an inline comment, a free-field line or one past column 80
+    head = np.char.strip(text.field(bulk, 0, 8))
+    blank = np.char.strip(every) == b""
+    skip = comment | blank
+    cont = ~skip & ((head == b"") | np.char.startswith(head, b"+") |
+                    np.char.startswith(head, b"*"))
+    name = np.char.upper(head)
+    large = name == b"GRID*"
+    start = large | (name == b"GRID")
+    if not start.any():
+        return None
+    if np.any(np.char.startswith(name, b"GRID") & ~start & ~cont):
+        return None  # GRIDX, … : not ours to guess
+    sig = np.flatnonzero(~skip)  # positions in `bulk` of the lines `cards_of` reads
+    at = np.searchsorted(sig, np.flatnonzero(start))
+    nxt = np.append(sig, [-1, -1])
+    after1, after2 = nxt[at + 1], nxt[at + 2]
+    cont_of = np.append(cont, False)  # (index −1: no line)
+    star_of = np.append(np.char.startswith(head, b"*"), False)
+    ok_small = ~large[sig[at]] & ~cont_of[after1]
+    ok_large = large[sig[at]] & star_of[after1] & ~cont_of[after2]
+    if not np.all(ok_small | ok_large):
+        return None
+    is_large = large[sig[at]]
+    first_line = bulk[sig[at]]
+    second = np.where(is_large, bulk[after1], first_line)
+
+    def col(small: int, big_line: int, big: int) -> np.ndarray:
+        """A field's text: columns small… of a GRID line, or big… of a GRID* card's first
+        (big_line 0) or continuation line (1)."""
+        f_small = np.full(first_line.size, b" " * 16, dtype="S16")  # blank-padded (not NUL)
+        f_small.view(np.uint8).reshape(-1, 16)[:, :8] = \
+            text.field(first_line, small, 8).view(np.uint8).reshape(-1, 8)
+        f_big = text.field(second if big_line else first_line, big, 16)
+        return np.where(is_large, f_big, f_small)
+
+    ids = read_unsigned(field_lines(col(8, 0, 8)), first_line.size)
+    if ids is None or np.any(ids <= 0) or not all_distinct(ids):
+        return None
+    ints, reals = [], []
+    for where in ((16, 0, 24), (48, 1, 24)):  # CP, CD
+        f = np.char.strip(col(*where))
+        given = f != b""
+        v = np.full(f.size, -1, dtype=np.int64)
+        if given.any():
+            got = read_unsigned(field_lines(f[given]), int(given.sum()))
+            if got is None:
+                return None
+            v[given] = got
+        ints.append(v)
+    for where in ((24, 0, 40), (32, 0, 56), (40, 1, 8)):  # X1–X3
+        f = col(*where)
+        f = np.where(np.char.strip(f) == b"", b"0.", f)
+        v = read_reals(field_lines(f), f.size, fortran_d=True)
+        if v is None:
+            return None
+        reals.append(v)
+    ps_text = np.char.strip(col(56, 1, 40))
+    ps = [t.decode() if t else None for t in ps_text.tolist()]
+    lines = {int(g): (int(a) + 1,) if a == b else (int(a) + 1, int(b) + 1)
+             for g, a, b in zip(ids.tolist(), first_line.tolist(), second.tolist(),
+                                strict=True)}
+    return _GridColumns(ids=ids, cp=ints[0], xyz=np.column_stack(reals), cd=ints[1], ps=ps,
+                        card_lines=lines)
+
+
 def read_bdf_grids(path: str | Path) -> NastranBulk:
     """Grids, coordinate systems, constraints and elements of a bulk-data deck."""
     path = Path(path)
+    try:
+        fast = _grid_columns(path.read_bytes())
+    except OSError:
+        fast = None
+    try:
+        return _read_bdf_grids(path, fast)
+    except (ModelError, ValueError):
+        if fast is None:
+            raise
+    return _read_bdf_grids(path, None)  # the card loop names what is wrong
+
+
+def _read_bdf_grids(path: Path, fast: _GridColumns | None) -> NastranBulk:
     deck = _Deck(path)
+    if fast is not None:
+        deck.skip = frozenset(k for ks in fast.card_lines.values() for k in ks)
     grdset = None
-    grids: dict[int, Card] = {}
+    grids: Mapping[int, Card] = {}
     cords: dict[int, tuple[Card, int]] = {}  # cid → (card, slot for CORD1: 0 or 1)
     spc: dict[int, list[tuple[int, int]]] = {}
     spcadd: dict[int, list[int]] = {}
@@ -687,14 +841,28 @@ def read_bdf_grids(path: str | Path) -> NastranBulk:
         d_cd = grdset.integer(6, "CD", 0)
         d_ps = grdset.comps(7, "PS")
 
-    ids = np.array(sorted(grids), dtype=np.int64)
-    ordered = [grids[g] for g in ids.tolist()]
-    fast = _grid_fields_fast(ordered, d_cp, d_cd)
     if fast is not None:
-        cp, raw, cd, ps_given = fast
+        if grids:
+            raise ModelError("GRID cards the column path did not read")  # (read again)
+        order = np.argsort(fast.ids)
+        ids = fast.ids[order]
+        grids = _LazyGrids(_read_text(path).splitlines(), path.name, fast.card_lines)
+        cp = np.where(fast.cp[order] < 0, d_cp, fast.cp[order])
+        cd = np.where(fast.cd[order] < 0, d_cd, fast.cd[order])
+        raw = fast.xyz[order]
+        ps_text = [fast.ps[k] for k in order.tolist()]
+        ps = [(g, q) for g, t in zip(ids.tolist(), ps_text, strict=True)
+              for q in (d_ps if t is None else _components(t))]
+        columns = None
+    else:
+        ids = np.array(sorted(grids), dtype=np.int64)
+        ordered = [grids[g] for g in ids.tolist()]
+        columns = _grid_fields_fast(ordered, d_cp, d_cd)
+    if columns is not None:
+        cp, raw, cd, ps_given = columns
         ps = [(g, q) for g, given in zip(ids.tolist(), ps_given, strict=True)
               for q in (d_ps if given is None else given)]
-    else:  # card by card: the first bad field is named
+    elif fast is None:  # card by card: the first bad field is named
         raw = np.zeros((ids.size, 3))
         cp = np.zeros(ids.size, dtype=np.int64)
         cd = np.zeros(ids.size, dtype=np.int64)

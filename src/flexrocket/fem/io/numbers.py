@@ -160,11 +160,17 @@ def read_unsigned(text: bytes, count: int) -> np.ndarray | None:
 def field_lines(fields: np.ndarray) -> bytes:
     """Fixed-width byte fields, a 1-D ``S<w>`` array, as text of one field a line (fields
     that touch, e.g. ``1`` then ``2.5E+03`` in 16-column Nastran fields, come apart). One
-    copy per field: a record of the field and its line end."""
+    copy per field: a record of the field and its line end. (A field must not hold NUL
+    bytes of its own: they become blanks, as NumPy's padding of shorter values.)"""
     out = np.empty(fields.shape[0], dtype=np.dtype([("f", fields.dtype), ("nl", np.uint8)]))
     out["f"] = fields
     out["nl"] = 10
-    return out.tobytes()
+    text = out.tobytes()
+    # NumPy pads a shorter string with NUL bytes (``S`` values end at the first): blanks.
+    return text.translate(_NUL_TO_BLANK) if b"\0" in text else text
+
+
+_NUL_TO_BLANK = bytes.maketrans(b"\0", b" ")
 
 
 _BLANKS = np.uint64(0x2020202020202020)

@@ -1,0 +1,51 @@
+"""Fixed columns of a text's lines, gathered straight from its bytes (Nastran's 8- and
+16-column fields, Fortran records): one NumPy gather per field over all lines, no grid of
+padded lines and no Python loop per line."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class TextLines:
+    """A text's lines (``\\n``-ended) by their offsets, and fixed columns of any of them
+    gathered straight from the text's bytes: no grid of padded lines is built."""
+
+    raw: bytes
+    start: np.ndarray  # offset of each line's first byte
+    length: np.ndarray  # its length without the line end
+
+    @classmethod
+    def of(cls, raw: bytes) -> TextLines:
+        ends = np.flatnonzero(np.frombuffer(raw, dtype=np.uint8) == 10)
+        start = np.concatenate([[0], ends[:-1] + 1])
+        return cls(raw, start, ends - start)
+
+    def field(self, lines: np.ndarray | slice, col: int, width: int) -> np.ndarray:
+        """Columns ``col … col + width − 1`` of ``lines`` as an ``S<width>`` array; columns
+        past a line's end are blanks. One gather from a view of the text that has a field
+        at every byte offset."""
+        n_raw = len(self.raw)
+        if n_raw < width:
+            return np.full(self.start[lines].size, b" " * width, dtype=f"S{width}")
+        at_every_byte = np.ndarray((n_raw - width + 1,), dtype=f"S{width}", buffer=self.raw,
+                                   strides=(1,))
+        off = self.start[lines] + col
+        out = at_every_byte[np.minimum(off, n_raw - width)]
+        room = self.length[lines] - col  # the line's bytes from `col` on
+        short = np.flatnonzero(room < width)
+        if short.size:  # blank what lies past the line end (or the text's end)
+            u = out.view(np.uint8).reshape(-1, width)
+            keep = np.minimum(np.maximum(room[short], 0), width)
+            clipped = off[short] > n_raw - width
+            for k in np.flatnonzero(clipped):  # the last few lines of the text only
+                i = short[k]
+                piece = self.raw[off[i]:off[i] + keep[k]]
+                u[i] = np.frombuffer(piece.ljust(width), dtype=np.uint8)
+            rows = u[short]
+            rows[np.arange(width) >= keep[:, None]] = 32
+            u[short] = rows
+        return out
