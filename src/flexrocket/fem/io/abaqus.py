@@ -1040,8 +1040,8 @@ def _read_mtx_fast(path: Path, data: bytes | str) -> MtxData | None:
     finite; None for anything else (the careful parser then names the line)."""
     if isinstance(data, str):
         data = data.encode("latin-1")
-    if not data[:1].isdigit() or b"\n\n" in data or b"\r" in data or b"*" in data:
-        return None
+    if not data[:1].isdigit() or b"\r" in data or b"*" in data:
+        return None  # (blank lines: the count of rows read below)
     first = data[:200].split(b"\n", 1)[0]
     labelled = b"," in first
     n_int = 4 if labelled else 2
@@ -1057,7 +1057,8 @@ def _read_mtx_fast(path: Path, data: bytes | str) -> MtxData | None:
         return None
     if rec.shape[0] != data.count(b"\n"):
         return None
-    ints = np.column_stack([rec[f"i{k}"] for k in range(n_int)])
+    # The records are n_int int64 and one float64, packed: the labels as a view, not a copy.
+    ints = rec.view(np.int64).reshape(rec.shape[0], n_int + 1)[:, :n_int]
     vals = np.ascontiguousarray(rec["v"])
     if not np.all(ints >= 1) or not np.all(np.isfinite(vals)):
         return None
@@ -1215,23 +1216,20 @@ def _assemble(
         )
     k_rows, k_cols = _entries(K, eq_labels)
     m_rows, m_cols = _entries(M, eq_labels)
-    all_lab = np.concatenate([k_rows, k_cols, m_rows, m_cols])
+    every = (k_rows, k_cols, m_rows, m_cols)
     # One integer key per label (node, DOF): a 1-D unique, far faster than unique(axis=0).
-    node_min = int(all_lab[:, 0].min())
-    span = int(all_lab[:, 1].max()) + 1
-    code = (all_lab[:, 0] - node_min) * span + all_lab[:, 1]
-    keys = unique_ints(code)
+    node_min = min(int(a[:, 0].min()) for a in every)
+    span = max(int(a[:, 1].max()) for a in every) + 1
+    codes = [(a[:, 0] - node_min) * span + a[:, 1] for a in every]
+    keys = unique_ints(*codes)
     if keys[-1] < 64 * keys.size + 1024:  # compact ids: a look-up table, no sort
         lut = np.empty(int(keys[-1]) + 1, dtype=np.int64)
         lut[keys] = np.arange(keys.size)
-        inv = lut[code]
+        kr, kc, mr, mc = (lut[c] for c in codes)
     else:
-        inv = np.searchsorted(keys, code)
+        kr, kc, mr, mc = (np.searchsorted(keys, c) for c in codes)
     labels = np.column_stack([keys // span + node_min, keys % span])
     n = labels.shape[0]
-    nk, nm = k_rows.shape[0], m_rows.shape[0]
-    kr, kc = inv[:nk], inv[nk:2 * nk]
-    mr, mc = inv[2 * nk:2 * nk + nm], inv[2 * nk + nm:]
     k_both = _triangle_and_dups(K, kr, kc, n, "stiffness")
     m_both = _triangle_and_dups(M, mr, mc, n, "mass")
 
