@@ -8,6 +8,7 @@ import re
 
 import numpy as np
 import pytest
+import scipy.sparse as sp
 
 from flexrocket.fem.io import ansys
 from flexrocket.fem.io.columns import TextLines
@@ -238,3 +239,25 @@ def test_grid_columns_read_decks_as_the_card_loop_does(seed, tmp_path):
         {k: v.tolist() for k, v in want.frames.items()}
     assert {k: v.tolist() for k, v in got.groups.items()} == \
         {k: v.tolist() for k, v in want.groups.items()}
+
+
+@pytest.mark.parametrize("lower", [True, False])
+def test_a_stored_triangle_mirrors_exactly(lower):
+    # Oracle: the dense sum of the triangle's entries (duplicates summed) and its mirror.
+    # A diagonal near the largest double stays itself (2·d − d would overflow).
+    from flexrocket.fem.io.common import mirrored
+
+    rng = np.random.default_rng(3)
+    n = 40
+    r, c = rng.integers(0, n, 300), rng.integers(0, n, 300)
+    r, c = (np.maximum(r, c), np.minimum(r, c)) if lower else (np.minimum(r, c), np.maximum(r, c))
+    v = rng.normal(size=300)
+    v[::17] = 0.0  # explicit zeros are dropped
+    r, c, v = np.append(r, 5), np.append(c, 5), np.append(v, 1.5e308)
+    T = sp.csr_matrix((v, (r, c)), shape=(n, n))
+    dense = np.zeros((n, n))
+    np.add.at(dense, (r, c), v)
+    dense = dense + np.triu(dense.T, 1) if lower else dense + np.tril(dense.T, -1)
+    A = mirrored(T)
+    assert np.array_equal(A.toarray(), dense)
+    assert (A != A.T).nnz == 0 and np.all(A.data != 0)

@@ -64,6 +64,7 @@ from .common import (
     CONSTRAINED_DIAGONAL,
     LabelledMatrix,
     build_model,
+    mirrored,
     numeric_table,
     unique_ints,
     unit_system,
@@ -1257,11 +1258,8 @@ def _assemble(
             )
 
     def full(r, c, v, both):
-        if not both:  # mirror the triangle's entries (no duplicates: checked above)
-            off = r != c
-            r, c, v = (np.concatenate([r, c[off]]), np.concatenate([c, r[off]]),
-                       np.concatenate([v, v[off]]))
-        return sp.coo_matrix((v, (r, c)), shape=(n, n)).tocsr()
+        A = sp.coo_matrix((v, (r, c)), shape=(n, n)).tocsr()
+        return A if both else mirrored(A)
 
     Km = full(kr, kc, K.values, k_both)
     Mm = full(mr, mc, M.values, m_both)

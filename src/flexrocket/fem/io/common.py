@@ -158,13 +158,21 @@ def labelled_matrix(rows: np.ndarray, cols: np.ndarray, values: np.ndarray, labe
     check)."""
     n = labels.shape[0]
     vals = np.asarray(values, dtype=float)
-    if symmetric:  # one triangle (either): its off-diagonal entries written out twice
-        off = rows != cols
-        rows, cols = np.concatenate([rows, cols[off]]), np.concatenate([cols, rows[off]])
-        vals = np.concatenate([vals, vals[off]])
     A = sp.csr_matrix((vals, (rows, cols)), shape=(n, n))  # duplicates summed
-    A.eliminate_zeros()
+    if symmetric:  # one triangle (either) stored; the sparse sums drop explicit zeros
+        A = mirrored(A)
+    else:
+        A.eliminate_zeros()
     return LabelledMatrix(labels=np.asarray(labels, dtype=np.int64), matrix=A, name=name)
+
+
+def mirrored(T: sp.csr_matrix) -> sp.csr_matrix:
+    """The symmetric matrix of one stored triangle ``T`` (either; duplicates summed): T +
+    (T − D)ᵀ, D its diagonal. Every entry is exact — nothing is added to a nonzero — and
+    the result is symmetric entry for entry. Sparse sums of sorted rows: about a third of
+    the time of one COO → CSR conversion of the mirrored entries, which sorts every row."""
+    off = T - sp.diags(T.diagonal(), format="csr")
+    return (T + off.T).tocsr()
 
 
 def _aligned(mats: Sequence[LabelledMatrix]) -> tuple[np.ndarray, list[sp.csr_matrix]]:
