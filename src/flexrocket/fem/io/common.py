@@ -227,11 +227,13 @@ def _to_matrix(t: MatrixTriplets, keys: np.ndarray, source: str) -> sp.csr_matri
     m = sp.coo_matrix((vals, (pos_r, pos_c)), shape=(n, n)).tocsr()
     if not t.symmetric:
         return m
+    if np.all(pos_r >= pos_c) or np.all(pos_r <= pos_c):
+        return mirrored(m)  # one triangle in label order (no pattern products)
     off = m - sp.diags(m.diagonal())
     pattern = (off != 0).astype(np.int8)
     both = pattern.multiply(pattern.T).nnz
     if both == 0:  # one triangle per pair: mirror it
-        return (m + off.T).tocsr()
+        return mirrored(m)
     if both == pattern.nnz:  # every entry has its mirror: both triangles given
         return m
     raise ModelError(
