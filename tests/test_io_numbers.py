@@ -261,3 +261,14 @@ def test_a_stored_triangle_mirrors_exactly(lower):
     A = mirrored(T)
     assert np.array_equal(A.toarray(), dense)
     assert (A != A.T).nnz == 0 and np.all(A.data != 0)
+
+
+def test_line_ends_across_blocks_and_word_parse_leaves_its_input():
+    from flexrocket.fem.io import columns
+
+    raw = b"".join(b"x" * int(k) + b"\n" for k in np.random.default_rng(5).integers(0, 9, 40000))
+    assert columns.line_ends(raw).tolist() == [i for i, ch in enumerate(raw) if ch == 10]
+    assert columns.line_ends(b"").size == 0
+    f = np.array([b"      12", b"87654321"], dtype="S8")
+    assert right_justified_unsigned(f).tolist() == [12, 87654321]
+    assert f.tolist() == [b"      12", b"87654321"]  # (parsed in place on a copy)

@@ -42,6 +42,7 @@ import scipy.sparse as sp
 from ...atomic import write_text_atomic
 from ...errors import ModelError
 from ..model import FEModel
+from .columns import line_ends
 from .common import (
     _SNIFF_BYTES,
     COMPONENT_CODES,
@@ -423,7 +424,7 @@ def _line_blocks(raw: bytes, begin: int, counts: Sequence[int]) -> list[int] | N
         bounds.append(end)
     else:
         return bounds
-    ends = np.flatnonzero(np.frombuffer(text, dtype=np.uint8) == 10) + 1
+    ends = line_ends(text) + 1
     first = int(np.searchsorted(ends, begin, side="right"))  # lines before `begin`
     at = first + np.cumsum(counts) - 1
     if at[-1] >= ends.size:

@@ -450,13 +450,14 @@ def _dmig_fast(path: Path, names: set[str] | None) -> dict[str, DMIGMatrix] | No
         return None
     n_lines = length.size
     lineno = np.arange(1, n_lines + 1)
-    every = slice(None)
-    c0 = punch.field(every, 0, 1)
-    comment = c0 == b"$"
+    # Each line's first eight columns as one word (the first byte lowest): one gather.
+    head = punch.field(slice(None), 0, 8).view(np.uint64)
+    c0 = head & np.uint64(0xFF)
+    comment = c0 == ord("$")
     blank = length == 0
-    cont = c0 == b"*"
-    start = punch.field(every, 0, 4) == b"DMIG"
-    large = start & (punch.field(every, 4, 1) == b"*")
+    cont = c0 == ord("*")
+    start = (head & np.uint64(0xFFFFFFFF)) == int.from_bytes(b"DMIG", "little")
+    large = start & (((head >> np.uint64(32)) & np.uint64(0xFF)) == ord("*"))
     if not np.all(comment | blank | cont | start):
         return None
     # An inline comment, a free-field comma or a tab outside the comment lines: the careful
@@ -535,12 +536,13 @@ def _dmig_fast(path: Path, names: set[str] | None) -> dict[str, DMIGMatrix] | No
     ent, ent_card = ent[keep], ent_card[keep]
     # GI, CI and A of every entry line; B (field 4) only from the lines long enough to
     # hold one.
-    gi = _unsigned_fields(field(ent, 1))
+    gi_ci_a = punch.field(ent, 8, 48).view("S16").reshape(ent.size, 3)  # one gather
+    gi = _unsigned_fields(gi_ci_a[:, 0])
     if gi is None:
         return None
     try:
-        ci = _component_field(field(ent, 2))
-        av = _fortran_reals(field(ent, 3))
+        ci = _component_field(gi_ci_a[:, 1])
+        av = _fortran_reals(gi_ci_a[:, 2])
     except ValueError:
         return None
     if np.any((ci < 0) | (ci > 6)) or not np.all(np.isfinite(av)):

@@ -174,30 +174,47 @@ _NUL_TO_BLANK = bytes.maketrans(b"\0", b" ")
 
 
 _BLANKS = np.uint64(0x2020202020202020)
-_LEADING_BLANKS = np.array([sum(1 << (8 * i) for i in range(k)) for k in range(8)],
-                           dtype=np.uint64)  # blank masks of 0..7 leading blanks
 
 
 def right_justified_unsigned(fields: np.ndarray) -> np.ndarray | None:
     """Integers of fixed-width fields (a 1-D ``S<w>`` array, w a multiple of 8) that hold
     1 to 8 decimal digits right-justified after blanks, as Nastran punches grid ids; None
     for any other field. Eight bytes are read as one word and combined in three
-    multiply-shift steps (the SWAR digit parse of simdjson), not byte by byte."""
+    multiply-shift steps (the SWAR digit parse of simdjson), not byte by byte; block by
+    block (see `_digit_before_sign`)."""
     w = fields.dtype.itemsize
     if w % 8 or not fields.size:
         return None
     words = np.ascontiguousarray(fields).view(np.uint64).reshape(fields.size, w // 8)
     if w > 8 and not np.all(words[:, :-1] == _BLANKS):
         return None
-    x = np.ascontiguousarray(words[:, -1])  # the first byte of a field is the low byte
+    out = np.empty(fields.size, dtype=np.int64)
+    step = _CHUNK // 8
+    for s in range(0, fields.size, step):
+        x = words[s:s + step, -1].copy()  # (worked in place) a field's first byte is the low one
+        if not _digits_after_blanks(x):
+            return None
+        x |= np.uint64(0x1010101010101010)  # blank 0x20 → '0' 0x30; digits keep
+        x &= np.uint64(0x0F0F0F0F0F0F0F0F)
+        x *= np.uint64(2561)
+        x >>= np.uint64(8)
+        x &= np.uint64(0x00FF00FF00FF00FF)
+        x *= np.uint64(6553601)
+        x >>= np.uint64(16)
+        x &= np.uint64(0x0000FFFF0000FFFF)
+        x *= np.uint64(42949672960001)
+        x >>= np.uint64(32)
+        out[s:s + step] = x
+    return out
+
+
+def _digits_after_blanks(x: np.ndarray) -> bool:
+    """Whether each 8-byte word holds digits after blanks only, and at least one digit: the
+    blank mask (a byte 1 per blank, the first byte lowest) times 255 must be 2^(8k) − 1,
+    k < 8."""
     b = x.view(np.uint8).reshape(-1, 8)
-    digit = (b - np.uint8(48)) < 10
     blank = b == 32
-    if not np.all(digit | blank) or \
-            not np.isin(blank.view(np.uint64).ravel(), _LEADING_BLANKS).all():
-        return None
-    x = x | np.uint64(0x1010101010101010)  # blank 0x20 → '0' 0x30; digits keep
-    x = ((x & np.uint64(0x0F0F0F0F0F0F0F0F)) * np.uint64(2561)) >> np.uint64(8)
-    x = ((x & np.uint64(0x00FF00FF00FF00FF)) * np.uint64(6553601)) >> np.uint64(16)
-    x = ((x & np.uint64(0x0000FFFF0000FFFF)) * np.uint64(42949672960001)) >> np.uint64(32)
-    return x.astype(np.int64)
+    digit = (b - np.uint8(48)) < 10
+    lead = blank.view(np.uint64).ravel() * np.uint64(255)
+    return bool(np.all(digit | blank) and np.all(lead < np.uint64(1 << 56))
+                and not np.any(lead & (lead + np.uint64(1))))
