@@ -41,6 +41,7 @@ def fast_paths_off(mp) -> None:
     mp.setattr(mmio, "_group_table_fast", lambda path: None)
     mp.setattr(nastran, "_dmig_fast", lambda path, names: None)
     mp.setattr(nastran_bulk, "_grid_fields_fast", lambda *a: None)
+    mp.setattr(nastran_bulk, "_grid_columns", lambda raw: None)
     mp.setattr(ansys, "_hbmat_mapping_fast", lambda path: None)
     mp.setattr(ansys, "_hbmat_fast", lambda path: None)
     mp.setattr(ansys, "_nblock_fast", lambda *a: None)

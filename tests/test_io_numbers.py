@@ -272,3 +272,17 @@ def test_line_ends_across_blocks_and_word_parse_leaves_its_input():
     f = np.array([b"      12", b"87654321"], dtype="S8")
     assert right_justified_unsigned(f).tolist() == [12, 87654321]
     assert f.tolist() == [b"      12", b"87654321"]  # (parsed in place on a copy)
+
+
+def test_written_models_take_the_column_paths(tmp_path):
+    # What flexrocket writes is plain: each fast path must take it (else a regression to
+    # the careful parsers would pass every other test, only slower).
+    from flexrocket.fem.io import nastran, nastran_bulk
+
+    M, K, ids, x, dofs = beam_parts(12)
+    model = FEModel(M=M, K=K, node_ids=ids, coords=x, dofs=dofs, groups={"body": ids})
+    pch, bdf = nastran.write(model, tmp_path / "b.pch")[:2]
+    assert nastran._dmig_fast(pch, None) is not None
+    assert nastran_bulk._grid_columns(bdf.read_bytes()) is not None
+    hb = [p for p in ansys.write(model, tmp_path / "h") if p.suffix == ".matrix"]
+    assert hb and all(ansys._hbmat_fast(p) is not None for p in hb)
