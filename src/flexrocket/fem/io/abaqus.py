@@ -218,12 +218,21 @@ class _Loc:
         return f"{self.path.name} line {self.line}"
 
 
+@dataclass(frozen=True)
+class _NodeBlock:
+    """*Node data lines read together: ids (k,), coordinates (k, 3), each line's place."""
+
+    ids: np.ndarray
+    xyz: np.ndarray
+    locs: list[_Loc]
+
+
 @dataclass
 class _Scope:
     """Entities of one level: the whole deck, a part, an instance or the assembly."""
 
     name: str
-    nodes: list[tuple[int, float, float, float, _Loc]] = field(default_factory=list)
+    nodes: list[_NodeBlock] = field(default_factory=list)
     elements: dict[int, tuple[str, tuple[int, ...], _Loc]] = field(default_factory=dict)
     nsets: dict[str, list] = field(default_factory=dict)
     elsets: dict[str, list] = field(default_factory=dict)
@@ -541,13 +550,11 @@ class _InpParser:
                 self._node(_split_fields(line), line, loc)
             block.clear()
             return
-        ids = arr[:, 0].astype(np.int64).tolist()
-        self.scope.nodes.extend(
-            (nid, x, y, z, loc) for nid, (x, y, z), (loc, _) in
-            zip(ids, arr[:, 1:].tolist(), block, strict=True))
+        ids = arr[:, 0].astype(np.int64)
+        self.scope.nodes.append(_NodeBlock(ids, arr[:, 1:], [loc for loc, _ in block]))
         if isinstance(self.node_nset, str):
             self.scope.nsets.setdefault(self.node_nset.lower(), []).append(
-                ("ids", ids, block[0][0]))
+                ("ids", ids.tolist(), block[0][0]))
         block.clear()
 
     def _node(self, fields: list[str], text: str, loc: _Loc) -> None:
@@ -565,7 +572,8 @@ class _InpParser:
         xyz += [0.0] * (3 - len(xyz))
         if not all(math.isfinite(v) for v in xyz):
             raise ModelError(f"{loc}: *Node entry: non-finite coordinate in {text!r}")
-        self.scope.nodes.append((nid, xyz[0], xyz[1], xyz[2], loc))
+        self.scope.nodes.append(_NodeBlock(np.array([nid], dtype=np.int64),
+                                           np.array([xyz[:3]], dtype=float), [loc]))
         if isinstance(self.node_nset, str):
             self.scope.nsets.setdefault(self.node_nset.lower(), []).append(
                 ("ids", [nid], loc)
@@ -740,7 +748,7 @@ class _InpParser:
             asm = self.assembly or _Scope("assembly")
             if asm.nodes and with_nodes:
                 raise ModelError(
-                    f"{asm.nodes[0][4]}: assembly-level nodes beside instance "
+                    f"{asm.nodes[0].locs[0]}: assembly-level nodes beside instance "
                     f"{with_nodes[0].name!r} are not supported (their labels in the matrix "
                     "output are Abaqus' internal numbers); write the deck without parts and "
                     "assemblies"
@@ -749,17 +757,14 @@ class _InpParser:
             # Nodes of the instance (part- or instance-level) are positioned; others are not.
             placed = {id(s) for s in scopes[1:-1]}
         # ---- nodes
-        ids_l, xyz_l, locs = [], [], []
+        ids_l, xyz_l, locs = [np.zeros(0, dtype=np.int64)], [np.zeros((0, 3))], []
         for s in scopes:
-            for nid, x, y, z, loc in s.nodes:
-                p = np.array([x, y, z])
-                if id(s) in placed:
-                    p = R @ p + c
-                ids_l.append(nid)
-                xyz_l.append(p)
-                locs.append(loc)
-        node_ids = np.asarray(ids_l, dtype=np.int64)
-        coords = np.asarray(xyz_l, dtype=float).reshape(-1, 3)
+            for b in s.nodes:
+                ids_l.append(b.ids)
+                xyz_l.append(b.xyz @ R.T + c if id(s) in placed else b.xyz)
+                locs.extend(b.locs)
+        node_ids = np.concatenate(ids_l)
+        coords = np.concatenate(xyz_l)
         if node_ids.size:
             order = np.argsort(node_ids, kind="stable")
             dup = np.nonzero(np.diff(node_ids[order]) == 0)[0]
