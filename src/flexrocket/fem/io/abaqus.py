@@ -1120,14 +1120,16 @@ def _entries(mtx: MtxData, labels_of_eq: np.ndarray | None):
     return mtx.rows, mtx.cols
 
 
-def _triangle_and_dups(mtx: MtxData, ri: np.ndarray, ci: np.ndarray, n: int, what: str) -> bool:
+def _triangle_and_dups(mtx: MtxData, ri: np.ndarray, ci: np.ndarray, n: int, what: str,
+                       A: sp.csr_matrix) -> bool:
     """Check duplicates; return True if both triangles are stored, False for one triangle.
-    The common cases are told by the sparsity pattern (no sort of the entries); anything
-    else goes to the entry-by-entry check, which names the line."""
-    P = sp.csr_matrix((np.ones(ri.size), (ri, ci)), shape=(n, n))  # duplicates summed
-    if P.nnz == ri.size:
+    ``A`` is the entries' CSR (duplicates summed, explicit zeros kept). The common cases are
+    told by the sparsity pattern (no sort of the entries); anything else goes to the
+    entry-by-entry check, which names the line."""
+    if A.nnz == ri.size:
         if np.all(ri >= ci) or np.all(ri <= ci):
             return False  # one triangle, as Abaqus writes a symmetric matrix
+        P = sp.csr_matrix((np.ones(A.nnz), A.indices, A.indptr), shape=A.shape)
         off = P - sp.diags(P.diagonal())
         both = off.multiply(off.T).nnz
         if both == 0:
@@ -1236,8 +1238,11 @@ def _assemble(
         kr, kc, mr, mc = (np.searchsorted(keys, c) for c in codes)
     labels = np.column_stack([keys // span + node_min, keys % span])
     n = labels.shape[0]
-    k_both = _triangle_and_dups(K, kr, kc, n, "stiffness")
-    m_both = _triangle_and_dups(M, mr, mc, n, "mass")
+    # The stored entries as CSR (duplicates summed: fewer entries than lines means some).
+    k_csr = sp.coo_matrix((K.values, (kr, kc)), shape=(n, n)).tocsr()
+    m_csr = sp.coo_matrix((M.values, (mr, mc)), shape=(n, n)).tocsr()
+    k_both = _triangle_and_dups(K, kr, kc, n, "stiffness", k_csr)
+    m_both = _triangle_and_dups(M, mr, mc, n, "mass", m_csr)
 
     # Internal nodes / DOF the deck does not define (condensed below).
     internal = ~np.isin(labels[:, 0], inp.node_ids) | (labels[:, 1] > 6)
@@ -1262,12 +1267,8 @@ def _assemble(
                    if what == "mass" else "")
             )
 
-    def full(r, c, v, both):
-        A = sp.coo_matrix((v, (r, c)), shape=(n, n)).tocsr()
-        return A if both else mirrored(A)
-
-    Km = full(kr, kc, K.values, k_both)
-    Mm = full(mr, mc, M.values, m_both)
+    Km = k_csr if k_both else mirrored(k_csr)
+    Mm = m_csr if m_both else mirrored(m_csr)
 
     meta: dict[str, object] = {}
     if internal.any():
