@@ -1086,6 +1086,8 @@ def _keys(labels: np.ndarray) -> np.ndarray:
 
 
 def _drop_labels(t: MatrixTriplets, drop_keys: np.ndarray) -> MatrixTriplets:
+    if not drop_keys.size:
+        return t
     keep = ~(np.isin(_keys(t.rows), drop_keys) | np.isin(_keys(t.cols), drop_keys))
     if keep.all():
         return t
@@ -1112,8 +1114,7 @@ def model_from_bulk(
     held_keys = _keys(held)
     K = _drop_labels(K, held_keys)
     M = _drop_labels(M, held_keys)
-    labels = unique_ints(np.concatenate([_keys(K.rows), _keys(K.cols), _keys(M.rows),
-                                       _keys(M.cols)]))
+    labels = unique_ints(_keys(K.rows), _keys(K.cols), _keys(M.rows), _keys(M.cols))
     present = np.column_stack([labels // 8, labels % 8])
     condensed = bulk.condensed_dofs.reshape(-1, 2)
     # Which held DOF are a constraint on the model (admissible rigid motions): on a grid
