@@ -625,17 +625,20 @@ class _GridColumns:
     cd: np.ndarray
     ps: list[str | None]
     card_lines: dict[int, tuple[int, ...]]  # grid id → its 1-based line numbers
+    text: TextLines
 
 
 class _LazyGrids(Mapping):
     """Grid id → its `Card`, built from the deck's text only when asked for (a message or a
     CORD1 definition needs it)."""
 
-    def __init__(self, text_lines: list[str], fname: str, card_lines: dict[int, tuple]):
-        self._text, self._fname, self._where = text_lines, fname, card_lines
+    def __init__(self, text: TextLines, fname: str, card_lines: dict[int, tuple]):
+        self._text, self._fname, self._where = text, fname, card_lines
 
     def __getitem__(self, gid: int) -> Card:
-        lines = [(self._text[k - 1], k, self._fname) for k in self._where[gid]]
+        t = self._text
+        lines = [(t.raw[t.start[k - 1]:t.start[k - 1] + t.length[k - 1]].decode("latin-1"), k,
+                  self._fname) for k in self._where[gid]]
         (card,) = cards_of(iter(lines))
         return card
 
@@ -737,7 +740,7 @@ def _grid_columns(raw: bytes) -> _GridColumns | None:
              for g, a, b in zip(ids.tolist(), first_line.tolist(), second.tolist(),
                                 strict=True)}
     return _GridColumns(ids=ids, cp=ints[0], xyz=np.column_stack(reals), cd=ints[1], ps=ps,
-                        card_lines=lines)
+                        card_lines=lines, text=text)
 
 
 def read_bdf_grids(path: str | Path) -> NastranBulk:
@@ -846,7 +849,7 @@ def _read_bdf_grids(path: Path, fast: _GridColumns | None) -> NastranBulk:
             raise ModelError("GRID cards the column path did not read")  # (read again)
         order = np.argsort(fast.ids)
         ids = fast.ids[order]
-        grids = _LazyGrids(_read_text(path).splitlines(), path.name, fast.card_lines)
+        grids = _LazyGrids(fast.text, path.name, fast.card_lines)
         cp = np.where(fast.cp[order] < 0, d_cp, fast.cp[order])
         cd = np.where(fast.cd[order] < 0, d_cd, fast.cd[order])
         raw = fast.xyz[order]
