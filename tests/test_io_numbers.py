@@ -286,3 +286,18 @@ def test_written_models_take_the_column_paths(tmp_path):
     assert nastran_bulk._grid_columns(bdf.read_bytes()) is not None
     hb = [p for p in ansys.write(model, tmp_path / "h") if p.suffix == ".matrix"]
     assert hb and all(ansys._hbmat_fast(p) is not None for p in hb)
+
+
+def test_hbmat_p_scaled_values_are_read_with_their_scale(tmp_path):
+    # Fortran's P editing on input: under a scale k, a value written without an exponent is
+    # the text × 10^−k; one with an exponent is as written. The byte path and the block
+    # parse leave such a block to the field-by-field reader.
+    lines = [f"{'P-scaled 2x2':<72}{'KEY':<8}",
+             f"{3:>14}{1:>14}{1:>14}{1:>14}{0:>14}",
+             f"{'RUA':<14}{2:>14}{2:>14}{2:>14}{0:>14}",
+             f"{'(3I5)':<16}{'(2I5)':<16}{'(1P,2F10.3)':<20}",
+             "    1    2    3", "    1    2", "     1.500   2.500e1"]
+    path = tmp_path / "p.matrix"
+    path.write_text("\n".join(lines) + "\n")
+    assert ansys._hbmat_fast(path) is None
+    assert ansys.read_hbmat_matrix(path).values.tolist() == [0.15, 25.0]

@@ -178,6 +178,8 @@ def _read_fixed(
     """``n_values`` numbers from ``n_lines`` lines starting at index ``first`` (0-based), each
     line a record of ``fields``. Blank trailing fields of a line are not values."""
     chunk = lines[first:first + n_lines]
+    if any(f.scale for f in fields):  # a P scale divides what has no exponent: field by field
+        return _read_fields(path, chunk, first, fields, n_values, what, integer)
     # Fast path: fields separated by blanks, as every writer with room to spare makes them;
     # numpy's C parser reads the whole block once the Fortran D exponents are made E.
     text = " ".join(chunk)
@@ -198,6 +200,13 @@ def _read_fixed(
                                    and _last_token_is(text, fast))
                                   or count_tokens(body) == n_values):
         return fast
+    return _read_fields(path, chunk, first, fields, n_values, what, integer)
+
+
+def _read_fields(path: Path, chunk: list[str], first: int, fields: list[FortranField],
+                 n_values: int, what: str, integer: bool) -> np.ndarray:
+    """`_read_fixed` field by field: the careful reader, which names the line of a fault."""
+    n_lines = len(chunk)
     vals: list[float | int] = []
     for k, line in enumerate(chunk):
         pos = 0

@@ -530,10 +530,9 @@ def _dmig_fast(path: Path, names: set[str] | None) -> dict[str, DMIGMatrix] | No
     # Entry lines: the continuation lines of the column cards, one entry each.
     in_col = np.zeros(starts.size, dtype=bool)
     in_col[col] = True
-    ent = rows_i[cont[rows_i] & in_col[card]]
-    ent_card = card[cont[rows_i] & in_col[card]]
-    keep = length[ent] > 8  # a bare "*" line is an empty entry slot
-    ent, ent_card = ent[keep], ent_card[keep]
+    # (a bare "*" line, 8 columns at most, is an empty entry slot)
+    entry = cont[rows_i] & in_col[card] & (length[rows_i] > 8)
+    ent, ent_card = rows_i[entry], card[entry]
     # GI, CI and A of every entry line; B (field 4) only from the lines long enough to
     # hold one.
     gi_ci_a = punch.field(ent, 8, 48).view("S16").reshape(ent.size, 3)  # one gather
