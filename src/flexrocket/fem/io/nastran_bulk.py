@@ -657,13 +657,48 @@ _OTHER_BREAKS = (b"\x0b", b"\x0c", b"\x1c", b"\x1d", b"\x1e", b"\x85", b"\xe2\x8
 
 
 def _grid_columns(raw: bytes) -> _GridColumns | None:
-    """The GRID cards of a plain fixed-field deck, fields gathered as columns from the
-    text's bytes, or None (the card loop then reads them). Plain: one file (no INCLUDE), no
-    tabs, CRs or other line breaks, no free-field or inline ``$`` comment in the bulk
-    section and no line past column 80, every
-    GRID card one small-field line or a GRID* line with one ``*`` continuation, plain ids,
-    components and reals (E or D exponents). The card structure — which lines are
-    continuations, blank or comments — is decided as `cards_of` decides it."""
+    """The GRID cards of a plain fixed-field deck, their fields gathered as columns from the
+    text's bytes, or None (the card loop then reads them). Plain: one file (no INCLUDE); no
+    tabs, CRs or other line breaks; in the bulk section no free-field line, inline ``$``
+    comment or line past column 80; every GRID card one small-field line or a GRID* line
+    with one ``*`` continuation; plain ids, components and reals (E or D exponents)."""
+    bulk = _plain_bulk_lines(raw)
+    if bulk is None:
+        return None
+    text, lines = bulk
+    cards = _grid_card_lines(text, lines)
+    if cards is None:
+        return None
+    first, second, large = cards
+
+    def col(small: int, big_line: int, big: int) -> np.ndarray:
+        """A field's text: columns small… of a GRID line, or big… of a GRID* card's first
+        (big_line 0) or continuation line (1); 16 columns either way, blank-padded."""
+        f_small = np.full(first.size, b" " * 16, dtype="S16")
+        f_small.view(np.uint8).reshape(-1, 16)[:, :8] = \
+            text.field(first, small, 8).view(np.uint8).reshape(-1, 8)
+        return np.where(large, text.field(second if big_line else first, big, 16), f_small)
+
+    ids = read_unsigned(field_lines(col(8, 0, 8)), first.size)
+    if ids is None or np.any(ids <= 0) or not all_distinct(ids):
+        return None
+    systems = [_optional_unsigned(col(*where)) for where in ((16, 0, 24), (48, 1, 24))]
+    xyz = [read_reals(field_lines(np.where(np.char.strip(f) == b"", b"0.", f)), f.size,
+                      fortran_d=True)
+           for f in (col(24, 0, 40), col(32, 0, 56), col(40, 1, 8))]
+    if any(v is None for v in (*systems, *xyz)):
+        return None
+    ps = [t.decode() if t else None for t in np.char.strip(col(56, 1, 40)).tolist()]
+    card_lines = {int(g): (int(a) + 1,) if a == b else (int(a) + 1, int(b) + 1)
+                  for g, a, b in zip(ids.tolist(), first.tolist(), second.tolist(),
+                                     strict=True)}
+    return _GridColumns(ids=ids, cp=systems[0], xyz=np.column_stack(xyz), cd=systems[1],
+                        ps=ps, card_lines=card_lines, text=text)
+
+
+def _plain_bulk_lines(raw: bytes) -> tuple[TextLines, np.ndarray] | None:
+    """The deck's lines and the indices of its bulk section (after BEGIN BULK, if any, up to
+    ENDDATA), or None when the deck is not plain (see `_grid_columns`)."""
     if any(b in raw for b in _OTHER_BREAKS) or _INCLUDE_BYTES.search(raw):
         return None
     text = TextLines.of(raw if raw.endswith(b"\n") else raw + b"\n")
@@ -677,70 +712,49 @@ def _grid_columns(raw: bytes) -> _GridColumns | None:
     comment = np.char.startswith(every, b"$")
     if np.any(text.length[bulk] > 80) or np.any(~comment & (
             (np.char.find(every, b"$") >= 0) | (np.char.find(every, b",") >= 0))):
-        return None  # an inline comment, a free-field line or one past column 80
+        return None
+    return text, bulk
+
+
+def _grid_card_lines(text: TextLines, bulk: np.ndarray
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """(first line, second line, GRID*?) of each GRID card among the ``bulk`` lines, or None
+    when a GRID card is not one small-field line or a GRID* line and one ``*`` continuation.
+    Blank lines, comments and continuations are told as `cards_of` tells them."""
     head = np.char.strip(text.field(bulk, 0, 8))
-    blank = np.char.strip(every) == b""
-    skip = comment | blank
+    skip = np.char.startswith(head, b"$") | (np.char.strip(text.field(bulk, 0, 80)) == b"")
     cont = ~skip & ((head == b"") | np.char.startswith(head, b"+") |
                     np.char.startswith(head, b"*"))
     name = np.char.upper(head)
     large = name == b"GRID*"
     start = large | (name == b"GRID")
-    if not start.any():
-        return None
-    if np.any(np.char.startswith(name, b"GRID") & ~start & ~cont):
-        return None  # GRIDX, … : not ours to guess
-    sig = np.flatnonzero(~skip)  # positions in `bulk` of the lines `cards_of` reads
-    at = np.searchsorted(sig, np.flatnonzero(start))
-    nxt = np.append(sig, [-1, -1])
+    if not start.any() or np.any(np.char.startswith(name, b"GRID") & ~start & ~cont):
+        return None  # (GRIDX, GRID**, …: not ours to guess)
+    read = np.flatnonzero(~skip)  # the lines `cards_of` reads, by position in `bulk`
+    at = np.searchsorted(read, np.flatnonzero(start))
+    nxt = np.append(read, [-1, -1])  # (−1: no line)
     after1, after2 = nxt[at + 1], nxt[at + 2]
-    cont_of = np.append(cont, False)  # (index −1: no line)
+    cont_of = np.append(cont, False)
     star_of = np.append(np.char.startswith(head, b"*"), False)
-    ok_small = ~large[sig[at]] & ~cont_of[after1]
-    ok_large = large[sig[at]] & star_of[after1] & ~cont_of[after2]
-    if not np.all(ok_small | ok_large):
+    is_large = large[read[at]]
+    ok = np.where(is_large, star_of[after1] & ~cont_of[after2], ~cont_of[after1])
+    if not ok.all():
         return None
-    is_large = large[sig[at]]
-    first_line = bulk[sig[at]]
-    second = np.where(is_large, bulk[after1], first_line)
+    first = bulk[read[at]]
+    return first, np.where(is_large, bulk[after1], first), is_large
 
-    def col(small: int, big_line: int, big: int) -> np.ndarray:
-        """A field's text: columns small… of a GRID line, or big… of a GRID* card's first
-        (big_line 0) or continuation line (1)."""
-        f_small = np.full(first_line.size, b" " * 16, dtype="S16")  # blank-padded (not NUL)
-        f_small.view(np.uint8).reshape(-1, 16)[:, :8] = \
-            text.field(first_line, small, 8).view(np.uint8).reshape(-1, 8)
-        f_big = text.field(second if big_line else first_line, big, 16)
-        return np.where(is_large, f_big, f_small)
 
-    ids = read_unsigned(field_lines(col(8, 0, 8)), first_line.size)
-    if ids is None or np.any(ids <= 0) or not all_distinct(ids):
-        return None
-    ints, reals = [], []
-    for where in ((16, 0, 24), (48, 1, 24)):  # CP, CD
-        f = np.char.strip(col(*where))
-        given = f != b""
-        v = np.full(f.size, -1, dtype=np.int64)
-        if given.any():
-            got = read_unsigned(field_lines(f[given]), int(given.sum()))
-            if got is None:
-                return None
-            v[given] = got
-        ints.append(v)
-    for where in ((24, 0, 40), (32, 0, 56), (40, 1, 8)):  # X1–X3
-        f = col(*where)
-        f = np.where(np.char.strip(f) == b"", b"0.", f)
-        v = read_reals(field_lines(f), f.size, fortran_d=True)
-        if v is None:
+def _optional_unsigned(fields: np.ndarray) -> np.ndarray | None:
+    """Unsigned integers of fields, −1 where blank; None if a given one is not one."""
+    f = np.char.strip(fields)
+    given = f != b""
+    v = np.full(f.size, -1, dtype=np.int64)
+    if given.any():
+        got = read_unsigned(field_lines(f[given]), int(given.sum()))
+        if got is None:
             return None
-        reals.append(v)
-    ps_text = np.char.strip(col(56, 1, 40))
-    ps = [t.decode() if t else None for t in ps_text.tolist()]
-    lines = {int(g): (int(a) + 1,) if a == b else (int(a) + 1, int(b) + 1)
-             for g, a, b in zip(ids.tolist(), first_line.tolist(), second.tolist(),
-                                strict=True)}
-    return _GridColumns(ids=ids, cp=ints[0], xyz=np.column_stack(reals), cd=ints[1], ps=ps,
-                        card_lines=lines, text=text)
+        v[given] = got
+    return v
 
 
 def read_bdf_grids(path: str | Path) -> NastranBulk:
