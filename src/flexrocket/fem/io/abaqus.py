@@ -952,7 +952,7 @@ def read_mtx(path: str | Path) -> MtxData:
         data = path.read_bytes()
     except OSError as exc:
         raise ModelError(f"{path}: cannot read ({exc.strerror or exc})") from exc
-    if data.strip() and not data.endswith((b"\n", b"\r")):
+    if not data.endswith((b"\n", b"\r")) and data and not data.isspace():
         n_lines = data.count(b"\n") + 1
         raise ModelError(
             f"{path.name} line {n_lines}: the file ends in the middle of a "
@@ -1066,7 +1066,7 @@ def _read_mtx_fast(path: Path, data: bytes | str) -> MtxData | None:
     # The records are n_int int64 and one float64, packed: the labels as a view, not a copy.
     ints = rec.view(np.int64).reshape(rec.shape[0], n_int + 1)[:, :n_int]
     vals = np.ascontiguousarray(rec["v"])
-    if not np.all(ints >= 1) or not np.all(np.isfinite(vals)):
+    if ints.min() < 1 or not np.all(np.isfinite(vals)):
         return None
     lines = np.arange(1, rec.shape[0] + 1)
     if labelled:
