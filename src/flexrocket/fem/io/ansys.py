@@ -307,10 +307,6 @@ class _HBHeader:
     fields: tuple[list[FortranField], list[FortranField], list[FortranField]]
     start: int  # 0-based index of the first data line
 
-    @property
-    def ends(self) -> int:
-        return self.start + sum(self.cards[:3])
-
 
 def _hb_header(path: Path, lines: Sequence[str]) -> _HBHeader:
     if len(lines) < 4:
