@@ -8,7 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-_BLOCK = 1 << 16  # bytes a block of a scan: a reused mask that stays in cache
+from .numbers import SCAN_BLOCK
 
 
 def line_ends(raw: bytes | memoryview) -> np.ndarray:
@@ -16,10 +16,10 @@ def line_ends(raw: bytes | memoryview) -> np.ndarray:
     of the whole text would cost more in fresh pages than the comparison: 185 ms against
     68 ms for a 127 MB punch here)."""
     u = np.frombuffer(raw, dtype=np.uint8)
-    mask = np.empty(min(_BLOCK, u.size), dtype=bool)
+    mask = np.empty(min(SCAN_BLOCK, u.size), dtype=bool)
     parts = [np.zeros(0, dtype=np.int64)]
-    for s in range(0, u.size, _BLOCK):
-        k = min(_BLOCK, u.size - s)
+    for s in range(0, u.size, SCAN_BLOCK):
+        k = min(SCAN_BLOCK, u.size - s)
         np.equal(u[s:s + k], 10, out=mask[:k])
         parts.append(np.flatnonzero(mask[:k]) + s)
     return np.concatenate(parts)

@@ -74,7 +74,7 @@ from .nastran_bulk import (
     sniff,
     write_bdf,
 )
-from .numbers import field_lines, read_reals, read_unsigned, right_justified_unsigned
+from .numbers import field_lines, read_reals, unsigned_fields
 
 FORMATS = ("nastran-dmig", "nastran-bdf", "nastran-f06")
 
@@ -412,13 +412,6 @@ def _component_field(fields: np.ndarray) -> np.ndarray:
     return f.view("S16").ravel().astype(np.int64)
 
 
-def _unsigned_fields(fields: np.ndarray) -> np.ndarray | None:
-    """Grid ids of fixed-width fields: right-justified ones (as Nastran punches them) word by
-    word, any other layout by NumPy's parser; None if a field is not an unsigned integer."""
-    vals = right_justified_unsigned(fields)
-    return vals if vals is not None else read_unsigned(field_lines(fields), fields.size)
-
-
 def _selection(codes: np.ndarray, code: int) -> slice | np.ndarray:
     """The entries whose code is ``code``: a slice when they are one run (a punch writes each
     matrix as one block, so its columns need no gather), else their indices."""
@@ -518,7 +511,7 @@ def _dmig_fast(path: Path, names: set[str] | None) -> dict[str, DMIGMatrix] | No
             return None  # a column card before its header
     if col.size == 0:
         return _dmig_matrices(heads, fname) if heads else None
-    gj = _unsigned_fields(field(starts[col], 2))
+    gj = unsigned_fields(field(starts[col], 2))
     if gj is None:
         return None
     try:
@@ -536,7 +529,7 @@ def _dmig_fast(path: Path, names: set[str] | None) -> dict[str, DMIGMatrix] | No
     # GI, CI and A of every entry line; B (field 4) only from the lines long enough to
     # hold one.
     gi_ci_a = punch.field(ent, 8, 48).view("S16").reshape(ent.size, 3)  # one gather
-    gi = _unsigned_fields(gi_ci_a[:, 0])
+    gi = unsigned_fields(gi_ci_a[:, 0])
     if gi is None:
         return None
     try:

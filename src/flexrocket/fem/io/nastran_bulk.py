@@ -31,7 +31,7 @@ from .common import (
     build_model,
     unique_ints,
 )
-from .numbers import field_lines, read_reals, read_unsigned
+from .numbers import field_lines, read_reals, unsigned_fields
 
 SNIFF_BYTES = 16384
 MAX_INCLUDE_DEPTH = 16
@@ -679,7 +679,7 @@ def _grid_columns(raw: bytes) -> _GridColumns | None:
             text.field(first, small, 8).view(np.uint8).reshape(-1, 8)
         return np.where(large, text.field(second if big_line else first, big, 16), f_small)
 
-    ids = read_unsigned(field_lines(col(8, 0, 8)), first.size)
+    ids = unsigned_fields(col(8, 0, 8))
     if ids is None or np.any(ids <= 0) or not all_distinct(ids):
         return None
     systems = [_optional_unsigned(col(*where)) for where in ((16, 0, 24), (48, 1, 24))]
@@ -750,7 +750,7 @@ def _optional_unsigned(fields: np.ndarray) -> np.ndarray | None:
     given = f != b""
     v = np.full(f.size, -1, dtype=np.int64)
     if given.any():
-        got = read_unsigned(field_lines(f[given]), int(given.sum()))
+        got = unsigned_fields(fields[given])
         if got is None:
             return None
         v[given] = got

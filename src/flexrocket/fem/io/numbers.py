@@ -54,7 +54,7 @@ def numbers_well_formed(skeleton: bytes, body: bytes | memoryview, *,
     """
     classes = b"\0" + skeleton.translate(_CLASS_OF_D if fortran_d else _CLASS_OF) + b"\0"
     c = np.frombuffer(classes, dtype=np.uint8)
-    chunk = _CHUNK
+    chunk = SCAN_BLOCK
     triple = np.empty(chunk, dtype=np.uint8)
     work = np.empty(chunk, dtype=np.uint8)
     for s in range(0, c.size - 2, chunk):  # (block by block: see `_digit_before_sign`)
@@ -69,7 +69,7 @@ def numbers_well_formed(skeleton: bytes, body: bytes | memoryview, *,
     return not (has_sign and _digit_before_sign(body))
 
 
-_CHUNK = 1 << 16  # bytes a block of the scans: reused buffers that stay in cache
+SCAN_BLOCK = 1 << 16  # bytes a block of the scans: reused buffers that stay in cache
 
 
 def _digit_before_sign(body: bytes | memoryview) -> bool:
@@ -77,7 +77,7 @@ def _digit_before_sign(body: bytes | memoryview) -> bool:
     Block by block through small reused buffers: masks over the whole body would cost
     more in fresh pages than in arithmetic (40 ms against 10 ms for 31 MB here)."""
     u = np.frombuffer(body, dtype=np.uint8)
-    chunk = _CHUNK
+    chunk = SCAN_BLOCK
     a = np.empty(chunk, dtype=np.uint8)
     digit = np.empty(chunk, dtype=bool)
     sign = np.empty(chunk, dtype=bool)
@@ -157,6 +157,14 @@ def read_unsigned(text: bytes, count: int) -> np.ndarray | None:
     return vals
 
 
+def unsigned_fields(fields: np.ndarray) -> np.ndarray | None:
+    """Unsigned integers of fixed-width fields (a 1-D ``S<w>`` array): right-justified ones
+    (as Nastran punches grid ids) word by word, any other layout by NumPy's parser; None if
+    a field is not an unsigned integer."""
+    vals = right_justified_unsigned(fields)
+    return vals if vals is not None else read_unsigned(field_lines(fields), fields.size)
+
+
 def field_lines(fields: np.ndarray) -> bytes:
     """Fixed-width byte fields, a 1-D ``S<w>`` array, as text of one field a line (fields
     that touch, e.g. ``1`` then ``2.5E+03`` in 16-column Nastran fields, come apart). One
@@ -189,7 +197,7 @@ def right_justified_unsigned(fields: np.ndarray) -> np.ndarray | None:
     if w > 8 and not np.all(words[:, :-1] == _BLANKS):
         return None
     out = np.empty(fields.size, dtype=np.int64)
-    step = _CHUNK // 8
+    step = SCAN_BLOCK // 8
     for s in range(0, fields.size, step):
         x = words[s:s + step, -1].copy()  # (worked in place) a field's first byte is the low one
         if not _digits_after_blanks(x):
