@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 from flexrocket.errors import ModelError
-from flexrocket.fem.io import abaqus, ansys, common, nastran, nastran_bulk, numbers
+from flexrocket.fem.io import abaqus, ansys, common, nastran, nastran_bulk, numbers, records
 from flexrocket.fem.io import matrix_market as mmio
 from flexrocket.fem.model import FEModel
 from test_femodel import beam_parts
@@ -47,6 +47,7 @@ def fast_paths_off(mp) -> None:
     mp.setattr(ansys, "_nblock_fast", lambda *a: None)
     mp.setattr(common, "_node_table_fast", lambda path: None)
     mp.setattr(abaqus, "_read_mtx_fast", lambda path, data: None)
+    mp.setattr(records, "scan_records", lambda *a, **k: None)
 
 
 @pytest.fixture

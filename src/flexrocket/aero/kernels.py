@@ -20,23 +20,16 @@ from __future__ import annotations
 
 import hashlib
 import os
-from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
+
+from ..jit import jit_disabled
 
 try:
     import numba
 except ImportError:  # optional dependency: the numpy path is used instead
     numba = None
-
-
-
-def jit_disabled(environ: Mapping[str, str]) -> bool:
-    """Whether ``FLEXROCKET_NO_JIT`` in ``environ`` asks for the numpy path (any value but
-    empty, ``0``, ``false``, ``no``)."""
-    return environ.get("FLEXROCKET_NO_JIT", "").strip().lower() not in ("", "0", "false", "no")
-
 
 HAVE_NUMBA = numba is not None
 ENABLED = HAVE_NUMBA and not jit_disabled(os.environ)

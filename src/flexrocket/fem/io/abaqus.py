@@ -60,6 +60,7 @@ import scipy.sparse.linalg as spla
 from ...atomic import atomic_path
 from ...errors import ModelError
 from ..model import COMPONENT_NAMES, FEModel
+from . import records
 from .common import (
     CONSTRAINED_DIAGONAL,
     LabelledMatrix,
@@ -69,6 +70,7 @@ from .common import (
     unique_ints,
     unit_system,
 )
+from .numbers import parse_real_lines
 
 FORMATS = ("abaqus-mtx", "abaqus-inp")
 
@@ -1051,6 +1053,12 @@ def _read_mtx_fast(path: Path, data: bytes | str) -> MtxData | None:
     first = data[:200].split(b"\n", 1)[0]
     labelled = b"," in first
     n_int = 4 if labelled else 2
+    recs = records.scan_records(data, n_int, comma=labelled)  # (large files, with numba)
+    if recs is not None:
+        vals = parse_real_lines(recs.reals, recs.n) if recs.lo >= 1 else None
+        if vals is None:
+            return None
+        return _mtx_data(path, labelled, recs.ints, vals)
     # Integer label columns and a float value: numpy.loadtxt parses the integers as such
     # (faster than floats, and a non-integer label is an error, not a rounding).
     dtype = np.dtype([(f"i{k}", np.int64) for k in range(n_int)] + [("v", float)])
@@ -1068,7 +1076,12 @@ def _read_mtx_fast(path: Path, data: bytes | str) -> MtxData | None:
     vals = np.ascontiguousarray(rec["v"])
     if ints.min() < 1 or not np.all(np.isfinite(vals)):
         return None
-    lines = np.arange(1, rec.shape[0] + 1)
+    return _mtx_data(path, labelled, ints, vals)
+
+
+def _mtx_data(path: Path, labelled: bool, ints: np.ndarray, vals: np.ndarray) -> MtxData:
+    """The `MtxData` of a file whose every line is an entry: integer columns and values."""
+    lines = np.arange(1, ints.shape[0] + 1)
     if labelled:
         return MtxData(path, "labelled", ints[:, 0:2], ints[:, 2:4], vals, lines)
     return MtxData(path, "coordinate", ints[:, 0], ints[:, 1], vals, lines)

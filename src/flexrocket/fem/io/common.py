@@ -32,7 +32,8 @@ import scipy.sparse as sp
 
 from ...errors import ModelError
 from ..model import FEModel, condense_massless
-from .numbers import DIGITS, read_reals
+from . import records
+from .numbers import DIGITS, parse_real_lines, read_reals
 
 CONSTRAINED_DIAGONAL = 1e30
 
@@ -499,6 +500,24 @@ def numeric_table(body: str, ncols: int, delim: str | None) -> np.ndarray | None
     return _loadtxt(io.StringIO(body), ncols, delim)
 
 
+def records_table(body: str, n_int: int, n_real: int,
+                  delim: str | None) -> tuple[np.ndarray, np.ndarray] | None:
+    """(ints (n, n_int), reals (n, n_real)) of a clean table body — unsigned integers, then
+    reals, on every line, comma- or blank-separated, no blank lines — by the compiled record
+    scan (`records`), or None: the scan is not taken or a line is anything else (then
+    `numeric_table` and the careful parsers read the body)."""
+    if delim not in (",", None, "\t") or not body.isascii():
+        return None
+    recs = records.scan_records(body.strip("\r\n").encode("ascii"), n_int, n_real,
+                                comma=delim == ",")
+    if recs is None:
+        return None
+    if not n_real:
+        return recs.ints, np.zeros((recs.n, 0))
+    reals = parse_real_lines(recs.reals, recs.n * n_real)
+    return None if reals is None else (recs.ints, reals.reshape(recs.n, n_real))
+
+
 _TABLE_NUMBER_BYTES = DIGITS + b".eE+-"
 _COMMA_TO_LINE = bytes.maketrans(b",", b"\n")
 
@@ -693,13 +712,17 @@ def _node_table_fast(path: Path) -> NodeTable | None:
                                        lambda ln: _pick_delimiter(ln)[0])
     if delim is None and header is None and "," in body.split("\n", 1)[0]:
         return None  # "1 0,15 0,2 0,3": decimal commas
-    arr = numeric_table(body, 4, delim)
-    if arr is None:
+    scanned = records_table(body, 1, 3, delim)
+    if scanned is not None:
+        ids, coords = scanned[0][:, 0], scanned[1]
+    else:
+        arr = numeric_table(body, 4, delim)
+        if arr is None or not np.all(arr[:, 0] == np.round(arr[:, 0])):
+            return None
+        ids, coords = arr[:, 0].astype(np.int64), arr[:, 1:4].copy()
+    if not all_distinct(ids):
         return None
-    ids = arr[:, 0]
-    if not np.all(ids == np.round(ids)) or not all_distinct(ids.astype(np.int64)):
-        return None
-    return NodeTable(path=path, node_ids=ids.astype(np.int64), coords=arr[:, 1:4].copy(),
+    return NodeTable(path=path, node_ids=ids, coords=coords,
                      length_unit=_header_unit(None if header is None
                                               else _split_fields(header, delim)))
 

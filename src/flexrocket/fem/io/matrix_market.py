@@ -39,6 +39,7 @@ import scipy.sparse as sp
 from ...atomic import atomic_path, write_text_atomic
 from ...errors import ModelError
 from ..model import FEModel
+from . import records
 from .ansys import load_nodes
 from .ansys import sniff as ansys_sniff
 from .common import (
@@ -58,6 +59,7 @@ from .common import (
     numeric_table,
     read_node_table,
     read_text,
+    records_table,
     split_header,
     tokens_per_line,
 )
@@ -152,7 +154,7 @@ def _fmm_coordinate(path: Path) -> MMFile | None:
     lines, finite values and (symmetric) one triangle. fast_matrix_market alone would read
     ``1.5D+03`` as 1.5 and drop a fourth field, so those are ruled out first."""
     try:
-        from scipy.io._fast_matrix_market import _get_read_cursor, _read_body_coo
+        from scipy.io._fast_matrix_market import _read_body_coo  # noqa: F401
     except ImportError:  # another SciPy: the careful parser reads everything
         return None
     try:
@@ -193,38 +195,12 @@ def _fmm_coordinate(path: Path) -> MMFile | None:
         return None
     if nnz == 0:
         return None
-    # The body, by its skeleton: the bytes that are not digits, in order (one pass). Any
-    # byte outside the clean set, or a number whose signs, point and exponent are out of
-    # place, sends the file to the careful parser, which names the line.
-    skeleton = raw.translate(None, DIGITS)
-    body_skeleton = skeleton[len(raw[:pos].translate(None, DIGITS)):]
-    rest = body_skeleton.translate(None, b" \n.eE+-")
-    plain = not rest
-    if not plain and rest.translate(None, b"\t\r"):
+    if not _body_proved(raw, pos, nnz):
         return None
-    if not numbers_well_formed(body_skeleton, memoryview(raw)[pos:]) or \
-            not _last_entry_parses(raw, pos):
+    entries = _fmm_entries(path, (nr, nc), nnz, fld)
+    if entries is None:
         return None
-    # Single-spaced: exactly 2·nnz spaces leave no room for a fourth token on any line once
-    # every entry holds three (fast_matrix_market refuses fewer, and more lines or fewer
-    # than nnz); blank lines are harmless. Tabs or CRs: counted line by line.
-    if not plain or body_skeleton.count(b" ") != 2 * nnz:
-        counts = tokens_per_line(raw[pos:])
-        if np.count_nonzero(counts) != nnz or not np.all((counts == 3) | (counts == 0)):
-            return None
-    try:
-        cursor, stream = _get_read_cursor(str(path))
-        try:
-            (vals, (rows, cols)), shape = _read_body_coo(cursor, generalize_symmetry=False)
-        finally:
-            if stream is not None:
-                stream.close()
-    except (ValueError, RuntimeError, OverflowError):
-        return None
-    if tuple(shape) != (nr, nc) or vals.size != nnz or (fld == "real" and
-                                                          not np.all(np.isfinite(vals))):
-        return None
-    # (fast_matrix_market checks every index against the size line itself.)
+    rows, cols, vals = entries
     if sym == "symmetric":
         upper = rows < cols
         if upper.any():
@@ -234,6 +210,56 @@ def _fmm_coordinate(path: Path) -> MMFile | None:
     return MMFile(path=path, shape=(nr, nc), rows=rows, cols=cols,
                   values=np.asarray(vals, dtype=float if fld == "real" else np.int64),
                   layout=layout, field=fld, symmetry=sym, comments=tuple(comments))
+
+
+def _body_proved(raw: bytes, pos: int, nnz: int) -> bool:
+    """Whether the body of ``raw`` (from offset ``pos``) is ``nnz`` lines of three whole
+    numbers (blank lines aside), each of which fast_matrix_market reads to its end: by the
+    compiled record scan (`records`) for a large body, else by the body's skeleton (the
+    bytes that are not digits, one pass): any byte outside the clean set, or a number whose
+    signs, point and exponent are out of place, sends the file to the careful parser, which
+    names the line."""
+    recs = records.scan_records(memoryview(raw)[pos:], 2, blank_lines=True, extract=False)
+    if recs is not None:
+        return recs.n == nnz
+    skeleton = raw.translate(None, DIGITS)
+    body_skeleton = skeleton[len(raw[:pos].translate(None, DIGITS)):]
+    rest = body_skeleton.translate(None, b" \n.eE+-")
+    plain = not rest
+    if not plain and rest.translate(None, b"\t\r"):
+        return False
+    if not numbers_well_formed(body_skeleton, memoryview(raw)[pos:]) or \
+            not _last_entry_parses(raw, pos):
+        return False
+    # Single-spaced: exactly 2·nnz spaces leave no room for a fourth token on any line once
+    # every entry holds three (fast_matrix_market refuses fewer, and more lines or fewer
+    # than nnz); blank lines are harmless. Tabs or CRs: counted line by line.
+    if not plain or body_skeleton.count(b" ") != 2 * nnz:
+        counts = tokens_per_line(raw[pos:])
+        if np.count_nonzero(counts) != nnz or not np.all((counts == 3) | (counts == 0)):
+            return False
+    return True
+
+
+def _fmm_entries(path: Path, shape: tuple[int, int], nnz: int, fld: str):
+    """(rows, cols, values) of a proved body (`_body_proved`) by fast_matrix_market's
+    coordinate reader; None for anything else."""
+    from scipy.io._fast_matrix_market import _get_read_cursor, _read_body_coo
+
+    try:
+        cursor, stream = _get_read_cursor(str(path))
+        try:
+            (vals, (rows, cols)), got = _read_body_coo(cursor, generalize_symmetry=False)
+        finally:
+            if stream is not None:
+                stream.close()
+    except (ValueError, RuntimeError, OverflowError):
+        return None
+    # (fast_matrix_market checks every index against the size line itself.)
+    if tuple(got) != shape or vals.size != nnz or (fld == "real" and
+                                                    not np.all(np.isfinite(vals))):
+        return None
+    return rows, cols, vals
 
 
 def _read_mm_careful(path: Path) -> MMFile:
@@ -422,13 +448,18 @@ def read_dof_table(path: str | Path) -> np.ndarray:
     """
     path = Path(path)
     body, delim, _ = split_header(read_text(path))
-    arr = numeric_table(body, 2, delim)
-    if arr is not None and np.all(arr == np.round(arr)):
-        out = arr.astype(np.int64)
-        comp = out[:, 1]
+    scanned = records_table(body, 2, 0, delim)
+    if scanned is not None:
+        table = scanned[0]
+    else:
+        arr = numeric_table(body, 2, delim)
+        table = arr.astype(np.int64) if arr is not None and np.all(arr == np.round(arr)) \
+            else None
+    if table is not None:
+        comp = table[:, 1]
         if np.all((comp >= 1) & (comp <= 6)) and \
-                all_distinct(out[:, 0] * 8 + comp):
-            return out
+                all_distinct(table[:, 0] * 8 + comp):
+            return table
     lines = _read_lines(path)
     out: list[tuple[int, int]] = []
     seen: dict[tuple[int, int], int] = {}

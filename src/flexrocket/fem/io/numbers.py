@@ -19,6 +19,8 @@ import io
 
 import numpy as np
 
+from . import records
+
 DIGITS = b"0123456789"
 
 # The skeleton's classes — white space 0, sign 1, point 2, exponent letter 3 — as bytes.
@@ -105,28 +107,42 @@ def read_reals(text: bytes, count: int, *, fortran_d: bool = False) -> np.ndarra
     number, the count differs, a value is not finite or SciPy has no fast_matrix_market.
 
     The tokens go to fast_matrix_market as a one-column ``array`` body, one token per line
-    (it reads only the first token of a line; blank lines it skips).
+    (it reads only the first token of a line; blank lines it skips). A large text is proved
+    by the compiled scan (`records`), token by token in full; any other by its skeleton.
     """
     if count <= 0:
         return None
-    try:
-        from scipy.io._fast_matrix_market import _get_read_cursor, _read_body_array
-    except ImportError:  # another SciPy: the careful parsers read everything
-        return None
+    if records.available(len(text)):
+        lines = text.translate(_TO_LINES_D if fortran_d else _TO_LINES)
+        recs = records.scan_records(lines, 0, blank_lines=True)
+        return parse_real_lines(recs.reals, count) if recs and recs.n == count else None
     skeleton = text.translate(None, DIGITS)
     allowed = _NUMBER_BYTES + b"Dd" if fortran_d else _NUMBER_BYTES
     if skeleton.translate(None, allowed) or \
             not numbers_well_formed(skeleton, text, fortran_d=fortran_d):
         return None
     lines = text.translate(_TO_LINES_D if fortran_d else _TO_LINES)
+    vals = parse_real_lines(lines, count)
+    if vals is None or not _last_token_reads(lines, float(vals[-1])):
+        return None
+    return vals
+
+
+def parse_real_lines(lines: bytes, count: int) -> np.ndarray | None:
+    """Exactly ``count`` finite floats from ``lines``, one proved-whole token a line (blank
+    lines skipped), by fast_matrix_market's ``array`` reader, correctly rounded; None for
+    another count, a value that is not finite or a SciPy without fast_matrix_market."""
+    try:
+        from scipy.io._fast_matrix_market import _get_read_cursor, _read_body_array
+    except ImportError:  # another SciPy: the careful parsers read everything
+        return None
     head = b"%%%%MatrixMarket matrix array real general\n%d 1\n" % count
     try:
         cursor, _ = _get_read_cursor(io.BytesIO(head + lines))
         vals = _read_body_array(cursor).ravel()
     except (ValueError, RuntimeError, OverflowError):
         return None
-    if vals.size != count or not np.isfinite(vals).all() or \
-            not _last_token_reads(lines, float(vals[-1])):
+    if vals.size != count or not np.isfinite(vals).all():
         return None
     return vals
 

@@ -1,0 +1,238 @@
+"""Lines of number records — ``i j value`` (Matrix Market), ``node, dof, node, dof, value``
+(Abaqus) — proved well formed and split in one compiled pass (optional: numba, the ``fast``
+extra).
+
+`scan_records` checks every line of a body against one grammar, byte by byte: blanks, then
+``n_int`` unsigned integers and one real, separated by blanks or by commas (blanks around
+them allowed), then blanks and the line end. It returns the integers, parsed (exactly: at most
+18 digits each), and the reals' tokens copied one a line (``D`` exponents as ``E``), which
+fast_matrix_market's C++ parser then reads, correctly rounded (`numbers.parse_real_lines`):
+the grammar is checked here in full, exponent digits included, so nothing can be read short.
+
+It is an accelerator with a fallback, never the only path: without numba, with
+``FLEXROCKET_NO_JIT`` set, for a body under `MIN_BYTES` or at the first byte that breaks the
+grammar it returns None, and the format's NumPy path (`numbers`), then its careful parser,
+which names the line, take over. The body is scanned in two halves, cut at a line end, in two
+threads (the compiled loop releases the GIL).
+
+numba's import (~0.3 s, once per process; none when the flight kernels already loaded it) and
+the loading of the cached machine code are paid back on the first large read: a body of
+`MIN_BYTES` or more.
+"""
+
+from __future__ import annotations
+
+import os
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+
+import numpy as np
+
+from ...jit import jit_disabled
+
+MIN_BYTES = 4 << 20  # smaller bodies: the NumPy path (no numba import for them) …
+SMALL_BYTES = 16 << 10  # … unless the kernel is already loaded
+SPLIT_BYTES = 1 << 20  # from this size on, two threads scan a half each
+MAX_DIGITS = 18  # an unsigned integer of at most 18 digits fits an int64 exactly
+
+_SPACE, _TAB, _CR, _LF, _COMMA = 32, 9, 13, 10, 44
+_PLUS, _MINUS, _POINT = 43, 45, 46
+
+
+def _scan(u: np.ndarray, start: int, stop: int, n_int: int, n_real: int, comma: bool,
+          blank_lines: bool, fortran_d: bool, extract: bool, ints: np.ndarray,
+          reals: np.ndarray) -> tuple[int, int, int, int, int]:
+    """Scan the lines of ``u[start:stop]`` (``stop`` at a line end or the body's end), each
+    ``n_int`` integers then ``n_real`` reals, into ``ints`` (rows: lines) and ``reals`` (the
+    real tokens, one a line), when ``extract``. Returns (offset of the first byte that breaks
+    the grammar, or −1; lines read; bytes of ``reals`` used; smallest and largest integer).
+    Blanks are spaces and tabs; a line ends in LF or CRLF (a lone CR, a line break to
+    `str.splitlines`, is a fault); a leading ``+`` is dropped (fast_float refuses it)."""
+    i = start
+    line = 0
+    out = 0
+    lo = np.int64(1) << 62
+    hi = np.int64(-1)
+    n_fields = n_int + n_real
+    while i < stop:
+        while i < stop and (u[i] == _SPACE or u[i] == _TAB):
+            i += 1
+        if i == stop:
+            break
+        if u[i] == _CR and i + 1 < stop and u[i + 1] == _LF:  # a CRLF line end
+            i += 1
+        if u[i] == _LF:
+            if not blank_lines:
+                return i, line, out, lo, hi
+            i += 1
+            continue
+        for k in range(n_fields):
+            if k > 0:  # the separator: blanks, or a comma with blanks around it
+                s = i
+                while i < stop and (u[i] == _SPACE or u[i] == _TAB):
+                    i += 1
+                if comma:
+                    if i == stop or u[i] != _COMMA:
+                        return i, line, out, lo, hi
+                    i += 1
+                    while i < stop and (u[i] == _SPACE or u[i] == _TAB):
+                        i += 1
+                elif i == s:
+                    return i, line, out, lo, hi
+            if k < n_int:  # an unsigned integer
+                s = i
+                v = 0
+                while i < stop and 48 <= u[i] <= 57:
+                    v = v * 10 + (u[i] - 48)
+                    i += 1
+                if i == s or i - s > MAX_DIGITS:
+                    return s, line, out, lo, hi
+                if extract:
+                    ints[line, k] = v
+                lo = min(lo, v)
+                hi = max(hi, v)
+                continue
+            # A real: sign? (digits (. digits?)? | . digits) (exponent sign? digits)?
+            if i < stop and u[i] == _PLUS:
+                i += 1
+                s = i
+            else:
+                s = i
+                if i < stop and u[i] == _MINUS:
+                    i += 1
+            digits = 0
+            while i < stop and 48 <= u[i] <= 57:
+                i += 1
+                digits += 1
+            if i < stop and u[i] == _POINT:
+                i += 1
+                while i < stop and 48 <= u[i] <= 57:
+                    i += 1
+                    digits += 1
+            if digits == 0:
+                return s, line, out, lo, hi
+            mantissa_end = i
+            if i < stop and (u[i] == 101 or u[i] == 69 or (fortran_d and (u[i] == 100 or
+                                                                            u[i] == 68))):
+                i += 1
+                if i < stop and (u[i] == _PLUS or u[i] == _MINUS):
+                    i += 1
+                e = i
+                while i < stop and 48 <= u[i] <= 57:
+                    i += 1
+                if i == e:
+                    return e, line, out, lo, hi
+            if extract:
+                reals[out:out + i - s] = u[s:i]
+                if i > mantissa_end:
+                    reals[out + mantissa_end - s] = 69  # the exponent letter, as E
+                out += i - s
+                reals[out] = _LF
+                out += 1
+        while i < stop and (u[i] == _SPACE or u[i] == _TAB):
+            i += 1
+        if i + 1 < stop and u[i] == _CR and u[i + 1] == _LF:
+            i += 1
+        if i < stop and u[i] != _LF:
+            return i, line, out, lo, hi
+        i += 1
+        line += 1
+    return -1, line, out, lo, hi
+
+
+_compiled = None
+
+
+def _kernel():
+    """`_scan` compiled (once per process; the machine code is cached on disk)."""
+    global _compiled
+    if _compiled is None:
+        import numba
+
+        _compiled = numba.njit(cache=True, nogil=True, boundscheck=False)(_scan)
+    return _compiled
+
+
+def available(nbytes: int) -> bool:
+    """Whether a body of ``nbytes`` takes the compiled scan: numba installed and not switched
+    off by ``FLEXROCKET_NO_JIT``, and a body of `MIN_BYTES` or more — or of `SMALL_BYTES` or
+    more once the kernel is loaded (the tables beside a large model's matrices)."""
+    if nbytes < (SMALL_BYTES if _compiled is not None else MIN_BYTES) or \
+            jit_disabled(os.environ):
+        return False
+    try:
+        import numba  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+@dataclass(frozen=True)
+class Records:
+    """The records of a body: ``ints`` (n, n_int) int64, their extremes ``lo`` and ``hi``,
+    and ``reals``, the real tokens one a line (text for `numbers.parse_real_lines`)."""
+
+    ints: np.ndarray
+    reals: bytes
+    lo: int
+    hi: int
+
+    @property
+    def n(self) -> int:
+        return self.ints.shape[0]
+
+
+def scan_records(body: bytes | memoryview, n_int: int, n_real: int = 1, *,
+                 comma: bool = False, blank_lines: bool = False, fortran_d: bool = False,
+                 extract: bool = True, force: bool = False) -> Records | None:
+    """The records of ``body``, each line ``n_int`` unsigned integers then ``n_real`` reals
+    (module docstring), or None: numba missing or switched off, a body too small for the scan
+    to pay (`available`; unless ``force``) or any line that breaks the grammar. ``comma``:
+    the fields are comma-separated; ``blank_lines``: empty lines are skipped (else a fault);
+    ``fortran_d``: ``D``/``d`` exponents too; not ``extract``: the grammar is only checked
+    (``ints`` has no columns and ``reals`` is empty; the count and extremes are there)."""
+    u = np.frombuffer(body, dtype=np.uint8)
+    if not force and not available(u.size):
+        return None
+    if not u.size:
+        return None
+    scan = _kernel()
+    cut = _half_way_line_end(u) if u.size >= SPLIT_BYTES else u.size
+    halves = [(0, cut), (cut, u.size)] if 0 < cut < u.size else [(0, u.size)]
+    shortest = 2 * (n_int + n_real)  # "1 1 1\n": a digit and a separator or line end each
+
+    def run(span: tuple[int, int]):
+        start, stop = span
+        size = stop - start if extract else 0
+        ints = np.empty((size // shortest + 1, n_int if extract else 0), dtype=np.int64)
+        reals = np.empty(size + 1, dtype=np.uint8)
+        fault, lines, used, lo, hi = scan(u, start, stop, n_int, n_real, comma, blank_lines,
+                                          fortran_d, extract, ints, reals)
+        if not extract:
+            ints = np.empty((lines, 0), dtype=np.int64)
+        return fault, ints[:lines], reals[:used], lo, hi
+
+    if len(halves) == 1:
+        parts = [run(halves[0])]
+    else:
+        with ThreadPoolExecutor(2) as pool:
+            parts = list(pool.map(run, halves))
+    if any(p[0] >= 0 for p in parts):
+        return None
+    ints = parts[0][1] if len(parts) == 1 else np.concatenate([p[1] for p in parts])
+    if not ints.shape[0]:
+        return None
+    reals = b"".join(p[2].data for p in parts)
+    return Records(ints=ints, reals=reals, lo=int(min(p[3] for p in parts)),
+                   hi=int(max(p[4] for p in parts)))
+
+
+def _half_way_line_end(u: np.ndarray) -> int:
+    """Offset just past the first line end at or after the middle of ``u`` (``u.size`` if
+    none): where the second half of the scan starts."""
+    mid = u.size // 2
+    ends = np.flatnonzero(u[mid:mid + 65536] == _LF)
+    if ends.size:
+        return mid + int(ends[0]) + 1
+    found = u[mid:].tobytes().find(b"\n")
+    return u.size if found < 0 else mid + found + 1

@@ -1,0 +1,223 @@
+"""The compiled record scan (`fem.io.records`) against an oracle nobody here wrote: Python's
+own ``int``/``float`` on the tokens of a line split by a regular expression of the grammar.
+Every body the oracle reads is read bit for bit; every other body is refused (None), so the
+format's other paths, and in the end its careful parser, take it. Then the readers with the
+scan forced on (its size threshold at zero) must read written and damaged files exactly as
+their careful parsers do."""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+import pytest
+
+from flexrocket.fem.io import abaqus, records
+from flexrocket.fem.io import matrix_market as mmio
+from flexrocket.fem.io.numbers import parse_real_lines
+from flexrocket.fem.model import FEModel
+from test_femodel import beam_parts
+from test_io_fast_paths import READERS, _mutants, _outcome, fast_paths_off
+from test_io_matrix_market import assert_same_model
+
+pytest.importorskip("numba")
+hypothesis = pytest.importorskip("hypothesis")
+st = hypothesis.strategies
+
+REAL = r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?"
+REAL_D = REAL.replace("[eE]", "[eEdD]")
+
+
+def _oracle(body: str, n_int: int, n_real: int, comma: bool, blank_lines: bool,
+            fortran_d: bool):
+    """(ints, values) by a regular expression of the grammar and Python's parsers, or None."""
+    sep = r"[ \t]*,[ \t]*" if comma else r"[ \t]+"
+    real = REAL_D if fortran_d else REAL
+    line = re.compile(r"[ \t]*" + sep.join([r"(\d{1,18})"] * n_int + [f"({real})"] * n_real)
+                      + r"[ \t]*\r?")
+    *lines, last = body.split("\n")
+    if last:  # a last line without its line end (but not with a lone CR)
+        if last.endswith("\r"):
+            return None
+        lines.append(last)
+    ints, vals = [], []
+    for ln in lines:
+        if not ln.strip(" \t") or ln.strip(" \t") == "\r":
+            if not blank_lines:
+                return None
+            continue
+        m = line.fullmatch(ln)
+        if m is None:
+            return None
+        ints.append([int(g) for g in m.groups()[:n_int]])
+        vals.extend(float(re.sub("[dD]", "E", g)) for g in m.groups()[n_int:])
+    if not ints or not all(np.isfinite(vals)):
+        return None
+    return ints, vals
+
+
+def _scan(body: str, n_int: int, n_real: int = 1, **kw):
+    recs = records.scan_records(body.encode("latin-1"), n_int, n_real, force=True, **kw)
+    if recs is None:
+        return None
+    vals = parse_real_lines(recs.reals, recs.n * n_real) if n_real else np.zeros(0)
+    if vals is None:
+        return None
+    return recs.ints.tolist(), vals.tolist(), recs.lo, recs.hi
+
+
+# Records that mostly follow the grammar, with a damaged token, separator or line end now
+# and then: integers (some past 18 digits), reals in every form a writer uses and tokens
+# that are often not numbers at all.
+INT = st.one_of(st.integers(0, 10**6).map(str), st.integers(0, 10**19).map(str),
+                st.sampled_from(["-1", "+1", "1.0", "", "1e3", "x"]))
+REAL_TOKEN = st.one_of(
+    st.floats(allow_nan=False, allow_infinity=False).map(repr),
+    st.floats(allow_nan=False, allow_infinity=False).map(lambda v: f"{v:.16E}"),
+    st.floats(allow_nan=False, allow_infinity=False).map(lambda v: f"{v:+.11E}"),
+    st.floats(allow_nan=False, allow_infinity=False).map(lambda v: f"{v:.9e}".replace("e", "D")),
+    st.integers(-10**6, 10**6).map(str),
+    st.text(alphabet="0123456789.+-eEdD", min_size=1, max_size=8),
+)
+BLANK = st.sampled_from(["", "", " ", "\t", "  "])
+END = st.sampled_from(["\n"] * 16 + ["\r\n", "\r", " \n", "\n\n", "\n \n"])
+
+
+@st.composite
+def records_text(draw):
+    n_int, n_real = draw(st.sampled_from([(2, 1), (4, 1), (1, 3), (2, 0), (0, 1)]))
+    comma = draw(st.booleans())
+    right = ", " if comma else " "
+    sep = st.sampled_from([right] * 24 + [",", " ,", "\t", " ", "", ";"])
+    out = []
+    for _ in range(draw(st.integers(1, 5))):
+        ints = [draw(INT) if draw(st.integers(0, 19)) == 0 else str(draw(st.integers(0, 10**6)))
+                for _ in range(n_int)]
+        fields = ints + [draw(REAL_TOKEN) for _ in range(n_real)]
+        seps = [draw(sep) for _ in range(len(fields) - 1)]
+        line = fields[0] + "".join(a + b for a, b in zip(seps, fields[1:], strict=True))
+        out.append(draw(BLANK) + line + draw(BLANK) + draw(END))
+    return "".join(out), n_int, n_real, comma, draw(st.booleans()), draw(st.booleans())
+
+
+@hypothesis.settings(max_examples=1000, deadline=None, derandomize=True)
+@hypothesis.given(records_text())
+def test_scan_reads_what_the_grammar_and_python_read_or_refuses(case):
+    body, n_int, n_real, comma, blank_lines, fortran_d = case
+    kw = dict(comma=comma, blank_lines=blank_lines, fortran_d=fortran_d)
+    want = _oracle(body, n_int, n_real, **kw)
+    got = _scan(body, n_int, n_real, **kw)
+    hypothesis.event("read" if want is not None else "refused")
+    if want is None:
+        assert got is None, body
+    else:
+        assert got is not None, body
+        ints, vals, lo, hi = got
+        assert ints == want[0] and vals == want[1], body  # bit for bit
+        if n_int:
+            assert (lo, hi) == (min(map(min, ints)), max(map(max, ints)))
+
+
+@pytest.mark.parametrize("value", ["1.5e", "1.5e+", "+-5", "-+5", "1.5.3", "5-3", "1e5e3",
+                                   ".", "-", "+", "e5", "1.5D3", "inf", "nan", "0x10",
+                                   "1,5", "1.5 7", "1.5x"])
+def test_scan_refuses_what_a_c_parser_would_read_short(value):
+    # Each of these a C parser reads as a shorter number, or as something, without a word.
+    assert _scan(f"1 2 3.0\n4 5 {value}\n", 2) is None
+
+
+@pytest.mark.parametrize("line", ["1 2\n", "1 2 3 4\n", "1 -2 3.0\n", "1.0 2 3.0\n",
+                                  "1234567890123456789 2 3.0\n", "1\r2 3.0\n", "1 2 3.0\r",
+                                  "1, 2, 3.0\n"])
+def test_scan_refuses_lines_off_the_record_grammar(line):
+    assert _scan("7 8 9.5\n" + line, 2) is None
+
+
+def test_scan_keeps_exponents_signs_and_crlf():
+    got = _scan("1 2 +1.5D+03\r\n\n 3\t4 -.25d-1 \n5 6 7.\n", 2, fortran_d=True,
+                blank_lines=True)
+    assert got == ([[1, 2], [3, 4], [5, 6]], [1500.0, -0.025, 7.0], 1, 6)
+    assert _scan("1,1, 2,3, 4.5E+1\n", 4, comma=True) == ([[1, 1, 2, 3]], [45.0], 1, 3)
+    assert _scan("1 2 3.0\n\n", 2) is None  # a blank line, unless allowed
+
+
+def test_scan_halves_meet_at_a_line_end():
+    # Long enough for two halves; the cut must neither lose nor double a line.
+    rng = np.random.default_rng(3)
+    n = 5000
+    rows, cols = rng.integers(1, 10**6, n), rng.integers(1, 10**6, n)
+    vals = rng.normal(size=n) * 10.0 ** rng.integers(-30, 30, n)
+    body = "".join(f"{r} {c} {float(v)!r}\n" for r, c, v in zip(rows, cols, vals, strict=True))
+    ints, got, lo, hi = _scan(body, 2)
+    assert np.array_equal(np.array(ints), np.column_stack([rows, cols]))
+    assert got == vals.tolist()
+    assert (lo, hi) == (min(rows.min(), cols.min()), max(rows.max(), cols.max()))
+    assert _scan(body + "1 2 x\n", 2) is None  # a fault in the second half
+
+
+def test_scan_is_taken_only_when_it_pays_and_is_switched_on(monkeypatch):
+    monkeypatch.delenv("FLEXROCKET_NO_JIT", raising=False)
+    kernel = records._kernel()
+    monkeypatch.setattr(records, "_compiled", None)  # not loaded yet: large bodies only
+    assert not records.available(records.MIN_BYTES - 1)
+    assert records.available(records.MIN_BYTES)
+    monkeypatch.setattr(records, "_compiled", kernel)  # loaded: the small tables too
+    assert records.available(records.SMALL_BYTES)
+    assert not records.available(records.SMALL_BYTES - 1)
+    monkeypatch.setenv("FLEXROCKET_NO_JIT", "1")
+    assert not records.available(records.MIN_BYTES)
+    assert records.scan_records(b"1 2 3.0\n" * (records.MIN_BYTES // 8 + 1), 2) is None
+
+
+# ----------------------------------------------------------------- the readers, scan forced on
+@pytest.fixture
+def scan_everything(monkeypatch):
+    """The compiled scan for any body (its threshold at zero), and a count of its reads."""
+    monkeypatch.setattr(records, "MIN_BYTES", 0)
+    monkeypatch.setattr(records, "SMALL_BYTES", 0)
+    taken = []
+    scan = records.scan_records
+
+    def counted(*a, **k):
+        out = scan(*a, **k)
+        taken.append(out is not None)
+        return out
+
+    monkeypatch.setattr(records, "scan_records", counted)
+    return taken
+
+
+def test_readers_with_the_scan_read_written_models_as_the_careful_parsers(
+        scan_everything, tmp_path, monkeypatch):
+    M, K, ids, x, dofs = beam_parts(12)
+    beam = FEModel(M=M, K=K, node_ids=ids, coords=x, dofs=dofs, groups={"body": ids})
+    cases = [(mmio.read, mmio.write(beam, tmp_path / "m")),
+             (abaqus.read, abaqus.write(beam, tmp_path / "a"))]
+    fast = [read(files) for read, files in cases]
+    # K, M, the DOF map and the node table of Matrix Market; K and M of Abaqus
+    assert sum(scan_everything) == 6
+    fast_paths_off(monkeypatch)
+    for (read, files), a in zip(cases, fast, strict=True):
+        assert_same_model(a, read(files))
+        assert_same_model(a, beam, rtol=0.0)
+
+
+@pytest.mark.parametrize("name", ["mm", "mtx", "dofs", "nodes"])
+def test_damaged_files_read_the_same_with_the_scan_and_the_careful_parser(
+        scan_everything, tmp_path, monkeypatch, name):
+    M, K, ids, x, dofs = beam_parts(12)
+    beam = FEModel(M=M, K=K, node_ids=ids, coords=x, dofs=dofs)
+    write, read = READERS[name]
+    src = write(beam, tmp_path)
+    rng = np.random.default_rng(sum(map(ord, name)) + 1)
+    mutants = []
+    for k, data in enumerate(_mutants(src.read_bytes(), rng, 40)):
+        p = tmp_path / f"mut{k}{src.suffix}"
+        p.write_bytes(data)
+        mutants.append(p)
+    fast = [_outcome(read, p) for p in mutants]
+    assert any(scan_everything)
+    fast_paths_off(monkeypatch)
+    slow = [_outcome(read, p) for p in mutants]
+    for p, a, b in zip(mutants, fast, slow, strict=True):
+        assert a == b, p.name
