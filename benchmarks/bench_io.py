@@ -17,9 +17,11 @@ generated model). Progress goes to stderr; the whole run takes about a minute on
 from __future__ import annotations
 
 import argparse
+import contextlib
 import cProfile
 import dataclasses
 import io
+import os
 import pstats
 import sys
 import tempfile
@@ -41,7 +43,7 @@ except ImportError:  # a checkout without an installed package: use its src/
 from flexrocket.errors import ModelError  # noqa: E402
 from flexrocket.fem import model as fem_model  # noqa: E402
 from flexrocket.fem.beam import BeamSection  # noqa: E402
-from flexrocket.fem.io import abaqus, ansys, nastran, native, op4  # noqa: E402
+from flexrocket.fem.io import abaqus, ansys, nastran, native, op4, records  # noqa: E402
 from flexrocket.fem.io import matrix_market as mmio  # noqa: E402
 from flexrocket.fem.mesher import mesh_beam_line  # noqa: E402
 from flexrocket.fem.model import FEModel  # noqa: E402
@@ -70,6 +72,21 @@ def best_of(fn: Callable[[], object], repeat: int) -> tuple[float, object]:
 
 def size_of(paths: Sequence[Path]) -> int:
     return sum(Path(p).stat().st_size for p in paths)
+
+
+@contextlib.contextmanager
+def numpy_paths():
+    """The readers without the compiled record scan (``FLEXROCKET_NO_JIT=1``, as without
+    numba)."""
+    saved = os.environ.get("FLEXROCKET_NO_JIT")
+    os.environ["FLEXROCKET_NO_JIT"] = "1"
+    try:
+        yield
+    finally:
+        if saved is None:
+            del os.environ["FLEXROCKET_NO_JIT"]
+        else:
+            os.environ["FLEXROCKET_NO_JIT"] = saved
 
 
 def check_time(model: FEModel, repeat: int) -> float:
@@ -267,9 +284,12 @@ def part2(repeat: int, profile: bool) -> None:
             size = size_of(files)
             log(f"[2] {fmt}: {size / MB:.1f} MB written in {t_w:.2f} s; read ...")
             t_r, back = best_of(lambda r=read, f=files: r(f), repeat)
-            log(f"[2] {fmt}: read in {t_r:.2f} s")
+            with numpy_paths():
+                t_np, back_np = best_of(lambda r=read, f=files: r(f), repeat)
+            log(f"[2] {fmt}: read in {t_r:.2f} s ({t_np:.2f} s on the NumPy paths)")
             rows.append((fmt, call, len(files), size, t_w, t_r, back.n_dof,
-                         round_trip_error(model, back), t_r - t_all))
+                         max(round_trip_error(model, back), round_trip_error(model, back_np)),
+                         t_r - t_all, t_np))
             if profile:
                 log(f"[2] {fmt}: profiling the read ...")
                 profiles.append((fmt, profile_top(lambda r=read, f=files: r(f))))
@@ -287,20 +307,25 @@ def part2(repeat: int, profile: bool) -> None:
           f"K/M nnz {model.K.nnz}/{model.M.nnz} ({mem / MB:.1f} MB as CSR), built in "
           f"{t_gen:.2f} s; best of {repeat}\n")
     head = (f"{'format':<16} {'calls':<29} {'files':>5} {'size MB':>8} {'write s':>8} "
-            f"{'MB/s':>6} {'read s':>7} {'MB/s':>6} {'CSR MB/s w/r':>12} {'read-checks s':>13} "
-            f"{'DOF':>7} {'max rel err':>11}")
+            f"{'MB/s':>6} {'read s':>7} {'MB/s':>6} {'NumPy s':>7} {'CSR MB/s w/r':>12} "
+            f"{'read-checks s':>13} {'DOF':>7} {'max rel err':>11}")
     print(head)
     print("-" * len(head))
-    for fmt, call, n_files, size, t_w, t_r, ndof, err, t_parse in rows:
-        record("io", f"read {fmt}, {ndof} DOF", t_r, file_mb_per_s=size / MB / t_r)
+    for fmt, call, n_files, size, t_w, t_r, ndof, err, t_parse, t_np in rows:
+        record("io", f"read {fmt}, {ndof} DOF", t_r, file_mb_per_s=size / MB / t_r,
+               numpy_paths_s=t_np)
         record("io", f"write {fmt}, {ndof} DOF", t_w, file_mb_per_s=size / MB / t_w)
         print(f"{fmt:<16} {call:<29} {n_files:5d} {size / MB:8.2f} {t_w:8.2f} "
-              f"{size / MB / t_w:6.1f} {t_r:7.2f} {size / MB / t_r:6.1f} "
+              f"{size / MB / t_w:6.1f} {t_r:7.2f} {size / MB / t_r:6.1f} {t_np:7.2f} "
               f"{f'{mem / MB / t_w:.0f}/{mem / MB / t_r:.0f}':>12} {t_parse:13.2f} {ndof:7d} "
               f"{err:11.1e}")
-    print("MB/s: file bytes per second; CSR MB/s: the model's in-memory K and M per second "
-          "(the same yardstick for every format); read-checks: read time less the "
-          "construction checks below; max rel err: K and M read back vs written, by DOF label.")
+    print("MB/s: file bytes per second; NumPy s: the read with FLEXROCKET_NO_JIT=1 (no "
+          "compiled record scan, as without numba); CSR MB/s: the model's in-memory K and M "
+          "per second (the same yardstick for every format); read-checks: read time less the "
+          "construction checks below; max rel err: K and M read back vs written, by DOF "
+          "label (both paths).")
+    print(f"compiled record scan: {'on' if records.available(records.MIN_BYTES) else 'off'} "
+          "(numba, the fast extra)")
     mm = next(r for r in rows if r[0] == "Matrix Market")
     mm_rate = mm[3] / MB / mm[5]
     print(f"\nSide by side with SciPy {__import__('scipy').__version__} (fast_matrix_market), "
@@ -309,14 +334,18 @@ def part2(repeat: int, profile: bool) -> None:
     record("io", "Matrix Market whole-model read vs scipy mmread", mm[5], vs_scipy=mm[5] / t_sr)
     record("io", "Matrix Market write vs scipy mmwrite", mm[4], vs_scipy=mm[4] / t_sw)
     print(f"  scipy.io.mmread  K + M   {t_sr:7.3f} s;  matrix_market.read (whole model, "
-          f"checks included) {mm[5]:.3f} s = {mm[5] / t_sr:.2f} × (aim ≤ 3 ×)")
+          f"checks included) {mm[5]:.3f} s = {mm[5] / t_sr:.2f} × (aim ≤ 3 ×); "
+          f"NumPy paths {mm[9]:.3f} s = {mm[9] / t_sr:.2f} ×")
     print(f"  scipy.io.mmwrite K + M   {t_sw:7.3f} s;  matrix_market.write (K, M, tables) "
           f"{mm[4]:.3f} s = {mm[4] / t_sw:.2f} × (aim ≤ 3 ×)")
-    print(f"  read MB/s against the Matrix Market path's {mm_rate:.1f} MB/s (aim ≥ 50 %):")
-    for fmt, _, _, size, _, t_r, *_ in rows:
+    mm_np_rate = mm[3] / MB / mm[9]
+    print(f"  read MB/s against the Matrix Market path's {mm_rate:.1f} MB/s (aim ≥ 50 %; "
+          f"NumPy paths: against its {mm_np_rate:.1f} MB/s):")
+    for fmt, _, _, size, _, t_r, *_, t_np in rows:
         if fmt in ("ANSYS HBMAT+CDB", "Nastran DMIG+BDF", "Abaqus inp+mtx"):
-            rate = size / MB / t_r
-            print(f"    {fmt:<18} {rate:6.1f} MB/s = {100 * rate / mm_rate:5.0f} %")
+            rate, np_rate = size / MB / t_r, size / MB / t_np
+            print(f"    {fmt:<18} {rate:6.1f} MB/s = {100 * rate / mm_rate:5.0f} %;  NumPy "
+                  f"paths {np_rate:6.1f} MB/s = {100 * np_rate / mm_np_rate:5.0f} %")
     print(f"\nFEModel construction checks on the {model.n_dof}-DOF model (run once per read):")
     for name, t in checks.items():
         print(f"  {name:<22} {t:7.3f} s")

@@ -108,3 +108,34 @@ def test_one_triangle_in_file_order_after_relabelling(beam):
     bad = MatrixTriplets(dofs[full.row[keep]], dofs[full.col[keep]], full.data[keep])
     with pytest.raises(ModelError, match="appear in both triangles"):
         build_model(M=tm, K=bad, node_ids=ids, coords=x)
+
+
+def test_only_untouched_mirrored_matrices_skip_the_symmetry_check(tmp_path):
+    # `mirrored` marks its result symmetric by construction; build_model uses the mark once,
+    # for the model it constructs. A marked matrix changed in place afterwards, or handed to
+    # FEModel directly, or a model rebuilt from its own matrices, is checked as any other.
+    import dataclasses
+
+    from flexrocket.fem import model as fem_model
+    from flexrocket.fem.io import matrix_market as mmio
+    from flexrocket.fem.io.common import mirrored
+    from flexrocket.fem.model import FEModel
+
+    M, K, ids, x, dofs = beam_parts(4)
+    files = mmio.write(FEModel(M=M, K=K, node_ids=ids, coords=x, dofs=dofs), tmp_path / "b")
+    read = mmio.read(files)
+    assert not hasattr(read.K, "_flexrocket_mirrored")  # used up by build_model
+    bad = read.K.copy()
+    bad.data[np.flatnonzero(bad.indices != np.repeat(np.arange(bad.shape[0]),
+                                                     np.diff(bad.indptr)))[0]] *= 2.0
+    with pytest.raises(ModelError, match="K is not symmetric"):
+        dataclasses.replace(read, K=bad)
+    marked = mirrored(sp.tril(bad).tocsr())
+    marked.data[np.flatnonzero(marked.indices != np.repeat(np.arange(marked.shape[0]),
+                                                           np.diff(marked.indptr)))[0]] *= 3.0
+    with pytest.raises(ModelError, match="K is not symmetric"):
+        FEModel(M=read.M, K=marked, node_ids=read.node_ids, coords=read.coords,
+                dofs=read.dofs)
+    with fem_model.symmetric_by_construction(read.K):  # trusts those arrays, not others
+        with pytest.raises(ModelError, match="K is not symmetric"):
+            dataclasses.replace(read, K=bad)

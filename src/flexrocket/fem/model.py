@@ -15,7 +15,9 @@ admits.
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
+from contextvars import ContextVar
 from dataclasses import dataclass, field
 from functools import cached_property
 from typing import TYPE_CHECKING
@@ -55,22 +57,20 @@ def rigid_body_fields(
     ``coords`` is (n_nodes, 3); ``node_index`` (n_dof,) indexes rows of ``coords``;
     ``components`` (n_dof,) holds 1..6.
     """
-    x = coords[node_index]
     comp = np.asarray(components) - 1
-    n = comp.size
-    rf = np.zeros((n, 6))
-    trans = comp < 3
-    rows = np.nonzero(trans)[0]
-    c = comp[trans]
+    rf = np.zeros((comp.size, 6))
+    rows = np.flatnonzero(comp < 3)
+    c = comp[rows]
+    x = coords[np.asarray(node_index)[rows]]
+    k = np.arange(rows.size)
     rf[rows, c] = 1.0
-    # (e_a × x)_c at each translation DOF's node: e_x × x = (0, −z, y), e_y × x = (z, 0, −x),
-    # e_z × x = (−y, x, 0).
-    X, Y, Z = x[rows, 0], x[rows, 1], x[rows, 2]
-    zero = np.zeros_like(X)
-    for a, parts in enumerate(((zero, -Z, Y), (Z, zero, -X), (-Y, X, zero))):
-        rf[rows, 3 + a] = np.choose(c, parts)
-    rot_rows = np.nonzero(~trans)[0]
-    rf[rot_rows, 3 + comp[~trans] - 3] = 1.0
+    # (e_a × x)_c at each translation DOF's node (e_x × x = (0, −z, y), e_y × x = (z, 0, −x),
+    # e_z × x = (−y, x, 0)): +x_{c+2} for a = c+1 and −x_{c+1} for a = c+2 (indices mod 3),
+    # zero for a = c.
+    rf[rows, 3 + (c + 1) % 3] = x[k, (c + 2) % 3]
+    rf[rows, 3 + (c + 2) % 3] = -x[k, (c + 1) % 3]
+    rot_rows = np.flatnonzero(comp >= 3)
+    rf[rot_rows, comp[rot_rows]] = 1.0
     return rf
 
 
@@ -130,7 +130,8 @@ class FEModel:
     Attributes
     ----------
     M, K
-        (n_dof × n_dof) symmetric CSR matrices.
+        (n_dof × n_dof) symmetric CSR matrices (float64 CSR ones are kept as given, not
+        copied, as the arrays are).
     node_ids
         (n_nodes,) integer node ids.
     coords
@@ -162,10 +163,8 @@ class FEModel:
     elements: ElementData | None = None
 
     def __post_init__(self) -> None:
-        M = sp.csr_matrix(self.M, dtype=float)
-        K = sp.csr_matrix(self.K, dtype=float)
-        object.__setattr__(self, "M", M)
-        object.__setattr__(self, "K", K)
+        object.__setattr__(self, "M", _as_csr(self.M))
+        object.__setattr__(self, "K", _as_csr(self.K))
         object.__setattr__(self, "node_ids", np.asarray(self.node_ids, dtype=np.int64))
         object.__setattr__(self, "coords", np.asarray(self.coords, dtype=float))
         object.__setattr__(self, "dofs", np.asarray(self.dofs, dtype=np.int64).reshape(-1, 2))
@@ -403,6 +402,14 @@ def _check_tables(model: FEModel) -> None:
             raise ModelError(f"group {g!r} names unknown nodes {unknown[:5].tolist()}")
 
 
+def _as_csr(A) -> sp.csr_matrix:
+    """``A`` as a float64 CSR matrix: itself when it is one (not copied, as ``np.asarray``
+    keeps an array), else converted."""
+    if isinstance(A, sp.csr_matrix) and A.dtype == np.float64:
+        return A
+    return sp.csr_matrix(A, dtype=float)
+
+
 def _check_matrices(model: FEModel) -> None:
     for name, mat in (("M", model.M), ("K", model.K)):
         # The extremes say both: max and min propagate a NaN, and an inf is one of them.
@@ -410,7 +417,7 @@ def _check_matrices(model: FEModel) -> None:
         if not (np.isfinite(hi) and np.isfinite(lo)):
             raise ModelError(f"{name} has non-finite entries")
         scale = max(hi, -lo)
-        if _exactly_symmetric(mat):
+        if _built_symmetric(mat) or _exactly_symmetric(mat):
             continue
         asym = (mat - mat.T).tocoo()
         if asym.nnz:
@@ -437,6 +444,30 @@ def _check_matrices(model: FEModel) -> None:
     if neg.size:
         i = int(neg[0])
         raise ModelError(f"K has a negative diagonal at {_lab(model, i)}: {dk[i]:.3e}")
+
+
+# The arrays (data, indices, indptr) of the matrices a reader built symmetric entry for entry
+# (`symmetric_by_construction`), while it constructs its model.
+_BUILT_SYMMETRIC: ContextVar[tuple[tuple[np.ndarray, ...], ...]] = ContextVar(
+    "flexrocket_built_symmetric", default=())
+
+
+@contextmanager
+def symmetric_by_construction(*matrices: sp.csr_matrix) -> Iterator[None]:
+    """Within the block, the models constructed take ``matrices`` (CSR, by their very arrays)
+    as symmetric without the check's transpose: for a reader whose matrices `mirrored` built
+    from one triangle (exact and symmetric entry for entry by construction) and that nothing
+    has touched since. Any other matrix, or these once changed into new arrays, is checked."""
+    token = _BUILT_SYMMETRIC.set(tuple((m.data, m.indices, m.indptr) for m in matrices))
+    try:
+        yield
+    finally:
+        _BUILT_SYMMETRIC.reset(token)
+
+
+def _built_symmetric(A: sp.csr_matrix) -> bool:
+    return any(A.data is d and A.indices is i and A.indptr is p
+               for d, i, p in _BUILT_SYMMETRIC.get())
 
 
 def _exactly_symmetric(A: sp.csr_matrix) -> bool:
@@ -515,14 +546,14 @@ def _check_rigid_residual(model: FEModel) -> None:
         rf = rf @ basis
     K = model.K
     resid = K @ rf
-    rf_abs = np.abs(rf)
-    k_max = float(np.abs(K.data).max()) if K.nnz else 0.0
+    k_max = max(float(K.data.max()), -float(K.data.min())) if K.nnz else 0.0
     # Every row's denominator below is at least the last floor term: residuals within the
     # tolerance of it pass whatever their row scale (a sound model, round-off only), and
     # the |K|·|R| product is needed only when some are not.
-    sure = RIGID_RESIDUAL_RTOL * 1e-4 * k_max * rf_abs.max(axis=0)
-    if np.all(np.abs(resid) <= sure):
+    sure = RIGID_RESIDUAL_RTOL * 1e-4 * k_max * np.maximum(rf.max(axis=0), -rf.min(axis=0))
+    if np.all((resid <= sure) & (resid >= -sure)):
         return
+    rf_abs = np.abs(rf)
     K_abs = sp.csr_matrix((np.abs(K.data), K.indices, K.indptr), shape=K.shape)  # shares K's index
     scale = K_abs @ rf_abs
     # Rows whose scale is itself round-off (a DOF the motion barely reaches, or a motion that

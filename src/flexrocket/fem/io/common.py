@@ -31,7 +31,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ...errors import ModelError
-from ..model import FEModel, condense_massless
+from ..model import FEModel, condense_massless, symmetric_by_construction
 from . import records
 from .numbers import DIGITS, parse_real_lines, read_reals
 
@@ -173,7 +173,9 @@ def mirrored(T: sp.csr_matrix) -> sp.csr_matrix:
     the result is symmetric entry for entry. Sparse sums of sorted rows: about a third of
     the time of one COO → CSR conversion of the mirrored entries, which sorts every row."""
     off = T - sp.diags(T.diagonal(), format="csr")
-    return (T + off.T).tocsr()
+    A = (T + off.T).tocsr()
+    A._flexrocket_mirrored = True  # (for `build_model`: see `symmetric_by_construction`)
+    return A
 
 
 def _aligned(mats: Sequence[LabelledMatrix]) -> tuple[np.ndarray, list[sp.csr_matrix]]:
@@ -368,10 +370,14 @@ def build_model(
         used |= np.isin(node_ids, np.asarray(meta.get("constrained_dofs", np.zeros((0, 2))))[:, 0])
     grp = {k: np.intersect1d(np.asarray(v, dtype=np.int64), node_ids[used])
            for k, v in (groups or {}).items()}
-    model = FEModel(
-        M=Mm, K=Km, node_ids=node_ids[used], coords=xyz[used], dofs=dofs, groups=grp,
-        element_kinds=dict(element_kinds or {}), metadata=meta,
-    )
+    # Matrices that `mirrored` built and nothing changed since are symmetric by
+    # construction; the mark is used once, here.
+    built = [m for m in (Mm, Km) if m.__dict__.pop("_flexrocket_mirrored", False)]
+    with symmetric_by_construction(*built):
+        model = FEModel(
+            M=Mm, K=Km, node_ids=node_ids[used], coords=xyz[used], dofs=dofs, groups=grp,
+            element_kinds=dict(element_kinds or {}), metadata=meta,
+        )
     check_units_sane(model, us, source)
     return model
 

@@ -318,6 +318,12 @@ def _dmig_matrices(heads: dict, source: str) -> dict[str, DMIGMatrix]:
 def _check_duplicates(name, rows, cols, lines, source) -> None:
     if rows.shape[0] < 2:
         return
+    # Entries column by column with rows ascending (as Nastran and our writer punch them)
+    # cannot repeat: one pass over the label keys' steps, no hash.
+    col_step = np.diff(cols[:, 0] * 8 + cols[:, 1])
+    row_step = np.diff(rows[:, 0] * 8 + rows[:, 1])
+    if np.all((col_step > 0) | ((col_step == 0) & (row_step > 0))):
+        return
     # One integer key per (row, column) label pair: unique by hash, no sort, when all fit.
     lo = min(int(rows[:, 0].min()), int(cols[:, 0].min()))
     span = max(int(rows[:, 0].max()), int(cols[:, 0].max())) - lo + 1
