@@ -12,7 +12,7 @@ import re
 import numpy as np
 import pytest
 
-from flexrocket.fem.io import abaqus, records
+from flexrocket.fem.io import abaqus, ansys, nastran, records
 from flexrocket.fem.io import matrix_market as mmio
 from flexrocket.fem.io.numbers import parse_real_lines
 from flexrocket.fem.model import FEModel
@@ -155,6 +155,58 @@ def test_scan_halves_meet_at_a_line_end():
     assert _scan(body + "1 2 x\n", 2) is None  # a fault in the second half
 
 
+# Fixed fields: an unsigned integer, one that may be blank and a Fortran real, 16 columns
+# each from column 8 (a DMIG entry line); a line may stop short of its last fields.
+GARBAGE = st.one_of(st.just(""), st.just("+1"), st.text(alphabet="0123456789 .+-eEdD",
+                                                         max_size=6))
+
+
+def _mostly(valid, one_in: int = 10):
+    """``valid`` but one time in ``one_in`` a garbage field."""
+    return st.integers(1, one_in).flatmap(lambda k: GARBAGE if k == 1 else valid)
+
+
+GI_TEXT = _mostly(st.integers(0, 10**8).map(str))
+CI_TEXT = _mostly(st.one_of(st.integers(0, 6).map(str), st.just("")))
+A_TEXT = _mostly(st.one_of(st.floats(allow_nan=False, allow_infinity=False).map(
+    lambda v: f"{v:.8E}".replace("E", "D")), st.floats(-1e6, 1e6).map(lambda v: f"{v:.6f}")))
+LAYOUT = ((8, 16, records.UNSIGNED), (24, 16, records.UNSIGNED_OR_BLANK),
+          (40, 16, records.REAL))
+
+
+def _field_oracle(line: str):
+    padded = line.ljust(56)
+    gi, ci, a = (padded[o:o + w].strip(" ") for o, w, _ in LAYOUT)
+    if not re.fullmatch(r"\d{1,18}", gi) or not re.fullmatch(r"(\d{1,18})?", ci) or \
+            not re.fullmatch(REAL_D, a):
+        return None
+    return int(gi), int(ci or 0), float(re.sub("[dD]", "E", a))
+
+
+@hypothesis.settings(max_examples=800, deadline=None, derandomize=True)
+@hypothesis.given(st.lists(st.tuples(GI_TEXT, CI_TEXT, A_TEXT,
+                                     st.sampled_from([">", ">", "<", "^"]),
+                                     st.sampled_from([56, 56, 56, 60, 72, 50])),
+                           min_size=1, max_size=3))
+def test_fixed_field_scan_reads_what_slicing_and_python_read_or_refuses(lines):
+    text = [("*".ljust(8) + "".join(f"{{:{j}16}}".format(t) for t in (gi, ci, a)))[:cut]
+            for gi, ci, a, j, cut in lines]
+    raw = "\n".join(text).encode("latin-1") + b"\n"
+    starts = np.cumsum([0] + [len(t) + 1 for t in text[:-1]])
+    want = [_field_oracle(t) for t in text]
+    got = records.scan_fields(raw, starts, np.array([len(t) for t in text]), LAYOUT,
+                              fortran_d=True, force=True)
+    hypothesis.event("read" if None not in want else "refused")
+    if None in want or not all(np.isfinite([w[2] for w in want])):
+        # refused, or (an overflow to inf) refused by the value parser
+        assert got is None or parse_real_lines(got[1], len(text)) is None, text
+        return
+    assert got is not None, text
+    ints, reals = got
+    assert ints.tolist() == [[w[0], w[1]] for w in want], text
+    assert parse_real_lines(reals, len(text)).tolist() == [w[2] for w in want], text
+
+
 def test_scan_is_taken_only_when_it_pays_and_is_switched_on(monkeypatch):
     monkeypatch.delenv("FLEXROCKET_NO_JIT", raising=False)
     kernel = records._kernel()
@@ -172,18 +224,21 @@ def test_scan_is_taken_only_when_it_pays_and_is_switched_on(monkeypatch):
 # ----------------------------------------------------------------- the readers, scan forced on
 @pytest.fixture
 def scan_everything(monkeypatch):
-    """The compiled scan for any body (its threshold at zero), and a count of its reads."""
+    """The compiled scans for any body (their threshold at zero), and a count of the reads
+    they took, by scan."""
     monkeypatch.setattr(records, "MIN_BYTES", 0)
     monkeypatch.setattr(records, "SMALL_BYTES", 0)
-    taken = []
-    scan = records.scan_records
+    taken: list[str] = []
+    for name in ("scan_records", "scan_fields"):
+        scan = getattr(records, name)
 
-    def counted(*a, **k):
-        out = scan(*a, **k)
-        taken.append(out is not None)
-        return out
+        def counted(*a, _scan=scan, _name=name, **k):
+            out = _scan(*a, **k)
+            if out is not None:
+                taken.append(_name)
+            return out
 
-    monkeypatch.setattr(records, "scan_records", counted)
+        monkeypatch.setattr(records, name, counted)
     return taken
 
 
@@ -191,18 +246,29 @@ def test_readers_with_the_scan_read_written_models_as_the_careful_parsers(
         scan_everything, tmp_path, monkeypatch):
     M, K, ids, x, dofs = beam_parts(12)
     beam = FEModel(M=M, K=K, node_ids=ids, coords=x, dofs=dofs, groups={"body": ids})
-    cases = [(mmio.read, mmio.write(beam, tmp_path / "m")),
-             (abaqus.read, abaqus.write(beam, tmp_path / "a"))]
-    fast = [read(files) for read, files in cases]
-    # K, M, the DOF map and the node table of Matrix Market; K and M of Abaqus
-    assert sum(scan_everything) == 6
+    cases = {"mm": (mmio.read, mmio.write(beam, tmp_path / "m")),
+             "abaqus": (abaqus.read, abaqus.write(beam, tmp_path / "a")),
+             "hbmat": (ansys.read, ansys.write(beam, tmp_path / "h")),
+             "dmig": (nastran.read, nastran.write(beam, tmp_path / "n.pch"))}
+    fast, scans = {}, {}
+    for fmt, (read, files) in cases.items():
+        scan_everything.clear()
+        fast[fmt] = read(files)
+        scans[fmt] = sorted(scan_everything)
+    # Matrix Market: K, M, the DOF map and the node table; Abaqus: K and M; HBMAT: each
+    # matrix's pointers, indices and values, the mapping and the CDB's NBLOCK; DMIG: the
+    # entry fields of the punch, and the GRID cards' fields of the deck.
+    assert scans == {"mm": ["scan_records"] * 4, "abaqus": ["scan_records"] * 2,
+                     "hbmat": ["scan_records"] * 8,
+                     "dmig": ["scan_fields"] + ["scan_records"] * 3}, scans
     fast_paths_off(monkeypatch)
-    for (read, files), a in zip(cases, fast, strict=True):
-        assert_same_model(a, read(files))
-        assert_same_model(a, beam, rtol=0.0)
+    for fmt, (read, files) in cases.items():
+        assert_same_model(fast[fmt], read(files))
+        # (DMIG: 16-column reals, 11–12 significant digits)
+        assert_same_model(fast[fmt], beam, rtol=0.0 if fmt != "dmig" else 1e-11)
 
 
-@pytest.mark.parametrize("name", ["mm", "mtx", "dofs", "nodes"])
+@pytest.mark.parametrize("name", list(READERS))
 def test_damaged_files_read_the_same_with_the_scan_and_the_careful_parser(
         scan_everything, tmp_path, monkeypatch, name):
     M, K, ids, x, dofs = beam_parts(12)

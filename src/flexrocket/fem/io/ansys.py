@@ -64,6 +64,7 @@ from .common import (
     numeric_table,
     read_node_table,
     read_text,
+    records_table,
 )
 from .numbers import read_reals, read_unsigned
 
@@ -521,10 +522,14 @@ def _hbmat_mapping_fast(path: Path) -> np.ndarray | None:
     for name, code in (("ROTX", "4"), ("ROTY", "5"), ("ROTZ", "6"), ("UX", "1"), ("UY", "2"),
                        ("UZ", "3")):
         body = body.replace(name, code)  # any other word stays, and the C reader refuses it
-    arr = numeric_table(body, 3, None)
-    if arr is None or not np.all(arr == np.round(arr)):
-        return None
-    out = arr.astype(np.int64)
+    scanned = records_table(body, 3, 0, None)
+    if scanned is not None:
+        out = scanned[0]
+    else:
+        arr = numeric_table(body, 3, None)
+        if arr is None or not np.all(arr == np.round(arr)):
+            return None
+        out = arr.astype(np.int64)
     if not np.array_equal(out[:, 0], np.arange(1, out.shape[0] + 1)) or \
             not all_distinct(out[:, 1] * 8 + out[:, 2]):
         return None
@@ -732,9 +737,10 @@ def read_cdb(path: str | Path) -> CdbData:
     """
     path = Path(path)
     lines = _read_lines(path)
-    ids: list[int] = []
-    xyz: list[list[float]] = []
-    ang: list[list[float]] = []
+    # The nodes in chunks (an NBLOCK's arrays, an N command's row), joined at the end.
+    ids: list[np.ndarray] = []
+    xyz: list[np.ndarray] = []
+    ang: list[np.ndarray] = []
     groups: dict[str, np.ndarray] = {}
     ecomps: dict[str, np.ndarray] = {}
     mats: dict[int, dict[str, dict[int, float]]] = {}
@@ -776,22 +782,22 @@ def read_cdb(path: str | Path) -> CdbData:
             if len(f) >= 2 and f[1]:
                 vals = [_cdb_float(path, k, f[j] if j < len(f) else "", nm)
                         for j, nm in zip(range(2, 8), _NB_REALS, strict=True)]
-                ids.append(_cdb_int(path, k, f[1], "node number"))
-                xyz.append(vals[:3])
-                ang.append(vals[3:])
+                ids.append(np.array([_cdb_int(path, k, f[1], "node number")], dtype=np.int64))
+                xyz.append(np.array([vals[:3]], dtype=float))
+                ang.append(np.array([vals[3:]], dtype=float))
         i += 1
-    if not ids:
+    node_ids = np.concatenate(ids) if ids else np.zeros(0, dtype=np.int64)
+    if not node_ids.size:
         raise _fail(path, None, "no nodes (no NBLOCK or N commands)")
-    node_ids = np.asarray(ids, dtype=np.int64)
     uniq, counts = np.unique(node_ids, return_counts=True)
     if np.any(counts > 1):
         raise _fail(path, None, f"node {int(uniq[counts > 1][0])} is defined twice")
-    angles = np.asarray(ang, dtype=float)
+    angles = np.concatenate(ang)
     rotated = np.nonzero(np.any(angles != 0.0, axis=1))[0]
     frames = {int(node_ids[r]): nodal_frame(*angles[r]) for r in rotated}
     materials = {m: {p: (v[min(v)] if len(v) == 1 else [v[s] for s in sorted(v)])
                      for p, v in props.items()} for m, props in mats.items()}
-    return CdbData(path=path, node_ids=node_ids, coords=np.asarray(xyz, dtype=float),
+    return CdbData(path=path, node_ids=node_ids, coords=np.concatenate(xyz),
                    angles=angles, groups=groups, element_components=ecomps,
                    materials=materials, element_types=etypes, elements=elements, units=units,
                    title=title, frames=frames)
@@ -816,22 +822,29 @@ def _nblock_fast(lines: list[str], first: int, n_int: int, n_real: int):
     separated numbers, every record with all of its fields or all but the three angles, by
     NumPy's C reader; None for anything else (blank lines, fields run together, a missing
     coordinate: the record-by-record parse reads those)."""
-    end = next((j for j in range(first, len(lines)) if _is_terminator(lines[j])), None)
+    # (a terminator, ``-1`` or ``N,R5.3,LOC,-1``, starts with "-" or "N" after its blanks)
+    end = next((j for j in range(first, len(lines))
+                if lines[j].lstrip()[:1] in ("-", "N", "n") and _is_terminator(lines[j])), None)
     if end is None or end == first:
         return None
     text = "\n".join(lines[first:end])
-    for ncols in dict.fromkeys((n_int + n_real, n_int + 3)):
-        arr = numeric_table(text, ncols, None)
+    for n_r in dict.fromkeys((n_real, 3)):
+        scanned = records_table(text, n_int, n_r, None)
+        if scanned is not None:
+            ids, vals = scanned[0][:, 0], scanned[1]
+            break
+        arr = numeric_table(text, n_int + n_r, None)
         if arr is not None:
+            ints = arr[:, :n_int]
+            if not np.all(ints == np.round(ints)):
+                return None
+            ids, vals = ints[:, 0].astype(np.int64), arr[:, n_int:]
             break
     else:
         return None
-    ints = arr[:, :n_int]
-    if not np.all(ints == np.round(ints)):
-        return None
-    reals = np.zeros((arr.shape[0], 6))
-    reals[:, :arr.shape[1] - n_int] = arr[:, n_int:n_int + 6]
-    return ints[:, 0].astype(np.int64), reals[:, :3], reals[:, 3:6], end
+    reals = np.zeros((ids.size, 6))
+    reals[:, :min(vals.shape[1], 6)] = vals[:, :6]
+    return ids, reals[:, :3], reals[:, 3:6], end
 
 
 def _nblock(path, lines, i, ids, xyz, ang) -> int:
@@ -849,12 +862,15 @@ def _nblock(path, lines, i, ids, xyz, ang) -> int:
     fast = _nblock_fast(lines, i + 2, n_int, n_real)
     if fast is not None and (ndsel is None or fast[0].size == ndsel):
         f_ids, f_xyz, f_ang, end = fast
-        ids.extend(f_ids.tolist())
-        xyz.extend(f_xyz.tolist())
-        ang.extend(f_ang.tolist())
+        ids.append(f_ids)
+        xyz.append(f_xyz)
+        ang.append(f_ang)
         return end + 1
     j = i + 2
     count = 0
+    b_ids: list[int] = []
+    b_xyz: list[list[float]] = []
+    b_ang: list[list[float]] = []
     while True:
         if j >= len(lines):
             raise _fail(path, j, f"NBLOCK of line {k0} ends at the end of the file without its "
@@ -870,14 +886,17 @@ def _nblock(path, lines, i, ids, xyz, ang) -> int:
             raise _fail(path, j + 1, "node number is missing")
         reals = [0.0 if v is None else float(v) for v in vals[n_int:]]
         reals += [0.0] * (6 - len(reals))
-        ids.append(int(vals[0]))
-        xyz.append(reals[:3])
-        ang.append(reals[3:6])
+        b_ids.append(int(vals[0]))
+        b_xyz.append(reals[:3])
+        b_ang.append(reals[3:6])
         count += 1
         j += 1
     if ndsel is not None and count != ndsel:
         raise _fail(path, j + 1, f"NBLOCK of line {k0} declares {ndsel} nodes (NDSEL) but holds "
                     f"{count}")
+    ids.append(np.array(b_ids, dtype=np.int64))
+    xyz.append(np.array(b_xyz, dtype=float).reshape(-1, 3))
+    ang.append(np.array(b_ang, dtype=float).reshape(-1, 3))
     return j + 1
 
 

@@ -50,7 +50,7 @@ import scipy.sparse as sp
 from ...atomic import atomic_path
 from ...errors import ModelError
 from ..model import FEModel
-from . import op4
+from . import op4, records
 from .columns import TextLines
 from .common import MatrixTriplets, all_distinct
 from .nastran_bulk import (
@@ -74,7 +74,7 @@ from .nastran_bulk import (
     sniff,
     write_bdf,
 )
-from .numbers import field_lines, read_reals, unsigned_fields
+from .numbers import field_lines, parse_real_lines, read_reals, unsigned_fields
 
 FORMATS = ("nastran-dmig", "nastran-bdf", "nastran-f06")
 
@@ -390,11 +390,36 @@ def read_dmig(path: str | Path, names: Sequence[str] | None = None) -> dict[str,
     return mats
 
 
+# GI, CI and A of a large-field entry line: (first column, width, kind).
+_ENTRY_LAYOUT = ((8, 16, records.UNSIGNED), (24, 16, records.UNSIGNED_OR_BLANK),
+                 (40, 16, records.REAL))
+
+
+def _entry_fields(raw: bytes, punch: TextLines, ent: np.ndarray):
+    """(GI, CI, A) of the large-field entry lines ``ent``: by the compiled field scan for a
+    large punch, else by one gather of their 48 columns; None for a field that is not a
+    number."""
+    scanned = records.scan_fields(raw, punch.start[ent], punch.length[ent], _ENTRY_LAYOUT,
+                                  fortran_d=True)
+    if scanned is not None:
+        ints, text = scanned
+        av = parse_real_lines(text, ent.size)
+        return None if av is None else (ints[:, 0], ints[:, 1], av)
+    gi_ci_a = punch.field(ent, 8, 48).view("S16").reshape(ent.size, 3)  # one gather
+    gi = unsigned_fields(gi_ci_a[:, 0])
+    if gi is None:
+        return None
+    try:
+        return gi, _component_field(gi_ci_a[:, 1]), _fortran_reals(gi_ci_a[:, 2])
+    except ValueError:
+        return None
+
+
 def _fortran_reals(fields: np.ndarray) -> np.ndarray:
     """Floats of fixed-width byte fields (a 1-D ``S<w>`` array) with ``E``, ``D`` or ``d`` exponents
     (`numbers.read_reals`; ValueError for anything else, e.g. Nastran's ``1.5+3``, or a
     blank field)."""
-    vals = read_reals(field_lines(fields), fields.shape[0], fortran_d=True)
+    vals = read_reals(field_lines(fields), fields.shape[0], fortran_d=True, one_a_line=True)
     if vals is None:
         raise ValueError("not plainly numbers")
     return vals
@@ -534,15 +559,10 @@ def _dmig_fast(path: Path, names: set[str] | None) -> dict[str, DMIGMatrix] | No
     ent, ent_card = rows_i[entry], card[entry]
     # GI, CI and A of every entry line; B (field 4) only from the lines long enough to
     # hold one.
-    gi_ci_a = punch.field(ent, 8, 48).view("S16").reshape(ent.size, 3)  # one gather
-    gi = unsigned_fields(gi_ci_a[:, 0])
-    if gi is None:
+    entries = _entry_fields(raw, punch, ent)
+    if entries is None:
         return None
-    try:
-        ci = _component_field(gi_ci_a[:, 1])
-        av = _fortran_reals(gi_ci_a[:, 2])
-    except ValueError:
-        return None
+    gi, ci, av = entries
     if np.any((ci < 0) | (ci > 6)) or not np.all(np.isfinite(av)):
         return None
     has_b = np.flatnonzero(length[ent] > 56)

@@ -101,7 +101,8 @@ _TO_LINES = bytes.maketrans(b" \t\r", b"\n\n\n")
 _TO_LINES_D = bytes.maketrans(b" \t\rDd", b"\n\n\nEE")
 
 
-def read_reals(text: bytes, count: int, *, fortran_d: bool = False) -> np.ndarray | None:
+def read_reals(text: bytes, count: int, *, fortran_d: bool = False,
+               one_a_line: bool = False) -> np.ndarray | None:
     """Exactly ``count`` floats from the white-space separated numbers of ``text`` (``D``/``d``
     exponents too when ``fortran_d``), correctly rounded; None when a token is not plainly a
     number, the count differs, a value is not finite or SciPy has no fast_matrix_market.
@@ -109,12 +110,13 @@ def read_reals(text: bytes, count: int, *, fortran_d: bool = False) -> np.ndarra
     The tokens go to fast_matrix_market as a one-column ``array`` body, one token per line
     (it reads only the first token of a line; blank lines it skips). A large text is proved
     by the compiled scan (`records`), token by token in full; any other by its skeleton.
+    ``one_a_line``: the text is already one token a line, blanks around it (`field_lines`).
     """
     if count <= 0:
         return None
     if records.available(len(text)):
-        lines = text.translate(_TO_LINES_D if fortran_d else _TO_LINES)
-        recs = records.scan_records(lines, 0, blank_lines=True)
+        lines = text if one_a_line else text.translate(_TO_LINES_D if fortran_d else _TO_LINES)
+        recs = records.scan_records(lines, 0, blank_lines=True, fortran_d=fortran_d)
         return parse_real_lines(recs.reals, count) if recs and recs.n == count else None
     skeleton = text.translate(None, DIGITS)
     allowed = _NUMBER_BYTES + b"Dd" if fortran_d else _NUMBER_BYTES
@@ -161,7 +163,11 @@ def _last_token_reads(lines: bytes, value: float) -> bool:
 def read_unsigned(text: bytes, count: int) -> np.ndarray | None:
     """Exactly ``count`` integers (int64) from white-space separated unsigned decimal tokens
     (indices, labels), by NumPy's integer parser, which refuses a token it cannot read to its
-    end; None for any other byte, another count or an overflow."""
+    end; None for any other byte, another count or an overflow. A large text goes through
+    the compiled scan (`records`), one token a line."""
+    if records.available(len(text)):
+        recs = records.scan_records(text.translate(_TO_LINES), 1, 0, blank_lines=True)
+        return recs.ints[:, 0] if recs is not None and recs.n == count else None
     if text.translate(None, DIGITS + b" \n\t\r"):
         return None
     try:

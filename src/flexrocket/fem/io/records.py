@@ -39,6 +39,51 @@ _SPACE, _TAB, _CR, _LF, _COMMA = 32, 9, 13, 10, 44
 _PLUS, _MINUS, _POINT = 43, 45, 46
 
 
+def _real_token(u: np.ndarray, i: int, stop: int, fortran_d: bool, reals: np.ndarray,
+                out: int) -> int:
+    """The end of the real token at ``u[i]`` (before ``stop``), or −1 if none starts there:
+    sign? (digits (. digits?)? | . digits) (exponent sign? digits)?, exponent letters
+    ``e E`` (and ``d D`` when ``fortran_d``). With ``out`` ≥ 0 the token is copied to
+    ``reals[out:]`` with a line end after it: a leading ``+`` dropped (fast_float refuses
+    it), the exponent letter as ``E``."""
+    if i < stop and u[i] == _PLUS:  # one sign at most
+        i += 1
+        s = i
+    else:
+        s = i
+        if i < stop and u[i] == _MINUS:
+            i += 1
+    digits = 0
+    while i < stop and 48 <= u[i] <= 57:
+        i += 1
+        digits += 1
+    if i < stop and u[i] == _POINT:
+        i += 1
+        while i < stop and 48 <= u[i] <= 57:
+            i += 1
+            digits += 1
+    if digits == 0:
+        return -1
+    mantissa_end = i
+    if i < stop and (u[i] == 101 or u[i] == 69 or (fortran_d and (u[i] == 100 or u[i] == 68))):
+        i += 1
+        if i < stop and (u[i] == _PLUS or u[i] == _MINUS):
+            i += 1
+        e = i
+        while i < stop and 48 <= u[i] <= 57:
+            i += 1
+        if i == e:
+            return -1
+    if out >= 0:
+        for k in range(s, i):
+            reals[out] = u[k]
+            out += 1
+        if i > mantissa_end:
+            reals[out + mantissa_end - i] = 69
+        reals[out] = _LF
+    return i
+
+
 def _scan(u: np.ndarray, start: int, stop: int, n_int: int, n_real: int, comma: bool,
           blank_lines: bool, fortran_d: bool, extract: bool, ints: np.ndarray,
           reals: np.ndarray) -> tuple[int, int, int, int, int]:
@@ -92,43 +137,12 @@ def _scan(u: np.ndarray, start: int, stop: int, n_int: int, n_real: int, comma: 
                 lo = min(lo, v)
                 hi = max(hi, v)
                 continue
-            # A real: sign? (digits (. digits?)? | . digits) (exponent sign? digits)?
-            if i < stop and u[i] == _PLUS:
-                i += 1
-                s = i
-            else:
-                s = i
-                if i < stop and u[i] == _MINUS:
-                    i += 1
-            digits = 0
-            while i < stop and 48 <= u[i] <= 57:
-                i += 1
-                digits += 1
-            if i < stop and u[i] == _POINT:
-                i += 1
-                while i < stop and 48 <= u[i] <= 57:
-                    i += 1
-                    digits += 1
-            if digits == 0:
+            s = i
+            i = _real_token(u, i, stop, fortran_d, reals, out if extract else -1)
+            if i < 0:
                 return s, line, out, lo, hi
-            mantissa_end = i
-            if i < stop and (u[i] == 101 or u[i] == 69 or (fortran_d and (u[i] == 100 or
-                                                                            u[i] == 68))):
-                i += 1
-                if i < stop and (u[i] == _PLUS or u[i] == _MINUS):
-                    i += 1
-                e = i
-                while i < stop and 48 <= u[i] <= 57:
-                    i += 1
-                if i == e:
-                    return e, line, out, lo, hi
             if extract:
-                reals[out:out + i - s] = u[s:i]
-                if i > mantissa_end:
-                    reals[out + mantissa_end - s] = 69  # the exponent letter, as E
-                out += i - s
-                reals[out] = _LF
-                out += 1
+                out += i - s + 1 - (u[s] == _PLUS)
         while i < stop and (u[i] == _SPACE or u[i] == _TAB):
             i += 1
         if i + 1 < stop and u[i] == _CR and u[i + 1] == _LF:
@@ -140,16 +154,67 @@ def _scan(u: np.ndarray, start: int, stop: int, n_int: int, n_real: int, comma: 
     return -1, line, out, lo, hi
 
 
+UNSIGNED, UNSIGNED_OR_BLANK, REAL = 0, 1, 2  # kinds of fixed fields (`scan_fields`)
+
+
+def _scan_fields(u: np.ndarray, starts: np.ndarray, lengths: np.ndarray, offsets: np.ndarray,
+                 widths: np.ndarray, kinds: np.ndarray, fortran_d: bool, ints: np.ndarray,
+                 reals: np.ndarray) -> tuple[int, int]:
+    """Fixed fields of the lines at ``starts`` (``lengths`` without their line ends): field
+    f spans columns ``offsets[f]`` to ``offsets[f] + widths[f]`` (past the line's end:
+    blanks) and holds, between blanks, an unsigned integer (``UNSIGNED``; blank as 0 for
+    ``UNSIGNED_OR_BLANK``) into the next column of ``ints``, or a real copied one a line
+    into ``reals``. Returns (index of the first line with a fault, or −1; bytes of ``reals``
+    used)."""
+    out = 0
+    for n in range(starts.size):
+        first = starts[n]
+        line_end = first + lengths[n]
+        j = 0
+        for f in range(kinds.size):
+            i = first + offsets[f]
+            stop = min(i + widths[f], line_end)
+            while i < stop and u[i] == _SPACE:
+                i += 1
+            if kinds[f] == REAL:
+                s = i
+                i = _real_token(u, i, stop, fortran_d, reals, out)
+                if i < 0:
+                    return n, out
+                out += i - s + 1 - (u[s] == _PLUS)
+            else:
+                s = i
+                v = 0
+                while i < stop and 48 <= u[i] <= 57:
+                    v = v * 10 + (u[i] - 48)
+                    i += 1
+                if i - s > MAX_DIGITS or (i == s and (kinds[f] == UNSIGNED or i < stop)):
+                    return n, out
+                ints[n, j] = v
+                j += 1
+            while i < stop and u[i] == _SPACE:
+                i += 1
+            if i < stop:
+                return n, out
+    return -1, out
+
+
 _compiled = None
+_compiled_fields = None
 
 
 def _kernel():
     """`_scan` compiled (once per process; the machine code is cached on disk)."""
-    global _compiled
+    global _compiled, _compiled_fields, _real_token
     if _compiled is None:
         import numba
 
-        _compiled = numba.njit(cache=True, nogil=True, boundscheck=False)(_scan)
+        jit = numba.njit(cache=True, nogil=True, boundscheck=False)
+        # The kernels call the compiled token grammar, inlined.
+        _real_token = numba.njit(cache=True, nogil=True, boundscheck=False,
+                                 inline="always")(_real_token)
+        _compiled_fields = jit(_scan_fields)
+        _compiled = jit(_scan)
     return _compiled
 
 
@@ -225,6 +290,31 @@ def scan_records(body: bytes | memoryview, n_int: int, n_real: int = 1, *,
     reals = b"".join(p[2].data for p in parts)
     return Records(ints=ints, reals=reals, lo=int(min(p[3] for p in parts)),
                    hi=int(max(p[4] for p in parts)))
+
+
+def scan_fields(raw: bytes, starts: np.ndarray, lengths: np.ndarray,
+                layout: tuple[tuple[int, int, int], ...], *, fortran_d: bool = False,
+                force: bool = False) -> tuple[np.ndarray, bytes] | None:
+    """Fixed fields of the lines of ``raw`` at ``starts`` (``lengths`` without line ends):
+    ``layout`` holds (first column, width, kind) per field, kinds `UNSIGNED`,
+    `UNSIGNED_OR_BLANK` and `REAL`. Returns (the integer fields, (n, k) int64; the reals'
+    tokens one a line, for `numbers.parse_real_lines`), or None when the scan is not taken
+    (`available`, unless ``force``) or a field is anything else."""
+    if not force and not available(len(raw)):
+        return None
+    _kernel()
+    u = np.frombuffer(raw, dtype=np.uint8)
+    offsets, widths, kinds = (np.array(c, dtype=np.int64) for c in zip(*layout, strict=True))
+    n = np.asarray(starts).size
+    ints = np.empty((n, int(np.count_nonzero(kinds != REAL))), dtype=np.int64)
+    width_real = int(widths[kinds == REAL].sum()) + int(np.count_nonzero(kinds == REAL))
+    reals = np.empty(n * width_real + 1, dtype=np.uint8)
+    fault, used = _compiled_fields(u, np.asarray(starts, dtype=np.int64),
+                                   np.asarray(lengths, dtype=np.int64), offsets, widths, kinds,
+                                   fortran_d, ints, reals)
+    if fault >= 0:
+        return None
+    return ints, reals[:used].tobytes()
 
 
 def _half_way_line_end(u: np.ndarray) -> int:
