@@ -305,16 +305,28 @@ def scan_fields(raw: bytes, starts: np.ndarray, lengths: np.ndarray,
     _kernel()
     u = np.frombuffer(raw, dtype=np.uint8)
     offsets, widths, kinds = (np.array(c, dtype=np.int64) for c in zip(*layout, strict=True))
-    n = np.asarray(starts).size
+    starts = np.asarray(starts, dtype=np.int64)
+    lengths = np.asarray(lengths, dtype=np.int64)
+    n = starts.size
     ints = np.empty((n, int(np.count_nonzero(kinds != REAL))), dtype=np.int64)
     width_real = int(widths[kinds == REAL].sum()) + int(np.count_nonzero(kinds == REAL))
-    reals = np.empty(n * width_real + 1, dtype=np.uint8)
-    fault, used = _compiled_fields(u, np.asarray(starts, dtype=np.int64),
-                                   np.asarray(lengths, dtype=np.int64), offsets, widths, kinds,
-                                   fortran_d, ints, reals)
-    if fault >= 0:
+
+    def run(span: tuple[int, int]):  # lines a to b into their rows of ints, own reals
+        a, b = span
+        reals = np.empty((b - a) * width_real + 1, dtype=np.uint8)
+        fault, used = _compiled_fields(u, starts[a:b], lengths[a:b], offsets, widths, kinds,
+                                       fortran_d, ints[a:b], reals)
+        return fault, reals[:used]
+
+    halves = [(0, n // 2), (n // 2, n)] if n * width_real >= SPLIT_BYTES else [(0, n)]
+    if len(halves) == 1:
+        parts = [run(halves[0])]
+    else:
+        with ThreadPoolExecutor(2) as pool:
+            parts = list(pool.map(run, halves))
+    if any(fault >= 0 for fault, _ in parts):
         return None
-    return ints, reals[:used].tobytes()
+    return ints, b"".join(p[1].data for p in parts)
 
 
 def _half_way_line_end(u: np.ndarray) -> int:
