@@ -28,6 +28,7 @@ the line and the field.
 from __future__ import annotations
 
 import io
+import mmap
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -158,9 +159,19 @@ def _fmm_coordinate(path: Path) -> MMFile | None:
     except ImportError:  # another SciPy: the careful parser reads everything
         return None
     try:
-        raw = path.read_bytes()
-    except OSError:
+        size = path.stat().st_size
+        if size and records.available(size):
+            # The compiled proof reads the file's pages in place: no copy of them.
+            with open(path, "rb") as f, mmap.mmap(f.fileno(), 0, access=mmap.ACCESS_READ) as m:
+                return _fmm_of(path, m)
+        return _fmm_of(path, path.read_bytes())
+    except (OSError, ValueError):  # (an empty or vanished file: mmap's ValueError)
         return None
+
+
+def _fmm_of(path: Path, raw: bytes | mmap.mmap) -> MMFile | None:
+    """`_fmm_coordinate` of the file's contents ``raw`` (its bytes, or a map of them for the
+    compiled proof)."""
     if b"\x00" in raw[:_SNIFF_BYTES]:
         return None
     # Header: the banner, comments and the size line (our checks and messages).
@@ -212,7 +223,7 @@ def _fmm_coordinate(path: Path) -> MMFile | None:
                   layout=layout, field=fld, symmetry=sym, comments=tuple(comments))
 
 
-def _body_proved(raw: bytes, pos: int, nnz: int) -> bool:
+def _body_proved(raw: bytes | mmap.mmap, pos: int, nnz: int) -> bool:
     """Whether the body of ``raw`` (from offset ``pos``) is ``nnz`` lines of three whole
     numbers (blank lines aside), each of which fast_matrix_market reads to its end: by the
     compiled record scan (`records`) for a large body, else by the body's skeleton (the
@@ -222,6 +233,8 @@ def _body_proved(raw: bytes, pos: int, nnz: int) -> bool:
     recs = records.scan_records(memoryview(raw)[pos:], 2, blank_lines=True, extract=False)
     if recs is not None:
         return recs.n == nnz
+    if not isinstance(raw, bytes):
+        return False  # (a mapped file the compiled proof refused: the careful parser)
     skeleton = raw.translate(None, DIGITS)
     body_skeleton = skeleton[len(raw[:pos].translate(None, DIGITS)):]
     rest = body_skeleton.translate(None, b" \n.eE+-")
