@@ -264,6 +264,17 @@ def _mutants(data: bytes, rng, n: int):
             yield b"\n".join(lines[:i] + lines[i + 1:])
 
 
+def write_mutants(src, folder, seed: int, n: int) -> list:
+    """``n`` damaged copies of the file ``src`` (`_mutants`), written to ``folder``."""
+    rng = np.random.default_rng(seed)
+    paths = []
+    for k, data in enumerate(_mutants(src.read_bytes(), rng, n)):
+        p = folder / f"mut{k}{src.suffix}"
+        p.write_bytes(data)
+        paths.append(p)
+    return paths
+
+
 def _outcome(fn, path):
     """What a reader makes of a file: its arrays, or its ModelError's message."""
     try:
@@ -297,13 +308,7 @@ def test_damaged_files_read_the_same_with_and_without_the_fast_paths(beam, tmp_p
     # Differential check: whatever a damaged file holds, the fast path either reads exactly
     # what the careful parser reads or leaves it to the careful parser (same error message).
     write, read = READERS[name]
-    src = write(beam, tmp_path)
-    rng = np.random.default_rng(sum(map(ord, name)))
-    mutants = []
-    for k, data in enumerate(_mutants(src.read_bytes(), rng, 24)):
-        p = tmp_path / f"mut{k}{src.suffix}"
-        p.write_bytes(data)
-        mutants.append(p)
+    mutants = write_mutants(write(beam, tmp_path), tmp_path, sum(map(ord, name)), 24)
     fast = [_outcome(read, p) for p in mutants]
     careful()
     slow = [_outcome(read, p) for p in mutants]

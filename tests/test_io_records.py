@@ -17,7 +17,7 @@ from flexrocket.fem.io import matrix_market as mmio
 from flexrocket.fem.io.numbers import parse_real_lines
 from flexrocket.fem.model import FEModel
 from test_femodel import beam_parts
-from test_io_fast_paths import READERS, _mutants, _outcome, fast_paths_off
+from test_io_fast_paths import READERS, _outcome, fast_paths_off, write_mutants
 from test_io_matrix_market import assert_same_model
 
 pytest.importorskip("numba")
@@ -274,13 +274,7 @@ def test_damaged_files_read_the_same_with_the_scan_and_the_careful_parser(
     M, K, ids, x, dofs = beam_parts(12)
     beam = FEModel(M=M, K=K, node_ids=ids, coords=x, dofs=dofs)
     write, read = READERS[name]
-    src = write(beam, tmp_path)
-    rng = np.random.default_rng(sum(map(ord, name)) + 1)
-    mutants = []
-    for k, data in enumerate(_mutants(src.read_bytes(), rng, 40)):
-        p = tmp_path / f"mut{k}{src.suffix}"
-        p.write_bytes(data)
-        mutants.append(p)
+    mutants = write_mutants(write(beam, tmp_path), tmp_path, sum(map(ord, name)) + 1, 40)
     fast = [_outcome(read, p) for p in mutants]
     assert any(scan_everything)
     fast_paths_off(monkeypatch)

@@ -1,23 +1,25 @@
-"""Lines of number records — ``i j value`` (Matrix Market), ``node, dof, node, dof, value``
-(Abaqus) — proved well formed and split in one compiled pass (optional: numba, the ``fast``
-extra).
+"""Number records of the FE files — ``i j value`` (Matrix Market), ``node, dof, node, dof,
+value`` (Abaqus), ``node x y z``, Nastran's fixed 16-column fields — proved well formed and
+split in one compiled pass (optional: numba, the ``fast`` extra).
 
 `scan_records` checks every line of a body against one grammar, byte by byte: blanks, then
-``n_int`` unsigned integers and one real, separated by blanks or by commas (blanks around
-them allowed), then blanks and the line end. It returns the integers, parsed (exactly: at most
-18 digits each), and the reals' tokens copied one a line (``D`` exponents as ``E``), which
-fast_matrix_market's C++ parser then reads, correctly rounded (`numbers.parse_real_lines`):
-the grammar is checked here in full, exponent digits included, so nothing can be read short.
+``n_int`` unsigned integers and ``n_real`` reals, separated by blanks or by commas (blanks
+around them allowed), then blanks and the line end. `scan_fields` does the same for fixed
+columns of given lines. Both return the integers, parsed (exactly: at most 18 digits each),
+and the reals' tokens copied one a line (``D`` exponents as ``E``), which fast_matrix_market's
+C++ parser then reads, correctly rounded (`numbers.parse_real_lines`): the grammar is checked
+here in full, exponent digits included, so nothing can be read short.
 
-It is an accelerator with a fallback, never the only path: without numba, with
-``FLEXROCKET_NO_JIT`` set, for a body under `MIN_BYTES` or at the first byte that breaks the
-grammar it returns None, and the format's NumPy path (`numbers`), then its careful parser,
-which names the line, take over. The body is scanned in two halves, cut at a line end, in two
-threads (the compiled loop releases the GIL).
+They are accelerators with a fallback, never the only path: without numba, with
+``FLEXROCKET_NO_JIT`` set, for an input too small to pay (`available`) or at the first byte
+that breaks the grammar they return None, and the format's NumPy path (`numbers`), then its
+careful parser, which names the line, take over. A large input is scanned in two halves, in
+two threads (the compiled loops release the GIL).
 
 numba's import (~0.3 s, once per process; none when the flight kernels already loaded it) and
-the loading of the cached machine code are paid back on the first large read: a body of
-`MIN_BYTES` or more.
+the loading of the cached machine code are paid back on a large read: an input of `MIN_BYTES`
+or more, or of `SMALL_BYTES` once the kernels are loaded (the tables beside a model's
+matrices).
 """
 
 from __future__ import annotations
