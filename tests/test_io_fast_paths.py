@@ -397,3 +397,16 @@ def test_numbers_a_c_parser_reads_short_load_only_as_the_careful_parser_reads_th
         else:
             assert not isinstance(got, type), (suffix, token)
             assert (got.M != want.M).nnz == 0 and (got.K != want.K).nnz == 0, (suffix, token)
+
+
+def test_dmig_fast_path_column_labels_are_those_of_the_entries(beam, tmp_path):
+    # The fast path takes each matrix's column labels from its column cards; they must be
+    # the sorted unique labels of the entries' columns, as computed from the entries.
+    from flexrocket.fem.io.nastran_bulk import _unique_labels
+
+    pch, _ = nastran.write(beam, tmp_path / "b.pch")
+    mats = nastran._dmig_fast(pch, None)
+    assert mats
+    for m in mats.values():
+        assert "column_labels" in m.__dict__  # seeded by the fast path
+        assert np.array_equal(m.column_labels, _unique_labels(m.cols)), m.name

@@ -52,7 +52,7 @@ from ...errors import ModelError
 from ..model import FEModel
 from . import op4, records
 from .columns import TextLines
-from .common import MatrixTriplets, all_distinct
+from .common import MatrixTriplets, all_distinct, unique_ints
 from .nastran_bulk import (
     BASIC,
     MAX_INCLUDE_DEPTH,
@@ -310,6 +310,8 @@ def _dmig_matrices(heads: dict, source: str) -> dict[str, DMIGMatrix]:
             ncol=h["ncol"], rows=rows, cols=cols, values=values, source=source,
             n_column_cards=h["columns"],
         )
+        if "column_labels" in h:  # known from the column cards (the fast path)
+            m.__dict__["column_labels"] = h["column_labels"]
         _check_columns(m)
         out[name] = m
     return out
@@ -443,6 +445,17 @@ def _component_field(fields: np.ndarray) -> np.ndarray:
     return f.view("S16").ravel().astype(np.int64)
 
 
+def _card_labels(gj: np.ndarray, cj: np.ndarray, pos: np.ndarray) -> np.ndarray:
+    """The sorted unique column labels (GJ, CJ) of the entries whose column cards are
+    ``pos`` (rows of ``gj``/``cj``, nondecreasing in file order): from the cards, a few
+    thousand, not from the entries (`DMIGMatrix.column_labels` by another way)."""
+    if not pos.size:
+        return np.zeros((0, 2), dtype=np.int64)
+    cards = pos[np.concatenate([[True], pos[1:] != pos[:-1]])]
+    keys = unique_ints(gj[cards].astype(np.int64) * 8 + cj[cards])
+    return np.column_stack([keys // 8, keys % 8])
+
+
 def _selection(codes: np.ndarray, code: int) -> slice | np.ndarray:
     """The entries whose code is ``code``: a slice when they are one run (a punch writes each
     matrix as one block, so its columns need no gather), else their indices."""
@@ -569,7 +582,9 @@ def _dmig_fast(path: Path, names: set[str] | None) -> dict[str, DMIGMatrix] | No
     b_fields = field(ent[has_b], 4) if has_b.size else np.zeros(0, dtype="S16")
     b_given = np.zeros(ent.size, dtype=bool)
     b_given[has_b] = np.char.strip(b_fields) != b""
-    pos = np.searchsorted(col, ent_card)
+    card_pos = np.empty(starts.size, dtype=np.int64)  # card → its row in `col`
+    card_pos[col] = np.arange(col.size)
+    pos = card_pos[ent_card]  # (every entry line is in a column card)
     ent_code = col_code[pos]
     for nm, h in heads.items():
         sel = _selection(ent_code, head_code[nm])
@@ -586,7 +601,8 @@ def _dmig_fast(path: Path, names: set[str] | None) -> dict[str, DMIGMatrix] | No
                 return None
         h.update(g=gi[sel], c=ci[sel], gj=gj[pos[sel]], cj=cj[pos[sel]], a=av[sel], b=bv,
                  lines=lineno[ent[sel]],
-                 columns=int(np.count_nonzero(col_code == head_code[nm])))
+                 columns=int(np.count_nonzero(col_code == head_code[nm])),
+                 column_labels=_card_labels(gj, cj, pos[sel]))
     try:
         return _dmig_matrices(heads, fname)
     except ModelError:
