@@ -294,10 +294,13 @@ def _dmig_matrices(heads: dict, source: str) -> dict[str, DMIGMatrix]:
     """The `DMIGMatrix` of each header with its entries (lists or arrays), checked."""
     out: dict[str, DMIGMatrix] = {}
     for name, h in heads.items():
-        rows = np.column_stack([np.asarray(h["g"], dtype=np.int64),
-                                np.asarray(h["c"], dtype=np.int64)]).reshape(-1, 2)
-        cols = np.column_stack([np.asarray(h["gj"], dtype=np.int64),
-                                np.asarray(h["cj"], dtype=np.int64)]).reshape(-1, 2)
+        if "rows" in h:  # (the fast path: the label pairs as arrays already)
+            rows, cols = h["rows"], h["cols"]
+        else:
+            rows = np.column_stack([np.asarray(h["g"], dtype=np.int64),
+                                    np.asarray(h["c"], dtype=np.int64)]).reshape(-1, 2)
+            cols = np.column_stack([np.asarray(h["gj"], dtype=np.int64),
+                                    np.asarray(h["cj"], dtype=np.int64)]).reshape(-1, 2)
         a = np.asarray(h["a"], dtype=float)
         if h["tin"] in (3, 4):
             b = np.asarray(h["b"], dtype=float)
@@ -398,21 +401,22 @@ _ENTRY_LAYOUT = ((8, 16, records.UNSIGNED), (24, 16, records.UNSIGNED_OR_BLANK),
 
 
 def _entry_fields(raw: bytes, punch: TextLines, ent: np.ndarray):
-    """(GI, CI, A) of the large-field entry lines ``ent``: by the compiled field scan for a
-    large punch, else by one gather of their 48 columns; None for a field that is not a
-    number."""
+    """((GI, CI) pairs as an (n, 2) int64 array, A) of the large-field entry lines ``ent``:
+    by the compiled field scan for a large punch, else by one gather of their 48 columns;
+    None for a field that is not a number."""
     scanned = records.scan_fields(raw, punch.start[ent], punch.length[ent], _ENTRY_LAYOUT,
                                   fortran_d=True)
     if scanned is not None:
         ints, text = scanned
         av = parse_real_lines(text, ent.size)
-        return None if av is None else (ints[:, 0], ints[:, 1], av)
+        return None if av is None else (ints, av)
     gi_ci_a = punch.field(ent, 8, 48).view("S16").reshape(ent.size, 3)  # one gather
     gi = unsigned_fields(gi_ci_a[:, 0])
     if gi is None:
         return None
     try:
-        return gi, _component_field(gi_ci_a[:, 1]), _fortran_reals(gi_ci_a[:, 2])
+        return (np.column_stack([gi, _component_field(gi_ci_a[:, 1])]),
+                _fortran_reals(gi_ci_a[:, 2]))
     except ValueError:
         return None
 
@@ -575,8 +579,8 @@ def _dmig_fast(path: Path, names: set[str] | None) -> dict[str, DMIGMatrix] | No
     entries = _entry_fields(raw, punch, ent)
     if entries is None:
         return None
-    gi, ci, av = entries
-    if np.any((ci < 0) | (ci > 6)) or not np.all(np.isfinite(av)):
+    gi_ci, av = entries  # (GI, CI) pairs: the entries' row labels
+    if np.any((gi_ci[:, 1] < 0) | (gi_ci[:, 1] > 6)) or not np.all(np.isfinite(av)):
         return None
     has_b = np.flatnonzero(length[ent] > 56)
     b_fields = field(ent[has_b], 4) if has_b.size else np.zeros(0, dtype="S16")
@@ -586,6 +590,7 @@ def _dmig_fast(path: Path, names: set[str] | None) -> dict[str, DMIGMatrix] | No
     card_pos[col] = np.arange(col.size)
     pos = card_pos[ent_card]  # (every entry line is in a column card)
     ent_code = col_code[pos]
+    card_label = np.column_stack([gj, cj])  # (GJ, CJ) of every column card
     for nm, h in heads.items():
         sel = _selection(ent_code, head_code[nm])
         cplx = h["tin"] in (3, 4)
@@ -599,7 +604,7 @@ def _dmig_fast(path: Path, names: set[str] | None) -> dict[str, DMIGMatrix] | No
                 bv[mine] = _fortran_reals(b_fields[where])
             except ValueError:
                 return None
-        h.update(g=gi[sel], c=ci[sel], gj=gj[pos[sel]], cj=cj[pos[sel]], a=av[sel], b=bv,
+        h.update(rows=gi_ci[sel], cols=card_label[pos[sel]], a=av[sel], b=bv,
                  lines=lineno[ent[sel]],
                  columns=int(np.count_nonzero(col_code == head_code[nm])),
                  column_labels=_card_labels(gj, cj, pos[sel]))
