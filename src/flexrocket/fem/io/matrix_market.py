@@ -230,11 +230,13 @@ def _body_proved(raw: bytes | mmap.mmap, pos: int, nnz: int) -> bool:
     bytes that are not digits, one pass): any byte outside the clean set, or a number whose
     signs, point and exponent are out of place, sends the file to the careful parser, which
     names the line."""
-    recs = records.scan_records(memoryview(raw)[pos:], 2, blank_lines=True, extract=False)
+    mapped = not isinstance(raw, bytes)  # (mapped for the compiled proof: see the caller)
+    recs = records.scan_records(memoryview(raw)[pos:], 2, blank_lines=True, extract=False,
+                                force=mapped)
     if recs is not None:
         return recs.n == nnz
-    if not isinstance(raw, bytes):
-        return False  # (a mapped file the compiled proof refused: the careful parser)
+    if mapped:
+        return False  # (a fault the compiled proof found: the careful parser names it)
     skeleton = raw.translate(None, DIGITS)
     body_skeleton = skeleton[len(raw[:pos].translate(None, DIGITS)):]
     rest = body_skeleton.translate(None, b" \n.eE+-")

@@ -10,7 +10,9 @@ None, and the format's careful parser then reads the file and names the line of 
 
 One hole is left, as in SciPy's own reader: a token that lost its exponent digits inside a
 block (``1.5e``) reads as its mantissa (its skeleton is that of ``1.5e3``). Only the block's
-last token is checked for that (the trace of a truncated file).
+last token is checked for that (the trace of a truncated file). The compiled scan
+(`records`), which proves a large block when numba is there, checks every token in full and
+has no such hole.
 """
 
 from __future__ import annotations
@@ -117,7 +119,8 @@ def read_reals(text: bytes, count: int, *, fortran_d: bool = False,
     if records.available(len(text)):
         lines = text if one_a_line else text.translate(_TO_LINES_D if fortran_d else _TO_LINES)
         recs = records.scan_records(lines, 0, blank_lines=True, fortran_d=fortran_d)
-        return parse_real_lines(recs.reals, count) if recs and recs.n == count else None
+        return parse_real_lines(recs.reals, count) if recs is not None and recs.n == count \
+            else None
     skeleton = text.translate(None, DIGITS)
     allowed = _NUMBER_BYTES + b"Dd" if fortran_d else _NUMBER_BYTES
     if skeleton.translate(None, allowed) or \
