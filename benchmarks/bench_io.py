@@ -5,9 +5,11 @@
    the `FEModel` construction checks (tables, symmetry, connectivity, K·R ≈ 0), which every
    reader runs once on its result.
 2. A generated 100 002-DOF model (a straight 3-D Timoshenko beam line, 16 667 nodes × 6 DOF,
-   on a skew axis so the element blocks are full) written to Matrix Market, to ANSYS HBMAT
-   and to the native .npz in a temporary folder and read back: write and read time and MB/s,
-   a round-trip check, and the construction checks timed one by one.
+   on a skew axis so the element blocks are full) written to every format in a temporary
+   folder and read back: write and read time and MB/s, a round-trip check, and the
+   construction checks timed one by one. The reads go round-robin (every format, with and
+   without the compiled record scan, and SciPy's ``mmread`` of K and M in each round; best
+   of the rounds), so that the ratios compare reads made in the same minutes.
 
 Run: ``python benchmarks/bench_io.py [--repeat N] [--big-repeat N] [--profile]``.
 ``--profile`` adds short cProfile listings (the two slowest fixture reads and each read of the
@@ -276,32 +278,47 @@ def part2(repeat: int, profile: bool) -> None:
     t_all = check_time(model, repeat)
     rows, profiles = [], []
     with tempfile.TemporaryDirectory(prefix="flexrocket-bench-io-") as tmp:
+        written = []
         for fmt, call, write, read in WRITERS:
             d = Path(tmp) / fmt.split()[0].lower()
             d.mkdir()
             log(f"[2] {fmt}: write ...")
             t_w, files = best_of(lambda w=write, d=d: w(model, d), repeat)
-            size = size_of(files)
-            log(f"[2] {fmt}: {size / MB:.1f} MB written in {t_w:.2f} s; read ...")
-            t_r, back = best_of(lambda r=read, f=files: r(f), repeat)
-            with numpy_paths():
-                t_np, back_np = best_of(lambda r=read, f=files: r(f), repeat)
-            log(f"[2] {fmt}: read in {t_r:.2f} s ({t_np:.2f} s on the NumPy paths)")
-            rows.append((fmt, call, len(files), size, t_w, t_r, back.n_dof,
-                         max(round_trip_error(model, back), round_trip_error(model, back_np)),
-                         t_r - t_all, t_np))
-            if profile:
-                log(f"[2] {fmt}: profiling the read ...")
-                profiles.append((fmt, profile_top(lambda r=read, f=files: r(f))))
+            written.append((fmt, call, read, files, t_w))
         # SciPy side by side in the same run: mmwrite and mmread of K and M (symmetric).
         import scipy.io
 
         sd = Path(tmp) / "scipy"
         sd.mkdir()
-        log("[2] scipy.io.mmwrite / mmread of K and M ...")
+        log("[2] scipy.io.mmwrite of K and M ...")
         t_sw = best_of(lambda: [scipy.io.mmwrite(sd / f"{k}.mtx", m, symmetry="symmetric")
                                 for k, m in (("K", model.K), ("M", model.M))], repeat)[0]
-        t_sr = best_of(lambda: [scipy.io.mmread(sd / f"{k}.mtx") for k in "KM"], repeat)[0]
+        # The reads round-robin — every format, on both paths, and SciPy's mmread in each
+        # round — so that a slow minute of the machine weighs on all of them alike (a
+        # format's reads one after another would catch it alone); best of the rounds.
+        reads = {"scipy": lambda: [scipy.io.mmread(sd / f"{k}.mtx") for k in "KM"]}
+        for fmt, _, read, files, _ in written:
+            reads[fmt] = lambda r=read, f=files: r(f)
+        best: dict[tuple[str, bool], float] = {}
+        out: dict[tuple[str, bool], object] = {}
+        for k in range(repeat):
+            log(f"[2] reads, round {k + 1} of {repeat} ...")
+            for name, fn in reads.items():
+                for on_numpy in (False, True) if name != "scipy" else (False,):
+                    with numpy_paths() if on_numpy else contextlib.nullcontext():
+                        t, out[name, on_numpy] = best_of(fn, 1)
+                    best[name, on_numpy] = min(best.get((name, on_numpy), float("inf")), t)
+        t_sr = best["scipy", False]
+        for fmt, call, read, files, t_w in written:
+            back, back_np = out[fmt, False], out[fmt, True]
+            t_r, t_np = best[fmt, False], best[fmt, True]
+            log(f"[2] {fmt}: read in {t_r:.2f} s ({t_np:.2f} s on the NumPy paths)")
+            rows.append((fmt, call, len(files), size_of(files), t_w, t_r, back.n_dof,
+                         max(round_trip_error(model, back), round_trip_error(model, back_np)),
+                         t_r - t_all, t_np))
+            if profile:
+                log(f"[2] {fmt}: profiling the read ...")
+                profiles.append((fmt, profile_top(lambda r=read, f=files: r(f))))
     mem = matrix_bytes(model)
     print(f"\n(2) Generated beam line: {model.n_dof} DOF ({N_NODES} nodes × 6), "
           f"K/M nnz {model.K.nnz}/{model.M.nnz} ({mem / MB:.1f} MB as CSR), built in "
