@@ -241,11 +241,21 @@ def test_grid_columns_read_decks_as_the_card_loop_does(seed, tmp_path):
         {k: v.tolist() for k, v in want.groups.items()}
 
 
+@pytest.mark.parametrize("compiled", [False, True])
 @pytest.mark.parametrize("lower", [True, False])
-def test_a_stored_triangle_mirrors_exactly(lower):
+def test_a_stored_triangle_mirrors_exactly(lower, compiled, monkeypatch):
     # Oracle: the dense sum of the triangle's entries (duplicates summed) and its mirror.
-    # A diagonal near the largest double stays itself (2·d − d would overflow).
+    # A diagonal near the largest double stays itself (2·d − d would overflow). Both paths:
+    # the sparse sums, and the compiled pass (`records.mirror_triangle`).
+    from flexrocket.fem.io import records
     from flexrocket.fem.io.common import mirrored
+
+    if compiled:
+        pytest.importorskip("numba")
+        monkeypatch.setattr(records, "MIN_BYTES", 0)
+        monkeypatch.setattr(records, "SMALL_BYTES", 0)
+    else:
+        monkeypatch.setattr(records, "available", lambda nbytes: False)
 
     rng = np.random.default_rng(3)
     n = 40

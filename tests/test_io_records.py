@@ -281,3 +281,26 @@ def test_damaged_files_read_the_same_with_the_scan_and_the_careful_parser(
     slow = [_outcome(read, p) for p in mutants]
     for p, a, b in zip(mutants, fast, slow, strict=True):
         assert a == b, p.name
+
+
+@pytest.mark.parametrize("side", ["lower", "upper"])
+def test_compiled_mirror_is_the_sparse_sums_entry_for_entry(side):
+    # T + (T − D)ᵀ by SciPy's sparse sums is the reference: the same pattern, order and
+    # values, explicit zeros dropped, empty rows kept; both triangles at once are refused.
+    import scipy.sparse as sp
+
+    rng = np.random.default_rng(5)
+    n, nnz = 400, 3000
+    A = sp.csr_matrix((rng.normal(size=nnz), (rng.integers(0, n, nnz), rng.integers(0, n, nnz))),
+                      shape=(n, n))
+    A.data[::9] = 0.0  # explicit zeros
+    A = A[:, :]  # (canonical)
+    T = (sp.tril(A) if side == "lower" else sp.triu(A)).tocsr()
+    T.sort_indices()
+    got = records.mirror_triangle(T, force=True)
+    off = T - sp.diags(T.diagonal(), format="csr")
+    want = (T + off.T).tocsr()
+    assert got.has_canonical_format
+    assert np.array_equal(got.indptr, want.indptr) and np.array_equal(got.indices, want.indices)
+    assert np.array_equal(got.data, want.data)
+    assert records.mirror_triangle(A.tocsr(), force=True) is None  # both sides

@@ -170,10 +170,14 @@ def labelled_matrix(rows: np.ndarray, cols: np.ndarray, values: np.ndarray, labe
 def mirrored(T: sp.csr_matrix) -> sp.csr_matrix:
     """The symmetric matrix of one stored triangle ``T`` (either; duplicates summed): T +
     (T − D)ᵀ, D its diagonal. Every entry is exact — nothing is added to a nonzero — and
-    the result is symmetric entry for entry. Sparse sums of sorted rows: about a third of
-    the time of one COO → CSR conversion of the mirrored entries, which sorts every row."""
-    off = T - sp.diags(T.diagonal(), format="csr")
-    A = (T + off.T).tocsr()
+    the result is symmetric entry for entry. One compiled pass when the kernels are on
+    (`records.mirror_triangle`: only the result is allocated), else sparse sums of sorted
+    rows (about a third of the time of one COO → CSR conversion of the mirrored entries,
+    which sorts every row); entry for entry the same matrix."""
+    A = records.mirror_triangle(T)  # (one compiled pass when the kernels are on)
+    if A is None:
+        off = T - sp.diags(T.diagonal(), format="csr")
+        A = (T + off.T).tocsr()
     A._flexrocket_mirrored = True  # (for `build_model`: see `symmetric_by_construction`)
     return A
 

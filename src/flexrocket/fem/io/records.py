@@ -29,6 +29,7 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.sparse as sp
 
 from ...jit import jit_disabled
 
@@ -201,13 +202,60 @@ def _scan_fields(u: np.ndarray, starts: np.ndarray, lengths: np.ndarray, offsets
     return -1, out
 
 
+def _mirror(indptr: np.ndarray, indices: np.ndarray, data: np.ndarray, out_indptr: np.ndarray,
+            out_indices: np.ndarray, out_data: np.ndarray) -> int:
+    """The full CSR (``out_*``; ``out_indptr`` sized n + 1) of the one triangle a canonical
+    CSR matrix stores (sorted rows, no duplicates): every nonzero entry (i, j), and (j, i)
+    off the diagonal; explicit zeros dropped. Rows come out sorted: rows are visited in
+    order, each receiving its own entries before (a lower triangle) or after (an upper one)
+    the mirrored ones, in column order either way. Returns the entries written, or −1 if the
+    matrix holds entries on both sides of its diagonal."""
+    n = indptr.size - 1
+    lower = False
+    upper = False
+    counts = np.zeros(n + 1, dtype=np.int64)
+    for i in range(n):
+        for k in range(indptr[i], indptr[i + 1]):
+            if data[k] == 0.0:
+                continue
+            j = indices[k]
+            counts[i + 1] += 1
+            if j != i:
+                counts[j + 1] += 1
+                if j < i:
+                    lower = True
+                else:
+                    upper = True
+    if lower and upper:
+        return -1
+    out_indptr[0] = 0
+    for i in range(n):
+        out_indptr[i + 1] = out_indptr[i] + counts[i + 1]
+    fill = out_indptr[:n].astype(np.int64)
+    for i in range(n):
+        for k in range(indptr[i], indptr[i + 1]):
+            v = data[k]
+            if v == 0.0:
+                continue
+            j = indices[k]
+            out_indices[fill[i]] = j
+            out_data[fill[i]] = v
+            fill[i] += 1
+            if j != i:
+                out_indices[fill[j]] = i
+                out_data[fill[j]] = v
+                fill[j] += 1
+    return out_indptr[n]
+
+
 _compiled = None
 _compiled_fields = None
+_compiled_mirror = None
 
 
 def _kernel():
     """`_scan` compiled (once per process; the machine code is cached on disk)."""
-    global _compiled, _compiled_fields, _real_token
+    global _compiled, _compiled_fields, _compiled_mirror, _real_token
     if _compiled is None:
         import numba
 
@@ -216,6 +264,7 @@ def _kernel():
         _real_token = numba.njit(cache=True, nogil=True, boundscheck=False,
                                  inline="always")(_real_token)
         _compiled_fields = jit(_scan_fields)
+        _compiled_mirror = jit(_mirror)
         _compiled = jit(_scan)
     return _compiled
 
@@ -329,6 +378,30 @@ def scan_fields(raw: bytes, starts: np.ndarray, lengths: np.ndarray,
     if any(fault >= 0 for fault, _ in parts):
         return None
     return ints, b"".join(p[1].data for p in parts)
+
+
+def mirror_triangle(T: sp.csr_matrix, *, force: bool = False) -> sp.csr_matrix | None:
+    """The symmetric CSR matrix of the one triangle ``T`` stores (float64, canonical: sorted
+    rows, no duplicates), in one compiled pass (`_mirror`) that allocates only the result,
+    or None: the kernels are not taken (`available`, unless ``force``), ``T`` is not
+    canonical float64 or it holds both triangles."""
+    if not force and not available(T.data.nbytes):
+        return None
+    if T.dtype != np.float64 or not T.has_canonical_format:
+        return None
+    _kernel()
+    n = T.shape[0]
+    big = max(2 * T.nnz, n + 1) >= np.iinfo(np.int32).max
+    idx = np.int64 if big else np.int32
+    indptr = np.empty(n + 1, dtype=idx)
+    indices = np.empty(2 * T.nnz, dtype=idx)
+    data = np.empty(2 * T.nnz)
+    nnz = _compiled_mirror(T.indptr, T.indices, T.data, indptr, indices, data)
+    if nnz < 0:
+        return None
+    A = sp.csr_matrix((data[:nnz], indices[:nnz], indptr), shape=T.shape)
+    A.has_sorted_indices = True
+    return A
 
 
 def _half_way_line_end(u: np.ndarray) -> int:
