@@ -24,6 +24,8 @@ matrices).
 
 from __future__ import annotations
 
+import functools
+import importlib.util
 import os
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
@@ -273,14 +275,15 @@ def available(nbytes: int) -> bool:
     """Whether a body of ``nbytes`` takes the compiled scan: numba installed and not switched
     off by ``FLEXROCKET_NO_JIT``, and a body of `MIN_BYTES` or more — or of `SMALL_BYTES` or
     more once the kernel is loaded (the tables beside a large model's matrices)."""
-    if nbytes < (SMALL_BYTES if _compiled is not None else MIN_BYTES) or \
-            jit_disabled(os.environ):
+    if nbytes < (SMALL_BYTES if _compiled is not None else MIN_BYTES):
         return False
-    try:
-        import numba  # noqa: F401
-    except ImportError:
-        return False
-    return True
+    return not jit_disabled(os.environ) and _numba_installed()
+
+
+@functools.cache
+def _numba_installed() -> bool:
+    """Whether numba can be imported (looked up once, without importing it)."""
+    return importlib.util.find_spec("numba") is not None
 
 
 @dataclass(frozen=True)
@@ -328,11 +331,7 @@ def scan_records(body: bytes | memoryview, n_int: int, n_real: int = 1, *,
             ints = np.empty((lines, 0), dtype=np.int64)
         return fault, ints[:lines], reals[:used], lo, hi
 
-    if len(halves) == 1:
-        parts = [run(halves[0])]
-    else:
-        with ThreadPoolExecutor(2) as pool:
-            parts = list(pool.map(run, halves))
+    parts = _each_half(run, halves)
     if any(p[0] >= 0 for p in parts):
         return None
     ints = parts[0][1] if len(parts) == 1 else np.concatenate([p[1] for p in parts])
@@ -370,11 +369,7 @@ def scan_fields(raw: bytes, starts: np.ndarray, lengths: np.ndarray,
         return fault, reals[:used]
 
     halves = [(0, n // 2), (n // 2, n)] if n * width_real >= SPLIT_BYTES else [(0, n)]
-    if len(halves) == 1:
-        parts = [run(halves[0])]
-    else:
-        with ThreadPoolExecutor(2) as pool:
-            parts = list(pool.map(run, halves))
+    parts = _each_half(run, halves)
     if any(fault >= 0 for fault, _ in parts):
         return None
     return ints, b"".join(p[1].data for p in parts)
@@ -402,6 +397,15 @@ def mirror_triangle(T: sp.csr_matrix, *, force: bool = False) -> sp.csr_matrix |
     A = sp.csr_matrix((data[:nnz], indices[:nnz], indptr), shape=T.shape)
     A.has_sorted_indices = True
     return A
+
+
+def _each_half(run, halves: list[tuple[int, int]]) -> list:
+    """``run`` over each of one or two spans, two in two threads (the kernels release the
+    GIL)."""
+    if len(halves) == 1:
+        return [run(halves[0])]
+    with ThreadPoolExecutor(2) as pool:
+        return list(pool.map(run, halves))
 
 
 def _half_way_line_end(u: np.ndarray) -> int:
