@@ -29,6 +29,7 @@ from numpy.polynomial import legendre
 from flexrocket.fem.assembly import assemble, rotate_element_matrices
 from flexrocket.fem.shell import (
     DEFAULT_DRILL_FACTOR,
+    DRILL_FREQUENCY_RATIO,
     ShellMatrices,
     local_frame,
     shell_matrices,
@@ -226,7 +227,8 @@ def test_single_element_rigid_modes_symmetry_and_mass():
     """Distorted quad in an arbitrary 3-D orientation: 6 rigid modes, symmetry, exact mass.
 
     Reference: rigid-body kinematics (exact), and the mass properties of a homogeneous slab
-    ρ t ∫(|r|² I − r rᵀ) dV; the FE adds the documented ρ t³ A / 12 on the normal axis.
+    ρ t ∫(|r|² I − r rᵀ) dV; the FE adds the documented drilling inertia ρ t ℓ_d² A on the
+    normal axis.
     """
     t = 0.003
     xyz, q = _element_in_space()
@@ -266,7 +268,11 @@ def test_single_element_rigid_modes_symmetry_and_mass():
     i_loc[:2, :2] = RHO * t * (np.trace(r2) * np.eye(2) - r2)
     i_loc[2, 2] = RHO * t * np.trace(r2)
     i_loc += RHO * t**3 * area / 12 * np.diag([1.0, 1.0, 0.0])  # slab ∫z² dV
-    i_extra = RHO * t**3 * area / 12  # FE θz rotary inertia (documented, not physical)
+    # FE θz (drilling) inertia, documented, not physical: ρ t ℓ_d² A
+    g = E_AL / (2 * (1 + NU))
+    drill_length2 = DEFAULT_DRILL_FACTOR * g * (1 - NU**2) * area / (
+        4 * E_AL * DRILL_FREQUENCY_RATIO**2)
+    i_extra = RHO * t * drill_length2 * area
     i_loc[2, 2] += i_extra
     np.testing.assert_allclose(
         mrb[3:, 3:], rot[0].T @ i_loc @ rot[0], rtol=1e-12, atol=1e-12 * i_loc.max()
@@ -277,7 +283,7 @@ def test_thickness_split_is_exact_and_linear_in_material():
     """K1/M1 are the parts ∝ t and K3/M3 those ∝ t³; E and ρ scale them linearly.
 
     Reference: construction (module docstring); the drilling and shear terms belong to K1,
-    bending to K3, the rotary inertia to M3.
+    bending to K3, the rotary inertia of θx, θy to M3, the drilling inertia (θz) to M1.
     """
     xy = DISTORTED_QUAD[None]
     a = shell_matrices(xy, E_AL, NU, RHO)
@@ -289,15 +295,14 @@ def test_thickness_split_is_exact_and_linear_in_material():
             rtol=1e-13,
             atol=1e-13 * np.abs(getattr(a, name)).max(),
         )
-    # Bending (K3) acts only on θx, θy; rotary inertia (M3) only on rotations; M1 on w, u, v.
+    # Bending (K3) and rotary inertia (M3) act only on θx, θy; M1 on u, v, w and θz.
     rot_dofs = np.zeros(24, dtype=bool)
     rot_dofs[3::6] = rot_dofs[4::6] = True
     assert np.abs(a.K3[0][~rot_dofs]).max() == 0.0
-    m_rot = np.zeros(24, dtype=bool)
-    m_rot[3::6] = m_rot[4::6] = m_rot[5::6] = True
-    assert np.abs(a.M3[0][~m_rot]).max() == 0.0
-    assert np.abs(a.M1[0][m_rot]).max() == 0.0
-    assert np.all(np.diag(a.M3[0])[m_rot] > 0)
+    assert np.abs(a.M3[0][~rot_dofs]).max() == 0.0
+    assert np.abs(a.M1[0][rot_dofs]).max() == 0.0
+    assert np.all(np.diag(a.M3[0])[rot_dofs] > 0)
+    assert np.all(np.diag(a.M1[0])[~rot_dofs] > 0)
     # stiffness()/mass() helpers: scalar or per-element thickness.
     t = np.array([0.002])
     np.testing.assert_array_equal(a.stiffness(t), t[0] * a.K1 + t[0] ** 3 * a.K3)

@@ -10,6 +10,12 @@ uy & rz → ``bending-y`` (lateral motion along y, bending in the x–y plane), 
 another coordinate axis gets the same names relative to that axis (e.g. ``bending-x`` for a
 beam along z). Works on meshed and imported models alike; a model without groups is treated
 as all body.
+
+A fin mode whose kinetic energy lies mostly in the drilling rotations (the nodal rotations
+about the fin's normal) is not a plate mode: a plate has no inertia in that field (its in-plane
+rotary inertia is carried by the in-plane translations), so such a mode is an artefact of the
+shell formulation (a drilling inertia too large for its drilling stiffness, as in shells with
+the slab's ρt³/12 on θz) and is named ``spurious``, not given a physical name.
 """
 
 from __future__ import annotations
@@ -19,6 +25,9 @@ import numpy as np
 from .model import FEModel
 
 DEGENERATE_RTOL = 1e-4
+SPURIOUS_DRILLING_SHARE = 0.5
+"""A fin mode with more than this share of its fin's kinetic energy in the drilling rotations
+is ``spurious`` (module docstring)."""
 
 
 def body_axis(model: FEModel) -> int:
@@ -103,6 +112,30 @@ def _fin_kind(model: FEModel, phi: np.ndarray, nodes: np.ndarray) -> str:
     return "fin-torsion" if e_twist > e_flap else "fin-flap"
 
 
+def drilling_share(model: FEModel, phi: np.ndarray, fin: str) -> float:
+    """Share of fin ``fin``'s kinetic energy in ``phi`` carried by the drilling rotations: the
+    nodal rotation components along the fin's normal (found from its node cloud). For a flat
+    fin the shell's rotary mass has the normal as a principal axis, so the drilling part's
+    energy ``φ_nᵀ M φ_n`` separates from the rest exactly."""
+    nodes = model.groups[fin]
+    mask = np.isin(model.dofs[:, 0], nodes)
+    rot_rows = np.flatnonzero(mask & (model.dofs[:, 1] > 3))
+    if rot_rows.size == 0 or nodes.size < 3:
+        return 0.0
+    coords = model.coords[model.node_rows(nodes)]
+    n = _fin_frame(coords, np.ones(nodes.size))[0]
+    node_row = model.dof_node_index[rot_rows]
+    theta = np.zeros((model.n_nodes, 3))
+    theta[node_row, model.dofs[rot_rows, 1] - 4] = phi[rot_rows]
+    along = theta @ n
+    phi_n = np.zeros_like(phi)
+    phi_n[rot_rows] = along[node_row] * n[model.dofs[rot_rows, 1] - 4]
+    fin_energy = float(phi[mask] @ (model.M @ phi)[mask])
+    if not fin_energy > 0:
+        return 0.0
+    return float(phi_n @ (model.M @ phi_n)) / fin_energy
+
+
 class _Sections:
     """Body motion by cross-section: the body nodes are binned into slabs along its axis; in
     each slab the mass-weighted mean translation (axial, and lateral → bending) and mean twist
@@ -183,7 +216,10 @@ def identify_modes(
         if fin_share and max(fin_share) > max(0.5, float(e[body].sum())):
             k = int(np.argmax(fin_share))
             name = fin_names[k]
-            kinds.append(_fin_kind(model, shapes[:, j], model.groups[name]))
+            if drilling_share(model, shapes[:, j], name) > SPURIOUS_DRILLING_SHARE:
+                kinds.append("spurious")
+            else:
+                kinds.append(_fin_kind(model, shapes[:, j], model.groups[name]))
             fins.append(int(name.split("-")[1]) if name.split("-")[1].isdigit() else k + 1)
             continue
         eb = e * body

@@ -75,7 +75,20 @@ def _shift(K: sp.csr_matrix, M: sp.csr_matrix) -> float:
 
 def _dense_eigen(K: np.ndarray, M: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
     """Dense K φ = λ M φ; a singular M (massless directions, not only massless DOF) is
-    handled by condensing K statically onto M's range, which keeps every finite eigenvalue."""
+    handled by condensing K statically onto M's range, which keeps every finite eigenvalue.
+
+    The problem is first scaled symmetrically by D = diag(M)^(−1/2) (same eigenvalues,
+    φ = D φ̃): DOF whose inertia differs by many orders (a shell's drilling rotations beside
+    its translations) then no longer spoil the Cholesky factor of M, and with it the
+    round-off of the zero eigenvalues."""
+    d = np.diag(M).copy()
+    scale = np.where(d > 0, 1.0 / np.sqrt(np.where(d > 0, d, 1.0)), 1.0)
+    lam, phi = _dense_eigen_scaled(scale[:, None] * K * scale[None, :],
+                                   scale[:, None] * M * scale[None, :], n)
+    return lam, scale[:, None] * phi
+
+
+def _dense_eigen_scaled(K: np.ndarray, M: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
     try:
         return sla.eigh(K, M, subset_by_index=[0, n - 1])
     except np.linalg.LinAlgError:
@@ -137,7 +150,8 @@ def zero_energy_threshold(model: FEModel, basis: np.ndarray, lam: np.ndarray) ->
 
     The exact rigid fields' Rayleigh quotients rᵀKr/rᵀMr measure how far the matrices' own
     precision (e.g. 10 printed digits in a Nastran punch) lifts the rigid modes off zero;
-    a thousand times that, or round-off of the largest eigenvalue, whichever is larger."""
+    a thousand times that, or round-off of the largest eigenvalue computed, or of the solve
+    itself (ε times the largest K_ii / M_ii, a hundredfold), whichever is largest."""
     rf = model.rigid_body_fields() @ basis
     if rf.shape[1]:
         num = np.abs(np.einsum("ij,ij->j", rf, model.K @ rf))
@@ -145,7 +159,12 @@ def zero_energy_threshold(model: FEModel, basis: np.ndarray, lam: np.ndarray) ->
         rho = float(np.max(num / den))
     else:
         rho = 0.0
-    return max(1e3 * rho, ZERO_RTOL * 1e-4 * float(np.max(np.abs(lam))))
+    # The solve's own round-off: of order ε times the pencil's largest eigenvalue, bounded
+    # here by the largest K_ii / M_ii (a shell's drilling DOF, stiff and nearly massless).
+    kd, md = model.K.diagonal(), model.M.diagonal()
+    ratio = kd[md > 0] / md[md > 0]
+    solve = 1e2 * np.finfo(float).eps * float(ratio.max()) if ratio.size else 0.0
+    return max(1e3 * rho, ZERO_RTOL * 1e-4 * float(np.max(np.abs(lam))), solve)
 
 
 def free_free_modes(model: FEModel, n_elastic: int = 12, *, identify: bool = True) -> ModalResult:

@@ -28,18 +28,15 @@ Every term is either linear or cubic in the thickness ``t`` (m):
   transverse shear ``κ G ∫ Bsᵀ Bs dA``;
 * ``K3`` (stiffness per m³): bending ``∫ Bbᵀ (Cm / 12) Bb dA``;
 * ``M1`` (mass per m of thickness): ``ρ ∫ NᵀN dA`` on u, v, w (consistent mass);
-* ``M3`` (mass per m³): rotary inertia ``(ρ / 12) ∫ NᵀN dA`` on θx, θy **and** θz,
+* ``M3`` (mass per m³): rotary inertia ``(ρ / 12) ∫ NᵀN dA`` on θx and θy;
+* ``M1`` also holds the drilling inertia ``ρ ℓ_d² ∫ NᵀN dA`` on θz (see below),
 
 with ``Cm = E/(1−ν²) [[1, ν, 0], [ν, 1, 0], [0, 0, (1−ν)/2]]`` and ``G = E / (2(1+ν))``, so that
 for any thickness, exactly (not approximately),
 
     K(t) = t·K1 + t³·K3,        M(t) = t·M1 + t³·M3.
 
-A thickness sweep therefore needs one element evaluation and sparse adds only. The θz inertia
-``ρ t³/12 ∫NᵀN`` has no counterpart in the continuum (the slab's true polar inertia is already
-carried by u, v); it is kept so that the mass diagonal is positive on every DOF, and it adds
-``ρ t³ A / 12`` to the in-plane rotary inertia of an element of area ``A`` — relative size
-``t² / (12 r²)`` for an element of radius of gyration ``r``, i.e. negligible for a thin fin.
+A thickness sweep therefore needs one element evaluation and sparse adds only.
 
 Drilling penalty
 ----------------
@@ -54,6 +51,28 @@ in-plane bending of the element noticeably for γ of order G. The default
 θz stiffness ``γ t A`` stays within a few orders of magnitude of the rotational bending
 stiffness ``≈ E t³`` for elements a few to a few hundred thicknesses across, so the assembled
 matrices remain well conditioned. θz must not be left unrestrained (``drill_factor > 0``).
+
+Drilling inertia
+----------------
+θz is an auxiliary field: the slab's in-plane rotary inertia is already carried by u and v,
+so θz has no inertia of its own in the continuum. It is given a small one, so that the mass
+diagonal is positive on every DOF, and that inertia must not create modes of its own inside
+the plate's physical spectrum. A θz field at fixed u, v is resisted by the penalty alone
+(stiffness ``γ t ∫NᵀN``); with an inertia ``ρ t ℓ_d² ∫NᵀN`` its frequency is
+``ω_d = √(γ / ρ) / ℓ_d`` whatever the thickness. (An inertia ``ρ t³/12``, the slab's rotary
+inertia, puts them at ``√(12 γ/ρ) / t``: for aluminium and γ = 1e-3 G, 54 Hz·m / t, i.e.
+2.2 kHz at 25 mm, a dozen nearly equal spurious modes per fin below its torsion.) The
+element's ``ℓ_d`` is chosen from its size ``h = √A`` so that ``ω_d`` is
+``DRILL_FREQUENCY_RATIO`` times the highest membrane frequency the element can carry,
+``ω_m ≈ 2 c / h`` with ``c² = E / (ρ (1 − ν²))``:
+
+    ℓ_d² = γ (1 − ν²) h² / (4 E · DRILL_FREQUENCY_RATIO²),
+
+about 1e-6 h² for the default γ. The estimate of ``ω_m`` is rough (the mesh's highest
+membrane mode lies up to about 4 times above it), so the margin is smaller than the ratio says; what
+holds, and is tested, is that every drilling mode lies above every membrane, bending and
+shear mode of the mesh, for any thickness. The θz inertia is far below any physical rotary
+inertia in the model and changes no physical frequency.
 """
 
 from __future__ import annotations
@@ -64,10 +83,14 @@ import numpy as np
 
 from ..errors import ModelError
 
-__all__ = ["DEFAULT_DRILL_FACTOR", "ShellMatrices", "local_frame", "shell_matrices"]
+__all__ = ["DEFAULT_DRILL_FACTOR", "DRILL_FREQUENCY_RATIO", "ShellMatrices", "local_frame",
+           "shell_matrices"]
 
 DEFAULT_DRILL_FACTOR = 1e-3
 """Default drilling penalty modulus as a fraction of the shear modulus G (γ = 1e-3 G)."""
+
+DRILL_FREQUENCY_RATIO = 10.0
+"""Drilling modes sit this many times above the element's highest membrane frequency (-)."""
 
 # Natural coordinates of the nodes (counter-clockwise) and of the 2×2 Gauss points.
 _XI = np.array([-1.0, 1.0, 1.0, -1.0])
@@ -235,6 +258,7 @@ def shell_matrices(
     k1 = np.zeros((n_el, 24, 24))
     k3 = np.zeros((n_el, 24, 24))
     nn = np.zeros((n_el, 4, 4))
+    area = np.zeros(n_el)
     for xi, eta in _GAUSS:
         n, dn = _shape(xi, eta)
         jac = _jacobian(xy, dn)
@@ -280,14 +304,18 @@ def shell_matrices(
         k1 += np.einsum("eki,ekj,e->eij", bs, bs, ks * det)
         k3 += np.einsum("eki,ekl,elj,e->eij", bb, cb, bb, det, optimize=True)
         nn += np.einsum("i,j,e->eij", n, n, det)
+        area += det
 
     m1 = np.zeros((n_el, 24, 24))
     m3 = np.zeros((n_el, 24, 24))
     nn_rho = dens[:, None, None] * nn
     for d in (_U, _V, _W):
         m1[:, d::6, d::6] = nn_rho
-    for d in (_TX, _TY, _TZ):
+    for d in (_TX, _TY):
         m3[:, d::6, d::6] = nn_rho / 12.0
+    # Drilling inertia ρ ℓ_d² ∫NᵀN per m of thickness (module docstring, "Drilling inertia").
+    drill_length2 = gamma * (1.0 - pois**2) * area / (4.0 * e_mod * DRILL_FREQUENCY_RATIO**2)
+    m1[:, _TZ::6, _TZ::6] = drill_length2[:, None, None] * nn_rho
 
     # Remove round-off asymmetry so downstream symmetric solvers see exactly symmetric input.
     k1 = 0.5 * (k1 + k1.transpose(0, 2, 1))
