@@ -38,15 +38,17 @@ def rotating_beam(component: int, n_shapes: int):
     pts = np.column_stack([np.linspace(0, L, 41), np.zeros(41), np.zeros(41)])
     sec = BeamSection(area=AREA, iy=INERTIA, iz=INERTIA, j=2 * INERTIA)
     model = mesh_beam_line(pts, sec, E, E / 2.6, RHO, clamp_first=True, shear=False)
-    lam, phi = solve_eigen(model.K, model.M, 4 * n_shapes + 8)
+    # The two bending planes are degenerate (a circular-like section): a solve of the whole
+    # beam returns an arbitrary mix of them, which depends on the solver and its start vector.
+    # Each plane is decoupled from the rest for a straight beam along x, so its modes are
+    # solved on its own DOF (uz & ry, or uy & rz), the others held: pure, whatever the solver.
     comp = model.dofs[:, 1]
-    # The two bending planes are degenerate (circular-like section) and the solver mixes them;
-    # each plane's part (uz & ry, or uy & rz) of a mixed mode is itself a mode of that plane.
-    plane = np.isin(comp, (3, 5) if component == 3 else (2, 6))
-    part = phi * plane[:, None]
-    keep = np.linalg.norm(part, axis=0) > 0.3 * np.linalg.norm(phi, axis=0)
-    q_, r_ = np.linalg.qr(part[:, keep])
-    pick = q_[:, np.abs(np.diag(r_)) > 1e-8 * np.abs(r_).max()][:, :n_shapes]
+    plane = np.flatnonzero(np.isin(comp, (3, 5) if component == 3 else (2, 6)))
+    K, M = model.K[plane][:, plane], model.M[plane][:, plane]
+    assert abs(model.K[plane][:, np.setdiff1d(np.arange(model.n_dof), plane)]).max() == 0.0
+    _, phi_plane = solve_eigen(K, M, n_shapes)
+    pick = np.zeros((model.n_dof, n_shapes))
+    pick[plane] = phi_plane
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # a held model: "free-flying analysis" warning
         body = reduce_model(model, vectors=pick, damping=0.0, geometric=True)
