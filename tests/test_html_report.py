@@ -5,6 +5,7 @@ has a rendered size, no console errors, and a screenshot is written."""
 from __future__ import annotations
 
 import base64
+import os
 import re
 import shutil
 import struct
@@ -100,14 +101,17 @@ def _chromium():
     return None
 
 
-@pytest.mark.skipif(_chromium() is None, reason="no Chromium on this machine: Debian's "
-                    "`chromium` package is not installed, and PyPI has no Chromium build "
-                    "(playwright downloads its browser from a CDN)")
+@pytest.mark.skipif(_chromium() is None, reason="no Chromium on this machine: " + os.environ.get(
+    "FLEXROCKET_NO_BROWSER", "Debian's `chromium` package is not installed (`.ci/run` installs "
+    "it as root with apt-get; PyPI has no Chromium build)"))
 def test_report_in_headless_chromium(run_dir):
     page = build_html(run_dir)
     exe = _chromium()
+    # no background networking: this machine's closed network refuses its connections
     common = [exe, "--headless", "--no-sandbox", "--disable-gpu", "--enable-logging=stderr",
-              "--v=0", "--virtual-time-budget=5000"]
+              "--v=0", "--virtual-time-budget=5000", "--disable-quic", "--no-first-run",
+              "--disable-background-networking", "--disable-component-update", "--disable-sync",
+              f"--user-data-dir={run_dir / 'chromium-profile'}"]
     dom = subprocess.run([*common, "--dump-dom", page.as_uri()], capture_output=True,
                          text=True, timeout=120)
     assert dom.returncode == 0, dom.stderr[-2000:]
