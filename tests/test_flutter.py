@@ -285,10 +285,11 @@ def test_bad_inputs_of_the_aerodynamics_and_solver():
     s, _ = _typical_section()
     with pytest.raises(ConfigError, match="ascending"):
         pk_sweep(s, lambda w, v: np.zeros((2, 2)), [2.0, 1.0], density=1.0)
-    with pytest.raises(ConfigError, match="T1:T2:N"):
+    with pytest.raises(ConfigError, match="START:STOP:COUNT"):  # the sweep's grammar
         thickness_grid("2mm:3mm")
-    with pytest.raises(ConfigError, match="0 < T1 < T2"):
+    with pytest.raises(ConfigError, match="positive, increasing"):
         thickness_grid("3mm:2mm:4")
+    np.testing.assert_allclose(thickness_grid("1mm,2mm"), [1e-3, 2e-3])
     np.testing.assert_allclose(thickness_grid("1 mm:3 mm:3"), [1e-3, 2e-3, 3e-3])
     assert required_thickness([1, 2, 3], [10, 20, 30], 25.0) == pytest.approx(2.5)
     assert required_thickness([1, 2, 3], [10, 20, 30], 40.0) is None

@@ -16,8 +16,8 @@ import numpy as np
 import pytest
 import scipy.sparse.linalg as spla
 
+from flexrocket.case import load_model
 from flexrocket.cli import main
-from flexrocket.config import load_fe_model
 from flexrocket.errors import ConfigError, ModelError
 from flexrocket.fem.io import apply_groups, detect_family, read_model, write_model
 from flexrocket.fem.mesher import mesh_vehicle
@@ -88,16 +88,25 @@ def test_user_groups_from_ranges_and_named_sets(meshed):
         apply_groups(meshed, {"bad": "group:wing"})
 
 
+def _example_text() -> str:
+    """The example case without its [motor] table: the imported model (the meshed example's
+    matrices) holds the motor's masses already, which a motor naming vehicle point masses
+    cannot say of an imported model."""
+    import re
+
+    return re.sub(r"\n\[motor\]\n.*?\n\n", "\n", EXAMPLE.read_text(), flags=re.S)
+
+
 def test_vehicle_toml_names_an_imported_model(meshed, tmp_path):
     written = write_model(meshed, tmp_path / "fe" / "rocket.pch")
-    text = EXAMPLE.read_text()
+    text = _example_text()
     files = ", ".join(f'"fe/{p.name}"' for p in written)
     body = meshed.groups["body"]
     text += (f'\n[fe_model]\nfiles = [{files}]\nformat = "nastran"\n'
              f'[fe_model.groups]\nbody = "{body.min()}-{body.max()}"\n')
     cfg = tmp_path / "imported.toml"
     cfg.write_text(text)
-    model = load_fe_model(cfg)
+    model = load_model(cfg)
     assert model.metadata["source"] != meshed.metadata["source"]
     f_imp = free_free_modes(model, 6).frequencies_hz
     f_msh = free_free_modes(meshed, 6).frequencies_hz
@@ -107,7 +116,7 @@ def test_vehicle_toml_names_an_imported_model(meshed, tmp_path):
     # A wrong key in the table is named.
     cfg.write_text(text.replace("format = ", "formt = "))
     with pytest.raises(ConfigError, match=r"fe_model: unknown key\(s\) \['formt'\]"):
-        load_fe_model(cfg)
+        load_model(cfg)
 
 
 def test_cli_model_convert_and_units(fixtures, tmp_path, capsys):
@@ -134,11 +143,14 @@ def test_cli_model_convert_and_units(fixtures, tmp_path, capsys):
 
 
 def test_imported_model_with_key_nodes_flies_like_the_meshed_one(meshed, tmp_path):
-    from flexrocket.config import load_flight_vehicle
+    from flexrocket.case import load_case
+
+    def load_flight_vehicle(path):
+        return load_case(path).flight_vehicle()
 
     written = write_model(meshed, tmp_path / "fe" / "rocket.mtx")
     fin2 = int(meshed.groups["fin-2"][10])
-    text = EXAMPLE.read_text() + (
+    text = _example_text() + (
         "\n[fe_model]\nfiles = [" + ", ".join(f'"fe/{p.name}"' for p in written) + "]\n"
         f"[fe_model.key_nodes]\nfin-2 = {fin2}\n")
     cfg = tmp_path / "imported.toml"

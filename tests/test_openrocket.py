@@ -166,7 +166,9 @@ def test_every_command_takes_the_ork(ork, capsys):
     out = json.loads(capsys.readouterr().out)
     assert out["total"]["cn_alpha_per_rad"][0] > 0
     assert main(["model", str(ork), "--json"]) == 0
-    assert json.loads(capsys.readouterr().out)["mass_kg"] == pytest.approx(0.2585, rel=0.01)
+    # the model as flown, motor included: OpenRocket's stored run starts at 0.509 kg
+    # (SOURCES.md); the vehicle alone was 0.2585 kg, which `model` reported before issue 24
+    assert json.loads(capsys.readouterr().out)["mass_kg"] == pytest.approx(0.509, rel=0.01)
 
 
 def test_cli_import_ork(ork, tmp_path, capsys):

@@ -178,5 +178,5 @@ def test_steady_climb_has_the_gravity_turn_divergence(example_case):
     assert path == pytest.approx(ref, rel=0.02)
     wc = [e for e in d["eigenvalues"] if e["kind"] == "weathercock"]
     assert wc and wc[0]["real"] < 0
-    with pytest.raises(ConfigError, match="--gamma needs both"):
+    with pytest.raises(ConfigError, match="gamma: needs both"):
         example_case.stability(mach=1.5, gamma=0.3)

@@ -119,9 +119,9 @@ def test_resume_with_another_grid_is_an_error(example_case, tmp_path):
 
 
 def test_grid_errors():
-    with pytest.raises(ConfigError, match="--thickness"):
+    with pytest.raises(ConfigError, match="thickness"):
         SweepSpec(thickness=np.array([2e-3, 1e-3]), mach=np.array([1.0]))
-    with pytest.raises(ConfigError, match="--model"):
+    with pytest.raises(ConfigError, match="models"):
         SweepSpec(thickness=np.array([1e-3]), mach=np.array([1.0]), models=("rigid",))
     assert parse_range("0.5mm:6mm:3", "--thickness", "length") == pytest.approx(
         [0.5e-3, 3.25e-3, 6e-3])

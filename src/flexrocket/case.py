@@ -25,7 +25,7 @@ import numpy as np
 from .aero.estimator import FLIGHT_MACH_STEP, flight_mach_grid  # noqa: F401 (re-exported)
 from .casefile import CaseSpec
 from .casefile import load_case as load_case_spec
-from .errors import ConfigError, FlexrocketError
+from .errors import ConfigError, FlexrocketError, ParameterError
 
 
 def compute_modes(model, clamp: str | None, n: int):
@@ -36,7 +36,7 @@ def compute_modes(model, clamp: str | None, n: int):
     if clamp is None:
         return free_free_modes(model, n)
     if clamp != "fin-roots":
-        raise FlexrocketError(f"--clamp: unknown DOF set {clamp!r}; expected 'fin-roots'")
+        raise ParameterError("clamp", f"unknown DOF set {clamp!r}; expected 'fin-roots'")
     per_fin = fin_root_clamped_modes(model, n)
     # The root-clamped fins are uncoupled: merge their spectra, lowest first.
     entries = [
@@ -67,12 +67,20 @@ class Case:
         self.spec = spec
         self._bodies: dict = {}
         self._fv: dict = {}
+        self._aero: dict = {}
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> Case:
         """A case file, or an OpenRocket design (``.ork``, converted on the fly:
         `openrocket.convert`)."""
-        return cls(load_case_spec(case_file(path)))
+        import warnings
+
+        from .geometry import plausibility_warnings
+
+        case = cls(load_case_spec(case_file(path)))
+        for message in plausibility_warnings(case.spec.vehicle):
+            warnings.warn(f"{case.path}: {message}", UserWarning, stacklevel=2)
+        return case
 
     def __repr__(self) -> str:
         m = self.spec.motor
@@ -166,28 +174,56 @@ class Case:
         return inertia_terms(model, shape_matrix(body, model), M=M)
 
     # ------------------------------------------------------------------ aerodynamics
-    @cached_property
-    def aero_set(self):
-        """The aerodynamic tables of the case's source, on the flight's Mach grid (from rest)
-        for the estimator."""
+    def aero_tables(self, *, source: str | None = None, mach_max: float | None = None,
+                    power_on: bool = False):
+        """The aerodynamic tables flown: the case's source (or ``source``), the estimator's on
+        the flight's Mach grid (from rest to the case's ``mach_max``, or ``mach_max``), with
+        the case's drag table (power off, or on) in place of the source's axial force
+        (`vehicle.with_drag_tables`). One grid and one drag for every face: the flight, the
+        stability, ``flexrocket aero`` and the API."""
         from .aero.summary import aero_tables
+        from .vehicle import with_drag_tables
 
         a = self.spec.aero
-        grid = flight_mach_grid(a.mach_max) if a.source == "estimator" else None
-        aero = aero_tables(self.vehicle, a.source, grid, fin_profile=a.fin_profile,
-                           roughness=a.roughness)
+        src = a.source if source is None else source
+        top = a.mach_max if mach_max is None else max(float(mach_max), a.mach_max)
+        key = (src, top, power_on)
+        if key not in self._aero:
+            grid = flight_mach_grid(top) if src == "estimator" else None
+            aero = aero_tables(self.vehicle, src, grid, fin_profile=a.fin_profile,
+                               roughness=a.roughness)
+            if a.drag is not None:
+                aero = with_drag_tables(aero, a.drag, power_on=power_on)
+            self._aero[key] = aero
+        return self._aero[key]
+
+    @property
+    def aero_set(self):
+        """`aero_tables` of the case as flown (power off)."""
+        aero = self.aero_tables()
         if aero.body is None:
-            raise ConfigError(f"{self.path}: the aero source {a.source!r} gives no body-alone "
-                              "table, which the component model needs")
+            raise ConfigError(f"{self.path}: the aero source {self.spec.aero.source!r} gives no "
+                              "body-alone table, which the component model needs")
         return aero
 
     def aero(self):
         return self.aero_set
 
+    def aero_summary(self, mach, *, source: str | None = None) -> dict:
+        """The ``flexrocket aero --json`` object at ``mach`` (`aero.summary.aero_summary`) of
+        the tables flown (`aero_tables`): the vehicle with the motor's masses (its CG), the
+        case's source and drag table."""
+        from .aero.summary import aero_summary
+
+        mach = np.atleast_1d(np.asarray(mach, dtype=float))
+        return aero_summary(self.vehicle, self.aero_tables(source=source,
+                                                           mach_max=float(mach.max())), mach)
+
     def flight_vehicle(self, *, rigid: bool = False, power_on: bool = False):
-        """The `FlightVehicle`: the body and fin components on key nodes of the reduced body,
-        with the case's drag table (power off, or on) in place of the source's axial force."""
-        from .vehicle import build_flight_vehicle, with_drag, with_out_of_range
+        """The `FlightVehicle`: the body and fin components of `aero_tables` (the case's drag
+        table, power off or on, in place of the source's axial force) on key nodes of the
+        reduced body."""
+        from .vehicle import build_flight_vehicle, with_out_of_range
 
         key = (rigid, power_on)
         if key not in self._fv:
@@ -200,11 +236,9 @@ class Case:
                 if not isinstance(node, int) or node not in known:
                     raise ConfigError(f"{self.path}: key_nodes.{name}: {node!r} is not a node of "
                                       "the model")
-            aero = self.aero_set
+            aero = self.aero_set if not power_on else self.aero_tables(power_on=True)
             fv = build_flight_vehicle(body, self.vehicle, aero.body, aero.fins, key_nodes=keys,
                                       root_nodes=a.fin_roots)
-            if a.drag is not None:
-                fv = with_drag(fv, a.drag, power_on=power_on)
             if a.out_of_range != "error":
                 fv = with_out_of_range(fv, a.out_of_range)
             self._fv[key] = fv
@@ -403,9 +437,17 @@ class Case:
 
     def drop(self, *, altitude: float | None = None, gust=None, duration: float | None = None,
              rigid: bool = False, options=None, progress: bool = False):
-        """The drop test (paper §4.2): released at rest, nose down, with the drop's gust."""
+        """The drop test (paper §4.2): released at rest, nose down, with the drop's gust.
+
+        ``duration`` [s] (or the case's ``drop.duration``) runs that long; without either,
+        the drop runs until the fall is quasi-steady and the gust's response has decayed
+        (`dynamics.scenarios.drop_settling`), doubling its length from 30 s (or the gust's
+        start + 20 s) up to ``flight.max_time``, or until the ground. The summary's
+        ``settled`` and ``settling`` say how far it came; ``settling.message`` what it did
+        not reach."""
         from .dynamics.flight import Simulator
         from .dynamics.scenarios import drop as drop_plan
+        from .dynamics.scenarios import drop_settling
         from .results.flight import flight_result
 
         d = self.spec.drop
@@ -413,14 +455,32 @@ class Case:
         wind = self.spec.wind
         if gust is not None:
             wind = replace(wind, gusts=tuple(wind.gusts) + (gust,))
+        given = duration if duration is not None else d.duration
+        if given is not None and not given > 0:
+            raise ParameterError("duration", f"must be > 0 s, got {given}")
+        max_time = self.spec.flight.max_time
+        length = given if given is not None else min(
+            max(30.0, gust.start_time + 20.0 if gust is not None else 0.0), max_time)
         sys = replace(self.drop_system(rigid=rigid), wind=wind)
-        sim = Simulator(sys, options or self.solver_options())
-        y0, plan = drop_plan(sys, altitude=d.altitude if altitude is None else altitude,
-                             pitch=d.pitch, heading=d.heading,
-                             duration=d.duration if duration is None else duration)
-        run = _run_with_progress(sim, y0, plan, progress, "drop")
-        return flight_result(run, self.vehicle, kind="drop", rigid=rigid,
-                             site_altitude=self.spec.launch.site_altitude)
+        while True:
+            sim = Simulator(sys, options or self.solver_options())
+            y0, plan = drop_plan(sys, altitude=d.altitude if altitude is None else altitude,
+                                 pitch=d.pitch, heading=d.heading, duration=length)
+            run = _run_with_progress(sim, y0, plan, progress, "drop")
+            flight = flight_result(run, self.vehicle, kind="drop", rigid=rigid,
+                                   site_altitude=self.spec.launch.site_altitude)
+            ds = flight.dataset
+            settling = drop_settling(
+                ds["time"].values, ds["airspeed_mps"].values, ds["total_alpha_deg"].values,
+                gust_start=None if gust is None else gust.start_time,
+                gust_length=None if gust is None else gust.length)
+            if (given is not None or settling.settled or run.reason != "end time"
+                    or length >= max_time):
+                break
+            length = min(2.0 * length, max_time)
+        flight.summary["settled"] = settling.settled
+        flight.summary["settling"] = settling.as_dict()
+        return flight
 
 
 def _run_with_progress(sim, y0, plan, progress: bool, label: str):
@@ -463,10 +523,34 @@ def case_file(path: str | os.PathLike) -> Path:
     return target
 
 
+CASE_SUFFIXES = (".toml", ".ork")
+
+
+def load_model(paths, *, format: str | None = None, units: str | None = None):
+    """The detailed FE model of a case file or OpenRocket design (`Case.model`: meshed, or
+    imported, with the motor's masses), or of FE files given directly (``format`` detected
+    from their content unless named; ``units`` their unit system, SI by default). The one
+    way every face loads a model."""
+    from .fem.io import read_model
+
+    if isinstance(paths, (str, os.PathLike)):
+        paths = [paths]
+    paths = [Path(p) for p in paths]
+    for p in paths:
+        if not p.exists():
+            raise ConfigError(f"{p}: no such file")
+    if len(paths) == 1 and paths[0].suffix.lower() in CASE_SUFFIXES:
+        if format or units:
+            raise ConfigError(f"{paths[0]}: format and units apply to FE files; a case file "
+                              "says them in its [fe_model] table")
+        return Case.load(paths[0]).model()
+    return read_model(paths, format=format, units=units)
+
+
 def load_case(path: str | os.PathLike) -> Case:
     """The `Case` of a case file (vehicle TOML with its flight tables), or of an OpenRocket
     design (``.ork``)."""
     return Case.load(path)
 
 
-__all__ = ["Case", "case_file", "compute_modes", "flight_mach_grid", "load_case"]
+__all__ = ["Case", "case_file", "compute_modes", "flight_mach_grid", "load_case", "load_model"]

@@ -21,28 +21,12 @@ def _log(msg: str) -> None:
     print(msg, file=sys.stderr, flush=True)
 
 
-def _ork_to_case(paths):
-    """A single OpenRocket ``.ork`` among ``paths`` becomes the case converted from it."""
-    from .case import case_file
-
-    if isinstance(paths, (list, tuple)) and len(paths) == 1:
-        return [case_file(paths[0])]
-    return paths
-
-
 def load_model(paths, fmt: str | None = None, units: str | None = None):
-    """FE model of a vehicle TOML (meshed or imported), an OpenRocket ``.ork``, or FE files
-    (format detected)."""
-    from .config import load_fe_model
+    """FE model of a case file (meshed or imported, with the motor's masses), an OpenRocket
+    ``.ork``, or FE files (`case.load_model`)."""
+    from .case import load_model as load
 
-    return load_fe_model(_ork_to_case(paths), format=fmt, units=units)
-
-
-def compute_modes(model, clamp: str | None, n: int):
-    """Free-free or clamped modes (`case.compute_modes`)."""
-    from .case import compute_modes as modes
-
-    return modes(model, clamp, n)
+    return load(paths, format=fmt, units=units)
 
 
 def _cmd_model(args) -> dict:
@@ -105,6 +89,8 @@ def _reduced(model, args, out: dict) -> None:
 
 
 def _cmd_modes(args) -> dict:
+    from .case import compute_modes
+
     model = load_model(args.config, args.format, args.units)
     t0 = time.perf_counter()
     modes = compute_modes(model, args.clamp, args.n)
@@ -157,21 +143,18 @@ def _mach_list(text: str) -> np.ndarray:
 
 
 def _cmd_aero(args) -> dict:
-    from .aero.summary import aero_summary, aero_tables, format_summary
-    from .geometry import load_vehicle
+    from .aero.summary import format_summary
+    from .case import load_case
 
-    vehicle = load_vehicle(_ork_to_case([args.config])[0])
+    case = load_case(args.config)
     mach = _mach_list(args.mach)
-    # Tables on a fine grid that covers the request (the estimator) or the source's own grid.
-    grid = np.unique(np.concatenate([np.arange(0.05, max(3.0, mach.max()) + 1e-9, 0.025),
-                                     mach]))
-    aero = aero_tables(vehicle, args.source, grid if args.source == "estimator" else None)
-    out = aero_summary(vehicle, aero, mach)
+    out = case.aero_summary(mach, source=args.source)
     if args.plot:
         from .results.aeroplot import plot_aero
 
+        aero = case.aero_tables(source=args.source, mach_max=float(mach.max()))
         lo, hi = aero.total.mach[0], aero.total.mach[-1]
-        plot_aero(aero_summary(vehicle, aero, np.linspace(lo, hi, 200)), args.plot)
+        plot_aero(case.aero_summary(np.linspace(lo, hi, 200), source=args.source), args.plot)
     if not args.json:
         print(format_summary(out))
     return out
@@ -221,6 +204,11 @@ def _print_flight(summary: dict, what: str) -> None:
     print(f"  events             {ev}")
     print(f"  integration        {summary['n_steps']} steps, {summary['n_rhs']} right-hand "
           f"sides, {summary['wall_s']:.3f} s")
+    settling = summary.get("settling")
+    if settling is not None:
+        print("  settled            " + ("yes: the fall quasi-steady" + (
+            ", the gust's response decayed" if settling["gust_decayed"] else "")
+            if settling["settled"] else f"no: {settling['message']}"))
 
 
 def _flight_command(args, case, flight, stem: str, title: str) -> dict:
@@ -255,12 +243,15 @@ def _cmd_fly(args) -> dict:
 
 def _cmd_drop(args) -> dict:
     from .case import load_case
+    from .units import parse_quantity
 
     case = load_case(args.config)
     if args.altitude is not None and not args.altitude > 0:
         raise FlexrocketError(f"--altitude: must be > 0 m, got {args.altitude}")
+    duration = None if args.duration is None else parse_quantity(args.duration, "time",
+                                                                   "--duration")
     flight = case.drop(altitude=args.altitude, gust=_gust_arg(args.gust), rigid=args.rigid,
-                       progress=not args.json)
+                       duration=duration, progress=not args.json)
     return _flight_command(args, case, flight, "drop", "drop test")
 
 
@@ -299,8 +290,7 @@ def _cmd_sweep(args) -> dict:
     from pathlib import Path
 
     from .case import load_case
-    from .stability.sweep import parse_range
-    from .units import parse_quantity
+    from .units import parse_quantity, parse_range
 
     case = load_case(args.config)
     d = case.spec.sweep  # the case file's [sweep] defaults, then the built-in ones
@@ -458,7 +448,7 @@ def _cmd_flutter(args) -> dict:
     out["fin_sets"] = [r.as_dict() for r in results]
     study = None
     if args.thickness is not None:
-        ts = thickness_grid(args.thickness)
+        ts = thickness_grid(args.thickness, "--thickness")
         vmax = None if flight is None else float(flight.summary.get("max_speed_mps") or 0) or None
         study = case.flutter_thickness(ts, altitude=altitude, method=args.method,
                                        max_airspeed=vmax, options=opts)
@@ -520,11 +510,20 @@ def _cmd_flutter(args) -> dict:
 
 
 def _cmd_validate(args) -> dict:
+    import warnings
+
     from .validate import check_case
 
-    problems = check_case(args.config)
-    out = {"valid": not problems, "problems": [p.as_dict() for p in problems]}
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        problems = check_case(args.config)
+    notes = list(dict.fromkeys(str(w.message) for w in caught
+                               if issubclass(w.category, UserWarning)))
+    out = {"valid": not problems, "problems": [p.as_dict() for p in problems],
+           "warnings": notes}
     if not args.json:
+        for note in notes:
+            print(f"warning: {note}")
         if problems:
             print(f"{args.config}: {len(problems)} problem{'s' * (len(problems) > 1)}")
             for p in problems:
@@ -616,11 +615,12 @@ def build_parser() -> argparse.ArgumentParser:
     md.set_defaults(func=_cmd_modes)
 
     a = sub.add_parser("aero", help="aerodynamic coefficients per component and in total")
-    a.add_argument("config", help="vehicle TOML file")
+    a.add_argument("config", help="case file (vehicle TOML) or OpenRocket design (.ork)")
     a.add_argument("--mach", default="0.3,0.6,0.9,1.2,1.5,2.0,2.5",
                    help="Mach numbers, comma separated (default 0.3,0.6,0.9,1.2,1.5,2.0,2.5)")
-    a.add_argument("--source", default="estimator",
-                   help="estimator (default), datcom:FOR006_FILE or csv:FILE[,FILE...]")
+    a.add_argument("--source", default=None,
+                   help="estimator, datcom:FOR006_FILE or csv:FILE[,FILE...] (default: the "
+                        "case's [aero] source); the case's [aero] drag table applies to any")
     a.add_argument("--json", action="store_true", help="one JSON object on stdout")
     a.add_argument("--plot", metavar="FILE", help="draw the coefficients over Mach to FILE")
     a.set_defaults(func=_cmd_aero)
@@ -651,6 +651,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help="release height above the site [m] (default: the case's [drop])")
     dr.add_argument("--gust", metavar="SPEED,LENGTH,TIME", default=None,
                     help="a 1-cosine side gust: peak speed [m/s], length [m], start time [s]")
+    dr.add_argument("--duration", default=None,
+                    help="length of the run, e.g. 60s (default: the case's [drop], else until "
+                         "the fall is quasi-steady and the gust's response has decayed)")
     dr.add_argument("--rigid", action="store_true", help="drop the rigid vehicle")
     dr.add_argument("--out", metavar="DIR", help="write drop.nc and drop.png to DIR")
     vtk_args(dr)
@@ -821,7 +824,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"flexrocket: run failed: {exc}", file=sys.stderr)
         return 1
     except FlexrocketError as exc:
-        print(f"flexrocket: error: {exc}", file=sys.stderr)
+        print(f"flexrocket: error: {_in_option_words(exc)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("flexrocket: interrupted", file=sys.stderr)
@@ -833,6 +836,23 @@ def main(argv: list[str] | None = None) -> int:
               "traceback, and please report it)", file=sys.stderr)
         return 1
     return getattr(args, "exit_code", 0)
+
+
+# Library parameter → the option that sets it (a `ParameterError` is said in the CLI's words).
+OPTION_OF_PARAMETER = {
+    "thickness": "--thickness", "mach": "--mach", "altitude": "--altitude", "gamma": "--gamma",
+    "model": "--model", "models": "--model", "planar_dof": "--planar-fin",
+    "executor": "--executor", "format": "--format", "inputs": "--inputs",
+    "outputs": "--outputs", "method": "--method", "clamp": "--clamp", "duration": "--duration",
+}
+
+
+def _in_option_words(exc: Exception) -> str:
+    from .errors import ParameterError
+
+    if isinstance(exc, ParameterError) and exc.parameter in OPTION_OF_PARAMETER:
+        return f"{OPTION_OF_PARAMETER[exc.parameter]}: {exc.detail}"
+    return str(exc)
 
 
 def _print_json(out) -> None:

@@ -10,6 +10,17 @@ class ConfigError(FlexrocketError, ValueError):
     """A configuration value is missing, of the wrong kind, or out of range."""
 
 
+class ParameterError(ConfigError):
+    """A bad value of a named parameter of a library call. ``parameter`` is its name and
+    ``detail`` what is wrong, so that a face can say it in its own words (the CLI names the
+    option the value came from)."""
+
+    def __init__(self, parameter: str, detail: str):
+        self.parameter = parameter
+        self.detail = detail
+        super().__init__(f"{parameter}: {detail}")
+
+
 class ModelError(FlexrocketError, ValueError):
     """A finite-element model fails a construction check (sizes, symmetry, mass, rigid modes)."""
 

@@ -14,7 +14,7 @@ from __future__ import annotations
 import os
 from collections.abc import Callable, Iterable, Iterator
 
-from .errors import ConfigError
+from .errors import ConfigError, ParameterError
 
 
 class SerialExecutor:
@@ -84,7 +84,7 @@ class DaskExecutor(SerialExecutor):
             try:
                 self._client = Client(address, timeout=10)
             except OSError as exc:
-                raise ConfigError(f"--executor: cannot reach the Dask scheduler at {address} "
+                raise ParameterError("executor", f"cannot reach the Dask scheduler at {address} "
                                   f"({exc})") from None
             self.workers = max(1, len(self._client.scheduler_info().get("workers", {})))
 
@@ -113,7 +113,7 @@ def get_executor(spec: str | None = "serial"):
     try:
         n = int(arg) if arg and kind in ("processes", "dask-local") else None
     except ValueError:
-        raise ConfigError(f"--executor: expected a worker count after ':', got {spec!r}") \
+        raise ParameterError("executor", f"expected a worker count after ':', got {spec!r}") \
             from None
     if kind == "serial":
         return SerialExecutor()
@@ -123,7 +123,7 @@ def get_executor(spec: str | None = "serial"):
         return DaskExecutor(None, n)
     if spec.startswith("dask://") or spec.startswith("tcp://"):
         return DaskExecutor(spec.replace("dask://", "tcp://"))
-    raise ConfigError(f"--executor: expected serial, processes[:N], dask-local[:N] or "
+    raise ParameterError("executor", f"expected serial, processes[:N], dask-local[:N] or "
                       f"dask://HOST:PORT, got {spec!r}")
 
 

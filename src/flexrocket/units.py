@@ -28,6 +28,8 @@ import math
 import re
 from fractions import Fraction
 
+import numpy as np
+
 from .errors import ConfigError
 
 __all__ = ["KINDS", "Dims", "parse_dimensions", "parse_integer", "parse_quantity", "parse_unit"]
@@ -366,3 +368,26 @@ def parse_integer(value: object, field: str, minimum: int | None = None) -> int:
     if minimum is not None and n < minimum:
         raise ConfigError(f"{field}: expected an integer{bound}, got {n}")
     return n
+
+
+def parse_range(text: str, what: str, kind: str) -> np.ndarray:
+    """``A:B:N`` (N values from A to B) or a comma list of ``kind`` quantities, values with or
+    without units (``0.5mm:6mm:40``, ``1mm,2mm``), in SI; ``what`` names the value in errors.
+    The one grammar of every range (sweep thickness and Mach, flutter thickness)."""
+    from .errors import ConfigError
+
+    try:
+        if ":" in text:
+            a, b, n = text.split(":")
+            lo, hi = parse_quantity(a, kind, what), parse_quantity(b, kind, what)
+            count = int(n)
+            if count < 1:
+                raise ValueError(n)
+            return np.linspace(lo, hi, count)
+        values = [parse_quantity(v, kind, what) for v in text.split(",") if v.strip()]
+        if not values:
+            raise ValueError(text)
+        return np.array(values)
+    except (ValueError, TypeError):
+        raise ConfigError(f"{what}: expected START:STOP:COUNT or a comma list, got {text!r}") \
+            from None

@@ -300,36 +300,53 @@ def build_flight_vehicle(
                          key_nodes=tuple(keys), root_nodes=tuple(roots))
 
 
-def with_drag(fv: FlightVehicle, drag: AeroTable, *, power_on: bool = False) -> FlightVehicle:
-    """``fv`` with the axial force of a drag table: the body component's C_A becomes the
-    table's (``ca``, or ``ca_on`` with ``power_on`` when it has one), the fins' zero, so that the
-    vehicle's C_A at α = 0 is the table's. Every component's table is restricted to the Mach
-    range it shares with the drag table."""
+def drag_applied(table: AeroTable, drag: AeroTable, *, kind: str,
+                 power_on: bool = False) -> AeroTable:
+    """``table`` with the axial force of a drag table: a ``body`` (or whole-vehicle) table's
+    C_A becomes the drag table's (``ca``, or ``ca_on`` with ``power_on`` when it has one,
+    scaled to ``table``'s reference area), a ``fin`` table's zero, so that the vehicle's C_A
+    at α = 0 is the drag table's. The table is restricted to the Mach range it shares with
+    the drag table."""
     key = "ca_on" if power_on and drag.has("ca_on") else "ca"
-    comps = []
-    for c in fv.components.components:
-        t = c.table
-        lo, hi = max(t.mach[0], drag.mach[0]), min(t.mach[-1], drag.mach[-1])
-        if not hi > lo:
-            raise ConfigError(f"aero.drag: its Mach range [{drag.mach[0]:g}, {drag.mach[-1]:g}] "
-                              f"does not overlap component {c.name!r}'s [{t.mach[0]:g}, "
-                              f"{t.mach[-1]:g}]")
-        grid = np.unique(np.concatenate([t.mach[(t.mach >= lo) & (t.mach <= hi)],
-                                         drag.mach[(drag.mach >= lo) & (drag.mach <= hi)]]))
-        coefs = {}
-        for name, arr in t.coefficients.items():
-            if arr.ndim == 1:
-                coefs[name] = t(name, grid)
-            else:
-                mm, aa = np.meshgrid(grid, t.alpha, indexing="ij")
-                coefs[name] = t(name, mm, aa)
-        ca = drag(key, grid) * (drag.reference_area / t.reference_area)
-        coefs["ca"] = ca if c.kind == "body" else np.zeros_like(grid)
-        table = replace(t, mach=grid, coefficients=coefs,
-                        source=f"{t.source or t.name} + drag {drag.source or drag.name}")
-        comps.append(replace(c, table=table))
+    t = table
+    lo, hi = max(t.mach[0], drag.mach[0]), min(t.mach[-1], drag.mach[-1])
+    if not hi > lo:
+        raise ConfigError(f"aero.drag: its Mach range [{drag.mach[0]:g}, {drag.mach[-1]:g}] "
+                          f"does not overlap {t.name or kind!r}'s [{t.mach[0]:g}, "
+                          f"{t.mach[-1]:g}]")
+    grid = np.unique(np.concatenate([t.mach[(t.mach >= lo) & (t.mach <= hi)],
+                                     drag.mach[(drag.mach >= lo) & (drag.mach <= hi)]]))
+    coefs = {}
+    for name, arr in t.coefficients.items():
+        if arr.ndim == 1:
+            coefs[name] = t(name, grid)
+        else:
+            mm, aa = np.meshgrid(grid, t.alpha, indexing="ij")
+            coefs[name] = t(name, mm, aa)
+    ca = drag(key, grid) * (drag.reference_area / t.reference_area)
+    coefs["ca"] = ca if kind == "body" else np.zeros_like(grid)
+    return replace(t, mach=grid, coefficients=coefs,
+                   source=f"{t.source or t.name} + drag {drag.source or drag.name}")
+
+
+def with_drag_tables(aero, drag: AeroTable, *, power_on: bool = False):
+    """An `aero.summary.AeroSet` with the drag table's axial force (`drag_applied`): on the
+    body and the whole vehicle, none on the fins."""
+    body = None if aero.body is None else drag_applied(aero.body, drag, kind="body",
+                                                       power_on=power_on)
+    fins = tuple(drag_applied(f, drag, kind="fin", power_on=power_on) for f in aero.fins)
+    total = drag_applied(aero.total, drag, kind="body", power_on=power_on)
+    what = "power on" if power_on and drag.has("ca_on") else "power off"
+    note = f"C_A from the case's drag table ({drag.source or drag.name}, {what})"
+    return replace(aero, body=body, fins=fins, total=total, notes=(*aero.notes, note))
+
+
+def with_drag(fv: FlightVehicle, drag: AeroTable, *, power_on: bool = False) -> FlightVehicle:
+    """``fv`` with the axial force of a drag table on its components (`drag_applied`)."""
+    comps = tuple(replace(c, table=drag_applied(c.table, drag, kind=c.kind, power_on=power_on))
+                  for c in fv.components.components)
     cs = fv.components
-    return FlightVehicle(body=fv.body, components=ComponentSet(tuple(comps), cs.reference_area,
+    return FlightVehicle(body=fv.body, components=ComponentSet(comps, cs.reference_area,
                                                                cs.reference_length),
                          key_nodes=fv.key_nodes, root_nodes=fv.root_nodes)
 

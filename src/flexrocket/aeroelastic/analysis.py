@@ -213,21 +213,16 @@ def margins_along_flight(fin: FinFlutterModel, time, altitude, airspeed, *, meth
     return FlightMargins(fin.fin_set, t, h, v, v / a, margins, out_v, rho)
 
 
-def thickness_grid(spec: str) -> np.ndarray:
-    """``"T1:T2:N"`` (lengths with units or m) → N thicknesses [m]."""
-    from ..units import parse_quantity
+def thickness_grid(spec: str, what: str = "thickness") -> np.ndarray:
+    """Fin thicknesses [m] from ``"T1:T2:N"`` or a comma list, lengths with units or in m
+    (`units.parse_range`, the sweep's grammar); positive and increasing."""
+    from ..errors import ParameterError
+    from ..units import parse_range
 
-    parts = spec.split(":")
-    if len(parts) != 3:
-        raise ConfigError(f"--thickness: expected T1:T2:N (e.g. '2 mm:6 mm:9'), got {spec!r}")
-    try:
-        t1, t2 = (parse_quantity(x.strip(), "length", "--thickness") for x in parts[:2])
-        n = int(parts[2])
-    except (ValueError, ConfigError) as exc:
-        raise ConfigError(f"--thickness {spec!r}: {exc}") from None
-    if not (0 < t1 < t2) or n < 2:
-        raise ConfigError(f"--thickness {spec!r}: expected 0 < T1 < T2 and N >= 2")
-    return np.linspace(t1, t2, n)
+    t = parse_range(spec, what, "length")
+    if t.size < 1 or np.any(t <= 0) or np.any(np.diff(t) <= 0):
+        raise ParameterError(what, f"{spec!r}: expected positive, increasing thicknesses")
+    return t
 
 
 def required_thickness(thickness: Sequence[float], flutter_speed: Sequence[float],

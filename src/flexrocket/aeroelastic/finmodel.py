@@ -114,7 +114,7 @@ def fin_flutter_model(model: FEModel, vehicle: Vehicle, fin_set: int, *, n_modes
             f"fin set {fin_set + 1}: the modal flutter analysis lays the fin out in chordwise "
             "strips, one chord per span station, and this free-form outline has stations "
             "with several chord pieces (a notch or fork); use the TN 4197 estimate "
-            "(--method tn4197), which takes its equivalent trapezoid")
+            "(method 'tn4197'), which takes its equivalent trapezoid")
     group = group or fin_groups_of_sets(model, vehicle)[fin_set][0]
     if modes is None:
         modes = clamped_modes(model, ~fin_root_dofs(model, group), n_modes,

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from ..atomic import atomic_path
-from ..errors import ConfigError
+from ..errors import ConfigError, ParameterError
 from .plant import Plant
 
 FORMATS = ("mat", "npz", "nc")
@@ -48,7 +48,7 @@ def write_plant(plant: Plant, path, fmt: str | None = None) -> Path:
     path = Path(path)
     fmt = fmt or path.suffix.lstrip(".")
     if fmt not in FORMATS:
-        raise ConfigError(f"--format: expected one of {', '.join(FORMATS)}, got {fmt!r}")
+        raise ParameterError("format", f"expected one of {', '.join(FORMATS)}, got {fmt!r}")
     arrays = plant_arrays(plant)
     if fmt == "mat":
         from scipy.io import savemat

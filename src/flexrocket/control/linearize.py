@@ -28,12 +28,12 @@ def _signals(case, sys, inputs, outputs, powered: bool, labels):
     cg_station = float(-body.c[0] / body.mass)
     ins = parse_inputs(default_inputs(case, powered) if inputs is None else inputs, body,
                        n_fins=n_fins, nozzle=nozzle, cg_station=cg_station,
-                       where="--inputs" if inputs is not None or not case.spec.actuators
+                       where="inputs" if inputs is not None or not case.spec.actuators
                        else f"{case.path}: actuators")
     outs = parse_outputs((case.spec.sensors or list(DEFAULT_OUTPUTS)) if outputs is None
                          else outputs, body, n_fins=n_fins, nozzle=nozzle,
                          cg_station=cg_station, state_labels=labels,
-                         where="--outputs" if outputs is not None or not case.spec.sensors
+                         where="outputs" if outputs is not None or not case.spec.sensors
                          else f"{case.path}: sensors")
     return ins, outs
 

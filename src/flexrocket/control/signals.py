@@ -141,7 +141,7 @@ def _split(spec: str, where: str, kinds: tuple[str, ...]) -> tuple[str, str | No
 
 
 def parse_inputs(specs, body, *, n_fins: int, nozzle: int | None, cg_station: float,
-                 where: str = "--inputs") -> tuple[Signal, ...]:
+                 where: str = "inputs") -> tuple[Signal, ...]:
     """The scalar inputs of ``specs``: a list of spec strings, or a dict name → spec (the
     case's ``[actuators]``)."""
     out: list[Signal] = []
@@ -173,7 +173,7 @@ def parse_inputs(specs, body, *, n_fins: int, nozzle: int | None, cg_station: fl
 
 
 def parse_outputs(specs, body, *, n_fins: int, nozzle: int | None, cg_station: float,
-                  state_labels: tuple[str, ...], where: str = "--outputs") -> tuple[Signal, ...]:
+                  state_labels: tuple[str, ...], where: str = "outputs") -> tuple[Signal, ...]:
     """The scalar outputs of ``specs`` (list, or dict name → spec: the case's ``[sensors]``)."""
     out: list[Signal] = []
     for label, spec, w in _entries(specs, where):

@@ -8,7 +8,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ..dynamics.equations import FREE
-from ..errors import ConfigError
+from ..errors import ParameterError
 from .linear import analyse
 from .planar import fin_plate, planar_aero, planar_model, planar_modes
 from .trim import Trim, steady_trim, terminal_trim
@@ -49,7 +49,7 @@ def stability_at(case, *, mach: float | None = None, altitude: float | None = No
     from ..dynamics.flight import Simulator, SolverOptions
 
     if model not in MODELS:
-        raise ConfigError(f"--model: expected one of {', '.join(MODELS)}, got {model!r}")
+        raise ParameterError("model", f"expected one of {', '.join(MODELS)}, got {model!r}")
     sys = case.drop_system(rigid=rigid or model == "planar")
     f = Simulator(sys, SolverOptions()).f(FREE)
     if mach is not None and altitude is not None:
@@ -59,7 +59,7 @@ def stability_at(case, *, mach: float | None = None, altitude: float | None = No
             trim = replace(trim, notes=trim.notes + (
                 "planar model: gravity's turning of the path is left out",))
     elif gamma is not None:
-        raise ConfigError("stability: --gamma needs both --mach and --altitude (steady flight)")
+        raise ParameterError("gamma", "needs both mach and altitude (steady flight)")
     else:
         trim = terminal_trim(sys, mach=mach, altitude=altitude, f_free=f)
     thickness = float(case.vehicle.fins[0].thickness) if case.vehicle.fins else float("nan")

@@ -24,7 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import ConfigError
+from ..errors import ConfigError, ParameterError
+from ..units import parse_range
 from .planar import DOFS, fin_plate, planar_aero, planar_model, planar_sigma
 
 MODELS = ("detailed", "planar")
@@ -50,15 +51,15 @@ class SweepSpec:
         t = np.asarray(self.thickness, dtype=float).ravel()
         m = np.asarray(self.mach, dtype=float).ravel()
         if t.size < 1 or np.any(t <= 0) or np.any(np.diff(t) <= 0):
-            raise ConfigError("--thickness: values must be > 0 and increase")
+            raise ParameterError("thickness", "values must be > 0 and increase")
         if m.size < 1 or np.any(m <= 0) or np.any(np.diff(m) <= 0):
-            raise ConfigError("--mach: values must be > 0 and increase")
+            raise ParameterError("mach", "values must be > 0 and increase")
         for mod in self.models:
             if mod not in MODELS:
-                raise ConfigError(f"--model: expected detailed, planar or both, got {mod!r}")
+                raise ParameterError("models", f"expected detailed, planar or both, got {mod!r}")
         if self.planar_dof not in DOFS:
-            raise ConfigError(f"--planar-fin: expected {' or '.join(DOFS)}, got "
-                              f"{self.planar_dof!r}")
+            raise ParameterError("planar_dof", f"expected {' or '.join(DOFS)}, got "
+                                 f"{self.planar_dof!r}")
         object.__setattr__(self, "thickness", t)
         object.__setattr__(self, "mach", m)
         if self.samples is None:
@@ -586,21 +587,6 @@ def write_sweep(res: SweepResult, path) -> None:
     )
     with atomic_path(path) as tmp:
         ds.to_netcdf(tmp, engine="scipy")
-
-
-def parse_range(text: str, what: str, kind: str) -> np.ndarray:
-    """``A:B:N`` (N values from A to B) or a comma list; values may carry units (``0.5mm``)."""
-    from ..units import parse_quantity
-
-    try:
-        if ":" in text:
-            a, b, n = text.split(":")
-            lo, hi = parse_quantity(a, kind, what), parse_quantity(b, kind, what)
-            return np.linspace(lo, hi, int(n))
-        return np.array([parse_quantity(v, kind, what) for v in text.split(",") if v.strip()])
-    except (ValueError, TypeError):
-        raise ConfigError(f"{what}: expected START:STOP:COUNT or a comma list, got {text!r}") \
-            from None
 
 
 __all__ = ["MODELS", "SweepResult", "SweepSpec", "neutral_thickness", "parse_range", "point",
