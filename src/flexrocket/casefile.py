@@ -36,7 +36,8 @@ hold (every one optional; the defaults are named here and in the user guide):
     ``seed`` (0), ``step`` and ``max_path``.
 ``[drop]``
     ``altitude`` (above the site, default 3000 m), ``pitch`` (0°, from the vertical),
-    ``heading`` (0°), ``duration`` (30 s); ``[drop.gust]`` as a wind gust (default none).
+    ``heading`` (0°), ``duration`` (until the fall is quasi-steady and the gust's response has
+    decayed, at most ``flight.max_time``); ``[drop.gust]`` as a wind gust (default none).
 ``[flight]``
     ``rtol`` (1e-6), ``max_step`` (1 s), ``output_rate`` (200 Hz), ``max_time`` (600 s),
     ``to_ground`` (false: the ascent ends at apogee), ``shapes`` (the reduction spec, default
@@ -139,7 +140,7 @@ class DropSpec:
     altitude: float = 3000.0
     pitch: float = 0.0
     heading: float = 0.0
-    duration: float = 30.0
+    duration: float | None = None  # None: until settled (`case.Case.drop`)
     gust: Gust | None = None
 
 
@@ -460,8 +461,8 @@ def _drop(value) -> DropSpec:
     spec = DropSpec(altitude=t.quantity("altitude", "length", default=3000.0),
                     pitch=t.quantity("pitch", "angle", default=0.0),
                     heading=t.quantity("heading", "angle", default=0.0),
-                    duration=t.quantity("duration", "time", default=30.0), gust=gust)
-    if not spec.altitude > 0 or not spec.duration > 0:
+                    duration=t.quantity("duration", "time", default=None), gust=gust)
+    if not spec.altitude > 0 or not (spec.duration is None or spec.duration > 0):
         raise ConfigError("drop: altitude and duration must be > 0")
     return spec
 

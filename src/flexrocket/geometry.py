@@ -817,6 +817,51 @@ def point_mass_properties(pm: PointMass) -> MassProperties:
     return MassProperties(pm.mass, pm.station, np.diag(np.asarray(pm.inertia, dtype=float)))
 
 
+# Ranges outside which a value belongs to no rocket (plausibility_warnings).
+MAX_FIN_SPAN_CALIBRES = 5.0
+"""A fin span over this many body diameters is out of any rocket's range."""
+DENSITY_RANGE = (5.0, 23_000.0)
+"""kg/m³: from aerogels and foams to osmium."""
+MODULUS_RANGE = (1e5, 1.2e12)
+"""Pa: from soft foams to diamond."""
+SLENDERNESS_RANGE = (3.0, 60.0)
+"""Length over diameter of rockets, from stubby to very slender."""
+
+
+def plausibility_warnings(vehicle: Vehicle) -> list[str]:
+    """Values that are valid but outside any rocket's range, each naming its field: a fin
+    span over `MAX_FIN_SPAN_CALIBRES` body diameters, a material's density or modulus of no
+    known material (`DENSITY_RANGE`, `MODULUS_RANGE`), a length/diameter outside
+    `SLENDERNESS_RANGE`. Warnings, not errors: a study may mean them."""
+    out = []
+    d = vehicle.reference_diameter
+    for k, fs in enumerate(vehicle.fins):
+        if fs.span > MAX_FIN_SPAN_CALIBRES * d:
+            out.append(f"fins[{k}].span: {fs.span:g} m is {fs.span / d:.3g} body diameters "
+                       f"({d:g} m); rocket fins span at most about {MAX_FIN_SPAN_CALIBRES:g}")
+    parts = [("nose", vehicle.nose)] + [(f"body[{i}]", b) for i, b in enumerate(vehicle.body)]
+    parts += [(f"fins[{k}]", f) for k, f in enumerate(vehicle.fins)]
+    if vehicle.boattail is not None:
+        parts.append(("boattail", vehicle.boattail))
+    for where, part in parts:
+        mat = getattr(part, "material", None)
+        if mat is None:
+            continue
+        lo, hi = DENSITY_RANGE
+        if not lo <= mat.rho <= hi:
+            out.append(f"{where}.material: density {mat.rho:g} kg/m³ is that of no known "
+                       f"material ({lo:g} to {hi:g} kg/m³); a unit slip (g/cm³)?")
+        lo, hi = MODULUS_RANGE
+        if not lo <= mat.E <= hi:
+            out.append(f"{where}.material: Young's modulus {mat.E:g} Pa is that of no known "
+                       f"material ({lo:g} to {hi:g} Pa); a unit slip (GPa, MPa)?")
+    lo, hi = SLENDERNESS_RANGE
+    if not lo <= vehicle.length / d <= hi:
+        out.append(f"vehicle: length/diameter {vehicle.length / d:.3g} is outside rockets' "
+                   f"{lo:g} to {hi:g}")
+    return out
+
+
 def mass_breakdown(vehicle: Vehicle) -> dict[str, MassProperties]:
     """Mass properties of each part: ``"nose"``, ``"body:<name>"``, ``"boattail"``,
     ``"fins[k]"``, ``"point_mass:<name>"`` (repeated names get a ``#n`` suffix)."""

@@ -148,7 +148,9 @@ CASE = {
         "altitude": ("length", "3000 m", "release height above the site"),
         "pitch": ("angle", "0 deg", "attitude from the vertical"),
         "heading": ("angle", "0 deg", "heading"),
-        "duration": ("time", "30 s", "length of the run"),
+        "duration": ("time", "until settled", "length of the run (by default until the fall is "
+                     "quasi-steady and the gust's response has decayed, at most "
+                     "flight.max_time)"),
         "gust": ("table", "none", "[drop.gust]: a 1-cosine gust as in [[wind.gust]]")}),
     "flight": Table("[flight]", False, "The simulator.", {
         "rtol": ("number", "1e-6", "relative tolerance of the rigid-body states"),

@@ -164,5 +164,107 @@ def custom(sys: FlightSystem, y0: np.ndarray, *, duration: float,
     return y0, [Segment(FREE, ("ground",) if ground else (), t_end=duration)]
 
 
-__all__ = ["Launch", "ascent", "custom", "attitude_from_axes", "drop", "matrix_to_quat",
-           "quasi_static_q", "rail_for"]
+PEAK_MARGIN_S = 1.0
+"""The airspeed's peak must lie this long before the end of the run [s] (`DropSettling`)."""
+GUST_DECAY = 0.1
+"""A gust's response has decayed when |α| at the end is below this share of its peak (-)."""
+ALPHA_FLOOR_DEG = 0.01
+"""… or below this angle [deg], whichever is larger (a tiny gust)."""
+
+
+@dataclass(frozen=True)
+class DropSettling:
+    """How far a drop had come at its end.
+
+    A fall is quasi-steady once its airspeed has peaked — there dV/dt = 0, drag equals the
+    weight: the terminal velocity — at least `PEAK_MARGIN_S` before the end. After the peak
+    the speed tracks the terminal speed of the thickening air with a lag of about the
+    relaxation time τ = V_peak / (2 g) (the linearized quadratic-drag fall), so "quasi-
+    steady" is judged by the peak, not by dV/dt = 0: falling at V through an atmosphere of
+    scale height H the tracked fall decelerates at about V²/(2H), 0.5 g at 300 m/s.
+
+    ``t_peak_s``, ``speed_peak_mps``: the airspeed's peak; ``relaxation_s`` τ;
+    ``acceleration_g`` dV/dt / g over the run's last part (the last tenth, at least 1 s;
+    positive: still speeding up); ``gust_end_s`` the time the gust's air path ended (None
+    without a gust), ``alpha_peak_deg`` the largest |α| from the gust's start on,
+    ``alpha_end_deg`` the largest over the last part."""
+
+    t_end: float
+    t_peak_s: float
+    speed_peak_mps: float
+    relaxation_s: float
+    acceleration_g: float
+    gust_end_s: float | None = None
+    alpha_peak_deg: float | None = None
+    alpha_end_deg: float | None = None
+
+    @property
+    def quasi_steady(self) -> bool:
+        return self.t_peak_s + PEAK_MARGIN_S <= self.t_end
+
+    @property
+    def gust_decayed(self) -> bool | None:
+        if self.gust_end_s is None:
+            return None
+        if self.t_end <= self.gust_end_s:
+            return False
+        return self.alpha_end_deg <= max(GUST_DECAY * self.alpha_peak_deg, ALPHA_FLOOR_DEG)
+
+    @property
+    def settled(self) -> bool:
+        return self.quasi_steady and self.gust_decayed is not False
+
+    def message(self) -> str:
+        """What was not reached, or ``""``."""
+        out = []
+        if not self.quasi_steady:
+            out.append(f"the fall had not reached its terminal speed (still accelerating at "
+                       f"{self.acceleration_g:.3g} g, {self.speed_peak_mps:.4g} m/s at the "
+                       "end)" if self.acceleration_g > 0 else
+                       f"the fall reached its terminal speed at {self.t_peak_s:.3g} s, less "
+                       f"than {PEAK_MARGIN_S:g} s before the end")
+        if self.gust_decayed is False:
+            if self.t_end <= self.gust_end_s:
+                out.append(f"the gust ends at {self.gust_end_s:.3g} s, after the run")
+            else:
+                out.append(f"the gust's response had not decayed (|α| {self.alpha_end_deg:.3g}° "
+                           f"at the end, peak {self.alpha_peak_deg:.3g}°)")
+        return "; ".join(out)
+
+    def as_dict(self) -> dict:
+        return {"settled": self.settled, "quasi_steady": self.quasi_steady,
+                "t_peak_s": self.t_peak_s, "speed_peak_mps": self.speed_peak_mps,
+                "relaxation_s": self.relaxation_s, "acceleration_g": self.acceleration_g,
+                "gust_decayed": self.gust_decayed, "gust_end_s": self.gust_end_s,
+                "alpha_peak_deg": self.alpha_peak_deg, "alpha_end_deg": self.alpha_end_deg,
+                "message": self.message()}
+
+
+def drop_settling(time: np.ndarray, speed: np.ndarray, alpha_deg: np.ndarray, *,
+                  gust_start: float | None = None, gust_length: float | None = None,
+                  g: float = 9.80665) -> DropSettling:
+    """`DropSettling` of a drop's time histories (time [s], airspeed [m/s], total angle of
+    attack [deg]) with its gust met at ``gust_start`` [s] over ``gust_length`` [m] of air
+    path (it ends after gust_length / airspeed)."""
+    t = np.asarray(time, dtype=float)
+    v = np.asarray(speed, dtype=float)
+    a = np.abs(np.asarray(alpha_deg, dtype=float))
+    window = max(1.0, 0.1 * (t[-1] - t[0]))
+    last = t >= t[-1] - window
+    i0 = int(np.argmax(last))
+    dt = t[-1] - t[i0]
+    accel = (v[-1] - v[i0]) / dt / g if dt > 0 else np.inf
+    k = int(np.argmax(v))  # at the last sample: not peaked yet (quasi_steady is False)
+    peak = (float(t[k]), float(v[k]), float(v[k] / (2.0 * g)))
+    if gust_start is None or gust_length is None:
+        return DropSettling(float(t[-1]), *peak, float(accel))
+    j = int(np.clip(np.searchsorted(t, gust_start), 0, t.size - 1))
+    gust_end = float(gust_start + gust_length / max(v[j], 1e-9))
+    after = t >= gust_start
+    alpha_peak = float(a[after].max()) if after.any() else 0.0
+    return DropSettling(float(t[-1]), *peak, float(accel), gust_end, alpha_peak,
+                        float(a[last].max()))
+
+
+__all__ = ["DropSettling", "Launch", "ascent", "custom", "attitude_from_axes", "drop",
+           "drop_settling", "matrix_to_quat", "quasi_static_q", "rail_for"]
