@@ -1,0 +1,63 @@
+"""Benchmark: the demo as a new user meets it — cold (numba compiles every kernel it uses, into
+an empty cache) and warm (the kernels loaded from that cache) — beside RocketPy's rigid flight
+of the same rocket in the same run, the machine's own baseline (these machines vary several-
+fold from day to day: compare the ratios).
+
+Each demo runs ``flexrocket demo`` in a fresh process, its numba cache in a temporary folder
+(``NUMBA_CACHE_DIR``), so the package's own cache is neither used nor touched. The install
+(``make demo``'s first part, ~40 s here) is not included.
+
+Run: ``python benchmarks/bench_demo.py [WARM_REPEAT]``.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from record import record  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tests"))
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+
+def demo_wall(cache: str, out: str) -> float:
+    env = {**os.environ, "NUMBA_CACHE_DIR": cache}
+    env.pop("FLEXROCKET_NO_JIT", None)
+    t0 = time.perf_counter()
+    subprocess.run([sys.executable, "-m", "flexrocket.cli", "demo", "--out", out], env=env,
+                   check=True, capture_output=True, cwd=ROOT)
+    return time.perf_counter() - t0
+
+
+def main() -> None:
+    repeat = int(sys.argv[1]) if len(sys.argv) > 1 else 2
+    from bench_flight import rocketpy_flight
+    from rocketpy_spec import case_with_drag, rocketpy_spec
+
+    case, drag = case_with_drag(Path(tempfile.mkdtemp()), ROOT / "examples/sounding_rocket.toml")
+    spec = rocketpy_spec(case, drag)
+    rocketpy_flight(spec)
+    base = min(rocketpy_flight(spec)[0] for _ in range(3))
+    with tempfile.TemporaryDirectory() as tmp:
+        cache = str(Path(tmp) / "numba-cache")
+        cold = demo_wall(cache, str(Path(tmp) / "cold"))
+        warm = min(demo_wall(cache, str(Path(tmp) / f"warm{i}")) for i in range(repeat))
+    print(f"{'':>24} {'wall [s]':>9} {'/ RocketPy':>11}")
+    print(f"{'RocketPy rigid flight':>24} {base:9.3f} {1.0:11.1f}")
+    print(f"{'demo, cold (compiles)':>24} {cold:9.2f} {cold / base:11.1f}")
+    print(f"{'demo, warm':>24} {warm:9.2f} {warm / base:11.1f}")
+    print(f"compilation ≈ {cold - warm:.1f} s; aims (issue 24, on the day's machine): cold "
+          "demo + install ≤ 120 s (aim 60 s), warm ≤ 25 s")
+    record("demo", "RocketPy rigid ascent (baseline)", base)
+    record("demo", "demo, cold numba cache", cold, vs_rocketpy=cold / base)
+    record("demo", "demo, warm", warm, vs_rocketpy=warm / base)
+
+
+if __name__ == "__main__":
+    main()
