@@ -9,6 +9,7 @@ import pytest
 import xarray as xr
 
 from flexrocket.demo import run_demo
+from flexrocket.netcdf import read_netcdf
 
 FILES = ("model.npz", "body.npz", "modes.nc", "frequencies.csv", "flight.nc",
          "flight_rigid.nc", "drop.nc", "sweep.nc", "tvc_plant.mat", "flutter.nc", "report.md",
@@ -35,3 +36,58 @@ def test_demo_writes_every_result(tmp_path):
     json.dumps(out)  # the demo's summary is plain JSON
     with xr.open_dataset(tmp_path / "flutter.nc") as ds:
         assert "margin_tn4197_set1" in ds and "modal_flutter_speed_mps" in ds
+    opened = open_every_output(tmp_path)
+    assert {"flight_rigid.nc", "flight.nc", "drop.nc", "modes.nc", "sweep.nc", "flutter.nc",
+            "tvc_plant.mat", "model.npz", "body.npz"} <= opened
+    # the rigid flight has no shapes: its q and qdot come back empty, with their dimensions
+    rigid = read_netcdf(tmp_path / "flight_rigid.nc")
+    assert rigid.sizes["shape"] == 0 and rigid["q"].dims == ("time", "shape")
+
+
+def _engines() -> list[str]:
+    """xarray's netCDF-3 engines installed here (scipy always; netcdf4 where installed)."""
+    import importlib.util
+
+    return ["scipy"] + (["netcdf4"] if importlib.util.find_spec("netCDF4") else [])
+
+
+def open_every_output(root) -> set[str]:
+    """Open every file under ``root`` with the reader its kind needs (xarray with each
+    installed netCDF engine, SciPy's loadmat, NumPy, meshio, the csv module, matplotlib, a
+    parser for XML and the text files), checking that something was read; the names read."""
+    import csv
+    import xml.etree.ElementTree as ET
+
+    import matplotlib.image
+    import numpy as np
+    from scipy.io import loadmat
+
+    done = set()
+    for path in sorted(p for p in root.rglob("*") if p.is_file()):
+        kind = path.suffix.lower()
+        if kind == ".nc":
+            for engine in _engines():
+                with xr.open_dataset(path, engine=engine) as ds:
+                    ds.load()
+                    assert ds.sizes, (path, engine)
+        elif kind == ".mat":
+            assert loadmat(path)
+        elif kind == ".npz":
+            with np.load(path, allow_pickle=False) as z:
+                assert z.files and all(z[k] is not None for k in z.files)
+        elif kind in (".vtu",):
+            meshio = pytest.importorskip("meshio")
+            assert meshio.read(path).points.size
+        elif kind in (".pvd",):
+            assert ET.parse(path).getroot().find(".//DataSet") is not None
+        elif kind == ".csv":
+            with open(path, newline="", encoding="utf-8") as fh:
+                assert len(list(csv.reader(fh))) > 1
+        elif kind == ".png":
+            assert matplotlib.image.imread(path).size
+        elif kind in (".md", ".html", ".json", ".jsonl", ".txt"):
+            assert path.read_text(encoding="utf-8")
+        else:
+            raise AssertionError(f"{path}: no reader for this kind of output")
+        done.add(str(path.relative_to(root)))
+    return done

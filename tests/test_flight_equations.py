@@ -80,7 +80,11 @@ def test_structured_jacobian_is_the_jacobian(windy):
             f = sim.f(phase)
             A, C = elastic_jacobian(f, t, y, f(t, y), lay.elastic, sim.elastic_scale)
             scale = np.abs(A).max()
-            assert np.abs(lin.A - A).max() < 1e-6 * scale
+            # the terms it leaves out measure 6e-8 to 1.3e-6 of the scale over these states
+            # (the same for forward-difference steps 1 to 0.01 × the default: not the
+            # differences' error); how much depends on the mix of the two degenerate bending
+            # planes in the solver's shapes
+            assert np.abs(lin.A - A).max() < 3e-6 * scale
             assert np.abs(lin.C - C).max() < 1e-4 * max(np.abs(C).max(), 1.0)
 
 

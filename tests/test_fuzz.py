@@ -201,13 +201,39 @@ VALUES = st.one_of(
 _DELETE = object()
 
 
+def _run_and_read_back(spec) -> None:
+    """A loaded case's short rigid drop, written and read back (every variable, every
+    installed netCDF engine): what the fuzzed case runs, a user can open."""
+    import importlib.util
+    import tempfile
+
+    import xarray as xr
+
+    from flexrocket.case import Case
+    from flexrocket.netcdf import read_netcdf
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        flight = Case(spec).drop(rigid=True, duration=0.5)
+    engines = ["scipy"] + (["netcdf4"] if importlib.util.find_spec("netCDF4") else [])
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "drop.nc"
+        flight.to_netcdf(path)
+        for engine in engines:
+            back = read_netcdf(path, engine=engine)
+            assert set(back.variables) == set(flight.dataset.variables)
+            for name in ("time", "altitude_m", "q"):
+                xr.testing.assert_equal(back[name], flight.dataset[name])
+
+
 @FUZZ
 @given(st.sampled_from(KEYS), st.one_of(VALUES, st.just(_DELETE)))
 def test_case_loader_fails_cleanly(path, value):
     doc = with_key(DOC, path, value, _DELETE)
     try:
         vehicle = vehicle_from_dict(doc, source="case.toml")
-        _case(EXAMPLE, vehicle)
+        spec = _case(EXAMPLE, vehicle)
+        _run_and_read_back(spec)
     except Exception as exc:  # noqa: BLE001
         assert isinstance(exc, FlexrocketError), f"{path}={value!r}: {type(exc).__name__}: {exc}"
         msg = str(exc)

@@ -391,7 +391,7 @@ def parse_gust(value, path: str) -> Gust:
 
 
 def _wind_table(path: Path):
-    text = path.read_text(encoding="utf-8", errors="replace")
+    text = path.read_text(encoding="utf-8-sig", errors="replace")
     rows = []
     for lineno, row in enumerate(csv.reader(io.StringIO(text)), start=1):
         cells = [c.strip() for c in row]

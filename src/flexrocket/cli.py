@@ -454,7 +454,7 @@ def _cmd_flutter(args) -> dict:
                                        max_airspeed=vmax, options=opts)
         out["thickness"] = study.as_dict()
     if args.out:
-        from .results.flight import write_netcdf
+        from .netcdf import write_netcdf
         from .results.flutterdata import flutter_dataset
         from .results.flutterplot import plot_margins, plot_thickness, plot_vg
 

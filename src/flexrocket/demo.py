@@ -175,7 +175,7 @@ def demo_flutter(case, out: Path, flight, sweep) -> dict | None:
     thickness range beside its t_crit (`flutter_thickness.png`), and `flutter.nc`; None for a
     vehicle without fins."""
     from .aeroelastic.study import governing_minimum
-    from .results.flight import write_netcdf
+    from .netcdf import write_netcdf
     from .results.flutterdata import flutter_dataset
     from .results.flutterplot import plot_margins, plot_thickness, plot_vg
 

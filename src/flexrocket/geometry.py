@@ -1103,8 +1103,7 @@ def load_vehicle(path: str | os.PathLike[str]) -> Vehicle:
     """Read a vehicle TOML file (see ``examples/sounding_rocket.toml``)."""
     path = Path(path)
     try:
-        with open(path, "rb") as fh:
-            doc = tomllib.load(fh)
+        doc = tomllib.loads(path.read_bytes().decode("utf-8-sig"))  # a BOM is accepted
     except OSError as exc:
         raise ConfigError(f"{path}: cannot read the vehicle file ({exc.strerror or exc})") from None
     except tomllib.TOMLDecodeError as exc:

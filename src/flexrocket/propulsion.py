@@ -15,9 +15,8 @@ Units: time s, thrust N, masses kg, lengths m (RASP headers give mm, converted h
 
 from __future__ import annotations
 
-import csv
-import io
 import os
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -137,7 +136,7 @@ def read_eng(path: str | os.PathLike) -> ThrustCurve:
     motor of a multi-motor file is read. Every fault names the file and line."""
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8", errors="replace")
+        text = path.read_text(encoding="utf-8-sig", errors="replace")
     except OSError as exc:
         raise ConfigError(f"{path}: cannot read the motor file ({exc.strerror or exc})") from None
     header = None
@@ -149,6 +148,8 @@ def read_eng(path: str | os.PathLike) -> ThrustCurve:
             continue
         parts = line.split()
         if header is None:
+            if len([c for c in re.split(r"[,;\s]+", line) if c]) == 2:
+                return read_thrust_csv(path)  # no RASP header: a plain time/thrust table
             if len(parts) < 7:
                 raise ConfigError(
                     f"{path}, line {lineno}: expected the RASP header 'NAME DIAMETER_mm "
@@ -201,27 +202,33 @@ def _is_number(s: str) -> bool:
 
 
 def read_thrust_csv(path: str | os.PathLike) -> ThrustCurve:
-    """A CSV thrust curve: two columns, time [s] and thrust [N], an optional header line
-    (``#`` comments allowed). Every fault names the file and line."""
+    """A thrust table: two columns, time [s] and thrust [N], separated by commas, semicolons,
+    tabs or blanks, an optional header line (``#`` and ``;`` comments allowed, a UTF-8 byte
+    order mark too, as spreadsheets write). It gives no masses: the case's ``[motor]`` then
+    names them. Every fault names the file and line."""
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8", errors="replace")
+        text = path.read_text(encoding="utf-8-sig", errors="replace")
     except OSError as exc:
         raise ConfigError(f"{path}: cannot read the thrust file ({exc.strerror or exc})") from None
     times, thrusts = [], []
-    for lineno, row in enumerate(csv.reader(io.StringIO(text)), start=1):
-        cells = [c.strip() for c in row]
-        if not cells or not any(cells) or cells[0].startswith("#"):
+    for lineno, raw in enumerate(text.splitlines(), start=1):
+        line = raw.strip()
+        if not line or line[0] in "#;":
             continue
+        cells = [c for c in re.split(r"[,;\s]+", line) if c]
         if len(cells) < 2:
-            raise ConfigError(f"{path}, line {lineno}: expected 'time, thrust', got {row!r}")
+            raise ConfigError(f"{path}, line {lineno}: expected 'time, thrust', got {raw!r}")
         try:
             t, f = float(cells[0]), float(cells[1])
         except ValueError:
             if not times:  # a header line
                 continue
             raise ConfigError(f"{path}, line {lineno}: expected two numbers 'time, thrust', "
-                              f"got {','.join(row)!r}") from None
+                              f"got {raw.strip()!r}") from None
+        if times and t <= times[-1]:
+            raise ConfigError(f"{path}, line {lineno}: time {t:g} s does not increase (previous "
+                              f"{times[-1]:g} s)")
         times.append(t)
         thrusts.append(f)
     if not times:

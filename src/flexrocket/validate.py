@@ -67,8 +67,7 @@ def check_case(path: str | Path) -> list[Problem]:
         except FlexrocketError as exc:
             return [Problem(str(path), str(exc))]
     try:
-        with open(path, "rb") as fh:
-            doc = tomllib.load(fh)
+        doc = tomllib.loads(path.read_bytes().decode("utf-8-sig"))  # a BOM is accepted
     except OSError as exc:
         return [Problem(str(path), f"cannot read the case file ({exc.strerror or exc})")]
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:

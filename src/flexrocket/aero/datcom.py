@@ -210,7 +210,7 @@ def _is_number(text: str) -> bool:
 
 def _read_lines(path: Path) -> list[str]:
     try:
-        text = path.read_text(encoding="utf-8", errors="replace")
+        text = path.read_text(encoding="utf-8-sig", errors="replace")
     except OSError as exc:
         raise ConfigError(f"{path}: cannot read DATCOM file: {exc}") from None
     return text.splitlines()
@@ -1031,7 +1031,7 @@ def read_for042(path: str | Path, *, length_unit: str = "FT", deriv_unit: str | 
     if unit is None:
         raise ConfigError(f"read_for042: unknown length unit {length_unit!r}")
     try:
-        text = path.read_text(encoding="utf-8", errors="replace")
+        text = path.read_text(encoding="utf-8-sig", errors="replace")
     except OSError as exc:
         raise ConfigError(f"{path}: cannot read: {exc}") from None
     header: list[str] | None = None

@@ -15,6 +15,7 @@ import numpy as np
 
 from ..atomic import atomic_path
 from ..errors import ConfigError, ParameterError
+from ..netcdf import write_netcdf
 from .plant import Plant
 
 FORMATS = ("mat", "npz", "nc")
@@ -62,8 +63,7 @@ def write_plant(plant: Plant, path, fmt: str | None = None) -> Path:
         with atomic_path(path, suffix=".npz") as tmp:
             np.savez(tmp, **arrays)
     else:
-        with atomic_path(path) as tmp:
-            to_dataset(plant).to_netcdf(tmp, engine="scipy")  # netCDF3: no extra dependency
+        write_netcdf(to_dataset(plant), path)  # netCDF-3 (`netcdf`): no extra dependency
     return path
 
 

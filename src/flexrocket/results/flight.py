@@ -19,8 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..atomic import atomic_path
 from ..dynamics.equations import PHASES
+from ..netcdf import write_netcdf
 from ..vecmath import cross
 from ..vehicle import structural_probes
 
@@ -215,14 +215,4 @@ def flight_summary(ds, events: dict, run) -> dict:
     return out
 
 
-def write_netcdf(ds, path) -> None:
-    """Write ``ds`` to ``path`` atomically (scipy's netCDF3 writer: no extra dependency)."""
-    clean = ds.copy()
-    for name in list(clean.coords):
-        if clean[name].dtype.kind in "OU":
-            clean[name] = clean[name].astype(str)
-    with atomic_path(path) as tmp:
-        clean.to_netcdf(tmp, engine="scipy")
-
-
-__all__ = ["Flight", "flight_result", "flight_summary", "write_netcdf"]
+__all__ = ["Flight", "flight_result", "flight_summary", "write_netcdf"]  # write_netcdf: netcdf

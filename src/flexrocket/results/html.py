@@ -146,7 +146,7 @@ def build_html(out_dir: str | Path, *, title: str | None = None) -> Path:
     if not md.is_file():
         raise FlexrocketError(f"{out}: no report.md here (is this the folder of a flexrocket "
                               "demo run? `flexrocket demo --out DIR` writes one)")
-    text = md.read_text(encoding="utf-8")
+    text = md.read_text(encoding="utf-8-sig")
     pngs = {p.name: p for p in sorted(out.glob("*.png"))}
     sections = markdown_to_html(text)
     placed: set[str] = set()

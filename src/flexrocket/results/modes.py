@@ -8,7 +8,8 @@ import io
 
 import numpy as np
 
-from ..atomic import atomic_path, write_text_atomic
+from ..atomic import write_text_atomic
+from ..netcdf import write_netcdf
 
 
 def modes_dataset(model, results: dict):
@@ -39,8 +40,7 @@ def modes_dataset(model, results: dict):
 def write_modes(model, results: dict, nc_path, csv_path) -> None:
     """The modes dataset (netCDF) and the frequency table (CSV), each written atomically."""
     ds = modes_dataset(model, results)
-    with atomic_path(nc_path) as tmp:
-        ds.to_netcdf(tmp, engine="scipy")
+    write_netcdf(ds, nc_path)
     buf = io.StringIO()
     writer = csv.writer(buf)
     writer.writerow(["analysis", "index", "frequency_hz", "kind", "fin"])

@@ -553,7 +553,7 @@ def write_sweep(res: SweepResult, path) -> None:
     the dominant mode's kind, the trim altitude and dynamic pressure, t_crit (model, mach)."""
     import xarray as xr
 
-    from ..atomic import atomic_path
+    from ..netcdf import write_netcdf
 
     sp = res.spec
     models = list(res.sigma)
@@ -585,8 +585,7 @@ def write_sweep(res: SweepResult, path) -> None:
                "trim_altitude_m": np.nan if sp.altitude is None else sp.altitude,
                "trim_gamma_deg": float(np.degrees(sp.gamma))},
     )
-    with atomic_path(path) as tmp:
-        ds.to_netcdf(tmp, engine="scipy")
+    write_netcdf(ds, path)
 
 
 __all__ = ["MODELS", "SweepResult", "SweepSpec", "neutral_thickness", "parse_range", "point",
