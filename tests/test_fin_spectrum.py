@@ -31,6 +31,7 @@ from flexrocket.fem.identify import drilling_share, identify_modes
 from flexrocket.fem.mesher import mesh_vehicle
 from flexrocket.fem.modal import fin_root_clamped_modes, fin_root_dofs
 from flexrocket.geometry import load_vehicle
+from plate_reference import argyris_root_clamped_hz
 
 skfem = pytest.importorskip("skfem")
 
@@ -87,30 +88,14 @@ def _solid_fin(cr, ct, span, sweep, t, E, nu, rho, n, n_modes=8) -> np.ndarray:
 
 
 def _kirchhoff_fin(cr, ct, span, sweep, t, E, nu, rho, n, n_modes=8) -> np.ndarray:
-    """Frequencies [Hz] of the Kirchhoff plate over the fin (Argyris triangles), clamped along
-    the root: w, its gradient and its derivatives along the root held."""
-    from skfem import Basis, BilinearForm, ElementTriArgyris, MeshTri, asm, condense
-    from skfem.helpers import dd, ddot, eye, trace
+    """Frequencies [Hz] of the Kirchhoff plate over the fin (Argyris triangles, clamped along
+    the root: `plate_reference`)."""
+    from skfem import MeshTri
 
     unit = MeshTri.init_tensor(np.linspace(0, 1, n[0] + 1), np.linspace(0, 1, n[1] + 1))
     chi, eta = unit.p
     p = np.vstack([sweep * eta + (cr + (ct - cr) * eta) * chi, span * eta])
-    mesh = MeshTri(p, unit.t)
-    basis = Basis(mesh, ElementTriArgyris())
-
-    @BilinearForm
-    def stiffness(u, v, _):  # D [(1 − ν) w,ij v,ij + ν ∇²w ∇²v]
-        return t**3 / 12.0 * ddot(E / (1 + nu) * (dd(u) + nu / (1 - nu) * eye(trace(dd(u)), 2)),
-                                  dd(v))
-
-    @BilinearForm
-    def mass(u, v, _):
-        return rho * t * u * v
-
-    root = mesh.facets_satisfying(lambda x: np.abs(x[1]) < 1e-12)
-    held = basis.get_dofs(root).all(["u", "u_x", "u_y", "u_xx", "u_xy", "u_n"])
-    K, M, _, _ = condense(asm(stiffness, basis), asm(mass, basis), D=held)
-    return np.sqrt(np.sort(eigsh(K, n_modes, M, sigma=0.0)[0])) / (2 * np.pi)
+    return argyris_root_clamped_hz(MeshTri(p, unit.t), E, nu, rho, t, n_modes)
 
 
 CASES = [  # thickness [m], reference, its mesh

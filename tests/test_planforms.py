@@ -22,6 +22,7 @@ from flexrocket.geometry import (
     vehicle_to_dict,
 )
 from flexrocket.planform import Planform
+from plate_reference import argyris_root_clamped_hz
 from test_estimator import SEA_LEVEL as SEA
 
 
@@ -184,13 +185,10 @@ def _ritz_half_ellipse(c, s, E, nu, rho, h, deg):
 
 def _argyris_half_ellipse(c, s, E, nu, rho, h, n_ring):
     """First three frequencies [Hz] of the Kirchhoff plate over the half ellipse on the chord c
-    (span s), clamped along the root y = 0, by scikit-fem's Argyris triangles (C¹ quintics)
-    on a polar triangulation of the half disk mapped onto the ellipse: w, its gradient and
-    its second derivatives along the root held, w_yy (the root curvature) free."""
-    from scipy.sparse.linalg import eigsh
+    (span s), clamped along the root y = 0, by scikit-fem's Argyris triangles on a polar
+    triangulation of the half disk mapped onto the ellipse (`plate_reference`)."""
     from scipy.spatial import Delaunay
-    from skfem import Basis, BilinearForm, ElementTriArgyris, MeshTri, asm, condense
-    from skfem.helpers import dd, ddot, eye, trace
+    from skfem import MeshTri
 
     pts = [(0.0, 0.0)]
     for k in range(1, n_ring + 1):
@@ -200,21 +198,7 @@ def _argyris_half_ellipse(c, s, E, nu, rho, h, n_ring):
     p = np.array(pts)
     xy = np.column_stack([0.5 * c * (1 - p[:, 0]), s * p[:, 1]])
     mesh = MeshTri(np.ascontiguousarray(xy.T), np.ascontiguousarray(Delaunay(p).simplices.T))
-    basis = Basis(mesh, ElementTriArgyris())
-
-    @BilinearForm
-    def stiffness(u, v, _):  # D [(1 − ν) w,ij v,ij + ν ∇²w ∇²v] as h³/12 C(dd w) : dd v
-        return h**3 / 12.0 * ddot(E / (1 + nu) * (dd(u) + nu / (1 - nu) * eye(trace(dd(u)), 2)),
-                                  dd(v))
-
-    @BilinearForm
-    def mass(u, v, _):
-        return rho * h * u * v
-
-    root = mesh.facets_satisfying(lambda x: np.abs(x[1]) < 1e-12)
-    held = basis.get_dofs(root).all(["u", "u_x", "u_y", "u_xx", "u_xy", "u_n"])
-    K, M, _, _ = condense(asm(stiffness, basis), asm(mass, basis), D=held)
-    return np.sqrt(np.sort(eigsh(K, 3, M, sigma=0.0)[0])) / (2 * np.pi)
+    return argyris_root_clamped_hz(mesh, E, nu, rho, h, 3)
 
 
 def test_elliptical_fin_clamped_at_its_root_against_two_plate_solutions(vehicle, validation):
