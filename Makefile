@@ -6,16 +6,23 @@ CONFIG ?= examples/sounding_rocket.toml
 
 .PHONY: demo test lint bench docs clean
 
+# uv (from PyPI, into the venv) installs in ~5 s what pip takes ~30 s for; where uv cannot
+# be had or fails, pip does the same install.
+install = ($(BIN)/python -m uv --version >/dev/null 2>&1 && \
+	$(BIN)/python -m uv pip install --quiet --python $(BIN)/python $(1)) || \
+	$(BIN)/python -m pip install --quiet $(1)
+
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check uv || \
+		echo "uv not available: installing with pip"
 
 $(VENV)/.installed: $(BIN)/python pyproject.toml
-	$(BIN)/python -m pip install --quiet -e .
+	$(call install,-e .)
 	touch $@
 
 $(VENV)/.installed-test: $(BIN)/python pyproject.toml
-	$(BIN)/python -m pip install --quiet -e ".[test]"
+	$(call install,-e ".[test]")
 	touch $@ $(VENV)/.installed
 
 demo: $(VENV)/.installed
