@@ -30,7 +30,9 @@ def test_demo_writes_every_result(tmp_path):
     pytest.importorskip("meshio")
     for name in ("vtk/modes.vtu", "vtk/flight.pvd", "vtk/drop.pvd", "vtk/flight_0199.vtu"):
         assert (tmp_path / name).stat().st_size > 0, name
-    assert "vtk/flight.pvd" in (tmp_path / "report.md").read_text(encoding="utf-8")
+    report = (tmp_path / "report.md").read_text(encoding="utf-8")
+    assert "vtk/flight.pvd" in report
+    assert ("reached its terminal speed" in report) == out["drop"]["settled"]
     fl = out["flutter"]["fin_sets"][0]
     assert fl["tn4197"]["flutter_speed_mps"] > 0
     json.dumps(out)  # the demo's summary is plain JSON

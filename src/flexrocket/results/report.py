@@ -14,6 +14,20 @@ def _mode_rows(res) -> list[str]:
     return rows
 
 
+def _settling_lines(drop: dict) -> list[str]:
+    """How far the drop came (`dynamics.scenarios.DropSettling`), as a sentence."""
+    st = drop.get("settling")
+    if not st:
+        return []
+    end = f"it ended at {drop['t_end_s']:.2f} s ({drop.get('reason', '')})"
+    if st["settled"]:
+        gust = (", and the gust's response had decayed by the end" if st["gust_decayed"]
+                else "")
+        return [f"The fall reached its terminal speed, {st['speed_peak_mps']:.1f} m/s, at "
+                f"{st['t_peak_s']:.2f} s (drag = weight){gust}; {end}.", ""]
+    return [f"The drop stopped before it settled: {st['message']}; {end}.", ""]
+
+
 def _flight_rows(flights: dict) -> list[str]:
     names = list(flights)
     keys = [("apogee_m", "apogee above the site [m]", "{:.2f}"),
@@ -212,7 +226,7 @@ def demo_report(path, vehicle, summary, free, fin, body, shapes_spec, aero, flig
         lines += ["## Drop test (paper §4.2)", "",
                   "Released at rest, nose down; a 1-cosine side gust at "
                   f"{ev.get('gust', float('nan')):.2f} s: `drop.png`.", "",
-                  *_flight_rows({"drop": drop}), ""]
+                  *_flight_rows({"drop": drop}), "", *_settling_lines(drop.summary)]
     if sweep is not None:
         lines += _sweep_rows(sweep, timings.get("sweep_s", float("nan")))
     if control is not None:
