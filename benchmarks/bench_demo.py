@@ -5,7 +5,7 @@ fold from day to day: compare the ratios).
 
 Each demo runs ``flexrocket demo`` in a fresh process, its numba cache in a temporary folder
 (``NUMBA_CACHE_DIR``), so the package's own cache is neither used nor touched. The install
-(``make demo``'s first part, ~40 s here) is not included.
+(``make demo``'s first part: ~5 s with uv, ~30 s with pip) is not included.
 
 Run: ``python benchmarks/bench_demo.py [WARM_REPEAT]``.
 """
