@@ -91,6 +91,21 @@ def _njit(fn):
     return numba.njit(cache=True, fastmath=False, error_model="numpy")(fn)
 
 
+def _njit_inlined(fn):
+    """`_njit`, and inlined into its compiled callers at numba's IR level (still callable
+    from Python). For thin wrappers and functions with one call site: numba compiles every
+    compiled function into a library of its own and optimizes and generates the machine code
+    of all its callees again inside it, so each such level costs a copy of the whole tree
+    below it. Inlining `kernel.loads`, `kernel.load_jacobian`, `kernel._mass_matrix_term`,
+    `etd_kernel._f`, `_reuse` and `_diag_real` takes the ascent's first compilation from
+    69–79 s to 53–54 s here (`benchmarks/bench_demo.py`), with the same machine code speed;
+    inlining functions called from several places (`_environment`, `_inertia`,
+    `_external`) makes it longer instead (their bodies are then compiled once per call)."""
+    if numba is None:
+        return fn
+    return numba.njit(cache=True, fastmath=False, error_model="numpy", inline="always")(fn)
+
+
 def pack(grid: dict, key_position: np.ndarray, key_shapes: np.ndarray, reference_area: float,
          reference_length: float, has_root: np.ndarray | None = None) -> tuple[np.ndarray, ...]:
     """The static kernel arguments ``(shapes, geom, table, par, nl_table, nl_par)`` of a

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..aero.kernels import _njit
+from ..aero.kernels import _njit, _njit_inlined
 from .equations import FREE, RAIL
 from .etd import _INV_FACT, _TAYLOR_TERMS, MAX_COND
 from .kernel import load_jacobian, rail_block, rhs
@@ -114,7 +114,7 @@ def _lin_apply(x, A, C, e0, m):
     return out
 
 
-@_njit
+@_njit_inlined
 def _f(t, y, phase, P, flags):
     out = np.empty(y.size)
     fl, bad = rhs(t, y, phase, P, out)
@@ -265,7 +265,7 @@ def _modal(A, C):
     return lam, V, Vi, CV, n1 * n2
 
 
-@_njit
+@_njit_inlined
 def _reuse(A, V, Vi, h, limit):
     """Diagonal of V⁻¹AV when the last step's eigenvectors still nearly diagonalize A — the
     off-diagonal rate times the step ``h`` below ``limit`` in every row — else an empty
@@ -285,7 +285,7 @@ def _reuse(A, V, Vi, h, limit):
     return lam
 
 
-@_njit
+@_njit_inlined
 def _diag_real(V, lam, Vi):
     """Re(V diag(λ) V⁻¹): the A that the exponential with these (λ, V) represents."""
     m = lam.size

@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..aero import kernels as _ak
-from ..aero.kernels import _njit
+from ..aero.kernels import _njit, _njit_inlined
 from .equations import FREE, HOLD, RAIL, FlightSystem
 from .wind import from_direction
 
@@ -518,7 +518,7 @@ def _inertia(y, P, burnt, b, Mm, dQ):
     return dJ
 
 
-@_njit
+@_njit_inlined
 def loads(t, y, P, b, Mm):
     """b = [F; G; f] − Q − [0; 0; K q + D q̇] and 𝕄 at (t, y) (module docstring).
 
@@ -586,7 +586,7 @@ def rhs(t, y, phase, P, out):
     return flag, bad
 
 
-@_njit
+@_njit_inlined
 def _mass_matrix_term(y, P, burnt, Mm, b0, dJ, phase, out):
     """Subtract (∂𝕄/∂q_k)·acc from column k of ``out``: with it, 𝕄⁻¹·out is ∂acc/∂q.
     ∂𝕄/∂q_k = [[0, −[P_k]ˣ, 0], [[P_k]ˣ, ∂J/∂q_k, H1_k], [0, H1_kᵀ, 0]]; acc is the phase's
@@ -643,7 +643,7 @@ def _mass_matrix_term(y, P, burnt, Mm, b0, dJ, phase, out):
             out[6 + ll, k] -= s
 
 
-@_njit
+@_njit_inlined
 def load_jacobian(t, y, P, scale, out, Mm, b0, phase):
     """∂b/∂(q, q̇) (6+n × 2n) into ``out``, less (∂𝕄/∂q)·acc (`_mass_matrix_term`), with 𝕄
     and b at the base point into ``Mm`` and ``b0``: the external loads by forward differences
