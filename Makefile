@@ -9,7 +9,7 @@ CONFIG ?= examples/sounding_rocket.toml
 # uv (from PyPI, into the venv) installs in ~5 s what pip takes ~30 s for; where uv cannot
 # be had or fails, pip does the same install.
 install = ($(BIN)/python -m uv --version >/dev/null 2>&1 && \
-	$(BIN)/python -m uv pip install --quiet --python $(BIN)/python $(1)) || \
+	$(BIN)/python -m uv pip install --quiet --compile-bytecode --python $(BIN)/python $(1)) || \
 	$(BIN)/python -m pip install --quiet $(1)
 
 $(BIN)/python:

@@ -4,10 +4,12 @@ of the same rocket in the same run, the machine's own baseline (these machines v
 fold from day to day: compare the ratios).
 
 Each demo runs ``flexrocket demo`` in a fresh process, its numba cache in a temporary folder
-(``NUMBA_CACHE_DIR``), so the package's own cache is neither used nor touched. The install
-(``make demo``'s first part: ~5 s with uv, ~30 s with pip) is not included.
+(``NUMBA_CACHE_DIR``), so the package's own cache is neither used nor touched. With
+``--fresh``, also what a new user meets: a ``git clone`` of this repository's HEAD into a
+temporary folder and ``make demo`` there twice (the first creates ``.venv``, installs from
+PyPI and compiles; the second is warm), each timed whole.
 
-Run: ``python benchmarks/bench_demo.py [WARM_REPEAT]``.
+Run: ``python benchmarks/bench_demo.py [WARM_REPEAT] [--fresh]``.
 """
 
 from __future__ import annotations
@@ -35,8 +37,23 @@ def demo_wall(cache: str, out: str) -> float:
     return time.perf_counter() - t0
 
 
+def fresh_clone_walls(tmp: Path) -> tuple[float, float]:
+    """(first, second) wall time [s] of ``make demo`` in a fresh clone of HEAD."""
+    clone = tmp / "clone"
+    subprocess.run(["git", "clone", "-q", str(ROOT), str(clone)], check=True)
+    env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CACHE_DIR", "VIRTUAL_ENV")}
+    walls = []
+    for _ in range(2):
+        t0 = time.perf_counter()
+        subprocess.run(["make", "demo"], cwd=clone, env=env, check=True, capture_output=True)
+        walls.append(time.perf_counter() - t0)
+    return walls[0], walls[1]
+
+
 def main() -> None:
-    repeat = int(sys.argv[1]) if len(sys.argv) > 1 else 2
+    args = [a for a in sys.argv[1:] if a != "--fresh"]
+    fresh = "--fresh" in sys.argv[1:]
+    repeat = int(args[0]) if args else 2
     from bench_flight import rocketpy_flight
     from rocketpy_spec import case_with_drag, rocketpy_spec
 
@@ -48,10 +65,16 @@ def main() -> None:
         cache = str(Path(tmp) / "numba-cache")
         cold = demo_wall(cache, str(Path(tmp) / "cold"))
         warm = min(demo_wall(cache, str(Path(tmp) / f"warm{i}")) for i in range(repeat))
+        first, second = fresh_clone_walls(Path(tmp)) if fresh else (None, None)
     print(f"{'':>24} {'wall [s]':>9} {'/ RocketPy':>11}")
     print(f"{'RocketPy rigid flight':>24} {base:9.3f} {1.0:11.1f}")
     print(f"{'demo, cold (compiles)':>24} {cold:9.2f} {cold / base:11.1f}")
     print(f"{'demo, warm':>24} {warm:9.2f} {warm / base:11.1f}")
+    if first is not None:
+        print(f"{'fresh clone: make demo':>24} {first:9.2f} {first / base:11.1f}")
+        print(f"{'  and make demo again':>24} {second:9.2f} {second / base:11.1f}")
+        record("demo", "fresh clone, first make demo", first, vs_rocketpy=first / base)
+        record("demo", "fresh clone, second make demo", second, vs_rocketpy=second / base)
     print(f"compilation ≈ {cold - warm:.1f} s; aims (issue 24, on the day's machine): cold "
           "demo + install ≤ 120 s (aim 60 s), warm ≤ 25 s")
     record("demo", "RocketPy rigid ascent (baseline)", base)
