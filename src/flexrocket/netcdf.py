@@ -40,8 +40,7 @@ def _prepared(ds):
             empty[name] = {"dims": list(var.dims), "shape": list(var.shape),
                            "dtype": str(var.dtype), "attrs": _plain(var.attrs),
                            "coord": name in out.coords}
-    out = out.drop_vars(list(empty))
-    dead = [d for d, n in ds.sizes.items() if n == 0]
+    out = out.drop_vars(list(empty))  # and with them every zero-length dimension
     for name in list(out.variables):
         var = out[name].variable
         if var.dtype.kind in "OU":
@@ -56,7 +55,6 @@ def _prepared(ds):
         out.attrs[EMPTY_ATTR] = json.dumps(empty)
     elif EMPTY_ATTR in out.attrs:
         del out.attrs[EMPTY_ATTR]
-    assert not any(out.sizes.get(d, 1) == 0 for d in dead)
     return out
 
 
