@@ -111,19 +111,31 @@ def test_plants_read_back_in_every_format(case, tmp_path):
         _same(to_dataset(plant), read_netcdf(path, engine=engine))
 
 
-@pytest.mark.parametrize("text", ["\ufeff0 0\n0.1 900\n1.0 800\n1.2 0\n",
-                                  "\ufefftime;thrust\n0;0\n0.1;900\n1.0;800\n1.2;0\n",
-                                  "0\t0\n0.1\t900\n1.0\t800\n1.2\t0\n"])
-@pytest.mark.parametrize("suffix", [".csv", ".eng", ".txt"])
+BLANKS = "\ufeff0 0\n0.1 900\n1.0 800\n1.2 0\n"
+SEMICOLONS = "\ufefftime;thrust\n0;0\n0.1;900\n1.0;800\n1.2;0\n"
+TABS = "0\t0\n0.1\t900\n1.0\t800\n1.2\t0\n"
+# ';' starts a comment in a RASP .eng file, so a semicolon table is a CSV or text file only
+THRUST_TABLES = [(text, suffix) for text in (BLANKS, SEMICOLONS, TABS)
+                 for suffix in (".csv", ".eng", ".txt")
+                 if not (suffix == ".eng" and text is SEMICOLONS)]
+
+
+@pytest.mark.parametrize("text,suffix", THRUST_TABLES)
 def test_thrust_files_as_spreadsheets_write_them(tmp_path, text, suffix):
-    if suffix == ".eng" and ";" in text:
-        pytest.skip("';' starts a comment in a RASP .eng file")
     path = tmp_path / f"motor{suffix}"
     path.write_text(text, encoding="utf-8")
     curve = read_thrust_curve(path)
     np.testing.assert_array_equal(curve.time, [0.0, 0.1, 1.0, 1.2])
     np.testing.assert_array_equal(curve.thrust, [0.0, 900.0, 800.0, 0.0])
     assert np.isnan(curve.propellant_mass)  # a plain table gives no masses
+
+
+def test_a_semicolon_table_named_eng_is_refused_naming_its_line(tmp_path):
+    # in an .eng file ';' starts a comment: 'time;thrust' reads as 'time', no RASP header
+    path = tmp_path / "motor.eng"
+    path.write_text(SEMICOLONS, encoding="utf-8")
+    with pytest.raises(ConfigError, match=r"motor\.eng, line 1: expected the RASP header"):
+        read_thrust_curve(path)
 
 
 def test_a_headerless_motor_needs_its_masses_from_the_case(tmp_path):
