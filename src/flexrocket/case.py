@@ -462,7 +462,7 @@ class Case:
         length = given if given is not None else min(
             max(30.0, gust.start_time + 20.0 if gust is not None else 0.0), max_time)
         sys = replace(self.drop_system(rigid=rigid), wind=wind)
-        while True:
+        while True:  # a fresh Simulator each time: it keeps the air path where gusts began
             sim = Simulator(sys, options or self.solver_options())
             y0, plan = drop_plan(sys, altitude=d.altitude if altitude is None else altitude,
                                  pitch=d.pitch, heading=d.heading, duration=length)

@@ -206,7 +206,7 @@ def _print_flight(summary: dict, what: str) -> None:
           f"sides, {summary['wall_s']:.3f} s")
     settling = summary.get("settling")
     if settling is not None:
-        print("  settled            " + ("yes: the fall quasi-steady" + (
+        print("  settled            " + ("yes: the fall reached its terminal speed" + (
             ", the gust's response decayed" if settling["gust_decayed"] else "")
             if settling["settled"] else f"no: {settling['message']}"))
 

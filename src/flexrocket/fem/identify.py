@@ -50,8 +50,9 @@ def _bending_components(axis: int) -> dict[str, tuple[int, int]]:
     return out
 
 
-def _kinetic_shares(model: FEModel, shapes: np.ndarray) -> np.ndarray:
-    e = shapes * (model.M @ shapes)
+def _kinetic_shares(model: FEModel, shapes: np.ndarray,
+                    Mshapes: np.ndarray | None = None) -> np.ndarray:
+    e = shapes * (model.M @ shapes if Mshapes is None else Mshapes)
     return e / np.maximum(e.sum(axis=0), 1e-300)
 
 
@@ -112,28 +113,45 @@ def _fin_kind(model: FEModel, phi: np.ndarray, nodes: np.ndarray) -> str:
     return "fin-torsion" if e_twist > e_flap else "fin-flap"
 
 
-def drilling_share(model: FEModel, phi: np.ndarray, fin: str) -> float:
+class _DrillingField:
+    """The drilling rotations of one fin, built once per fin: the rows of its rotation DOF,
+    each row's component of the fin's normal n (found from its node cloud), each row's node
+    within the fin, and the mass matrix restricted to those rows."""
+
+    def __init__(self, model: FEModel, fin: str):
+        nodes = model.groups[fin]
+        self.mask = np.isin(model.dofs[:, 0], nodes)
+        self.rows = np.flatnonzero(self.mask & (model.dofs[:, 1] > 3))
+        self.empty = self.rows.size == 0 or nodes.size < 3
+        if self.empty:
+            return
+        n = _fin_frame(model.coords[model.node_rows(nodes)], np.ones(nodes.size))[0]
+        self.direction = n[model.dofs[self.rows, 1] - 4]
+        _, self.node = np.unique(model.dof_node_index[self.rows], return_inverse=True)
+        self.M = model.M[self.rows][:, self.rows]
+
+    def energy(self, phi: np.ndarray) -> float:
+        """φ_nᵀ M φ_n of the part of ``phi`` along the normal rotations."""
+        if self.empty:
+            return 0.0
+        along = np.bincount(self.node, phi[self.rows] * self.direction)
+        phi_n = along[self.node] * self.direction
+        return float(phi_n @ (self.M @ phi_n))
+
+
+def drilling_share(model: FEModel, phi: np.ndarray, fin: str, *,
+                   field: _DrillingField | None = None, Mphi: np.ndarray | None = None) -> float:
     """Share of fin ``fin``'s kinetic energy in ``phi`` carried by the drilling rotations: the
     nodal rotation components along the fin's normal (found from its node cloud). For a flat
     fin the shell's rotary mass has the normal as a principal axis, so the drilling part's
-    energy ``φ_nᵀ M φ_n`` separates from the rest exactly."""
-    nodes = model.groups[fin]
-    mask = np.isin(model.dofs[:, 0], nodes)
-    rot_rows = np.flatnonzero(mask & (model.dofs[:, 1] > 3))
-    if rot_rows.size == 0 or nodes.size < 3:
-        return 0.0
-    coords = model.coords[model.node_rows(nodes)]
-    n = _fin_frame(coords, np.ones(nodes.size))[0]
-    node_row = model.dof_node_index[rot_rows]
-    theta = np.zeros((model.n_nodes, 3))
-    theta[node_row, model.dofs[rot_rows, 1] - 4] = phi[rot_rows]
-    along = theta @ n
-    phi_n = np.zeros_like(phi)
-    phi_n[rot_rows] = along[node_row] * n[model.dofs[rot_rows, 1] - 4]
-    fin_energy = float(phi[mask] @ (model.M @ phi)[mask])
+    energy ``φ_nᵀ M φ_n`` separates from the rest exactly. ``field`` (the fin's
+    `_DrillingField`) and ``Mphi`` (M φ) may be given when already at hand."""
+    field = field or _DrillingField(model, fin)
+    Mphi = model.M @ phi if Mphi is None else Mphi
+    fin_energy = float(phi[field.mask] @ Mphi[field.mask])
     if not fin_energy > 0:
         return 0.0
-    return float(phi_n @ (model.M @ phi_n)) / fin_energy
+    return field.energy(phi) / fin_energy
 
 
 class _Sections:
@@ -196,8 +214,10 @@ def identify_modes(
     model: FEModel, shapes: np.ndarray, n_rigid: int = 0
 ) -> tuple[list[str], list[int | None]]:
     """Kind and fin index (1-based, or None) of each column of ``shapes``."""
-    shares = _kinetic_shares(model, shapes)
+    Mshapes = model.M @ shapes
+    shares = _kinetic_shares(model, shapes, Mshapes)
     fin_names = model.fin_groups
+    drilling: dict[str, _DrillingField] = {}  # built once per fin, when a fin mode needs it
     fin_masks = [np.isin(model.dofs[:, 0], model.groups[f]) for f in fin_names]
     if "body" in model.groups:
         body = np.isin(model.dofs[:, 0], model.groups["body"])
@@ -216,7 +236,10 @@ def identify_modes(
         if fin_share and max(fin_share) > max(0.5, float(e[body].sum())):
             k = int(np.argmax(fin_share))
             name = fin_names[k]
-            if drilling_share(model, shapes[:, j], name) > SPURIOUS_DRILLING_SHARE:
+            if name not in drilling:
+                drilling[name] = _DrillingField(model, name)
+            if drilling_share(model, shapes[:, j], name, field=drilling[name],
+                              Mphi=Mshapes[:, j]) > SPURIOUS_DRILLING_SHARE:
                 kinds.append("spurious")
             else:
                 kinds.append(_fin_kind(model, shapes[:, j], model.groups[name]))
