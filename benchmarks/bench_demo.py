@@ -3,6 +3,11 @@ an empty cache) and warm (the kernels loaded from that cache) — beside RocketP
 of the same rocket in the same run, the machine's own baseline (these machines vary several-
 fold from day to day: compare the ratios).
 
+The cold demo runs twice: as it runs by default (half the first compilation in a child
+process on the second core, `dynamics.warmup`) and with ``FLEXROCKET_NO_BACKGROUND_COMPILE=1``
+(all of it in the demo's process); on a machine whose second core is busy the two agree.
+Two CPU-bound loops, one alone and two side by side, say how much of a second core there was.
+
 Each demo runs ``flexrocket demo`` in a fresh process, its numba cache in a temporary folder
 (``NUMBA_CACHE_DIR``), so the package's own cache is neither used nor touched. With
 ``--fresh``, also what a new user meets: a ``git clone`` of this repository's HEAD into a
@@ -28,13 +33,28 @@ sys.path.insert(0, str(ROOT / "tests"))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
 
-def demo_wall(cache: str, out: str) -> float:
-    env = {**os.environ, "NUMBA_CACHE_DIR": cache}
+def demo_wall(cache: str, out: str, **extra: str) -> float:
+    env = {**os.environ, "NUMBA_CACHE_DIR": cache, **extra}
     env.pop("FLEXROCKET_NO_JIT", None)
     t0 = time.perf_counter()
     subprocess.run([sys.executable, "-m", "flexrocket.cli", "demo", "--out", out], env=env,
                    check=True, capture_output=True, cwd=ROOT)
     return time.perf_counter() - t0
+
+
+SPIN = "s = 0\nfor i in range(15_000_000):\n    s += i"
+
+
+def second_core() -> float:
+    """Throughput of two CPU-bound processes side by side over one alone: 2 with two free
+    cores, 1 when the second is taken."""
+    def wall(k: int) -> float:
+        t0 = time.perf_counter()
+        procs = [subprocess.Popen([sys.executable, "-c", SPIN]) for _ in range(k)]
+        for p in procs:
+            p.wait()
+        return time.perf_counter() - t0
+    return 2.0 * min(wall(1) for _ in range(2)) / min(wall(2) for _ in range(2))
 
 
 def fresh_clone_walls(tmp: Path) -> tuple[float, float]:
@@ -64,11 +84,16 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         cache = str(Path(tmp) / "numba-cache")
         cold = demo_wall(cache, str(Path(tmp) / "cold"))
+        alone = demo_wall(str(Path(tmp) / "numba-cache-alone"), str(Path(tmp) / "alone"),
+                          FLEXROCKET_NO_BACKGROUND_COMPILE="1")
         warm = min(demo_wall(cache, str(Path(tmp) / f"warm{i}")) for i in range(repeat))
         first, second = fresh_clone_walls(Path(tmp)) if fresh else (None, None)
+    cores = second_core()
+    print(f"two CPU-bound processes side by side: {cores:.2f} × the throughput of one")
     print(f"{'':>24} {'wall [s]':>9} {'/ RocketPy':>11}")
     print(f"{'RocketPy rigid flight':>24} {base:9.3f} {1.0:11.1f}")
     print(f"{'demo, cold (compiles)':>24} {cold:9.2f} {cold / base:11.1f}")
+    print(f"{'  without the child':>24} {alone:9.2f} {alone / base:11.1f}")
     print(f"{'demo, warm':>24} {warm:9.2f} {warm / base:11.1f}")
     if first is not None:
         print(f"{'fresh clone: make demo':>24} {first:9.2f} {first / base:11.1f}")
@@ -78,7 +103,9 @@ def main() -> None:
     print(f"compilation ≈ {cold - warm:.1f} s; aims (issue 24, on the day's machine): cold "
           "demo + install ≤ 120 s (aim 60 s), warm ≤ 25 s")
     record("demo", "RocketPy rigid ascent (baseline)", base)
+    record("demo", "two processes' throughput over one's", throughput_ratio=cores)
     record("demo", "demo, cold numba cache", cold, vs_rocketpy=cold / base)
+    record("demo", "demo, cold, compiling on one core", alone, vs_rocketpy=alone / base)
     record("demo", "demo, warm", warm, vs_rocketpy=warm / base)
 
 

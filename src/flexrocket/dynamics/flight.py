@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..flexbody.motion import quat_to_matrix
+from . import warmup
 from .equations import FREE, HOLD, PHASES, RAIL, FlightSystem, rhs
 from .etd import LinearPart
 from .integrate import (
@@ -158,6 +159,8 @@ class Simulator:
         self._node_translations = np.ascontiguousarray(
             body.node_shapes[:, :3].reshape(-1, n)) if n else np.zeros((0, 0))
         self._shape_peaks = np.abs(self._node_translations).max(axis=0) if n else np.zeros(0)
+        if self.compiled:
+            warmup.start(self)  # a cold cache: half the first compilation on another core
 
     # ------------------------------------------------------------------ model
     def f(self, phase: int) -> Callable[[float, np.ndarray], np.ndarray]:
@@ -344,9 +347,12 @@ class KernelStepper:
     """The compiled stepper (`etd_kernel`): one call per step, per linearization, per dense
     output; aerodynamic out-of-range flags raised or warned as the numpy path does."""
 
-    def __init__(self, sim: Simulator, phase: int, stats: Stats):
+    def __init__(self, sim: Simulator, phase: int, stats: Stats,
+                 wait_for_warmup: bool = True):
         from . import etd_kernel
 
+        if wait_for_warmup:
+            warmup.before_stepping(sim)
         self.k = etd_kernel
         self.sim, self.phase, self.stats = sim, phase, stats
         self.P = sim.P

@@ -163,8 +163,9 @@ def jacobian(sys: FlightSystem, trim: Trim, f=None, *, rel_step: float | None = 
     to_full, from_full, labels, scales, x0 = state_map(sys, trim)
     h_rel = rel_step if rel_step is not None else np.finfo(float).eps ** (1 / 3)
     if kernel is not None and kernel.compiled:
-        from ..dynamics import etd_kernel
+        from ..dynamics import etd_kernel, warmup
 
+        warmup.wait("minimal_jacobian")
         A = np.empty((x0.size, x0.size))
         flags = etd_kernel.minimal_jacobian(trim.y, kernel.P, scales, h_rel, A)
         if flags[0] != 0.0:
