@@ -2,7 +2,10 @@
 
 Eigenproblem K φ = ω² M φ, solved by sparse shift-invert Lanczos (ARPACK through
 ``scipy.sparse.linalg.eigsh``) with a small negative shift, so that the singular free-free K is
-never factored; small models go to dense ``scipy.linalg.eigh``. Shapes are mass-normalized
+never factored; small models go to dense ``scipy.linalg.eigh``. The shifted matrix K − σM is
+factored once per model (`shifted_factorization`, by `linsolve`: PARDISO or SuperLU) and the
+factor kept with the model, for every later mode count and for the static shapes
+(`flexbody.static`). Shapes are mass-normalized
 (φᵀ M φ = 1). In a free-free analysis the zero-energy modes are counted against the rigid
 motions the DOF set admits, and are replaced by the exact rigid-body fields of the node
 geometry, mass-orthonormalized (principal axes through the CG).
@@ -11,6 +14,7 @@ geometry, mass-orthonormalized (principal axes through the CG).
 from __future__ import annotations
 
 import warnings
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -19,6 +23,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from ..errors import ModelError
+from .linsolve import Factorization, factorize, resolve_solver
 from .model import FEModel
 
 DENSE_LIMIT = 600  # DOF count up to which the dense solver is used
@@ -107,22 +112,47 @@ def _dense_eigen_scaled(K: np.ndarray, M: np.ndarray, n: int) -> tuple[np.ndarra
     return lam, Vr @ y + Vn @ (G @ y)
 
 
-def solve_eigen(K: sp.spmatrix, M: sp.spmatrix, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """Lowest ``n`` eigenpairs of K φ = λ M φ, mass-normalized, ascending."""
+def solve_eigen(K: sp.spmatrix, M: sp.spmatrix, n: int, *,
+                shifted: tuple[float, Factorization] | None = None, solver: str | None = None
+                ) -> tuple[np.ndarray, np.ndarray]:
+    """Lowest ``n`` eigenpairs of K φ = λ M φ, mass-normalized, ascending. ``shifted``: (σ,
+    the factorization of K − σM) to use (else one is made, with back end ``solver``)."""
     n_dof = K.shape[0]
     n = min(n, n_dof)
     if n_dof <= DENSE_LIMIT or n >= n_dof - 1:
         lam, phi = _dense_eigen(K.toarray(), M.toarray(), n)
     else:
-        sigma = _shift(K, M)
+        sigma, factor = shifted or shift_and_factor(K, M, solver=solver)
         v0 = np.random.default_rng(0).standard_normal(n_dof)
-        lam, phi = spla.eigsh(
-            K.tocsc(), k=n, M=M.tocsc(), sigma=sigma, which="LM", v0=v0, tol=1e-12
-        )
+        lam, phi = spla.eigsh(K.tocsr(), k=n, M=M.tocsr(), sigma=sigma, which="LM", v0=v0,
+                              tol=1e-12, OPinv=factor.operator())
     order = np.argsort(lam)
     lam, phi = lam[order], phi[:, order]
     norms = np.sqrt(np.einsum("ij,ij->j", phi, M @ phi))
     return lam, phi / norms
+
+
+def shift_and_factor(K: sp.spmatrix, M: sp.spmatrix, *, solver: str | None = None,
+                     what: str = "K − σM") -> tuple[float, Factorization]:
+    """(σ, factorization of K − σM) with σ the small negative shift of `_shift`."""
+    sigma = _shift(sp.csr_matrix(K), sp.csr_matrix(M))
+    return sigma, factorize(sp.csr_matrix(K) - sigma * sp.csr_matrix(M), solver=solver,
+                            what=what)
+
+
+_SHIFTED: dict[tuple[int, str], tuple[float, Factorization]] = {}
+
+
+def shifted_factorization(model: FEModel, *, solver: str | None = None
+                          ) -> tuple[float, Factorization]:
+    """(σ, factorization of the free model's K − σM), made once per model and back end and
+    kept while the model lives."""
+    key = (id(model), resolve_solver(solver, model.n_dof))
+    if key not in _SHIFTED:
+        _SHIFTED[key] = shift_and_factor(model.K, model.M, solver=key[1],
+                                         what="the free model's K − σM")
+        weakref.finalize(model, _SHIFTED.pop, key, None)
+    return _SHIFTED[key]
 
 
 def _rigid_modes(model: FEModel, basis: np.ndarray) -> np.ndarray:
@@ -167,8 +197,33 @@ def zero_energy_threshold(model: FEModel, basis: np.ndarray, lam: np.ndarray) ->
     return max(1e3 * rho, ZERO_RTOL * 1e-4 * float(np.max(np.abs(lam))), solve)
 
 
-def free_free_modes(model: FEModel, n_elastic: int = 12, *, identify: bool = True) -> ModalResult:
-    """Rigid-body modes plus the first ``n_elastic`` elastic modes of the unrestrained model.
+_FREE_FREE: dict[int, ModalResult] = {}
+
+
+def known_free_free(model: FEModel, n_elastic: int) -> ModalResult | None:
+    """The identified free-free modes of ``model`` found so far in this process, if they
+    hold at least ``n_elastic`` elastic modes (the most found; their first modes agree with a
+    solve for fewer to the solver's tolerance), or None: what a reduction and a report take
+    instead of a second solve."""
+    res = _FREE_FREE.get(id(model))
+    return res if res is not None and res.shapes.shape[1] - res.n_rigid >= n_elastic else None
+
+
+def _remember(model: FEModel, res: ModalResult) -> ModalResult:
+    key = id(model)
+    old = _FREE_FREE.get(key)
+    if old is None:
+        weakref.finalize(model, _FREE_FREE.pop, key, None)
+    if old is None or res.shapes.shape[1] >= old.shapes.shape[1]:
+        _FREE_FREE[key] = res
+    return res
+
+
+def free_free_modes(model: FEModel, n_elastic: int = 12, *, identify: bool = True,
+                    solver: str | None = None) -> ModalResult:
+    """Rigid-body modes plus the first ``n_elastic`` elastic modes of the unrestrained model
+    (a sparse model through its kept factorization, `shifted_factorization`; ``solver``: the
+    back end, `linsolve.resolve_solver`).
 
     Raises ModelError if the model has more zero-energy modes than rigid motions (a mechanism
     or an unconnected part: the message says which group the extra motion lives in), or fewer.
@@ -181,7 +236,11 @@ def free_free_modes(model: FEModel, n_elastic: int = 12, *, identify: bool = Tru
             f"the 6 rigid motions ({', '.join(names) or 'none'})",
             stacklevel=2,
         )
-    lam, phi = solve_eigen(model.K, model.M, n_r + n_elastic + 2)
+    n_want = n_r + n_elastic + 2
+    sparse = model.n_dof > DENSE_LIMIT and n_want < model.n_dof - 1
+    lam, phi = solve_eigen(model.K, model.M, n_want,
+                           shifted=shifted_factorization(model, solver=solver) if sparse
+                           else None)
     zero = np.abs(lam) <= zero_energy_threshold(model, basis, lam)
     n_zero = int(zero.sum())
     if n_zero != n_r:
@@ -203,7 +262,8 @@ def free_free_modes(model: FEModel, n_elastic: int = 12, *, identify: bool = Tru
     elastic /= np.sqrt(np.einsum("ij,ij->j", elastic, model.M @ elastic))
     shapes = np.hstack([rigid, elastic])
     eig = np.concatenate([np.zeros(n_r), lam[n_r : n_r + n_elastic]])
-    return _finish(model, eig, shapes, n_r, "free-free", identify)
+    res = _finish(model, eig, shapes, n_r, "free-free", identify)
+    return _remember(model, res) if identify else res
 
 
 def clamped_modes(

@@ -28,7 +28,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from ..errors import ConfigError
-from ..fem.modal import fin_root_clamped_modes, free_free_modes
+from ..fem.modal import fin_root_clamped_modes, free_free_modes, known_free_free
 from ..fem.model import FEModel
 from .body import FlexibleBody
 from .inertia import inertia_terms
@@ -61,7 +61,7 @@ def _free_free_shapes(model: FEModel, args: str, cache: dict):
         n = int(args)
         if n < 1:
             raise ConfigError("free-free:N needs N ≥ 1")
-        res = cache.setdefault(("ff", n), free_free_modes(model, n))
+        res = known_free_free(model, n) or free_free_modes(model, n)
         return [(res.shapes[:, res.n_rigid + j], f"free-free {j + 1} ({res.kinds[res.n_rigid + j]}"
                  f", {res.frequencies_hz[res.n_rigid + j]:.2f} Hz)") for j in range(n)]
     wanted = [a.strip() for a in args.split(",") if a.strip()]
@@ -73,9 +73,7 @@ def _free_free_shapes(model: FEModel, args: str, cache: dict):
         # fins put many fin modes below the body's torsion).
         for want in FREE_FREE_SEARCH:
             count = max(1, min(want, model.n_dof - 9))
-            if ("ff", count) not in cache:
-                cache[("ff", count)] = free_free_modes(model, count)
-            res = cache[("ff", count)]
+            res = known_free_free(model, count) or free_free_modes(model, count)
             hits = [j for j in range(res.n_rigid, len(res.kinds)) if res.kinds[j] == kind]
             if hits or count < want:
                 break
@@ -213,9 +211,8 @@ def reduce_model(
     if not kept:
         raise ConfigError("no shapes left: " + "; ".join(notes))
     Phi = np.column_stack(kept)
-    full = cache.get(("ff", 40))
     return body_from_shapes(model, Phi, labels, damping=damping, notes=notes,
-                            geometric=geometric, full_modes=full)
+                            geometric=geometric)
 
 
 def shape_matrix(body: FlexibleBody, model: FEModel) -> np.ndarray:
@@ -237,8 +234,9 @@ def body_from_shapes(
 ) -> FlexibleBody:
     """The `FlexibleBody` of the M-orthonormal shapes Φ (n_dof × n_q, n_q ≥ 0) on ``model``:
     inertia terms, K_q = ΦᵀKΦ, modal damping D_q (ζ per reduced mode), the reduced and full
-    free-free frequencies. With no shapes it is the rigid body of the model's mass.
-    ``full_modes``: free-free modes already computed (saves a solve)."""
+    free-free frequencies (those found already, `fem.modal.known_free_free`, else one solve).
+    With no shapes it is the rigid body of the model's mass. ``full_modes``: free-free modes
+    to quote instead."""
     Phi = np.asarray(Phi, dtype=float).reshape(model.n_dof, -1)
     notes = list(notes)
     M, K = model.M, model.K
@@ -254,7 +252,7 @@ def body_from_shapes(
         lam, psi = sla.eigh(Kq, Mq)
         wn = np.sqrt(np.maximum(lam, 0.0))
         Dq = Mq @ psi @ np.diag(2 * zeta * wn) @ psi.T @ Mq
-        full = full_modes or free_free_modes(model, n + 2, identify=False)
+        full = full_modes or known_free_free(model, n) or free_free_modes(model, n + 2)
         f_full = full.frequencies_hz[full.n_rigid: full.n_rigid + n]
         basis, _ = model.admissible_rigid_motions()
         R = model.rigid_body_fields() @ basis

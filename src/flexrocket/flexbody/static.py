@@ -3,7 +3,13 @@
 
 A free body under a load accelerates as a rigid body; its deformation is the inertia-relieved
 static deflection: the load less its rigid-body resultant (balanced by the inertia of the rigid
-motion), solved on a statically determinate support and made M-orthogonal to the rigid motions.
+motion), solved and made M-orthogonal to the rigid motions. A large model reuses the
+factorization of its shifted K − σM that its modes were found with (`fem.modal`) as the
+preconditioner of conjugate gradients on K u = f (the balanced load lies in K's range, so the
+singular system is consistent; the preconditioned operator's eigenvalues ω²/(ω² + |σ|) cluster
+at 1 but for the lowest modes, so a handful of iterations reach round-off), then relieves the
+result. A small model, or an iteration that does not converge, is solved directly on a
+statically determinate support.
 """
 
 from __future__ import annotations
@@ -13,7 +19,11 @@ import scipy.linalg as sla
 import scipy.sparse.linalg as spla
 
 from ..errors import ConfigError
+from ..fem.modal import DENSE_LIMIT, shifted_factorization
 from ..fem.model import FEModel
+
+REFINE_RTOL = 1e-11  # conjugate gradients stop at this residual, relative to the balanced load
+REFINE_STEPS = 60
 
 
 def support_dofs(model: FEModel) -> np.ndarray:
@@ -43,8 +53,41 @@ def static_deflection(model: FEModel, load: np.ndarray) -> np.ndarray:
             "the load is balanced entirely by the rigid-body inertia: it does not deform "
             "the free body"
         )
+
+    def relieved(u: np.ndarray) -> np.ndarray:  # M-orthogonal to the rigid motions
+        return u - R @ np.linalg.solve(g, MR.T @ u)
+
+    if model.n_dof > DENSE_LIMIT:
+        u = _refined(model, balanced, relieved)
+        if u is not None:
+            return u
     fixed = support_dofs(model)
     free = np.setdiff1d(np.arange(model.n_dof), fixed)
     u = np.zeros(model.n_dof)
     u[free] = spla.spsolve(model.K[free][:, free].tocsc(), balanced[free])
-    return u - R @ np.linalg.solve(g, MR.T @ u)
+    return relieved(u)
+
+
+def _refined(model: FEModel, balanced: np.ndarray, relieved) -> np.ndarray | None:
+    """K u = ``balanced`` by conjugate gradients preconditioned with (K − σM)⁻¹, relieved by
+    ``relieved`` (module docstring); None if not converged in REFINE_STEPS."""
+    _, factor = shifted_factorization(model)
+    K = model.K
+    u = np.zeros_like(balanced)
+    r = balanced.copy()
+    z = factor.solve(r)
+    p = z.copy()
+    rz = r @ z
+    tol = REFINE_RTOL * np.linalg.norm(balanced)
+    for _ in range(REFINE_STEPS):
+        Kp = K @ p
+        alpha = rz / (p @ Kp)
+        u += alpha * p
+        r -= alpha * Kp
+        if np.linalg.norm(r) <= tol:  # (past it, round-off in K's null space grows)
+            u = relieved(u)
+            return u if np.linalg.norm(balanced - K @ u) <= 10 * tol else None
+        z = factor.solve(r)
+        rz, rz_old = r @ z, rz
+        p = z + (rz / rz_old) * p
+    return None

@@ -1,0 +1,137 @@
+"""Benchmark: FE models at industrial size — a ladder of generated Tet4 solid blocks
+(`scale_models.block_for_dof`), each step in a fresh process (its peak memory its own):
+write and read back as Matrix Market (`fem.io`), 20 and then 30 free-free modes (one kept
+factorization of K − σM, `fem.modal.shifted_factorization`), and the reduction to 10 of those
+modes (`flexbody.reduce.reduce_model`, which quotes the full model's frequencies without a
+second solve). Each size runs on the default back end (PARDISO where the ``scale`` extra is
+installed) and on SuperLU; at the smaller sizes also SciPy's own shift-invert ``eigsh``
+(SuperLU with COLAMD ordering: what flexrocket did before), the baseline. The frequencies
+of every path are compared with the first's.
+
+Run: ``python benchmarks/bench_scale.py [MAX_DOF]`` (default 140 000; 1 000 000 takes
+several minutes and ~10 GB). Prints per size and path: seconds per stage, peak memory, the
+ratio to the baseline, and the growth exponent of the 30-mode solve fitted over the ladder.
+"""
+
+from __future__ import annotations
+
+import json
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from record import record  # noqa: E402
+
+HERE = Path(__file__).resolve().parent
+LADDER = (10_000, 40_000, 130_000, 300_000, 1_000_000)
+BASELINE_UP_TO = 45_000  # SciPy's own eigsh (COLAMD) only here: at 131 k it takes minutes
+
+
+def one(target: int, solver: str, tmp: str) -> dict:
+    """One size on one path, in this process (the child of `main`)."""
+    import scipy.sparse.linalg as spla
+
+    from flexrocket.fem.io import read_model, write_model
+    from flexrocket.fem.modal import free_free_modes
+    from flexrocket.flexbody.reduce import reduce_model
+    from scale_models import block_for_dof
+
+    out: dict = {"solver": solver}
+    t0 = time.perf_counter()
+    model = block_for_dof(target)
+    out["build_s"] = time.perf_counter() - t0
+    out["dof"], out["nnz"] = model.n_dof, int(model.K.nnz)
+    if solver != "scipy-eigsh":
+        files = write_model(model, Path(tmp) / f"block{target}.mtx")
+        t0 = time.perf_counter()
+        model = read_model(files)
+        out["read_s"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    if solver == "scipy-eigsh":
+        from flexrocket.fem.modal import _shift
+
+        sigma = _shift(model.K, model.M)
+        v0 = np.random.default_rng(0).standard_normal(model.n_dof)
+        lam = spla.eigsh(model.K.tocsc(), k=26, M=model.M.tocsc(), sigma=sigma, which="LM",
+                         v0=v0, tol=1e-12, return_eigenvectors=False)
+        f = np.sqrt(np.abs(np.sort(lam)[6:26])) / (2 * np.pi)
+        out["modes20_s"] = time.perf_counter() - t0
+    else:
+        res = free_free_modes(model, 20, solver=solver)
+        out["modes20_s"] = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        res = free_free_modes(model, 30, solver=solver)
+        out["modes30_s"] = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        body = reduce_model(model, "free-free:10")
+        out["reduce_s"] = time.perf_counter() - t0
+        f = res.frequencies_hz[res.n_rigid:res.n_rigid + 20]
+        out["reduced_hz"] = body.frequencies_reduced_hz.tolist()
+    out["frequencies_hz"] = np.asarray(f).tolist()
+    out["peak_gb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e6  # kB on Linux
+    return out
+
+
+def run(target: int, solver: str) -> dict:
+    with tempfile.TemporaryDirectory() as tmp:
+        code = (f"import sys, json; sys.path[:0] = [{str(HERE)!r}]; import bench_scale as b; "
+                f"print(json.dumps(b.one({target}, {solver!r}, {tmp!r})))")
+        env_solver = {"FLEXROCKET_SPARSE_SOLVER": solver} if solver in ("pardiso",
+                                                                          "superlu") else {}
+        import os
+
+        proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                              env={**os.environ, **env_solver})
+        if proc.returncode != 0:
+            return {"solver": solver, "error": proc.stderr.strip().splitlines()[-1]}
+        return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def main() -> None:
+    from flexrocket.fem.linsolve import have_pardiso
+
+    top = int(sys.argv[1]) if len(sys.argv) > 1 else 140_000
+    paths = (["pardiso"] if have_pardiso() else []) + ["superlu"]
+    rows = []
+    print(f"{'DOF':>9} {'nnz(K)':>8} {'path':>12} {'read':>6} {'20 modes':>9} {'30 modes':>9} "
+          f"{'reduce':>7} {'peak GB':>8} {'Δf/f':>8}")
+    for target in [t for t in LADDER if t <= top]:
+        runs = [run(target, p) for p in paths]
+        if target <= BASELINE_UP_TO:
+            runs.append(run(target, "scipy-eigsh"))
+        ref = next((r for r in runs if "error" not in r), None)
+        for r in runs:
+            if "error" in r:
+                print(f"{target:>9} {'':>8} {r['solver']:>12} failed: {r['error']}")
+                continue
+            df = np.max(np.abs(np.array(r["frequencies_hz"]) / ref["frequencies_hz"] - 1))
+            print(f"{r['dof']:>9} {r['nnz'] / 1e6:7.2f}M {r['solver']:>12} "
+                  f"{r.get('read_s', np.nan):6.2f} {r['modes20_s']:9.2f} "
+                  f"{r.get('modes30_s', np.nan):9.2f} {r.get('reduce_s', np.nan):7.2f} "
+                  f"{r['peak_gb']:8.2f} {df:8.1e}")
+            record("scale", f"{r['dof']} DOF, {r['solver']}: 20 modes", r["modes20_s"],
+                   peak_gb=r["peak_gb"], dof=r["dof"])
+            rows.append(r)
+    for solver in paths:
+        pts = [(r["dof"], r["modes30_s"]) for r in rows if r["solver"] == solver]
+        if len(pts) >= 2:
+            x, y = np.log([p[0] for p in pts]), np.log([p[1] for p in pts])
+            k = np.polyfit(x, y, 1)[0]
+            print(f"{solver}: the 30-mode solve grows as DOF^{k:.2f} over the ladder "
+                  "(issue 26 asks ≤ 1.5)")
+            record("scale", f"{solver}: growth exponent of the 30-mode solve", None,
+                   exponent=float(k))
+    base = {r["dof"]: r["modes20_s"] for r in rows if r["solver"] == "scipy-eigsh"}
+    for r in rows:
+        if r["dof"] in base and r["solver"] != "scipy-eigsh":
+            print(f"{r['dof']} DOF, {r['solver']}: 20 modes {base[r['dof']] / r['modes20_s']:.1f}"
+                  " × faster than SciPy's shift-invert eigsh (the baseline, same machine)")
+
+
+if __name__ == "__main__":
+    main()

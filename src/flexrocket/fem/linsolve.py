@@ -1,0 +1,134 @@
+"""Sparse factorizations of the symmetric positive definite FE matrices (K − σM with σ < 0,
+a clamped K): one per matrix, reused by every solve that needs it (`modal`, `flexbody.static`).
+
+Two back ends, chosen by size and what is installed (``solver="auto"``: PARDISO from
+`PARDISO_FROM` DOF where it is installed, SuperLU below, where its solves inside ARPACK cost
+less) or by name:
+
+``pardiso``
+    MKL PARDISO through ``pypardiso`` (the ``scale`` extra): a supernodal Cholesky with METIS
+    nested-dissection ordering, multi-threaded. Measured on a 131 k-DOF Tet4 block here:
+    factored in 5.5 s at 1.3 GB peak.
+``superlu``
+    SciPy's SuperLU, always there: the symmetric mode (minimum degree on AᵀA + A, diagonal
+    pivots), 55 s and 5.8 GB on that block — and SciPy's default (COLAMD, partial pivoting)
+    takes 2.5 × the time and 1.7 × the fill of that.
+
+``FLEXROCKET_SPARSE_SOLVER`` (``auto``, ``pardiso`` or ``superlu``) sets the default.
+Factorizations at or above `LARGE_DOF` on SuperLU warn once that PARDISO would be faster.
+"""
+
+from __future__ import annotations
+
+import os
+import warnings
+import weakref
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from ..errors import ModelError, ParameterError
+
+SOLVERS = ("pardiso", "superlu")
+LARGE_DOF = 50_000  # a SuperLU factorization this large says that PARDISO would be faster
+PARDISO_FROM = 20_000  # DOF from which "auto" takes PARDISO (measured: bench_scale.py)
+_ENV = "FLEXROCKET_SPARSE_SOLVER"
+_warned_large = False
+
+
+def have_pardiso() -> bool:
+    """Whether ``pypardiso`` (MKL PARDISO) imports."""
+    try:
+        import pypardiso  # noqa: F401
+    except (ImportError, OSError):
+        return False
+    return True
+
+
+def resolve_solver(solver: str | None = None, n_dof: int | None = None) -> str:
+    """The back end ``solver`` names (None: ``FLEXROCKET_SPARSE_SOLVER``, else ``auto``);
+    ``auto`` is PARDISO for ``n_dof`` ≥ `PARDISO_FROM` (or unknown) where it is installed,
+    else SuperLU."""
+    name = (solver or os.environ.get(_ENV, "") or "auto").strip().lower()
+    if name == "auto":
+        big = n_dof is None or n_dof >= PARDISO_FROM
+        return "pardiso" if big and have_pardiso() else "superlu"
+    if name not in SOLVERS:
+        raise ParameterError("solver", f"{name!r}: expected auto, {', '.join(SOLVERS)}")
+    if name == "pardiso" and not have_pardiso():
+        raise ModelError("the pardiso solver needs pypardiso (MKL): pip install "
+                         "'flexrocket[scale]', or use solver='superlu'")
+    return name
+
+
+@dataclass
+class Factorization:
+    """A factored SPD matrix A (n × n): ``solve(b)`` returns A⁻¹b for b of shape (n,) or
+    (n, k). ``solver``: the back end; ``n_solves``: right-hand sides solved so far."""
+
+    solver: str
+    shape: tuple[int, int]
+    _solve: object = field(repr=False)
+    n_solves: int = 0
+
+    def solve(self, b: np.ndarray) -> np.ndarray:
+        b = np.asarray(b, dtype=float)
+        self.n_solves += 1 if b.ndim == 1 else b.shape[1]
+        return self._solve(b)
+
+    def operator(self) -> spla.LinearOperator:
+        """A⁻¹ as a `scipy.sparse.linalg.LinearOperator` (ARPACK's ``OPinv``)."""
+        return spla.LinearOperator(self.shape, matvec=self.solve, matmat=self.solve,
+                                   dtype=float)
+
+
+def factorize(A: sp.spmatrix, *, solver: str | None = None, what: str = "the matrix"
+              ) -> Factorization:
+    """Factor the symmetric positive definite ``A`` with back end ``solver``
+    (`resolve_solver`). A matrix that is not positive definite (a mechanism, or a massless
+    DOF that K does not hold) raises ModelError naming ``what``."""
+    global _warned_large
+    A = sp.csr_matrix(A)
+    n = A.shape[0]
+    name = resolve_solver(solver, n)
+    if name == "superlu":
+        if n >= LARGE_DOF and not _warned_large and not have_pardiso():
+            _warned_large = True
+            warnings.warn(f"factoring {n} DOF with SuperLU; PARDISO (pip install "
+                          "'flexrocket[scale]') is about 10 × faster with a quarter of the "
+                          "memory", stacklevel=3)
+        try:
+            lu = spla.splu(A.tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+                           options={"SymmetricMode": True})
+        except RuntimeError as exc:  # "Factor is exactly singular"
+            raise ModelError(f"{what} is singular ({exc}): a mechanism, or a massless DOF "
+                             "that the stiffness does not hold") from None
+        return Factorization("superlu", A.shape, lu.solve)
+    return _pardiso(A, what)
+
+
+def _pardiso(A: sp.csr_matrix, what: str) -> Factorization:
+    import pypardiso
+
+    upper = sp.triu(A, format="csr")
+    upper.sort_indices()
+    ps = pypardiso.PyPardisoSolver(mtype=2)  # real symmetric positive definite
+    ps.set_iparm(8, 2)  # two steps of iterative refinement per solve
+    try:
+        ps.factorize(upper)
+    except (pypardiso.pardiso_wrapper.PyPardisoError, ValueError) as exc:  # ValueError: empty row
+        raise ModelError(f"{what} is not positive definite (PARDISO: {exc}): a mechanism, "
+                         "or a massless DOF that the stiffness does not hold") from None
+
+    def solve(b: np.ndarray) -> np.ndarray:
+        return ps.solve(upper, np.ascontiguousarray(b))
+
+    fact = Factorization("pardiso", A.shape, solve)
+    weakref.finalize(fact, ps.free_memory, False)  # its MKL memory goes with it
+    return fact
+
+
+__all__ = ["LARGE_DOF", "PARDISO_FROM", "SOLVERS", "Factorization", "factorize", "have_pardiso",
+           "resolve_solver"]
