@@ -128,3 +128,29 @@ def test_auto_takes_pardiso_only_for_large_models(monkeypatch):
     assert big == ("pardiso" if linsolve.have_pardiso() else "superlu")
     monkeypatch.setenv("FLEXROCKET_SPARSE_SOLVER", "superlu")
     assert linsolve.resolve_solver(None, 10**6) == "superlu"
+
+
+def test_a_factorization_beyond_the_memory_is_refused_before_it_starts(block, monkeypatch):
+    A = block.K + sp.identity(block.n_dof)
+    need = linsolve.factor_bytes_estimate(A, "superlu")
+    monkeypatch.setattr(linsolve, "available_bytes", lambda: 0.5 * need)
+    with pytest.raises(ModelError, match=r"needs about .* GB; .* GB are available"):
+        linsolve.factorize(A, solver="superlu", what="the block")
+    monkeypatch.setattr(linsolve, "available_bytes", lambda: 1.1 * need)
+    with pytest.warns(UserWarning, match="needs about"):
+        linsolve.factorize(A, solver="superlu", what="the block")
+    # The estimate errs high: the factor SuperLU reports is smaller.
+    monkeypatch.setattr(linsolve, "available_bytes", lambda: None)
+    assert linsolve.factorize(A, solver="superlu").factor_bytes < need
+
+
+def test_the_modes_say_how_they_were_solved(rocket, capsys):
+    import json
+
+    from flexrocket.cli import main
+
+    assert modal.free_free_modes(rocket, 4).solver == linsolve.resolve_solver(None, 2220)
+    small = tet4_block((3, 2, 2))
+    assert modal.free_free_modes(small, 4).solver == "dense"
+    assert main(["modes", str(EXAMPLE), "-n", "3", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["solver"] in linsolve.SOLVERS

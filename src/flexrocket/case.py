@@ -56,7 +56,7 @@ def compute_modes(model, clamp: str | None, n: int):
         eigenvalues=np.array([e[0] for e in entries]),
         shapes=np.column_stack([e[1] for e in entries]),
         n_rigid=0, kinds=tuple(e[2] for e in entries), fins=tuple(e[3] for e in entries),
-        label="fin-root clamped",
+        label="fin-root clamped", solver=next(iter(per_fin.values())).solver,
     )
 
 

@@ -94,9 +94,11 @@ def _cmd_modes(args) -> dict:
     model = load_model(args.config, args.format, args.units)
     t0 = time.perf_counter()
     modes = compute_modes(model, args.clamp, args.n)
-    out = {"modes": modes.table(), "label": modes.label, "solve_time_s": time.perf_counter() - t0}
+    out = {"modes": modes.table(), "label": modes.label, "solver": modes.solver,
+           "solve_time_s": time.perf_counter() - t0}
     if not args.json:
-        print(f"{modes.label} modes of {', '.join(args.config)}")
+        print(f"{modes.label} modes of {', '.join(args.config)} ({modes.solver} solve, "
+              f"{model.n_dof} DOF)")
         print(f"{'mode':>4}  {'f [Hz]':>12}  kind")
         for m in out["modes"]:
             fin = "" if m["fin"] is None else f" (fin {m['fin']})"

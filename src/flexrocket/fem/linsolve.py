@@ -16,6 +16,13 @@ less) or by name:
 
 ``FLEXROCKET_SPARSE_SOLVER`` (``auto``, ``pardiso`` or ``superlu``) sets the default.
 Factorizations at or above `LARGE_DOF` on SuperLU warn once that PARDISO would be faster.
+
+Before a factorization its memory is estimated (`factor_bytes_estimate`: the factor's
+non-zeros grow as n^(4/3) for 3-D solids under nested dissection, i.e. a fill of
+nnz(L)/nnz(triu A) ∝ n^(1/3), calibrated on the Tet4 ladder of ``bench_scale.py``: 19 at 39 k
+DOF with PARDISO; SuperLU's L and U hold about 2.5 × that; shells fill less, so the estimate
+errs high for them). One that needs more than the memory available stops with an error that
+says how much, instead of being killed by the system; one that needs most of it warns.
 """
 
 from __future__ import annotations
@@ -35,6 +42,9 @@ SOLVERS = ("pardiso", "superlu")
 LARGE_DOF = 50_000  # a SuperLU factorization this large says that PARDISO would be faster
 PARDISO_FROM = 20_000  # DOF from which "auto" takes PARDISO (measured: bench_scale.py)
 _ENV = "FLEXROCKET_SPARSE_SOLVER"
+FILL_AT = (38_988, 19.0)  # (DOF, nnz(L) / nnz(triu A)) measured with PARDISO (bench_scale.py)
+SUPERLU_FILL_FACTOR = 2.5  # SuperLU's L + U against PARDISO's L
+BYTES_PER_ENTRY = 12.0  # a double and its 32-bit index
 _warned_large = False
 
 
@@ -66,11 +76,13 @@ def resolve_solver(solver: str | None = None, n_dof: int | None = None) -> str:
 @dataclass
 class Factorization:
     """A factored SPD matrix A (n × n): ``solve(b)`` returns A⁻¹b for b of shape (n,) or
-    (n, k). ``solver``: the back end; ``n_solves``: right-hand sides solved so far."""
+    (n, k). ``solver``: the back end; ``factor_bytes``: the factor's memory as the back end
+    reports it [bytes]; ``n_solves``: right-hand sides solved so far."""
 
     solver: str
     shape: tuple[int, int]
     _solve: object = field(repr=False)
+    factor_bytes: float = float("nan")
     n_solves: int = 0
 
     def solve(self, b: np.ndarray) -> np.ndarray:
@@ -93,6 +105,7 @@ def factorize(A: sp.spmatrix, *, solver: str | None = None, what: str = "the mat
     A = sp.csr_matrix(A)
     n = A.shape[0]
     name = resolve_solver(solver, n)
+    check_memory(A, name, what)
     if name == "superlu":
         if n >= LARGE_DOF and not _warned_large and not have_pardiso():
             _warned_large = True
@@ -105,8 +118,49 @@ def factorize(A: sp.spmatrix, *, solver: str | None = None, what: str = "the mat
         except RuntimeError as exc:  # "Factor is exactly singular"
             raise ModelError(f"{what} is singular ({exc}): a mechanism, or a massless DOF "
                              "that the stiffness does not hold") from None
-        return Factorization("superlu", A.shape, lu.solve)
+        return Factorization("superlu", A.shape, lu.solve,
+                             BYTES_PER_ENTRY * float(lu.L.nnz + lu.U.nnz))
     return _pardiso(A, what)
+
+
+def factor_bytes_estimate(A: sp.spmatrix, solver: str) -> float:
+    """Estimated memory [bytes] of the factor of ``A`` by ``solver`` (module docstring)."""
+    n = A.shape[0]
+    nnz_upper = 0.5 * (A.nnz + n)
+    fill = FILL_AT[1] * (n / FILL_AT[0]) ** (1.0 / 3.0)
+    if solver == "superlu":
+        fill *= SUPERLU_FILL_FACTOR
+    return BYTES_PER_ENTRY * fill * nnz_upper
+
+
+def available_bytes() -> float | None:
+    """Memory available to this process now [bytes] (Linux: MemAvailable), or None."""
+    try:
+        with open("/proc/meminfo") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    return float(line.split()[1]) * 1024.0
+    except OSError:
+        pass
+    try:
+        return float(os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE"))
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+def check_memory(A: sp.spmatrix, solver: str, what: str) -> None:
+    """Refuse a factorization whose estimated memory exceeds what is available (ModelError,
+    with both figures); warn when it needs more than 80 % of it."""
+    need, have = factor_bytes_estimate(A, solver), available_bytes()
+    if have is None or need < 0.8 * have:
+        return
+    msg = (f"factoring {what} ({A.shape[0]} DOF, {A.nnz} non-zeros) with {solver} needs about "
+           f"{need / 1e9:.1f} GB; {have / 1e9:.1f} GB are available")
+    if need > have:
+        hint = "" if solver == "pardiso" else "; PARDISO (pip install 'flexrocket[scale]') " \
+            "needs about 2.5 × less"
+        raise ModelError(msg + hint + "; reduce the model or use a machine with more memory")
+    warnings.warn(msg, stacklevel=3)
 
 
 def _pardiso(A: sp.csr_matrix, what: str) -> Factorization:
@@ -125,10 +179,12 @@ def _pardiso(A: sp.csr_matrix, what: str) -> Factorization:
     def solve(b: np.ndarray) -> np.ndarray:
         return ps.solve(upper, np.ascontiguousarray(b))
 
-    fact = Factorization("pardiso", A.shape, solve)
+    # iparm(16) + iparm(17): permanent and numerical-factorization memory [kB]
+    fact = Factorization("pardiso", A.shape, solve, 1024.0 * float(ps.iparm[15] + ps.iparm[16]))
     weakref.finalize(fact, ps.free_memory, False)  # its MKL memory goes with it
     return fact
 
 
-__all__ = ["LARGE_DOF", "PARDISO_FROM", "SOLVERS", "Factorization", "factorize", "have_pardiso",
+__all__ = ["LARGE_DOF", "PARDISO_FROM", "SOLVERS", "Factorization", "available_bytes",
+           "check_memory", "factor_bytes_estimate", "factorize", "have_pardiso",
            "resolve_solver"]

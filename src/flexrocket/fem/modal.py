@@ -13,6 +13,7 @@ geometry, mass-orthonormalized (principal axes through the CG).
 
 from __future__ import annotations
 
+import sys
 import warnings
 import weakref
 from dataclasses import dataclass
@@ -27,6 +28,7 @@ from .linsolve import Factorization, factorize, resolve_solver
 from .model import FEModel
 
 DENSE_LIMIT = 600  # DOF count up to which the dense solver is used
+PROGRESS_FROM = 50_000  # DOF from which factorizations and eigen-solves show progress
 ZERO_RTOL = 1e-8  # |ω²| below this fraction of the largest computed ω² counts as zero energy
 
 
@@ -46,6 +48,9 @@ class ModalResult:
         index (1-based) for fin modes, else None.
     label
         what was analysed (``free-free``, ``fin-2 root clamped``, …).
+    solver
+        how: ``dense`` (LAPACK), or ARPACK shift-invert on a ``pardiso`` or ``superlu``
+        factorization (`linsolve`).
     """
 
     eigenvalues: np.ndarray
@@ -54,6 +59,7 @@ class ModalResult:
     kinds: tuple[str, ...]
     fins: tuple[int | None, ...]
     label: str
+    solver: str = "dense"
 
     @property
     def frequencies_hz(self) -> np.ndarray:
@@ -112,20 +118,43 @@ def _dense_eigen_scaled(K: np.ndarray, M: np.ndarray, n: int) -> tuple[np.ndarra
     return lam, Vr @ y + Vn @ (G @ y)
 
 
+def is_dense(n_dof: int, n: int) -> bool:
+    """Whether `solve_eigen` takes the dense path for ``n`` pairs of an ``n_dof`` problem."""
+    return n_dof <= DENSE_LIMIT or n >= n_dof - 1
+
+
 def solve_eigen(K: sp.spmatrix, M: sp.spmatrix, n: int, *,
                 shifted: tuple[float, Factorization] | None = None, solver: str | None = None
                 ) -> tuple[np.ndarray, np.ndarray]:
     """Lowest ``n`` eigenpairs of K φ = λ M φ, mass-normalized, ascending. ``shifted``: (σ,
-    the factorization of K − σM) to use (else one is made, with back end ``solver``)."""
+    the factorization of K − σM) to use (else one is made, with back end ``solver``). From
+    `PROGRESS_FROM` DOF the solves show a progress bar (ARPACK needs about 3 per pair)."""
     n_dof = K.shape[0]
     n = min(n, n_dof)
-    if n_dof <= DENSE_LIMIT or n >= n_dof - 1:
+    if is_dense(n_dof, n):
         lam, phi = _dense_eigen(K.toarray(), M.toarray(), n)
     else:
         sigma, factor = shifted or shift_and_factor(K, M, solver=solver)
         v0 = np.random.default_rng(0).standard_normal(n_dof)
-        lam, phi = spla.eigsh(K.tocsr(), k=n, M=M.tocsr(), sigma=sigma, which="LM", v0=v0,
-                              tol=1e-12, OPinv=factor.operator())
+        op = factor.operator()
+        bar = None
+        if n_dof >= PROGRESS_FROM:
+            from tqdm import tqdm
+
+            bar = tqdm(total=3 * n + 10, desc=f"{n} modes ({factor.solver}, {n_dof} DOF)",
+                       unit="solve", file=sys.stderr, leave=False)
+
+            def solve(b):
+                bar.update()
+                return factor.solve(b)
+
+            op = spla.LinearOperator(op.shape, matvec=solve, dtype=float)
+        try:
+            lam, phi = spla.eigsh(K.tocsr(), k=n, M=M.tocsr(), sigma=sigma, which="LM",
+                                  v0=v0, tol=1e-12, OPinv=op)
+        finally:
+            if bar is not None:
+                bar.close()
     order = np.argsort(lam)
     lam, phi = lam[order], phi[:, order]
     norms = np.sqrt(np.einsum("ij,ij->j", phi, M @ phi))
@@ -136,8 +165,16 @@ def shift_and_factor(K: sp.spmatrix, M: sp.spmatrix, *, solver: str | None = Non
                      what: str = "K − σM") -> tuple[float, Factorization]:
     """(σ, factorization of K − σM) with σ the small negative shift of `_shift`."""
     sigma = _shift(sp.csr_matrix(K), sp.csr_matrix(M))
-    return sigma, factorize(sp.csr_matrix(K) - sigma * sp.csr_matrix(M), solver=solver,
-                            what=what)
+    A = sp.csr_matrix(K) - sigma * sp.csr_matrix(M)
+    if A.shape[0] < PROGRESS_FROM:
+        return sigma, factorize(A, solver=solver, what=what)
+    from tqdm import tqdm
+
+    with tqdm(total=1, desc=f"factoring {what} ({A.shape[0]} DOF)", unit="factor",
+              file=sys.stderr, leave=False) as bar:
+        factor = factorize(A, solver=solver, what=what)
+        bar.update()
+    return sigma, factor
 
 
 _SHIFTED: dict[tuple[int, str], tuple[float, Factorization]] = {}
@@ -237,10 +274,9 @@ def free_free_modes(model: FEModel, n_elastic: int = 12, *, identify: bool = Tru
             stacklevel=2,
         )
     n_want = n_r + n_elastic + 2
-    sparse = model.n_dof > DENSE_LIMIT and n_want < model.n_dof - 1
-    lam, phi = solve_eigen(model.K, model.M, n_want,
-                           shifted=shifted_factorization(model, solver=solver) if sparse
-                           else None)
+    shifted = None if is_dense(model.n_dof, n_want) else shifted_factorization(
+        model, solver=solver)
+    lam, phi = solve_eigen(model.K, model.M, n_want, shifted=shifted)
     zero = np.abs(lam) <= zero_energy_threshold(model, basis, lam)
     n_zero = int(zero.sum())
     if n_zero != n_r:
@@ -262,7 +298,8 @@ def free_free_modes(model: FEModel, n_elastic: int = 12, *, identify: bool = Tru
     elastic /= np.sqrt(np.einsum("ij,ij->j", elastic, model.M @ elastic))
     shapes = np.hstack([rigid, elastic])
     eig = np.concatenate([np.zeros(n_r), lam[n_r : n_r + n_elastic]])
-    res = _finish(model, eig, shapes, n_r, "free-free", identify)
+    res = _finish(model, eig, shapes, n_r, "free-free", identify,
+                  "dense" if shifted is None else shifted[1].solver)
     return _remember(model, res) if identify else res
 
 
@@ -279,7 +316,9 @@ def clamped_modes(
         raise ModelError(f"{label}: every DOF is clamped, nothing is left to vibrate")
     K = model.K[free][:, free]
     M = model.M[free][:, free]
-    lam, phi_f = solve_eigen(K, M, n_modes)
+    shifted = None if is_dense(free.size, n_modes) else shift_and_factor(
+        K, M, what=f"K − σM of the {label} model")
+    lam, phi_f = solve_eigen(K, M, n_modes, shifted=shifted)
     if lam[0] < -1e-6 * abs(lam[-1]) or abs(lam[0]) < ZERO_RTOL * abs(lam[-1]):
         raise ModelError(
             f"{label}: the clamped model still has a zero-energy mode (ω² = {lam[0]:.3e}); "
@@ -287,7 +326,8 @@ def clamped_modes(
         )
     phi = np.zeros((model.n_dof, lam.size))
     phi[free] = phi_f
-    return _finish(model, lam, phi, 0, label, identify)
+    return _finish(model, lam, phi, 0, label, identify,
+                   "dense" if shifted is None else shifted[1].solver)
 
 
 def fin_root_dofs(model: FEModel, fin: str) -> np.ndarray:
@@ -321,7 +361,7 @@ def fin_root_clamped_modes(
     }
 
 
-def _finish(model, eig, shapes, n_r, label, identify) -> ModalResult:
+def _finish(model, eig, shapes, n_r, label, identify, solver) -> ModalResult:
     from .identify import align_degenerate, identify_modes
 
     if identify:
@@ -332,7 +372,7 @@ def _finish(model, eig, shapes, n_r, label, identify) -> ModalResult:
         fins = (None,) * shapes.shape[1]
     return ModalResult(
         eigenvalues=np.asarray(eig), shapes=shapes, n_rigid=n_r, kinds=tuple(kinds),
-        fins=tuple(fins), label=label,
+        fins=tuple(fins), label=label, solver=solver,
     )
 
 
