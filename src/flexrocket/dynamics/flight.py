@@ -159,8 +159,12 @@ class Simulator:
         self._node_translations = np.ascontiguousarray(
             body.node_shapes[:, :3].reshape(-1, n)) if n else np.zeros((0, 0))
         self._shape_peaks = np.abs(self._node_translations).max(axis=0) if n else np.zeros(0)
-        if self.compiled:
-            warmup.start(self)  # a cold cache: half the first compilation on another core
+        if self.compiled:  # a cold cache: part of the first compilation on another core
+            warmup.start(self, self._linearize_once)
+
+    def _linearize_once(self, y: np.ndarray) -> None:
+        """One linearization by the compiled stepper in free flight (`warmup`'s child)."""
+        KernelStepper(self, FREE, Stats(), wait_for_warmup=False).linearize(0.0, y, force=True)
 
     # ------------------------------------------------------------------ model
     def f(self, phase: int) -> Callable[[float, np.ndarray], np.ndarray]:

@@ -132,10 +132,12 @@ def enabled(environ=os.environ) -> bool:
     return (cores or 1) >= 2
 
 
-def start(sim) -> bool:
+def start(sim, linearize_once) -> bool:
     """For compiled `Simulator` ``sim``: fork the child (once per process, where `enabled`)
     and compile the parent's share up to ``rhs`` (module docstring); whether the child was
-    started. Without a child, nothing is compiled here: the first calls compile."""
+    started. ``linearize_once(y)``: the simulator's stepper linearizing once at state y (what
+    compiles ``linearize`` with the types the flight calls it with). Without a child, nothing
+    is compiled here: the first calls compile."""
     global _child, _started
     from . import etd_kernel
 
@@ -157,7 +159,7 @@ def start(sim) -> bool:
             devnull = os.open(os.devnull, os.O_WRONLY)
             os.dup2(devnull, 1)
             os.dup2(devnull, 2)
-            for name in _child_share(sim, _Reports(down_r)):
+            for name in _child_share(sim, linearize_once, _Reports(down_r)):
                 os.write(up_w, name.encode() + b"\n")
             status = 0
         finally:
@@ -180,6 +182,8 @@ def wait(name: str) -> None:
     child = _own_child()
     if child is not None and child.busy_with(name):
         child.reports.wait_for(name)
+        if not child.reports.open or child.reports.done.issuperset(CHILD_SHARE):
+            child.stop()  # it has finished (or failed): reap it
 
 
 def before_stepping(sim) -> None:
@@ -229,13 +233,10 @@ def _parent_share_to_rhs(sim) -> None:
     _compile(kernel.rhs, 0.0, y, 0, sim.P, y)
 
 
-def _child_share(sim, parent: _Reports):
+def _child_share(sim, linearize_once, parent: _Reports):
     """Compile `CHILD_SHARE` as the parent's calls would, yielding each name once cached;
     ``linearize`` only after the parent reports ``rhs`` cached (it is compiled into it)."""
     from . import etd_kernel, kernel
-    from .equations import FREE
-    from .flight import KernelStepper
-    from .integrate import Stats
 
     y, n = _plain_state(sim), sim.layout.n
     b = np.zeros(6 + n)
@@ -243,8 +244,8 @@ def _child_share(sim, parent: _Reports):
     yield "_inertia"
     if not parent.wait_for("rhs"):
         return
-    if n:  # the stepper's own call
-        KernelStepper(sim, FREE, Stats(), wait_for_warmup=False).linearize(0.0, y, force=True)
+    if n:
+        linearize_once(y)
     yield "linearize"
     m = 9 + 2 * n  # the stability analysis' minimal state (`stability.linear`)
     _compile(etd_kernel.minimal_jacobian, y, sim.P, np.ones(m), 1e-5, np.empty((m, m)))
