@@ -8,9 +8,15 @@ installed) and on SuperLU; at the smaller sizes also SciPy's own shift-invert ``
 (SuperLU with COLAMD ordering: what flexrocket did before), the baseline. The frequencies
 of every path are compared with the first's.
 
-Run: ``python benchmarks/bench_scale.py [MAX_DOF]`` (default 140 000; 1 000 000 takes
-several minutes and ~10 GB). Prints per size and path: seconds per stage, peak memory, the
-ratio to the baseline, and the growth exponent of the 30-mode solve fitted over the ladder.
+With ``--rocket``, the same ladder on the example rocket instead (`examples/
+sounding_rocket.toml` with its fins meshed finer: shell fins, beam body): meshed, written as
+Matrix Market, then a case that imports those files (``[fe_model]``) is read, its 30 free-free
+modes solved, reduced to the case's shapes and flown (the whole ascent), on the default back
+end — what a team with a 10⁶-DOF export meets.
+
+Run: ``python benchmarks/bench_scale.py [MAX_DOF] [--rocket]`` (default 140 000; 1 000 000
+takes minutes and ~10 GB). Prints per size and path: seconds per stage, peak memory, the ratio
+to the baseline, and the growth exponent of the 30-mode solve fitted over the ladder.
 """
 
 from __future__ import annotations
@@ -77,10 +83,66 @@ def one(target: int, solver: str, tmp: str) -> dict:
     return out
 
 
-def run(target: int, solver: str) -> dict:
+def rocket(target: int, solver: str, tmp: str) -> dict:
+    """The example rocket with about ``target`` DOF (module docstring), in this process."""
+    import re
+
+    from flexrocket.case import load_case
+    from flexrocket.fem.io import write_model
+
+    example = HERE.parent / "examples" / "sounding_rocket.toml"
+    text = example.read_text()
+    per_fin = target / 6.0 / 4.0  # nodes per fin: (chordwise + 1)(spanwise + 1), 2 : 1
+    span = max(2, round(np.sqrt(per_fin / 2.0)) - 1)
+    chord = max(2, round(per_fin / (span + 1)) - 1)
+    text = re.sub(r"fin_chordwise = \d+", f"fin_chordwise = {chord}", text)
+    text = re.sub(r"fin_spanwise = \d+", f"fin_spanwise = {span}", text)
+    text = text.replace('file = "motors/', f'file = "{example.parent}/motors/')
+    # An imported model takes the motor's masses from the motor (case.Case.model): leave them
+    # out of the meshed vehicle, and let the motor add them to both.
+    for name in ("motor-case", "propellant"):
+        text = re.sub(r'\[\[point_mass\]\]\nname = "' + name + r'".*?\n\n', "", text,
+                      flags=re.S)
+    text = re.sub(r"point_masses = \[[^\]]*\].*\n", "", text)
+    meshed = Path(tmp) / "meshed.toml"
+    meshed.write_text(text)
+    out: dict = {"solver": solver}
+    t0 = time.perf_counter()
+    model = load_case(meshed).model()
+    out["build_s"] = time.perf_counter() - t0
+    out["dof"], out["nnz"] = model.n_dof, int(model.K.nnz)
+    files = write_model(model, Path(tmp) / "rocket.mtx")
+    mass = model.mass_properties().mass
+    del model
+    listed = ", ".join(f'"{f.name}"' for f in files if f.suffix in (".mtx", ".csv"))
+    imported = Path(tmp) / "imported.toml"
+    imported.write_text(text + f"\n[fe_model]\nfiles = [{listed}]\n")
+    case = load_case(imported)
+    motor_mass = sum(pm.mass for pm in case.spec.motor.added_point_masses())
+    t0 = time.perf_counter()
+    model = case.model()
+    out["read_s"] = time.perf_counter() - t0
+    out["mass_error"] = abs(model.mass_properties().mass / (mass + motor_mass) - 1.0)
+    t0 = time.perf_counter()
+    res = case.modes(30)
+    out["modes30_s"] = out["modes20_s"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    body = case.body()
+    out["reduce_s"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    flight = case.fly()
+    out["fly_s"] = time.perf_counter() - t0
+    out["apogee_m"] = flight.summary["apogee_m"]
+    out["frequencies_hz"] = res.frequencies_hz[res.n_rigid:res.n_rigid + 20].tolist()
+    out["reduced_hz"] = body.frequencies_reduced_hz.tolist()
+    out["peak_gb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e6
+    return out
+
+
+def run(target: int, solver: str, kind: str = "one") -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         code = (f"import sys, json; sys.path[:0] = [{str(HERE)!r}]; import bench_scale as b; "
-                f"print(json.dumps(b.one({target}, {solver!r}, {tmp!r})))")
+                f"print(json.dumps(b.{kind}({target}, {solver!r}, {tmp!r})))")
         env_solver = {"FLEXROCKET_SPARSE_SOLVER": solver} if solver in ("pardiso",
                                                                           "superlu") else {}
         import os
@@ -95,7 +157,24 @@ def run(target: int, solver: str) -> dict:
 def main() -> None:
     from flexrocket.fem.linsolve import have_pardiso
 
-    top = int(sys.argv[1]) if len(sys.argv) > 1 else 140_000
+    args = [a for a in sys.argv[1:] if not a.startswith("--")]
+    top = int(args[0]) if args else 140_000
+    if "--rocket" in sys.argv:
+        print(f"{'DOF':>9} {'nnz(K)':>8} {'mesh':>6} {'read':>6} {'30 modes':>9} {'reduce':>7} "
+              f"{'ascent':>7} {'peak GB':>8} {'apogee m':>9}")
+        for target in [t for t in LADDER if t <= top]:
+            r = run(target, "auto", "rocket")
+            if "error" in r:
+                print(f"{target:>9} failed: {r['error']}")
+                continue
+            print(f"{r['dof']:>9} {r['nnz'] / 1e6:7.2f}M {r['build_s']:6.1f} {r['read_s']:6.1f} "
+                  f"{r['modes30_s']:9.1f} {r['reduce_s']:7.1f} {r['fly_s']:7.1f} "
+                  f"{r['peak_gb']:8.2f} {r['apogee_m']:9.1f}  (mass read back to "
+                  f"{r['mass_error']:.0e})")
+            record("scale", f"rocket {r['dof']} DOF: read + modes + reduce + ascent",
+                   r["read_s"] + r["modes30_s"] + r["reduce_s"] + r["fly_s"],
+                   peak_gb=r["peak_gb"], dof=r["dof"])
+        return
     paths = (["pardiso"] if have_pardiso() else []) + ["superlu"]
     rows = []
     print(f"{'DOF':>9} {'nnz(K)':>8} {'path':>12} {'read':>6} {'20 modes':>9} {'30 modes':>9} "
