@@ -176,6 +176,38 @@ def test_massless_condensation_matches_qz_eigenvalues():
     assert np.allclose(np.sort(lam_c)[6:12], w[6:12], rtol=1e-7)
 
 
+def test_condensation_by_connected_sets_equals_the_dense_schur_complement(monkeypatch):
+    # Massless DOF in sets of one (springs), of three (a link) and one chain of five: the
+    # condensed K equals K_aa − K_ab K_bb⁻¹ K_ba formed densely, and stays as sparse as the
+    # sets' couplings make it.
+    from flexrocket.fem import model as fem_model
+
+    rng = np.random.default_rng(7)
+    n = 60
+    A = sp.random(n, n, density=0.04, random_state=rng) + sp.identity(n)
+    K = (A @ A.T + n * sp.identity(n)).tocsr()
+    mass = np.ones(n)
+    massless = np.r_[3, 17, 29, 40, 41, 42, 50, 51, 52, 53, 54]
+    mass[massless] = 0.0
+    Kd = K.toarray()
+    diag = np.diag(Kd)[massless]
+    Kd[np.ix_(massless, massless)] = np.diag(diag)  # no coupling among them, but the sets':
+    for i, j in ((40, 41), (41, 42), (50, 51), (51, 52), (52, 53), (53, 54)):
+        Kd[i, j] = Kd[j, i] = -1.0
+    b = massless
+    K = sp.csr_matrix(Kd)
+    dofs = np.column_stack([np.repeat(np.arange(1, 11), 6), np.tile(np.arange(1, 7), 10)])
+    Mc, Kc, kept, dropped = condense_massless(sp.diags(mass).tocsr(), K, dofs)
+    a = np.setdiff1d(np.arange(n), b)
+    ref = Kd[np.ix_(a, a)] - Kd[np.ix_(a, b)] @ np.linalg.solve(Kd[np.ix_(b, b)],
+                                                                 Kd[np.ix_(b, a)])
+    assert np.allclose(Kc.toarray(), ref, rtol=0, atol=1e-12 * np.abs(ref).max())
+    assert dropped.shape[0] == b.size and kept.shape[0] == a.size
+    monkeypatch.setattr(fem_model, "CONDENSE_LIMIT", 10)
+    with pytest.raises(ModelError, match=r"form one connected set coupled to \d+ DOF"):
+        condense_massless(sp.diags(mass).tocsr(), K, dofs)
+
+
 def test_planar_dof_set_admits_three_rigid_motions():
     # Nodes in the z = 0 plane carrying only uz, rx, ry (a Nastran GRDSET 126-like deck):
     # admissible rigid motions are tz, rx, ry.

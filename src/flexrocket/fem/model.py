@@ -23,6 +23,7 @@ from functools import cached_property
 from typing import TYPE_CHECKING
 
 import numpy as np
+import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.csgraph as csgraph
 import scipy.sparse.linalg as spla
@@ -581,14 +582,24 @@ def rigid_residual(model: FEModel) -> float:
     )
 
 
+CONDENSE_LIMIT = 2e8  # entries of the dense blocks K_bb⁻¹ K_ba a condensation may hold
+
+
 def condense_massless(
     M: sp.spmatrix, K: sp.spmatrix, dofs: np.ndarray
 ) -> tuple[sp.csr_matrix, sp.csr_matrix, np.ndarray, np.ndarray]:
     """Statically condense the DOF with zero mass (Guyan): K ← K_aa − K_ab K_bb⁻¹ K_ba.
 
     A zero diagonal of a positive semi-definite M means its whole row is zero, so M_aa is kept
-    as it is. Returns (M_aa, K_aa_condensed, dofs_kept, dofs_condensed).
+    as it is. K_bb⁻¹ is block diagonal over the connected sets of massless DOF (the graph of
+    K_bb), so each set is condensed onto the DOF it couples to, and the result stays sparse
+    where the sets are small (springs, links, offsets). A set whose dense block would exceed
+    `CONDENSE_LIMIT` entries (e.g. every rotation of a lumped-mass shell model, which K_bb
+    couples into one set) is refused, saying so. Returns (M_aa, K_aa_condensed, dofs_kept,
+    dofs_condensed).
     """
+    from scipy.sparse.csgraph import connected_components
+
     M = sp.csr_matrix(M, dtype=float)
     K = sp.csr_matrix(K, dtype=float)
     dofs = np.asarray(dofs)
@@ -597,16 +608,53 @@ def condense_massless(
         return M, K, dofs, dofs[:0]
     a = np.nonzero(~massless)[0]
     b = np.nonzero(massless)[0]
-    kbb = K[b][:, b].tocsc()
-    kba = K[b][:, a].tocsc()
-    try:
-        lu = spla.splu(kbb)
-    except RuntimeError as exc:
-        raise ModelError(
-            f"cannot condense {b.size} massless DOF (e.g. {dof_label(*dofs[b[0]])}): their "
-            f"stiffness block is singular — they form a mechanism"
-        ) from exc
-    x = lu.solve(kba.toarray())
-    kc = K[a][:, a] - sp.csr_matrix(kba.T @ x)
-    kc = 0.5 * (kc + kc.T)
+    kbb = K[b][:, b].tocsr()
+    kba = K[b][:, a].tocsr()
+    n_sets, label = connected_components(kbb, directed=False)
+    order = np.argsort(label, kind="stable")
+    starts = np.searchsorted(label[order], np.arange(n_sets + 1))
+    sizes = np.diff(starts)
+    single = order[starts[:-1][sizes == 1]]  # sets of one DOF: K_bb⁻¹ is a diagonal there
+    kii = kbb.diagonal()[single]
+    if np.any(~(kii > 0)):
+        i = single[~(kii > 0)][0]
+        raise ModelError(f"cannot condense {b.size} massless DOF (e.g. {dof_label(*dofs[b[i]])}"
+                         "): their stiffness block is singular — they form a mechanism")
+    ks = kba[single]
+    kaa = K[a][:, a] - (ks.T @ sp.diags(1.0 / kii) @ ks)
+    rows, cols, vals = [], [], []
+    for c in np.nonzero(sizes > 1)[0]:
+        idx = order[starts[c]:starts[c + 1]]
+        block = kba[idx]
+        coupled = np.unique(block.indices)
+        if coupled.size == 0:
+            continue
+        if idx.size * coupled.size > CONDENSE_LIMIT:
+            raise ModelError(
+                f"cannot condense {b.size} massless DOF: {idx.size} of them (e.g. "
+                f"{dof_label(*dofs[b[idx[0]]])}) form one connected set coupled to "
+                f"{coupled.size} DOF, a dense block of {idx.size * coupled.size:.2g} entries; "
+                "give those DOF their inertia (a consistent mass matrix, or rotational "
+                "inertia) in the export")
+        try:
+            x = sla.solve(kbb[idx][:, idx].toarray(), block[:, coupled].toarray(),
+                          assume_a="sym")
+        except (np.linalg.LinAlgError, sla.LinAlgError) as exc:
+            raise ModelError(
+                f"cannot condense {b.size} massless DOF (e.g. {dof_label(*dofs[b[idx[0]]])}): "
+                "their stiffness block is singular — they form a mechanism") from exc
+        if not np.all(np.isfinite(x)):
+            raise ModelError(
+                f"cannot condense {b.size} massless DOF (e.g. {dof_label(*dofs[b[idx[0]]])}): "
+                "their stiffness block is singular — they form a mechanism")
+        corr = block[:, coupled].T @ x  # K_ab K_bb⁻¹ K_ba on the coupled DOF of this set
+        rows.append(np.repeat(coupled, coupled.size))
+        cols.append(np.tile(coupled, coupled.size))
+        vals.append(np.asarray(corr).ravel())
+    if rows:
+        correction = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows),
+                                                           np.concatenate(cols))),
+                                   shape=kaa.shape)
+        kaa = kaa - correction
+    kc = 0.5 * (kaa + kaa.T)
     return M[a][:, a].tocsr(), sp.csr_matrix(kc), dofs[a], dofs[b]
