@@ -71,7 +71,11 @@ def _free_free_shapes(model: FEModel, args: str, cache: dict):
     for kind in wanted:
         # The lowest mode of each kind: among the first 40 modes, else 120, else 360 (thin
         # fins put many fin modes below the body's torsion).
-        for want in FREE_FREE_SEARCH:
+        known = known_free_free(model, 1)  # the lowest modes found already may hold it
+        hits = [] if known is None else [j for j in range(known.n_rigid, len(known.kinds))
+                                         if known.kinds[j] == kind]
+        res = known
+        for want in () if hits else FREE_FREE_SEARCH:
             count = max(1, min(want, model.n_dof - 9))
             res = known_free_free(model, count) or free_free_modes(model, count)
             hits = [j for j in range(res.n_rigid, len(res.kinds)) if res.kinds[j] == kind]
