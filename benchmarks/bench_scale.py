@@ -162,11 +162,13 @@ def main() -> None:
     if "--rocket" in sys.argv:
         print(f"{'DOF':>9} {'nnz(K)':>8} {'mesh':>6} {'read':>6} {'30 modes':>9} {'reduce':>7} "
               f"{'ascent':>7} {'peak GB':>8} {'apogee m':>9}")
+        done = []
         for target in [t for t in LADDER if t <= top]:
             r = run(target, "auto", "rocket")
             if "error" in r:
                 print(f"{target:>9} failed: {r['error']}")
                 continue
+            done.append(r)
             print(f"{r['dof']:>9} {r['nnz'] / 1e6:7.2f}M {r['build_s']:6.1f} {r['read_s']:6.1f} "
                   f"{r['modes30_s']:9.1f} {r['reduce_s']:7.1f} {r['fly_s']:7.1f} "
                   f"{r['peak_gb']:8.2f} {r['apogee_m']:9.1f}  (mass read back to "
@@ -174,6 +176,10 @@ def main() -> None:
             record("scale", f"rocket {r['dof']} DOF: read + modes + reduce + ascent",
                    r["read_s"] + r["modes30_s"] + r["reduce_s"] + r["fly_s"],
                    peak_gb=r["peak_gb"], dof=r["dof"])
+        if len(done) >= 2:
+            k = np.polyfit(np.log([r["dof"] for r in done]),
+                           np.log([r["modes30_s"] for r in done]), 1)[0]
+            print(f"the 30-mode solve grows as DOF^{k:.2f} over the ladder (issue 26 asks ≤ 1.5)")
         return
     paths = (["pardiso"] if have_pardiso() else []) + ["superlu"]
     rows = []

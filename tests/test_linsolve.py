@@ -62,10 +62,13 @@ def test_frequencies_match_scipys_shift_invert(block, solver):
 
 
 @needs_pardiso
-def test_pardiso_and_superlu_give_the_same_reduced_body(rocket):
+@pytest.mark.parametrize("which", ["rocket", "block"])
+def test_pardiso_and_superlu_give_the_same_reduced_body(which):
     bodies = {}
     for solver in ("pardiso", "superlu"):
-        model = load_case(EXAMPLE).model()  # a model of its own: its own kept factorization
+        # a model of its own each time: its own kept factorization and modes
+        model = load_case(EXAMPLE).model() if which == "rocket" else tet4_block(
+            (40, 5, 3), size=(3.0, 0.4, 0.2))
         modal.free_free_modes(model, 12, solver=solver)
         bodies[solver] = reduce_model(model, "free-free:6+static:spin-x")
     a, b = bodies["pardiso"], bodies["superlu"]
