@@ -4,9 +4,10 @@ write and read back as Matrix Market (`fem.io`), 20 and then 30 free-free modes 
 factorization of K − σM, `fem.modal.shifted_factorization`), and the reduction to 10 of those
 modes (`flexbody.reduce.reduce_model`, which quotes the full model's frequencies without a
 second solve). Each size runs on the default back end (PARDISO where the ``scale`` extra is
-installed) and on SuperLU; at the smaller sizes also SciPy's own shift-invert ``eigsh``
-(SuperLU with COLAMD ordering: what flexrocket did before), the baseline. The frequencies
-of every path are compared with the first's.
+installed), on SuperLU and on the iterative path (LOBPCG with smoothed aggregation); at the
+smaller sizes also SciPy's own shift-invert ``eigsh`` (SuperLU with COLAMD ordering: what
+flexrocket did before), the baseline. The frequencies of every path are compared with the
+first's.
 
 With ``--rocket``, the same ladder on the example rocket instead (`examples/
 sounding_rocket.toml` with its fins meshed finer: shell fins, beam body): meshed, written as
@@ -143,8 +144,8 @@ def run(target: int, solver: str, kind: str = "one") -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         code = (f"import sys, json; sys.path[:0] = [{str(HERE)!r}]; import bench_scale as b; "
                 f"print(json.dumps(b.{kind}({target}, {solver!r}, {tmp!r})))")
-        env_solver = {"FLEXROCKET_SPARSE_SOLVER": solver} if solver in ("pardiso",
-                                                                          "superlu") else {}
+        env_solver = {"FLEXROCKET_SPARSE_SOLVER": solver} if solver in (
+            "pardiso", "superlu", "iterative") else {}
         import os
 
         proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
@@ -155,7 +156,7 @@ def run(target: int, solver: str, kind: str = "one") -> dict:
 
 
 def main() -> None:
-    from flexrocket.fem.linsolve import have_pardiso
+    from flexrocket.fem.linsolve import have_pardiso, have_pyamg
 
     args = [a for a in sys.argv[1:] if not a.startswith("--")]
     top = int(args[0]) if args else 140_000
@@ -181,7 +182,8 @@ def main() -> None:
                            np.log([r["modes30_s"] for r in done]), 1)[0]
             print(f"the 30-mode solve grows as DOF^{k:.2f} over the ladder (issue 26 asks ≤ 1.5)")
         return
-    paths = (["pardiso"] if have_pardiso() else []) + ["superlu"]
+    paths = (["pardiso"] if have_pardiso() else []) + ["superlu"] + (
+        ["iterative"] if have_pyamg() else [])
     rows = []
     print(f"{'DOF':>9} {'nnz(K)':>8} {'path':>12} {'read':>6} {'20 modes':>9} {'30 modes':>9} "
           f"{'reduce':>7} {'peak GB':>8} {'Δf/f':>8}")

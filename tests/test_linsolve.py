@@ -157,3 +157,34 @@ def test_the_modes_say_how_they_were_solved(rocket, capsys):
     assert modal.free_free_modes(small, 4).solver == "dense"
     assert main(["modes", str(EXAMPLE), "-n", "3", "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["solver"] in linsolve.SOLVERS
+
+
+needs_pyamg = pytest.mark.skipif(not linsolve.have_pyamg(),
+                                 reason="pyamg (the scale extra) is not installed")
+
+
+@needs_pyamg
+def test_the_iterative_path_gives_the_direct_modes_and_static_shapes(monkeypatch):
+    bodies, modes = {}, {}
+    for solver in ("iterative", "superlu"):
+        monkeypatch.setenv("FLEXROCKET_SPARSE_SOLVER", solver)
+        model = tet4_block((40, 5, 3), size=(3.0, 0.4, 0.2))
+        modes[solver] = modal.free_free_modes(model, 10)
+        bodies[solver] = reduce_model(model, "free-free:4+static:spin-x")
+    assert modes["iterative"].solver == "iterative"
+    assert modes["iterative"].frequencies_hz == pytest.approx(
+        modes["superlu"].frequencies_hz, rel=1e-8, abs=1e-9)
+    a, b = bodies["iterative"], bodies["superlu"]
+    assert a.frequencies_reduced_hz == pytest.approx(b.frequencies_reduced_hz, rel=1e-8)
+    assert np.allclose(np.abs(a.P), np.abs(b.P), atol=1e-10 * np.sqrt(a.mass))
+
+
+@needs_pyamg
+def test_auto_goes_iterative_where_the_factor_would_not_fit(block, monkeypatch):
+    monkeypatch.delenv("FLEXROCKET_SPARSE_SOLVER", raising=False)
+    monkeypatch.setattr(linsolve, "available_bytes", lambda: 1e3)
+    model = tet4_block((40, 5, 3), size=(3.0, 0.4, 0.2))
+    assert modal.free_free_path(model) == "iterative"
+    assert modal.free_free_modes(model, 4).solver == "iterative"
+    with pytest.raises(ModelError, match="needs about"):  # asked for by name: refused
+        modal.free_free_modes(model, 4, solver="superlu")

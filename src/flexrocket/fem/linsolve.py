@@ -14,7 +14,16 @@ less) or by name:
     pivots), 55 s and 5.8 GB on that block — and SciPy's default (COLAMD, partial pivoting)
     takes 2.5 × the time and 1.7 × the fill of that.
 
-``FLEXROCKET_SPARSE_SOLVER`` (``auto``, ``pardiso`` or ``superlu``) sets the default.
+``iterative``
+    no factorization: pyamg's smoothed aggregation (the ``scale`` extra; the rigid motions as
+    its near-null space) as the preconditioner of LOBPCG for the modes and of conjugate
+    gradients for the static shapes (`modal`, `flexbody.static`). About 1.7 × PARDISO's time
+    on a 131 k-DOF solid here, in the memory of a few copies of K: the path for a model whose
+    factor would not fit. ``auto`` takes it where the factor's estimated memory exceeds what
+    is available.
+
+``FLEXROCKET_SPARSE_SOLVER`` (``auto``, ``pardiso``, ``superlu`` or ``iterative``) sets the
+default.
 Factorizations at or above `LARGE_DOF` on SuperLU warn once that PARDISO would be faster.
 
 Before a factorization its memory is estimated (`factor_bytes_estimate`: the factor's
@@ -38,7 +47,7 @@ import scipy.sparse.linalg as spla
 
 from ..errors import ModelError, ParameterError
 
-SOLVERS = ("pardiso", "superlu")
+SOLVERS = ("pardiso", "superlu", "iterative")
 LARGE_DOF = 50_000  # a SuperLU factorization this large says that PARDISO would be faster
 PARDISO_FROM = 20_000  # DOF from which "auto" takes PARDISO (measured: bench_scale.py)
 _ENV = "FLEXROCKET_SPARSE_SOLVER"
@@ -57,6 +66,15 @@ def have_pardiso() -> bool:
     return True
 
 
+def have_pyamg() -> bool:
+    """Whether ``pyamg`` (the iterative path's preconditioner) imports."""
+    try:
+        import pyamg  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
 def resolve_solver(solver: str | None = None, n_dof: int | None = None) -> str:
     """The back end ``solver`` names (None: ``FLEXROCKET_SPARSE_SOLVER``, else ``auto``);
     ``auto`` is PARDISO for ``n_dof`` ≥ `PARDISO_FROM` (or unknown) where it is installed,
@@ -70,7 +88,25 @@ def resolve_solver(solver: str | None = None, n_dof: int | None = None) -> str:
     if name == "pardiso" and not have_pardiso():
         raise ModelError("the pardiso solver needs pypardiso (MKL): pip install "
                          "'flexrocket[scale]', or use solver='superlu'")
+    if name == "iterative" and not have_pyamg():
+        raise ModelError("the iterative solver needs pyamg: pip install 'flexrocket[scale]'")
     return name
+
+
+def fits_in_memory(A: sp.spmatrix, solver: str) -> bool:
+    """Whether the estimated factor of ``A`` by ``solver`` fits in the memory available."""
+    have = available_bytes()
+    return have is None or factor_bytes_estimate(A, solver) <= have
+
+
+def amg_preconditioner(A: sp.spmatrix, near_null: np.ndarray) -> spla.LinearOperator:
+    """One V-cycle of pyamg's smoothed aggregation for the SPD ``A`` with the near-null
+    space ``near_null`` (n × k: the rigid motions, for elasticity), as a LinearOperator."""
+    import pyamg
+
+    ml = pyamg.smoothed_aggregation_solver(sp.csr_matrix(A), B=near_null,
+                                           symmetry="hermitian", max_coarse=500)
+    return ml.aspreconditioner(cycle="V")
 
 
 @dataclass
@@ -105,6 +141,8 @@ def factorize(A: sp.spmatrix, *, solver: str | None = None, what: str = "the mat
     A = sp.csr_matrix(A)
     n = A.shape[0]
     name = resolve_solver(solver, n)
+    if name == "iterative":  # a factorization asked for on the iterative path: the direct one
+        name = resolve_solver("auto", n)
     check_memory(A, name, what)
     if name == "superlu":
         if n >= LARGE_DOF and not _warned_large and not have_pardiso():
@@ -185,6 +223,6 @@ def _pardiso(A: sp.csr_matrix, what: str) -> Factorization:
     return fact
 
 
-__all__ = ["LARGE_DOF", "PARDISO_FROM", "SOLVERS", "Factorization", "available_bytes",
-           "check_memory", "factor_bytes_estimate", "factorize", "have_pardiso",
-           "resolve_solver"]
+__all__ = ["LARGE_DOF", "PARDISO_FROM", "SOLVERS", "Factorization", "amg_preconditioner",
+           "available_bytes", "check_memory", "factor_bytes_estimate", "factorize",
+           "fits_in_memory", "have_pardiso", "have_pyamg", "resolve_solver"]

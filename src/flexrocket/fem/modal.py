@@ -13,6 +13,7 @@ geometry, mass-orthonormalized (principal axes through the CG).
 
 from __future__ import annotations
 
+import os
 import sys
 import warnings
 import weakref
@@ -24,7 +25,14 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from ..errors import ModelError
-from .linsolve import Factorization, factorize, resolve_solver
+from .linsolve import (
+    Factorization,
+    amg_preconditioner,
+    factorize,
+    fits_in_memory,
+    have_pyamg,
+    resolve_solver,
+)
 from .model import FEModel
 
 DENSE_LIMIT = 600  # DOF count up to which the dense solver is used
@@ -234,6 +242,80 @@ def zero_energy_threshold(model: FEModel, basis: np.ndarray, lam: np.ndarray) ->
     return max(1e3 * rho, ZERO_RTOL * 1e-4 * float(np.max(np.abs(lam))), solve)
 
 
+def free_free_path(model: FEModel, solver: str | None = None) -> str:
+    """The sparse path of the free model's solves: ``solver`` resolved (`linsolve`), and for
+    ``auto`` the iterative path where the factor would not fit in memory (and pyamg is
+    there)."""
+    chosen = (solver or os.environ.get("FLEXROCKET_SPARSE_SOLVER", "") or "auto").strip().lower()
+    name = resolve_solver(solver, model.n_dof)
+    if chosen == "auto" and have_pyamg() and not fits_in_memory(model.K, name):
+        return "iterative"
+    return name
+
+
+_AMG: dict[int, tuple[float, spla.LinearOperator]] = {}
+
+
+def amg_shifted(model: FEModel) -> tuple[float, spla.LinearOperator]:
+    """(σ, a V-cycle of smoothed aggregation for the free model's K − σM, the rigid motions
+    as its near-null space), made once per model and kept while the model lives."""
+    key = id(model)
+    if key not in _AMG:
+        sigma = _shift(model.K, model.M)
+        basis, _ = model.admissible_rigid_motions()
+        near_null = model.rigid_body_fields() @ basis if basis.shape[1] else np.ones(
+            (model.n_dof, 1))
+        _AMG[key] = (sigma, amg_preconditioner(model.K - sigma * model.M, near_null))
+        weakref.finalize(model, _AMG.pop, key, None)
+    return _AMG[key]
+
+
+def shifted_preconditioner(model: FEModel):
+    """(K − σM)⁻¹ of the free model, exact (its kept factorization) or approximate (a
+    V-cycle, on the iterative path): what conjugate gradients on K take as preconditioner.
+    Returns (callable b ↦ z, whether it is exact)."""
+    if free_free_path(model) == "iterative":
+        return amg_shifted(model)[1].matvec, False
+    return shifted_factorization(model)[1].solve, True
+
+
+LOBPCG_RTOL = 1e-6  # relative residual ‖Kx − λMx‖ / (λ‖Mx‖) of the iterative modes
+LOBPCG_MAXITER = 400
+
+
+def iterative_eigen(model: FEModel, n_elastic: int) -> tuple[np.ndarray, np.ndarray]:
+    """The lowest ``n_elastic`` elastic pairs of the free model by LOBPCG (Knyazev 2001),
+    preconditioned by `amg_shifted`, in the M-orthogonal complement of the admissible rigid
+    motions (the constraints), preceded by zeros and the rigid fields; a guard of extra
+    vectors speeds convergence. The tolerance is relative to the eigenvalues, found by a
+    short first pass."""
+    basis, _ = model.admissible_rigid_motions()
+    R = model.rigid_body_fields() @ basis
+    K, M = model.K.tocsr(), model.M.tocsr()
+    _, P = amg_shifted(model)
+    k = n_elastic + max(4, n_elastic // 4)
+    X = np.random.default_rng(0).standard_normal((model.n_dof, k))
+    Y = R if R.shape[1] else None
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # the first pass stops short on purpose
+        lam, X = spla.lobpcg(K, X, B=M, M=P, Y=Y, tol=1e-30, maxiter=8, largest=False)
+    scale = float(np.max(np.abs(lam))) * float(np.min(np.linalg.norm(M @ X, axis=0)))
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", UserWarning)
+        lam, X = spla.lobpcg(K, X, B=M, M=P, Y=Y, tol=LOBPCG_RTOL * scale,
+                             maxiter=LOBPCG_MAXITER, largest=False)
+    order = np.argsort(lam)[:n_elastic]
+    lam, X = lam[order], X[:, order]
+    res = np.linalg.norm(K @ X - (M @ X) * lam, axis=0) / (
+        np.abs(lam) * np.linalg.norm(M @ X, axis=0))
+    if caught and np.max(res) > 10 * LOBPCG_RTOL:
+        warnings.warn(f"iterative modes: LOBPCG stopped at a relative residual of "
+                      f"{np.max(res):.1e} (asked {LOBPCG_RTOL:g}); the frequencies are good to "
+                      f"about {np.max(res) ** 2:.0e}", stacklevel=3)
+    X = X / np.sqrt(np.einsum("ij,ij->j", X, M @ X))
+    return np.concatenate([np.zeros(R.shape[1]), lam]), np.hstack([R, X])
+
+
 _FREE_FREE: dict[int, ModalResult] = {}
 
 
@@ -274,9 +356,13 @@ def free_free_modes(model: FEModel, n_elastic: int = 12, *, identify: bool = Tru
             stacklevel=2,
         )
     n_want = n_r + n_elastic + 2
-    shifted = None if is_dense(model.n_dof, n_want) else shifted_factorization(
-        model, solver=solver)
-    lam, phi = solve_eigen(model.K, model.M, n_want, shifted=shifted)
+    path = "dense" if is_dense(model.n_dof, n_want) else free_free_path(model, solver)
+    shifted = None
+    if path == "iterative":
+        lam, phi = iterative_eigen(model, n_want - n_r)
+    else:
+        shifted = None if path == "dense" else shifted_factorization(model, solver=path)
+        lam, phi = solve_eigen(model.K, model.M, n_want, shifted=shifted)
     zero = np.abs(lam) <= zero_energy_threshold(model, basis, lam)
     n_zero = int(zero.sum())
     if n_zero != n_r:
@@ -299,7 +385,7 @@ def free_free_modes(model: FEModel, n_elastic: int = 12, *, identify: bool = Tru
     shapes = np.hstack([rigid, elastic])
     eig = np.concatenate([np.zeros(n_r), lam[n_r : n_r + n_elastic]])
     res = _finish(model, eig, shapes, n_r, "free-free", identify,
-                  "dense" if shifted is None else shifted[1].solver)
+                  shifted[1].solver if shifted is not None else path)
     return _remember(model, res) if identify else res
 
 

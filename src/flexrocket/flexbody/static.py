@@ -4,12 +4,13 @@
 A free body under a load accelerates as a rigid body; its deformation is the inertia-relieved
 static deflection: the load less its rigid-body resultant (balanced by the inertia of the rigid
 motion), solved and made M-orthogonal to the rigid motions. A large model reuses the
-factorization of its shifted K − σM that its modes were found with (`fem.modal`) as the
-preconditioner of conjugate gradients on K u = f (the balanced load lies in K's range, so the
-singular system is consistent; the preconditioned operator's eigenvalues ω²/(ω² + |σ|) cluster
-at 1 but for the lowest modes, so a handful of iterations reach round-off), then relieves the
-result. A small model, or an iteration that does not converge, is solved directly on a
-statically determinate support.
+factorization of its shifted K − σM that its modes were found with (`fem.modal`; on the
+iterative path a smoothed-aggregation V-cycle of it) as the preconditioner of conjugate
+gradients on K u = f (the balanced load lies in K's range, so the singular system is
+consistent; with the exact factor the preconditioned operator's eigenvalues ω²/(ω² + |σ|)
+cluster at 1 but for the lowest modes, so a handful of iterations reach round-off), then
+relieves the result. A small model, or an iteration that does not converge, is solved
+directly on a statically determinate support.
 """
 
 from __future__ import annotations
@@ -19,11 +20,11 @@ import scipy.linalg as sla
 import scipy.sparse.linalg as spla
 
 from ..errors import ConfigError
-from ..fem.modal import DENSE_LIMIT, shifted_factorization
+from ..fem.modal import DENSE_LIMIT, shifted_preconditioner
 from ..fem.model import FEModel
 
 REFINE_RTOL = 1e-11  # conjugate gradients stop at this residual, relative to the balanced load
-REFINE_STEPS = 60
+REFINE_STEPS = 60  # with the exact (K − σM)⁻¹; with a V-cycle (the iterative path) 10 ×
 
 
 def support_dofs(model: FEModel) -> np.ndarray:
@@ -71,15 +72,15 @@ def static_deflection(model: FEModel, load: np.ndarray) -> np.ndarray:
 def _refined(model: FEModel, balanced: np.ndarray, relieved) -> np.ndarray | None:
     """K u = ``balanced`` by conjugate gradients preconditioned with (K − σM)⁻¹, relieved by
     ``relieved`` (module docstring); None if not converged in REFINE_STEPS."""
-    _, factor = shifted_factorization(model)
+    precondition, exact = shifted_preconditioner(model)
     K = model.K
     u = np.zeros_like(balanced)
     r = balanced.copy()
-    z = factor.solve(r)
+    z = precondition(r)
     p = z.copy()
     rz = r @ z
     tol = REFINE_RTOL * np.linalg.norm(balanced)
-    for _ in range(REFINE_STEPS):
+    for _ in range(REFINE_STEPS if exact else 10 * REFINE_STEPS):
         Kp = K @ p
         alpha = rz / (p @ Kp)
         u += alpha * p
@@ -87,7 +88,7 @@ def _refined(model: FEModel, balanced: np.ndarray, relieved) -> np.ndarray | Non
         if np.linalg.norm(r) <= tol:  # (past it, round-off in K's null space grows)
             u = relieved(u)
             return u if np.linalg.norm(balanced - K @ u) <= 10 * tol else None
-        z = factor.solve(r)
+        z = precondition(r)
         rz, rz_old = r @ z, rz
         p = z + (rz / rz_old) * p
     return None
