@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from flexrocket.dynamics import kernel, warmup
+from flexrocket.dynamics import warmup
 
 ROOT = Path(__file__).resolve().parents[1]
 needs_fork = pytest.mark.skipif(not hasattr(os, "fork"), reason="no fork() on this platform")
@@ -41,14 +41,12 @@ def _run(**env) -> dict:
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
-@pytest.mark.skipif(not kernel.HAVE_NUMBA, reason="the compiled kernels need numba")
 @needs_fork
 def test_first_flights_share_the_compilation_with_a_child():
-    if not warmup.enabled({}):
-        pytest.skip("fewer than two usable cores: no child is started")
     shared = _run(FLEXROCKET_NO_BACKGROUND_COMPILE="")
     alone = _run(FLEXROCKET_NO_BACKGROUND_COMPILE="1")
-    assert shared["child"] == sorted(warmup.CHILD_SHARE)
+    # With two usable cores the child compiles its whole share; with one it is not started.
+    assert shared["child"] == (sorted(warmup.CHILD_SHARE) if warmup.enabled({}) else None)
     assert alone["child"] is None
     # One specialization each (none where a callee came inside its cached caller).
     assert max(shared["entry"].values()) == 1 and max(alone["entry"].values()) == 1

@@ -75,11 +75,15 @@ def have_pyamg() -> bool:
     return True
 
 
+def requested_solver(solver: str | None = None) -> str:
+    """The name asked for: ``solver``, else ``FLEXROCKET_SPARSE_SOLVER``, else ``auto``."""
+    return (solver or os.environ.get(_ENV, "") or "auto").strip().lower()
+
+
 def resolve_solver(solver: str | None = None, n_dof: int | None = None) -> str:
-    """The back end ``solver`` names (None: ``FLEXROCKET_SPARSE_SOLVER``, else ``auto``);
-    ``auto`` is PARDISO for ``n_dof`` ≥ `PARDISO_FROM` (or unknown) where it is installed,
-    else SuperLU."""
-    name = (solver or os.environ.get(_ENV, "") or "auto").strip().lower()
+    """The back end ``solver`` names (`requested_solver`); ``auto`` is PARDISO for ``n_dof``
+    ≥ `PARDISO_FROM` (or unknown) where it is installed, else SuperLU."""
+    name = requested_solver(solver)
     if name == "auto":
         big = n_dof is None or n_dof >= PARDISO_FROM
         return "pardiso" if big and have_pardiso() else "superlu"
@@ -225,4 +229,5 @@ def _pardiso(A: sp.csr_matrix, what: str) -> Factorization:
 
 __all__ = ["LARGE_DOF", "PARDISO_FROM", "SOLVERS", "Factorization", "amg_preconditioner",
            "available_bytes", "check_memory", "factor_bytes_estimate", "factorize",
-           "fits_in_memory", "have_pardiso", "have_pyamg", "resolve_solver"]
+           "fits_in_memory", "have_pardiso", "have_pyamg", "requested_solver",
+           "resolve_solver"]

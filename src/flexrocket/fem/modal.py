@@ -13,7 +13,6 @@ geometry, mass-orthonormalized (principal axes through the CG).
 
 from __future__ import annotations
 
-import os
 import sys
 import warnings
 import weakref
@@ -31,6 +30,7 @@ from .linsolve import (
     factorize,
     fits_in_memory,
     have_pyamg,
+    requested_solver,
     resolve_solver,
 )
 from .model import FEModel
@@ -246,9 +246,8 @@ def free_free_path(model: FEModel, solver: str | None = None) -> str:
     """The sparse path of the free model's solves: ``solver`` resolved (`linsolve`), and for
     ``auto`` the iterative path where the factor would not fit in memory (and pyamg is
     there)."""
-    chosen = (solver or os.environ.get("FLEXROCKET_SPARSE_SOLVER", "") or "auto").strip().lower()
     name = resolve_solver(solver, model.n_dof)
-    if chosen == "auto" and have_pyamg() and not fits_in_memory(model.K, name):
+    if requested_solver(solver) == "auto" and have_pyamg() and not fits_in_memory(model.K, name):
         return "iterative"
     return name
 
