@@ -74,7 +74,7 @@ def test_liftoff_mass_and_cg_against_the_stored_simulation(design, params):
     # at its mount's aft end, its loaded mass from the stored "Motor mass"
     sim = design.simulations[0]
     m_s, cg_s = structure_mass(design)
-    loaded, empty = motor_masses(sim)
+    loaded, empty = motor_masses(sim, m_s)
     mot = design.motors[0]
     cg_motor = mot.aft_station - mot.length / 2
     m = m_s + loaded
@@ -205,7 +205,15 @@ def test_malformed_designs_get_clear_errors(ork, tmp_path):
                                 "<masscomponent>", 1), encoding="utf-8")
     d = read_ork(pod)
     assert d.unsupported() == ["podset 'Side pod'"]
-    assert any("podset 'Side pod': not modelled" in n for n in design_to_case(d).notes)
+    # refused at import, in one line naming the component and the reason
+    with pytest.raises(OrkError, match=r"podset 'Side pod': pods and parallel boosters are not "
+                                       r"modelled$"):
+        design_to_case(d)
+    tube = tmp_path / "tube.ork"
+    tube.write_text(text.replace("<masscomponent>", "<tubefinset><name>Tubes</name>"
+                                 "</tubefinset><masscomponent>", 1), encoding="utf-8")
+    assert any("tubefinset 'Tubes': not modelled" in n
+               for n in design_to_case(read_ork(tube)).notes)
 
 
 def test_component_masses_are_listed(design):

@@ -111,11 +111,12 @@ class MotorSpec:
         """The point masses the motor adds to the vehicle (none when it names its own)."""
         if self.point_masses:
             return ()
+        # off_body: a motor may overhang its mount (motor.position is checked for that)
         out = [PointMass("motor-propellant", self.propellant_station, self.propellant_mass,
-                         self.propellant_inertia)]
+                         self.propellant_inertia, off_body=True)]
         if self.case_mass > 0:
             out.insert(0, PointMass("motor-case", self.case_station, self.case_mass,
-                                    self.case_inertia))
+                                    self.case_inertia, off_body=True))
         return tuple(out)
 
     @property
@@ -316,9 +317,12 @@ def _motor(value, vehicle: Vehicle, base: Path) -> MotorSpec:
                     case_inertia=cylinder_inertia(m_l - m_p, r, length, shell=True))
         notes.append(f"the motor adds its case ({m_l - m_p:g} kg, a thin cylinder) and its "
                      f"propellant ({m_p:g} kg, a solid cylinder) centred at {centre:g} m")
-    if not 0 < position <= vehicle.length + 1e-9:
+    motor_length = t.quantity("length", "length", default=curve.length)
+    overhang = motor_length if np.isfinite(motor_length) and motor_length > 0 else 0.0
+    if not 0 < position <= vehicle.length + overhang + 1e-9:
         raise ConfigError(f"motor.position: the nozzle station {position:g} m is outside the "
-                          f"vehicle (0 to {vehicle.length:g} m)")
+                          f"vehicle (0 to {vehicle.length:g} m, and a motor may overhang the "
+                          f"airframe by at most its length, {overhang:g} m)")
     mis = t.quantities("misalignment", "angle", 2, default=(0.0, 0.0))
     off = t.quantities("offset", "length", 2, default=(0.0, 0.0))
     return MotorSpec(curve=curve, position=position, point_masses=tuple(names),

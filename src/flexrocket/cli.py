@@ -540,7 +540,7 @@ def _cmd_import_ork(args) -> dict:
     from .openrocket.convert import import_ork
 
     path, conv = import_ork(args.ork, args.output, motor_file=args.motor,
-                            simulation=args.simulation)
+                            simulation=args.simulation, config=args.config)
     out = {"case": str(path), "approximations": conv.notes,
            "files": [str(path.parent / f"{path.stem}_{n}") for n in conv.files]}
     if not args.json:
@@ -786,8 +786,12 @@ def build_parser() -> argparse.ArgumentParser:
                      help="case file to write (default: beside the design, .toml)")
     io_.add_argument("--motor", default=None, metavar="FILE",
                      help="a thrust curve (.eng or CSV) instead of the stored simulation's")
-    io_.add_argument("--simulation", type=int, default=0,
-                     help="which stored simulation gives thrust, drag and launch (default 0)")
+    io_.add_argument("--simulation", type=int, default=None,
+                     help="which stored simulation (index from 0) gives thrust, drag and launch "
+                          "(default: the one of the chosen motor configuration)")
+    io_.add_argument("--config", default=None, metavar="NAME|ID",
+                     help="the motor configuration to fly, by name or id (default: the "
+                          "design's default configuration)")
     io_.add_argument("--json", action="store_true", help="one JSON object on stdout")
     io_.set_defaults(func=_cmd_import_ork)
 

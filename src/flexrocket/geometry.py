@@ -439,12 +439,15 @@ class FinSet:
 @dataclass(frozen=True)
 class PointMass:
     """Lumped mass on the axis at ``station``; ``inertia`` = (Ixx, Iyy, Izz) [kg·m²] about its
-    own CG in B axes."""
+    own CG in B axes. ``off_body`` lets the station lie aft of the airframe (a motor that
+    overhangs its mount, a part OpenRocket places beyond the tube): the mass is then carried
+    rigidly by the body's nearest end node."""
 
     name: str
     station: float
     mass: float
     inertia: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    off_body: bool = False
 
     def __post_init__(self) -> None:
         _check_name(self)
@@ -597,10 +600,11 @@ class Vehicle:
         for k, pm in enumerate(self.point_masses):
             if not isinstance(pm, PointMass):
                 raise ConfigError(f"point_mass[{k}]: expected a PointMass, got {pm!r}")
-            if pm.station > length + tol:
+            if pm.station > length + tol and not pm.off_body:
                 raise ConfigError(
                     f"point_mass[{k}].station: expected a station within the body [0, {length!r}]"
-                    f" m, got {pm.station!r} m"
+                    f" m, got {pm.station!r} m (set off_body = true for a mass that lies aft of "
+                    "the airframe)"
                 )
 
     # -- geometry ---------------------------------------------------------------------------
@@ -903,7 +907,7 @@ _TABLE_KEYS: dict[str, tuple[str, ...]] = {
     "boattail": ("length", "aft_diameter", "wall_thickness", "material"),
     "fins": ("count", "root_chord", "tip_chord", "span", "sweep", "thickness", "position",
              "roll_offset", "material", "planform", "points"),
-    "point_mass": ("name", "station", "mass", "inertia"),
+    "point_mass": ("name", "station", "mass", "inertia", "off_body"),
     "mesh": ("body_element_length", "fin_chordwise", "fin_spanwise", "fin_mesh"),
 }  # fmt: skip
 _OWNED = tuple(_TABLE_KEYS)
@@ -1027,7 +1031,8 @@ def _parse_point_mass(path: str, value: Any, index: int) -> PointMass:
             f"['0.01 kg*m^2', '0.3 kg*m^2', '0.3 kg*m^2'], got {_show(raw)}"
         )
     inertia = tuple(parse_quantity(v, "inertia", f"{path}.inertia[{i}]") for i, v in enumerate(raw))
-    return _build(PointMass, path, name=name, station=station, mass=mass, inertia=inertia)
+    return _build(PointMass, path, name=name, station=station, mass=mass, inertia=inertia,
+                  off_body=t.boolean("off_body", default=False))
 
 
 def _parse_mesh(value: Any) -> MeshSettings:
@@ -1175,7 +1180,8 @@ def vehicle_to_dict(vehicle: Vehicle) -> dict[str, Any]:
         out["fins"] = fins
     if vehicle.point_masses:
         out["point_mass"] = [
-            {"name": p.name, "station": p.station, "mass": p.mass, "inertia": list(p.inertia)}
+            {"name": p.name, "station": p.station, "mass": p.mass, "inertia": list(p.inertia),
+             **({"off_body": True} if p.off_body else {})}
             for p in vehicle.point_masses
         ]
     m = vehicle.mesh

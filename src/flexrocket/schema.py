@@ -80,7 +80,9 @@ VEHICLE = {
         "name": ("string", "massN", "name (motor.point_masses refers to it)"),
         "station": ("length", REQUIRED, "station of its CG"),
         "mass": ("mass", REQUIRED, "mass"),
-        "inertia": ("list of 3 inertias", "[0, 0, 0]", "Ixx, Iyy, Izz about its CG, B axes")}),
+        "inertia": ("list of 3 inertias", "[0, 0, 0]", "Ixx, Iyy, Izz about its CG, B axes"),
+        "off_body": ("boolean", "false", "the station may lie aft of the airframe (carried "
+                     "rigidly by the aft end node)")}),
     "mesh": Table("[mesh]", False, "The mesher's density.", {
         "body_element_length": ("length", "0.03 m", "body beam element length"),
         "fin_chordwise": ("integer", "10", "shell elements along a fin's chord"),

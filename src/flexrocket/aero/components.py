@@ -252,8 +252,12 @@ class ComponentSet:
         alpha_b = np.arctan2(cross_n, -u_ax)
         dir_b = crossflow / np.maximum(cross_n, 1e-300)[..., None]
         # Fin: local angle between the flow and the panel plane, signed along the normal.
+        # arctan2(u_n, |v − u_n n|) rather than arcsin(u_n/|v|): the same angle, but without
+        # arcsin's infinite slope at 90°, which turns rounding into a spurious derivative
+        # when the flow meets a panel square-on (a side wind at lift-off)
         u_n = vx * nrm[..., 0] + vy * nrm[..., 1] + vz * nrm[..., 2]
-        alpha_f = np.arcsin(np.clip(u_n / safe, -1.0, 1.0))
+        in_plane = v_air - u_n[..., None] * nrm
+        alpha_f = np.arctan2(u_n, np.sqrt(np.einsum("...k,...k->...", in_plane, in_plane)))
         for nl in g["nl"]:  # nonlinear body: secant slope and cp at (Mach, α)
             j = nl.component
             cna[..., j], cp[..., j] = self._nonlinear(nl, speed[..., j] / a[..., 0],

@@ -290,13 +290,11 @@ def _fill_loads(v, omega, q, qdot, wind, rho, a, shapes, geom, table, par, nl_ta
             d = cross_n if not cross_n < 1e-300 else 1e-300
             fx_, fy_, fz_ = cfx / d * fn, cfy / d * fn, cfz / d * fn
         else:
-            # Fin: local angle arcsin(u_n/|v|) to the panel plane, force along the normal.
-            r = (vx * n0 + vy * n1 + vz * n2) / safe
-            if r > 1.0:
-                r = 1.0
-            elif r < -1.0:
-                r = -1.0
-            fn = qs * cna * np.arcsin(r)
+            # Fin: local angle to the panel plane, force along the normal; the angle as
+            # arctan2(u_n, |v − u_n n|) (the numpy path's reason)
+            un = vx * n0 + vy * n1 + vz * n2
+            p0, p1, p2 = vx - un * n0, vy - un * n1, vz - un * n2
+            fn = qs * cna * np.arctan2(un, np.sqrt(p0 * p0 + p1 * p1 + p2 * p2))
             fx_, fy_, fz_ = n0 * fn, n1 * fn, n2 * fn
         # Axial force with the flow, q S C_A sign(u_ax) along the axis (sign(0) = 0).
         sgn = 1.0 if u_ax > 0.0 else (-1.0 if u_ax < 0.0 else 0.0 * u_ax)

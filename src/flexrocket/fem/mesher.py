@@ -59,13 +59,26 @@ class FinMesh:
     grid: np.ndarray | None = None
 
 
+def offset_mass_block(mass: float, inertia, dx: float) -> np.ndarray:
+    """The 6 × 6 mass block, on a beam node's (u, θ) DOF, of a point mass ``mass`` [kg] with
+    principal ``inertia`` (Ixx, Iyy, Izz) [kg·m²] whose CG lies ``dx`` [m] from the node along
+    the body x axis (x = −station): u_p = u + θ × d, so M = Tᵀ diag(m, m, m) T + the
+    inertia, T = [I, −[d]×]. ``dx = 0`` gives the diagonal block."""
+    d = np.array([dx, 0.0, 0.0])
+    skew = np.array([[0.0, -d[2], d[1]], [d[2], 0.0, -d[0]], [-d[1], d[0], 0.0]])
+    T = np.hstack([np.eye(3), -skew])
+    block = mass * T.T @ T
+    block[3:, 3:] += np.diag(np.asarray(inertia, dtype=float))
+    return block
+
+
 def _body_stations(vehicle: Vehicle, fin_roots: list[np.ndarray]) -> np.ndarray:
     """Stations of the body nodes: segment ends, point masses, the fin-root node stations
     ``fin_roots`` [m], and uniform subdivision to the requested element length."""
     h = vehicle.mesh.body_element_length
     segments = vehicle.segments()
     fixed = [seg.s0 for seg in segments] + [segments[-1].s1]
-    fixed += [pm.station for pm in vehicle.point_masses]
+    fixed += [min(pm.station, segments[-1].s1) for pm in vehicle.point_masses]
     for stations in fin_roots:
         fixed += list(stations)
     fixed = np.unique(np.round(np.asarray(fixed, dtype=float), 12))
@@ -251,14 +264,16 @@ def mesh_vehicle(vehicle: Vehicle) -> FEModel:
     edofs = np.stack([np.r_[6 * e : 6 * e + 12] for e in range(nb - 1)])
     K0 = assemble(n_full, edofs, kb)
     M0 = assemble(n_full, edofs, mb)
-    pm_rows, pm_vals = [], []
+    pm_rows, pm_cols, pm_vals = [], [], []
     for pm in vehicle.point_masses:
         k = int(np.argmin(np.abs(stations - pm.station)))
-        inertia = np.asarray(pm.inertia, dtype=float)
-        pm_rows.extend(range(6 * k, 6 * k + 6))
-        pm_vals.extend([pm.mass] * 3 + list(inertia))
+        block = offset_mass_block(pm.mass, pm.inertia, stations[k] - pm.station)
+        r, c = np.nonzero(block)
+        pm_rows.extend(6 * k + r)
+        pm_cols.extend(6 * k + c)
+        pm_vals.extend(block[r, c])
     if pm_rows:
-        M0 = M0 + sp.csr_matrix((pm_vals, (pm_rows, pm_rows)), shape=(n_full, n_full))
+        M0 = M0 + sp.csr_matrix((pm_vals, (pm_rows, pm_cols)), shape=(n_full, n_full))
 
     # --- fin shells, split by thickness power, per fin set ------------------------------
     parts = []

@@ -30,24 +30,28 @@ import numpy as np
 from ..atomic import write_text_atomic
 from ..errors import ConfigError
 from ..geometry import dumps_toml, vehicle_from_dict
+from ..propulsion import read_thrust_curve
 from .mass import component_masses
-from .reader import FIN_KINDS, OrkComponent, OrkDesign, OrkError, read_ork
+from .reader import ASSEMBLY_KINDS, FIN_KINDS, OrkComponent, OrkDesign, OrkError, read_ork
+from .selection import select_flight
 from .storedsim import drag_table, motor_masses, thrust_curve
 
 # Elastic constants by material name (an .ork gives the density only): E [Pa], ν.
 ELASTIC_BY_NAME = (
-    (("carbon",), 70e9, 0.3), (("fiberglass", "fibreglass", "g10", "fr4", "fr-4", "glass"),
-                               20e9, 0.15),
+    (("carbon",), 70e9, 0.3),
+    (("fiberglass", "fibreglass", "g10", "fr4", "fr-4", "glass", "composite", "kompozit",
+      "komposit", "compósito", "composito"), 20e9, 0.15),
     (("alumin",), 68.9e9, 0.33), (("steel",), 205e9, 0.29), (("titanium",), 114e9, 0.34),
     (("birch", "plywood"), 9e9, 0.3), (("balsa",), 3.0e9, 0.3), (("basswood",), 10e9, 0.3),
     (("phenolic",), 6e9, 0.3), (("cardboard", "paper", "kraft", "blue tube"), 3.0e9, 0.3),
     (("abs", "pla", "petg", "polystyrene", "plastic", "nylon", "polycarbonate"), 2.5e9, 0.35),
 )
 DEFAULT_ELASTIC = (3.0e9, 0.3)
-CONVERTER_VERSION = "5"  # part of the on-the-fly conversion's cache key: bump on any change
+CONVERTER_VERSION = "6"  # part of the on-the-fly conversion's cache key: bump on any change
 # OpenRocket's ExternalComponent.Finish roughness heights [m]
 FINISH_ROUGHNESS = {"rough": 500e-6, "unfinished": 150e-6, "normal": 60e-6, "smooth": 20e-6,
                     "finishpolished": 2e-6, "polished": 2e-6, "mirror": 0.0}
+MIN_DENSITY = 10.0  # kg/m³
 NOSE_SHAPES = {"conical": "conical", "ellipsoid": "elliptical", "haack": "haack"}
 
 
@@ -79,11 +83,26 @@ def _material(c: OrkComponent, notes: list) -> dict:
     return {"E": float(E), "nu": float(nu), "rho": float(c.material.density)}
 
 
+def _wall(c: OrkComponent, radius: float, notes: list) -> float:
+    """The wall of a body component for the vehicle file, which needs a hollow shell: a filled
+    (solid) part keeps 99.9 % of its radius as wall (its mass within 10⁻⁶), said so."""
+    t = c.thickness(solid=radius)
+    if t <= 0:
+        raise OrkError(f"{c.kind} {c.name!r}: a wall of zero thickness; flexrocket's body is a "
+                       "shell and needs a wall (give the part a thickness in OpenRocket)")
+    if t >= radius:
+        notes.append(f"{c.kind} {c.name!r}: solid (filled, or a wall as thick as its radius);"
+                     " its wall is 99.9 % of its radius")
+        return 0.999 * radius
+    return t
+
+
 def _nose(c: OrkComponent, notes: list) -> dict:
     shape = str(c.values.get("shape", "ogive"))
     p = c.number("shapeparameter", 1.0 if shape == "ogive" else 0.0)
-    out = {"length": c.length, "wall_thickness": c.positive("thickness"),
-           "material": _material(c, notes), "base_radius": c.positive("aftradius")}
+    r = c.positive("aftradius")
+    out = {"length": c.length, "wall_thickness": _wall(c, r, notes),
+           "material": _material(c, notes), "base_radius": r}
     if shape == "ogive":
         out["shape"] = "tangent-ogive"
         if abs(p - 1.0) > 1e-9:
@@ -101,8 +120,11 @@ def _nose(c: OrkComponent, notes: list) -> dict:
 
 
 def _fin(c: OrkComponent, notes: list) -> dict:
+    # an .ork writes its angles in degrees (OpenRocket's DocumentConfig: rotation, cant and
+    # angleoffset are read × π/180); 22.02 on write the fins' roll as <angleoffset>
+    roll = c.number("angleoffset", c.number("rotation", 0.0))
     out = {"count": int(c.positive("fincount")), "thickness": c.positive("thickness"),
-           "position": c.start, "roll_offset": c.number("rotation", 0.0),
+           "position": c.start, "roll_offset": math.radians(roll),
            "material": _material(c, notes)}
     if c.kind == "trapezoidfinset":
         out.update(root_chord=c.length, tip_chord=c.number("tipchord"),
@@ -112,39 +134,100 @@ def _fin(c: OrkComponent, notes: list) -> dict:
     else:
         out.update(planform="free-form", points=[[float(x), float(y)]
                                                  for x, y in c.values["points"]])
-    cant = c.number("cant", 0.0)
+    cant = c.number("cant", 0.0)  # degrees
     if abs(cant) > 1e-12:
-        notes.append(f"fin set {c.name!r}: its cant {math.degrees(cant):g}° is not modelled")
+        notes.append(f"fin set {c.name!r}: its cant {cant:g}° is not modelled")
     return out
 
 
-def design_to_case(design: OrkDesign, *, simulation: int = 0,
-                   motor_file: str | None = None) -> Conversion:
-    """The case of ``design`` (module docstring), flown with the stored ``simulation``'s thrust
-    and drag unless ``motor_file`` (an ``.eng`` or CSV path) is given."""
+def _overridden_densities(shaped: list, parts: dict, notes: list) -> None:
+    """A body part or fin set whose mass the design overrides keeps its shape, its density
+    scaled so that it weighs the override (mass stays where the part is); the residual CG
+    shift of a CG override is left to the correction mass. A part overridden to (nearly)
+    nothing keeps ``MIN_DENSITY`` (a foam's): a massless stretch of beam would give the modal
+    solution spurious modes."""
+    for table, c in shaped:
+        p = parts.get(id(c))
+        if p is None or c.override_mass is None or not p.shape_mass > 0:
+            continue
+        scale = p.mass / p.shape_mass
+        if abs(scale - 1.0) < 1e-9:
+            continue
+        mat = dict(table["material"])
+        mat["rho"] = max(mat["rho"] * scale, MIN_DENSITY)
+        table["material"] = mat
+        notes.append(f"{c.kind} {c.name!r}: its overridden mass {p.mass:g} kg kept by scaling "
+                     f"its density to {mat['rho']:.4g} kg/m³"
+                     + (" (the floor for a stiff part)" if mat["rho"] == MIN_DENSITY else ""))
+
+
+def refuse_unsupported(design: OrkDesign) -> None:
+    """Raise, in one line naming the component, for what flexrocket cannot fly honestly: more
+    than one stage, pods and parallel boosters."""
+    if len(design.stages) > 1:
+        names = ", ".join(repr(s.name) for s in design.stages)
+        raise OrkError(f"{design.path}: {len(design.stages)} stages ({names}); flexrocket flies "
+                       "a single stage (staging is not modelled)")
+    for c in design.components():
+        if c.kind in ASSEMBLY_KINDS:
+            raise OrkError(f"{design.path}: {c.kind} {c.name!r}: pods and parallel boosters are "
+                           "not modelled")
+
+
+def _complete_motor(motor: dict, motor_file: str, sim, structure_mass: float, label: str,
+                    notes: list) -> None:
+    """Give ``motor`` the masses ``motor_file`` lacks (a CSV curve holds none) from the stored
+    simulation, or refuse now rather than at ``fly``."""
+    try:
+        curve = read_thrust_curve(motor_file)
+    except ConfigError as exc:
+        raise OrkError(f"--motor: {exc}") from None
+    if np.isfinite(curve.loaded_mass) and np.isfinite(curve.propellant_mass):
+        return
+    if sim is None:
+        raise OrkError(f"--motor {motor_file}: the file gives no motor masses and the design "
+                       f"stores no simulation of {label} to take them from: give an .eng "
+                       "file (it holds them) or set loaded_mass and propellant_mass in [motor]")
+    loaded, empty = motor_masses(sim, structure_mass)
+    motor.update({"loaded_mass": loaded, "propellant_mass": loaded - empty})
+    notes.append(f"motor masses ({loaded:g} kg loaded, {loaded - empty:g} kg propellant) from "
+                 f"the stored simulation {sim.name!r}; the thrust from {motor_file}")
+
+
+def design_to_case(design: OrkDesign, *, simulation: int | None = None,
+                   config: str | None = None, motor_file: str | None = None) -> Conversion:
+    """The case of ``design`` (module docstring), flown in motor configuration ``config`` (id
+    or name; default: the design's default) with its stored simulation's thrust and drag
+    (``simulation``: a stored simulation by index instead), unless ``motor_file`` (an
+    ``.eng`` or CSV path) gives the thrust."""
+    refuse_unsupported(design)
     notes: list[str] = []
     body = design.body
     if not body or body[0].kind != "nosecone":
         raise OrkError(f"{design.path}: the first body component must be a nose cone")
     doc: dict = {"vehicle": {"name": design.name}, "nose": _nose(body[0], notes)}
+    shaped = [(doc["nose"], body[0])]  # (table, component): parts whose mass is their shape's
     sections, boattail = [], None
     for i, c in enumerate(body[1:], start=1):
         if c.kind == "bodytube":
             r = c.positive("radius")
             sections.append({"name": f"{c.name} {i}", "length": c.length,
-                             "outer_diameter": 2 * r, "wall_thickness": c.positive("thickness"),
+                             "outer_diameter": 2 * r, "wall_thickness": _wall(c, r, notes),
                              "material": _material(c, notes)})
+            shaped.append((sections[-1], c))
         elif c.kind == "transition":
             r0, r1 = c.positive("foreradius"), c.positive("aftradius")
             if i == len(body) - 1 and r1 < r0 and sections:
                 boattail = {"length": c.length, "aft_diameter": 2 * r1,
-                            "wall_thickness": c.positive("thickness"),
+                            "wall_thickness": _wall(c, r1, notes),
                             "material": _material(c, notes)}
+                shaped.append((boattail, c))
                 continue
             sections.append({"name": f"{c.name} {i}", "length": c.length,
                              "outer_diameter": 2 * r0, "aft_diameter": 2 * r1,
-                             "wall_thickness": c.positive("thickness"),
+                             "wall_thickness": _wall(c, min(r0, r1), notes),
                              "material": _material(c, notes)})
+            shaped.append((sections[-1], c))
             shape = str(c.values.get("shape", "conical"))
             if shape != "conical":
                 notes.append(f"transition {c.name!r}: its {shape} profile is taken as conical")
@@ -161,12 +244,19 @@ def design_to_case(design: OrkDesign, *, simulation: int = 0,
         c = cm.component
         if c.kind in FIN_KINDS:
             fins.append(_fin(c, notes))
+            shaped.append((fins[-1], c))
         elif c.kind not in ("nosecone", "bodytube", "transition"):
             if cm.mass > 0:
                 masses.append({"name": f"{c.kind}-{len(masses) + 1}", "station": cm.cg,
                                "mass": cm.mass})
+                if cm.cg > design.length + 1e-9:
+                    masses[-1]["off_body"] = True
+                    notes.append(f"{c.kind} {c.name!r}: its CG lies {cm.cg - design.length:.3f}"
+                                 " m aft of the airframe, where OpenRocket places it; carried "
+                                 "rigidly by the aft end")
         if cm.note:
             notes.append(f"{c.kind} {c.name!r}: {cm.note} (honoured)")
+    _overridden_densities(shaped, {id(p.component): p for p in ork_parts}, notes)
     if masses:
         notes.append(f"{len(masses)} inner component(s) (mass components, tubes, rings, "
                      "recovery) are point masses at their CG, without their own inertia")
@@ -200,25 +290,30 @@ def design_to_case(design: OrkDesign, *, simulation: int = 0,
     if masses:
         doc["point_mass"] = masses
     files: dict[str, str] = {}
-    # motor, launch, drag from the stored simulation
-    if not design.motors:
-        raise OrkError(f"{design.path}: no motor in the design's motor mount")
-    mot = design.motors[0]
-    sim = design.simulations[simulation] if design.simulations else None
+    # motor, launch, drag from the stored simulation of the chosen configuration
+    flight = select_flight(design, config=config, simulation=simulation)
+    mot, sim = flight.motor, flight.simulation
     motor = {"position": mot.aft_station, "length": mot.length, "diameter": mot.diameter}
+    if mot.overhang > 0:
+        notes.append(f"motor {mot.designation}: overhangs its mount by {mot.overhang * 1e3:.1f}"
+                     f" mm (nozzle at {mot.aft_station:.4f} m, the airframe ends at "
+                     f"{probe.length:.4f} m); its masses where they are, thrust at the nozzle")
     if motor_file is not None:
         motor["file"] = motor_file
+        _complete_motor(motor, motor_file, sim, m_ork, flight.label, notes)
     else:
         if sim is None:
-            raise OrkError(f"{design.path}: the design names its motor ({mot.designation}) but "
-                           "holds no curve and no stored simulation: give --motor FILE.eng")
+            raise OrkError(f"{design.path}: the design names its motor ({mot.designation}, "
+                           f"{flight.label}) but holds no curve and no stored simulation of "
+                           "it: give --motor FILE.eng (or --config for a configuration with "
+                           "a stored simulation)")
         t, f = thrust_curve(sim)
-        loaded, empty = motor_masses(sim)
+        loaded, empty = motor_masses(sim, m_ork)
         files["thrust.csv"] = _csv(["time_s", "thrust_n"], np.column_stack([t, f]))
         motor.update({"thrust": "thrust.csv", "loaded_mass": loaded,
                       "propellant_mass": loaded - empty})
-        notes.append(f"motor {mot.manufacturer} {mot.designation}: its thrust curve and masses "
-                     f"are the stored simulation {sim.name!r}'s")
+        notes.append(f"motor {mot.manufacturer} {mot.designation} ({flight.label}): its "
+                     f"thrust curve and masses are the stored simulation {sim.name!r}'s")
     doc["motor"] = motor
     finishes = {str(c.values["finish"]) for c in design.components() if "finish" in c.values}
     if finishes:
@@ -253,9 +348,17 @@ def design_to_case(design: OrkDesign, *, simulation: int = 0,
                      "while the motor burns, off after), on OpenRocket's reference area; held "
                      f"flat beyond the Mach {float(np.nanmax(sim.data['Mach number'])):.3g} it "
                      "flew")
-        if float(c.get("windaverage") or 0.0) > 0:
-            notes.append(f"the stored simulation's wind ({c.get('windaverage'):g} m/s, "
-                         f"turbulence {c.get('windturbulence')}) is not applied")
+        wind = float(c.get("windaverage") or 0.0)
+        if wind > 0:
+            # OpenRocket's direction is where the wind blows from [rad from north]; files
+            # without one launched into the wind (15.03's default), so it is the rod's
+            direction = c.get("winddirection")
+            direction = float(direction) if isinstance(direction, float) else \
+                doc["launch"]["azimuth"]
+            doc["wind"] = {"profile": "constant", "speed": wind, "direction": direction}
+            notes.append(f"wind: the stored simulation's mean wind, {wind:g} m/s from "
+                         f"{math.degrees(direction):g}°, constant with height; its turbulence "
+                         f"({c.get('windturbulence')}) is not applied (a random field)")
     return Conversion(doc, files, notes)
 
 
@@ -269,11 +372,12 @@ def _csv(header: list[str], rows: np.ndarray) -> str:
 
 
 def import_ork(path: str | Path, out: str | Path | None = None, *,
-               motor_file: str | None = None, simulation: int = 0) -> tuple[Path, Conversion]:
+               motor_file: str | None = None, simulation: int | None = None,
+               config: str | None = None) -> tuple[Path, Conversion]:
     """Convert ``path`` and write the case (default: ``<name>.toml`` beside the design) and its
     side files; returns the case path and the conversion."""
     design = read_ork(path)
-    conv = design_to_case(design, simulation=simulation, motor_file=motor_file)
+    conv = design_to_case(design, simulation=simulation, config=config, motor_file=motor_file)
     target = Path(out) if out is not None else Path(path).with_suffix(".toml")
     stem = target.stem
     renamed = {}

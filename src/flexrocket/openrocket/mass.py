@@ -11,7 +11,7 @@ thick, radially.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -28,6 +28,7 @@ class ComponentMass:
     mass: float
     cg: float
     note: str = ""
+    shape_mass: float = math.nan  # kg: the component's own mass from its shape, before overrides
 
 
 def shape_radius(shape: str, x: np.ndarray, length: float, radius: float,
@@ -84,7 +85,7 @@ def _shoulders(c: OrkComponent, end: str, at: float, sign: float) -> tuple[float
 
 def _symmetric(c: OrkComponent, r0: float, r1: float, shape: str, param: float,
                flipped: bool = False) -> tuple[float, float]:
-    L, t = c.length, c.positive("thickness")
+    L, t = c.length, c.thickness()
     if not L > 0:
         raise OrkError(f"{c.kind} {c.name!r}: <length> must be > 0, got {L!r}")
     x = np.linspace(0.0, L, 4001)
@@ -125,7 +126,20 @@ def fin_planform(c: OrkComponent) -> tuple[float, float]:
     return abs(a2) / 2, float(((x + xs) * cross).sum() / (3 * a2))
 
 
-def _own(c: OrkComponent, parent_inner: float) -> tuple[float, float]:
+def _sibling_tube_radius(c: OrkComponent, siblings: list[OrkComponent]) -> float:
+    """A centering ring's automatic inner radius (OpenRocket's ``CenteringRing``): the largest
+    outer radius of the inner tubes beside it that it overlaps along the axis, else 0."""
+    r = 0.0
+    for s in siblings:
+        if s.kind == "innertube" and s.end >= c.start and s.start <= c.end:
+            ro = s.values.get("outerradius")
+            if isinstance(ro, float):
+                r = max(r, ro)
+    return r
+
+
+def _own(c: OrkComponent, parent_inner: float,
+         siblings: list[OrkComponent] = ()) -> tuple[float, float]:
     k = c.kind
     if k == "nosecone":
         if not c.length > 0:
@@ -136,12 +150,12 @@ def _own(c: OrkComponent, parent_inner: float) -> tuple[float, float]:
         rr = shape_radius(shape, x, c.length, r, c.number("shapeparameter", 1.0))
         if c.values.get("isflipped") == "true":
             rr = rr[::-1]
-        v, xc = _shell(rr, x, c.positive("thickness"))
+        v, xc = _shell(rr, x, c.thickness())
         m = _rho(c) * v
         ms, xs = _shoulders(c, "aft", c.end, 1.0)
         return m + ms, (m * (c.start + xc) + ms * xs) / (m + ms)
     if k == "bodytube":
-        r, t = c.positive("radius"), c.positive("thickness")
+        r, t = c.positive("radius"), c.thickness()
         return _rho(c) * math.pi * (r * r - max(r - t, 0) ** 2) * c.length, c.start + c.length / 2
     if k == "transition":
         return _symmetric(c, c.positive("foreradius"), c.positive("aftradius"),
@@ -155,15 +169,13 @@ def _own(c: OrkComponent, parent_inner: float) -> tuple[float, float]:
              "launchlug"):
         ro = c.values.get("outerradius", c.values.get("radius"))
         ro = parent_inner if not isinstance(ro, float) else ro
-        if k == "launchlug":
-            ri = ro - c.positive("thickness")
+        if k in ("launchlug", "innertube", "tubecoupler"):
+            ri = ro - c.thickness(solid=ro)
         elif k == "bulkhead":
             ri = 0.0
-        elif k in ("innertube", "tubecoupler"):
-            ri = ro - c.positive("thickness")
         else:
             ri_v = c.values.get("innerradius")
-            ri = ri_v if isinstance(ri_v, float) else 0.0
+            ri = ri_v if isinstance(ri_v, float) else _sibling_tube_radius(c, siblings)
         n = int(c.number("instancecount", 1.0)) if k == "launchlug" else 1
         sep = c.number("instanceseparation", 0.0) if k == "launchlug" else 0.0
         return n * _rho(c) * math.pi * (ro * ro - max(ri, 0.0) ** 2) * c.length, \
@@ -192,36 +204,49 @@ def _own(c: OrkComponent, parent_inner: float) -> tuple[float, float]:
     return 0.0, c.start
 
 
-def component_masses(design: OrkDesign) -> list[ComponentMass]:
-    """Every component's own mass and CG, overrides applied (module docstring)."""
-    out: list[ComponentMass] = []
+def _centre(parts: list[ComponentMass], default: float) -> float:
+    m = sum(p.mass for p in parts)
+    return sum(p.mass * p.cg for p in parts) / m if m > 0 else default
 
-    def visit(c: OrkComponent, inner: float, skip: bool):
-        if c.kind == "stage":
-            for ch in c.children:
-                visit(ch, inner, skip)
-            return
-        m, cg = _own(c, inner)
+
+def component_masses(design: OrkDesign) -> list[ComponentMass]:
+    """Every component's own mass and CG, overrides applied as OpenRocket's
+    ``MassCalculation.calculateStructure`` applies them: an overridden mass replaces the
+    component's own (an assembly's, which has none, sits at its children's CG), and with
+    "overrides subcomponents" the children weigh nothing; an overridden CG moves the
+    component's own CG, and with "overrides subcomponents" the children's too. A stage appears
+    in the list only when it overrides its mass."""
+
+    def visit(c: OrkComponent, inner: float, siblings: list[OrkComponent]
+              ) -> list[ComponentMass]:
+        r_in = inner
+        if c.kind == "bodytube":
+            r_in = c.positive("radius") - c.thickness(solid=c.positive("radius"))
+        elif c.kind == "innertube":
+            ro = c.values.get("outerradius")
+            ro = ro if isinstance(ro, float) else inner
+            r_in = ro - c.thickness(solid=ro)
+        below = [p for ch in c.children for p in visit(ch, r_in, c.children)]
+        massive = c.kind != "stage"
+        m, cg = _own(c, inner, siblings) if massive else (0.0, _centre(below, c.start))
+        m_shape = m
         note = ""
         if c.override_mass is not None:
             m, note = c.override_mass, f"mass overridden to {c.override_mass:g} kg"
+            if c.override_subcomponents:
+                below = [replace(p, mass=0.0) for p in below]
+                note += " (with its subcomponents)"
         if c.override_cg is not None:
             cg = c.start + c.override_cg
             note = (note + "; " if note else "") + f"CG overridden to {cg:g} m"
-        if not skip:
-            out.append(ComponentMass(c, float(m), float(cg), note))
-        r_in = inner
-        if c.kind == "bodytube":
-            r_in = c.positive("radius") - c.positive("thickness")
-        elif c.kind == "innertube":
-            ro = c.values.get("outerradius")
-            r_in = (ro if isinstance(ro, float) else inner) - c.positive("thickness")
-        for ch in c.children:
-            visit(ch, r_in, skip or c.override_subcomponents)
+            if c.override_subcomponents_cg:
+                below = [replace(p, cg=cg) for p in below]
+                note += " (with its subcomponents)"
+        own = ([ComponentMass(c, float(m), float(cg), note, shape_mass=float(m_shape))]
+               if massive or note else [])
+        return own + below
 
-    for s in design.stages:
-        visit(s, 0.0, False)
-    return out
+    return [p for s in design.stages for p in visit(s, 0.0, [])]
 
 
 def structure_mass(design: OrkDesign) -> tuple[float, float]:

@@ -28,12 +28,14 @@ from xml.etree import ElementTree as ET
 import numpy as np
 
 from ..errors import ConfigError
+from .columns import canonical_names
 
 BODY_KINDS = ("nosecone", "bodytube", "transition")
 FIN_KINDS = ("trapezoidfinset", "ellipticalfinset", "freeformfinset")
 INNER_KINDS = ("innertube", "centeringring", "bulkhead", "engineblock", "tubecoupler",
                "launchlug", "railbutton", "masscomponent", "parachute", "streamer",
                "shockcord")
+ASSEMBLY_KINDS = ("podset", "parallelstage", "boosterset", "pods")
 SUPPORTED = (*BODY_KINDS, *FIN_KINDS, *INNER_KINDS, "stage")
 
 
@@ -63,7 +65,8 @@ class OrkComponent:
     material: Material | None
     override_mass: float | None = None
     override_cg: float | None = None  # m from the component's own start
-    override_subcomponents: bool = False
+    override_subcomponents: bool = False  # the mass override stands for the whole subtree
+    override_subcomponents_cg: bool = False  # the CG override moves the whole subtree's CG
     children: list = field(default_factory=list)
     supported: bool = True
 
@@ -92,6 +95,16 @@ class OrkComponent:
         """A dimension that must be > 0 (`number` with ``positive``)."""
         return self.number(key, positive=True)
 
+    def thickness(self, *, solid: float = math.inf) -> float:
+        """The wall ``<thickness>`` [m], ≥ 0 (OpenRocket accepts a zero wall: a part without
+        mass); ``filled`` (a solid nose cone or transition) reads as ``solid``."""
+        if self.values.get("thickness") == "filled":
+            return solid
+        t = self.number("thickness")
+        if t < 0:
+            raise OrkError(f"{self.kind} {self.name!r}: <thickness> must be >= 0, got {t!r}")
+        return t
+
     def walk(self) -> Iterator[OrkComponent]:
         yield self
         for c in self.children:
@@ -110,6 +123,19 @@ class MotorChoice:
     delay: float | None
     mount: str
     aft_station: float  # nozzle exit, m from the nose tip
+    config_id: str = ""
+    cluster: str = "single"  # the mount's cluster configuration (OpenRocket's name)
+    overhang: float = 0.0  # m aft of the mount's aft end
+
+
+@dataclass(frozen=True)
+class MotorConfiguration:
+    """One of the design's motor configurations (``<motorconfiguration>``): its id, its name
+    (may be empty: OpenRocket then names it after its motors) and whether it is the default."""
+
+    config_id: str
+    name: str
+    default: bool
 
 
 @dataclass(frozen=True)
@@ -123,6 +149,7 @@ class StoredSimulation:
     summary: dict
     data: dict
     events: dict
+    config_id: str = ""
 
 
 @dataclass(frozen=True)
@@ -135,6 +162,7 @@ class OrkDesign:
     motors: tuple[MotorChoice, ...]
     simulations: tuple[StoredSimulation, ...]
     reference_type: str
+    configurations: tuple[MotorConfiguration, ...] = ()
 
     def components(self) -> Iterator[OrkComponent]:
         for s in self.stages:
@@ -175,6 +203,9 @@ def _text(path: Path) -> bytes:
 
 
 def _value(text: str | None):
+    """An element's text as a float where numeric. OpenRocket 22 on writes an automatic
+    dimension with the value it resolved (``auto 0.025``), read as that value; 15.03 writes a
+    bare ``auto``, kept as the string ``"auto"`` for `_resolve_auto_radii`."""
     if text is None:
         return None
     t = text.strip()
@@ -216,22 +247,29 @@ def _position(e: ET.Element, where: str) -> tuple[str, float]:
     if not isinstance(v, float) or not math.isfinite(v):
         raise OrkError(f"{where}: <{pos.tag}> is not a number: {pos.text!r}")
     if method not in ("top", "middle", "bottom", "absolute", "after"):
-        raise OrkError(f"{where}: <{pos.tag}> method {method!r} is not top, middle, bottom or "
-                       "absolute")
+        raise OrkError(f"{where}: <{pos.tag}> method {method!r} is not top, middle, bottom, "
+                       "absolute or after")
     return method, v
 
 
-def _place(method: str, offset: float, length: float, parent: OrkComponent) -> float:
+def _place(method: str, offset: float, length: float, parent: OrkComponent,
+           previous_end: float) -> float:
+    """The start station [m from the nose tip] of a component placed by OpenRocket's
+    ``AxialMethod``: on its parent (top, middle, bottom), after its previous sibling (after),
+    or from the rocket's nose tip (absolute)."""
     if method == "top":
         return parent.start + offset
     if method == "middle":
         return parent.start + 0.5 * (parent.length - length) + offset
     if method == "bottom":
         return parent.end - length + offset
+    if method == "after":
+        return previous_end + offset
     return offset  # absolute
 
 
-def _component(e: ET.Element, start: float, parent: OrkComponent | None) -> OrkComponent:
+def _component(e: ET.Element, start: float, parent: OrkComponent | None,
+               previous_end: float) -> OrkComponent:
     kind = e.tag
     name = (e.findtext("name") or kind).strip()
     where = f"{kind} {name!r}"
@@ -251,20 +289,42 @@ def _component(e: ET.Element, start: float, parent: OrkComponent | None) -> OrkC
         length = 0.0 if kind in ("stage",) or length is None else length
     if not isinstance(length, float) or not (math.isfinite(length) and length >= 0):
         raise OrkError(f"{where}: <length> (or its root chord) is not a length: {length!r}")
-    if parent is not None and kind not in BODY_KINDS:
+    if parent is not None:
         method, off = _position(e, where)
-        start = _place(method, off, length, parent)
+        if kind in BODY_KINDS and parent.kind == "stage":
+            # stacked nose to tail: OpenRocket 22 on writes "after" with an offset (a gap or
+            # an overlap); absolute is from the nose tip
+            if method not in ("after", "top", "absolute"):
+                raise OrkError(f"{where}: a body component placed {method!r} on its stage; "
+                               "expected after (stacked) or absolute")
+            start = off if method == "absolute" else start + off
+        else:
+            start = _place(method, off, length, parent, previous_end)
     comp = OrkComponent(kind=kind, name=name, start=float(start), length=float(length),
                         values=values, material=_material(e.find("material"), where),
                         supported=kind in SUPPORTED)
+    _overrides(e, comp, where)
+    return comp
+
+
+def _overrides(e: ET.Element, comp: OrkComponent, where: str) -> None:
+    """The mass and CG overrides of ``comp``; 15.03's one ``overridesubcomponents`` flag
+    stands for both of 22.02's (``…mass`` and ``…cg``), as OpenRocket reads it."""
     om = e.find("overridemass")
     if om is not None:
         comp.override_mass = _checked(om.text, where, "overridemass")
     oc = e.find("overridecg")
     if oc is not None:
         comp.override_cg = _checked(oc.text, where, "overridecg")
-    comp.override_subcomponents = (e.findtext("overridesubcomponents") or "").strip() == "true"
-    return comp
+
+    def flag(tag: str) -> bool | None:
+        v = e.findtext(tag)
+        return None if v is None else v.strip() == "true"
+
+    legacy = flag("overridesubcomponents")
+    mass, cg = flag("overridesubcomponentsmass"), flag("overridesubcomponentscg")
+    comp.override_subcomponents = bool(mass if mass is not None else legacy)
+    comp.override_subcomponents_cg = bool(cg if cg is not None else legacy)
 
 
 def _checked(text, where, tag) -> float:
@@ -292,20 +352,82 @@ def _fin_points(e: ET.Element, where: str) -> np.ndarray:
 def _children(e: ET.Element, parent: OrkComponent, motors: list) -> None:
     sub = e.find("subcomponents")
     cursor = parent.start
+    previous_end = parent.start
     for c in (sub if sub is not None else []):
-        comp = _component(c, cursor, parent)
+        comp = _component(c, cursor, parent, previous_end)
         if c.tag in BODY_KINDS and parent.kind == "stage":
             cursor = comp.end
+        previous_end = comp.end
         parent.children.append(comp)
         mm = c.find("motormount")
         if mm is not None:
-            motors.extend(_motors(mm, comp))
+            motors.extend(_motors(mm, comp, (c.findtext("clusterconfiguration") or "single")
+                                  .strip()))
         _children(c, comp, motors)
     if parent.kind == "stage":
         parent.length = cursor - parent.start
 
 
-def _motors(mm: ET.Element, mount: OrkComponent) -> list[MotorChoice]:
+DEFAULT_RADIUS = 0.025  # m: OpenRocket's SymmetricComponent.DEFAULT_RADIUS
+
+
+def _fore_key(c: OrkComponent) -> str | None:
+    return {"bodytube": "radius", "transition": "foreradius"}.get(c.kind)
+
+
+def _aft_key(c: OrkComponent) -> str:
+    return "radius" if c.kind == "bodytube" else "aftradius"
+
+
+def _resolve_auto_radii(body: list[OrkComponent]) -> None:
+    """Give every bare ``auto`` radius of the body (as 15.03 writes it) the value OpenRocket
+    resolves (``BodyTube.getAutoOuterRadius``, ``Transition.getAutoForeRadius`` and
+    ``getAutoAftRadius``): a body tube takes the aft radius of the nearest component ahead
+    that states one, looking through automatic body tubes, else the fore radius of the
+    nearest one behind, else 25 mm; a transition's (or nose cone's) automatic fore radius comes
+    from ahead, its aft radius from behind."""
+
+    def ahead(i: int) -> float | None:
+        for c in reversed(body[:i]):
+            v = c.values.get(_aft_key(c))
+            if isinstance(v, float):
+                return v
+            if c.kind != "bodytube":  # a transition whose aft radius is automatic itself
+                return None
+        return None
+
+    def behind(i: int) -> float | None:
+        for c in body[i + 1:]:
+            key = _fore_key(c)
+            v = c.values.get(key) if key else None
+            if isinstance(v, float):
+                return v
+            if c.kind != "bodytube":
+                return None
+        return None
+
+    resolved = []
+    for i, c in enumerate(body):
+        if c.kind == "bodytube" and c.values.get("radius") == "auto":
+            r = ahead(i)
+            resolved.append((c, "radius", r if r is not None else behind(i)))
+        for key, look in (("foreradius", ahead), ("aftradius", behind)):
+            if c.kind in ("transition", "nosecone") and c.values.get(key) == "auto":
+                resolved.append((c, key, look(i)))
+    for c, key, r in resolved:
+        c.values[key] = r if r is not None and r > 0 else DEFAULT_RADIUS
+
+
+def _configurations(rocket: ET.Element) -> tuple[MotorConfiguration, ...]:
+    out = []
+    for mc in rocket.findall("motorconfiguration"):
+        cid = mc.attrib.get("configid", "")
+        name = (mc.findtext("name") or mc.attrib.get("name") or "").strip()
+        out.append(MotorConfiguration(cid, name, mc.attrib.get("default") == "true"))
+    return tuple(out)
+
+
+def _motors(mm: ET.Element, mount: OrkComponent, cluster: str) -> list[MotorChoice]:
     out = []
     overhang = _value(mm.findtext("overhang")) or 0.0
     if not isinstance(overhang, float) or not math.isfinite(overhang):
@@ -325,7 +447,9 @@ def _motors(mm: ET.Element, mount: OrkComponent) -> list[MotorChoice]:
             designation=(m.findtext("designation") or "").strip(),
             manufacturer=(m.findtext("manufacturer") or "").strip(), diameter=dia,
             length=length, delay=delay if isinstance(delay, float) else None,
-            mount=f"{mount.kind} {mount.name!r}", aft_station=mount.end + float(overhang)))
+            mount=f"{mount.kind} {mount.name!r}", aft_station=mount.end + float(overhang),
+            config_id=m.attrib.get("configid", ""), cluster=cluster or "single",
+            overhang=float(overhang)))
     return out
 
 
@@ -350,11 +474,12 @@ def _simulation(s: ET.Element, where: str) -> StoredSimulation:
             except ValueError:
                 raise OrkError(f"{where} {name!r}: data point {k + 1} is not numeric") from None
         a = np.asarray(rows, dtype=float).reshape(-1, len(types))
-        data = {t: a[:, i] for i, t in enumerate(types)}
+        data = canonical_names({t: a[:, i] for i, t in enumerate(types)})
         for ev in br.findall("event"):
             t = _value(ev.attrib.get("time"))
             events.setdefault(ev.attrib.get("type", "?"), t)
-    return StoredSimulation(name, cond, summary, data, events)
+    config = (s.findtext("conditions/configid") or "").strip()
+    return StoredSimulation(name, cond, summary, data, events, config)
 
 
 def read_ork(path: str | Path) -> OrkDesign:
@@ -381,14 +506,17 @@ def read_ork(path: str | Path) -> OrkDesign:
             raise OrkError(f"{path}: <{st.tag}> directly under the rocket, expected <stage>")
         stage = OrkComponent("stage", (st.findtext("name") or "stage").strip(), cursor, 0.0,
                              {}, None)
+        _overrides(st, stage, f"stage {stage.name!r}")
         _children(st, stage, motors)
         cursor = stage.end
         stages.append(stage)
     if not stages or not any(c.kind in BODY_KINDS for s in stages for c in s.children):
         raise OrkError(f"{path}: the design has no body components (nose cone, body tubes)")
+    _resolve_auto_radii([c for s in stages for c in s.children if c.kind in BODY_KINDS])
     sims = tuple(_simulation(s, f"{path}: simulation")
                  for s in root.findall("simulations/simulation"))
     return OrkDesign(path=path, version=version, creator=root.attrib.get("creator", ""),
                      name=(rocket.findtext("name") or path.stem).strip(), stages=tuple(stages),
                      motors=tuple(motors), simulations=sims,
-                     reference_type=(rocket.findtext("referencetype") or "maximum").strip())
+                     reference_type=(rocket.findtext("referencetype") or "maximum").strip(),
+                     configurations=_configurations(rocket))

@@ -34,13 +34,34 @@ def thrust_curve(sim: StoredSimulation) -> tuple[np.ndarray, np.ndarray]:
     return np.r_[tt, end], np.r_[ff, 0.0]
 
 
-def motor_masses(sim: StoredSimulation) -> tuple[float, float]:
-    """(loaded, burnt-out) motor mass [kg] from the stored ``Motor mass``."""
-    m = _column(sim, "Motor mass")
-    m = m[np.isfinite(m)]
-    if m.size == 0 or m[0] <= 0:
-        raise OrkError(f"simulation {sim.name!r}: no positive stored motor mass")
-    return float(m[0]), float(m.min())
+def motor_masses(sim: StoredSimulation, structure_mass: float) -> tuple[float, float]:
+    """(loaded, burnt-out) motor mass [kg]: from the stored ``Motor mass`` (OpenRocket 22 on),
+    else (15.03) from ``Propellant mass`` and the total ``Mass``: the propellant is the
+    propellant column's first value, the loaded motor the first total less the design's
+    ``structure_mass`` [kg] (its components without motor, as OpenRocket weighs them)."""
+    if "Motor mass" in sim.data:
+        m = sim.data["Motor mass"]
+        m = m[np.isfinite(m)]
+        if m.size == 0 or m[0] <= 0:
+            raise OrkError(f"simulation {sim.name!r}: no positive stored motor mass")
+        return float(m[0]), float(m.min())
+    if "Propellant mass" not in sim.data or "Mass" not in sim.data:
+        raise OrkError(f"simulation {sim.name!r}: its stored data has neither 'Motor mass' nor "
+                       "'Propellant mass' and 'Mass' (columns: "
+                       f"{', '.join(list(sim.data)[:8])}, …); give --motor FILE.eng")
+    prop = sim.data["Propellant mass"]
+    total = sim.data["Mass"]
+    ok = np.isfinite(prop) & np.isfinite(total)
+    if not ok.any() or prop[ok][0] <= 0:
+        raise OrkError(f"simulation {sim.name!r}: no positive stored propellant mass")
+    loaded = float(total[ok][0]) - structure_mass
+    propellant = float(prop[ok][0])
+    if not loaded > propellant:
+        raise OrkError(f"simulation {sim.name!r}: the stored lift-off mass "
+                       f"{float(total[ok][0]):g} kg less the design's {structure_mass:g} kg "
+                       f"leaves {loaded:g} kg for a motor holding {propellant:g} kg of "
+                       "propellant (the design was changed after the simulation was run?)")
+    return loaded, loaded - propellant
 
 
 def liftoff_mass_cg(sim: StoredSimulation) -> tuple[float, float]:
