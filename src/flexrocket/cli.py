@@ -542,7 +542,8 @@ def _cmd_import_ork(args) -> dict:
     path, conv = import_ork(args.ork, args.output, motor_file=args.motor,
                             simulation=args.simulation, config=args.config)
     out = {"case": str(path), "approximations": conv.notes,
-           "files": [str(path.parent / f"{path.stem}_{n}") for n in conv.files]}
+           "files": [str(path.parent / f"{path.stem}_{n}") for n in conv.files],
+           "recovery": [r.as_dict() for r in conv.recovery]}
     if not args.json:
         print(f"written: {path}")
         for n in conv.notes:

@@ -33,6 +33,7 @@ from ..geometry import dumps_toml, vehicle_from_dict
 from ..propulsion import read_thrust_curve
 from .mass import component_masses
 from .reader import ASSEMBLY_KINDS, FIN_KINDS, OrkComponent, OrkDesign, OrkError, read_ork
+from .recovery import recovery_devices
 from .selection import select_flight
 from .storedsim import drag_table, motor_masses, thrust_curve
 
@@ -62,6 +63,7 @@ class Conversion:
     doc: dict
     files: dict = field(default_factory=dict)
     notes: list = field(default_factory=list)
+    recovery: list = field(default_factory=list)  # RecoveryDevice, for the recovery table
 
 
 def _material(c: OrkComponent, notes: list) -> dict:
@@ -140,18 +142,25 @@ def _fin(c: OrkComponent, notes: list) -> dict:
     return out
 
 
-def _overridden_densities(shaped: list, parts: dict, notes: list) -> None:
-    """A body part or fin set whose mass the design overrides keeps its shape, its density
-    scaled so that it weighs the override (mass stays where the part is); the residual CG
-    shift of a CG override is left to the correction mass. A part overridden to (nearly)
-    nothing keeps ``MIN_DENSITY`` (a foam's): a massless stretch of beam would give the modal
-    solution spurious modes."""
+def _overridden_masses(shaped: list, parts: dict, masses: list, notes: list) -> None:
+    """A body part or fin set whose mass the design overrides keeps its shape: lighter than its
+    shape, its density is scaled down to weigh the override; heavier, the excess is a point
+    mass at the part's CG (in both, the mass stays where the part is). A CG override's
+    residual shift is left to the correction mass. A part overridden to (nearly) nothing
+    keeps ``MIN_DENSITY`` (a foam's): a massless stretch of beam would give the modal solution
+    spurious modes."""
     for table, c in shaped:
         p = parts.get(id(c))
         if p is None or c.override_mass is None or not p.shape_mass > 0:
             continue
         scale = p.mass / p.shape_mass
         if abs(scale - 1.0) < 1e-9:
+            continue
+        if scale > 1.0:
+            masses.append({"name": f"{c.kind}-override-{len(masses) + 1}", "station": p.cg,
+                           "mass": p.mass - p.shape_mass})
+            notes.append(f"{c.kind} {c.name!r}: its overridden mass {p.mass:g} kg is its "
+                         f"shape's {p.shape_mass:.4g} kg plus a point mass at {p.cg:.4f} m")
             continue
         mat = dict(table["material"])
         mat["rho"] = max(mat["rho"] * scale, MIN_DENSITY)
@@ -250,13 +259,12 @@ def design_to_case(design: OrkDesign, *, simulation: int | None = None,
                 masses.append({"name": f"{c.kind}-{len(masses) + 1}", "station": cm.cg,
                                "mass": cm.mass})
                 if cm.cg > design.length + 1e-9:
-                    masses[-1]["off_body"] = True
                     notes.append(f"{c.kind} {c.name!r}: its CG lies {cm.cg - design.length:.3f}"
                                  " m aft of the airframe, where OpenRocket places it; carried "
                                  "rigidly by the aft end")
         if cm.note:
             notes.append(f"{c.kind} {c.name!r}: {cm.note} (honoured)")
-    _overridden_densities(shaped, {id(p.component): p for p in ork_parts}, notes)
+    _overridden_masses(shaped, {id(p.component): p for p in ork_parts}, masses, notes)
     if masses:
         notes.append(f"{len(masses)} inner component(s) (mass components, tubes, rings, "
                      "recovery) are point masses at their CG, without their own inertia")
@@ -267,6 +275,9 @@ def design_to_case(design: OrkDesign, *, simulation: int | None = None,
     # the structure's mass: OpenRocket's component sum, kept by a correction point mass
     m_ork = sum(p.mass for p in ork_parts)
     s_ork = sum(p.mass * p.cg for p in ork_parts)
+    for pm in masses:
+        if pm["station"] > design.length + 1e-9:
+            pm["off_body"] = True
     try:
         probe = vehicle_from_dict({**doc, "point_mass": masses} if masses else doc,
                                   source=str(design.path))
@@ -359,7 +370,14 @@ def design_to_case(design: OrkDesign, *, simulation: int | None = None,
             notes.append(f"wind: the stored simulation's mean wind, {wind:g} m/s from "
                          f"{math.degrees(direction):g}°, constant with height; its turbulence "
                          f"({c.get('windturbulence')}) is not applied (a random field)")
-    return Conversion(doc, files, notes)
+    recovery = recovery_devices(design)
+    for r in recovery:
+        notes.append(f"recovery: {r.kind} {r.name!r}, C_D·S {r.drag_area:.4g} m² (C_D {r.cd:g}), "
+                     f"deploys at {r.event}" + (f" {r.altitude:g} m" if r.event == "altitude"
+                                                else "") + (f" + {r.delay:g} s" if r.delay
+                                                            else "")
+                     + "; kept for the recovery table (the flight ends at apogee)")
+    return Conversion(doc, files, notes, recovery)
 
 
 def _csv(header: list[str], rows: np.ndarray) -> str:

@@ -1,0 +1,170 @@
+"""Real OpenRocket designs (tests/data/openrocket/corpus: RocketSerializer's example and team
+designs, OpenRocket 15.03 to 23.09; SOURCES.md): every design either imports, validates and
+flies, or is refused at import in one line; the flown ones are checked against the flight
+OpenRocket stored in the file.
+
+References: each design's stored simulation of its default motor configuration — its first
+data point (lift-off mass and CG) and its summary (apogee, max speed, time to apogee) — as
+OpenRocket computed them. The flights here use the stored thrust, motor masses and drag, the
+stored mean wind, and the flexible body.
+"""
+
+from __future__ import annotations
+
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from flexrocket.openrocket.convert import import_ork
+from flexrocket.openrocket.reader import OrkError, read_ork
+from flexrocket.openrocket.selection import select_flight
+from flexrocket.openrocket.storedsim import liftoff_mass_cg
+
+DATA = Path(__file__).parent / "data" / "openrocket"
+CORPUS = sorted((DATA / "corpus").glob("*.ork")) + [DATA / "rocket_with_elliptical_fins.ork"]
+
+# What flexrocket refuses, and the reason it must give (SOURCES.md says what each file holds).
+REFUSED = {
+    "Team08.ork": "2 stages",
+    "Team16.ork": "2 motors fire together",
+    "Team21--OldFile.ork": "holds no curve and no stored simulation",
+    "Team21--OldFile--V2.1.ork": "holds no curve and no stored simulation",
+}
+
+
+def _import(ork: Path, tmp_path: Path, **kw):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # a converted case draws no validation warning either
+        return import_ork(ork, tmp_path / f"{ork.stem}.toml", **kw)
+
+
+def test_the_corpus_is_there():
+    assert len(CORPUS) == 15
+    assert set(REFUSED) <= {p.name for p in CORPUS}
+
+
+@pytest.mark.filterwarnings("error::UserWarning")  # nor a warning from validation or flight
+@pytest.mark.parametrize("ork", CORPUS, ids=lambda p: p.stem)
+def test_every_design_imports_and_flies_or_is_refused_in_one_line(ork, tmp_path):
+    from flexrocket import load_case
+    from flexrocket.validate import check_case
+
+    if ork.name in REFUSED:
+        with pytest.raises(OrkError) as info:
+            _import(ork, tmp_path)
+        msg = str(info.value)
+        assert REFUSED[ork.name] in msg and "\n" not in msg
+        assert not list(tmp_path.iterdir())  # nothing half-written
+        return
+    path, conv = _import(ork, tmp_path)
+    assert check_case(path) == []
+    design = read_ork(ork)
+    sim = select_flight(design).simulation
+    m_ref, cg_ref = liftoff_mass_cg(sim)
+    case = load_case(path)
+    mp = case.model().mass_properties()
+    # lift-off mass and CG: within 1 % of the stored first data point (measured: mass within
+    # 0.5 %, CG within 0.8 %; docs/openrocket.md lists them per design)
+    assert mp.mass == pytest.approx(m_ref, rel=0.01)
+    assert mp.cg_station == pytest.approx(cg_ref, rel=0.01)
+    s = case.fly().summary
+    ref = sim.summary
+    # the stored flight: within 3 % (measured: apogee −2.9 % to +0.7 %, docs/openrocket.md)
+    assert s["reason"] == "apogee"
+    assert s["apogee_m"] == pytest.approx(ref["maxaltitude"], rel=0.03)
+    assert s["max_speed_mps"] == pytest.approx(ref["maxvelocity"], rel=0.03)
+    assert s["apogee_time_s"] == pytest.approx(ref["timetoapogee"], rel=0.03)
+
+
+def test_the_default_configuration_and_config_by_name_or_id(tmp_path):
+    # WERT--Prometheus--2022 has six configurations; the default ("Blue Streak") flies the
+    # 7579M1520-P and has the one stored simulation; the others have no stored flight
+    ork = DATA / "corpus" / "WERT--Prometheus--2022.ork"
+    d = read_ork(ork)
+    assert len(d.configurations) == 6 and sum(c.default for c in d.configurations) == 1
+    sel = select_flight(d)
+    assert (sel.configuration.name, sel.motor.designation) == ("Blue Streak", "7579M1520-P")
+    assert sel.simulation.name == "Blue Streak"
+    other = next(c for c in d.configurations if not c.default and c.name)
+    sel2 = select_flight(d, config=other.name)
+    assert sel2.configuration == other and sel2.simulation is None
+    assert select_flight(d, config=other.config_id).motor == sel2.motor
+    with pytest.raises(OrkError, match="no stored simulation of it: give --motor"):
+        _import(ork, tmp_path, config=other.config_id)
+    with pytest.raises(OrkError, match="no motor configuration 'nope'"):
+        select_flight(d, config="nope")
+
+
+def test_a_motor_file_finishes_the_case_or_is_refused_at_import(tmp_path):
+    # Team21's old file stores no simulation: an .eng (which holds the masses) makes a case
+    # that flies; a CSV curve (no masses) is refused at import, saying what to give
+    from flexrocket import load_case
+
+    ork = DATA / "corpus" / "Team21--OldFile.ork"
+    eng = Path(__file__).parent / "data" / "motors" / "Cesaroni_M1670.eng"
+    path, _ = _import(ork, tmp_path, motor_file=str(eng))
+    s = load_case(path).fly(rigid=True).summary
+    assert s["reason"] == "apogee" and s["apogee_m"] > 100
+    csv = tmp_path / "curve.csv"
+    csv.write_text("time,thrust\n0,0\n0.1,1000\n2,1000\n2.1,0\n", encoding="utf-8")
+    with pytest.raises(OrkError, match="gives no motor masses .* give an .eng file"):
+        _import(ork, tmp_path / "x", motor_file=str(csv))
+
+
+def test_localized_columns_read_as_the_english_ones():
+    # the same design saved with Portuguese column names (Massa., Massa do propelente, …) and
+    # with English ones: the same stored lift-off mass, CG and thrust
+    pt = select_flight(read_ork(DATA / "corpus" / "EPFL--BellaLui--2020--pt.ork")).simulation
+    en = select_flight(read_ork(DATA / "corpus" / "EPFL--BellaLui--2020.ork")).simulation
+    assert "Massa." in pt.data and "Massa." not in en.data
+    for col in ("Time", "Thrust", "Mass", "Propellant mass", "CG location", "Mach number",
+                "Drag coefficient"):
+        assert col in pt.data, col
+    assert liftoff_mass_cg(pt) == pytest.approx(liftoff_mass_cg(en), rel=1e-9)
+    assert np.nanmax(pt.data["Thrust"]) == pytest.approx(np.nanmax(en.data["Thrust"]), rel=1e-6)
+
+
+def test_bare_auto_radii_take_the_neighbours():
+    # OpenRocket 15.03 writes a bare "auto": EPFL's tubes take the nose cone's base radius
+    # (OpenRocket's BodyTube.getAutoOuterRadius: the nearest stated radius ahead)
+    d = read_ork(DATA / "corpus" / "EPFL--BellaLui--2020.ork")
+    nose, *tubes = d.body
+    r = nose.number("aftradius")
+    assert all(t.number("radius") == r for t in tubes if t.kind == "bodytube")
+
+
+def test_recovery_devices_are_kept(tmp_path, capsys):
+    # Team06's two parachutes as its XML gives them (drogue: C_D 0.97, 0.9144 m, at apogee;
+    # main: C_D 2.2, 1.8288 m, at 450 m); a bare "auto" C_D is OpenRocket's default 0.8 and a
+    # streamer's automatic C_D its Streamer.getComponentCD
+    import io
+    import json
+    import math
+    import zipfile
+
+    from flexrocket.cli import main
+    from flexrocket.openrocket.recovery import recovery_devices
+
+    ork = DATA / "corpus" / "Team06.ork"
+    drogue, main_ = recovery_devices(read_ork(ork))
+    assert (drogue.cd, drogue.event, main_.cd, main_.event, main_.altitude) == \
+        (0.97, "apogee", 2.2, "altitude", 450.0)
+    assert drogue.area == pytest.approx(math.pi / 4 * 0.9144**2, rel=1e-12)
+    assert main(["import-ork", str(ork), "-o", str(tmp_path / "t.toml"), "--json"]) == 0
+    rec = json.loads(capsys.readouterr().out)["recovery"]
+    assert [r["name"] for r in rec] == ["R.1 Drogue chute", "R.2 Main Parachute"]
+    assert rec[1]["drag_area"] == pytest.approx(2.2 * math.pi / 4 * 1.8288**2, rel=1e-12)
+    xml = zipfile.ZipFile(io.BytesIO(ork.read_bytes())).read("rocket.ork").decode("utf-8")
+    auto = tmp_path / "auto.ork"
+    auto.write_text(xml.replace("<cd>0.97</cd>", "<cd>auto</cd>").replace(
+        "<parachute>", "<streamer><name>S</name><material type=\"surface\" density=\"0.05\">"
+        "Mylar</material><striplength>2.0</striplength><stripwidth>0.1</stripwidth>"
+        "<cd>auto</cd><deployevent>apogee</deployevent></streamer><parachute>", 1),
+        encoding="utf-8")
+    devices = recovery_devices(read_ork(auto))
+    assert next(r for r in devices if r.name == "R.1 Drogue chute").cd == 0.8
+    streamer = next(r for r in devices if r.kind == "streamer")
+    assert streamer.cd == pytest.approx(0.034 * (0.05 + 0.025) / 0.105 * 3.0 / 2.0, rel=1e-12)
+    assert streamer.area == pytest.approx(0.2)
