@@ -168,3 +168,48 @@ def test_recovery_devices_are_kept(tmp_path, capsys):
     streamer = next(r for r in devices if r.kind == "streamer")
     assert streamer.cd == pytest.approx(0.034 * (0.05 + 0.025) / 0.105 * 3.0 / 2.0, rel=1e-12)
     assert streamer.area == pytest.approx(0.2)
+
+
+def test_fin_angles_are_read_in_degrees():
+    # Team21 (a hybrid) flies four one-fin sets at 45°, 135°, −135° and −45° (<angleoffset>,
+    # degrees in the file: OpenRocket's DocumentConfig reads × π/180); read as radians they
+    # scattered the fins and the flight diverged at 2.9 s, rigid too
+    from flexrocket.openrocket.convert import design_to_case
+
+    fins = design_to_case(read_ork(DATA / "corpus" / "Team21.ork")).doc["fins"]
+    assert sorted(round(np.degrees(f["roll_offset"]), 9) for f in fins) == \
+        [-135.0, -45.0, 45.0, 135.0]
+    assert all(f["count"] == 1 for f in fins)
+
+
+def test_launch_lugs_become_protuberances():
+    # Team06's two launch lugs (XML: radius 11 mm, thickness 9.5 mm, length 70 mm):
+    # [[aero.protuberance]] rows with their dimensions
+    from flexrocket.openrocket.convert import design_to_case
+
+    rows = design_to_case(read_ork(DATA / "corpus" / "Team06.ork")).doc["aero"]["protuberance"]
+    assert [r["kind"] for r in rows] == ["launch-lug", "launch-lug"]
+    for r in rows:
+        assert (r["outer_diameter"], r["length"]) == pytest.approx((0.022, 0.07))
+        assert r["inner_diameter"] == pytest.approx(0.003, abs=1e-12)
+
+
+def test_rail_buttons_become_protuberances(tmp_path):
+    # two rail buttons injected in the first fixture as OpenRocket 23.09 writes them
+    from flexrocket.openrocket.convert import design_to_case
+
+    text = (DATA / "rocket_with_elliptical_fins.ork").read_text(encoding="utf-8")
+    button = ("<railbutton><name>Buttons</name><instancecount>2</instancecount>"
+              "<instanceseparation>0.1</instanceseparation>"
+              "<axialoffset method=\"top\">0.02</axialoffset>"
+              "<material type=\"bulk\" density=\"1420.0\">Delrin</material>"
+              "<outerdiameter>0.0097</outerdiameter><innerdiameter>0.008</innerdiameter>"
+              "<height>0.0097</height><baseheight>0.002</baseheight>"
+              "<flangeheight>0.002</flangeheight><screwheight>0.0</screwheight></railbutton>")
+    ork = tmp_path / "buttons.ork"
+    ork.write_text(text.replace("<masscomponent>", button + "<masscomponent>", 1),
+                   encoding="utf-8")
+    (row,) = design_to_case(read_ork(ork)).doc["aero"]["protuberance"]
+    assert (row["kind"], row["count"], row["outer_diameter"], row["inner_diameter"]) == \
+        ("rail-button", 2, 0.0097, 0.008)
+    assert row["height"] == 0.0097 and row["inner_height"] == pytest.approx(0.0057)

@@ -191,7 +191,7 @@ class Case:
         if key not in self._aero:
             grid = flight_mach_grid(top) if src == "estimator" else None
             aero = aero_tables(self.vehicle, src, grid, fin_profile=a.fin_profile,
-                               roughness=a.roughness)
+                               roughness=a.roughness, protuberances=a.protuberances)
             if a.drag is not None:
                 aero = with_drag_tables(aero, a.drag, power_on=power_on)
             self._aero[key] = aero

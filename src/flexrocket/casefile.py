@@ -76,7 +76,9 @@ MOTOR_KEYS = ("file", "thrust", "position", "propellant_mass", "loaded_mass", "l
               "jet_damping")
 LAUNCH_KEYS = ("rail_length", "guides", "elevation", "azimuth", "site_altitude")
 AERO_KEYS = ("source", "drag", "mach_max", "out_of_range", "key_nodes", "fin_roots",
-             "fin_profile", "roughness")
+             "fin_profile", "roughness", "protuberance")
+PROTUBERANCE_KEYS = ("kind", "station", "outer_diameter", "inner_diameter", "length", "height",
+                     "inner_height", "count")
 WIND_KEYS = ("profile", "speed", "direction", "reference_height", "exponent", "table", "gust",
              "turbulence")
 GUST_KEYS = ("speed", "length", "time", "direction", "vector")
@@ -134,6 +136,7 @@ class AeroSpec:
     fin_roots: bool = True
     fin_profile: str = "rounded"
     roughness: float | None = None
+    protuberances: tuple = ()  # aero.protuberance.Protuberance: launch lugs, rail buttons
 
 
 @dataclass(frozen=True)
@@ -364,7 +367,26 @@ def _aero(value, vehicle: Vehicle, base: Path) -> AeroSpec:
                     key_nodes=dict(keys), fin_roots=t.boolean("fin_roots", default=True),
                     fin_profile=t.string("fin_profile", default="rounded",
                                          choices=FIN_PROFILES),
-                    roughness=_roughness(t))
+                    roughness=_roughness(t), protuberances=_protuberances(t))
+
+
+def _protuberances(t: ConfigTable) -> tuple:
+    from .aero.protuberance import KINDS, Protuberance
+
+    out = []
+    for k, p in enumerate(t.tables("protuberance", PROTUBERANCE_KEYS)):
+        try:
+            out.append(Protuberance(
+                kind=p.string("kind", choices=KINDS), station=p.quantity("station", "length"),
+                outer_diameter=p.quantity("outer_diameter", "length"),
+                inner_diameter=p.quantity("inner_diameter", "length", default=0.0),
+                length=p.quantity("length", "length", default=0.0),
+                height=p.quantity("height", "length", default=0.0),
+                inner_height=p.quantity("inner_height", "length", default=0.0),
+                count=p.integer("count", 1, default=1)))
+        except ConfigError as exc:
+            raise ConfigError(f"aero.protuberance[{k}]: {exc}") from None
+    return tuple(out)
 
 
 def _roughness(t: ConfigTable) -> float | None:

@@ -122,5 +122,14 @@ class ConfigTable:
             raise ConfigError(f"{self.path}.{key}: expected a table, got {show(value)}")
         return value
 
+    def tables(self, key: str, keys: tuple[str, ...]) -> list[ConfigTable]:
+        """An array of tables (``[[path.key]]``), each a `ConfigTable` checked for ``keys``;
+        empty when absent."""
+        value = self.d.get(key, [])
+        if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
+            raise ConfigError(f"{self.path}.{key}: expected [[{self.path}.{key}]] tables, got "
+                              f"{show(value)}")
+        return [ConfigTable(v, f"{self.path}.{key}[{k}]", keys) for k, v in enumerate(value)]
+
 
 __all__ = ["REQUIRED", "ConfigTable", "did_you_mean", "show"]

@@ -132,6 +132,7 @@ from ..geometry import FinSet, NoseCone, Vehicle, mass_properties
 from .atmosphere import standard_atmosphere
 from .carryover import supersonic_carryover
 from .interference import K_wing_body, deflection_ratio, tau_of
+from .protuberance import protuberance_drag
 from .table import AeroTable
 
 __all__ = [
@@ -706,6 +707,7 @@ def estimate(
     roughness: float | None = None,
     fin_profile: str = "rounded",
     exit_area: float | None = None,
+    protuberances: tuple = (),
 ) -> EstimatedAero:
     """Semi-empirical aerodynamics of ``vehicle`` at the Mach numbers ``mach`` (see the module
     docstring for every formula and its source).
@@ -732,6 +734,9 @@ def estimate(
         ``"rounded"`` (default), ``"square"``, ``"airfoil"`` or ``"wedge"`` (edge and wave drag).
     exit_area
         motor exit area [m²] for ``ca_on``; default the whole aft base area.
+    protuberances
+        launch lugs and rail buttons (`protuberance.Protuberance`): their drag
+        (`protuberance.protuberance_drag`) joins the body's axial force.
     """
     m = _check_mach(mach)
     if fin_profile not in FIN_PROFILES:
@@ -816,7 +821,9 @@ def estimate(
     cd_nose = nose_pressure_drag(nose, m) * math.pi * nose.base_radius**2 / a_ref
     cd_base = base_cd * a_base / a_ref
     cd_steps = step_up + base_cd * step_down_area
-    ca_body = cd_fric_body + cd_nose + cd_base + cd_steps + boattail_cd
+    cd_prot = protuberance_drag(protuberances, m, stag_cd, base_cd, a_sound, mu / rho, a_ref,
+                                roughness)
+    ca_body = cd_fric_body + cd_nose + cd_base + cd_steps + boattail_cd + cd_prot
     if exit_area is None:
         a_exit = a_base
     else:
@@ -967,6 +974,7 @@ def estimate(
         "boattail": boattail_cd,
         "fin_pressure": cd_fin_press,
         "fin_wave": cd_fin_wave,
+        "protuberances": cd_prot,
         "reynolds": reynolds,
         "cf": cf,
     }

@@ -177,13 +177,15 @@ def _panel_from_difference(with_set: AeroTable, without: AeroTable, count: int, 
 
 
 def _from_estimator(vehicle, mach, source: str, alpha=None,
-                    fin_profile: str = "rounded", roughness: float | None = None) -> AeroSet:
+                    fin_profile: str = "rounded", roughness: float | None = None,
+                    protuberances: tuple = ()) -> AeroSet:
     from .estimator import estimate
 
     if vehicle is None:
         raise ConfigError(f"aero source {source!r}: the estimator needs the vehicle geometry")
     m = DEFAULT_MACH if mach is None else mach
-    est = estimate(vehicle, m, alpha=alpha, fin_profile=fin_profile, roughness=roughness)
+    est = estimate(vehicle, m, alpha=alpha, fin_profile=fin_profile, roughness=roughness,
+                   protuberances=protuberances)
     return AeroSet(body=est.body, fins=est.fins, total=est.total, source=source)
 
 
@@ -404,7 +406,8 @@ def _from_csv(vehicle, spec: str, source: str) -> AeroSet:
 
 
 def aero_tables(vehicle, source: str = "estimator", mach=None, alpha=None, *,
-                fin_profile: str = "rounded", roughness: float | None = None) -> AeroSet:
+                fin_profile: str = "rounded", roughness: float | None = None,
+                protuberances: tuple = ()) -> AeroSet:
     """Aerodynamic tables of ``vehicle`` from ``source`` (see the module docstring for the
     source strings and what each gives).
 
@@ -440,7 +443,8 @@ def aero_tables(vehicle, source: str = "estimator", mach=None, alpha=None, *,
     rest = rest.strip()
     try:
         if kind == "estimator" and not rest:
-            return _from_estimator(vehicle, mach, src, alpha, fin_profile, roughness)
+            return _from_estimator(vehicle, mach, src, alpha, fin_profile, roughness,
+                                   protuberances)
         if alpha is not None:
             raise ConfigError(f"aero source {src!r}: alpha applies to the estimator only; the "
                               "file's tables keep their own α axis")

@@ -48,7 +48,7 @@ ELASTIC_BY_NAME = (
     (("abs", "pla", "petg", "polystyrene", "plastic", "nylon", "polycarbonate"), 2.5e9, 0.35),
 )
 DEFAULT_ELASTIC = (3.0e9, 0.3)
-CONVERTER_VERSION = "6"  # part of the on-the-fly conversion's cache key: bump on any change
+CONVERTER_VERSION = "7"  # part of the on-the-fly conversion's cache key: bump on any change
 # OpenRocket's ExternalComponent.Finish roughness heights [m]
 FINISH_ROUGHNESS = {"rough": 500e-6, "unfinished": 150e-6, "normal": 60e-6, "smooth": 20e-6,
                     "finishpolished": 2e-6, "polished": 2e-6, "mirror": 0.0}
@@ -168,6 +168,29 @@ def _overridden_masses(shaped: list, parts: dict, masses: list, notes: list) -> 
         notes.append(f"{c.kind} {c.name!r}: its overridden mass {p.mass:g} kg kept by scaling "
                      f"its density to {mat['rho']:.4g} kg/m³"
                      + (" (the floor for a stiff part)" if mat["rho"] == MIN_DENSITY else ""))
+
+
+def protuberances(design: OrkDesign) -> list[dict]:
+    """The ``[[aero.protuberance]]`` rows of the design's launch lugs and rail buttons (their
+    drag in flexrocket's estimator; their mass is a point mass like any inner part)."""
+    out = []
+    for c in design.components():
+        n = int(c.number("instancecount", 1.0))
+        if c.kind == "launchlug":
+            ro = c.positive("radius")
+            ri = max(ro - c.thickness(solid=ro), 0.0)
+            if c.length > 0:
+                out.append({"kind": "launch-lug", "station": c.start, "outer_diameter": 2 * ro,
+                            "inner_diameter": 2 * ri, "length": c.length, "count": n})
+        elif c.kind == "railbutton":
+            od, di = c.number("outerdiameter", 0.0), c.number("innerdiameter", 0.0)
+            h = c.number("height", 0.0)
+            waist = max(h - c.number("flangeheight", 0.0) - c.number("baseheight", 0.0), 0.0)
+            if od > 0 and h > 0 and di < od:
+                out.append({"kind": "rail-button", "station": c.start + 0.5 * od,
+                            "outer_diameter": od, "inner_diameter": di, "height": h,
+                            "inner_height": waist, "count": n})
+    return out
 
 
 def refuse_unsupported(design: OrkDesign) -> None:
@@ -333,6 +356,12 @@ def design_to_case(design: OrkDesign, *, simulation: int | None = None,
         notes.append(f"surface finish ({', '.join(sorted(finishes))}): the estimator's roughness "
                      f"{rough * 1e6:g} µm, OpenRocket's height for it (the roughest finish "
                      "for every surface)")
+    bumps = protuberances(design)
+    if bumps:
+        doc.setdefault("aero", {})["protuberance"] = bumps
+        notes.append(f"{len(bumps)} launch lug / rail button set(s): their drag in the "
+                     "estimator (OpenRocket's TubeCalc and RailButtonCalc), when the stored drag "
+                     "is not used")
     sections_of_fins = {str(c.values.get("crosssection", "square")) for c in design.components()
                         if c.kind in FIN_KINDS}
     if sections_of_fins:

@@ -138,7 +138,8 @@ def _system_at(ctx: SweepContext, thickness: float):
         m = ctx.mass_no_fins + sum(p.mass for p in parts)
         cg = (ctx.moment_no_fins + sum(p.mass * p.cg_station for p in parts)) / m
         aero = estimate(vt, flight_mach_grid(a.mach_max), moment_reference=cg,
-                        fin_profile=a.fin_profile, roughness=a.roughness)
+                        fin_profile=a.fin_profile, roughness=a.roughness,
+                        protuberances=a.protuberances)
     body = ctx.basis.body(thickness)
     fv = build_flight_vehicle(body, vt, aero.body, aero.fins, key_nodes=ctx.key_nodes,
                               root_nodes=a.fin_roots)
