@@ -213,3 +213,29 @@ def test_rail_buttons_become_protuberances(tmp_path):
     assert (row["kind"], row["count"], row["outer_diameter"], row["inner_diameter"]) == \
         ("rail-button", 2, 0.0097, 0.008)
     assert row["height"] == 0.0097 and row["inner_height"] == pytest.approx(0.0057)
+
+
+def test_a_multilevel_wind_becomes_the_case_wind_table(tmp_path):
+    # OpenRocket 24.12 stores a wind per altitude (<wind model="multilevel">, directions in
+    # radians, altitudes above sea level here); the case flies it as its [wind] table
+    from flexrocket import load_case
+
+    text = (DATA / "rocket_with_elliptical_fins.ork").read_text(encoding="utf-8")
+    levels = ('<wind model="multilevel" altituderef="MSL">'
+              '<windlevel altitude="100.0" speed="2.0" direction="1.5707963" '
+              'standarddeviation="0.2"/>'
+              '<windlevel altitude="600.0" speed="8.0" direction="3.1415926" '
+              'standarddeviation="0.8"/></wind><windmodeltype>multilevel</windmodeltype>')
+    text = text.replace("<launchaltitude>0.0</launchaltitude>",
+                        "<launchaltitude>100.0</launchaltitude>" + levels, 1)
+    ork = tmp_path / "levels.ork"
+    ork.write_text(text, encoding="utf-8")
+    path, conv = _import(ork, tmp_path)
+    case = load_case(path)
+    prof = case.spec.wind.profile
+    assert prof.kind == "table"
+    np.testing.assert_allclose(prof.heights, [0.0, 500.0])  # above the 100 m site
+    np.testing.assert_allclose(prof.speeds, [2.0, 8.0])
+    np.testing.assert_allclose(prof.directions, [1.5707963, 3.1415926])
+    assert any("2 wind levels" in n for n in conv.notes)
+    assert case.fly(rigid=True).summary["reason"] == "apogee"

@@ -389,7 +389,16 @@ def design_to_case(design: OrkDesign, *, simulation: int | None = None,
                      f"flat beyond the Mach {float(np.nanmax(sim.data['Mach number'])):.3g} it "
                      "flew")
         wind = float(c.get("windaverage") or 0.0)
-        if wind > 0:
+        if c.get("windmodeltype") == "multilevel" and sim.wind_levels:
+            lv = np.asarray(sim.wind_levels, dtype=float)
+            height = lv[:, 0] - (doc["launch"]["site_altitude"]
+                                 if sim.wind_reference == "MSL" else 0.0)
+            files["wind.csv"] = _csv(["height_m", "speed_mps", "direction_deg"],
+                                     np.column_stack([height, lv[:, 1], np.degrees(lv[:, 2])]))
+            doc["wind"] = {"profile": "table", "table": "wind.csv"}
+            notes.append(f"wind: the stored simulation's {len(lv)} wind levels (heights above "
+                         "the site), linear between them; their turbulence is not applied")
+        elif wind > 0:
             # OpenRocket's direction is where the wind blows from [rad from north]; files
             # without one launched into the wind (15.03's default), so it is the rod's
             direction = c.get("winddirection")
@@ -436,6 +445,8 @@ def import_ork(path: str | Path, out: str | Path | None = None, *,
         conv.doc["motor"]["thrust"] = renamed[conv.doc["motor"]["thrust"]]
     if "aero" in conv.doc and conv.doc["aero"].get("drag") in renamed:
         conv.doc["aero"]["drag"] = renamed[conv.doc["aero"]["drag"]]
+    if "wind" in conv.doc and conv.doc["wind"].get("table") in renamed:
+        conv.doc["wind"]["table"] = renamed[conv.doc["wind"]["table"]]
     head = [f"# flexrocket case converted from {Path(path).name} ({design.creator}, file "
             f"format {design.version}) by flexrocket import-ork.", "# SI units throughout. "
             "What was approximated:"] + [f"#   - {n}" for n in conv.notes] + [""]

@@ -150,6 +150,10 @@ class StoredSimulation:
     data: dict
     events: dict
     config_id: str = ""
+    # OpenRocket 24.12's multilevel wind: (altitude [m], speed [m/s], direction [rad, from])
+    # rows, and whether the altitudes are above sea level ("MSL") or the site ("AGL")
+    wind_levels: tuple = ()
+    wind_reference: str = "MSL"
 
 
 @dataclass(frozen=True)
@@ -479,7 +483,20 @@ def _simulation(s: ET.Element, where: str) -> StoredSimulation:
             t = _value(ev.attrib.get("time"))
             events.setdefault(ev.attrib.get("type", "?"), t)
     config = (s.findtext("conditions/configid") or "").strip()
-    return StoredSimulation(name, cond, summary, data, events, config)
+    levels, reference = [], "MSL"
+    for w in s.findall("conditions/wind"):
+        if w.attrib.get("model") != "multilevel":
+            continue
+        reference = w.attrib.get("altituderef", "MSL").upper()
+        for lv in w.findall("windlevel"):
+            try:
+                levels.append(tuple(float(lv.attrib[k])
+                                    for k in ("altitude", "speed", "direction")))
+            except (KeyError, ValueError):
+                raise OrkError(f"{where} {name!r}: a <windlevel> needs numeric altitude, speed "
+                               "and direction") from None
+    return StoredSimulation(name, cond, summary, data, events, config, tuple(sorted(levels)),
+                            reference)
 
 
 def read_ork(path: str | Path) -> OrkDesign:
