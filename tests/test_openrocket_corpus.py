@@ -239,3 +239,66 @@ def test_a_multilevel_wind_becomes_the_case_wind_table(tmp_path):
     np.testing.assert_allclose(prof.directions, [1.5707963, 3.1415926])
     assert any("2 wind levels" in n for n in conv.notes)
     assert case.fly(rigid=True).summary["reason"] == "apogee"
+
+
+# Where OpenRocket wrote a value its own rule does not give on loading: Team21's 22.02.beta
+# file holds "auto 0.025" (the 25 mm default) for the skirt's connecting tube and the skirt's
+# fore radius, behind a 66.5 mm motor section; OpenRocket recomputes them on loading (its
+# getters resolve automatic radii from the neighbours), as this reader does.
+STALE_AUTO = {("Team21.ork", "Skirt connection", "radius"), ("Team21.ork", "Skirt", "foreradius")}
+
+
+@pytest.mark.parametrize("name", ["WERT--Prometheus--2022.ork", "Team21.ork",
+                                  "../rocket_with_elliptical_fins.ork"])
+def test_automatic_radii_follow_openrockets_rule(name, tmp_path):
+    # OpenRocket 22 on write an automatic radius with the value it had ("auto 0.025"): the
+    # neighbour rule gives the same values (except the stale ones above), and a file written
+    # as 15.03 does (a bare "auto") reads the same
+    import io
+    import re
+    import zipfile
+
+    from flexrocket.openrocket.reader import AutoValue
+
+    ork = DATA / "corpus" / name
+    raw = ork.read_bytes()
+    xml = (zipfile.ZipFile(io.BytesIO(raw)).read("rocket.ork") if raw[:2] == b"PK"
+           else raw).decode("utf-8")
+    written = {}
+    for tag, value in re.findall(r"<(radius|foreradius|aftradius)>auto ([0-9.eE+-]+)<", xml):
+        written.setdefault(tag, []).append(float(value))
+    assert written
+    design = read_ork(ork)
+    checked = 0
+    for c in design.body:
+        for key in ("radius", "foreradius", "aftradius"):
+            v = c.values.get(key)
+            assert not isinstance(v, AutoValue)  # every automatic radius was recomputed
+    bare = tmp_path / "bare.ork"
+    bare.write_text(re.sub(r">auto [0-9.eE+-]+<", ">auto<", xml), encoding="utf-8")
+    resolved = read_ork(bare)
+    for a, b in zip(design.body, resolved.body, strict=True):
+        for key in ("radius", "foreradius", "aftradius"):
+            if key in a.values:
+                assert b.values[key] == a.values[key], (a.name, key)
+    # against the values OpenRocket wrote, body component by body component
+    from xml.etree import ElementTree as ET
+
+    elements = [e for st in ET.fromstring(xml).findall("rocket/subcomponents/stage")
+                for e in st.find("subcomponents") if e.tag in ("nosecone", "bodytube",
+                                                                "transition")]
+    assert len(elements) == len(design.body)
+    for c, e in zip(design.body, elements, strict=True):
+        for key in ("radius", "foreradius", "aftradius"):
+            text = (e.findtext(key) or "").strip()
+            if not text.startswith("auto "):
+                continue
+            value = float(text[5:])
+            if (ork.name, c.name, key) in STALE_AUTO:
+                assert c.values[key] != pytest.approx(value)
+            else:
+                assert c.values[key] == pytest.approx(value, rel=1e-12), (c.name, key)
+            checked += 1
+    assert checked == sum(len(v) for v in written.values())
+
+

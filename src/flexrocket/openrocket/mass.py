@@ -16,7 +16,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..planform import Planform
-from .reader import FIN_KINDS, OrkComponent, OrkDesign, OrkError
+from .reader import FIN_KINDS, OrkComponent, OrkDesign, OrkError, is_auto
 
 
 @dataclass(frozen=True)
@@ -168,14 +168,15 @@ def _own(c: OrkComponent, parent_inner: float,
     if k in ("innertube", "tubecoupler", "centeringring", "bulkhead", "engineblock",
              "launchlug"):
         ro = c.values.get("outerradius", c.values.get("radius"))
-        ro = parent_inner if not isinstance(ro, float) else ro
+        ro = parent_inner if not isinstance(ro, float) or is_auto(ro) else ro
         if k in ("launchlug", "innertube", "tubecoupler"):
             ri = ro - c.thickness(solid=ro)
         elif k == "bulkhead":
             ri = 0.0
         else:
             ri_v = c.values.get("innerradius")
-            ri = ri_v if isinstance(ri_v, float) else _sibling_tube_radius(c, siblings)
+            ri = (ri_v if isinstance(ri_v, float) and not is_auto(ri_v)
+                  else _sibling_tube_radius(c, siblings))
         n = int(c.number("instancecount", 1.0)) if k == "launchlug" else 1
         sep = c.number("instanceseparation", 0.0) if k == "launchlug" else 0.0
         return n * _rho(c) * math.pi * (ro * ro - max(ri, 0.0) ** 2) * c.length, \

@@ -206,14 +206,27 @@ def _text(path: Path) -> bytes:
     return data
 
 
+class AutoValue(float):
+    """An automatic dimension as OpenRocket 22 on write it (``auto 0.025``): the value it had
+    when saved. OpenRocket recomputes every automatic dimension when it loads a design (its
+    getters resolve them from the neighbours), and so does this reader; the written value
+    serves only where nothing recomputes it."""
+
+
+def is_auto(v) -> bool:
+    """Whether an element's value is automatic (a bare ``auto``, or `AutoValue`)."""
+    return v == "auto" and not isinstance(v, float) or isinstance(v, AutoValue)
+
+
 def _value(text: str | None):
-    """An element's text as a float where numeric. OpenRocket 22 on writes an automatic
-    dimension with the value it resolved (``auto 0.025``), read as that value; 15.03 writes a
-    bare ``auto``, kept as the string ``"auto"`` for `_resolve_auto_radii`."""
+    """An element's text as a float where numeric; an automatic dimension as `AutoValue`
+    (``auto 0.025``) or the string ``"auto"`` (15.03's bare ``auto``), for
+    `_resolve_auto_radii`."""
     if text is None:
         return None
     t = text.strip()
-    if t.startswith("auto"):
+    auto = t.startswith("auto")
+    if auto:
         t = t[4:].strip()
         if not t:
             return "auto"
@@ -221,7 +234,7 @@ def _value(text: str | None):
         v = float(t)
     except ValueError:
         return t
-    return v
+    return AutoValue(v) if auto else v
 
 
 def _material(e: ET.Element | None, where: str) -> Material | None:
@@ -384,17 +397,20 @@ def _aft_key(c: OrkComponent) -> str:
 
 
 def _resolve_auto_radii(body: list[OrkComponent]) -> None:
-    """Give every bare ``auto`` radius of the body (as 15.03 writes it) the value OpenRocket
-    resolves (``BodyTube.getAutoOuterRadius``, ``Transition.getAutoForeRadius`` and
+    """Give every automatic radius of the body the value OpenRocket resolves on loading
+    (``BodyTube.getAutoOuterRadius``, ``Transition.getAutoForeRadius`` and
     ``getAutoAftRadius``): a body tube takes the aft radius of the nearest component ahead
     that states one, looking through automatic body tubes, else the fore radius of the
     nearest one behind, else 25 mm; a transition's (or nose cone's) automatic fore radius comes
     from ahead, its aft radius from behind."""
 
+    def stated(v) -> bool:
+        return isinstance(v, float) and not isinstance(v, AutoValue)
+
     def ahead(i: int) -> float | None:
         for c in reversed(body[:i]):
             v = c.values.get(_aft_key(c))
-            if isinstance(v, float):
+            if stated(v):
                 return v
             if c.kind != "bodytube":  # a transition whose aft radius is automatic itself
                 return None
@@ -404,7 +420,7 @@ def _resolve_auto_radii(body: list[OrkComponent]) -> None:
         for c in body[i + 1:]:
             key = _fore_key(c)
             v = c.values.get(key) if key else None
-            if isinstance(v, float):
+            if stated(v):
                 return v
             if c.kind != "bodytube":
                 return None
@@ -412,11 +428,11 @@ def _resolve_auto_radii(body: list[OrkComponent]) -> None:
 
     resolved = []
     for i, c in enumerate(body):
-        if c.kind == "bodytube" and c.values.get("radius") == "auto":
+        if c.kind == "bodytube" and is_auto(c.values.get("radius")):
             r = ahead(i)
             resolved.append((c, "radius", r if r is not None else behind(i)))
         for key, look in (("foreradius", ahead), ("aftradius", behind)):
-            if c.kind in ("transition", "nosecone") and c.values.get(key) == "auto":
+            if c.kind in ("transition", "nosecone") and is_auto(c.values.get(key)):
                 resolved.append((c, key, look(i)))
     for c, key, r in resolved:
         c.values[key] = r if r is not None and r > 0 else DEFAULT_RADIUS

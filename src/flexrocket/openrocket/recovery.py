@@ -2,9 +2,9 @@
 parachute and streamer with its drag area and its deployment as the design sets it.
 
 A device's C_D is the design's, or where OpenRocket computes it ("auto"), OpenRocket's value:
-a parachute's default 0.8 (``Parachute.DEFAULT_CD``); a streamer's 0.034 (ρ_s + 0.025)/0.105 ×
-(L + 1)/L, at most 0.4 (``Streamer.getComponentCD``: ρ_s its material's surface density
-[kg/m²], L its strip length [m]).
+a parachute's own field (``auto 0.8``), 0.8 when bare (``Parachute.DEFAULT_CD``); a
+streamer's 0.034 (ρ_s + 0.025)/0.105 × (L + 1)/L, at most 0.4 (``Streamer.getComponentCD``:
+ρ_s its material's surface density [kg/m²], L its strip length [m]).
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass
 
-from .reader import OrkComponent, OrkDesign
+from .reader import OrkComponent, OrkDesign, is_auto
 
 PARACHUTE_DEFAULT_CD = 0.8
 STREAMER_MAX_CD = 0.4
@@ -43,9 +43,13 @@ class RecoveryDevice:
         return {**asdict(self), "drag_area": self.drag_area}
 
 
-def _cd(c: OrkComponent, auto: float) -> float:
+def _cd(c: OrkComponent, auto: float, *, written_auto: bool = False) -> float:
+    """The design's C_D; for an automatic one ``auto``, or with ``written_auto`` the value
+    written beside it (a parachute's automatic C_D is its own field, ``auto 0.8``)."""
     v = c.values.get("cd")
-    return float(v) if isinstance(v, float) and math.isfinite(v) and v > 0 else auto
+    ok = isinstance(v, float) and (written_auto or not is_auto(v)) and math.isfinite(v) \
+        and v > 0
+    return float(v) if ok else auto
 
 
 def recovery_devices(design: OrkDesign) -> list[RecoveryDevice]:
@@ -54,7 +58,7 @@ def recovery_devices(design: OrkDesign) -> list[RecoveryDevice]:
     for c in design.components():
         if c.kind == "parachute":
             d = c.positive("diameter")
-            cd, area = _cd(c, PARACHUTE_DEFAULT_CD), math.pi * d * d / 4
+            cd, area = _cd(c, PARACHUTE_DEFAULT_CD, written_auto=True), math.pi * d * d / 4
         elif c.kind == "streamer":
             length, width = c.positive("striplength"), c.positive("stripwidth")
             rho_s = c.material.density if c.material is not None else 0.0
