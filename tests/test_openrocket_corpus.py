@@ -69,8 +69,17 @@ def test_every_design_imports_and_flies_or_is_refused_in_one_line(ork, tmp_path)
     # 0.5 %, CG within 0.8 %; docs/openrocket.md lists them per design)
     assert mp.mass == pytest.approx(m_ref, rel=0.01)
     assert mp.cg_station == pytest.approx(cg_ref, rel=0.01)
-    s = case.fly().summary
+    flight = case.fly()
+    s = flight.summary
     ref = sim.summary
+    # the mass over the burn (solid, hybrid alike): the stored total mass history within 1 %
+    # of the lift-off mass (OpenRocket burns the motor's mass in proportion to its impulse, as
+    # flexrocket does; measured within 0.5 %, the hybrids Team21 0.23 % and Jupiter 0.48 %)
+    t_ref, m_hist = sim.data["Time"], sim.data["Mass"]
+    burn = (t_ref > 0) & (t_ref < s["events"]["burnout"]) & np.isfinite(m_hist)
+    ds = flight.dataset
+    m_ours = np.interp(t_ref[burn], ds["time"].values, ds["mass_kg"].values)
+    assert np.max(np.abs(m_ours - m_hist[burn])) < 0.01 * m_ref
     # the stored flight: within 3 % (measured: apogee −2.9 % to +0.7 %, docs/openrocket.md)
     assert s["reason"] == "apogee"
     assert s["apogee_m"] == pytest.approx(ref["maxaltitude"], rel=0.03)
