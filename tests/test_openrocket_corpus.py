@@ -311,3 +311,42 @@ def test_automatic_radii_follow_openrockets_rule(name, tmp_path):
     assert checked == sum(len(v) for v in written.values())
 
 
+
+
+def test_stage_and_subcomponent_overrides_follow_openrocket(tmp_path):
+    # OpenRocket's MassCalculation: an assembly has no mass of its own, so an overridden
+    # stage mass sits at its children's CG, and with "overrides subcomponents" (15.03's one
+    # flag, or 22.02's …mass and …cg) the children weigh nothing; an overridden CG with the
+    # flag moves the whole stage's CG there
+    from flexrocket.openrocket.mass import structure_mass
+
+    base = DATA / "rocket_with_elliptical_fins.ork"
+    text = base.read_text(encoding="utf-8")
+    m0, cg0 = structure_mass(read_ork(base))
+
+    def variant(name: str, tags: str):
+        p = tmp_path / name
+        p.write_text(text.replace("<name>Sustainer</name>", "<name>Sustainer</name>" + tags, 1),
+                     encoding="utf-8")
+        return structure_mass(read_ork(p))
+
+    m, cg = variant("legacy.ork", "<overridemass>1.361</overridemass>"
+                                  "<overridesubcomponents>true</overridesubcomponents>")
+    assert m == pytest.approx(1.361, rel=1e-12) and cg == pytest.approx(cg0, rel=1e-12)
+    m, cg = variant("both.ork", "<overridemass>1.361</overridemass><overridecg>0.4</overridecg>"
+                                "<overridesubcomponentsmass>true</overridesubcomponentsmass>"
+                                "<overridesubcomponentscg>true</overridesubcomponentscg>")
+    assert m == pytest.approx(1.361, rel=1e-12) and cg == pytest.approx(0.4, rel=1e-12)
+    # without the flag the stage's override adds to its children (OpenRocket's code path)
+    m, _ = variant("add.ork", "<overridemass>0.2</overridemass>")
+    assert m == pytest.approx(m0 + 0.2, rel=1e-12)
+    # and the converted case weighs the override
+    p = tmp_path / "legacy.ork"
+    from flexrocket.geometry import mass_properties, vehicle_from_dict
+    from flexrocket.openrocket.convert import design_to_case
+
+    doc = design_to_case(read_ork(p)).doc
+    mp = mass_properties(vehicle_from_dict(doc))
+    # the zeroed shapes keep the 10 kg/m³ floor: 2.4 g here (0.18 %)
+    assert mp.mass == pytest.approx(1.361, rel=0.005)
+    assert mp.cg_station == pytest.approx(cg0, rel=0.005)

@@ -143,15 +143,16 @@ def _fin(c: OrkComponent, notes: list) -> dict:
 
 
 def _overridden_masses(shaped: list, parts: dict, masses: list, notes: list) -> None:
-    """A body part or fin set whose mass the design overrides keeps its shape: lighter than its
+    """A body part or fin set whose mass the design overrides (itself, or an assembly above it
+    that overrides its subcomponents) keeps its shape: lighter than its
     shape, its density is scaled down to weigh the override; heavier, the excess is a point
     mass at the part's CG (in both, the mass stays where the part is). A CG override's
     residual shift is left to the correction mass. A part overridden to (nearly) nothing
     keeps ``MIN_DENSITY`` (a foam's): a massless stretch of beam would give the modal solution
     spurious modes."""
     for table, c in shaped:
-        p = parts.get(id(c))
-        if p is None or c.override_mass is None or not p.shape_mass > 0:
+        p = parts.get(id(c))  # its mass overridden, or zeroed by an assembly's override
+        if p is None or not p.shape_mass > 0:
             continue
         scale = p.mass / p.shape_mass
         if abs(scale - 1.0) < 1e-9:
