@@ -350,3 +350,36 @@ def test_stage_and_subcomponent_overrides_follow_openrocket(tmp_path):
     # the zeroed shapes keep the 10 kg/m³ floor: 2.4 g here (0.18 %)
     assert mp.mass == pytest.approx(1.361, rel=0.005)
     assert mp.cg_station == pytest.approx(cg0, rel=0.005)
+
+
+def test_a_mass_aft_of_the_airframe_is_carried_rigidly():
+    # [[point_mass]] off_body: 2 kg 0.3 m aft of the example's airframe. The meshed model's
+    # mass properties (Rᵀ M R of its matrices) equal the parametric vehicle's closed-form ones
+    # (the point mass at its station: m, m·x and m·d² about the CG), which they would not if
+    # the mass were lumped on the aft node (0.3 m off)
+    from dataclasses import replace
+
+    from flexrocket import load_case
+    from flexrocket.errors import ConfigError
+    from flexrocket.fem.mesher import mesh_vehicle
+    from flexrocket.geometry import PointMass, mass_properties, vehicle_from_dict, vehicle_to_dict
+
+    example = Path(__file__).resolve().parents[1] / "examples" / "sounding_rocket.toml"
+    v = load_case(example).spec.vehicle
+    far = PointMass("retainer", v.length + 0.3, 2.0, (0.001, 0.002, 0.002), off_body=True)
+    v2 = replace(v, point_masses=(*v.point_masses, far))
+    # the FE model's change from the added mass against the closed form's change (the rest
+    # of the meshed vehicle differs from its closed form by its discretization, 5e-7 here)
+    a0, a1 = mesh_vehicle(v).mass_properties(), mesh_vehicle(v2).mass_properties()
+    e0, e1 = mass_properties(v), mass_properties(v2)
+    assert a1.mass - a0.mass == pytest.approx(2.0, rel=1e-9)
+    assert (a1.mass * a1.cg_station - a0.mass * a0.cg_station) == pytest.approx(
+        2.0 * far.station, rel=1e-9)
+    d_fe = np.diag(a1.inertia_cg)[1:] - np.diag(a0.inertia_cg)[1:]
+    d_exact = np.diag(e1.inertia_cg)[1:] - np.diag(e0.inertia_cg)[1:]
+    np.testing.assert_allclose(d_fe, d_exact, rtol=1e-5)
+    doc = vehicle_to_dict(v2)
+    assert doc["point_mass"][-1]["off_body"] is True  # written back
+    doc["point_mass"][-1].pop("off_body")
+    with pytest.raises(ConfigError, match="set off_body = true"):
+        vehicle_from_dict(doc)
