@@ -11,6 +11,7 @@ stored mean wind, and the flexible body.
 
 from __future__ import annotations
 
+import re
 import warnings
 from pathlib import Path
 
@@ -264,7 +265,6 @@ def test_automatic_radii_follow_openrockets_rule(name, tmp_path):
     # neighbour rule gives the same values (except the stale ones above), and a file written
     # as 15.03 does (a bare "auto") reads the same
     import io
-    import re
     import zipfile
 
     from flexrocket.openrocket.reader import AutoValue
@@ -383,3 +383,32 @@ def test_a_mass_aft_of_the_airframe_is_carried_rigidly():
     doc["point_mass"][-1].pop("off_body")
     with pytest.raises(ConfigError, match="set off_body = true"):
         vehicle_from_dict(doc)
+
+
+def test_unrun_and_outdated_simulations_and_zero_length_tubes(tmp_path):
+    # a simulation never run (no flight data) is passed over for one that was; an outdated one
+    # is used and said so; a zero-length body tube is left out, said so
+    from flexrocket.openrocket.convert import design_to_case
+
+    text = (DATA / "rocket_with_elliptical_fins.ork").read_text(encoding="utf-8")
+    head, rest = text.split('<simulation status="uptodate">', 1)
+    unrun = ('<simulation status="new"><name>Not run</name><conditions><configid>'
+             + re.search(r"<configid>([^<]+)</configid>", rest).group(1)
+             + "</configid></conditions></simulation>")
+    ork = tmp_path / "sims.ork"
+    ork.write_text(head + unrun + '<simulation status="outdated">' + rest, encoding="utf-8")
+    d = read_ork(ork)
+    assert [s.has_data for s in d.simulations] == [False, True]
+    sel = select_flight(d)
+    assert sel.simulation.name == d.simulations[1].name
+    conv = design_to_case(d)
+    assert any("is outdated" in n for n in conv.notes)
+    with pytest.raises(OrkError, match="was never run"):
+        select_flight(d, simulation=0)
+    tube = ("<bodytube><name>Nothing</name><material type=\"bulk\" density=\"680.0\">"
+            "Cardboard</material><length>0.0</length><thickness>0.001</thickness>"
+            "<radius>auto</radius></bodytube>")
+    z = tmp_path / "zero.ork"
+    z.write_text(text.replace("<transition>", tube + "<transition>", 1), encoding="utf-8")
+    conv = design_to_case(read_ork(z))
+    assert any("'Nothing': of zero length, left out" in n for n in conv.notes)

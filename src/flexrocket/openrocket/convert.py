@@ -242,6 +242,10 @@ def design_to_case(design: OrkDesign, *, simulation: int | None = None,
     shaped = [(doc["nose"], body[0])]  # (table, component): parts whose mass is their shape's
     sections, boattail = [], None
     for i, c in enumerate(body[1:], start=1):
+        if not c.length > 0:
+            notes.append(f"{c.kind} {c.name!r}: of zero length, left out (a step in radius "
+                         "stays a step)")
+            continue
         if c.kind == "bodytube":
             r = c.positive("radius")
             sections.append({"name": f"{c.name} {i}", "length": c.length,
@@ -349,6 +353,10 @@ def design_to_case(design: OrkDesign, *, simulation: int | None = None,
                       "propellant_mass": loaded - empty})
         notes.append(f"motor {mot.manufacturer} {mot.designation} ({flight.label}): its "
                      f"thrust curve and masses are the stored simulation {sim.name!r}'s")
+        if sim.status == "outdated":
+            notes.append(f"the stored simulation {sim.name!r} is outdated (OpenRocket: the "
+                         "design changed after it ran); its thrust, motor masses and drag are "
+                         "used as stored")
     doc["motor"] = motor
     finishes = {str(c.values["finish"]) for c in design.components() if "finish" in c.values}
     if finishes:

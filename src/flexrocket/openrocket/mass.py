@@ -86,8 +86,8 @@ def _shoulders(c: OrkComponent, end: str, at: float, sign: float) -> tuple[float
 def _symmetric(c: OrkComponent, r0: float, r1: float, shape: str, param: float,
                flipped: bool = False) -> tuple[float, float]:
     L, t = c.length, c.thickness()
-    if not L > 0:
-        raise OrkError(f"{c.kind} {c.name!r}: <length> must be > 0, got {L!r}")
+    if not L > 0:  # a zero-length transition (a step): no wall, no mass
+        return 0.0, c.start
     x = np.linspace(0.0, L, 4001)
     if shape == "conical" or r0 == r1:
         r = r0 + (r1 - r0) * x / L

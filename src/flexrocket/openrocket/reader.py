@@ -154,6 +154,12 @@ class StoredSimulation:
     # rows, and whether the altitudes are above sea level ("MSL") or the site ("AGL")
     wind_levels: tuple = ()
     wind_reference: str = "MSL"
+    status: str = ""  # OpenRocket's: uptodate, outdated (the design changed since), loaded, …
+
+    @property
+    def has_data(self) -> bool:
+        """Whether it holds a flown time series (a simulation never run holds none)."""
+        return "Time" in self.data and self.data["Time"].size > 1
 
 
 @dataclass(frozen=True)
@@ -512,7 +518,7 @@ def _simulation(s: ET.Element, where: str) -> StoredSimulation:
                 raise OrkError(f"{where} {name!r}: a <windlevel> needs numeric altitude, speed "
                                "and direction") from None
     return StoredSimulation(name, cond, summary, data, events, config, tuple(sorted(levels)),
-                            reference)
+                            reference, s.attrib.get("status", ""))
 
 
 def read_ork(path: str | Path) -> OrkDesign:

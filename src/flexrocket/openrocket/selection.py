@@ -81,7 +81,13 @@ def select_flight(design: OrkDesign, *, config: str | None = None,
                        "cluster; flexrocket flies one motor on the axis")
     if simulation is not None:
         sim = sims[simulation]
+        if not sim.has_data:
+            raise OrkError(f"{design.path}: stored simulation {simulation} ({sim.name!r}) was "
+                           "never run: it holds no flight data")
     else:
-        same = [s for s in sims if conf is not None and s.config_id == conf.config_id]
-        sim = same[0] if same else (sims[0] if sims and conf is None else None)
+        same = [s for s in sims if s.has_data
+                and (conf is None or not s.config_id or s.config_id == conf.config_id)]
+        # an up-to-date one first (OpenRocket marks "outdated" a run the design changed since)
+        same.sort(key=lambda s: s.status != "uptodate")
+        sim = same[0] if same else None
     return FlightSelection(conf, motor, sim)
