@@ -41,6 +41,15 @@ def _import(ork: Path, tmp_path: Path, **kw):
         return import_ork(ork, tmp_path / f"{ork.stem}.toml", **kw)
 
 
+def _fixture_with(tmp_path: Path, name: str, old: str, new: str) -> Path:
+    """The first fixture with its first ``old`` replaced by ``new``, written as ``name``."""
+    text = (DATA / "rocket_with_elliptical_fins.ork").read_text(encoding="utf-8")
+    assert old in text
+    path = tmp_path / name
+    path.write_text(text.replace(old, new, 1), encoding="utf-8")
+    return path
+
+
 def test_the_corpus_is_there():
     assert len(CORPUS) == 15
     assert set(REFUSED) <= {p.name for p in CORPUS}
@@ -208,7 +217,6 @@ def test_rail_buttons_become_protuberances(tmp_path):
     # two rail buttons injected in the first fixture as OpenRocket 23.09 writes them
     from flexrocket.openrocket.convert import design_to_case
 
-    text = (DATA / "rocket_with_elliptical_fins.ork").read_text(encoding="utf-8")
     button = ("<railbutton><name>Buttons</name><instancecount>2</instancecount>"
               "<instanceseparation>0.1</instanceseparation>"
               "<axialoffset method=\"top\">0.02</axialoffset>"
@@ -216,9 +224,7 @@ def test_rail_buttons_become_protuberances(tmp_path):
               "<outerdiameter>0.0097</outerdiameter><innerdiameter>0.008</innerdiameter>"
               "<height>0.0097</height><baseheight>0.002</baseheight>"
               "<flangeheight>0.002</flangeheight><screwheight>0.0</screwheight></railbutton>")
-    ork = tmp_path / "buttons.ork"
-    ork.write_text(text.replace("<masscomponent>", button + "<masscomponent>", 1),
-                   encoding="utf-8")
+    ork = _fixture_with(tmp_path, "buttons.ork", "<masscomponent>", button + "<masscomponent>")
     (row,) = design_to_case(read_ork(ork)).doc["aero"]["protuberance"]
     assert (row["kind"], row["count"], row["outer_diameter"], row["inner_diameter"]) == \
         ("rail-button", 2, 0.0097, 0.008)
@@ -230,16 +236,13 @@ def test_a_multilevel_wind_becomes_the_case_wind_table(tmp_path):
     # radians, altitudes above sea level here); the case flies it as its [wind] table
     from flexrocket import load_case
 
-    text = (DATA / "rocket_with_elliptical_fins.ork").read_text(encoding="utf-8")
     levels = ('<wind model="multilevel" altituderef="MSL">'
               '<windlevel altitude="100.0" speed="2.0" direction="1.5707963" '
               'standarddeviation="0.2"/>'
               '<windlevel altitude="600.0" speed="8.0" direction="3.1415926" '
               'standarddeviation="0.8"/></wind><windmodeltype>multilevel</windmodeltype>')
-    text = text.replace("<launchaltitude>0.0</launchaltitude>",
-                        "<launchaltitude>100.0</launchaltitude>" + levels, 1)
-    ork = tmp_path / "levels.ork"
-    ork.write_text(text, encoding="utf-8")
+    ork = _fixture_with(tmp_path, "levels.ork", "<launchaltitude>0.0</launchaltitude>",
+                        "<launchaltitude>100.0</launchaltitude>" + levels)
     path, conv = _import(ork, tmp_path)
     case = load_case(path)
     prof = case.spec.wind.profile
@@ -408,7 +411,6 @@ def test_unrun_and_outdated_simulations_and_zero_length_tubes(tmp_path):
     tube = ("<bodytube><name>Nothing</name><material type=\"bulk\" density=\"680.0\">"
             "Cardboard</material><length>0.0</length><thickness>0.001</thickness>"
             "<radius>auto</radius></bodytube>")
-    z = tmp_path / "zero.ork"
-    z.write_text(text.replace("<transition>", tube + "<transition>", 1), encoding="utf-8")
-    conv = design_to_case(read_ork(z))
+    conv = design_to_case(read_ork(_fixture_with(tmp_path, "zero.ork", "<transition>",
+                                                 tube + "<transition>")))
     assert any("'Nothing': of zero length, left out" in n for n in conv.notes)

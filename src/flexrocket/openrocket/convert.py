@@ -389,7 +389,13 @@ def design_to_case(design: OrkDesign, *, simulation: int | None = None,
                          "site_altitude": float(c.get("launchaltitude") or 0.0)}
         if doc["launch"]["elevation"] >= math.pi / 2:
             doc["launch"]["elevation"] = math.pi / 2
-        dt = drag_table(sim)
+        # the tables reach past the fastest stored Mach (a Mach 5 design must not fly out of
+        # them): at least the default 4, else 1.25 × the stored maximum
+        flown = float(np.nanmax(sim.data["Mach number"]))
+        top = max(4.0, math.ceil(1.25 * flown * 2.0) / 2.0)
+        if top > 4.0:
+            doc.setdefault("aero", {})["mach_max"] = top
+        dt = drag_table(sim, mach_max=top)
         files["drag.csv"] = _csv(["mach", "ca_power_off", "ca_power_on"],
                                  np.column_stack([dt.mach, dt.cd_power_off, dt.cd_power_on]))
         doc.setdefault("aero", {})["drag"] = "drag.csv"
