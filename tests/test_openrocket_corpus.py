@@ -172,7 +172,10 @@ def test_recovery_devices_are_kept(tmp_path, capsys):
         (0.97, "apogee", 2.2, "altitude", 450.0)
     assert drogue.area == pytest.approx(math.pi / 4 * 0.9144**2, rel=1e-12)
     assert main(["import-ork", str(ork), "-o", str(tmp_path / "t.toml"), "--json"]) == 0
-    rec = json.loads(capsys.readouterr().out)["recovery"]
+    out = json.loads(capsys.readouterr().out)
+    assert (out["motor"], out["simulation"]) == ("21062-O3400-IM", "EuRoC 2022-10-15 launch at Santa "
+                                                 "Margarida Military Camp")
+    rec = out["recovery"]
     assert [r["name"] for r in rec] == ["R.1 Drogue chute", "R.2 Main Parachute"]
     assert rec[1]["drag_area"] == pytest.approx(2.2 * math.pi / 4 * 1.8288**2, rel=1e-12)
     xml = zipfile.ZipFile(io.BytesIO(ork.read_bytes())).read("rocket.ork").decode("utf-8")
@@ -414,3 +417,22 @@ def test_unrun_and_outdated_simulations_and_zero_length_tubes(tmp_path):
     conv = design_to_case(read_ork(_fixture_with(tmp_path, "zero.ork", "<transition>",
                                                  tube + "<transition>")))
     assert any("'Nothing': of zero length, left out" in n for n in conv.notes)
+
+
+def test_the_wind_direction_15_03_did_not_store_is_read_off_the_drift():
+    # 15.03 stores the mean wind's speed, not its direction. Where the design launched into the
+    # wind (15.03's default: EPFL, Team07, rod toward 90°) the descent drifts toward 270°, so
+    # the wind came from the rod's direction; Team06's two runs had other winds (from the south
+    # and from the west, to 0.05°), which is why flying them into the wind missed their
+    # apogees by −1 % and −8 %
+    import math
+
+    from flexrocket.openrocket.storedsim import descent_drift_direction
+
+    for name in ("EPFL--BellaLui--2020.ork", "Team07.ork"):
+        sim = select_flight(read_ork(DATA / "corpus" / name)).simulation
+        rod = math.radians(sim.conditions["launchroddirection"])
+        assert math.degrees(abs(descent_drift_direction(sim) - rod)) < 5.0
+    runs = read_ork(DATA / "corpus" / "Team06.ork").simulations
+    assert [math.degrees(descent_drift_direction(s)) for s in runs] == \
+        [pytest.approx(180.0, abs=0.05), pytest.approx(270.0, abs=0.05)]

@@ -543,7 +543,7 @@ def _cmd_import_ork(args) -> dict:
                             simulation=args.simulation, config=args.config)
     out = {"case": str(path), "approximations": conv.notes,
            "files": [str(path.parent / f"{path.stem}_{n}") for n in conv.files],
-           "recovery": [r.as_dict() for r in conv.recovery]}
+           "recovery": [r.as_dict() for r in conv.recovery], **conv.flown}
     if not args.json:
         print(f"written: {path}")
         for n in conv.notes:

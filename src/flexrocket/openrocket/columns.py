@@ -61,6 +61,22 @@ COLUMN_NAMES: dict[str, tuple[str, ...]] = {
         'Wrijvingscoëfficiënt', 'Współczynnik oporu', 'Коефіцієнт опору', 'معامل السحب',
         '抗力係数', '阻力系数',
     ),
+    # the ground frame (15.03 on); older releases named a wind frame ("Position upwind"),
+    # left out here
+    'Position East of launch': (
+        'Posición al este del lanzamiento', 'Positie ten Oosten van lancering',
+        "Position à l'est du lancement", 'Posizione a est del lancio',
+        'Posição a Este do lançamento', 'Pozice východně od startu',
+        'Pozycja na wschód od startu', 'Позиція на захід від запуску',
+        'الموضع الشرقي من الإطلاق',
+    ),
+    'Position North of launch': (
+        'Posición al norte del lanzamiento', 'Positie ten Noorden van lancering',
+        'Position au nord du lancement', 'Posizione a nord di lancio',
+        'Posição Norte do lançamento', 'Pozice severně od startu',
+        'Pozycja na północ od startu', 'Позиція на північ від запуску',
+        'الموضع الشمالي من الإطلاق',
+    ),
     'Angle of attack': (
         "Angle d'attaque", "Angolo d'attacco", 'Angriffswinkel', 'Invalshoek', 'Kąt natarcia',
         'Ángulo de ataque', 'Ângulo de ataque', 'Úhel nábehu', 'Кут атаки', 'Угол атаки', '攻角',

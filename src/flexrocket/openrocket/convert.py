@@ -35,7 +35,7 @@ from .mass import component_masses
 from .reader import ASSEMBLY_KINDS, FIN_KINDS, OrkComponent, OrkDesign, OrkError, read_ork
 from .recovery import recovery_devices
 from .selection import select_flight
-from .storedsim import drag_table, motor_masses, thrust_curve
+from .storedsim import descent_drift_direction, drag_table, motor_masses, thrust_curve
 
 # Elastic constants by material name (an .ork gives the density only): E [Pa], ν.
 ELASTIC_BY_NAME = (
@@ -64,6 +64,7 @@ class Conversion:
     files: dict = field(default_factory=dict)
     notes: list = field(default_factory=list)
     recovery: list = field(default_factory=list)  # RecoveryDevice, for the recovery table
+    flown: dict = field(default_factory=dict)  # configuration, motor, stored simulation
 
 
 def _material(c: OrkComponent, notes: list) -> dict:
@@ -414,15 +415,23 @@ def design_to_case(design: OrkDesign, *, simulation: int | None = None,
             notes.append(f"wind: the stored simulation's {len(lv)} wind levels (heights above "
                          "the site), linear between them; their turbulence is not applied")
         elif wind > 0:
-            # OpenRocket's direction is where the wind blows from [rad from north]; files
-            # without one launched into the wind (15.03's default), so it is the rod's
-            direction = c.get("winddirection")
-            direction = float(direction) if isinstance(direction, float) else \
-                doc["launch"]["azimuth"]
-            doc["wind"] = {"profile": "constant", "speed": wind, "direction": direction}
+            # OpenRocket's direction is where the wind blows from [rad from north]. 15.03
+            # stores none (it is a preference of the user who ran it): read it off the stored
+            # flight's drift under its parachutes, else take the launch direction (15.03
+            # launched into the wind by default)
+            direction, whence = c.get("winddirection"), "as stored"
+            if not isinstance(direction, float):
+                direction = descent_drift_direction(sim)
+                whence = "from the stored flight's drift on its descent (the file stores no " \
+                         "wind direction)"
+                if direction is None:
+                    direction = doc["launch"]["azimuth"]
+                    whence = "the launch direction (the file stores no wind direction; " \
+                             "15.03 launched into the wind)"
+            doc["wind"] = {"profile": "constant", "speed": wind, "direction": float(direction)}
             notes.append(f"wind: the stored simulation's mean wind, {wind:g} m/s from "
-                         f"{math.degrees(direction):g}°, constant with height; its turbulence "
-                         f"({c.get('windturbulence')}) is not applied (a random field)")
+                         f"{math.degrees(direction):.0f}° ({whence}), constant with height; "
+                         f"its turbulence ({c.get('windturbulence')}) is not applied")
     recovery = recovery_devices(design)
     for r in recovery:
         notes.append(f"recovery: {r.kind} {r.name!r}, C_D·S {r.drag_area:.4g} m² (C_D {r.cd:g}), "
@@ -430,7 +439,11 @@ def design_to_case(design: OrkDesign, *, simulation: int | None = None,
                                                 else "") + (f" + {r.delay:g} s" if r.delay
                                                             else "")
                      + "; kept for the recovery table (the flight ends at apogee)")
-    return Conversion(doc, files, notes, recovery)
+    conf = flight.configuration
+    flown = {"configuration": conf.name if conf else "", "configuration_id":
+             conf.config_id if conf else "", "motor": mot.designation,
+             "simulation": sim.name if sim else None}
+    return Conversion(doc, files, notes, recovery, flown)
 
 
 def _csv(header: list[str], rows: np.ndarray) -> str:

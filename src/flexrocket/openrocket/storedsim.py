@@ -103,3 +103,27 @@ def drag_table(sim: StoredSimulation, n: int = 40, mach_max: float = 4.0) -> Dra
         return np.interp(grid, centres, means)
 
     return DragTable(grid, binned(thrust <= 0), binned(thrust > 0))
+
+
+def descent_drift_direction(sim: StoredSimulation) -> float | None:
+    """Where the wind blew from [rad, clockwise from north], read off the stored flight: the
+    direction of its drift over the second half of the descent (on its recovery devices, the
+    vehicle moves with the air), reversed. None when the stored data has no ground track, no
+    descent, or a drift of under 10 m."""
+    try:
+        t, h = sim.data["Time"], sim.data["Altitude"]
+        east, north = sim.data["Position East of launch"], sim.data["Position North of launch"]
+    except KeyError:
+        return None
+    ok = np.isfinite(t) & np.isfinite(h) & np.isfinite(east) & np.isfinite(north)
+    t, h, east, north = t[ok], h[ok], east[ok], north[ok]
+    if t.size < 4:
+        return None
+    top = int(np.argmax(h))
+    late = np.nonzero(t >= 0.5 * (t[top] + t[-1]))[0]
+    if top >= t.size - 2 or late.size < 2:
+        return None
+    d_e, d_n = east[-1] - east[late[0]], north[-1] - north[late[0]]
+    if np.hypot(d_e, d_n) < 10.0:
+        return None
+    return float(np.arctan2(d_e, d_n) + np.pi) % (2 * np.pi)
