@@ -76,7 +76,7 @@ def test_every_design_imports_and_flies_or_is_refused_in_one_line(ork, tmp_path)
     case = load_case(path)
     mp = case.model().mass_properties()
     # lift-off mass and CG: within 1 % of the stored first data point (measured: mass within
-    # 0.5 %, CG within 0.8 %; docs/openrocket.md lists them per design)
+    # 0.3 %, CG within 0.2 %; docs/openrocket.md lists them per design)
     assert mp.mass == pytest.approx(m_ref, rel=0.01)
     assert mp.cg_station == pytest.approx(cg_ref, rel=0.01)
     flight = case.fly()
@@ -173,8 +173,8 @@ def test_recovery_devices_are_kept(tmp_path, capsys):
     assert drogue.area == pytest.approx(math.pi / 4 * 0.9144**2, rel=1e-12)
     assert main(["import-ork", str(ork), "-o", str(tmp_path / "t.toml"), "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    assert (out["motor"], out["simulation"]) == ("21062-O3400-IM", "EuRoC 2022-10-15 launch at Santa "
-                                                 "Margarida Military Camp")
+    assert out["motor"] == "21062-O3400-IM"
+    assert out["simulation"] == "EuRoC 2022-10-15 launch at Santa Margarida Military Camp"
     rec = out["recovery"]
     assert [r["name"] for r in rec] == ["R.1 Drogue chute", "R.2 Main Parachute"]
     assert rec[1]["drag_area"] == pytest.approx(2.2 * math.pi / 4 * 1.8288**2, rel=1e-12)
