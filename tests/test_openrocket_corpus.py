@@ -421,18 +421,25 @@ def test_unrun_and_outdated_simulations_and_zero_length_tubes(tmp_path):
 
 def test_the_wind_direction_15_03_did_not_store_is_read_off_the_drift():
     # 15.03 stores the mean wind's speed, not its direction. Where the design launched into the
-    # wind (15.03's default: EPFL, Team07, rod toward 90°) the descent drifts toward 270°, so
-    # the wind came from the rod's direction; Team06's two runs had other winds (from the south
-    # and from the west, to 0.05°), which is why flying them into the wind missed their
-    # apogees by −1 % and −8 %
+    # wind (15.03's default: Team07, Team17, rod toward 90°) the descent drifts toward 270° at
+    # the wind's speed, so the wind came from the rod's direction; Team06's two runs had other
+    # winds (from the south and from the west, to 0.05°), which is why flying them into the
+    # wind missed their apogees by −1 % and −8 %
     import math
 
     from flexrocket.openrocket.storedsim import descent_drift_direction
 
-    for name in ("EPFL--BellaLui--2020.ork", "Team07.ork"):
+    def drift(sim):
+        return descent_drift_direction(sim, sim.conditions["windaverage"])
+
+    for name in ("Team07.ork", "Team17.ork"):
         sim = select_flight(read_ork(DATA / "corpus" / name)).simulation
         rod = math.radians(sim.conditions["launchroddirection"])
-        assert math.degrees(abs(descent_drift_direction(sim) - rod)) < 5.0
+        assert math.degrees(abs(drift(sim) - rod)) < 5.0
     runs = read_ork(DATA / "corpus" / "Team06.ork").simulations
-    assert [math.degrees(descent_drift_direction(s)) for s in runs] == \
+    assert [math.degrees(drift(s)) for s in runs] == \
         [pytest.approx(180.0, abs=0.05), pytest.approx(270.0, abs=0.05)]
+    # EPFL's descent drifts at 22 m/s in a 2 m/s wind (a fast, tumbling descent): not the
+    # wind's speed, so not read as its direction
+    assert drift(select_flight(read_ork(DATA / "corpus" / "EPFL--BellaLui--2020.ork"))
+                 .simulation) is None

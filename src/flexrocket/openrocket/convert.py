@@ -421,7 +421,7 @@ def design_to_case(design: OrkDesign, *, simulation: int | None = None,
             # launched into the wind by default)
             direction, whence = c.get("winddirection"), "as stored"
             if not isinstance(direction, float):
-                direction = descent_drift_direction(sim)
+                direction = descent_drift_direction(sim, wind)
                 whence = "from the stored flight's drift on its descent (the file stores no " \
                          "wind direction)"
                 if direction is None:

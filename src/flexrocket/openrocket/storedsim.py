@@ -105,11 +105,12 @@ def drag_table(sim: StoredSimulation, n: int = 40, mach_max: float = 4.0) -> Dra
     return DragTable(grid, binned(thrust <= 0), binned(thrust > 0))
 
 
-def descent_drift_direction(sim: StoredSimulation) -> float | None:
+def descent_drift_direction(sim: StoredSimulation, wind_speed: float) -> float | None:
     """Where the wind blew from [rad, clockwise from north], read off the stored flight: the
     direction of its drift over the second half of the descent (on its recovery devices, the
-    vehicle moves with the air), reversed. None when the stored data has no ground track, no
-    descent, or a drift of under 10 m."""
+    vehicle moves with the air), reversed. None when the stored data has no ground track or
+    no descent, or when the drift's speed is not the mean ``wind_speed`` [m/s] within 25 %
+    (a ballistic descent, or a tumbling one, moves by its own momentum)."""
     try:
         t, h = sim.data["Time"], sim.data["Altitude"]
         east, north = sim.data["Position East of launch"], sim.data["Position North of launch"]
@@ -124,6 +125,7 @@ def descent_drift_direction(sim: StoredSimulation) -> float | None:
     if top >= t.size - 2 or late.size < 2:
         return None
     d_e, d_n = east[-1] - east[late[0]], north[-1] - north[late[0]]
-    if np.hypot(d_e, d_n) < 10.0:
+    speed = np.hypot(d_e, d_n) / max(t[-1] - t[late[0]], 1e-9)
+    if not (wind_speed > 0 and abs(speed / wind_speed - 1.0) <= 0.25):
         return None
     return float(np.arctan2(d_e, d_n) + np.pi) % (2 * np.pi)
