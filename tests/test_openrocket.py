@@ -209,11 +209,11 @@ def test_malformed_designs_get_clear_errors(ork, tmp_path):
     with pytest.raises(OrkError, match=r"podset 'Side pod': pods and parallel boosters are not "
                                        r"modelled$"):
         design_to_case(d)
-    tube = tmp_path / "tube.ork"
-    tube.write_text(text.replace("<masscomponent>", "<tubefinset><name>Tubes</name>"
-                                 "</tubefinset><masscomponent>", 1), encoding="utf-8")
-    assert any("tubefinset 'Tubes': not modelled" in n
-               for n in design_to_case(read_ork(tube)).notes)
+    ring = tmp_path / "ring.ork"
+    ring.write_text(text.replace("<masscomponent>", "<ringtail><name>Ring</name>"
+                                 "</ringtail><masscomponent>", 1), encoding="utf-8")
+    assert any("ringtail 'Ring': not modelled" in n
+               for n in design_to_case(read_ork(ring)).notes)
 
 
 def test_component_masses_are_listed(design):

@@ -443,3 +443,31 @@ def test_the_wind_direction_15_03_did_not_store_is_read_off_the_drift():
     # wind's speed, so not read as its direction
     assert drift(select_flight(read_ork(DATA / "corpus" / "EPFL--BellaLui--2020.ork"))
                  .simulation) is None
+
+
+def test_tube_fins_are_flown(tmp_path):
+    # six tube fins with OpenRocket's automatic radius (touching neighbours:
+    # R sin(π/6)/(1 − sin(π/6)) = R on a body of radius R), as 23.09 writes them, on the
+    # fixture's last tube (radius 25 mm): an [[aero.protuberance]] row, their mass a point mass,
+    # and the case flies
+    import math
+
+    from flexrocket import load_case
+    from flexrocket.openrocket.convert import design_to_case
+
+    tubes = ("<tubefinset><name>Tubes</name><axialoffset method=\"bottom\">0.0</axialoffset>"
+             "<material type=\"bulk\" density=\"680.0\">Cardboard</material>"
+             "<fincount>6</fincount><radius>auto</radius><length>0.1</length>"
+             "<thickness>0.001</thickness></tubefinset>")
+    ork = _fixture_with(tmp_path, "tubes.ork", "</ellipticalfinset>",
+                        "</ellipticalfinset>" + tubes)
+    d = read_ork(ork)
+    conv = design_to_case(d)
+    (row,) = [r for r in conv.doc["aero"]["protuberance"] if r["kind"] == "tube-fins"]
+    s = math.sin(math.pi / 6)
+    assert row["outer_diameter"] == pytest.approx(2 * 0.025 * s / (1 - s), rel=1e-12)
+    assert row["inner_diameter"] == pytest.approx(row["outer_diameter"] - 0.002, rel=1e-12)
+    assert (row["count"], row["length"]) == (6, 0.1)
+    assert any("tube fins: their lift" in n for n in conv.notes)
+    path, _ = _import(ork, tmp_path)
+    assert load_case(path).fly(rigid=True).summary["reason"] == "apogee"

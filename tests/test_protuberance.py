@@ -85,11 +85,11 @@ def test_a_rail_button_in_and_out_of_the_boundary_layer():
 
 
 def test_bad_protuberances_are_refused_naming_the_field():
-    with pytest.raises(ConfigError, match="kind: expected one of launch-lug, rail-button"):
+    with pytest.raises(ConfigError, match="kind: expected one of launch-lug, rail-button, tube"):
         Protuberance("camera", 1.0, outer_diameter=0.02)
     with pytest.raises(ConfigError, match="inner_diameter: expected at most the outer"):
         Protuberance("launch-lug", 1.0, outer_diameter=0.02, inner_diameter=0.03, length=0.1)
-    with pytest.raises(ConfigError, match="a launch lug needs its length"):
+    with pytest.raises(ConfigError, match="a launch-lug needs its length"):
         Protuberance("launch-lug", 1.0, outer_diameter=0.02)
     with pytest.raises(ConfigError, match="count: expected an integer >= 1"):
         Protuberance("rail-button", 1.0, outer_diameter=0.02, height=0.01, count=0)
@@ -121,3 +121,79 @@ def test_the_case_file_and_the_estimator_carry_them(tmp_path):
                    'outer_diameter = 0.02\n', encoding="utf-8")
     with pytest.raises(ConfigError, match=r"aero\.protuberance\[0\]"):
         load_case(bad)
+
+
+def test_tube_fins_lift_like_ring_wings_and_their_geometry():
+    # OpenRocket's TubeFinSetCalc: C_Nα = 2 (A'/(1+A')) π² r_i c per tube, A = 2 r_i/c,
+    # A' = 2A/π, for every tube whatever its roll angle; cp c/4 aft of the fore end subsonic
+    from flexrocket.aero.estimator import fin_cp_fraction
+    from flexrocket.aero.protuberance import _tube_geometry, tube_fin_lift, tube_fin_moment2
+
+    tubes = Protuberance("tube-fins", 2.0, outer_diameter=0.05, inner_diameter=0.046,
+                         length=0.2, count=6)
+    ri, c = 0.023, 0.2
+    a = 2 * ri / c
+    ap = 2 * a / math.pi
+    one = 2 * ap / (1 + ap) * math.pi**2 * ri * c / A_REF
+    cna, mom = tube_fin_lift([tubes], np.array([0.3, 3.0]), A_REF, fin_cp_fraction)
+    assert cna == pytest.approx([6 * one, 6 * one], rel=1e-12)
+    assert mom[0] / cna[0] == pytest.approx(2.0 + 0.25 * c, rel=1e-12)
+    # Fleeman's supersonic cp (A β − 0.67)/(2 A β − 1), A β floored at 1 as for the fins
+    # (OpenRocket TD eq. 3.36; unfloored, this short tube's cp would lie ahead of its lip)
+    ab = max(a * math.sqrt(3.0**2 - 1), 1.0)
+    assert mom[1] / cna[1] == pytest.approx(2.0 + c * (ab - 0.67) / (2 * ab - 1), rel=1e-9)
+    assert tube_fin_moment2([tubes], np.array([0.3]), A_REF, 1.0, fin_cp_fraction)[0] == \
+        pytest.approx(6 * one * (1.0 + 0.25 * c) ** 2, rel=1e-12)
+    # the interstice: on each side of the line through the body's centre O and a tube's centre
+    # C, the triangle O–T–C (T where the tangent from O touches the tube) less the tube's and
+    # the body's sectors in it; against a grid count of that region (one side, 2 M points)
+    R, ro = 0.05, 0.025
+    wetted, interstice = _tube_geometry(tubes, R)
+    d = math.sqrt((R + ro) ** 2 - ro**2)
+    th2 = math.asin(ro / (R + ro))  # the angle at O between OC and OT
+    O, C = np.array([0.0, 0.0]), np.array([0.0, R + ro])
+    T = d * np.array([math.sin(th2), math.cos(th2)])
+    xs, ys = np.meshgrid(np.linspace(0, T[0], 1400), np.linspace(0, R + ro, 1400))
+
+    def side(p, q):  # > 0 left of p→q
+        return (q[0] - p[0]) * (ys - p[1]) - (q[1] - p[1]) * (xs - p[0])
+
+    tri = (side(O, T) >= 0) & (side(T, C) >= 0) & (side(C, O) >= 0)  # O→T→C anticlockwise
+    gap = tri & (np.hypot(xs, ys) > R) & (np.hypot(xs - C[0], ys - C[1]) > ro)
+    cell = T[0] / 1399 * (R + ro) / 1399
+    assert interstice == pytest.approx(2 * gap.sum() * cell, rel=0.02)
+    # wetted: the tube's outside less the arc the body masks
+    th1 = 0.5 * math.pi - th2
+    assert wetted == pytest.approx(c * 2 * (math.pi - th1) * ro - c * 2 * th2 * R, rel=1e-12)
+
+
+def test_tube_fins_in_the_estimator(tmp_path):
+    # a six-tube set on the example: the body component's C_Nα grows by their lift and its cp
+    # moves toward them; the axial force by their drag
+    from flexrocket import load_case
+    from flexrocket.aero.estimator import estimate
+
+    text = EXAMPLE.read_text(encoding="utf-8").replace('file = "motors/',
+                                                       f'file = "{EXAMPLE.parent}/motors/')
+    path = tmp_path / "tubes.toml"
+    path.write_text(text + '\n[[aero.protuberance]]\nkind = "tube-fins"\nstation = 2.0\n'
+                    'outer_diameter = 0.05\ninner_diameter = 0.046\nlength = 0.2\ncount = 6\n',
+                    encoding="utf-8")
+    case = load_case(path)
+    kw = dict(moment_reference=1.0, density=RHO, dynamic_viscosity=MU, speed_of_sound=A_SOUND)
+    tubes = case.spec.aero.protuberances
+    with_ = estimate(case.vehicle, [0.3, 1.5], protuberances=tubes, **kw)
+    without = estimate(case.vehicle, [0.3, 1.5], **kw)
+    from flexrocket.aero.estimator import fin_cp_fraction
+    from flexrocket.aero.protuberance import tube_fin_lift
+
+    cna_t, mom_t = tube_fin_lift(tubes, np.array([0.3, 1.5]), case.vehicle.reference_area,
+                                 fin_cp_fraction)
+    b1, b0 = with_.body.coefficients, without.body.coefficients
+    np.testing.assert_allclose(b1["cn_alpha"] - b0["cn_alpha"], cna_t, rtol=1e-12)
+    np.testing.assert_allclose(b1["cn_alpha"] * b1["cp"] - b0["cn_alpha"] * b0["cp"], mom_t,
+                               rtol=1e-9)
+    assert np.all(with_.breakdown["protuberances"] > 0)
+    assert np.all(with_.total.coefficients["ca"] > without.total.coefficients["ca"])
+    s = case.fly(rigid=True).summary  # and the case flies with them
+    assert s["reason"] == "apogee"

@@ -133,10 +133,11 @@ CASE = {
                         "airfoil or wedge (their pressure and wave drag)"),
         "roughness": ("length", "none (smooth)", "surface roughness height for the "
                       "roughness-limited skin friction (TD eq. 3.80), e.g. 60 µm for paint"),
-        "protuberance": ("array of tables", "none", "[[aero.protuberance]]: kind (launch-lug "
-                         "or rail-button), station, outer_diameter, inner_diameter, length "
-                         "(lug), height and inner_height (button), count: their drag "
-                         "(OpenRocket's TubeCalc and RailButtonCalc)")}),
+        "protuberance": ("array of tables", "none", "[[aero.protuberance]]: kind (launch-lug, "
+                         "rail-button or tube-fins), station, outer_diameter, inner_diameter, "
+                         "length (lug, tubes), height and inner_height (button), count: their "
+                         "drag, and the tube fins' lift (OpenRocket's TubeCalc, RailButtonCalc, "
+                         "TubeFinSetCalc)")}),
     "wind": Table("[wind]", False, "Wind, gusts and turbulence.", {
         "profile": ("string", "constant with a speed, else none",
                     "none, constant, power-law or table"),

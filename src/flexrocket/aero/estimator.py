@@ -132,7 +132,7 @@ from ..geometry import FinSet, NoseCone, Vehicle, mass_properties
 from .atmosphere import standard_atmosphere
 from .carryover import supersonic_carryover
 from .interference import K_wing_body, deflection_ratio, tau_of
-from .protuberance import protuberance_drag
+from .protuberance import STALL, protuberance_drag, tube_fin_lift, tube_fin_moment2
 from .table import AeroTable
 
 __all__ = [
@@ -808,8 +808,12 @@ def estimate(
     r_base = float(segs[-1].outer_radius(segs[-1].s1))
     a_base = math.pi * r_base * r_base
 
-    cna_body = sum(p.cn_alpha for p in pieces)
-    cp_body = sum(p.cn_alpha * p.cp for p in pieces) / cna_body
+    cna_revolution = sum(p.cn_alpha for p in pieces)
+    cp_revolution = sum(p.cn_alpha * p.cp for p in pieces) / cna_revolution
+    # tube fins are part of the body component (a ring wing's lift, any roll angle)
+    cna_tube, mom_tube = tube_fin_lift(protuberances, m, a_ref, fin_cp_fraction)
+    cna_body = cna_revolution + cna_tube
+    cp_body = (cna_revolution * cp_revolution + mom_tube) / cna_body
     lift_k = BODY_LIFT_K * a_plan / a_ref
 
     # -- flow condition, skin friction -----------------------------------------------------
@@ -822,7 +826,7 @@ def estimate(
     cd_base = base_cd * a_base / a_ref
     cd_steps = step_up + base_cd * step_down_area
     cd_prot = protuberance_drag(protuberances, m, stag_cd, base_cd, a_sound, mu / rho, a_ref,
-                                roughness)
+                                roughness, skin_friction=cf, body_radius=vehicle.body_radius_at)
     ca_body = cd_fric_body + cd_nose + cd_base + cd_steps + boattail_cd + cd_prot
     if exit_area is None:
         a_exit = a_base
@@ -917,9 +921,10 @@ def estimate(
         "cp": cp_body * ones,
         "ca": ca_body,
         "cm_alpha": -cna_body * (cp_body - x_m) / l_ref * ones,
-        "cnq": 4.0 * (a_base / a_ref) * (x_b - x_m) / l_ref * ones,
+        "cnq": 4.0 * (a_base / a_ref) * (x_b - x_m) / l_ref * ones
+        + 2.0 * (mom_tube - cna_tube * x_m) / l_ref,
         "cmq": 4.0 * (vol * (x_vol - x_m) - a_base * (x_b - x_m) ** 2) / (a_ref * l_ref**2)
-        * ones,
+        * ones - 2.0 * tube_fin_moment2(protuberances, m, a_ref, x_m, fin_cp_fraction) / l_ref**2,
         "cn_alphadot": 4.0 * vol / (a_ref * l_ref) * ones,
         "cm_alphadot": 4.0 * vol * (x_m - x_vol) / (a_ref * l_ref**2) * ones,
     }
@@ -927,11 +932,15 @@ def estimate(
         body_coefs["ca_on"] = ca_body_on
     if alphas is not None:
         sa = np.sin(alphas)
-        cn_pot = cna_body * sa
+        cn_pot = cna_revolution * sa
         cn_lift = lift_k * sa * np.abs(sa)
         body_cn = np.broadcast_to(cn_pot + cn_lift, (m.size, alphas.size)).copy()
-        body_cm = np.broadcast_to(-(cn_pot * (cp_body - x_m) + cn_lift * (x_plan - x_m)) / l_ref,
-                                  (m.size, alphas.size)).copy()
+        body_cm = np.broadcast_to(-(cn_pot * (cp_revolution - x_m) + cn_lift * (x_plan - x_m))
+                                  / l_ref, (m.size, alphas.size)).copy()
+        if np.any(cna_tube):  # tube fins: linear to their stall, then held
+            a_t = np.minimum(np.abs(alphas), STALL) * np.sign(alphas)
+            body_cn += cna_tube[:, None] * a_t[None, :]
+            body_cm += -(mom_tube - cna_tube * x_m)[:, None] * a_t[None, :] / l_ref
         body_coefs["cn"] = body_cn
         body_coefs["cm"] = body_cm
     body = AeroTable(name="body", mach=m, coefficients=body_coefs, reference_area=a_ref,

@@ -1,4 +1,5 @@
-"""Drag of the small parts that stand out of the airframe: launch lugs and rail buttons.
+"""Parts that stand out of the airframe: the drag of launch lugs and rail buttons, and the
+lift and drag of tube fins.
 
 Both follow OpenRocket's component drag (``aerodynamics.barrowman``, 24.12; facts, not code):
 
@@ -18,6 +19,16 @@ Both follow OpenRocket's component drag (``aerodynamics.barrowman``, 24.12; fact
 
       C_D A = C_stag · C(M_l) (M_l/M)² · (h D − (D − d) h_w).
 
+- **Tube fins** (``TubeFinSetCalc``): ``count`` open tubes of outer radius r_o, bore r_i and
+  length c around a body of radius R, each a ring wing whose normal force does not depend on
+  the roll angle: C_Nα = 2 (A'/(1 + A')) π² r_i c per tube, with A = 2 r_i/c and
+  A' = 2A/π, capped at α = 20° (its stall); its cp c/4 aft of the tube's fore end below Mach
+  0.5 and the fins' transonic and supersonic law above (`estimator.fin_cp_fraction` with
+  A: OpenRocket's evident intent; its 24.12 code leaves that polynomial unset, which puts the
+  cp at the fore end between Mach 0.5 and 2). Drag: each tube a launch lug (above) plus
+  (C_stag + C_base) on the interstice between two neighbouring tubes and the body, and the skin
+  friction of the wetted surface (the tube's outside less what the body masks).
+
 Every coefficient here is on the vehicle's reference area, per part and summed over ``count``.
 """
 
@@ -29,7 +40,8 @@ import numpy as np
 
 from ..errors import ConfigError
 
-KINDS = ("launch-lug", "rail-button")
+KINDS = ("launch-lug", "rail-button", "tube-fins")
+STALL = np.radians(20.0)  # a tube fin's normal force stops growing (OpenRocket's STALL_ANGLE)
 # OpenRocket's RailButtonCalc: C_D of the button over its local Mach number
 _BUTTON_MACH = np.array([0.0, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 1.0, 1.6, 2.0, 2.8, 100.0])
 _BUTTON_CD = np.array([1.2, 1.22, 1.25, 1.3, 1.4, 1.5, 1.6, 2.1, 1.5, 1.45, 1.33, 1.33])
@@ -37,10 +49,11 @@ _BUTTON_CD = np.array([1.2, 1.22, 1.25, 1.3, 1.4, 1.5, 1.6, 2.1, 1.5, 1.45, 1.33
 
 @dataclass(frozen=True)
 class Protuberance:
-    """A launch lug or rail button (``kind``): ``station`` [m from the nose tip] of its fore
-    end (a lug) or its centre (a button), ``outer_diameter`` and ``inner_diameter`` [m] (a
-    lug's bore, a button's waist), ``length`` [m] (a lug), ``height`` and ``inner_height``
-    [m] (a button: its standoff and its waist), ``count`` of them."""
+    """A launch lug, rail button or tube-fin set (``kind``): ``station`` [m from the nose tip]
+    of its fore end (a lug, the tubes) or its centre (a button), ``outer_diameter`` and
+    ``inner_diameter`` [m] (a lug's or tube's bore, a button's waist), ``length`` [m] (a lug,
+    the tubes), ``height`` and ``inner_height`` [m] (a button: its standoff and its waist),
+    ``count`` of them (the tubes of the set)."""
 
     kind: str
     station: float
@@ -67,8 +80,8 @@ class Protuberance:
         if self.inner_diameter > self.outer_diameter:
             raise ConfigError(f"{where}.inner_diameter: expected at most the outer diameter "
                               f"{self.outer_diameter!r} m, got {self.inner_diameter!r} m")
-        if self.kind == "launch-lug" and not self.length > 0:
-            raise ConfigError(f"{where}.length: a launch lug needs its length > 0 m")
+        if self.kind in ("launch-lug", "tube-fins") and not self.length > 0:
+            raise ConfigError(f"{where}.length: a {self.kind} needs its length > 0 m")
         if self.kind == "rail-button" and not self.height > 0:
             raise ConfigError(f"{where}.height: a rail button needs its height > 0 m")
         if self.inner_height > self.height:
@@ -106,19 +119,73 @@ def _button(p: Protuberance, stag: np.ndarray, mach: np.ndarray, speed: np.ndarr
     return stag * cd * area
 
 
+def _tube_geometry(p: Protuberance, body_radius: float) -> tuple[float, float]:
+    """(wetted area [m²] of one tube: its outside less what the body masks, interstice area
+    [m²] between two neighbouring tubes and the body), OpenRocket's TubeFinSetCalc."""
+    ro, big = 0.5 * p.outer_diameter, body_radius
+    theta1 = np.arccos(ro / (ro + big))
+    theta2 = 0.5 * np.pi - theta1
+    d = np.sqrt((big + ro) ** 2 - ro * ro)
+    interstice = d * ro - ro * ro * theta1 - big * big * theta2
+    wetted = p.length * 2.0 * (np.pi - theta1) * ro - p.length * 2.0 * theta2 * big
+    return float(wetted), float(interstice)
+
+
 def protuberance_drag(parts, mach: np.ndarray, stag: np.ndarray, base: np.ndarray,
                       speed_of_sound: float, kinematic_viscosity: float,
-                      reference_area: float, roughness: float | None = None) -> np.ndarray:
+                      reference_area: float, roughness: float | None = None, *,
+                      skin_friction: np.ndarray | None = None,
+                      body_radius=None) -> np.ndarray:
     """Their summed drag coefficient over ``mach`` on ``reference_area`` [m²] (module
     docstring); ``stag`` and ``base`` are the stagnation and base drag coefficients at those
-    Mach numbers, ``roughness`` [m] the surface's (for a lug's bore; default smooth)."""
+    Mach numbers, ``roughness`` [m] the surface's (for a lug's bore; default smooth). Tube fins
+    also need ``skin_friction`` (the body's C_f over ``mach``) and ``body_radius`` (station →
+    radius [m])."""
     speed = np.asarray(mach, dtype=float) * speed_of_sound
     eps = 0.0 if roughness is None else float(roughness)
     total = np.zeros_like(speed)
     for p in parts:
         if p.kind == "launch-lug":
             one = _lug(p, stag, base, speed, kinematic_viscosity, eps)
-        else:
+        elif p.kind == "rail-button":
             one = _button(p, stag, mach, speed, kinematic_viscosity)
+        else:
+            wetted, interstice = _tube_geometry(p, body_radius(p.station + 0.5 * p.length))
+            one = (_lug(p, stag, base, speed, kinematic_viscosity, eps)
+                   + (stag + base) * interstice + skin_friction * wetted)
         total = total + p.count * one
     return total / reference_area
+
+
+def tube_fin_lift(parts, mach: np.ndarray, reference_area: float, cp_fraction
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """(C_Nα [1/rad], C_Nα × cp station [m/rad]) over ``mach`` of the tube-fin sets among
+    ``parts`` on ``reference_area`` (module docstring); ``cp_fraction(aspect_ratio, mach)``
+    gives the cp as a fraction of the length."""
+    m = np.asarray(mach, dtype=float)
+    cna, moment = np.zeros_like(m), np.zeros_like(m)
+    for p in parts:
+        if p.kind != "tube-fins":
+            continue
+        ri = 0.5 * p.inner_diameter
+        ar = 2.0 * ri / p.length
+        arp = 2.0 * ar / np.pi
+        one = 2.0 * (arp / (1.0 + arp)) * np.pi**2 * ri * p.length / reference_area
+        cp = p.station + cp_fraction(max(ar, 1e-9), m) * p.length
+        cna = cna + p.count * one
+        moment = moment + p.count * one * cp
+    return cna, moment
+
+
+def tube_fin_moment2(parts, mach: np.ndarray, reference_area: float, x_m: float, cp_fraction
+                     ) -> np.ndarray:
+    """Σ C_Nα (cp − x_m)² [m²/rad] of the tube fins over ``mach``: their share of the pitch
+    damping, −2 Σ C_Nα ((cp − x_m)/d)², as a fin's (`estimator`)."""
+    m = np.asarray(mach, dtype=float)
+    out = np.zeros_like(m)
+    for p in parts:
+        if p.kind == "tube-fins":
+            cna, mom = tube_fin_lift((p,), m, reference_area, cp_fraction)
+            cp = mom / cna
+            out = out + cna * (cp - x_m) ** 2
+    return out

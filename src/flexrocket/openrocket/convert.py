@@ -31,7 +31,7 @@ from ..atomic import write_text_atomic
 from ..errors import ConfigError
 from ..geometry import dumps_toml, vehicle_from_dict
 from ..propulsion import read_thrust_curve
-from .mass import component_masses
+from .mass import component_masses, tube_fin_radii
 from .reader import ASSEMBLY_KINDS, FIN_KINDS, OrkComponent, OrkDesign, OrkError, read_ork
 from .recovery import recovery_devices
 from .selection import select_flight
@@ -172,13 +172,30 @@ def _overridden_masses(shaped: list, parts: dict, masses: list, notes: list) -> 
                      + (" (the floor for a stiff part)" if mat["rho"] == MIN_DENSITY else ""))
 
 
+def _body_radius(design: OrkDesign, station: float) -> float:
+    """The airframe's outer radius [m] at ``station`` (its body tubes and transitions)."""
+    for c in design.body:
+        if c.start - 1e-12 <= station <= c.end + 1e-12 and c.kind != "nosecone":
+            if c.kind == "bodytube":
+                return c.positive("radius")
+            r0, r1 = c.positive("foreradius"), c.positive("aftradius")
+            return r0 + (r1 - r0) * (station - c.start) / max(c.length, 1e-12)
+    return design.body[-1].number("radius", design.body[-1].number("aftradius", 0.0))
+
+
 def protuberances(design: OrkDesign) -> list[dict]:
-    """The ``[[aero.protuberance]]`` rows of the design's launch lugs and rail buttons (their
-    drag in flexrocket's estimator; their mass is a point mass like any inner part)."""
+    """The ``[[aero.protuberance]]`` rows of the design's launch lugs, rail buttons and tube
+    fins (their drag, and the tube fins' lift, in flexrocket's estimator; their mass is a
+    point mass like any inner part's)."""
     out = []
     for c in design.components():
         n = int(c.number("instancecount", 1.0))
-        if c.kind == "launchlug":
+        if c.kind == "tubefinset" and c.length > 0:
+            ro, ri = tube_fin_radii(c, _body_radius(design, c.start + c.length / 2))
+            out.append({"kind": "tube-fins", "station": c.start, "outer_diameter": 2 * ro,
+                        "inner_diameter": 2 * ri, "length": c.length,
+                        "count": int(c.positive("fincount"))})
+        elif c.kind == "launchlug":
             ro = c.positive("radius")
             ri = max(ro - c.thickness(solid=ro), 0.0)
             if c.length > 0:
@@ -369,9 +386,13 @@ def design_to_case(design: OrkDesign, *, simulation: int | None = None,
     bumps = protuberances(design)
     if bumps:
         doc.setdefault("aero", {})["protuberance"] = bumps
-        notes.append(f"{len(bumps)} launch lug / rail button set(s): their drag in the "
-                     "estimator (OpenRocket's TubeCalc and RailButtonCalc), when the stored drag "
-                     "is not used")
+        notes.append(f"{len(bumps)} launch lug / rail button / tube-fin set(s): their drag in "
+                     "the estimator (OpenRocket's TubeCalc, RailButtonCalc, TubeFinSetCalc), when "
+                     "the stored drag is not used")
+        if any(b["kind"] == "tube-fins" for b in bumps):
+            notes.append("tube fins: their lift (OpenRocket's ring-wing C_Nα, its cp) is part of "
+                         "the body's aerodynamic component; structurally they are point masses "
+                         "on the body (no elastic tubes)")
     sections_of_fins = {str(c.values.get("crosssection", "square")) for c in design.components()
                         if c.kind in FIN_KINDS}
     if sections_of_fins:

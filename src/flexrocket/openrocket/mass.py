@@ -138,8 +138,20 @@ def _sibling_tube_radius(c: OrkComponent, siblings: list[OrkComponent]) -> float
     return r
 
 
-def _own(c: OrkComponent, parent_inner: float,
-         siblings: list[OrkComponent] = ()) -> tuple[float, float]:
+def tube_fin_radii(c: OrkComponent, body_radius: float) -> tuple[float, float]:
+    """(outer, inner) radius [m] of a tube-fin set's tubes; an automatic outer radius is
+    OpenRocket's (``TubeFinSet.getOuterRadius``): the body's for one or two tubes, else the
+    radius at which neighbours touch, R sin(π/n)/(1 − sin(π/n))."""
+    r = c.values.get("radius")
+    if not isinstance(r, float) or is_auto(r):
+        n = int(c.positive("fincount"))
+        s = math.sin(math.pi / n)
+        r = body_radius if n < 3 else body_radius * s / (1.0 - s)
+    return r, max(r - c.thickness(solid=r), 0.0)
+
+
+def _own(c: OrkComponent, parent_inner: float, siblings: list[OrkComponent] = (),
+         parent_outer: float = 0.0) -> tuple[float, float]:
     k = c.kind
     if k == "nosecone":
         if not c.length > 0:
@@ -181,6 +193,10 @@ def _own(c: OrkComponent, parent_inner: float,
         sep = c.number("instanceseparation", 0.0) if k == "launchlug" else 0.0
         return n * _rho(c) * math.pi * (ro * ro - max(ri, 0.0) ** 2) * c.length, \
             c.start + c.length / 2 + 0.5 * sep * (n - 1)
+    if k == "tubefinset":
+        ro, ri = tube_fin_radii(c, parent_outer)
+        n = int(c.positive("fincount"))
+        return n * _rho(c) * math.pi * (ro * ro - ri * ri) * c.length, c.start + c.length / 2
     if k == "masscomponent":
         return c.number("mass"), c.start + c.length / 2
     if k == "parachute":
@@ -218,18 +234,19 @@ def component_masses(design: OrkDesign) -> list[ComponentMass]:
     component's own CG, and with "overrides subcomponents" the children's too. A stage appears
     in the list only when it overrides its mass."""
 
-    def visit(c: OrkComponent, inner: float, siblings: list[OrkComponent]
-              ) -> list[ComponentMass]:
-        r_in = inner
+    def visit(c: OrkComponent, inner: float, siblings: list[OrkComponent],
+              outer: float = 0.0) -> list[ComponentMass]:
+        r_in, r_out = inner, outer
         if c.kind == "bodytube":
-            r_in = c.positive("radius") - c.thickness(solid=c.positive("radius"))
+            r_out = c.positive("radius")
+            r_in = r_out - c.thickness(solid=r_out)
         elif c.kind == "innertube":
             ro = c.values.get("outerradius")
             ro = ro if isinstance(ro, float) else inner
             r_in = ro - c.thickness(solid=ro)
-        below = [p for ch in c.children for p in visit(ch, r_in, c.children)]
+        below = [p for ch in c.children for p in visit(ch, r_in, c.children, r_out)]
         massive = c.kind != "stage"
-        m, cg = _own(c, inner, siblings) if massive else (0.0, _centre(below, c.start))
+        m, cg = _own(c, inner, siblings, outer) if massive else (0.0, _centre(below, c.start))
         m_shape = m
         note = ""
         if c.override_mass is not None:

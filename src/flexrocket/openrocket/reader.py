@@ -34,7 +34,7 @@ BODY_KINDS = ("nosecone", "bodytube", "transition")
 FIN_KINDS = ("trapezoidfinset", "ellipticalfinset", "freeformfinset")
 INNER_KINDS = ("innertube", "centeringring", "bulkhead", "engineblock", "tubecoupler",
                "launchlug", "railbutton", "masscomponent", "parachute", "streamer",
-               "shockcord")
+               "shockcord", "tubefinset")
 ASSEMBLY_KINDS = ("podset", "parallelstage", "boosterset", "pods")
 SUPPORTED = (*BODY_KINDS, *FIN_KINDS, *INNER_KINDS, "stage")
 
