@@ -57,7 +57,7 @@ def test_the_corpus_is_there():
 
 @pytest.mark.filterwarnings("error::UserWarning")  # nor a warning from validation or flight
 @pytest.mark.parametrize("ork", CORPUS, ids=lambda p: p.stem)
-def test_every_design_imports_and_flies_or_is_refused_in_one_line(ork, tmp_path):
+def test_every_design_imports_and_flies_or_is_refused_in_one_line(ork, tmp_path, validation):
     from flexrocket import load_case
     from flexrocket.validate import check_case
 
@@ -79,6 +79,9 @@ def test_every_design_imports_and_flies_or_is_refused_in_one_line(ork, tmp_path)
     # 0.3 %, CG within 0.2 %; docs/openrocket.md lists them per design)
     assert mp.mass == pytest.approx(m_ref, rel=0.01)
     assert mp.cg_station == pytest.approx(cg_ref, rel=0.01)
+    where = f"OpenRocket corpus, {ork.stem}"
+    validation(f"{where}: lift-off mass", "the stored first data point", mp.mass / m_ref - 1,
+               "1 %")
     flight = case.fly()
     s = flight.summary
     ref = sim.summary
@@ -95,6 +98,8 @@ def test_every_design_imports_and_flies_or_is_refused_in_one_line(ork, tmp_path)
     assert s["apogee_m"] == pytest.approx(ref["maxaltitude"], rel=0.03)
     assert s["max_speed_mps"] == pytest.approx(ref["maxvelocity"], rel=0.03)
     assert s["apogee_time_s"] == pytest.approx(ref["timetoapogee"], rel=0.03)
+    validation(f"{where}: apogee", "the stored flight", s["apogee_m"] / ref["maxaltitude"] - 1,
+               "3 %")
 
 
 def test_the_default_configuration_and_config_by_name_or_id(tmp_path):
