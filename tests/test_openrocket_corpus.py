@@ -476,3 +476,44 @@ def test_tube_fins_are_flown(tmp_path):
     assert any("tube fins: their lift" in n for n in conv.notes)
     path, _ = _import(ork, tmp_path)
     assert load_case(path).fly(rigid=True).summary["reason"] == "apogee"
+
+
+def test_fin_sets_weigh_their_profile_tab_and_fillets(tmp_path):
+    # OpenRocket's FinSet.calculateCM: each fin's plate × its cross-section's relative volume
+    # (airfoil 0.85), plus its tab, plus two root fillets of the fillet material; the fillet's
+    # cross-section against a grid count of the region it fills
+    import math
+
+    from flexrocket.openrocket.mass import component_masses, fillet_area
+
+    extra = ("<crosssection>airfoil</crosssection><tabheight>0.01</tabheight>"
+             "<tablength>0.05</tablength><filletradius>0.004</filletradius>"
+             "<filletmaterial type=\"bulk\" density=\"1200.0\">Epoxy</filletmaterial>")
+    text = (DATA / "rocket_with_elliptical_fins.ork").read_text(encoding="utf-8")
+    plain = next(p for p in component_masses(read_ork(DATA / "rocket_with_elliptical_fins.ork"))
+                 if p.component.kind == "ellipticalfinset")
+    fin = text[text.index("<ellipticalfinset>"):text.index("</ellipticalfinset>")]
+    assert "<crosssection>" in fin
+    new_fin = re.sub(r"<(crosssection|tabheight|tablength|filletradius|filletmaterial)\b[^>]*>"
+                     r"[^<]*</\1>", "", fin) + extra
+    ork = tmp_path / "fins.ork"
+    ork.write_text(text.replace(fin, new_fin, 1), encoding="utf-8")
+    heavy = next(p for p in component_masses(read_ork(ork))
+                 if p.component.kind == "ellipticalfinset")
+    c = heavy.component
+    n, t, rho, R = 4, 0.003, 680.0, 0.025
+    area = math.pi / 4 * 0.09 * 0.08
+    want = n * (rho * t * (0.85 * area + 0.01 * 0.05) + 1200.0 * 0.09 * fillet_area(0.004, R))
+    assert heavy.mass == pytest.approx(want, rel=1e-9)
+    assert plain.mass == pytest.approx(n * rho * t * area * (1.0 if "square" in fin else 0.99),
+                                       rel=1e-9)
+    # the fillet: between the body circle (R), the fin's face and the fillet circle (radius r
+    # centred r off the face, tangent to the body): one side, on a grid
+    r = 0.004
+    xs, ys = np.meshgrid(np.linspace(0, r, 1500), np.linspace(R - r, R + r, 1500))
+    centre_y = math.sqrt((R + r) ** 2 - r * r)
+    in_fillet = ((np.hypot(xs, ys) > R) & (np.hypot(xs - r, ys - centre_y) > r)
+                 & (ys < centre_y) & (ys * r - xs * centre_y >= 0))  # below the centre, O–F line
+    cell = r / 1499 * 2 * r / 1499
+    assert fillet_area(r, R) == pytest.approx(2 * in_fillet.sum() * cell, rel=0.03)
+    assert c.values["filletdensity"] == 1200.0

@@ -31,7 +31,7 @@ from ..atomic import write_text_atomic
 from ..errors import ConfigError
 from ..geometry import dumps_toml, vehicle_from_dict
 from ..propulsion import read_thrust_curve
-from .mass import component_masses, tube_fin_radii
+from .mass import component_masses, fin_planform, tube_fin_radii
 from .reader import ASSEMBLY_KINDS, FIN_KINDS, OrkComponent, OrkDesign, OrkError, read_ork
 from .recovery import recovery_devices
 from .selection import select_flight
@@ -143,32 +143,45 @@ def _fin(c: OrkComponent, notes: list) -> dict:
     return out
 
 
-def _overridden_masses(shaped: list, parts: dict, masses: list, notes: list) -> None:
-    """A body part or fin set whose mass the design overrides (itself, or an assembly above it
-    that overrides its subcomponents) keeps its shape: lighter than its
-    shape, its density is scaled down to weigh the override; heavier, the excess is a point
-    mass at the part's CG (in both, the mass stays where the part is). A CG override's
-    residual shift is left to the correction mass. A part overridden to (nearly) nothing
-    keeps ``MIN_DENSITY`` (a foam's): a massless stretch of beam would give the modal solution
-    spurious modes."""
+def _shape_mass(c: OrkComponent, p) -> float:
+    """What the vehicle file's shape of ``c`` weighs at the design's density [kg]: a fin set
+    is flat plates (OpenRocket's profile volume, tabs and fillets are not in the vehicle's
+    fins); a body part its wall, as OpenRocket weighs it."""
+    if c.kind in FIN_KINDS:
+        area, _ = fin_planform(c)
+        return int(c.positive("fincount")) * c.material.density * area * c.positive("thickness")
+    return p.shape_mass
+
+
+def _matched_masses(shaped: list, parts: dict, masses: list, notes: list) -> None:
+    """A body part or fin set keeps its shape and weighs what OpenRocket weighs it (its
+    override, itself or from an assembly above it that overrides its subcomponents; a fin set's
+    profile, tab and fillets): lighter than the vehicle's shape, its density is scaled down;
+    heavier, the excess is a point mass at the part's CG (in both, the mass stays where the
+    part is). A CG override's residual shift is left to the correction mass. A part weighing
+    (nearly) nothing keeps ``MIN_DENSITY`` (a foam's): a massless stretch of beam would give
+    the modal solution spurious modes."""
     for table, c in shaped:
-        p = parts.get(id(c))  # its mass overridden, or zeroed by an assembly's override
-        if p is None or not p.shape_mass > 0:
+        p = parts.get(id(c))
+        shape = _shape_mass(c, p) if p is not None else 0.0
+        if not shape > 0:
             continue
-        scale = p.mass / p.shape_mass
+        scale = p.mass / shape
         if abs(scale - 1.0) < 1e-9:
             continue
+        why = "its overridden mass" if c.override_mass is not None or p.mass == 0 else \
+            "OpenRocket's mass for it"
         if scale > 1.0:
-            masses.append({"name": f"{c.kind}-override-{len(masses) + 1}", "station": p.cg,
-                           "mass": p.mass - p.shape_mass})
-            notes.append(f"{c.kind} {c.name!r}: its overridden mass {p.mass:g} kg is its "
-                         f"shape's {p.shape_mass:.4g} kg plus a point mass at {p.cg:.4f} m")
+            masses.append({"name": f"{c.kind}-mass-{len(masses) + 1}", "station": p.cg,
+                           "mass": p.mass - shape})
+            notes.append(f"{c.kind} {c.name!r}: {why} {p.mass:g} kg is its shape's "
+                         f"{shape:.4g} kg plus a point mass at {p.cg:.4f} m")
             continue
         mat = dict(table["material"])
         mat["rho"] = max(mat["rho"] * scale, MIN_DENSITY)
         table["material"] = mat
-        notes.append(f"{c.kind} {c.name!r}: its overridden mass {p.mass:g} kg kept by scaling "
-                     f"its density to {mat['rho']:.4g} kg/m³"
+        notes.append(f"{c.kind} {c.name!r}: {why} {p.mass:g} kg kept by scaling its density "
+                     f"to {mat['rho']:.4g} kg/m³"
                      + (" (the floor for a stiff part)" if mat["rho"] == MIN_DENSITY else ""))
 
 
@@ -310,7 +323,7 @@ def design_to_case(design: OrkDesign, *, simulation: int | None = None,
                                  "rigidly by the aft end")
         if cm.note:
             notes.append(f"{c.kind} {c.name!r}: {cm.note} (honoured)")
-    _overridden_masses(shaped, {id(p.component): p for p in ork_parts}, masses, notes)
+    _matched_masses(shaped, {id(p.component): p for p in ork_parts}, masses, notes)
     if masses:
         notes.append(f"{len(masses)} inner component(s) (mass components, tubes, rings, "
                      "recovery) are point masses at their CG, without their own inertia")

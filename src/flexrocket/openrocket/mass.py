@@ -150,6 +150,42 @@ def tube_fin_radii(c: OrkComponent, body_radius: float) -> tuple[float, float]:
     return r, max(r - c.thickness(solid=r), 0.0)
 
 
+# OpenRocket's FinSet.CrossSection: the volume of a profiled fin relative to a flat plate
+RELATIVE_VOLUME = {"square": 1.0, "rounded": 0.99, "airfoil": 0.85}
+
+
+def fillet_area(fillet_radius: float, body_radius: float) -> float:
+    """Cross-section [m²] of the two concave fillets (one each side) of a fin root on a body
+    of ``body_radius``, OpenRocket's ``FinSet.calculateFilletCrossSection``: the triangle of
+    the body's centre, the fillet's centre and its tangent point on the fin, less the fillet's
+    and the body's sectors in it."""
+    if not fillet_radius > 0 or not body_radius > 0:
+        return 0.0
+    hyp = fillet_radius + body_radius
+    inner, outer = math.asin(fillet_radius / hyp), math.acos(fillet_radius / hyp)
+    one = (math.tan(outer) * fillet_radius**2 / 2 - outer * fillet_radius**2 / 2
+           - inner * body_radius**2 / 2)
+    return 2.0 * max(one, 0.0)
+
+
+def _fin_set(c: OrkComponent, body_radius: float) -> tuple[float, float]:
+    """Mass and CG of a fin set as OpenRocket weighs it (``FinSet.calculateCM``): each fin's
+    planform × thickness × its cross-section's relative volume, its tab, and its root fillets
+    (their own material) along the root chord; the tab and fillets at mid root chord."""
+    area, xc = fin_planform(c)
+    n = int(c.positive("fincount"))
+    t = c.positive("thickness")
+    rho = _rho(c)
+    rel = RELATIVE_VOLUME.get(str(c.values.get("crosssection", "square")), 1.0)
+    fins = n * rho * area * t * rel
+    tab = n * rho * c.number("tabheight", 0.0) * c.number("tablength", 0.0) * t
+    fillet = n * c.number("filletdensity", 0.0) * c.length * fillet_area(
+        c.number("filletradius", 0.0), body_radius)
+    m = fins + tab + fillet
+    mid = c.start + c.length / 2
+    return m, ((fins * (c.start + xc) + (tab + fillet) * mid) / m if m > 0 else c.start + xc)
+
+
 def _own(c: OrkComponent, parent_inner: float, siblings: list[OrkComponent] = (),
          parent_outer: float = 0.0) -> tuple[float, float]:
     k = c.kind
@@ -173,10 +209,7 @@ def _own(c: OrkComponent, parent_inner: float, siblings: list[OrkComponent] = ()
         return _symmetric(c, c.positive("foreradius"), c.positive("aftradius"),
                           str(c.values.get("shape", "conical")), c.number("shapeparameter", 0.0))
     if k in FIN_KINDS:
-        area, xc = fin_planform(c)
-        n = int(c.positive("fincount"))
-        m = n * _rho(c) * area * c.positive("thickness")
-        return m, c.start + xc
+        return _fin_set(c, parent_outer)
     if k in ("innertube", "tubecoupler", "centeringring", "bulkhead", "engineblock",
              "launchlug"):
         ro = c.values.get("outerradius", c.values.get("radius"))

@@ -326,6 +326,9 @@ def _component(e: ET.Element, start: float, parent: OrkComponent | None,
     comp = OrkComponent(kind=kind, name=name, start=float(start), length=float(length),
                         values=values, material=_material(e.find("material"), where),
                         supported=kind in SUPPORTED)
+    fillet = _material(e.find("filletmaterial"), f"{where} (fillet)")
+    if fillet is not None:
+        values["filletdensity"] = fillet.density
     _overrides(e, comp, where)
     return comp
 
