@@ -517,3 +517,19 @@ def test_fin_sets_weigh_their_profile_tab_and_fillets(tmp_path):
     cell = r / 1499 * 2 * r / 1499
     assert fillet_area(r, R) == pytest.approx(2 * in_fillet.sum() * cell, rel=0.03)
     assert c.values["filletdensity"] == 1200.0
+
+
+def test_fins_past_the_airframe_are_refused_in_one_line(tmp_path):
+    from flexrocket.openrocket.convert import design_to_case
+
+    text = (DATA / "rocket_with_elliptical_fins.ork").read_text(encoding="utf-8")
+    fin = text[text.index("<ellipticalfinset>"):text.index("</ellipticalfinset>")]
+    moved = re.sub(r"<axialoffset method=\"(\w+)\">[^<]*</axialoffset>",
+                   '<axialoffset method="bottom">0.03</axialoffset>', fin)
+    moved = re.sub(r"<position type=\"(\w+)\">[^<]*</position>",
+                   '<position type="bottom">0.03</position>', moved)
+    ork = tmp_path / "past.ork"
+    ork.write_text(text.replace(fin, moved, 1), encoding="utf-8")
+    with pytest.raises(OrkError, match=r"root chord ends 30\.0 mm aft of the airframe") as info:
+        design_to_case(read_ork(ork))
+    assert "\n" not in str(info.value)

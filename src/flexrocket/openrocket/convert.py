@@ -311,6 +311,11 @@ def design_to_case(design: OrkDesign, *, simulation: int | None = None,
     for cm in ork_parts:
         c = cm.component
         if c.kind in FIN_KINDS:
+            overhang = c.end - design.length
+            if overhang > 1e-6:
+                raise OrkError(f"{c.kind} {c.name!r}: its root chord ends {overhang * 1e3:.1f} mm "
+                               "aft of the airframe; flexrocket roots its fins on the body "
+                               "(shorten the root or move the fins forward)")
             fins.append(_fin(c, notes))
             shaped.append((fins[-1], c))
         elif c.kind not in ("nosecone", "bodytube", "transition"):
