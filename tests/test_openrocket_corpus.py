@@ -533,3 +533,15 @@ def test_fins_past_the_airframe_are_refused_in_one_line(tmp_path):
     with pytest.raises(OrkError, match=r"root chord ends 30\.0 mm aft of the airframe") as info:
         design_to_case(read_ork(ork))
     assert "\n" not in str(info.value)
+
+
+def test_fins_counted_as_24_12_writes_them(tmp_path):
+    # OpenRocket 24.12 no longer writes <fincount>: the fin set's <instancecount> says it
+    from flexrocket.openrocket.convert import design_to_case
+
+    text = (DATA / "rocket_with_elliptical_fins.ork").read_text(encoding="utf-8")
+    assert "<instancecount>4</instancecount>" in text and "<fincount>4</fincount>" in text
+    ork = tmp_path / "v24.ork"
+    ork.write_text(text.replace("<fincount>4</fincount>", "", 1), encoding="utf-8")
+    (fins,) = design_to_case(read_ork(ork)).doc["fins"]
+    assert fins["count"] == 4

@@ -126,7 +126,7 @@ def _fin(c: OrkComponent, notes: list) -> dict:
     # an .ork writes its angles in degrees (OpenRocket's DocumentConfig: rotation, cant and
     # angleoffset are read × π/180); 22.02 on write the fins' roll as <angleoffset>
     roll = c.number("angleoffset", c.number("rotation", 0.0))
-    out = {"count": int(c.positive("fincount")), "thickness": c.positive("thickness"),
+    out = {"count": c.fin_count(), "thickness": c.positive("thickness"),
            "position": c.start, "roll_offset": math.radians(roll),
            "material": _material(c, notes)}
     if c.kind == "trapezoidfinset":
@@ -149,7 +149,7 @@ def _shape_mass(c: OrkComponent, p) -> float:
     fins); a body part its wall, as OpenRocket weighs it."""
     if c.kind in FIN_KINDS:
         area, _ = fin_planform(c)
-        return int(c.positive("fincount")) * c.material.density * area * c.positive("thickness")
+        return c.fin_count() * c.material.density * area * c.positive("thickness")
     return p.shape_mass
 
 
@@ -207,7 +207,7 @@ def protuberances(design: OrkDesign) -> list[dict]:
             ro, ri = tube_fin_radii(c, _body_radius(design, c.start + c.length / 2))
             out.append({"kind": "tube-fins", "station": c.start, "outer_diameter": 2 * ro,
                         "inner_diameter": 2 * ri, "length": c.length,
-                        "count": int(c.positive("fincount"))})
+                        "count": c.fin_count()})
         elif c.kind == "launchlug":
             ro = c.positive("radius")
             ri = max(ro - c.thickness(solid=ro), 0.0)

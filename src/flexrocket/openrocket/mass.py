@@ -144,7 +144,7 @@ def tube_fin_radii(c: OrkComponent, body_radius: float) -> tuple[float, float]:
     radius at which neighbours touch, R sin(π/n)/(1 − sin(π/n))."""
     r = c.values.get("radius")
     if not isinstance(r, float) or is_auto(r):
-        n = int(c.positive("fincount"))
+        n = c.fin_count()
         s = math.sin(math.pi / n)
         r = body_radius if n < 3 else body_radius * s / (1.0 - s)
     return r, max(r - c.thickness(solid=r), 0.0)
@@ -173,7 +173,7 @@ def _fin_set(c: OrkComponent, body_radius: float) -> tuple[float, float]:
     planform × thickness × its cross-section's relative volume, its tab, and its root fillets
     (their own material) along the root chord; the tab and fillets at mid root chord."""
     area, xc = fin_planform(c)
-    n = int(c.positive("fincount"))
+    n = c.fin_count()
     t = c.positive("thickness")
     rho = _rho(c)
     rel = RELATIVE_VOLUME.get(str(c.values.get("crosssection", "square")), 1.0)
@@ -228,7 +228,7 @@ def _own(c: OrkComponent, parent_inner: float, siblings: list[OrkComponent] = ()
             c.start + c.length / 2 + 0.5 * sep * (n - 1)
     if k == "tubefinset":
         ro, ri = tube_fin_radii(c, parent_outer)
-        n = int(c.positive("fincount"))
+        n = c.fin_count()
         return n * _rho(c) * math.pi * (ro * ro - ri * ri) * c.length, c.start + c.length / 2
     if k == "masscomponent":
         return c.number("mass"), c.start + c.length / 2

@@ -95,6 +95,15 @@ class OrkComponent:
         """A dimension that must be > 0 (`number` with ``positive``)."""
         return self.number(key, positive=True)
 
+    def fin_count(self) -> int:
+        """The number of fins (or tubes) of a fin set: ``<fincount>`` up to 23.09, the generic
+        ``<instancecount>`` from 24.12 on (which no longer writes ``fincount``)."""
+        key = "fincount" if "fincount" in self.values else "instancecount"
+        n = self.number(key, positive=True)
+        if n != int(n):
+            raise OrkError(f"{self.kind} {self.name!r}: <{key}> must be a whole number, got {n!r}")
+        return int(n)
+
     def thickness(self, *, solid: float = math.inf) -> float:
         """The wall ``<thickness>`` [m], ≥ 0 (OpenRocket accepts a zero wall: a part without
         mass); ``filled`` (a solid nose cone or transition) reads as ``solid``."""
