@@ -51,7 +51,7 @@ def _fixture_with(tmp_path: Path, name: str, old: str, new: str) -> Path:
 
 
 def test_the_corpus_is_there():
-    assert len(CORPUS) == 15
+    assert len(CORPUS) == 17
     assert set(REFUSED) <= {p.name for p in CORPUS}
 
 
@@ -76,7 +76,7 @@ def test_every_design_imports_and_flies_or_is_refused_in_one_line(ork, tmp_path,
     case = load_case(path)
     mp = case.model().mass_properties()
     # lift-off mass and CG: within 1 % of the stored first data point (measured: mass within
-    # 0.3 %, CG within 0.2 %; docs/openrocket.md lists them per design)
+    # 0.3 %, CG within 0.5 %; docs/openrocket.md lists them per design)
     assert mp.mass == pytest.approx(m_ref, rel=0.01)
     assert mp.cg_station == pytest.approx(cg_ref, rel=0.01)
     where = f"OpenRocket corpus, {ork.stem}"
