@@ -545,3 +545,36 @@ def test_fins_counted_as_24_12_writes_them(tmp_path):
     ork.write_text(text.replace("<fincount>4</fincount>", "", 1), encoding="utf-8")
     (fins,) = design_to_case(read_ork(ork)).doc["fins"]
     assert fins["count"] == 4
+
+
+@pytest.mark.parametrize("name", ["Anonymous--Alpha.ork", "Team06.ork", "Team07.ork",
+                                  "Team15.ork", "Team17.ork", "Team21.ork",
+                                  "ProjetoJupiter--Valetudo--2019.ork",
+                                  "WERT--Prometheus--2022.ork"])
+def test_the_descent_against_openrockets_stored_descent(name, tmp_path, validation):
+    # the .ork's parachutes and streamers fly as [[recovery]]: the descent rate on the main,
+    # between 200 m and 10 m above the site (the median: OpenRocket's stored descent is
+    # turbulent), against the stored flight's. In the standard atmosphere both agree within
+    # 1 % (measured 0.0-0.6 %); the stored runs of Jupiter and WERT flew a hot day
+    # (OpenRocket's ISA through 301 K and 306 K at their sites), which the case does not: the
+    # header says so, and the descent in the thinner air was 2.6 % and 3.9 % faster
+    from flexrocket import load_case
+
+    ork = DATA / "corpus" / name
+    path, conv = _import(ork, tmp_path)
+    assert conv.doc["recovery"]
+    sim = select_flight(read_ork(ork)).simulation
+    f = load_case(path).fly(rigid=True)
+    h, vz, t = sim.data["Altitude"], sim.data["Vertical velocity"], sim.data["Time"]
+    ref = -np.median(vz[(h > 10) & (h < 200) & (t > sim.summary["timetoapogee"])])
+    d = f.descent
+    low = (d.position[:, 2] > 10) & (d.position[:, 2] < 200)
+    ours = -np.median(d.velocity[low, 2])
+    if sim.conditions.get("atmosphere") == "extendedisa":
+        assert any("is not applied; the standard atmosphere is flown" in n for n in conv.notes)
+        assert 0.94 * ref < ours < ref
+        return
+    assert ours == pytest.approx(ref, rel=0.01)
+    assert f.summary["landing_time_s"] == pytest.approx(sim.summary["flighttime"], rel=0.03)
+    validation(f"OpenRocket corpus, {ork.stem}: descent rate", "the stored descent",
+               ours / ref - 1, "1 %")

@@ -432,8 +432,42 @@ class Case:
         down = self.spec.flight.to_ground if to_ground is None else to_ground
         y0, plan = ascent(sys, sim, to_ground=down)
         run = _run_with_progress(sim, y0, plan, progress, "ascent")
-        return flight_result(run, self.vehicle, kind="ascent", rigid=rigid,
-                             site_altitude=self.spec.launch.site_altitude)
+        flight = flight_result(run, self.vehicle, kind="ascent", rigid=rigid,
+                               site_altitude=self.spec.launch.site_altitude)
+        if self.spec.recovery and flight.summary.get("reason") == "apogee":
+            descent = self.descend(flight)
+            flight = replace(flight, descent=descent,
+                             summary={**flight.summary, **descent.summary()})
+        return flight
+
+    def descend(self, flight):
+        """The descent on the case's ``[[recovery]]`` devices from the end of ``flight`` (its
+        apogee) to the ground (`dynamics.recovery`): the burnt-out vehicle a point mass, its
+        own axial drag (the flight's C_A, at zero α) until the first device opens."""
+        from .dynamics.environment import standard_atmosphere_table
+        from .dynamics.recovery import descend
+
+        ds = flight.dataset
+        atm = standard_atmosphere_table()
+        aero = self.aero_tables()
+        total = aero.total
+        ca = np.asarray(total.coefficients["ca"], dtype=float)
+        ca = ca if ca.ndim == 1 else ca[:, 0]
+        mach_grid, a_ref = np.asarray(total.mach, dtype=float), total.reference_area
+        profile = self.spec.wind.profile
+
+        def body_cd_a(speed, z_asl):
+            return float(np.interp(speed / float(atm.speed_of_sound(z_asl)), mach_grid, ca)) \
+                * a_ref
+
+        return descend(
+            float(ds["time"].values[-1]), ds["position_m"].values[-1],
+            ds["velocity_mps"].values[-1], float(ds["mass_kg"].values[-1]), self.spec.recovery,
+            density=lambda z: float(atm.density(z)), gravity=lambda z: float(atm.gravity(z)),
+            wind=lambda h: np.asarray(profile.velocity(h), dtype=float), body_cd_a=body_cd_a,
+            events=dict(flight.summary.get("events", {})),
+            site_altitude=self.spec.launch.site_altitude,
+            max_time=max(3600.0, self.spec.flight.max_time))
 
     def drop(self, *, altitude: float | None = None, gust=None, duration: float | None = None,
              rigid: bool = False, options=None, progress: bool = False):

@@ -70,7 +70,9 @@ from .geometry import PointMass, Vehicle, load_vehicle
 from .propulsion import ThrustCurve, read_thrust_curve
 
 CASE_TABLES = ("motor", "launch", "aero", "wind", "drop", "flight", "fe_model", "sweep",
-               "sensors", "actuators")
+               "sensors", "actuators", "recovery")
+RECOVERY_KEYS = ("name", "kind", "cd_s", "cd", "diameter", "area", "trigger", "altitude", "after",
+                 "delay", "lag", "inflation")
 MOTOR_KEYS = ("file", "thrust", "position", "propellant_mass", "loaded_mass", "length",
               "diameter", "propellant_station", "point_masses", "misalignment", "offset",
               "jet_damping")
@@ -187,6 +189,7 @@ class CaseSpec:
     sweep: SweepDefaults = field(default_factory=lambda: SweepDefaults())
     sensors: dict = field(default_factory=dict)
     actuators: dict = field(default_factory=dict)
+    recovery: tuple = ()  # dynamics.recovery.RecoveryDevice, in the file's order
 
     @property
     def base_dir(self) -> Path:
@@ -222,7 +225,44 @@ def _case(path: Path, vehicle: Vehicle) -> CaseSpec:
                     wind=wind, drop=drop, flight=flight, sweep=_sweep(extra.get("sweep", {})),
                     sensors=check_table(extra.get("sensors", {}), "sensors", OUTPUT_KINDS),
                     actuators=check_table(extra.get("actuators", {}), "actuators",
-                                          INPUT_KINDS))
+                                          INPUT_KINDS),
+                    recovery=parse_recovery(extra.get("recovery", [])))
+
+
+def parse_recovery(value) -> tuple:
+    """The ``[[recovery]]`` devices (`dynamics.recovery.RecoveryDevice`): each with its drag
+    area as ``cd_s``, or ``cd`` and ``diameter`` (a canopy, π d²/4) or ``area``."""
+    from .dynamics.recovery import TRIGGERS, RecoveryDevice
+
+    if isinstance(value, dict):
+        value = [value]
+    t = ConfigTable({"recovery": value}, "recovery", ("recovery",))
+    out = []
+    for k, r in enumerate(t.tables("recovery", RECOVERY_KEYS)):
+        where = f"recovery[{k}]"
+        given = [key for key in ("cd_s", "diameter", "area") if r.has(key)]
+        if given == ["cd_s"]:
+            cd_s = r.quantity("cd_s", "area")
+        elif given in (["diameter"], ["area"]):
+            cd = r.number("cd", minimum=0.0, exclusive=True)
+            size = r.quantity(given[0], "length" if given[0] == "diameter" else "area")
+            cd_s = cd * (np.pi * size * size / 4.0 if given[0] == "diameter" else size)
+        else:
+            raise ConfigError(f"{where}: give its drag area as cd_s, or cd with diameter or "
+                              f"area (got {', '.join(given) or 'none of them'})")
+        try:
+            out.append(RecoveryDevice(
+                name=r.string("name", default=f"device{k + 1}"), cd_s=cd_s,
+                kind=r.string("kind", default="parachute", choices=("parachute", "streamer")),
+                trigger=r.string("trigger", default="apogee", choices=TRIGGERS),
+                altitude=r.quantity("altitude", "length", default=0.0),
+                after=r.string("after", default="apogee"),
+                delay=r.quantity("delay", "time", default=0.0),
+                lag=r.quantity("lag", "time", default=0.0),
+                inflation=r.quantity("inflation", "time", default=0.0)))
+        except ConfigError as exc:
+            raise ConfigError(f"{where}: {exc}") from None
+    return tuple(out)
 
 
 def _sweep(value) -> SweepDefaults:

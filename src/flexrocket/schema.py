@@ -138,6 +138,22 @@ CASE = {
                          "length (lug, tubes), height and inner_height (button), count: their "
                          "drag, and the tube fins' lift (OpenRocket's TubeCalc, RailButtonCalc, "
                          "TubeFinSetCalc)")}),
+    "recovery": Table("[[recovery]]", True, "Parachutes and streamers: the descent from apogee "
+                      "to the ground (a point mass on its devices in the mean wind).", {
+        "name": ("string", "deviceN", "its name"),
+        "kind": ("string", "parachute", "parachute or streamer"),
+        "cd_s": ("area", "required unless cd with diameter or area", "drag area C_D·S"),
+        "cd": ("number", "none", "drag coefficient, with diameter or area"),
+        "diameter": ("length", "none", "canopy diameter (S = π d²/4)"),
+        "area": ("area", "none", "reference area S (a streamer's length × width)"),
+        "trigger": ("string", "apogee", "apogee, altitude (on the way down) or time (after an "
+                    "event)"),
+        "altitude": ("length", "0 m", "the altitude trigger's height above the site"),
+        "after": ("string", "apogee", "the time trigger's event: liftoff, burnout, apogee or "
+                  "a device's name (its opening)"),
+        "delay": ("time", "0 s", "the time trigger's delay after its event"),
+        "lag": ("time", "0 s", "from trigger to opening"),
+        "inflation": ("time", "0 s", "the drag area grows linearly over it")}),
     "wind": Table("[wind]", False, "Wind, gusts and turbulence.", {
         "profile": ("string", "constant with a speed, else none",
                     "none, constant, power-law or table"),

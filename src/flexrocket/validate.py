@@ -134,6 +134,8 @@ def check_case(path: str | Path) -> list[Problem]:
     for key, kinds in (("sensors", OUTPUT_KINDS), ("actuators", INPUT_KINDS)):
         if key in extra:
             _check(problems, f"[{key}]", check_table, extra[key], key, kinds)
+    if "recovery" in extra:
+        _check(problems, "[[recovery]]", casefile.parse_recovery, extra["recovery"])
     if vehicle is None:
         skipped = [f"[{k}]" for k in ("motor", "aero", "fe_model") if k in extra]
         if skipped:

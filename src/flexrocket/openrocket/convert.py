@@ -225,6 +225,28 @@ def protuberances(design: OrkDesign) -> list[dict]:
     return out
 
 
+def _recovery_row(r, motor) -> dict | None:
+    """The ``[[recovery]]`` row of an OpenRocket device: its event as flexrocket's trigger
+    (OpenRocket's DeployEvent: apogee; altitude, on the way down; ejection, the motor's
+    ejection charge, its delay after burnout; burnout; launch), its delay as the lag."""
+    row = {"name": r.name, "kind": r.kind, "cd_s": r.drag_area, "lag": r.delay}
+    if not r.drag_area > 0:
+        return None
+    if r.event == "apogee":
+        row["trigger"] = "apogee"
+    elif r.event == "altitude":
+        row.update(trigger="altitude", altitude=r.altitude)
+    elif r.event in ("ejection", "burnout", "launch"):
+        delay = (motor.delay or 0.0) if r.event == "ejection" else 0.0
+        row.update(trigger="time", after="liftoff" if r.event == "launch" else "burnout",
+                   delay=delay)
+    else:
+        return None
+    if r.event == "altitude" and not r.altitude > 0:
+        return None
+    return row
+
+
 def refuse_unsupported(design: OrkDesign) -> None:
     """Raise, in one line naming the component, for what flexrocket cannot fly honestly: more
     than one stage, pods and parallel boosters."""
@@ -443,6 +465,12 @@ def design_to_case(design: OrkDesign, *, simulation: int | None = None,
                      "while the motor burns, off after), on OpenRocket's reference area; held "
                      f"flat beyond the Mach {float(np.nanmax(sim.data['Mach number'])):.3g} it "
                      "flew")
+        if c.get("atmosphere") == "extendedisa":
+            notes.append(f"atmosphere: the stored simulation's ISA through "
+                         f"{c.get('basetemperature', float('nan')):g} K and "
+                         f"{c.get('basepressure', float('nan')):g} Pa is not applied; the "
+                         "standard atmosphere is flown (a warmer day is thinner air: a higher "
+                         "apogee, a faster descent)")
         wind = float(c.get("windaverage") or 0.0)
         if c.get("windmodeltype") == "multilevel" and sim.wind_levels:
             lv = np.asarray(sim.wind_levels, dtype=float)
@@ -472,12 +500,25 @@ def design_to_case(design: OrkDesign, *, simulation: int | None = None,
                          f"{math.degrees(direction):.0f}° ({whence}), constant with height; "
                          f"its turbulence ({c.get('windturbulence')}) is not applied")
     recovery = recovery_devices(design)
+    rows, seen = [], {}
     for r in recovery:
-        notes.append(f"recovery: {r.kind} {r.name!r}, C_D·S {r.drag_area:.4g} m² (C_D {r.cd:g}), "
-                     f"deploys at {r.event}" + (f" {r.altitude:g} m" if r.event == "altitude"
-                                                else "") + (f" + {r.delay:g} s" if r.delay
-                                                            else "")
-                     + "; kept for the recovery table (the flight ends at apogee)")
+        row = _recovery_row(r, mot)
+        if row is not None:  # names must differ in the case file
+            seen[r.name] = seen.get(r.name, 0) + 1
+            if seen[r.name] > 1:
+                row["name"] = f"{r.name} #{seen[r.name]}"
+        said = (f"recovery: {r.kind} {r.name!r}, C_D·S {r.drag_area:.4g} m² (C_D {r.cd:g}), "
+                f"deploys at {r.event}" + (f" {r.altitude:g} m" if r.event == "altitude" else "")
+                + (f" + {r.delay:g} s" if r.delay else ""))
+        if row is None:
+            why = "no drag area" if not r.drag_area > 0 else \
+                f"OpenRocket's {r.event!r} event has no counterpart"
+            notes.append(f"{said}: not flown ({why})")
+        else:
+            rows.append(row)
+            notes.append(f"{said}; flown in the descent (a point mass on its devices)")
+    if rows:
+        doc["recovery"] = rows
     conf = flight.configuration
     flown = {"configuration": conf.name if conf else "", "configuration_id":
              conf.config_id if conf else "", "motor": mot.designation,

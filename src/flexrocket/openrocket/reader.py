@@ -517,6 +517,13 @@ def _simulation(s: ET.Element, where: str) -> StoredSimulation:
             t = _value(ev.attrib.get("time"))
             events.setdefault(ev.attrib.get("type", "?"), t)
     config = (s.findtext("conditions/configid") or "").strip()
+    atm = s.find("conditions/atmosphere")
+    if atm is not None:  # OpenRocket's ISA, or its ISA through a given site temperature/pressure
+        cond["atmosphere"] = atm.attrib.get("model", "isa")
+        for tag in ("basetemperature", "basepressure"):
+            v = _value(atm.findtext(tag))
+            if isinstance(v, float):
+                cond[tag] = v
     levels, reference = [], "MSL"
     for w in s.findall("conditions/wind"):
         if w.attrib.get("model") != "multilevel":

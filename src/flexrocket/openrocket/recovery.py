@@ -48,7 +48,7 @@ def _cd(c: OrkComponent, auto: float, *, written_auto: bool = False) -> float:
     written beside it (a parachute's automatic C_D is its own field, ``auto 0.8``)."""
     v = c.values.get("cd")
     ok = isinstance(v, float) and (written_auto or not is_auto(v)) and math.isfinite(v) \
-        and v > 0
+        and v >= 0  # an explicit 0 is no drag (OpenRocket flies it so)
     return float(v) if ok else auto
 
 

@@ -33,6 +33,7 @@ class Flight:
     dataset: object
     summary: dict
     run: object
+    descent: object = None  # dynamics.recovery.Descent, when the case has [[recovery]] devices
 
     def to_netcdf(self, path) -> None:
         write_netcdf(self.dataset, path)

@@ -1,0 +1,235 @@
+"""Recovery: the vehicle's descent on its parachutes and streamers, from the end of the ascent
+to the ground.
+
+The descent is the field's usual model (RocketPy's ``u_dot_parachute``, OpenRocket's recovery
+phase): a **point mass** — the burnt-out vehicle, rigid, its attitude no longer followed —
+under gravity (inverse-square, the flight's), its devices' drag and, only until the first
+device opens (as OpenRocket's landing phase and RocketPy's parachute phase, which count the
+devices alone), its own zero-α axial drag,
+
+    m r̈ = −m g(z) ẑ − ½ ρ(z) |v − w| (v − w) (C_D S)(t),   (C_D S)(t) = Σ devices + body,
+
+with v − w the velocity relative to the mean wind w(z) of the case (its gusts and turbulence
+are not flown here). A device opens ``lag`` seconds after its trigger — apogee, an altitude
+above the site on the way down, or a time after an event (lift-off, burnout, apogee, or
+another device's opening) — and its C_D S grows linearly over ``inflation`` seconds; its
+opening shock is the largest drag force it carries while it inflates (the canopy's, not
+the riser's dynamic load factor, which depends on the canopy's elasticity and is not
+modelled). Deployed devices stay open to the ground.
+
+Positions are in the flight's inertial frame (x east, y north, z up, origin at the rail's
+foot, z above the site); times continue the ascent's.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from ..errors import ConfigError
+
+TRIGGERS = ("apogee", "altitude", "time")
+EVENTS = ("liftoff", "burnout", "apogee")  # what a "time" trigger may follow, or a device name
+
+
+@dataclass(frozen=True)
+class RecoveryDevice:
+    """A parachute or streamer: its drag area ``cd_s`` = C_D·S [m²], its ``trigger``
+    (``apogee``, ``altitude`` — ``altitude`` [m above the site] crossed on the way down — or
+    ``time`` — ``delay`` [s] after the event ``after``), the ``lag`` [s] from trigger to
+    opening, and its ``inflation`` time [s]."""
+
+    name: str
+    cd_s: float
+    trigger: str = "apogee"
+    altitude: float = 0.0
+    after: str = "apogee"
+    delay: float = 0.0
+    lag: float = 0.0
+    inflation: float = 0.0
+    kind: str = "parachute"
+
+    def __post_init__(self) -> None:
+        where = f"recovery {self.name!r}"
+        if not (np.isfinite(self.cd_s) and self.cd_s > 0):
+            raise ConfigError(f"{where}.cd_s: expected a drag area > 0 m², got {self.cd_s!r}")
+        if self.trigger not in TRIGGERS:
+            raise ConfigError(f"{where}.trigger: expected one of {', '.join(TRIGGERS)}, got "
+                              f"{self.trigger!r}")
+        for key in ("altitude", "delay", "lag", "inflation"):
+            v = getattr(self, key)
+            if not (np.isfinite(v) and v >= 0):
+                raise ConfigError(f"{where}.{key}: expected a value >= 0, got {v!r}")
+        if self.trigger == "altitude" and not self.altitude > 0:
+            raise ConfigError(f"{where}.altitude: an altitude trigger needs an altitude > 0 m "
+                              "above the site")
+
+    def drag_area(self, t: float, opened: float) -> float:
+        """C_D·S [m²] at time ``t`` of a device that opened at ``opened`` (NaN: not yet)."""
+        if not np.isfinite(opened) or t < opened:
+            return 0.0
+        if self.inflation <= 0 or t >= opened + self.inflation:
+            return self.cd_s
+        return self.cd_s * (t - opened) / self.inflation
+
+
+@dataclass(frozen=True)
+class Descent:
+    """The descent: ``time`` (k,) [s], ``position`` and ``velocity`` (k, 3) in I [m, m/s],
+    ``drag_area`` (k,) [m²], each device's ``opened`` time [s] (NaN: never) and
+    ``opening_shock`` [N], and the landing (``landing`` point (x, y) [m], ``landing_speed``
+    relative to the ground [m/s], ``landing_time`` [s]; NaN when it did not reach the ground
+    within the time limit)."""
+
+    time: np.ndarray
+    position: np.ndarray
+    velocity: np.ndarray
+    drag_area: np.ndarray
+    devices: tuple[RecoveryDevice, ...]
+    opened: dict = field(default_factory=dict)
+    opening_shock: dict = field(default_factory=dict)
+    landing: tuple[float, float] = (np.nan, np.nan)
+    landing_speed: float = np.nan
+    landing_time: float = np.nan
+
+    def summary(self) -> dict:
+        """The JSON-ready figures: landing point, range, speed and time, and per device its
+        opening time and shock."""
+        x, y = self.landing
+        return {
+            "landing_xy_m": [float(x), float(y)],
+            "landing_range_m": float(np.hypot(x, y)),
+            "landing_speed_mps": float(self.landing_speed),
+            "descent_rate_mps": float(-self.velocity[-1, 2]) if np.isfinite(self.landing_time)
+            else float("nan"),
+            "landing_time_s": float(self.landing_time),
+            "recovery": [{"name": d.name, "opened_s": _num(self.opened[d.name]),
+                          "opening_shock_n": _num(self.opening_shock[d.name])}
+                         for d in self.devices],
+        }
+
+
+def _num(v: float) -> float | None:
+    return float(v) if np.isfinite(v) else None
+
+
+def descend(t0: float, position: np.ndarray, velocity: np.ndarray, mass: float,
+            devices: tuple[RecoveryDevice, ...], *, density: Callable, gravity: Callable,
+            wind: Callable, body_cd_a: Callable | None = None, events: dict | None = None,
+            site_altitude: float = 0.0, max_time: float = 3600.0,
+            max_step: float = 0.5) -> Descent:
+    """The descent from (``t0``, ``position``, ``velocity``) of a point of ``mass`` [kg] on
+    ``devices`` (module docstring). ``density(z_asl)`` [kg/m³], ``gravity(z_asl)`` [m/s²],
+    ``wind(height)`` (3,) [m/s] in I, ``body_cd_a(speed, z_asl)`` the vehicle's own C_D·A
+    [m²] (default none); ``events`` the ascent's event times [s] (lift-off, burnout,
+    apogee) for time triggers; ``max_time`` [s] after ``t0``."""
+    if not mass > 0:
+        raise ConfigError(f"recovery: the vehicle's mass must be > 0 kg, got {mass!r}")
+    names = [d.name for d in devices]
+    if len(set(names)) != len(names):
+        raise ConfigError(f"recovery: device names must differ, got {names}")
+    known = dict(events or {})
+    opened = {d.name: np.nan for d in devices}
+    triggered = {d.name: np.nan for d in devices}
+    shock = {d.name: 0.0 for d in devices}
+
+    def fire_time_triggers(now: float) -> None:
+        for d in devices:
+            if np.isfinite(triggered[d.name]):
+                continue
+            if d.trigger == "apogee" and "apogee" in known:
+                triggered[d.name] = known["apogee"]
+            elif d.trigger == "time":
+                ref = opened.get(d.after, known.get(d.after, np.nan))
+                if np.isfinite(ref):
+                    triggered[d.name] = ref + d.delay
+            if np.isfinite(triggered[d.name]):
+                opened[d.name] = triggered[d.name] + d.lag
+
+    for d in devices:
+        if d.trigger == "time" and d.after not in EVENTS and d.after not in names:
+            raise ConfigError(f"recovery {d.name!r}.after: expected one of "
+                              f"{', '.join((*EVENTS, *names))}, got {d.after!r}")
+    fire_time_triggers(t0)
+
+    def area(t: float) -> float:
+        return sum(d.drag_area(t, opened[d.name]) for d in devices)
+
+    def rhs(t, y):
+        z = y[2]
+        rel = y[3:] - wind(max(z, 0.0))
+        speed = float(np.sqrt(rel @ rel))
+        cds = area(t)
+        if body_cd_a is not None and not any(t >= o for o in opened.values()):
+            cds += body_cd_a(speed, z + site_altitude)  # until the first device opens
+        drag = -0.5 * density(z + site_altitude) * speed * cds * rel
+        acc = drag / mass
+        acc[2] -= gravity(z + site_altitude)
+        return np.concatenate([y[3:], acc])
+
+    t, y = float(t0), np.concatenate([np.asarray(position, float), np.asarray(velocity, float)])
+    ts, ys = [t], [y.copy()]
+    t_end = t0 + max_time
+    landed = False
+    while t < t_end and not landed:
+        # the next change the integrator must not step over: an opening or inflation's end
+        marks = [v for d in devices for v in (opened[d.name], opened[d.name] + d.inflation)
+                 if np.isfinite(v) and v > t + 1e-12]
+        stop = min([t_end, *marks])
+        pending = [d for d in devices
+                   if d.trigger == "altitude" and not np.isfinite(triggered[d.name])]
+
+        def ground(_t, yy):
+            return yy[2]
+        ground.terminal, ground.direction = True, -1
+        crossings = []
+        for d in pending:
+            def cross(_t, yy, h=d.altitude):
+                return yy[2] - h
+            cross.terminal, cross.direction = True, -1
+            crossings.append(cross)
+        sol = solve_ivp(rhs, (t, stop), y, method="RK45", rtol=1e-8, atol=1e-6,
+                        max_step=max_step, events=[ground, *crossings], dense_output=False)
+        if not sol.success:
+            raise ConfigError(f"recovery: the descent integration failed ({sol.message})")
+        ts.extend(sol.t[1:])
+        ys.extend(sol.y.T[1:])
+        t, y = float(sol.t[-1]), sol.y[:, -1].copy()
+        if sol.status == 1:  # an event ended it
+            if sol.t_events[0].size:
+                landed = True
+                t, y = float(sol.t_events[0][0]), sol.y_events[0][0].copy()
+                ts[-1], ys[-1] = t, y
+            for d, te in zip(pending, sol.t_events[1:], strict=True):
+                if te.size and not np.isfinite(triggered[d.name]):
+                    triggered[d.name] = float(te[0])
+                    opened[d.name] = float(te[0]) + d.lag
+            fire_time_triggers(t)
+        else:
+            fire_time_triggers(t)
+    time = np.asarray(ts)
+    pos, vel = np.asarray(ys)[:, :3], np.asarray(ys)[:, 3:]
+    cds = np.array([area(tt) for tt in time])
+    for d in devices:  # the largest drag force while it inflates (and at full opening)
+        o = opened[d.name]
+        if not np.isfinite(o):
+            shock[d.name] = np.nan
+            continue
+        sel = (time >= o) & (time <= o + d.inflation + 1e-9)
+        if not sel.any():
+            sel = np.abs(time - o) == np.abs(time - o).min()
+        rel = vel[sel] - np.array([wind(max(z, 0.0)) for z in pos[sel, 2]])
+        q = 0.5 * np.array([density(z + site_altitude) for z in pos[sel, 2]]) * \
+            np.einsum("ij,ij->i", rel, rel)
+        shock[d.name] = float(np.max(q * np.array([d.drag_area(tt, o)
+                                                    for tt in time[sel]])))
+    land = (float(pos[-1, 0]), float(pos[-1, 1])) if landed else (np.nan, np.nan)
+    return Descent(time, pos, vel, cds, tuple(devices), opened, shock, land,
+                   float(np.linalg.norm(vel[-1])) if landed else np.nan,
+                   t if landed else np.nan)
+
+
+__all__ = ["Descent", "RecoveryDevice", "descend"]
