@@ -129,3 +129,26 @@ def test_descent_against_rocketpy(side_by_side, validation):
                miss / rng, "2 % of the range")
     validation("recovery: descent rate", "RocketPy 1.13, same parachute and trigger",
                s["descent_rate_mps"] / rate_ref - 1, "1 %")
+
+
+def test_sampled_triggers_a_predicate_and_a_noisy_barometer():
+    # a predicate (the API's) read at 100 Hz fires on the first sample that satisfies it: the
+    # same opening as the exact altitude trigger, to a sample; a barometer with noise (seeded)
+    # repeats itself, and with no noise it is the exact trigger to a sample
+    exact = _fall([RecoveryDevice("d", 0.3), RecoveryDevice("m", 3.0, trigger="altitude",
+                                                             altitude=700.0)])
+    pred = _fall([RecoveryDevice("d", 0.3), RecoveryDevice(
+        "m", 3.0, trigger="predicate", predicate=lambda t, r, v: r[2] <= 700.0)])
+    assert pred.opened["m"] == pytest.approx(exact.opened["m"], abs=0.0101)
+    calm = _fall([RecoveryDevice("d", 0.3), RecoveryDevice(
+        "m", 3.0, trigger="altitude", altitude=700.0, noise=1e-9)])
+    assert calm.opened["m"] == pytest.approx(exact.opened["m"], abs=0.0101)
+    noisy = [_fall([RecoveryDevice("d", 0.3), RecoveryDevice(
+        "m", 3.0, trigger="altitude", altitude=700.0, noise=60.0, seed=s)]).opened["m"]
+        for s in (1, 1, 2)]
+    assert noisy[0] == noisy[1] != noisy[2]
+    # 60 Pa is ~5 m of altitude at ρ g ≈ 11.8 Pa/m: the first of ~50 noisy readings to fall
+    # below 700 m comes early, by a few σ of a descent at the drogue's 18 m/s
+    assert 0.0 < exact.opened["m"] - noisy[0] < 1.5
+    with pytest.raises(ConfigError, match="a predicate trigger needs a callable"):
+        RecoveryDevice("p", 1.0, trigger="predicate")

@@ -436,7 +436,8 @@ class Case:
                                site_altitude=self.spec.launch.site_altitude)
         if self.spec.recovery and flight.summary.get("reason") == "apogee":
             descent = self.descend(flight)
-            flight = replace(flight, descent=descent,
+            flight = replace(flight, descent=descent, dataset=_with_descent(flight.dataset,
+                                                                            descent),
                              summary={**flight.summary, **descent.summary()})
         return flight
 
@@ -515,6 +516,17 @@ class Case:
         flight.summary["settled"] = settling.settled
         flight.summary["settling"] = settling.as_dict()
         return flight
+
+
+def _with_descent(ds, descent):
+    """``ds`` with the descent's trajectory on its own time axis (``descent_time``)."""
+    return ds.assign_coords(descent_time=("descent_time", descent.time, {"units": "s"})).assign(
+        descent_position_m=(("descent_time", "xyz"), descent.position,
+                            {"units": "m", "description": "position in I (x east, y north, "
+                             "z up above the site), the descent on the recovery devices"}),
+        descent_velocity_mps=(("descent_time", "xyz"), descent.velocity, {"units": "m/s"}),
+        descent_drag_area_m2=("descent_time", descent.drag_area,
+                              {"units": "m^2", "description": "the open devices' C_D·S"}))
 
 
 def _run_with_progress(sim, y0, plan, progress: bool, label: str):

@@ -72,7 +72,7 @@ from .propulsion import ThrustCurve, read_thrust_curve
 CASE_TABLES = ("motor", "launch", "aero", "wind", "drop", "flight", "fe_model", "sweep",
                "sensors", "actuators", "recovery")
 RECOVERY_KEYS = ("name", "kind", "cd_s", "cd", "diameter", "area", "trigger", "altitude", "after",
-                 "delay", "lag", "inflation")
+                 "delay", "lag", "inflation", "noise", "seed")
 MOTOR_KEYS = ("file", "thrust", "position", "propellant_mass", "loaded_mass", "length",
               "diameter", "propellant_station", "point_masses", "misalignment", "offset",
               "jet_damping")
@@ -254,7 +254,10 @@ def parse_recovery(value) -> tuple:
             out.append(RecoveryDevice(
                 name=r.string("name", default=f"device{k + 1}"), cd_s=cd_s,
                 kind=r.string("kind", default="parachute", choices=("parachute", "streamer")),
-                trigger=r.string("trigger", default="apogee", choices=TRIGGERS),
+                trigger=r.string("trigger", default="apogee",
+                                 choices=tuple(x for x in TRIGGERS if x != "predicate")),
+                noise=r.quantity("noise", "pressure", default=0.0),
+                seed=r.integer("seed", 0, default=0),
                 altitude=r.quantity("altitude", "length", default=0.0),
                 after=r.string("after", default="apogee"),
                 delay=r.quantity("delay", "time", default=0.0),

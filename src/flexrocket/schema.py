@@ -153,7 +153,10 @@ CASE = {
                   "a device's name (its opening)"),
         "delay": ("time", "0 s", "the time trigger's delay after its event"),
         "lag": ("time", "0 s", "from trigger to opening"),
-        "inflation": ("time", "0 s", "the drag area grows linearly over it")}),
+        "inflation": ("time", "0 s", "the drag area grows linearly over it"),
+        "noise": ("pressure", "0 Pa", "the altitude trigger's barometer noise (standard "
+                  "deviation, white; sampled at 100 Hz)"),
+        "seed": ("integer", "0", "the barometer noise's seed")}),
     "wind": Table("[wind]", False, "Wind, gusts and turbulence.", {
         "profile": ("string", "constant with a speed, else none",
                     "none, constant, power-law or table"),

@@ -31,16 +31,20 @@ from scipy.integrate import solve_ivp
 
 from ..errors import ConfigError
 
-TRIGGERS = ("apogee", "altitude", "time")
+TRIGGERS = ("apogee", "altitude", "time", "predicate")
+SAMPLING_RATE = 100.0  # Hz: how often a sampled trigger (a predicate, a noisy barometer) is read
 EVENTS = ("liftoff", "burnout", "apogee")  # what a "time" trigger may follow, or a device name
 
 
 @dataclass(frozen=True)
 class RecoveryDevice:
     """A parachute or streamer: its drag area ``cd_s`` = C_D·S [m²], its ``trigger``
-    (``apogee``, ``altitude`` — ``altitude`` [m above the site] crossed on the way down — or
-    ``time`` — ``delay`` [s] after the event ``after``), the ``lag`` [s] from trigger to
-    opening, and its ``inflation`` time [s]."""
+    (``apogee``, ``altitude`` — ``altitude`` [m above the site] crossed on the way down —,
+    ``time`` — ``delay`` [s] after the event ``after`` —, or ``predicate``, a callable
+    ``predicate(t, position, velocity) -> bool`` of the API), the ``lag`` [s] from trigger
+    to opening, and its ``inflation`` time [s]. An altitude trigger with ``noise`` [Pa] reads
+    a barometer of that standard deviation (white, seeded by ``seed``: σ_h = σ_p/(ρ g)); it
+    and a predicate are sampled at `SAMPLING_RATE`, as a flight computer reads them."""
 
     name: str
     cd_s: float
@@ -51,6 +55,9 @@ class RecoveryDevice:
     lag: float = 0.0
     inflation: float = 0.0
     kind: str = "parachute"
+    noise: float = 0.0  # Pa: the barometer's standard deviation (an altitude trigger)
+    seed: int = 0
+    predicate: Callable | None = field(default=None, compare=False, repr=False)
 
     def __post_init__(self) -> None:
         where = f"recovery {self.name!r}"
@@ -66,6 +73,18 @@ class RecoveryDevice:
         if self.trigger == "altitude" and not self.altitude > 0:
             raise ConfigError(f"{where}.altitude: an altitude trigger needs an altitude > 0 m "
                               "above the site")
+        if not (np.isfinite(self.noise) and self.noise >= 0):
+            raise ConfigError(f"{where}.noise: expected a pressure noise >= 0 Pa, got "
+                              f"{self.noise!r}")
+        if self.trigger == "predicate" and not callable(self.predicate):
+            raise ConfigError(f"{where}.predicate: a predicate trigger needs a callable "
+                              "predicate(t, position, velocity) (the API's)")
+
+    @property
+    def sampled(self) -> bool:
+        """Whether the trigger is read at `SAMPLING_RATE` (a predicate, a noisy barometer)
+        rather than located exactly."""
+        return self.trigger == "predicate" or (self.trigger == "altitude" and self.noise > 0)
 
     def drag_area(self, t: float, opened: float) -> float:
         """C_D·S [m²] at time ``t`` of a device that opened at ``opened`` (NaN: not yet)."""
@@ -116,6 +135,30 @@ def _num(v: float) -> float | None:
     return float(v) if np.isfinite(v) else None
 
 
+def _first_sample(sampled, sol, t_start: float, t_stop: float, density, gravity,
+                  site_altitude: float, rng) -> tuple[float, set] | None:
+    """The first sampling instant in (t_start, t_stop] at which a sampled trigger fires, and
+    which fire then; None if none does."""
+    k0 = int(np.floor(t_start * SAMPLING_RATE)) + 1
+    k1 = int(np.floor(t_stop * SAMPLING_RATE))
+    for k in range(k0, k1 + 1):
+        tk = k / SAMPLING_RATE
+        yk = sol.sol(tk)
+        fired = set()
+        for d in sampled:
+            if d.trigger == "predicate":
+                if d.predicate(tk, yk[:3].copy(), yk[3:].copy()):
+                    fired.add(d.name)
+            else:  # a barometer: the altitude it reads, on the way down
+                z = float(yk[2])
+                sigma_h = d.noise / (density(z + site_altitude) * gravity(z + site_altitude))
+                if yk[5] < 0 and z + sigma_h * rng.standard_normal() <= d.altitude:
+                    fired.add(d.name)
+        if fired:
+            return tk, fired
+    return None
+
+
 def descend(t0: float, position: np.ndarray, velocity: np.ndarray, mass: float,
             devices: tuple[RecoveryDevice, ...], *, density: Callable, gravity: Callable,
             wind: Callable, body_cd_a: Callable | None = None, events: dict | None = None,
@@ -154,6 +197,7 @@ def descend(t0: float, position: np.ndarray, velocity: np.ndarray, mass: float,
             raise ConfigError(f"recovery {d.name!r}.after: expected one of "
                               f"{', '.join((*EVENTS, *names))}, got {d.after!r}")
     fire_time_triggers(t0)
+    rng = np.random.default_rng([d.seed for d in devices] or [0])
 
     def area(t: float) -> float:
         return sum(d.drag_area(t, opened[d.name]) for d in devices)
@@ -179,8 +223,11 @@ def descend(t0: float, position: np.ndarray, velocity: np.ndarray, mass: float,
         marks = [v for d in devices for v in (opened[d.name], opened[d.name] + d.inflation)
                  if np.isfinite(v) and v > t + 1e-12]
         stop = min([t_end, *marks])
-        pending = [d for d in devices
-                   if d.trigger == "altitude" and not np.isfinite(triggered[d.name])]
+        pending = [d for d in devices if d.trigger == "altitude" and not d.sampled
+                   and not np.isfinite(triggered[d.name])]
+        sampled = [d for d in devices if d.sampled and not np.isfinite(triggered[d.name])]
+        if sampled:
+            stop = min(stop, t + 1.0)  # a sampled trigger restarts the segment where it fired
 
         def ground(_t, yy):
             return yy[2]
@@ -192,9 +239,27 @@ def descend(t0: float, position: np.ndarray, velocity: np.ndarray, mass: float,
             cross.terminal, cross.direction = True, -1
             crossings.append(cross)
         sol = solve_ivp(rhs, (t, stop), y, method="RK45", rtol=1e-8, atol=1e-6,
-                        max_step=max_step, events=[ground, *crossings], dense_output=False)
+                        max_step=max_step, events=[ground, *crossings],
+                        dense_output=bool(sampled))
         if not sol.success:
             raise ConfigError(f"recovery: the descent integration failed ({sol.message})")
+        if sampled:
+            fired = _first_sample(sampled, sol, t, float(sol.t[-1]), density, gravity,
+                                  site_altitude, rng)
+            if fired is not None:
+                t_fire, names_fired = fired
+                keep = sol.t <= t_fire
+                ts.extend(sol.t[1:][keep[1:]])
+                ys.extend(sol.y.T[1:][keep[1:]])
+                t, y = t_fire, sol.sol(t_fire).copy()
+                ts.append(t)
+                ys.append(y.copy())
+                for d in sampled:
+                    if d.name in names_fired:
+                        triggered[d.name] = t_fire
+                        opened[d.name] = t_fire + d.lag
+                fire_time_triggers(t)
+                continue
         ts.extend(sol.t[1:])
         ys.extend(sol.y.T[1:])
         t, y = float(sol.t[-1]), sol.y[:, -1].copy()
