@@ -102,6 +102,15 @@ class Case:
         return v
 
     @cached_property
+    def atmosphere(self):
+        """The atmosphere flown: the ``[weather]`` sounding's (`dynamics.weather`), else the
+        1976 standard atmosphere."""
+        from .dynamics.environment import standard_atmosphere_table
+
+        w = self.spec.weather
+        return standard_atmosphere_table() if w is None else w.atmosphere_table()
+
+    @cached_property
     def fe_config(self) -> dict | None:
         from .config import fe_model_config
 
@@ -404,7 +413,9 @@ class Case:
         if m is not None and self.spec.aero.drag is not None and \
                 self.spec.aero.drag.has("ca_on"):
             vehicle_on = self.flight_vehicle(rigid=rigid, power_on=True)
-        return FlightSystem(vehicle=fv, mass=mass, atmosphere=standard_atmosphere_table(),
+        atmosphere = standard_atmosphere_table() if self.spec.weather is None else \
+            self.atmosphere
+        return FlightSystem(vehicle=fv, mass=mass, atmosphere=atmosphere,
                             wind=self.spec.wind if wind is None else wind,
                             site_altitude=launch.site_altitude, thrust=thrust, rail=rail_obj,
                             vehicle_on=vehicle_on)
@@ -449,7 +460,7 @@ class Case:
         from .dynamics.recovery import descend
 
         ds = flight.dataset
-        atm = standard_atmosphere_table()
+        atm = standard_atmosphere_table() if self.spec.weather is None else self.atmosphere
         aero = self.aero_tables()
         total = aero.total
         ca = np.asarray(total.coefficients["ca"], dtype=float)

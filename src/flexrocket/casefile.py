@@ -54,7 +54,7 @@ from __future__ import annotations
 import csv
 import io
 import os
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -70,7 +70,8 @@ from .geometry import PointMass, Vehicle, load_vehicle
 from .propulsion import ThrustCurve, read_thrust_curve
 
 CASE_TABLES = ("motor", "launch", "aero", "wind", "drop", "flight", "fe_model", "sweep",
-               "sensors", "actuators", "recovery")
+               "sensors", "actuators", "recovery", "weather")
+WEATHER_KEYS = ("file", "format", "latitude", "longitude", "time")
 RECOVERY_KEYS = ("name", "kind", "cd_s", "cd", "diameter", "area", "trigger", "altitude", "after",
                  "delay", "lag", "inflation", "noise", "seed")
 MOTOR_KEYS = ("file", "thrust", "position", "propellant_mass", "loaded_mass", "length",
@@ -190,6 +191,7 @@ class CaseSpec:
     sensors: dict = field(default_factory=dict)
     actuators: dict = field(default_factory=dict)
     recovery: tuple = ()  # dynamics.recovery.RecoveryDevice, in the file's order
+    weather: object = None  # dynamics.weather.Sounding of [weather], or None
 
     @property
     def base_dir(self) -> Path:
@@ -217,6 +219,12 @@ def _case(path: Path, vehicle: Vehicle) -> CaseSpec:
     launch = _launch(extra.get("launch", {}))
     aero = _aero(extra.get("aero", {}), vehicle, base)
     wind = _wind(extra.get("wind", {}), base, launch)
+    weather = parse_weather(extra["weather"], base) if "weather" in extra else None
+    if weather is not None:
+        if wind.profile.kind != "none":
+            raise ConfigError("[weather] gives the wind; drop [wind]'s profile (its gusts and "
+                              "turbulence may stay)")
+        wind = replace(wind, profile=weather.wind_profile(launch.site_altitude))
     drop = _drop(extra.get("drop", {}))
     flight = _flight(extra.get("flight", {}))
     from .control.signals import INPUT_KINDS, OUTPUT_KINDS, check_table
@@ -226,7 +234,30 @@ def _case(path: Path, vehicle: Vehicle) -> CaseSpec:
                     sensors=check_table(extra.get("sensors", {}), "sensors", OUTPUT_KINDS),
                     actuators=check_table(extra.get("actuators", {}), "actuators",
                                           INPUT_KINDS),
-                    recovery=parse_recovery(extra.get("recovery", [])))
+                    recovery=parse_recovery(extra.get("recovery", [])), weather=weather)
+
+
+def parse_weather(value, base: Path):
+    """The ``[weather]`` table: ``file`` (an ERA5 pressure-level netCDF, or a sounding CSV),
+    ``format`` (era5 or csv, default from the suffix), and for a reanalysis file the site's
+    ``latitude`` and ``longitude`` [deg] and the ``time`` (ISO 8601)."""
+    from .dynamics.weather import read_era5, read_sounding_csv
+
+    t = ConfigTable(value, "weather", WEATHER_KEYS)
+    path = _resolve(base, t.string("file"), "weather.file")
+    fmt = t.string("format", default="era5" if path.suffix.lower() in (".nc", ".nc4")
+                   else "csv", choices=("era5", "csv"))
+    if fmt == "csv":
+        return read_sounding_csv(path)
+    lat = t.number("latitude", minimum=-90.0)
+    lon = t.number("longitude", minimum=-360.0)
+    when = t.string("time")
+    try:
+        stamp = np.datetime64(when, "ns")
+    except ValueError:
+        raise ConfigError(f"weather.time: expected an ISO 8601 time such as "
+                          f"'2020-02-22T13:00', got {when!r}") from None
+    return read_era5(path, lat, lon, stamp)
 
 
 def parse_recovery(value) -> tuple:

@@ -157,6 +157,14 @@ CASE = {
         "noise": ("pressure", "0 Pa", "the altitude trigger's barometer noise (standard "
                   "deviation, white; sampled at 100 Hz)"),
         "seed": ("integer", "0", "the barometer noise's seed")}),
+    "weather": Table("[weather]", False, "The day's atmosphere and wind, from a reanalysis file or "
+                     "a sounding (replaces [wind]'s profile; its gusts and turbulence stay).", {
+        "file": ("path", "required", "an ERA5 pressure-level netCDF (z, t, u, v) or a sounding "
+                 "CSV (height ASL, pressure, temperature, wind speed, direction from)"),
+        "format": ("string", "from the suffix", "era5 or csv"),
+        "latitude": ("number", "required by era5", "the site's latitude [deg]"),
+        "longitude": ("number", "required by era5", "the site's longitude [deg]"),
+        "time": ("string", "required by era5", "ISO 8601; the file's nearest time is read")}),
     "wind": Table("[wind]", False, "Wind, gusts and turbulence.", {
         "profile": ("string", "constant with a speed, else none",
                     "none, constant, power-law or table"),

@@ -136,6 +136,8 @@ def check_case(path: str | Path) -> list[Problem]:
             _check(problems, f"[{key}]", check_table, extra[key], key, kinds)
     if "recovery" in extra:
         _check(problems, "[[recovery]]", casefile.parse_recovery, extra["recovery"])
+    if "weather" in extra:
+        _check(problems, "[weather]", casefile.parse_weather, extra["weather"], base)
     if vehicle is None:
         skipped = [f"[{k}]" for k in ("motor", "aero", "fe_model") if k in extra]
         if skipped:

@@ -1,0 +1,183 @@
+"""Real weather: the atmosphere and the wind of a day, from a reanalysis file or a sounding.
+
+A `Sounding` is the column above the launch site: geometric height [m above sea level],
+pressure [Pa], temperature [K], and the wind's east and north components [m/s]. It gives
+
+- the **atmosphere** the flight reads (`Sounding.atmosphere_table`): between the levels the
+  temperature is linear in height and the pressure log-linear (hydrostatic across a layer of
+  linear temperature to second order), ρ = p/(R T) and a = √(γ R T) with dry air's R and γ;
+  below the lowest and above the highest level, the 1976 standard atmosphere scaled to meet
+  the sounding there (continuous in ρ and a);
+- the **wind** (`Sounding.wind_profile`): the case's wind table over height above the site,
+  linear between the levels, held beyond them.
+
+Readers:
+
+- `read_era5`: ECMWF ERA5 (or any CF) pressure-level netCDF with geopotential ``z``
+  [m²/s²], temperature ``t`` [K] and wind ``u``, ``v`` [m/s] over (time, level [hPa],
+  latitude, longitude), read with xarray; the column at the site's latitude and longitude
+  (bilinear between the four grid points around it, as RocketPy reads such files) and the
+  file's nearest time. Geopotential height H = z/g₀ becomes geometric h = R H/(R − H)
+  (R = 6 356 766 m, the 1976 atmosphere's).
+- `read_sounding_csv`: a plain table of height [m above sea level], pressure [Pa],
+  temperature [K], wind speed [m/s] and direction [deg, where it blows from].
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import ConfigError
+from .environment import Z_MAX, Z_MIN, AtmosphereTable, standard_atmosphere_table
+from .tables import UniformTable
+from .wind import WindProfile
+
+R_AIR = 287.05287  # J/(kg K), dry air (the 1976 atmosphere's)
+GAMMA = 1.4
+G0 = 9.80665
+R_GEOPOTENTIAL = 6_356_766.0  # m, the 1976 atmosphere's Earth radius for geopotential height
+
+
+@dataclass(frozen=True)
+class Sounding:
+    """The column above the site (module docstring); arrays over strictly increasing
+    ``height`` [m above sea level]."""
+
+    height: np.ndarray
+    pressure: np.ndarray
+    temperature: np.ndarray
+    wind_east: np.ndarray
+    wind_north: np.ndarray
+    source: str = ""
+
+    def __post_init__(self) -> None:
+        h = np.asarray(self.height, dtype=float)
+        where = self.source or "sounding"
+        if h.size < 2 or np.any(np.diff(h) <= 0):
+            raise ConfigError(f"{where}: needs two or more levels of strictly increasing height")
+        for name in ("pressure", "temperature"):
+            v = np.asarray(getattr(self, name), dtype=float)
+            if v.shape != h.shape or not np.all(np.isfinite(v) & (v > 0)):
+                raise ConfigError(f"{where}: {name} must be positive at every level")
+
+    def conditions(self, z) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(pressure [Pa], temperature [K], density [kg/m³]) at heights ``z`` [m above sea
+        level] within the levels."""
+        z = np.asarray(z, dtype=float)
+        t = np.interp(z, self.height, self.temperature)
+        p = np.exp(np.interp(z, self.height, np.log(self.pressure)))
+        return p, t, p / (R_AIR * t)
+
+    def atmosphere_table(self) -> AtmosphereTable:
+        """The flight's atmosphere table (module docstring)."""
+        std = standard_atmosphere_table()
+        lo, hi = float(self.height[0]), float(self.height[-1])
+        _, t_lo, r_lo = self.conditions(lo)
+        _, t_hi, r_hi = self.conditions(hi)
+        k_rho = (float(r_lo) / float(std.density(lo)), float(r_hi) / float(std.density(hi)))
+        k_a = (float(np.sqrt(GAMMA * R_AIR * t_lo)) / float(std.speed_of_sound(lo)),
+               float(np.sqrt(GAMMA * R_AIR * t_hi)) / float(std.speed_of_sound(hi)))
+
+        def fn(z):
+            z = np.asarray(z, dtype=float)
+            _, t, rho = self.conditions(np.clip(z, lo, hi))
+            a = np.sqrt(GAMMA * R_AIR * t)
+            below, above = z < lo, z > hi
+            rho = np.where(below, std.density(z) * k_rho[0], rho)
+            rho = np.where(above, std.density(z) * k_rho[1], rho)
+            a = np.where(below, std.speed_of_sound(z) * k_a[0], a)
+            a = np.where(above, std.speed_of_sound(z) * k_a[1], a)
+            return np.column_stack([np.log(rho), a])
+
+        return AtmosphereTable(UniformTable.from_function(fn, Z_MIN, Z_MAX, 10.0))
+
+    def wind_profile(self, site_altitude: float) -> WindProfile:
+        """The wind over height above the site (module docstring)."""
+        east, north = np.asarray(self.wind_east, float), np.asarray(self.wind_north, float)
+        speed = np.hypot(east, north)
+        direction = np.arctan2(-east, -north) % (2 * np.pi)  # where it blows from
+        return WindProfile("table", heights=np.asarray(self.height, float) - site_altitude,
+                           speeds=speed, directions=direction)
+
+
+def geometric_height(geopotential: np.ndarray) -> np.ndarray:
+    """Geometric height [m] of a geopotential [m²/s²] (module docstring)."""
+    h_geo = np.asarray(geopotential, dtype=float) / G0
+    return R_GEOPOTENTIAL * h_geo / (R_GEOPOTENTIAL - h_geo)
+
+
+def read_era5(path: str | Path, latitude: float, longitude: float, time) -> Sounding:
+    """The column of an ERA5 pressure-level file at the site and the nearest time (module
+    docstring); ``time`` a numpy datetime64, a datetime, or an ISO string."""
+    try:
+        import xarray as xr
+    except ImportError as exc:  # pragma: no cover - xarray is a core dependency
+        raise ConfigError("reading a reanalysis file needs xarray") from exc
+    path = Path(path)
+    try:
+        ds = xr.open_dataset(path)
+    except (OSError, ValueError) as exc:
+        raise ConfigError(f"{path}: not a readable netCDF file ({exc})") from None
+    with ds:
+        for var in ("z", "t", "u", "v"):
+            if var not in ds:
+                raise ConfigError(f"{path}: no {var!r} variable (an ERA5 pressure-level file "
+                                  "holds z, t, u, v)")
+        level = "level" if "level" in ds.dims else "pressure_level"
+        if level not in ds.dims:
+            raise ConfigError(f"{path}: no pressure-level dimension ('level')")
+        lat, lon = ds["latitude"].values, ds["longitude"].values
+        if not (lat.min() <= latitude <= lat.max() and lon.min() <= longitude <= lon.max()):
+            raise ConfigError(f"{path}: the site ({latitude:g}°, {longitude:g}°) is outside "
+                              f"the file's grid ({lat.min():g}–{lat.max():g}°, "
+                              f"{lon.min():g}–{lon.max():g}°)")
+        times = ds["time"].values
+        want = np.datetime64(time, "ns") if not isinstance(time, np.datetime64) else time
+        k = int(np.argmin(np.abs(times - want)))
+        col = ds.isel(time=k).interp(latitude=latitude, longitude=longitude)
+        pressure = col[level].values.astype(float) * 100.0  # hPa → Pa
+        height = geometric_height(col["z"].values)
+        order = np.argsort(height)
+        return Sounding(height[order], pressure[order], col["t"].values[order].astype(float),
+                        col["u"].values[order].astype(float),
+                        col["v"].values[order].astype(float),
+                        source=f"{path.name} at {latitude:g}°, {longitude:g}°, "
+                               f"{np.datetime_as_string(times[k], unit='m')}")
+
+
+def read_sounding_csv(path: str | Path) -> Sounding:
+    """A sounding table (module docstring): columns height [m ASL], pressure [Pa],
+    temperature [K], wind speed [m/s], wind direction [deg, from]; a header line allowed;
+    every fault names the file and line."""
+    path = Path(path)
+    try:
+        lines = path.read_text(encoding="utf-8-sig").splitlines()
+    except OSError as exc:
+        raise ConfigError(f"{path}: cannot read ({exc.strerror or exc})") from None
+    rows = []
+    for n, line in enumerate(lines, start=1):
+        cells = [c.strip() for c in line.replace(";", ",").split(",") if c.strip()]
+        if not cells or cells[0].startswith("#"):
+            continue
+        try:
+            vals = [float(c) for c in cells[:5]]
+        except ValueError:
+            if not rows:
+                continue  # a header
+            raise ConfigError(f"{path}, line {n}: expected five numbers (height, pressure, "
+                              f"temperature, wind speed, direction), got {line!r}") from None
+        if len(vals) != 5:
+            raise ConfigError(f"{path}, line {n}: expected five columns, got {len(vals)}")
+        rows.append(vals)
+    if len(rows) < 2:
+        raise ConfigError(f"{path}: needs two or more levels")
+    a = np.asarray(rows)
+    d = np.radians(a[:, 4])
+    return Sounding(a[:, 0], a[:, 1], a[:, 2], -a[:, 3] * np.sin(d), -a[:, 3] * np.cos(d),
+                    source=path.name)
+
+
+__all__ = ["Sounding", "geometric_height", "read_era5", "read_sounding_csv"]

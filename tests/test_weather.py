@@ -1,0 +1,143 @@
+"""Real weather (dynamics.weather): an ERA5 pressure-level file and a sounding table.
+
+References: the file's own values at its levels and grid points (reading is interpolation
+only); RocketPy 1.13 (a test extra) reading the same file at the same site and time
+(``Environment.set_atmospheric_model(type="Reanalysis", dictionary="ECMWF")``), side by side;
+the ideal-gas law and a = √(γ R T). The file is RocketPy's ``data/weather/
+bella_lui_weather_data_ERA5.nc`` (MIT; tests/data/SOURCES.md): ERA5 over Switzerland on
+2020-02-22, the day EPFL's Bella Lui flew.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from flexrocket.dynamics.weather import (
+    GAMMA,
+    R_AIR,
+    Sounding,
+    geometric_height,
+    read_era5,
+    read_sounding_csv,
+)
+from flexrocket.errors import ConfigError
+
+ERA5 = Path(__file__).parent / "data" / "weather" / "bella_lui_weather_data_ERA5.nc"
+EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "sounding_rocket.toml"
+SITE = (47.213, 9.003, "2020-02-22T13:00")
+
+
+def test_at_a_grid_point_the_column_is_the_files_own():
+    import xarray as xr
+
+    s = read_era5(ERA5, 47.25, 9.0, "2020-02-22T12:40")  # a grid point; nearest time 13:00
+    ds = xr.open_dataset(ERA5).sel(latitude=47.25, longitude=9.0,
+                                   time=np.datetime64("2020-02-22T13:00"))
+    order = np.argsort(-ds["level"].values)  # 1000 hPa first: increasing height
+    np.testing.assert_allclose(s.pressure, ds["level"].values[order] * 100.0, rtol=1e-12)
+    np.testing.assert_allclose(s.temperature, ds["t"].values[order], rtol=1e-12)
+    np.testing.assert_allclose(s.wind_east, ds["u"].values[order], rtol=1e-12)
+    np.testing.assert_allclose(s.wind_north, ds["v"].values[order], rtol=1e-12)
+    np.testing.assert_allclose(s.height, geometric_height(ds["z"].values[order]), rtol=1e-12)
+    # geometric from geopotential height: h = R H/(R − H), 1.8 m more at 3 km
+    assert geometric_height(9.80665 * 3000.0) == pytest.approx(3000.0 + 3000.0**2 / 6356766
+                                                               / (1 - 3000.0 / 6356766))
+    p, t, rho = s.conditions(s.height)
+    np.testing.assert_allclose(rho, s.pressure / (R_AIR * s.temperature), rtol=1e-12)
+    atm = s.atmosphere_table()
+    np.testing.assert_allclose(atm.density(s.height), rho, rtol=2e-5)  # its 10 m table
+    np.testing.assert_allclose(atm.speed_of_sound(s.height),
+                               np.sqrt(GAMMA * R_AIR * s.temperature), rtol=2e-5)
+
+
+def test_against_rocketpy_reading_the_same_file(validation):
+    pytest.importorskip("rocketpy", reason="RocketPy is a test extra")
+    from rocketpy import Environment
+
+    s = read_era5(ERA5, *SITE)
+    env = Environment(date=(2020, 2, 22, 13), latitude=SITE[0], longitude=SITE[1],
+                      elevation=407.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        env.set_atmospheric_model(type="Reanalysis", file=str(ERA5), dictionary="ECMWF")
+    # at the levels (bilinear between the four grid points in both)
+    h = s.height
+    p, t, rho = s.conditions(h)
+    ref_t = np.array([env.temperature(x) for x in h])
+    ref_p = np.array([env.pressure(x) for x in h])
+    ref_u = np.array([env.wind_velocity_x(x) for x in h])
+    ref_v = np.array([env.wind_velocity_y(x) for x in h])
+    np.testing.assert_allclose(t, ref_t, rtol=1e-6)
+    np.testing.assert_allclose(p, ref_p, rtol=1e-6)
+    np.testing.assert_allclose(s.wind_east, ref_u, atol=1e-4)  # float32 grid weights
+    np.testing.assert_allclose(s.wind_north, ref_v, atol=1e-4)
+    # between the levels: the same temperature and wind (both linear); the pressure within
+    # 0.1 %: RocketPy's is linear in height, this one log-linear (the hydrostatic law's over a
+    # layer), and they part by the layer's curvature, 0.01 % at 25 hPa and 0.08 % at 50 hPa
+    # spacing
+    mid = 0.5 * (h[1:] + h[:-1])
+    pm, tm, _ = s.conditions(mid)
+    ref_pm = np.array([env.pressure(x) for x in mid])
+    np.testing.assert_allclose(tm, [env.temperature(x) for x in mid], rtol=1e-6)
+    assert np.max(np.abs(pm / ref_pm - 1)) < 1e-3
+    validation("weather: ERA5 pressure between levels", "RocketPy 1.13 reading the file",
+               float(np.max(np.abs(pm / ref_pm - 1))), "0.1 %")
+
+
+def test_a_flight_through_the_days_weather(tmp_path):
+    # the example flown through that day's column: a [weather] table replaces [wind]'s
+    # profile; the wind drifts it (east and north at 1-13 m/s aloft), the thinner warm air
+    # lets it climb higher than in the standard atmosphere of the same site
+    from flexrocket import load_case
+
+    text = EXAMPLE.read_text(encoding="utf-8").replace('file = "motors/',
+                                                       f'file = "{EXAMPLE.parent}/motors/')
+    calm = tmp_path / "calm.toml"
+    calm.write_text(text, encoding="utf-8")
+    day = tmp_path / "day.toml"
+    day.write_text(text + f'\n[weather]\nfile = "{ERA5}"\nlatitude = {SITE[0]}\n'
+                   f'longitude = {SITE[1]}\ntime = "{SITE[2]}"\n', encoding="utf-8")
+    c = load_case(day)
+    assert c.spec.wind.profile.kind == "table"
+    assert c.atmosphere.density(300.0) == pytest.approx(float(c.spec.weather.conditions(300.0)[2]),
+                                                       rel=1e-4)
+    s_day = c.fly(rigid=True).summary
+    s_calm = load_case(calm).fly(rigid=True).summary
+    assert s_day["reason"] == s_calm["reason"] == "apogee"
+    assert s_day["apogee_m"] != pytest.approx(s_calm["apogee_m"], rel=1e-3)
+    bad = tmp_path / "both.toml"
+    bad.write_text(text + '\n[wind]\nspeed = 3.0\n' + f'\n[weather]\nfile = "{ERA5}"\n'
+                   f'latitude = 47.2\nlongitude = 9.0\ntime = "2020-02-22T13:00"\n',
+                   encoding="utf-8")
+    with pytest.raises(ConfigError, match=r"\[weather\] gives the wind"):
+        load_case(bad)
+    far = tmp_path / "far.toml"
+    far.write_text(text + f'\n[weather]\nfile = "{ERA5}"\nlatitude = 40.0\nlongitude = 9.0\n'
+                   'time = "2020-02-22T13:00"\n', encoding="utf-8")
+    with pytest.raises(ConfigError, match="outside the file's grid"):
+        load_case(far)
+
+
+def test_a_sounding_table(tmp_path):
+    # height ASL, pressure, temperature, wind speed and direction (from): a north wind of
+    # 5 m/s blows toward the south
+    p = tmp_path / "sounding.csv"
+    p.write_text("height_m,pressure_pa,temperature_k,speed_mps,direction_deg\n"
+                 "0,101325,288.15,2,90\n1000,89876,281.65,5,0\n3000,70121,268.65,10,270\n",
+                 encoding="utf-8")
+    s = read_sounding_csv(p)
+    assert (s.wind_east[0], s.wind_north[1], s.wind_east[2]) == pytest.approx((-2.0, -5.0, 10.0))
+    prof = s.wind_profile(0.0)
+    assert math.degrees(prof.directions[1]) == pytest.approx(0.0, abs=1e-9)
+    bad = tmp_path / "bad.csv"
+    bad.write_text("0,101325,288.15,2,90\n1000,x,281.65,5,0\n", encoding="utf-8")
+    with pytest.raises(ConfigError, match="bad.csv, line 2: expected five numbers"):
+        read_sounding_csv(bad)
+    with pytest.raises(ConfigError, match="strictly increasing height"):
+        Sounding(np.array([0.0, 0.0]), np.array([1e5, 9e4]), np.array([288.0, 280.0]),
+                 np.zeros(2), np.zeros(2))
