@@ -70,7 +70,7 @@ from .geometry import PointMass, Vehicle, load_vehicle
 from .propulsion import ThrustCurve, read_thrust_curve
 
 CASE_TABLES = ("motor", "launch", "aero", "wind", "drop", "flight", "fe_model", "sweep",
-               "sensors", "actuators", "recovery", "weather")
+               "sensors", "actuators", "recovery", "weather", "dispersion")
 WEATHER_KEYS = ("file", "format", "latitude", "longitude", "time")
 RECOVERY_KEYS = ("name", "kind", "cd_s", "cd", "diameter", "area", "trigger", "altitude", "after",
                  "delay", "lag", "inflation", "noise", "seed")
@@ -220,6 +220,10 @@ def _case(path: Path, vehicle: Vehicle) -> CaseSpec:
     aero = _aero(extra.get("aero", {}), vehicle, base)
     wind = _wind(extra.get("wind", {}), base, launch)
     weather = parse_weather(extra["weather"], base) if "weather" in extra else None
+    if "dispersion" in extra:  # checked here; drawn by montecarlo
+        from .dispersion import parse_dispersion
+
+        parse_dispersion(extra["dispersion"])
     if weather is not None:
         if wind.profile.kind != "none":
             raise ConfigError("[weather] gives the wind; drop [wind]'s profile (its gusts and "

@@ -536,6 +536,38 @@ def _cmd_validate(args) -> dict:
     return out
 
 
+def _cmd_montecarlo(args) -> dict:
+    from pathlib import Path
+
+    from .montecarlo import montecarlo
+    from .netcdf import write_netcdf
+
+    res = montecarlo(args.config, args.n, seed=args.seed, executor=args.executor,
+                     rigid=args.rigid, progress=not args.json)
+    out = res.summary()
+    if args.out:
+        target = Path(args.out) / "montecarlo.nc"
+        target.parent.mkdir(parents=True, exist_ok=True)
+        write_netcdf(res.to_dataset(), target)
+        out["file"] = str(target)
+    if not args.json:
+        print(f"{out['n_runs']} runs ({out['n_failed']} failed), seed {out['seed']}")
+        for key in ("apogee_m", "max_speed_mps", "max_q_pa", "descent_rate_mps"):
+            st = out.get(key)
+            if st:
+                print(f"  {key}: mean {st['mean']:.4g}, sd {st['std']:.3g}, p01 {st['p01']:.4g},"
+                      f" p99 {st['p99']:.4g}")
+        land = out.get("landing")
+        if land:
+            e = land["ellipses"][0]
+            print(f"  landing: mean {land['mean_xy_m'][0]:.1f}, {land['mean_xy_m'][1]:.1f} m; "
+                  f"1σ ellipse {e['semi_axes_m'][0]:.1f} × {e['semi_axes_m'][1]:.1f} m at "
+                  f"{e['angle_deg']:.0f}°")
+        if args.out:
+            print(f"written: {out['file']}")
+    return out
+
+
 def _cmd_import_ork(args) -> dict:
     from .openrocket.convert import import_ork
 
@@ -780,6 +812,18 @@ def build_parser() -> argparse.ArgumentParser:
     va.add_argument("--json", action="store_true", help="one JSON object on stdout")
     va.set_defaults(func=_cmd_validate)
 
+    mc = sub.add_parser("montecarlo", help="dispersion: N flights with the [dispersion] "
+                                           "table's inputs drawn")
+    mc.add_argument("config", help="case file (with a [dispersion] table)")
+    mc.add_argument("-n", type=int, default=100, help="number of runs (default 100)")
+    mc.add_argument("--seed", type=int, default=None,
+                    help="the runs' seed (default: the table's seed, else 0)")
+    mc.add_argument("--executor", default="serial",
+                    help="serial (default), processes[:N], dask-local[:N] or dask://HOST:PORT")
+    mc.add_argument("--rigid", action="store_true", help="fly the rigid body")
+    mc.add_argument("--out", metavar="DIR", help="write montecarlo.nc (one record per run)")
+    mc.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    mc.set_defaults(func=_cmd_montecarlo)
     io_ = sub.add_parser("import-ork", help="convert an OpenRocket design (.ork) into a case "
                                             "file (every command also takes the .ork itself)")
     io_.add_argument("ork", help="the OpenRocket design (.ork: a zip or the bare XML)")

@@ -136,6 +136,10 @@ def check_case(path: str | Path) -> list[Problem]:
             _check(problems, f"[{key}]", check_table, extra[key], key, kinds)
     if "recovery" in extra:
         _check(problems, "[[recovery]]", casefile.parse_recovery, extra["recovery"])
+    if "dispersion" in extra:
+        from .dispersion import parse_dispersion
+
+        _check(problems, "[dispersion]", parse_dispersion, extra["dispersion"])
     if "weather" in extra:
         _check(problems, "[weather]", casefile.parse_weather, extra["weather"], base)
     if vehicle is None:

@@ -1,0 +1,83 @@
+"""The ``[dispersion]`` table: a distribution per dispersed input, and the seeded draws of each
+run (`montecarlo` flies them; module docstring there for the inputs and what they change).
+
+Run k draws from ``numpy.random.default_rng([seed, k])``, its own generator: the same runs
+come out whatever executor runs them and in whatever order.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .configtable import ConfigTable
+from .errors import ConfigError
+from .units import parse_quantity
+
+INPUTS = {  # name → quantity kind of its values
+    "thrust_scale": "dimensionless", "burn_time_scale": "dimensionless",
+    "elevation": "angle", "azimuth": "angle", "rail_length": "length",
+    "wind_speed": "velocity", "wind_direction": "angle", "wind_scale": "dimensionless",
+    "drag_scale": "dimensionless", "cd_s_scale": "dimensionless", "lag": "time",
+}
+DISTRIBUTIONS = {"normal": 2, "uniform": 2, "triangular": 3, "choice": None}
+
+
+@dataclass(frozen=True)
+class Distribution:
+    """One input's distribution: ``kind`` and its parameters (SI)."""
+
+    name: str
+    kind: str
+    params: tuple[float, ...]
+
+    def draw(self, rng: np.random.Generator) -> float:
+        p = self.params
+        if self.kind == "normal":
+            return float(rng.normal(p[0], p[1]))
+        if self.kind == "uniform":
+            return float(rng.uniform(p[0], p[1]))
+        if self.kind == "triangular":
+            return float(rng.triangular(p[0], p[1], p[2]))
+        return float(p[int(rng.integers(len(p)))])
+
+
+def parse_dispersion(value) -> tuple[int, tuple[Distribution, ...]]:
+    """The ``[dispersion]`` table: its ``seed`` and its distributions (module docstring)."""
+    t = ConfigTable(value, "dispersion", ("seed", *INPUTS))
+    seed = t.integer("seed", 0, default=0)
+    out = []
+    for name, kind in INPUTS.items():
+        if not t.has(name):
+            continue
+        spec = t.table(name) or {}
+        where = f"dispersion.{name}"
+        if len(spec) != 1 or next(iter(spec)) not in DISTRIBUTIONS:
+            raise ConfigError(f"{where}: expected one of {{normal = [mean, sd]}}, "
+                              "{uniform = [low, high]}, {triangular = [low, mode, high]} or "
+                              f"{{choice = [...]}}, got {spec!r}")
+        dist, raw = next(iter(spec.items()))
+        if not isinstance(raw, list) or not raw:
+            raise ConfigError(f"{where}.{dist}: expected a list of values, got {raw!r}")
+        need = DISTRIBUTIONS[dist]
+        if need is not None and len(raw) != need:
+            raise ConfigError(f"{where}.{dist}: expected {need} values, got {len(raw)}")
+        vals = tuple(parse_quantity(v, kind, f"{where}.{dist}[{i}]") for i, v in enumerate(raw))
+        if dist == "normal" and not vals[1] >= 0:
+            raise ConfigError(f"{where}.normal: the standard deviation must be >= 0")
+        if dist == "uniform" and not vals[0] < vals[1]:
+            raise ConfigError(f"{where}.uniform: expected low < high, got {vals}")
+        if dist == "triangular" and not vals[0] <= vals[1] <= vals[2] and vals[0] < vals[2]:
+            raise ConfigError(f"{where}.triangular: expected low <= mode <= high, got {vals}")
+        out.append(Distribution(name, dist, vals))
+    return seed, tuple(out)
+
+
+def draw(dists: tuple[Distribution, ...], seed: int, index: int) -> dict[str, float]:
+    """Run ``index``'s inputs (module docstring: its own generator)."""
+    rng = np.random.default_rng([seed, index])
+    return {d.name: d.draw(rng) for d in dists}
+
+
+__all__ = ["DISTRIBUTIONS", "INPUTS", "Distribution", "draw", "parse_dispersion"]

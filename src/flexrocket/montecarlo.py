@@ -1,0 +1,236 @@
+"""Monte Carlo dispersion of the flight: many flights of one case, each with its inputs drawn
+from the case's ``[dispersion]`` table, and the statistics of what they give.
+
+``[dispersion]`` names a distribution per input — ``{normal = [mean, sd]}``, ``{uniform =
+[low, high]}``, ``{triangular = [low, mode, high]}`` or ``{choice = [a, b, …]}`` — with units
+as anywhere in the case file. The inputs (`INPUTS`):
+
+- ``thrust_scale`` (the thrust curve × s, the propellant unchanged: the impulse scales) and
+  ``burn_time_scale`` (time × b, thrust ÷ b: the same impulse, burnt faster or slower);
+- ``elevation``, ``azimuth`` (the rail), ``rail_length``;
+- ``wind_speed``, ``wind_direction`` (a constant wind, replacing the case's profile) or
+  ``wind_scale`` (the case's profile × s);
+- ``drag_scale`` (the axial force × s: the case's drag table, or the estimator's);
+- ``cd_s_scale`` and ``lag`` (every recovery device's drag area × s, its lag in seconds).
+
+Run k draws from ``numpy.random.default_rng([seed, k])`` (`dispersion`): the same runs come
+out whatever executor runs them and in whatever order. The structure (FE model, reduction)
+is built once per process and shared by the runs; what the inputs change is rebuilt per run.
+
+Outputs per run: apogee, its time, max speed, max q, max α, max fin-tip deflection, and with
+recovery devices the landing point and descent rate; a failed run keeps its reason. The
+statistics: mean, standard deviation and the 1st, 50th and 99th percentiles, and the landing
+points' 1-, 2- and 3-σ ellipses (the covariance's principal axes × n).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from .dispersion import draw, parse_dispersion
+from .errors import ConfigError, FlexrocketError
+
+OUTPUTS = ("apogee_m", "apogee_time_s", "max_speed_mps", "max_q_pa", "max_alpha_deg",
+           "max_fin_tip_deflection_m", "landing_x_m", "landing_y_m", "descent_rate_mps")
+
+
+def _scaled_drag(case, s: float):
+    """The case's drag table (or the estimator's C_A as one) with C_A × s."""
+    from .aero.table import AeroTable
+
+    drag = case.spec.aero.drag
+    if drag is None:
+        total = case.aero_tables().total
+        ca = np.asarray(total.coefficients["ca"], dtype=float)
+        drag = AeroTable(name="drag", mach=np.asarray(total.mach, dtype=float),
+                         coefficients={"ca": ca if ca.ndim == 1 else ca[:, 0]},
+                         reference_area=total.reference_area,
+                         reference_length=total.reference_length)
+    coefs = {k: (np.asarray(v) * s if k in ("ca", "ca_on") else v)
+             for k, v in drag.coefficients.items()}
+    return replace(drag, coefficients=coefs)
+
+
+def variant(case, inputs: dict[str, float]):
+    """A `Case` flying ``inputs`` (module docstring), sharing ``case``'s structure."""
+    from .case import Case
+    from .dynamics.wind import WindProfile
+
+    spec = case.spec
+    m = spec.motor
+    if m is not None and ("thrust_scale" in inputs or "burn_time_scale" in inputs):
+        s, b = inputs.get("thrust_scale", 1.0), inputs.get("burn_time_scale", 1.0)
+        if not (s > 0 and b > 0):
+            raise ConfigError(f"dispersion: thrust_scale and burn_time_scale must be > 0, got "
+                              f"{s}, {b}")
+        curve = m.curve
+        curve = replace(curve, time=np.asarray(curve.time) * b,
+                        thrust=np.asarray(curve.thrust) * s / b)
+        spec = replace(spec, motor=replace(m, curve=curve))
+    launch = spec.launch
+    for key in ("elevation", "azimuth", "rail_length"):
+        if key in inputs:
+            launch = replace(launch, **{key: inputs[key]})
+    spec = replace(spec, launch=launch)
+    wind = spec.wind
+    if "wind_speed" in inputs or "wind_direction" in inputs:
+        prof = wind.profile
+        speed = inputs.get("wind_speed", prof.speed if prof.kind == "constant" else 0.0)
+        direction = inputs.get("wind_direction",
+                               prof.direction if prof.kind == "constant" else 0.0)
+        wind = replace(wind, profile=WindProfile("constant", speed=max(speed, 0.0),
+                                                 direction=direction))
+    if "wind_scale" in inputs:
+        p = wind.profile
+        s = max(inputs["wind_scale"], 0.0)
+        if p.kind in ("constant", "power-law"):
+            wind = replace(wind, profile=replace(p, speed=p.speed * s))
+        elif p.kind == "table":
+            wind = replace(wind, profile=replace(p, speeds=np.asarray(p.speeds) * s))
+    spec = replace(spec, wind=wind)
+    if "cd_s_scale" in inputs or "lag" in inputs:
+        spec = replace(spec, recovery=tuple(
+            replace(d, cd_s=d.cd_s * inputs.get("cd_s_scale", 1.0),
+                    lag=max(inputs.get("lag", d.lag), 0.0)) for d in spec.recovery))
+    drag_changed = "drag_scale" in inputs
+    if drag_changed:
+        spec = replace(spec, aero=replace(spec.aero, drag=_scaled_drag(case,
+                                                                        inputs["drag_scale"])))
+    new = Case(spec)
+    # the structure does not change with these inputs: share it (and the aerodynamics when
+    # the drag does not change either)
+    new._bodies = case._bodies
+    for key in ("_model", "vehicle", "fe_config", "atmosphere"):
+        if key in case.__dict__:
+            new.__dict__[key] = case.__dict__[key]
+    if not drag_changed:
+        new._aero, new._fv = case._aero, case._fv
+    return new
+
+
+_CASES: dict = {}  # per process: the loaded case by path (its structure built once)
+
+
+def run_one(job: tuple) -> dict:
+    """One run (picklable for the executors): ``job`` = (case path, index, inputs, rigid)."""
+    from .case import load_case
+
+    path, index, inputs, rigid = job
+    if path not in _CASES:
+        _CASES[path] = load_case(path)
+    out = {"index": index, "inputs": inputs, "error": ""}
+    try:
+        s = variant(_CASES[path], inputs).fly(rigid=rigid).summary
+        out["outputs"] = {k: float(s[k]) for k in OUTPUTS[:6] if k in s}
+        if "landing_xy_m" in s:
+            out["outputs"].update(landing_x_m=float(s["landing_xy_m"][0]),
+                                  landing_y_m=float(s["landing_xy_m"][1]),
+                                  descent_rate_mps=float(s["descent_rate_mps"]))
+    except FlexrocketError as exc:
+        out["error"] = str(exc).splitlines()[0]
+    return out
+
+
+@dataclass(frozen=True)
+class Dispersion:
+    """The runs: ``inputs`` and ``outputs`` (name → (n,) arrays, NaN where a run failed),
+    ``errors`` (n,) (empty where it flew), ``seed``."""
+
+    seed: int
+    inputs: dict
+    outputs: dict
+    errors: tuple
+
+    @property
+    def n_runs(self) -> int:
+        return len(self.errors)
+
+    def statistics(self, name: str) -> dict:
+        v = self.outputs[name]
+        v = v[np.isfinite(v)]
+        if v.size == 0:
+            return {}
+        return {"mean": float(v.mean()), "std": float(v.std(ddof=1)) if v.size > 1 else 0.0,
+                "p01": float(np.percentile(v, 1)), "p50": float(np.percentile(v, 50)),
+                "p99": float(np.percentile(v, 99))}
+
+    def landing_ellipses(self) -> dict:
+        """The landing points' mean and 1-, 2-, 3-σ ellipses (semi-axes, major first, and the
+        major axis's angle [deg] from east, counter-clockwise)."""
+        x, y = self.outputs.get("landing_x_m"), self.outputs.get("landing_y_m")
+        if x is None:
+            return {}
+        ok = np.isfinite(x) & np.isfinite(y)
+        if ok.sum() < 3:
+            return {}
+        pts = np.column_stack([x[ok], y[ok]])
+        lam, vec = np.linalg.eigh(np.cov(pts.T))
+        lam, vec = lam[::-1], vec[:, ::-1]
+        angle = math.degrees(math.atan2(vec[1, 0], vec[0, 0]))
+        return {"mean_xy_m": [float(v) for v in pts.mean(axis=0)],
+                "ellipses": [{"sigma": n, "semi_axes_m": [float(n * math.sqrt(max(e, 0.0)))
+                                                          for e in lam],
+                              "angle_deg": angle} for n in (1, 2, 3)]}
+
+    def summary(self) -> dict:
+        """The JSON keys (DESIGN §10): n_runs, n_failed, seed, per output its statistics,
+        landing."""
+        out = {"n_runs": self.n_runs, "n_failed": int(sum(1 for e in self.errors if e)),
+               "seed": self.seed}
+        for name in OUTPUTS:
+            if name in self.outputs and name not in ("landing_x_m", "landing_y_m"):
+                out[name] = self.statistics(name)
+        land = self.landing_ellipses()
+        if land:
+            out["landing"] = land
+        return out
+
+    def to_dataset(self):
+        import xarray as xr
+
+        data = {f"input_{k}": ("run", v) for k, v in self.inputs.items()}
+        data.update({k: ("run", v) for k, v in self.outputs.items()})
+        data["error"] = ("run", np.asarray(self.errors, dtype=str))
+        return xr.Dataset(data, coords={"run": np.arange(self.n_runs)},
+                          attrs={"seed": self.seed, "title": "flexrocket Monte Carlo runs"})
+
+
+def montecarlo(path: str | Path, n: int, *, seed: int | None = None, executor: str = "serial",
+               rigid: bool = False, progress: bool = False) -> Dispersion:
+    """``n`` flights of the case at ``path`` with the inputs of its ``[dispersion]`` table
+    (module docstring), run by ``executor`` (`parallel.get_executor`)."""
+    from .case import load_case
+    from .parallel import get_executor
+
+    if not (isinstance(n, int) and n >= 1):
+        raise ConfigError(f"montecarlo: the number of runs must be an integer >= 1, got {n!r}")
+    path = str(Path(path).resolve())
+    case = load_case(path)
+    extra = dict(case.spec.vehicle.extra)
+    if "dispersion" not in extra:
+        raise ConfigError(f"{path}: no [dispersion] table: say which inputs vary and how")
+    file_seed, dists = parse_dispersion(extra["dispersion"])
+    seed = file_seed if seed is None else int(seed)
+    jobs = [(path, k, draw(dists, seed, k), rigid) for k in range(n)]
+    results: list = [None] * n
+    with get_executor(executor) as ex:
+        it = ex.map_unordered(run_one, jobs)
+        if progress:
+            from tqdm import tqdm
+
+            it = tqdm(it, total=n, desc="montecarlo", unit="run")
+        for k, res in it:
+            results[k] = res
+    inputs = {d.name: np.array([r["inputs"][d.name] for r in results]) for d in dists}
+    names = sorted({k for r in results for k in r.get("outputs", {})},
+                   key=lambda k: OUTPUTS.index(k))
+    outputs = {k: np.array([r.get("outputs", {}).get(k, np.nan) for r in results])
+               for k in names}
+    return Dispersion(seed, inputs, outputs, tuple(r["error"] for r in results))
+
+
+__all__ = ["OUTPUTS", "Dispersion", "montecarlo", "run_one", "variant"]
