@@ -1,0 +1,114 @@
+"""Monte Carlo dispersion (flexrocket.montecarlo, flexrocket.dispersion).
+
+References: reproducibility (the same seeded runs whatever the executor); a linear response
+(thrust scale only, a small σ): the apogee's spread equals the finite-difference sensitivity
+times the input's spread, run by run; the landing ellipses of points drawn from a known
+2-D normal (its covariance's axes).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from flexrocket.dispersion import draw, parse_dispersion
+from flexrocket.errors import ConfigError
+from flexrocket.montecarlo import Dispersion, montecarlo
+
+EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "sounding_rocket.toml"
+
+
+def _case(tmp_path, dispersion: str, recovery: bool = False) -> Path:
+    text = EXAMPLE.read_text(encoding="utf-8").replace('file = "motors/',
+                                                       f'file = "{EXAMPLE.parent}/motors/')
+    if recovery:
+        text += '\n[[recovery]]\nname = "main"\ncd_s = 6.0\ntrigger = "apogee"\nlag = 1.0\n'
+    path = tmp_path / "mc.toml"
+    path.write_text(text + "\n[dispersion]\n" + dispersion, encoding="utf-8")
+    return path
+
+
+def test_draws_are_seeded_per_run():
+    seed, dists = parse_dispersion({"seed": 3, "thrust_scale": {"normal": [1.0, 0.02]},
+                                    "azimuth": {"uniform": ["80 deg", "100 deg"]},
+                                    "wind_speed": {"triangular": [0, 2, 6]},
+                                    "lag": {"choice": [0.5, 1.0]}})
+    assert seed == 3 and [d.name for d in dists] == ["thrust_scale", "azimuth", "wind_speed",
+                                                      "lag"]
+    a, b = draw(dists, 3, 5), draw(dists, 3, 5)
+    assert a == b != draw(dists, 3, 6)
+    assert math.radians(80) <= a["azimuth"] <= math.radians(100)
+    assert a["lag"] in (0.5, 1.0)
+    for bad, msg in (({"thrust_scale": {"gauss": [1, 0.1]}}, "expected one of"),
+                     ({"thrust_scale": {"normal": [1]}}, "expected 2 values"),
+                     ({"elevation": {"uniform": ["85 deg", "80 deg"]}}, "low < high"),
+                     ({"fin_colour": {"normal": [1, 0.1]}}, "unknown key")):
+        with pytest.raises(ConfigError, match=msg):
+            parse_dispersion(bad)
+
+
+def test_a_linear_response_spreads_as_its_sensitivity(tmp_path, validation):
+    # thrust scale only, σ = 0.5 %: every run's apogee on the line through the nominal flight
+    # with the finite-difference slope dA/ds (central, ±1 %), so the spreads agree
+    from flexrocket import load_case
+    from flexrocket.montecarlo import variant
+
+    path = _case(tmp_path, 'seed = 11\nthrust_scale = {normal = [1.0, 0.005]}\n')
+    res = montecarlo(path, 16, rigid=True)
+    assert res.n_runs == 16 and not any(res.errors)
+    base = load_case(path)
+    hi = variant(base, {"thrust_scale": 1.01}).fly(rigid=True).summary["apogee_m"]
+    lo = variant(base, {"thrust_scale": 0.99}).fly(rigid=True).summary["apogee_m"]
+    mid = base.fly(rigid=True).summary["apogee_m"]
+    slope = (hi - lo) / 0.02
+    s = res.inputs["thrust_scale"]
+    pred = mid + slope * (s - 1.0)
+    np.testing.assert_allclose(res.outputs["apogee_m"], pred, rtol=2e-3)
+    ratio = np.std(res.outputs["apogee_m"]) / (abs(slope) * np.std(s))
+    assert ratio == pytest.approx(1.0, abs=0.03)
+    validation("dispersion: apogee spread over a linear input", "sensitivity × σ_input",
+               ratio - 1, "3 %")
+
+
+def test_the_runs_do_not_depend_on_the_executor(tmp_path, capsys):
+    from flexrocket.cli import main
+
+    path = _case(tmp_path, 'seed = 2\nelevation = {normal = ["84 deg", "1 deg"]}\n'
+                 'wind_speed = {uniform = [0, 8]}\nwind_direction = {uniform = [0, 360]}\n'
+                 'cd_s_scale = {normal = [1.0, 0.1]}\n', recovery=True)
+    a = montecarlo(path, 4, rigid=True)
+    b = montecarlo(path, 4, rigid=True, executor="processes:2")
+    for k in a.outputs:
+        np.testing.assert_array_equal(a.outputs[k], b.outputs[k])
+    assert main(["montecarlo", str(path), "-n", "4", "--rigid", "--json", "--out",
+                 str(tmp_path / "out")]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert (out["n_runs"], out["n_failed"], out["seed"]) == (4, 0, 2)
+    assert out["apogee_m"]["mean"] == pytest.approx(float(np.mean(a.outputs["apogee_m"])))
+    assert set(out["apogee_m"]) == {"mean", "std", "p01", "p50", "p99"}
+    assert [e["sigma"] for e in out["landing"]["ellipses"]] == [1, 2, 3]
+    from flexrocket.netcdf import read_netcdf
+
+    ds = read_netcdf(out["file"])
+    np.testing.assert_array_equal(ds["apogee_m"].values, a.outputs["apogee_m"])
+
+
+def test_landing_ellipses_are_the_covariances_axes():
+    rng = np.random.default_rng(0)
+    cov = np.array([[400.0, 150.0], [150.0, 100.0]])
+    pts = rng.multivariate_normal([100.0, -50.0], cov, size=20000)
+    res = Dispersion(0, {}, {"landing_x_m": pts[:, 0], "landing_y_m": pts[:, 1]},
+                     ("",) * len(pts))
+    land = res.landing_ellipses()
+    lam, vec = np.linalg.eigh(cov)
+    one = land["ellipses"][0]
+    assert one["semi_axes_m"] == pytest.approx(np.sqrt(lam[::-1]), rel=0.02)
+    assert land["ellipses"][2]["semi_axes_m"][0] == pytest.approx(3 * math.sqrt(lam[1]),
+                                                                  rel=0.02)
+    major = math.degrees(math.atan2(vec[1, 1], vec[0, 1]))
+    assert (one["angle_deg"] - major + 90) % 180 - 90 == pytest.approx(0.0, abs=2.0)
+    assert land["mean_xy_m"] == pytest.approx([100.0, -50.0], abs=0.5)
