@@ -157,6 +157,22 @@ CASE = {
         "noise": ("pressure", "0 Pa", "the altitude trigger's barometer noise (standard "
                   "deviation, white; sampled at 100 Hz)"),
         "seed": ("integer", "0", "the barometer noise's seed")}),
+    "dispersion": Table("[dispersion]", False, "Monte Carlo inputs (flexrocket montecarlo): per "
+                        "input {normal = [mean, sd]}, {uniform = [low, high]}, {triangular = "
+                        "[low, mode, high]} or {choice = [...]}.", {
+        "seed": ("integer", "0", "the runs' seed (run k draws from [seed, k])"),
+        "thrust_scale": ("distribution", "none", "thrust × s (the impulse scales)"),
+        "burn_time_scale": ("distribution", "none", "time × b, thrust ÷ b (same impulse)"),
+        "elevation": ("distribution of angles", "none", "the rail's elevation"),
+        "azimuth": ("distribution of angles", "none", "the rail's azimuth"),
+        "rail_length": ("distribution of lengths", "none", "the rail's length"),
+        "wind_speed": ("distribution of velocities", "none", "a constant wind's speed"),
+        "wind_direction": ("distribution of angles", "none", "a constant wind's direction "
+                           "(from)"),
+        "wind_scale": ("distribution", "none", "the case's wind profile × s"),
+        "drag_scale": ("distribution", "none", "the axial force × s"),
+        "cd_s_scale": ("distribution", "none", "every recovery device's C_D·S × s"),
+        "lag": ("distribution of times", "none", "every recovery device's lag")}),
     "weather": Table("[weather]", False, "The day's atmosphere and wind, from a reanalysis file or "
                      "a sounding (replaces [wind]'s profile; its gusts and turbulence stay).", {
         "file": ("path", "required", "an ERA5 pressure-level netCDF (z, t, u, v) or a sounding "
