@@ -141,3 +141,40 @@ def test_a_sounding_table(tmp_path):
     with pytest.raises(ConfigError, match="strictly increasing height"):
         Sounding(np.array([0.0, 0.0]), np.array([1e5, 9e4]), np.array([288.0, 280.0]),
                  np.zeros(2), np.zeros(2))
+
+
+# Rows of a University of Wyoming "Text: List" sounding (72493 OAK Oakland, 00Z 26 Sep 2001),
+# as quoted in a public converter's source; the layout is the site's (7-character columns)
+WYOMING = """<H2>72493 OAK Oakland Int Observations at 00Z 26 Sep 2001</H2>
+<PRE>
+-----------------------------------------------------------------------------
+   PRES   HGHT   TEMP   DWPT   RELH   MIXR   DRCT   SKNT   THTA   THTE   THTV
+    hPa     m      C      C      %    g/kg    deg   knot     K      K      K
+-----------------------------------------------------------------------------
+ 1014.0      3   22.8   12.8     53   9.24    260      1  294.8  321.6  296.4
+ 1000.0    126   19.4   10.4     56   7.97    285      6  292.6  315.6  294.0
+  925.0    781
+  150.0  14020  -62.7  -69.7     38   0.02    260     57  361.9  362.0  361.9
+  100.0  16510  -63.5  -70.5     38   0.03    250     34  404.8  404.9  404.8
+</PRE><H3>Station information and sounding indices</H3><PRE>
+"""
+
+
+def test_a_university_of_wyoming_sounding(tmp_path):
+    from flexrocket.dynamics.weather import KNOT, read_wyoming
+
+    p = tmp_path / "oak.txt"
+    p.write_text(WYOMING, encoding="utf-8")
+    s = read_wyoming(p)
+    np.testing.assert_allclose(s.height, [3.0, 126.0, 14020.0, 16510.0])  # 925 hPa: no data
+    np.testing.assert_allclose(s.pressure, [101400.0, 100000.0, 15000.0, 10000.0])
+    np.testing.assert_allclose(s.temperature, [295.95, 292.55, 210.45, 209.65])
+    # 57 knots from 260°: toward 80°, mostly east
+    speed = math.hypot(s.wind_east[2], s.wind_north[2])
+    assert speed == pytest.approx(57 * KNOT, rel=1e-12)
+    assert math.degrees(math.atan2(-s.wind_east[2], -s.wind_north[2])) % 360 == \
+        pytest.approx(260.0)
+    bad = tmp_path / "bad.txt"
+    bad.write_text("no table here\n", encoding="utf-8")
+    with pytest.raises(ConfigError, match="no 'PRES HGHT TEMP"):
+        read_wyoming(bad)

@@ -242,17 +242,22 @@ def _case(path: Path, vehicle: Vehicle) -> CaseSpec:
 
 
 def parse_weather(value, base: Path):
-    """The ``[weather]`` table: ``file`` (an ERA5 pressure-level netCDF, or a sounding CSV),
-    ``format`` (era5 or csv, default from the suffix), and for a reanalysis file the site's
+    """The ``[weather]`` table: ``file`` (an ERA5 pressure-level netCDF, a University of
+    Wyoming sounding, or a sounding CSV), ``format`` (era5, wyoming or csv, default from the
+    suffix: .nc, .txt, else csv), and for a reanalysis file the site's
     ``latitude`` and ``longitude`` [deg] and the ``time`` (ISO 8601)."""
-    from .dynamics.weather import read_era5, read_sounding_csv
+    from .dynamics.weather import read_era5, read_sounding_csv, read_wyoming
 
     t = ConfigTable(value, "weather", WEATHER_KEYS)
     path = _resolve(base, t.string("file"), "weather.file")
-    fmt = t.string("format", default="era5" if path.suffix.lower() in (".nc", ".nc4")
-                   else "csv", choices=("era5", "csv"))
+    suffix = path.suffix.lower()
+    fmt = t.string("format", default="era5" if suffix in (".nc", ".nc4") else
+                   "wyoming" if suffix in (".txt", ".html") else "csv",
+                   choices=("era5", "csv", "wyoming"))
     if fmt == "csv":
         return read_sounding_csv(path)
+    if fmt == "wyoming":
+        return read_wyoming(path)
     lat = t.number("latitude", minimum=-90.0)
     lon = t.number("longitude", minimum=-360.0)
     when = t.string("time")

@@ -175,9 +175,10 @@ CASE = {
         "lag": ("distribution of times", "none", "every recovery device's lag")}),
     "weather": Table("[weather]", False, "The day's atmosphere and wind, from a reanalysis file or "
                      "a sounding (replaces [wind]'s profile; its gusts and turbulence stay).", {
-        "file": ("path", "required", "an ERA5 pressure-level netCDF (z, t, u, v) or a sounding "
-                 "CSV (height ASL, pressure, temperature, wind speed, direction from)"),
-        "format": ("string", "from the suffix", "era5 or csv"),
+        "file": ("path", "required", "an ERA5 pressure-level netCDF (z, t, u, v), a University "
+                 "of Wyoming sounding (Text: List) or a sounding CSV (height ASL, pressure, "
+                 "temperature, wind speed, direction from)"),
+        "format": ("string", "from the suffix", "era5 (.nc), wyoming (.txt) or csv"),
         "latitude": ("number", "required by era5", "the site's latitude [deg]"),
         "longitude": ("number", "required by era5", "the site's longitude [deg]"),
         "time": ("string", "required by era5", "ISO 8601; the file's nearest time is read")}),

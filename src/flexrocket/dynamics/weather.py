@@ -21,6 +21,10 @@ Readers:
   (R = 6 356 766 m, the 1976 atmosphere's).
 - `read_sounding_csv`: a plain table of height [m above sea level], pressure [Pa],
   temperature [K], wind speed [m/s] and direction [deg, where it blows from].
+- `read_wyoming`: a radiosonde sounding as the University of Wyoming lists it ("Text: List":
+  fixed columns of 7 characters, PRES [hPa], HGHT [m], TEMP [°C], …, DRCT [deg], SKNT
+  [knot], …); levels without temperature or wind (below ground, or not reported) are left
+  out. Its heights are geopotential metres, taken as geometric (1.4 m apart at 3 km).
 """
 
 from __future__ import annotations
@@ -180,4 +184,46 @@ def read_sounding_csv(path: str | Path) -> Sounding:
                     source=path.name)
 
 
-__all__ = ["Sounding", "geometric_height", "read_era5", "read_sounding_csv"]
+KNOT = 0.514444  # m/s
+WYOMING_COLUMNS = ("PRES", "HGHT", "TEMP", "DWPT", "RELH", "MIXR", "DRCT", "SKNT", "THTA",
+                   "THTE", "THTV")
+
+
+def read_wyoming(path: str | Path) -> Sounding:
+    """A University of Wyoming "Text: List" sounding (module docstring); the file may hold
+    the page's HTML around the table (its first table is read)."""
+    path = Path(path)
+    try:
+        lines = path.read_text(encoding="utf-8", errors="replace").splitlines()
+    except OSError as exc:
+        raise ConfigError(f"{path}: cannot read ({exc.strerror or exc})") from None
+    head = next((i for i, ln in enumerate(lines) if ln.split()[:3] == ["PRES", "HGHT", "TEMP"]),
+                None)
+    if head is None:
+        raise ConfigError(f"{path}: no 'PRES HGHT TEMP …' header (a University of Wyoming "
+                          "'Text: List' sounding)")
+    rows = []
+    for n, line in enumerate(lines[head + 3:], start=head + 4):
+        if line.startswith("-") or not line.strip():
+            if rows:
+                break
+            continue
+        if line.lstrip().startswith("<") or line[:1].isalpha():
+            break
+        cells = [line[7 * i:7 * (i + 1)].strip() for i in range(len(WYOMING_COLUMNS))]
+        try:
+            vals = [float(c) if c else np.nan for c in cells]
+        except ValueError:
+            raise ConfigError(f"{path}, line {n}: not a row of the sounding: {line!r}") from None
+        p, h, t, d, s = vals[0], vals[1], vals[2], vals[6], vals[7]
+        if np.isfinite([p, h, t, d, s]).all():
+            rows.append((h, p * 100.0, t + 273.15, s * KNOT, np.radians(d)))
+    if len(rows) < 2:
+        raise ConfigError(f"{path}: fewer than two complete levels in the sounding")
+    a = np.asarray(rows)
+    a = a[np.argsort(a[:, 0])]
+    return Sounding(a[:, 0], a[:, 1], a[:, 2], -a[:, 3] * np.sin(a[:, 4]),
+                    -a[:, 3] * np.cos(a[:, 4]), source=path.name)
+
+
+__all__ = ["Sounding", "geometric_height", "read_era5", "read_sounding_csv", "read_wyoming"]
