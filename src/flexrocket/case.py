@@ -15,6 +15,7 @@ the `FlightVehicle`, and the `FlightSystem` a flight integrates.
 
 from __future__ import annotations
 
+import math
 import os
 from dataclasses import replace
 from functools import cached_property
@@ -468,15 +469,32 @@ class Case:
         mach_grid, a_ref = np.asarray(total.mach, dtype=float), total.reference_area
         profile = self.spec.wind.profile
 
-        def body_cd_a(speed, z_asl):
-            return float(np.interp(speed / float(atm.speed_of_sound(z_asl)), mach_grid, ca)) \
-                * a_ref
+        # the column the descent falls through, tabulated every 5 m (the per-call cost of the
+        # tables' Hermite evaluation would dominate the point-mass integration)
+        site = self.spec.launch.site_altitude
+        top = float(ds["position_m"].values[:, 2].max()) + 100.0
+        zs = np.arange(-50.0, top + 5.0, 5.0)
+        ln_rho = np.log(atm.density(zs + site))
+        a_col, g_col = atm.speed_of_sound(zs + site), atm.gravity(zs + site)
+        w_col = np.asarray(profile.velocity(np.maximum(zs, 0.0)), dtype=float).reshape(-1, 3)
 
+        def column(values):
+            return lambda z_asl: float(np.interp(z_asl - site, zs, values))
+
+        sound = column(a_col)
+
+        def body_cd_a(speed, z_asl):
+            return float(np.interp(speed / sound(z_asl), mach_grid, ca)) * a_ref
+
+        def wind(h):
+            return np.array([np.interp(h, zs, w_col[:, 0]), np.interp(h, zs, w_col[:, 1]), 0.0])
+
+        log_density = column(ln_rho)
         return descend(
             float(ds["time"].values[-1]), ds["position_m"].values[-1],
             ds["velocity_mps"].values[-1], float(ds["mass_kg"].values[-1]), self.spec.recovery,
-            density=lambda z: float(atm.density(z)), gravity=lambda z: float(atm.gravity(z)),
-            wind=lambda h: np.asarray(profile.velocity(h), dtype=float), body_cd_a=body_cd_a,
+            density=lambda z: math.exp(log_density(z)), gravity=column(g_col),
+            wind=wind, body_cd_a=body_cd_a,
             events=dict(flight.summary.get("events", {})),
             site_altitude=self.spec.launch.site_altitude,
             max_time=max(3600.0, self.spec.flight.max_time))

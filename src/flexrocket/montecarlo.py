@@ -101,8 +101,9 @@ def variant(case, inputs: dict[str, float]):
         spec = replace(spec, aero=replace(spec.aero, drag=_scaled_drag(case,
                                                                         inputs["drag_scale"])))
     new = Case(spec)
-    # the structure does not change with these inputs: share it (and the aerodynamics when
-    # the drag does not change either)
+    # the structure does not change with these inputs: build it once on ``case`` and share it
+    # (and the aerodynamics when the drag does not change either)
+    case._model, case.vehicle, case.atmosphere  # noqa: B018 (built here, once)
     new._bodies = case._bodies
     for key in ("_model", "vehicle", "fe_config", "atmosphere"):
         if key in case.__dict__:

@@ -163,7 +163,7 @@ def descend(t0: float, position: np.ndarray, velocity: np.ndarray, mass: float,
             devices: tuple[RecoveryDevice, ...], *, density: Callable, gravity: Callable,
             wind: Callable, body_cd_a: Callable | None = None, events: dict | None = None,
             site_altitude: float = 0.0, max_time: float = 3600.0,
-            max_step: float = 0.5) -> Descent:
+            max_step: float = 10.0) -> Descent:
     """The descent from (``t0``, ``position``, ``velocity``) of a point of ``mass`` [kg] on
     ``devices`` (module docstring). ``density(z_asl)`` [kg/m³], ``gravity(z_asl)`` [m/s²],
     ``wind(height)`` (3,) [m/s] in I, ``body_cd_a(speed, z_asl)`` the vehicle's own C_D·A
@@ -238,7 +238,9 @@ def descend(t0: float, position: np.ndarray, velocity: np.ndarray, mass: float,
                 return yy[2] - h
             cross.terminal, cross.direction = True, -1
             crossings.append(cross)
-        sol = solve_ivp(rhs, (t, stop), y, method="RK45", rtol=1e-8, atol=1e-6,
+        # LSODA: the drag of an open canopy makes the fall stiff (its time constant v_t/g is
+        # under a second, against a descent of minutes), and LSODA switches to BDF there
+        sol = solve_ivp(rhs, (t, stop), y, method="LSODA", rtol=1e-6, atol=1e-4,
                         max_step=max_step, events=[ground, *crossings],
                         dense_output=bool(sampled))
         if not sol.success:
