@@ -81,9 +81,17 @@ def test_the_runs_do_not_depend_on_the_executor(tmp_path, capsys):
                  'wind_speed = {uniform = [0, 8]}\nwind_direction = {uniform = [0, 360]}\n'
                  'cd_s_scale = {normal = [1.0, 0.1]}\n', recovery=True)
     a = montecarlo(path, 4, rigid=True)
-    b = montecarlo(path, 4, rigid=True, executor="processes:2")
-    for k in a.outputs:
-        np.testing.assert_array_equal(a.outputs[k], b.outputs[k])
+    executors = ["processes:2"]
+    try:
+        import dask.distributed  # noqa: F401 (a test extra)
+
+        executors.append("dask-local:2")
+    except ImportError:
+        pass
+    for ex in executors:
+        b = montecarlo(path, 4, rigid=True, executor=ex)
+        for k in a.outputs:
+            np.testing.assert_array_equal(a.outputs[k], b.outputs[k], err_msg=ex)
     assert main(["montecarlo", str(path), "-n", "4", "--rigid", "--json", "--out",
                  str(tmp_path / "out")]) == 0
     out = json.loads(capsys.readouterr().out)
