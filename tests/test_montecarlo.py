@@ -120,3 +120,31 @@ def test_landing_ellipses_are_the_covariances_axes():
     major = math.degrees(math.atan2(vec[1, 1], vec[0, 1]))
     assert (one["angle_deg"] - major + 90) % 180 - 90 == pytest.approx(0.0, abs=2.0)
     assert land["mean_xy_m"] == pytest.approx([100.0, -50.0], abs=0.5)
+
+
+def test_resume_after_a_kill_and_stop_when_converged(tmp_path):
+    # the runs recorded as they finish; after a kill (the record cut mid-line) --resume runs
+    # only the missing ones, and the set equals an uninterrupted one; --until stops once the
+    # mean apogee is known to ±0.1 % (95 %)
+    from flexrocket.cli import main
+    from flexrocket.montecarlo import parse_until
+
+    path = _case(tmp_path, 'seed = 4\nelevation = {normal = ["84 deg", "0.3 deg"]}\n')
+    whole = montecarlo(path, 6, rigid=True)
+    out = tmp_path / "out"
+    assert main(["montecarlo", str(path), "-n", "6", "--rigid", "--json", "--out",
+                 str(out)]) == 0
+    log = out / "runs.jsonl"
+    lines = log.read_text(encoding="utf-8").splitlines()
+    assert len(lines) == 6
+    log.write_text("\n".join(lines[:3]) + "\n" + lines[3][:20], encoding="utf-8")  # killed
+    again = montecarlo(path, 6, rigid=True, record=log, resume=True)
+    order = np.argsort(again.inputs["elevation"])
+    ref = np.argsort(whole.inputs["elevation"])
+    np.testing.assert_array_equal(again.outputs["apogee_m"][order],
+                                  whole.outputs["apogee_m"][ref])
+    assert len(log.read_text(encoding="utf-8").splitlines()) == 6  # the cut line dropped
+    early = montecarlo(path, 40, rigid=True, until=parse_until("apogee_m:ci=0.1%"))
+    assert 10 <= early.n_runs < 40
+    with pytest.raises(ConfigError, match="expected OUTPUT:ci=X%"):
+        parse_until("apogee:0.1%")

@@ -539,11 +539,16 @@ def _cmd_validate(args) -> dict:
 def _cmd_montecarlo(args) -> dict:
     from pathlib import Path
 
-    from .montecarlo import montecarlo
+    from .montecarlo import montecarlo, parse_until
     from .netcdf import write_netcdf
 
+    if args.resume and not args.out:
+        raise FlexrocketError("montecarlo: --resume needs --out (the runs recorded there)")
     res = montecarlo(args.config, args.n, seed=args.seed, executor=args.executor,
-                     rigid=args.rigid, progress=not args.json)
+                     rigid=args.rigid, progress=not args.json,
+                     record=Path(args.out) / "runs.jsonl" if args.out else None,
+                     resume=args.resume,
+                     until=parse_until(args.until) if args.until else None)
     out = res.summary()
     if args.out:
         target = Path(args.out) / "montecarlo.nc"
@@ -821,7 +826,13 @@ def build_parser() -> argparse.ArgumentParser:
     mc.add_argument("--executor", default="serial",
                     help="serial (default), processes[:N], dask-local[:N] or dask://HOST:PORT")
     mc.add_argument("--rigid", action="store_true", help="fly the rigid body")
-    mc.add_argument("--out", metavar="DIR", help="write montecarlo.nc (one record per run)")
+    mc.add_argument("--out", metavar="DIR", help="write montecarlo.nc (one record per run) "
+                                                  "and runs.jsonl (each run as it finishes)")
+    mc.add_argument("--resume", action="store_true",
+                    help="continue the runs recorded in --out (the same seed)")
+    mc.add_argument("--until", metavar="OUTPUT:ci=X%",
+                    help="stop once OUTPUT's mean is within ±X %% (95 %% interval), -n runs at "
+                         "the most")
     mc.add_argument("--json", action="store_true", help="one JSON object on stdout")
     mc.set_defaults(func=_cmd_montecarlo)
     io_ = sub.add_parser("import-ork", help="convert an OpenRocket design (.ork) into a case "

@@ -200,10 +200,49 @@ class Dispersion:
                           attrs={"seed": self.seed, "title": "flexrocket Monte Carlo runs"})
 
 
+def parse_until(text: str) -> tuple[str, float]:
+    """``OUTPUT:ci=X%`` → (output, relative half-width): stop once the 95 % confidence
+    interval of that output's mean is within ±X % of the mean."""
+    name, sep, rule = text.partition(":")
+    key, eq, value = rule.partition("=")
+    if not sep or key.strip() != "ci" or not eq or name.strip() not in OUTPUTS:
+        raise ConfigError(f"--until: expected OUTPUT:ci=X% with OUTPUT one of "
+                          f"{', '.join(OUTPUTS)}, got {text!r}")
+    v = value.strip()
+    try:
+        width = float(v[:-1]) / 100.0 if v.endswith("%") else float(v)
+    except ValueError:
+        raise ConfigError(f"--until: the interval's width {v!r} is not a number") from None
+    if not width > 0:
+        raise ConfigError(f"--until: the interval's width must be > 0, got {v!r}")
+    return name.strip(), width
+
+
+def _converged(results: list, until: tuple[str, float] | None) -> bool:
+    if until is None:
+        return False
+    name, width = until
+    v = np.array([r.get("outputs", {}).get(name, np.nan) for r in results if r is not None])
+    v = v[np.isfinite(v)]
+    if v.size < 10:
+        return False
+    half = 1.96 * v.std(ddof=1) / np.sqrt(v.size)
+    return bool(half <= width * abs(v.mean()))
+
+
 def montecarlo(path: str | Path, n: int, *, seed: int | None = None, executor: str = "serial",
-               rigid: bool = False, progress: bool = False) -> Dispersion:
+               rigid: bool = False, progress: bool = False, record: str | Path | None = None,
+               resume: bool = False, until: tuple[str, float] | None = None) -> Dispersion:
     """``n`` flights of the case at ``path`` with the inputs of its ``[dispersion]`` table
-    (module docstring), run by ``executor`` (`parallel.get_executor`)."""
+    (module docstring), run by ``executor`` (`parallel.get_executor`).
+
+    ``record``: a JSON-lines file each run is appended to as it finishes (flushed); with
+    ``resume`` the runs it holds already are not run again (the same seed: the same draws).
+    ``until`` (`parse_until`): stop, in batches, once that output's mean is known to within
+    the given relative 95 % half-width, ``n`` runs at the most."""
+    import json
+
+    from .atomic import write_text_atomic
     from .case import load_case
     from .parallel import get_executor
 
@@ -216,22 +255,49 @@ def montecarlo(path: str | Path, n: int, *, seed: int | None = None, executor: s
         raise ConfigError(f"{path}: no [dispersion] table: say which inputs vary and how")
     file_seed, dists = parse_dispersion(extra["dispersion"])
     seed = file_seed if seed is None else int(seed)
-    jobs = [(path, k, draw(dists, seed, k), rigid) for k in range(n)]
     results: list = [None] * n
+    log = Path(record) if record is not None else None
+    if log is not None and resume and log.exists():
+        for line in log.read_text(encoding="utf-8").splitlines():
+            try:
+                r = json.loads(line)
+            except json.JSONDecodeError:
+                continue  # a line cut by a kill
+            if r.get("seed") == seed and 0 <= r.get("index", -1) < n:
+                results[r["index"]] = r
+        # written again with the whole records only (a kill may have cut the last line)
+        write_text_atomic(log, "".join(json.dumps(r) + "\n" for r in results if r is not None))
+    elif log is not None:
+        log.parent.mkdir(parents=True, exist_ok=True)
+        log.write_text("", encoding="utf-8")
+    todo = [k for k in range(n) if results[k] is None]
     with get_executor(executor) as ex:
-        it = ex.map_unordered(run_one, jobs)
+        batch = len(todo) if until is None else max(10, 4 * getattr(ex, "workers", 1))
+        bar = None
         if progress:
             from tqdm import tqdm
 
-            it = tqdm(it, total=n, desc="montecarlo", unit="run")
-        for k, res in it:
-            results[k] = res
-    inputs = {d.name: np.array([r["inputs"][d.name] for r in results]) for d in dists}
-    names = sorted({k for r in results for k in r.get("outputs", {})},
+            bar = tqdm(total=n, initial=n - len(todo), desc="montecarlo", unit="run")
+        while todo and not _converged(results, until):
+            now, todo = todo[:batch], todo[batch:]
+            jobs = [(path, k, draw(dists, seed, k), rigid) for k in now]
+            for i, res in ex.map_unordered(run_one, jobs):
+                res["seed"] = seed
+                results[now[i]] = res
+                if log is not None:
+                    with log.open("a", encoding="utf-8") as fh:
+                        fh.write(json.dumps(res) + "\n")
+                if bar is not None:
+                    bar.update(1)
+        if bar is not None:
+            bar.close()
+    done = [r for r in results if r is not None]
+    inputs = {d.name: np.array([r["inputs"][d.name] for r in done]) for d in dists}
+    names = sorted({k for r in done for k in r.get("outputs", {})},
                    key=lambda k: OUTPUTS.index(k))
-    outputs = {k: np.array([r.get("outputs", {}).get(k, np.nan) for r in results])
+    outputs = {k: np.array([r.get("outputs", {}).get(k, np.nan) for r in done])
                for k in names}
-    return Dispersion(seed, inputs, outputs, tuple(r["error"] for r in results))
+    return Dispersion(seed, inputs, outputs, tuple(r["error"] for r in done))
 
 
-__all__ = ["OUTPUTS", "Dispersion", "montecarlo", "run_one", "variant"]
+__all__ = ["OUTPUTS", "Dispersion", "montecarlo", "parse_until", "run_one", "variant"]
