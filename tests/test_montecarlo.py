@@ -148,3 +148,27 @@ def test_resume_after_a_kill_and_stop_when_converged(tmp_path):
     assert 10 <= early.n_runs < 40
     with pytest.raises(ConfigError, match="expected OUTPUT:ci=X%"):
         parse_until("apogee:0.1%")
+
+
+def test_landing_map_in_kml():
+    # the ellipses mapped on the sphere around the site: 1 km north is 1/111.195 km of
+    # latitude (mean radius), 1 km east at 47° N is 1/(111.195 cos 47°) of longitude
+    from xml.etree import ElementTree as ET
+
+    from flexrocket.montecarlo import landing_kml
+
+    pts = np.array([[1000.0, 0.0], [-1000.0, 0.0], [0.0, 500.0], [0.0, -500.0],
+                    [0.0, 0.0]])
+    res = Dispersion(0, {}, {"landing_x_m": pts[:, 0], "landing_y_m": pts[:, 1]},
+                     ("",) * len(pts))
+    root = ET.fromstring(landing_kml(res, 47.0, 9.0, "test"))
+    ns = {"k": "http://www.opengis.net/kml/2.2"}
+    marks = root.findall(".//k:Placemark", ns)
+    assert [m.findtext("k:name", namespaces=ns) for m in marks][-3:] == \
+        ["1-sigma", "2-sigma", "3-sigma"]
+    run0 = next(m for m in marks if m.findtext("k:name", namespaces=ns) == "run 0")
+    lon, lat, _ = (float(v) for v in run0.findtext(".//k:coordinates", namespaces=ns)
+                   .split(","))
+    assert lat == pytest.approx(47.0, abs=1e-9)
+    assert lon - 9.0 == pytest.approx(math.degrees(1000.0 / (6371008.8 * math.cos(
+        math.radians(47.0)))), abs=1e-7)  # written to 1e-7 deg (1 cm)

@@ -77,7 +77,8 @@ RECOVERY_KEYS = ("name", "kind", "cd_s", "cd", "diameter", "area", "trigger", "a
 MOTOR_KEYS = ("file", "thrust", "position", "propellant_mass", "loaded_mass", "length",
               "diameter", "propellant_station", "point_masses", "misalignment", "offset",
               "jet_damping")
-LAUNCH_KEYS = ("rail_length", "guides", "elevation", "azimuth", "site_altitude")
+LAUNCH_KEYS = ("rail_length", "guides", "elevation", "azimuth", "site_altitude", "latitude",
+               "longitude")
 AERO_KEYS = ("source", "drag", "mach_max", "out_of_range", "key_nodes", "fin_roots",
              "fin_profile", "roughness", "protuberance")
 PROTUBERANCE_KEYS = ("kind", "station", "outer_diameter", "inner_diameter", "length", "height",
@@ -426,7 +427,9 @@ def _launch(value) -> Launch:
                   guides=guides,
                   elevation=t.quantity("elevation", "angle", default=np.radians(84.0)),
                   azimuth=t.quantity("azimuth", "angle", default=np.radians(90.0)),
-                  site_altitude=t.quantity("site_altitude", "length", default=0.0))
+                  site_altitude=t.quantity("site_altitude", "length", default=0.0),
+                  latitude=t.number("latitude", default=None, minimum=-90.0),
+                  longitude=t.number("longitude", default=None, minimum=-360.0))
 
 
 def _aero(value, vehicle: Vehicle, base: Path) -> AeroSpec:

@@ -551,10 +551,20 @@ def _cmd_montecarlo(args) -> dict:
                      until=parse_until(args.until) if args.until else None)
     out = res.summary()
     if args.out:
+        from .atomic import write_text_atomic
+        from .case import load_case
+        from .montecarlo import landing_kml
+
         target = Path(args.out) / "montecarlo.nc"
         target.parent.mkdir(parents=True, exist_ok=True)
         write_netcdf(res.to_dataset(), target)
         out["file"] = str(target)
+        launch = load_case(args.config).spec.launch
+        if out.get("landing") and launch.latitude is not None and launch.longitude is not None:
+            kml = Path(args.out) / "landing.kml"
+            write_text_atomic(kml, landing_kml(res, launch.latitude, launch.longitude,
+                                               Path(args.config).stem))
+            out["kml"] = str(kml)
     if not args.json:
         print(f"{out['n_runs']} runs ({out['n_failed']} failed), seed {out['seed']}")
         for key in ("apogee_m", "max_speed_mps", "max_q_pa", "descent_rate_mps"):

@@ -200,6 +200,51 @@ class Dispersion:
                           attrs={"seed": self.seed, "title": "flexrocket Monte Carlo runs"})
 
 
+EARTH_RADIUS = 6_371_008.8  # m, the mean radius (a local east/north map of the site)
+
+
+def landing_kml(res: Dispersion, latitude: float, longitude: float, name: str = "") -> str:
+    """A KML document (Google Earth) of the landing points and their 1-, 2-, 3-σ ellipses
+    around the site at ``latitude``, ``longitude`` [deg] (east and north metres mapped on the
+    sphere of the mean radius: a local map, exact enough within tens of kilometres)."""
+    from xml.sax.saxutils import escape
+
+    lat0 = math.radians(latitude)
+
+    def geo(east: float, north: float) -> str:
+        lat = latitude + math.degrees(north / EARTH_RADIUS)
+        lon = longitude + math.degrees(east / (EARTH_RADIUS * math.cos(lat0)))
+        return f"{lon:.7f},{lat:.7f},0"
+
+    parts = ['<?xml version="1.0" encoding="UTF-8"?>',
+             '<kml xmlns="http://www.opengis.net/kml/2.2"><Document>',
+             f"<name>{escape(name or 'flexrocket landing dispersion')}</name>",
+             f"<Placemark><name>launch site</name><Point><coordinates>{geo(0, 0)}"
+             "</coordinates></Point></Placemark>"]
+    land = res.landing_ellipses()
+    x, y = res.outputs.get("landing_x_m"), res.outputs.get("landing_y_m")
+    if x is not None:
+        for k, (e, n) in enumerate(zip(x, y, strict=True)):
+            if np.isfinite(e) and np.isfinite(n):
+                parts.append(f"<Placemark><name>run {k}</name><Point><coordinates>"
+                             f"{geo(float(e), float(n))}</coordinates></Point></Placemark>")
+    if land:
+        cx, cy = land["mean_xy_m"]
+        for ell in land["ellipses"]:
+            a, b = ell["semi_axes_m"]
+            th = math.radians(ell["angle_deg"])
+            ring = []
+            for s in np.linspace(0.0, 2 * math.pi, 73):
+                u, v = a * math.cos(s), b * math.sin(s)
+                ring.append(geo(cx + u * math.cos(th) - v * math.sin(th),
+                                cy + u * math.sin(th) + v * math.cos(th)))
+            parts.append(f"<Placemark><name>{ell['sigma']}-sigma</name><Polygon><outerBoundaryIs>"
+                         f"<LinearRing><coordinates>{' '.join(ring)}</coordinates></LinearRing>"
+                         "</outerBoundaryIs></Polygon></Placemark>")
+    parts.append("</Document></kml>")
+    return "\n".join(parts) + "\n"
+
+
 def parse_until(text: str) -> tuple[str, float]:
     """``OUTPUT:ci=X%`` → (output, relative half-width): stop once the 95 % confidence
     interval of that output's mean is within ±X % of the mean."""
@@ -300,4 +345,5 @@ def montecarlo(path: str | Path, n: int, *, seed: int | None = None, executor: s
     return Dispersion(seed, inputs, outputs, tuple(r["error"] for r in done))
 
 
-__all__ = ["OUTPUTS", "Dispersion", "montecarlo", "parse_until", "run_one", "variant"]
+__all__ = ["OUTPUTS", "Dispersion", "landing_kml", "montecarlo", "parse_until", "run_one",
+           "variant"]

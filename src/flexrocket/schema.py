@@ -119,7 +119,9 @@ CASE = {
         "guides": ("list of 2 lengths", "the nozzle", "forward and aft rail-guide stations"),
         "elevation": ("angle", "84 deg", "rail elevation"),
         "azimuth": ("angle", "90 deg", "rail azimuth, from north clockwise"),
-        "site_altitude": ("length", "0 m", "launch site above sea level")}),
+        "site_altitude": ("length", "0 m", "launch site above sea level"),
+        "latitude": ("number", "none", "the site's latitude [deg] (the landing map)"),
+        "longitude": ("number", "none", "the site's longitude [deg]")}),
     "aero": Table("[aero]", False, "The aerodynamics.", {
         "source": ("string", "estimator", "estimator, datcom:FILE or csv:FILE[,FILE]"),
         "drag": ("path", "none", "CSV of C_A over Mach (mach, ca_power_off[, ca_power_on]) "

@@ -34,6 +34,8 @@ class Launch:
     elevation: float = np.radians(84.0)
     azimuth: float = np.radians(90.0)
     site_altitude: float = 0.0
+    latitude: float | None = None  # deg: where the site is (maps, KML); the flight is flat
+    longitude: float | None = None
 
     def __post_init__(self) -> None:
         if not self.rail_length > 0:

@@ -449,6 +449,9 @@ def design_to_case(design: OrkDesign, *, simulation: int | None = None,
                          "elevation": math.radians(90.0 - float(c.get("launchrodangle") or 0.0)),
                          "azimuth": math.radians(float(c.get("launchroddirection") or 90.0)),
                          "site_altitude": float(c.get("launchaltitude") or 0.0)}
+        for key, tag in (("latitude", "launchlatitude"), ("longitude", "launchlongitude")):
+            if isinstance(c.get(tag), float):
+                doc["launch"][key] = float(c[tag])
         if doc["launch"]["elevation"] >= math.pi / 2:
             doc["launch"]["elevation"] = math.pi / 2
         # the tables reach past the fastest stored Mach (a Mach 5 design must not fly out of
