@@ -172,3 +172,16 @@ def test_landing_map_in_kml():
     assert lat == pytest.approx(47.0, abs=1e-9)
     assert lon - 9.0 == pytest.approx(math.degrees(1000.0 / (6371008.8 * math.cos(
         math.radians(47.0)))), abs=1e-7)  # written to 1e-7 deg (1 cm)
+
+
+def test_the_dispersion_figure(tmp_path):
+    from flexrocket.results.dispersionplot import plot_dispersion
+
+    rng = np.random.default_rng(1)
+    res = Dispersion(0, {}, {"apogee_m": rng.normal(3000, 30, 50),
+                             "max_q_pa": rng.normal(5e4, 1e3, 50),
+                             "landing_x_m": rng.normal(500, 80, 50),
+                             "landing_y_m": rng.normal(-100, 40, 50)}, ("",) * 50)
+    png = tmp_path / "mc.png"
+    plot_dispersion(res, png)
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10_000

@@ -559,6 +559,11 @@ def _cmd_montecarlo(args) -> dict:
         target.parent.mkdir(parents=True, exist_ok=True)
         write_netcdf(res.to_dataset(), target)
         out["file"] = str(target)
+        from .results.dispersionplot import plot_dispersion
+
+        plot = Path(args.out) / "montecarlo.png"
+        plot_dispersion(res, plot, title=f"{Path(args.config).stem}: {res.n_runs} runs")
+        out["plot"] = str(plot)
         launch = load_case(args.config).spec.launch
         if out.get("landing") and launch.latitude is not None and launch.longitude is not None:
             kml = Path(args.out) / "landing.kml"

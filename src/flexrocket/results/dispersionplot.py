@@ -1,0 +1,73 @@
+"""The Monte Carlo figure: the spread of the apogee and the other summary outputs, and the
+landing points with their 1-, 2-, 3-σ ellipses (`montecarlo.Dispersion`)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..atomic import atomic_path
+
+LABELS = {"apogee_m": ("apogee [m]", 1.0), "max_speed_mps": ("max speed [m/s]", 1.0),
+          "max_q_pa": ("max q [kPa]", 1e-3), "descent_rate_mps": ("descent rate [m/s]", 1.0)}
+
+
+def plot_dispersion(res, path, *, title: str | None = None) -> None:
+    """Histograms of apogee, max speed, max q and descent rate (with their mean and the 1st
+    and 99th percentiles), and the landing map (east, north from the rail's foot); written to
+    ``path`` atomically."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = [k for k in LABELS if k in res.outputs]
+    land = res.landing_ellipses()
+    n_panels = len(names) + (1 if land else 0)
+    cols = min(n_panels, 3)
+    rows = math.ceil(n_panels / cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(4.6 * cols, 3.8 * rows),
+                             constrained_layout=True, squeeze=False)
+    axes = axes.ravel()
+    for ax, name in zip(axes, names, strict=False):
+        label, k = LABELS[name]
+        v = res.outputs[name] * k
+        v = v[np.isfinite(v)]
+        ax.hist(v, bins=max(5, min(40, int(np.sqrt(v.size)) + 1)), color="#4c72b0",
+                alpha=0.85)
+        st = res.statistics(name)
+        for key, style in (("mean", "-"), ("p01", ":"), ("p99", ":")):
+            ax.axvline(st[key] * k, color="k", ls=style, lw=1)
+        ax.set_xlabel(label)
+        ax.set_ylabel("runs")
+        ax.set_title(f"mean {st['mean'] * k:.4g}, sd {st['std'] * k:.3g} (p01, p99 dotted)",
+                     fontsize=9)
+    if land:
+        ax = axes[len(names)]
+        x, y = res.outputs["landing_x_m"], res.outputs["landing_y_m"]
+        ax.plot(x, y, ".", ms=3, color="#4c72b0", label="landings")
+        ax.plot([0], [0], "k^", label="launch")
+        cx, cy = land["mean_xy_m"]
+        s = np.linspace(0, 2 * np.pi, 181)
+        for ell in land["ellipses"]:
+            a, b = ell["semi_axes_m"]
+            th = math.radians(ell["angle_deg"])
+            u, w = a * np.cos(s), b * np.sin(s)
+            ax.plot(cx + u * math.cos(th) - w * math.sin(th),
+                    cy + u * math.sin(th) + w * math.cos(th), lw=1,
+                    label=f"{ell['sigma']} σ")
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.set_xlabel("east [m]")
+        ax.set_ylabel("north [m]")
+        ax.legend(fontsize=7)
+        ax.set_title("landing", fontsize=9)
+    for ax in axes[n_panels:]:
+        ax.set_visible(False)
+    fig.suptitle(title or f"Monte Carlo: {res.n_runs} runs, seed {res.seed}")
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=120)
+    plt.close(fig)
+
+
+__all__ = ["plot_dispersion"]
