@@ -185,3 +185,19 @@ def test_the_dispersion_figure(tmp_path):
     png = tmp_path / "mc.png"
     plot_dispersion(res, png)
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10_000
+
+
+def test_normal_force_scale_scales_every_components_lift(tmp_path):
+    from flexrocket import load_case
+    from flexrocket.montecarlo import variant
+
+    base = load_case(_case(tmp_path, "normal_force_scale = {normal = [1.0, 0.1]}\n"))
+    a0 = base.aero_tables()
+    a1 = variant(base, {"normal_force_scale": 1.3}).aero_tables()
+    np.testing.assert_allclose(a1.total.coefficients["cn_alpha"],
+                               1.3 * a0.total.coefficients["cn_alpha"], rtol=1e-12)
+    for f0, f1 in zip(a0.fins, a1.fins, strict=True):
+        np.testing.assert_allclose(f1.coefficients["cn_alpha"], 1.3 * f0.coefficients["cn_alpha"])
+        np.testing.assert_allclose(f1.coefficients["ca"], f0.coefficients["ca"])  # drag kept
+    with pytest.raises(ConfigError, match="normal_force_scale must be > 0"):
+        variant(base, {"normal_force_scale": -1.0})

@@ -19,7 +19,8 @@ INPUTS = {  # name → quantity kind of its values
     "thrust_scale": "dimensionless", "burn_time_scale": "dimensionless",
     "elevation": "angle", "azimuth": "angle", "rail_length": "length",
     "wind_speed": "velocity", "wind_direction": "angle", "wind_scale": "dimensionless",
-    "drag_scale": "dimensionless", "cd_s_scale": "dimensionless", "lag": "time",
+    "drag_scale": "dimensionless", "normal_force_scale": "dimensionless",
+    "cd_s_scale": "dimensionless", "lag": "time",
 }
 DISTRIBUTIONS = {"normal": 2, "uniform": 2, "triangular": 3, "choice": None}
 

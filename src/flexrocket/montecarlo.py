@@ -10,7 +10,8 @@ as anywhere in the case file. The inputs (`INPUTS`):
 - ``elevation``, ``azimuth`` (the rail), ``rail_length``;
 - ``wind_speed``, ``wind_direction`` (a constant wind, replacing the case's profile) or
   ``wind_scale`` (the case's profile × s);
-- ``drag_scale`` (the axial force × s: the case's drag table, or the estimator's);
+- ``drag_scale`` (the axial force × s: the case's drag table, or the estimator's) and
+  ``normal_force_scale`` (every component's normal-force slope, and C_N over α, × s);
 - ``cd_s_scale`` and ``lag`` (every recovery device's drag area × s, its lag in seconds).
 
 Run k draws from ``numpy.random.default_rng([seed, k])`` (`dispersion`): the same runs come
@@ -53,6 +54,19 @@ def _scaled_drag(case, s: float):
     coefs = {k: (np.asarray(v) * s if k in ("ca", "ca_on") else v)
              for k, v in drag.coefficients.items()}
     return replace(drag, coefficients=coefs)
+
+
+def _scaled_lift(aero, s: float):
+    """An `aero.summary.AeroSet` with every table's C_Nα (and C_N, C_m over α) × s."""
+    def table(t):
+        if t is None:
+            return None
+        coefs = {k: (np.asarray(v) * s if k in ("cn_alpha", "cm_alpha", "cn", "cm") else v)
+                 for k, v in t.coefficients.items()}
+        return replace(t, coefficients=coefs)
+
+    return replace(aero, body=table(aero.body), fins=tuple(table(f) for f in aero.fins),
+                   total=table(aero.total))
 
 
 def variant(case, inputs: dict[str, float]):
@@ -108,7 +122,16 @@ def variant(case, inputs: dict[str, float]):
     for key in ("_model", "vehicle", "fe_config", "atmosphere"):
         if key in case.__dict__:
             new.__dict__[key] = case.__dict__[key]
-    if not drag_changed:
+    lift = inputs.get("normal_force_scale")
+    if lift is not None:
+        if not lift > 0:
+            raise ConfigError(f"dispersion: normal_force_scale must be > 0, got {lift}")
+        # the variant's own tables (after its drag): the base ones with C_Nα × s
+        new.aero_tables()
+        if spec.aero.drag is not None and spec.aero.drag.has("ca_on"):
+            new.aero_tables(power_on=True)
+        new._aero = {k: _scaled_lift(v, lift) for k, v in new._aero.items()}
+    elif not drag_changed:
         new._aero, new._fv = case._aero, case._fv
     return new
 

@@ -173,6 +173,7 @@ CASE = {
                            "(from)"),
         "wind_scale": ("distribution", "none", "the case's wind profile × s"),
         "drag_scale": ("distribution", "none", "the axial force × s"),
+        "normal_force_scale": ("distribution", "none", "every component's C_Nα × s"),
         "cd_s_scale": ("distribution", "none", "every recovery device's C_D·S × s"),
         "lag": ("distribution of times", "none", "every recovery device's lag")}),
     "weather": Table("[weather]", False, "The day's atmosphere and wind, from a reanalysis file or "
