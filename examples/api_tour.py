@@ -1,16 +1,18 @@
 """The Python API in one script: every job the CLI runs, on the example vehicle.
 
-Run from the repository root: ``python examples/api_tour.py`` (about a minute). Each call
-returns frozen results or xarray datasets; the CLI calls the same functions (`flexrocket.case`).
+Run: ``python examples/api_tour.py`` (about a minute). Each call returns frozen results or
+xarray datasets; the CLI calls the same functions (`flexrocket.case`).
 """
 
 from __future__ import annotations
+
+from pathlib import Path
 
 import numpy as np
 
 import flexrocket
 
-case = flexrocket.load_case("examples/sounding_rocket.toml")
+case = flexrocket.load_case(Path(__file__).resolve().parent / "sounding_rocket.toml")
 
 model = case.model()  # the detailed FE model (meshed here; imported with [fe_model])
 mp = model.mass_properties()

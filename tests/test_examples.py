@@ -1,0 +1,44 @@
+"""Every script in examples/ runs, and prints what the API gives for the same job (one number
+each: the example ascent's apogee; the TVC plant's state count and first bending frequency)."""
+
+from __future__ import annotations
+
+import re
+import runpy
+from pathlib import Path
+
+import pytest
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
+def _run(script: str, tmp_path, monkeypatch, capsys) -> str:
+    monkeypatch.chdir(tmp_path)  # what a script writes lands here
+    runpy.run_path(str(EXAMPLES / script), run_name="__main__")
+    return capsys.readouterr().out
+
+
+def test_every_example_is_tested():
+    assert sorted(p.name for p in EXAMPLES.glob("*.py")) == ["api_tour.py", "control_plant.py"]
+
+
+def test_api_tour(tmp_path, monkeypatch, capsys):
+    from flexrocket import load_case
+
+    out = _run("api_tour.py", tmp_path, monkeypatch, capsys)
+    apogee = float(re.search(r"apogee (\d+) m", out).group(1))
+    ref = load_case(EXAMPLES / "sounding_rocket.toml").fly().summary["apogee_m"]
+    assert apogee == pytest.approx(ref, abs=0.5)
+    assert "TVC plant:" in out and "fin flutter at sea level" in out
+
+
+def test_control_plant(tmp_path, monkeypatch, capsys):
+    from flexrocket import load_case
+
+    out = _run("control_plant.py", tmp_path, monkeypatch, capsys)
+    n_states = int(re.search(r"(\d+) states", out).group(1))
+    plant = load_case(EXAMPLES / "sounding_rocket.toml").plant(
+        mach=0.6, altitude=2000.0, gamma=1.5707963267948966, powered=True, inputs=["tvc"],
+        outputs=["gyro@station:1.2m", "accel@cg", "alpha"])
+    assert n_states == len(plant.states)
+    assert (tmp_path / "out" / "tvc_plant.mat").stat().st_size > 0
