@@ -42,3 +42,14 @@ def test_control_plant(tmp_path, monkeypatch, capsys):
         outputs=["gyro@station:1.2m", "accel@cg", "alpha"])
     assert n_states == len(plant.states)
     assert (tmp_path / "out" / "tvc_plant.mat").stat().st_size > 0
+
+
+def test_the_readme_python_example(tmp_path, monkeypatch, capsys):
+    # the README's first code block runs as written, from the repository root
+    readme = (EXAMPLES.parent / "README.md").read_text(encoding="utf-8")
+    code = re.search(r"```python\n(.*?)```", readme, re.S).group(1)
+    monkeypatch.chdir(EXAMPLES.parent)
+    exec(compile(code, "README.md", "exec"), {})
+    out = capsys.readouterr().out
+    apogee = float(re.search(r"^(\d+\.\d+) ", out, re.M).group(1))
+    assert apogee > 1000.0 and "56.5" in out  # the apogee [m]; the first bending [Hz]
