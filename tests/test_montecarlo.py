@@ -201,3 +201,24 @@ def test_normal_force_scale_scales_every_components_lift(tmp_path):
         np.testing.assert_allclose(f1.coefficients["ca"], f0.coefficients["ca"])  # drag kept
     with pytest.raises(ConfigError, match="normal_force_scale must be > 0"):
         variant(base, {"normal_force_scale": -1.0})
+
+
+def test_mass_and_stiffness_scales_rebuild_the_structure(tmp_path):
+    # mass_scale: the structure (not the motor) × s; stiffness_scale: every E × s, so every
+    # elastic frequency × √s (a linear structure: K → s K)
+    from flexrocket import load_case
+    from flexrocket.montecarlo import variant
+
+    base = load_case(_case(tmp_path, "mass_scale = {normal = [1.0, 0.02]}\n"))
+    m_motor = sum(p.mass for p in base.spec.vehicle.point_masses
+                  if p.name in base.spec.motor.point_masses) + sum(
+        p.mass for p in base.spec.motor.added_point_masses())
+    m0 = base.model().mass_properties().mass
+    heavy = variant(base, {"mass_scale": 1.1})
+    assert heavy.model().mass_properties().mass == pytest.approx(
+        m_motor + 1.1 * (m0 - m_motor), rel=1e-9)
+    soft = variant(base, {"stiffness_scale": 0.81})
+    f0, f1 = base.modes(8), soft.modes(8)
+    np.testing.assert_allclose(f1.frequencies_hz[f1.n_rigid:],
+                               0.9 * f0.frequencies_hz[f0.n_rigid:], rtol=1e-6)
+    assert heavy.fly(rigid=True).summary["apogee_m"] < base.fly(rigid=True).summary["apogee_m"]

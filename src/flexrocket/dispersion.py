@@ -21,6 +21,7 @@ INPUTS = {  # name → quantity kind of its values
     "wind_speed": "velocity", "wind_direction": "angle", "wind_scale": "dimensionless",
     "drag_scale": "dimensionless", "normal_force_scale": "dimensionless",
     "cd_s_scale": "dimensionless", "lag": "time",
+    "mass_scale": "dimensionless", "stiffness_scale": "dimensionless",
 }
 DISTRIBUTIONS = {"normal": 2, "uniform": 2, "triangular": 3, "choice": None}
 

@@ -12,7 +12,11 @@ as anywhere in the case file. The inputs (`INPUTS`):
   ``wind_scale`` (the case's profile × s);
 - ``drag_scale`` (the axial force × s: the case's drag table, or the estimator's) and
   ``normal_force_scale`` (every component's normal-force slope, and C_N over α, × s);
-- ``cd_s_scale`` and ``lag`` (every recovery device's drag area × s, its lag in seconds).
+- ``cd_s_scale`` and ``lag`` (every recovery device's drag area × s, its lag in seconds);
+- ``mass_scale`` (every structural density and the vehicle's point masses × s; the motor's
+  unchanged) and ``stiffness_scale`` (every Young's modulus × s) change the structure: a run
+  drawing them meshes and reduces its own vehicle (the meshed vehicle only, not an imported
+  FE model).
 
 Run k draws from ``numpy.random.default_rng([seed, k])`` (`dispersion`): the same runs come
 out whatever executor runs them and in whatever order. The structure (FE model, reduction)
@@ -69,6 +73,25 @@ def _scaled_lift(aero, s: float):
                    total=table(aero.total))
 
 
+def _scaled_vehicle(vehicle, mass: float, stiffness: float, keep: tuple[str, ...] = ()):
+    """``vehicle`` with every material's density × ``mass`` and modulus × ``stiffness``, and
+    its point masses (and their inertias) × ``mass``, but those named in ``keep`` (the
+    motor's)."""
+    def mat(m):
+        return replace(m, rho=m.rho * mass, E=m.E * stiffness)
+
+    return replace(
+        vehicle, nose=replace(vehicle.nose, material=mat(vehicle.nose.material)),
+        body=tuple(replace(b, material=mat(b.material)) for b in vehicle.body),
+        boattail=None if vehicle.boattail is None else replace(
+            vehicle.boattail, material=mat(vehicle.boattail.material)),
+        fins=tuple(replace(f, material=mat(f.material)) for f in vehicle.fins),
+        point_masses=tuple(p if p.name in keep else
+                           replace(p, mass=p.mass * mass,
+                                   inertia=tuple(i * mass for i in p.inertia))
+                           for p in vehicle.point_masses))
+
+
 def variant(case, inputs: dict[str, float]):
     """A `Case` flying ``inputs`` (module docstring), sharing ``case``'s structure."""
     from .case import Case
@@ -110,11 +133,25 @@ def variant(case, inputs: dict[str, float]):
         spec = replace(spec, recovery=tuple(
             replace(d, cd_s=d.cd_s * inputs.get("cd_s_scale", 1.0),
                     lag=max(inputs.get("lag", d.lag), 0.0)) for d in spec.recovery))
+    structure = "mass_scale" in inputs or "stiffness_scale" in inputs
+    if structure:
+        ms, ks = inputs.get("mass_scale", 1.0), inputs.get("stiffness_scale", 1.0)
+        if not (ms > 0 and ks > 0):
+            raise ConfigError(f"dispersion: mass_scale and stiffness_scale must be > 0, got "
+                              f"{ms}, {ks}")
+        if case.fe_config is not None:
+            raise ConfigError("dispersion: mass_scale and stiffness_scale scale the meshed "
+                              "vehicle; an imported FE model ([fe_model]) is not scaled")
+        keep = tuple(spec.motor.point_masses) if spec.motor is not None else ()
+        spec = replace(spec, vehicle=_scaled_vehicle(spec.vehicle, ms, ks, keep))
     drag_changed = "drag_scale" in inputs
     if drag_changed:
         spec = replace(spec, aero=replace(spec.aero, drag=_scaled_drag(case,
                                                                         inputs["drag_scale"])))
     new = Case(spec)
+    if structure:  # its own structure, and its own aerodynamics (the CG moved)
+        new.__dict__["atmosphere"] = case.atmosphere
+        return _with_lift(new, spec, inputs.get("normal_force_scale"))
     # the structure does not change with these inputs: build it once on ``case`` and share it
     # (and the aerodynamics when the drag does not change either)
     case._model, case.vehicle, case.atmosphere  # noqa: B018 (built here, once)
@@ -123,16 +160,21 @@ def variant(case, inputs: dict[str, float]):
         if key in case.__dict__:
             new.__dict__[key] = case.__dict__[key]
     lift = inputs.get("normal_force_scale")
-    if lift is not None:
-        if not lift > 0:
-            raise ConfigError(f"dispersion: normal_force_scale must be > 0, got {lift}")
-        # the variant's own tables (after its drag): the base ones with C_Nα × s
-        new.aero_tables()
-        if spec.aero.drag is not None and spec.aero.drag.has("ca_on"):
-            new.aero_tables(power_on=True)
-        new._aero = {k: _scaled_lift(v, lift) for k, v in new._aero.items()}
-    elif not drag_changed:
+    if lift is None and not drag_changed:
         new._aero, new._fv = case._aero, case._fv
+    return _with_lift(new, spec, lift)
+
+
+def _with_lift(new, spec, lift: float | None):
+    """``new`` with its tables' C_Nα × ``lift`` (None: as they are)."""
+    if lift is None:
+        return new
+    if not lift > 0:
+        raise ConfigError(f"dispersion: normal_force_scale must be > 0, got {lift}")
+    new.aero_tables()  # the variant's own tables (after its drag), then C_Nα × s
+    if spec.aero.drag is not None and spec.aero.drag.has("ca_on"):
+        new.aero_tables(power_on=True)
+    new._aero = {k: _scaled_lift(v, lift) for k, v in new._aero.items()}
     return new
 
 

@@ -174,6 +174,10 @@ CASE = {
         "wind_scale": ("distribution", "none", "the case's wind profile × s"),
         "drag_scale": ("distribution", "none", "the axial force × s"),
         "normal_force_scale": ("distribution", "none", "every component's C_Nα × s"),
+        "mass_scale": ("distribution", "none", "every structural density and point mass × s "
+                       "(a reduction per run)"),
+        "stiffness_scale": ("distribution", "none", "every Young's modulus × s (a reduction "
+                            "per run)"),
         "cd_s_scale": ("distribution", "none", "every recovery device's C_D·S × s"),
         "lag": ("distribution of times", "none", "every recovery device's lag")}),
     "weather": Table("[weather]", False, "The day's atmosphere and wind, from a reanalysis file or "
