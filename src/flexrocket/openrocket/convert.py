@@ -288,11 +288,32 @@ def design_to_case(design: OrkDesign, *, simulation: int | None = None,
     ``.eng`` or CSV path) gives the thrust."""
     refuse_unsupported(design)
     notes: list[str] = []
+    files: dict[str, str] = {}
+    doc: dict = {"vehicle": {"name": design.name}}
+    shaped = _body_tables(design, doc, notes)
+    m_ork, length = _structure_tables(design, doc, shaped, notes)
+    # motor, launch, drag from the stored simulation of the chosen configuration
+    flight = select_flight(design, config=config, simulation=simulation)
+    doc["motor"] = _motor_table(design, flight, motor_file, m_ork, length, files, notes)
+    _estimator_keys(design, doc, notes)
+    if flight.simulation is not None:
+        _launch_tables(flight.simulation, doc, files, notes)
+    recovery = _recovery_tables(design, flight.motor, doc, notes)
+    conf, sim = flight.configuration, flight.simulation
+    flown = {"configuration": conf.name if conf else "", "configuration_id":
+             conf.config_id if conf else "", "motor": flight.motor.designation,
+             "simulation": sim.name if sim else None}
+    return Conversion(doc, files, notes, recovery, flown)
+
+
+def _body_tables(design: OrkDesign, doc: dict, notes: list) -> list:
+    """``[nose]``, ``[[body]]`` and ``[boattail]`` of the design's body components; returns the
+    (table, component) pairs whose mass is their shape's."""
     body = design.body
     if not body or body[0].kind != "nosecone":
         raise OrkError(f"{design.path}: the first body component must be a nose cone")
-    doc: dict = {"vehicle": {"name": design.name}, "nose": _nose(body[0], notes)}
-    shaped = [(doc["nose"], body[0])]  # (table, component): parts whose mass is their shape's
+    doc["nose"] = _nose(body[0], notes)
+    shaped = [(doc["nose"], body[0])]
     sections, boattail = [], None
     for i, c in enumerate(body[1:], start=1):
         if not c.length > 0:
@@ -328,6 +349,14 @@ def design_to_case(design: OrkDesign, *, simulation: int | None = None,
     doc["body"] = sections
     if boattail is not None:
         doc["boattail"] = boattail
+    return shaped
+
+
+def _structure_tables(design: OrkDesign, doc: dict, shaped: list, notes: list
+                      ) -> tuple[float, float]:
+    """``[[fins]]`` and ``[[point_mass]]``: the fin sets, the inner components as point masses,
+    the parts brought to OpenRocket's masses, and a correction mass that keeps OpenRocket's
+    total and CG; returns (OpenRocket's structure mass [kg], the vehicle's length [m])."""
     fins, masses = [], []
     ork_parts = component_masses(design)
     for cm in ork_parts:
@@ -386,15 +415,19 @@ def design_to_case(design: OrkDesign, *, simulation: int | None = None,
                          f"OpenRocket's components ({m_ork:.4f} kg)")
     if masses:
         doc["point_mass"] = masses
-    files: dict[str, str] = {}
-    # motor, launch, drag from the stored simulation of the chosen configuration
-    flight = select_flight(design, config=config, simulation=simulation)
+    return m_ork, probe.length
+
+
+def _motor_table(design: OrkDesign, flight, motor_file: str | None, m_ork: float,
+                 length: float, files: dict, notes: list) -> dict:
+    """``[motor]``: the chosen configuration's motor, its curve and masses from the stored
+    simulation (or ``motor_file``)."""
     mot, sim = flight.motor, flight.simulation
     motor = {"position": mot.aft_station, "length": mot.length, "diameter": mot.diameter}
     if mot.overhang > 0:
         notes.append(f"motor {mot.designation}: overhangs its mount by {mot.overhang * 1e3:.1f}"
                      f" mm (nozzle at {mot.aft_station:.4f} m, the airframe ends at "
-                     f"{probe.length:.4f} m); its masses where they are, thrust at the nozzle")
+                     f"{length:.4f} m); its masses where they are, thrust at the nozzle")
     if motor_file is not None:
         motor["file"] = motor_file
         _complete_motor(motor, motor_file, sim, m_ork, flight.label, notes)
@@ -415,7 +448,12 @@ def design_to_case(design: OrkDesign, *, simulation: int | None = None,
             notes.append(f"the stored simulation {sim.name!r} is outdated (OpenRocket: the "
                          "design changed after it ran); its thrust, motor masses and drag are "
                          "used as stored")
-    doc["motor"] = motor
+    return motor
+
+
+def _estimator_keys(design: OrkDesign, doc: dict, notes: list) -> None:
+    """``[aero]`` keys for flexrocket's estimator: the finish's roughness, the protuberances,
+    the fins' profile."""
     finishes = {str(c.values["finish"]) for c in design.components() if "finish" in c.values}
     if finishes:
         rough = max(FINISH_ROUGHNESS.get(f, FINISH_ROUGHNESS["normal"]) for f in finishes)
@@ -443,65 +481,73 @@ def design_to_case(design: OrkDesign, *, simulation: int | None = None,
             kinds = ", ".join(sorted(sections_of_fins))
             notes.append(f"the fin sets' cross-sections differ ({kinds}); the estimator takes "
                          f"{profile!r} for all")
-    if sim is not None:
-        c = sim.conditions
-        doc["launch"] = {"rail_length": float(c.get("launchrodlength") or 1.0),
-                         "elevation": math.radians(90.0 - float(c.get("launchrodangle") or 0.0)),
-                         "azimuth": math.radians(float(c.get("launchroddirection") or 90.0)),
-                         "site_altitude": float(c.get("launchaltitude") or 0.0)}
-        for key, tag in (("latitude", "launchlatitude"), ("longitude", "launchlongitude")):
-            if isinstance(c.get(tag), float):
-                doc["launch"][key] = float(c[tag])
-        if doc["launch"]["elevation"] >= math.pi / 2:
-            doc["launch"]["elevation"] = math.pi / 2
-        # the tables reach past the fastest stored Mach (a Mach 5 design must not fly out of
-        # them): at least the default 4, else 1.25 × the stored maximum
-        flown = float(np.nanmax(sim.data["Mach number"]))
-        top = max(4.0, math.ceil(1.25 * flown * 2.0) / 2.0)
-        if top > 4.0:
-            doc.setdefault("aero", {})["mach_max"] = top
-        dt = drag_table(sim, mach_max=top)
-        files["drag.csv"] = _csv(["mach", "ca_power_off", "ca_power_on"],
-                                 np.column_stack([dt.mach, dt.cd_power_off, dt.cd_power_on]))
-        doc.setdefault("aero", {})["drag"] = "drag.csv"
-        notes.append(f"drag: C_D over Mach from the stored simulation {sim.name!r} (power on "
-                     "while the motor burns, off after), on OpenRocket's reference area; held "
-                     f"flat beyond the Mach {float(np.nanmax(sim.data['Mach number'])):.3g} it "
-                     "flew")
-        if c.get("atmosphere") == "extendedisa":
-            notes.append(f"atmosphere: the stored simulation's ISA through "
-                         f"{c.get('basetemperature', float('nan')):g} K and "
-                         f"{c.get('basepressure', float('nan')):g} Pa is not applied; the "
-                         "standard atmosphere is flown (a warmer day is thinner air: a higher "
-                         "apogee, a faster descent)")
-        wind = float(c.get("windaverage") or 0.0)
-        if c.get("windmodeltype") == "multilevel" and sim.wind_levels:
-            lv = np.asarray(sim.wind_levels, dtype=float)
-            height = lv[:, 0] - (doc["launch"]["site_altitude"]
-                                 if sim.wind_reference == "MSL" else 0.0)
-            files["wind.csv"] = _csv(["height_m", "speed_mps", "direction_deg"],
-                                     np.column_stack([height, lv[:, 1], np.degrees(lv[:, 2])]))
-            doc["wind"] = {"profile": "table", "table": "wind.csv"}
-            notes.append(f"wind: the stored simulation's {len(lv)} wind levels (heights above "
-                         "the site), linear between them; their turbulence is not applied")
-        elif wind > 0:
-            # OpenRocket's direction is where the wind blows from [rad from north]. 15.03
-            # stores none (it is a preference of the user who ran it): read it off the stored
-            # flight's drift under its parachutes, else take the launch direction (15.03
-            # launched into the wind by default)
-            direction, whence = c.get("winddirection"), "as stored"
-            if not isinstance(direction, float):
-                direction = descent_drift_direction(sim, wind)
-                whence = "from the stored flight's drift on its descent (the file stores no " \
-                         "wind direction)"
-                if direction is None:
-                    direction = doc["launch"]["azimuth"]
-                    whence = "the launch direction (the file stores no wind direction; " \
-                             "15.03 launched into the wind)"
-            doc["wind"] = {"profile": "constant", "speed": wind, "direction": float(direction)}
-            notes.append(f"wind: the stored simulation's mean wind, {wind:g} m/s from "
-                         f"{math.degrees(direction):.0f}° ({whence}), constant with height; "
-                         f"its turbulence ({c.get('windturbulence')}) is not applied")
+
+
+def _launch_tables(sim, doc: dict, files: dict, notes: list) -> None:
+    """``[launch]``, the stored drag (``[aero] drag``) and ``[wind]`` of a stored
+    simulation."""
+    c = sim.conditions
+    doc["launch"] = {"rail_length": float(c.get("launchrodlength") or 1.0),
+                     "elevation": math.radians(90.0 - float(c.get("launchrodangle") or 0.0)),
+                     "azimuth": math.radians(float(c.get("launchroddirection") or 90.0)),
+                     "site_altitude": float(c.get("launchaltitude") or 0.0)}
+    for key, tag in (("latitude", "launchlatitude"), ("longitude", "launchlongitude")):
+        if isinstance(c.get(tag), float):
+            doc["launch"][key] = float(c[tag])
+    if doc["launch"]["elevation"] >= math.pi / 2:
+        doc["launch"]["elevation"] = math.pi / 2
+    # the tables reach past the fastest stored Mach (a Mach 5 design must not fly out of
+    # them): at least the default 4, else 1.25 × the stored maximum
+    flown = float(np.nanmax(sim.data["Mach number"]))
+    top = max(4.0, math.ceil(1.25 * flown * 2.0) / 2.0)
+    if top > 4.0:
+        doc.setdefault("aero", {})["mach_max"] = top
+    dt = drag_table(sim, mach_max=top)
+    files["drag.csv"] = _csv(["mach", "ca_power_off", "ca_power_on"],
+                             np.column_stack([dt.mach, dt.cd_power_off, dt.cd_power_on]))
+    doc.setdefault("aero", {})["drag"] = "drag.csv"
+    notes.append(f"drag: C_D over Mach from the stored simulation {sim.name!r} (power on "
+                 "while the motor burns, off after), on OpenRocket's reference area; held "
+                 f"flat beyond the Mach {float(np.nanmax(sim.data['Mach number'])):.3g} it "
+                 "flew")
+    if c.get("atmosphere") == "extendedisa":
+        notes.append(f"atmosphere: the stored simulation's ISA through "
+                     f"{c.get('basetemperature', float('nan')):g} K and "
+                     f"{c.get('basepressure', float('nan')):g} Pa is not applied; the "
+                     "standard atmosphere is flown (a warmer day is thinner air: a higher "
+                     "apogee, a faster descent)")
+    wind = float(c.get("windaverage") or 0.0)
+    if c.get("windmodeltype") == "multilevel" and sim.wind_levels:
+        lv = np.asarray(sim.wind_levels, dtype=float)
+        height = lv[:, 0] - (doc["launch"]["site_altitude"]
+                             if sim.wind_reference == "MSL" else 0.0)
+        files["wind.csv"] = _csv(["height_m", "speed_mps", "direction_deg"],
+                                 np.column_stack([height, lv[:, 1], np.degrees(lv[:, 2])]))
+        doc["wind"] = {"profile": "table", "table": "wind.csv"}
+        notes.append(f"wind: the stored simulation's {len(lv)} wind levels (heights above "
+                     "the site), linear between them; their turbulence is not applied")
+    elif wind > 0:
+        # OpenRocket's direction is where the wind blows from [rad from north]. 15.03
+        # stores none (it is a preference of the user who ran it): read it off the stored
+        # flight's drift under its parachutes, else take the launch direction (15.03
+        # launched into the wind by default)
+        direction, whence = c.get("winddirection"), "as stored"
+        if not isinstance(direction, float):
+            direction = descent_drift_direction(sim, wind)
+            whence = "from the stored flight's drift on its descent (the file stores no " \
+                     "wind direction)"
+            if direction is None:
+                direction = doc["launch"]["azimuth"]
+                whence = "the launch direction (the file stores no wind direction; " \
+                         "15.03 launched into the wind)"
+        doc["wind"] = {"profile": "constant", "speed": wind, "direction": float(direction)}
+        notes.append(f"wind: the stored simulation's mean wind, {wind:g} m/s from "
+                     f"{math.degrees(direction):.0f}° ({whence}), constant with height; "
+                     f"its turbulence ({c.get('windturbulence')}) is not applied")
+
+
+def _recovery_tables(design: OrkDesign, mot, doc: dict, notes: list) -> list:
+    """``[[recovery]]`` of the design's parachutes and streamers; returns its devices."""
     recovery = recovery_devices(design)
     rows, seen = [], {}
     for r in recovery:
@@ -522,11 +568,7 @@ def design_to_case(design: OrkDesign, *, simulation: int | None = None,
             notes.append(f"{said}; flown in the descent (a point mass on its devices)")
     if rows:
         doc["recovery"] = rows
-    conf = flight.configuration
-    flown = {"configuration": conf.name if conf else "", "configuration_id":
-             conf.config_id if conf else "", "motor": mot.designation,
-             "simulation": sim.name if sim else None}
-    return Conversion(doc, files, notes, recovery, flown)
+    return recovery
 
 
 def _csv(header: list[str], rows: np.ndarray) -> str:
