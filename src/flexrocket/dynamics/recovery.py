@@ -141,9 +141,12 @@ def _first_sample(sampled, sol, t_start: float, t_stop: float, density, gravity,
     which fire then; None if none does."""
     k0 = int(np.floor(t_start * SAMPLING_RATE)) + 1
     k1 = int(np.floor(t_stop * SAMPLING_RATE))
-    for k in range(k0, k1 + 1):
-        tk = k / SAMPLING_RATE
-        yk = sol.sol(tk)
+    if k1 < k0:
+        return None
+    times = np.arange(k0, k1 + 1) / SAMPLING_RATE
+    states = sol.sol(times)  # (6, k): the segment's dense output at every sample, at once
+    for tk, yk in zip(times, states.T, strict=True):
+        tk = float(tk)
         fired = set()
         for d in sampled:
             if d.trigger == "predicate":
@@ -274,9 +277,7 @@ def descend(t0: float, position: np.ndarray, velocity: np.ndarray, mass: float,
                 if te.size and not np.isfinite(triggered[d.name]):
                     triggered[d.name] = float(te[0])
                     opened[d.name] = float(te[0]) + d.lag
-            fire_time_triggers(t)
-        else:
-            fire_time_triggers(t)
+        fire_time_triggers(t)
     time = np.asarray(ts)
     pos, vel = np.asarray(ys)[:, :3], np.asarray(ys)[:, 3:]
     cds = np.array([area(tt) for tt in time])

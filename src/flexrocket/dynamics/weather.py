@@ -37,7 +37,7 @@ import numpy as np
 from ..errors import ConfigError
 from .environment import Z_MAX, Z_MIN, AtmosphereTable, standard_atmosphere_table
 from .tables import UniformTable
-from .wind import WindProfile
+from .wind import WindProfile, from_direction
 
 R_AIR = 287.05287  # J/(kg K), dry air (the 1976 atmosphere's)
 GAMMA = 1.4
@@ -179,9 +179,8 @@ def read_sounding_csv(path: str | Path) -> Sounding:
     if len(rows) < 2:
         raise ConfigError(f"{path}: needs two or more levels")
     a = np.asarray(rows)
-    d = np.radians(a[:, 4])
-    return Sounding(a[:, 0], a[:, 1], a[:, 2], -a[:, 3] * np.sin(d), -a[:, 3] * np.cos(d),
-                    source=path.name)
+    w = from_direction(a[:, 3], np.radians(a[:, 4]))
+    return Sounding(a[:, 0], a[:, 1], a[:, 2], w[:, 0], w[:, 1], source=path.name)
 
 
 KNOT = 0.514444  # m/s
@@ -222,8 +221,8 @@ def read_wyoming(path: str | Path) -> Sounding:
         raise ConfigError(f"{path}: fewer than two complete levels in the sounding")
     a = np.asarray(rows)
     a = a[np.argsort(a[:, 0])]
-    return Sounding(a[:, 0], a[:, 1], a[:, 2], -a[:, 3] * np.sin(a[:, 4]),
-                    -a[:, 3] * np.cos(a[:, 4]), source=path.name)
+    w = from_direction(a[:, 3], a[:, 4])
+    return Sounding(a[:, 0], a[:, 1], a[:, 2], w[:, 0], w[:, 1], source=path.name)
 
 
 __all__ = ["Sounding", "geometric_height", "read_era5", "read_sounding_csv", "read_wyoming"]
