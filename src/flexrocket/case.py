@@ -64,11 +64,32 @@ def compute_modes(model, clamp: str | None, n: int):
 class Case:
     """A loaded case file and the jobs on it (module docstring)."""
 
-    def __init__(self, spec: CaseSpec):
+    def __init__(self, spec: CaseSpec, *, aero_transform=None):
         self.spec = spec
         self._bodies: dict = {}
         self._fv: dict = {}
         self._aero: dict = {}
+        self._aero_transform = aero_transform  # AeroSet → AeroSet, applied to every table set
+
+    def derived(self, spec: CaseSpec, *, structure: bool = True, aero: bool = True,
+                aero_transform=None) -> Case:
+        """A case for ``spec`` — this one's with some inputs changed — that shares what they
+        leave alone: the built structure (FE model, vehicle with the motor's masses, reduced
+        bodies) when ``structure``, and with it the aerodynamic tables and flight vehicles
+        when ``aero`` (and no ``aero_transform``, a map applied to each table set it builds);
+        the atmosphere when the weather is the same."""
+        new = Case(spec, aero_transform=aero_transform)
+        if spec.weather is self.spec.weather:
+            new.__dict__["atmosphere"] = self.atmosphere
+        if structure:
+            self._model, self.vehicle  # noqa: B018 (built here, once, for every derived case)
+            new._bodies = self._bodies
+            for key in ("_model", "vehicle", "fe_config"):
+                if key in self.__dict__:
+                    new.__dict__[key] = self.__dict__[key]
+            if aero and aero_transform is None:
+                new._aero, new._fv = self._aero, self._fv
+        return new
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> Case:
@@ -204,6 +225,8 @@ class Case:
                                roughness=a.roughness, protuberances=a.protuberances)
             if a.drag is not None:
                 aero = with_drag_tables(aero, a.drag, power_on=power_on)
+            if self._aero_transform is not None:
+                aero = self._aero_transform(aero)
             self._aero[key] = aero
         return self._aero[key]
 

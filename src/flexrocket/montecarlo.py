@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -93,8 +94,8 @@ def _scaled_vehicle(vehicle, mass: float, stiffness: float, keep: tuple[str, ...
 
 
 def variant(case, inputs: dict[str, float]):
-    """A `Case` flying ``inputs`` (module docstring), sharing ``case``'s structure."""
-    from .case import Case
+    """A `Case` flying ``inputs`` (module docstring), sharing ``case``'s structure
+    (`case.Case.derived`)."""
     from .dynamics.wind import WindProfile
 
     spec = case.spec
@@ -148,34 +149,13 @@ def variant(case, inputs: dict[str, float]):
     if drag_changed:
         spec = replace(spec, aero=replace(spec.aero, drag=_scaled_drag(case,
                                                                         inputs["drag_scale"])))
-    new = Case(spec)
-    if structure:  # its own structure, and its own aerodynamics (the CG moved)
-        new.__dict__["atmosphere"] = case.atmosphere
-        return _with_lift(new, spec, inputs.get("normal_force_scale"))
-    # the structure does not change with these inputs: build it once on ``case`` and share it
-    # (and the aerodynamics when the drag does not change either)
-    case._model, case.vehicle, case.atmosphere  # noqa: B018 (built here, once)
-    new._bodies = case._bodies
-    for key in ("_model", "vehicle", "fe_config", "atmosphere"):
-        if key in case.__dict__:
-            new.__dict__[key] = case.__dict__[key]
     lift = inputs.get("normal_force_scale")
-    if lift is None and not drag_changed:
-        new._aero, new._fv = case._aero, case._fv
-    return _with_lift(new, spec, lift)
-
-
-def _with_lift(new, spec, lift: float | None):
-    """``new`` with its tables' C_Nα × ``lift`` (None: as they are)."""
-    if lift is None:
-        return new
-    if not lift > 0:
+    if lift is not None and not lift > 0:
         raise ConfigError(f"dispersion: normal_force_scale must be > 0, got {lift}")
-    new.aero_tables()  # the variant's own tables (after its drag), then C_Nα × s
-    if spec.aero.drag is not None and spec.aero.drag.has("ca_on"):
-        new.aero_tables(power_on=True)
-    new._aero = {k: _scaled_lift(v, lift) for k, v in new._aero.items()}
-    return new
+    # the structure is shared unless these inputs change it (its own aerodynamics then too:
+    # the CG moved), the aerodynamics unless the drag or the lift changes
+    return case.derived(spec, structure=not structure, aero=not drag_changed,
+                        aero_transform=None if lift is None else partial(_scaled_lift, s=lift))
 
 
 _CASES: dict = {}  # per process: the loaded case by path (its structure built once)
