@@ -200,9 +200,13 @@ class Case:
         pm = next(p for p in self.vehicle.point_masses if p.name == name) \
             if self.fe_config is None else next(p for p in m.added_point_masses()
                                                 if p.name == name)
-        M = point_mass_matrix(model, [-pm.station, 0.0, 0.0], pm.mass, pm.inertia,
-                              nodes=model.groups.get("body"), name=f"propellant {name!r}")
-        return inertia_terms(model, shape_matrix(body, model), M=M)
+        # cached with the bodies: shared by derived cases that keep the structure and motor
+        key = ("propellant", id(body), pm.station, pm.mass, tuple(pm.inertia))
+        if key not in self._bodies:
+            M = point_mass_matrix(model, [-pm.station, 0.0, 0.0], pm.mass, pm.inertia,
+                                  nodes=model.groups.get("body"), name=f"propellant {name!r}")
+            self._bodies[key] = (body, inertia_terms(model, shape_matrix(body, model), M=M))
+        return self._bodies[key][1]
 
     # ------------------------------------------------------------------ aerodynamics
     def aero_tables(self, *, source: str | None = None, mach_max: float | None = None,
@@ -454,8 +458,9 @@ class Case:
         return SolverOptions(**kw)
 
     def fly(self, *, rigid: bool = False, options=None, progress: bool = False,
-            to_ground: bool | None = None):
-        """The ascent from the rail to apogee (or to the ground): a `results.flight.Flight`."""
+            to_ground: bool | None = None, loads: bool = True):
+        """The ascent from the rail to apogee (or to the ground): a `results.flight.Flight`
+        (without ``loads``, its dataset has no key-node loads: `results.flight.flight_result`)."""
         from .dynamics.flight import Simulator
         from .dynamics.scenarios import ascent
         from .results.flight import flight_result
@@ -468,7 +473,7 @@ class Case:
         y0, plan = ascent(sys, sim, to_ground=down)
         run = _run_with_progress(sim, y0, plan, progress, "ascent")
         flight = flight_result(run, self.vehicle, kind="ascent", rigid=rigid,
-                               site_altitude=self.spec.launch.site_altitude)
+                               site_altitude=self.spec.launch.site_altitude, loads=loads)
         if self.spec.recovery and flight.summary.get("reason") == "apogee":
             descent = self.descend(flight)
             flight = replace(flight, descent=descent, dataset=_with_descent(flight.dataset,

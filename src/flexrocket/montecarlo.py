@@ -170,7 +170,7 @@ def run_one(job: tuple) -> dict:
         _CASES[path] = load_case(path)
     out = {"index": index, "inputs": inputs, "error": ""}
     try:
-        s = variant(_CASES[path], inputs).fly(rigid=rigid).summary
+        s = variant(_CASES[path], inputs).fly(rigid=rigid, loads=False).summary
         out["outputs"] = {k: float(s[k]) for k in OUTPUTS[:6] if k in s}
         if "landing_xy_m" in s:
             out["outputs"].update(landing_x_m=float(s["landing_xy_m"][0]),

@@ -15,6 +15,7 @@ by name (DESIGN §10): ``liftoff``, ``rail_exit``, ``burnout``, ``apogee``, ``gr
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -138,6 +139,10 @@ class Simulator:
         if self.compiled:
             self._kernel = kernel
             self.P = kernel.pack(sys, self.gusts)
+        # the last compiled read-out of each kind, by (t, the state array itself): the events,
+        # the guard and the stepper ask for the same point one after another, and each call
+        # into the kernel costs its arguments' unboxing (a few µs)
+        self._last: dict = {}
         body = sys.mass.full
         if n:
             peak = np.abs(body.node_shapes).max(axis=(0, 1))
@@ -200,7 +205,7 @@ class Simulator:
     def cg_state(self, t: float, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """CG position and velocity in I [m, m/s]."""
         if self.compiled:
-            out = self._kernel.cg_state(float(t), y, self.P)
+            out = self._read_out("cg", self._kernel.cg_state, t, y)
             return out[:3], out[3:]
         lay = self.layout
         R, Qt, v, w, q, qd, _ = lay.split(y)
@@ -211,10 +216,23 @@ class Simulator:
         vel = v + np.cross(w, r) + mb.first_moment_rate(fr, qd) / mb.mass(fr)
         return R + C @ r, C @ vel
 
+    def _read_out(self, kind: str, fn, t: float, y: np.ndarray):
+        last = self._last.get(kind)
+        if last is not None and last[0] == t and last[1] is y:
+            return last[2]
+        out = fn(float(t), y, self.P)
+        self._last[kind] = (t, y, out)
+        return out
+
+    def conditions(self, t: float, y: np.ndarray) -> tuple:
+        """(q̄ [Pa], Mach, burnt fraction, |ω| [rad/s]) at (t, y), compiled
+        (`kernel.conditions`)."""
+        return self._read_out("conditions", self._kernel.conditions, t, y)
+
     def dynamic_pressure(self, t: float, y: np.ndarray) -> float:
         """½ρV² [Pa] of the B origin's air-relative velocity."""
         if self.compiled:
-            return float(self._kernel.conditions(float(t), y, self.P)[0])
+            return float(self.conditions(t, y)[0])
         r, _ = self.cg_state(t, y)
         rho = float(self.sys.atmosphere.density(r[2] + self.sys.site_altitude))
         C = quat_to_matrix(y[self.layout.Q])
@@ -239,26 +257,31 @@ class Simulator:
         return out
 
     def guard(self, t: float, y: np.ndarray) -> str | None:
+        """Why the run must stop at (t, y) — a state no longer finite, |ω|, an elastic
+        displacement or the angle of attack beyond `SolverOptions.limits` — or None. Called
+        after every step: scalar arithmetic, the dearer checks behind cheap bounds."""
         lay = self.layout
         a_max, w_max, u_max = self.options.limits
-        w = y[lay.omega]
-        if not np.all(np.isfinite(y)):
+        if not math.isfinite(float(y.sum())):
             return "the state is no longer finite"
-        if np.linalg.norm(w) > w_max:
-            return f"|ω| = {np.linalg.norm(w):.3g} rad/s exceeds the limit {w_max:g} rad/s"
+        o = lay.omega.start
+        w_norm = math.sqrt(y[o] * y[o] + y[o + 1] * y[o + 1] + y[o + 2] * y[o + 2])
+        if w_norm > w_max:
+            return f"|ω| = {w_norm:.3g} rad/s exceeds the limit {w_max:g} rad/s"
         if lay.n:
             q = y[lay.q]
             if self._shape_peaks @ np.abs(q) > u_max:  # a bound first: the exact max is dearer
                 u = np.abs(self._node_translations @ q).max()
                 if u > u_max:
                     return f"an elastic displacement of {u:.3g} m exceeds the limit {u_max:g} m"
-        v = y[lay.v]
-        speed = np.linalg.norm(v)
-        if speed > 5.0 and self.dynamic_pressure(t, y) > 100.0:  # α matters where there is air
-            alpha = np.arccos(np.clip(v[0] / speed, -1.0, 1.0))
-            if alpha > a_max:
-                return (f"the angle of attack {np.degrees(alpha):.3g}° exceeds the limit "
-                        f"{np.degrees(a_max):g}°")
+        k = lay.v.start
+        u0, u1, u2 = float(y[k]), float(y[k + 1]), float(y[k + 2])
+        speed = math.sqrt(u0 * u0 + u1 * u1 + u2 * u2)
+        if speed > 5.0 and math.acos(max(-1.0, min(1.0, u0 / speed))) > a_max and \
+                self.dynamic_pressure(t, y) > 100.0:  # α matters where there is air
+            alpha = math.acos(max(-1.0, min(1.0, u0 / speed)))
+            return (f"the angle of attack {math.degrees(alpha):.3g}° exceeds the limit "
+                    f"{math.degrees(a_max):g}°")
         return None
 
     # ------------------------------------------------------------------ run
@@ -379,7 +402,7 @@ class KernelStepper:
         less than STALE_AGE old (`dynamics.linearize`)."""
         if self._prev is None:
             return False
-        qbar, mach, burnt, w = self.sim._kernel.conditions(float(t), y, self.P)
+        qbar, mach, burnt, w = self.sim.conditions(t, y)
         q0, m0, b0, w0, t0, ratio = self._cond
         sys = self.sim.sys
         prop_share = sys.mass.propellant_mass / sys.mass.full.mass
@@ -409,7 +432,7 @@ class KernelStepper:
         lin = LinearPart(c(lam), c(V), c(Vi), c(CV), c(A), c(C), self.sim.layout.elastic,
                          float("nan"), "kernel")
         self._prev = lin if kind != 2 else None
-        qbar, mach, burnt, w = self.sim._kernel.conditions(float(t), y, self.P)
+        qbar, mach, burnt, w = self.sim.conditions(t, y)
         self._cond = (qbar, mach, burnt, w, float(t), float(ratio))
         return lin, f0
 

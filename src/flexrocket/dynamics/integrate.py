@@ -19,6 +19,7 @@ free flight) — from (t0, y0) to t_end or to its first terminal event:
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
@@ -219,14 +220,14 @@ def integrate_segment(
             raise IntegrationError(
                 f"step size {h:.3g} s below the minimum {settings.min_step:g} s at t = {t:.6g} s")
         y1, err, dense = stepper.step(t, y, h, f0, lin)
-        sc = atol + rtol * np.maximum(np.abs(y), np.abs(y1))
-        en = float(np.sqrt(np.mean((err / sc) ** 2)))
-        if not np.isfinite(en) or not np.all(np.isfinite(y1)):
-            en = np.inf
+        r = err / (atol + rtol * np.maximum(np.abs(y), np.abs(y1)))
+        en = math.sqrt(float(r @ r) / n_state)  # the RMS norm of the scaled error
+        if not math.isfinite(en) or not math.isfinite(float(y1.sum())):
+            en = math.inf
         if en > 1.0:
             stats.n_rejected += 1
             rejected_in_row += 1
-            h *= max(0.2, 0.9 * en ** -0.25) if np.isfinite(en) else 0.25
+            h *= max(0.2, 0.9 * en ** -0.25) if math.isfinite(en) else 0.25
             if rejected_in_row == 2:  # perhaps L no longer fits: a fresh one
                 lin, f0 = stepper.linearize(t, y, force=True)
             continue

@@ -48,8 +48,11 @@ def _rotation_matrices(Q: np.ndarray) -> np.ndarray:
     ], axis=-2)
 
 
-def flight_result(run, vehicle, *, kind: str, rigid: bool, site_altitude: float = 0.0) -> Flight:
-    """The `Flight` of a run (module docstring)."""
+def flight_result(run, vehicle, *, kind: str, rigid: bool, site_altitude: float = 0.0,
+                  loads: bool = True) -> Flight:
+    """The `Flight` of a run (module docstring); without ``loads`` the dataset has no
+    key-node loads (``key_node_force_n``, ``key_node_moment_nm``: a third of the cost, which
+    the summary does not need — the Monte Carlo's runs)."""
     import xarray as xr
 
     sys = run.system
@@ -87,8 +90,9 @@ def flight_result(run, vehicle, *, kind: str, rigid: bool, site_altitude: float 
     F = np.zeros((T.size, len(fv_off.key_nodes), 3))
     M = np.zeros_like(F)
     burning = np.zeros(T.size, bool) if motor is None else (T >= 0) & (T < motor.burn_time)
+    parts = ((fv_off, ~burning), (sys.vehicle_on, burning)) if loads else ()
     with np.errstate(all="ignore"):
-        for fv, sel in ((fv_off, ~burning), (sys.vehicle_on, burning)):
+        for fv, sel in parts:
             if fv is None:
                 fv, sel = fv_off, sel
             if not np.any(sel):
@@ -135,11 +139,12 @@ def flight_result(run, vehicle, *, kind: str, rigid: bool, site_altitude: float 
         "air_path_m": ("time", s, {"units": "m", "description": "distance flown through the air"}),
         "phase": ("time", run.phases.astype(np.int8), {
             "description": "; ".join(f"{k}: {v}" for k, v in PHASES.items())}),
-        "key_node_force_n": (("time", "component", "xyz"), F, {"units": "N",
-                             "description": "aerodynamic force on each component, B axes"}),
-        "key_node_moment_nm": (("time", "component", "xyz"), M, {"units": "N m",
-                               "description": "aerodynamic moment at each key node, B axes"}),
     }
+    if loads:
+        data["key_node_force_n"] = (("time", "component", "xyz"), F, {
+            "units": "N", "description": "aerodynamic force on each component, B axes"})
+        data["key_node_moment_nm"] = (("time", "component", "xyz"), M, {
+            "units": "N m", "description": "aerodynamic moment at each key node, B axes"})
     if n:
         data["q"] = (("time", "shape"), q, {"units": "kg^0.5 m",
                                             "description": "elastic coordinates (mass-normalized "
