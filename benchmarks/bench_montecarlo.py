@@ -7,7 +7,11 @@ flies the same rocket (the set-up of tests/test_flight_rocketpy.py) with the sam
 `Flight` per run (what its `MonteCarlo` runs per simulation). The machine's speed varies
 several-fold from day to day: the ratios of one run count.
 
-Run: ``python benchmarks/bench_montecarlo.py [N]`` (default 20 runs).
+Run: ``python benchmarks/bench_montecarlo.py [N]`` (default 20 runs): N flexible flights
+serial, in 2 processes and on a 2-worker Dask LocalCluster (when dask is installed); the rigid
+flights and RocketPy's on min(N, 100) of the same draws (their per-flight times do not depend
+on N). The issue's figures are for N = 1 000: at small N the workers' start (imports, the
+structure built once per process) dominates the parallel times.
 """
 
 from __future__ import annotations
@@ -56,6 +60,32 @@ def rocketpy_runs(case, drag, draws) -> float:
     return total / len(draws)
 
 
+def _spin(_=None) -> int:
+    """Pure-Python CPU work (~0.3 s): the machine's own parallel baseline."""
+    s = 0
+    for i in range(3_000_000):
+        s += i * i % 7
+    return s
+
+
+def machine_speedup(jobs: int = 8) -> float:
+    """The speed-up this machine gives right now to ``jobs`` independent CPU-bound tasks in 2
+    spawned processes over one: the ceiling for the Monte Carlo's (2 cores shared with
+    whatever else runs)."""
+    import multiprocessing as mp
+
+    t0 = time.perf_counter()
+    for _ in range(jobs):
+        _spin()
+    serial = time.perf_counter() - t0
+    with mp.get_context("spawn").Pool(2) as pool:
+        pool.map(_spin, range(2))  # started
+        t0 = time.perf_counter()
+        pool.map(_spin, range(jobs))
+        parallel = time.perf_counter() - t0
+    return serial / parallel
+
+
 def main() -> None:
     from flexrocket.dispersion import draw, parse_dispersion
     from flexrocket.montecarlo import montecarlo
@@ -69,25 +99,42 @@ def main() -> None:
 
     seed, dists = parse_dispersion(tomllib.loads(path.read_text())["dispersion"])
     draws = [draw(dists, seed, k) for k in range(n)]
+    n_small = min(n, 100)
     montecarlo(path, 2, rigid=True)  # warm-up: imports, compiled kernels, the structure
     montecarlo(path, 2)
+    runs = [("flexible, serial", n, {}), ("rigid, serial", n_small, {"rigid": True}),
+            ("flexible, 2 processes", n, {"executor": "processes:2"})]
+    try:
+        import dask.distributed  # noqa: F401
+
+        runs.append(("flexible, 2 Dask workers", n, {"executor": "dask-local:2"}))
+    except ImportError:
+        print("(dask not installed: no Dask figure)")
+    ceiling = [machine_speedup()]
     times = {}
-    for label, kw in (("flexible, serial", {}), ("rigid, serial", {"rigid": True}),
-                      ("flexible, 2 processes", {"executor": "processes:2"})):
+    for label, count, kw in runs:
         t0 = time.perf_counter()
-        res = montecarlo(path, n, **kw)
-        times[label] = (time.perf_counter() - t0) / n
+        res = montecarlo(path, count, **kw)
+        times[label] = (time.perf_counter() - t0) / count
         assert not any(res.errors), res.errors
-    t_rp = rocketpy_runs(case, drag, draws)
-    print(f"{n} runs to landing; seconds per run:")
+    ceiling.append(machine_speedup())
+    t_rp = rocketpy_runs(case, drag, draws[:n_small])
+    print(f"{n} flexible runs to landing ({n_small} rigid and RocketPy); seconds per run:")
     print(f"  RocketPy 1.13 rigid Flight (serial):  {t_rp:.3f}")
     for label, t in times.items():
-        print(f"  flexrocket {label:24s} {t:.3f}  ({t / t_rp:.2f} × RocketPy)")
-    speedup = times["flexible, serial"] / times["flexible, 2 processes"]
-    print(f"  2-process speed-up (flexible): {speedup:.2f}")
-    record("bench_montecarlo", "flexible flight to landing, serial", times["flexible, serial"],
+        print(f"  flexrocket {label:27s} {t:.3f}  ({t / t_rp:.2f} × RocketPy)")
+    serial = times["flexible, serial"]
+    speedups = {label: serial / t for label, t in times.items() if "2 " in label}
+    for label, s in speedups.items():
+        print(f"  speed-up, {label}: {s:.2f}")
+    print(f"  the machine's own 2-process speed-up (pure-Python CPU work), before and after: "
+          f"{ceiling[0]:.2f}, {ceiling[1]:.2f}")
+    record("bench_montecarlo", "flexible flight to landing, serial", serial,
            n=n, rocketpy_s=t_rp, rigid_s=times["rigid, serial"],
-           two_process_s=times["flexible, 2 processes"], speedup_2proc=speedup)
+           two_process_s=times["flexible, 2 processes"],
+           speedup_2proc=speedups["flexible, 2 processes"],
+           speedup_dask=speedups.get("flexible, 2 Dask workers"),
+           machine_speedup=min(ceiling))
 
 
 if __name__ == "__main__":

@@ -60,14 +60,21 @@ def rocketpy_spec(case, drag: np.ndarray) -> dict:
     }
 
 
+def without_recovery(text: str) -> str:
+    """The example's text without its ``[[recovery]]`` devices and ``[dispersion]`` table (the
+    last tables of the file): for tests that fly to apogee or add their own."""
+    return text.split("\n[[recovery]]")[0].split("\n[dispersion]")[0] + "\n"
+
+
 def case_with_drag(tmp_path, example_path):
-    """A copy of the example case that flies the drag table (``[aero] drag``); returns the
-    Case and the (mach, C_A) table."""
+    """A copy of the example case that flies the drag table (``[aero] drag``), without its
+    recovery devices and dispersion (`without_recovery`); returns the Case and the (mach,
+    C_A) table."""
     from flexrocket.case import load_case
 
     base = load_case(example_path)
     drag = drag_csv(base, tmp_path / "drag.csv")
-    text = example_path.read_text()
+    text = without_recovery(example_path.read_text())
     text = text.replace('source = "estimator"', 'source = "estimator"\ndrag = "drag.csv"')
     here = example_path.resolve().parent.as_posix()
     text = text.replace('file = "motors/', f'file = "{here}/motors/')

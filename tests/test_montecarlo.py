@@ -18,13 +18,15 @@ import pytest
 from flexrocket.dispersion import draw, parse_dispersion
 from flexrocket.errors import ConfigError
 from flexrocket.montecarlo import Dispersion, montecarlo
+from rocketpy_spec import without_recovery
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "sounding_rocket.toml"
 
 
 def _case(tmp_path, dispersion: str, recovery: bool = False) -> Path:
-    text = EXAMPLE.read_text(encoding="utf-8").replace('file = "motors/',
-                                                       f'file = "{EXAMPLE.parent}/motors/')
+    """The example with ``dispersion`` for its own and, with ``recovery``, one parachute."""
+    text = without_recovery(EXAMPLE.read_text(encoding="utf-8")).replace(
+        'file = "motors/', f'file = "{EXAMPLE.parent}/motors/')
     if recovery:
         text += '\n[[recovery]]\nname = "main"\ncd_s = 6.0\ntrigger = "apogee"\nlag = 1.0\n'
     path = tmp_path / "mc.toml"
@@ -222,3 +224,110 @@ def test_mass_and_stiffness_scales_rebuild_the_structure(tmp_path):
     np.testing.assert_allclose(f1.frequencies_hz[f1.n_rigid:],
                                0.9 * f0.frequencies_hz[f0.n_rigid:], rtol=1e-6)
     assert heavy.fly(rigid=True).summary["apogee_m"] < base.fly(rigid=True).summary["apogee_m"]
+
+
+def test_cg_offset_and_motor_position_move_the_fe_models_cg(tmp_path):
+    # the FE mass matrix's own CG (fem.model.mass_properties, a path independent of the
+    # geometry's integration) moves by δ·M_dry/M for cg_offset (the dry vehicle's CG moved δ)
+    # and by δ·m_motor/M for motor_position; the mass stays
+    from flexrocket import load_case
+    from flexrocket.geometry import mass_properties
+    from flexrocket.montecarlo import variant
+
+    base = load_case(_case(tmp_path, 'cg_offset = {normal = [0, "5 mm"]}\n'))
+    motor = base.spec.motor.point_masses
+    mp0 = base.model().mass_properties()
+    dry = mass_properties(replace_point_masses(base.spec.vehicle, motor)).mass
+    m_motor = sum(p.mass for p in base.spec.vehicle.point_masses if p.name in motor)
+    for inputs, expected in (({"cg_offset": 0.02}, 0.02 * dry / mp0.mass),
+                             ({"motor_position": -0.03}, -0.03 * m_motor / mp0.mass)):
+        mp1 = variant(base, inputs).model().mass_properties()
+        assert mp1.mass == pytest.approx(mp0.mass, rel=1e-12)
+        assert mp1.cg[0] - mp0.cg[0] == pytest.approx(-expected, rel=1e-6)  # x forward in B
+    moved = variant(base, {"motor_position": -0.03}).spec.motor
+    assert moved.position == pytest.approx(base.spec.motor.position - 0.03)
+    with pytest.raises(ConfigError, match="outside the body"):
+        variant(base, {"cg_offset": 2.5})
+
+
+def replace_point_masses(vehicle, drop: tuple):
+    from dataclasses import replace
+
+    return replace(vehicle, point_masses=tuple(p for p in vehicle.point_masses
+                                               if p.name not in drop))
+
+
+def test_inertia_scale_scales_the_inertia_about_the_cg(tmp_path):
+    # J_cg × s (J_cg from the body's J0, c and m by the parallel-axis theorem), the mass, the
+    # first moment and the elastic terms unchanged; the body's reduction not repeated
+    from flexrocket import load_case
+    from flexrocket.montecarlo import variant
+
+    base = load_case(_case(tmp_path, "inertia_scale = {normal = [1.0, 0.05]}\n"))
+    b0 = base.body()
+    b1 = variant(base, {"inertia_scale": 1.2}).body()
+
+    def j_cg(b):
+        r = b.c / b.mass
+        return b.J0 - b.mass * (r @ r * np.eye(3) - np.outer(r, r))
+
+    np.testing.assert_allclose(j_cg(b1), 1.2 * j_cg(b0), rtol=1e-12, atol=1e-12)
+    assert (b1.mass, b1.c.tolist()) == (b0.mass, b0.c.tolist())
+    np.testing.assert_array_equal(b1.Mq, b0.Mq)
+    assert base.body() is b0  # the base case keeps its own
+
+
+def test_fin_thickness_thickens_the_fins(tmp_path):
+    # the FE fin mass grows by ρ·(planform area)·Δt per fin (flat plates)
+    from flexrocket import load_case
+    from flexrocket.montecarlo import variant
+
+    base = load_case(_case(tmp_path, 'fin_thickness = {uniform = ["3 mm", "5 mm"]}\n'))
+    fins = base.spec.vehicle.fins[0]
+    area = 0.5 * (fins.root_chord + fins.tip_chord) * fins.span
+    t0 = fins.thickness
+    thick = variant(base, {"fin_thickness": t0 + 1e-3})
+    dm = thick.model().mass_properties().mass - base.model().mass_properties().mass
+    assert dm == pytest.approx(fins.material.rho * area * 1e-3 * fins.count, rel=0.02)
+    assert thick.spec.vehicle.fins[0].thickness == pytest.approx(t0 + 1e-3)
+
+
+def test_minimum_flutter_margin_per_run(tmp_path):
+    # each run's min_flutter_margin is the TN 4197 governing minimum along its own flight
+    # (aeroelastic.study: TN 4197 itself is checked against the note in test_flutter.py)
+    from flexrocket import load_case
+    from flexrocket.aeroelastic.study import governing_minimum
+    from flexrocket.montecarlo import variant
+
+    path = _case(tmp_path, 'seed = 5\nthrust_scale = {normal = [1.0, 0.03]}\n')
+    res = montecarlo(path, 2, rigid=True)
+    base = load_case(path)
+    for k in range(2):
+        case = variant(base, {"thrust_scale": float(res.inputs["thrust_scale"][k])})
+        flight = case.fly(rigid=True)
+        low = governing_minimum(case.flutter_margins(flight, method="tn4197"))
+        assert res.outputs["min_flutter_margin"][k] == pytest.approx(low["value"], rel=1e-12)
+    assert set(res.summary()["min_flutter_margin"]) == {"mean", "std", "p01", "p50", "p99"}
+    with pytest.raises(ConfigError, match="flutter method"):
+        montecarlo(path, 1, flutter="vlm")
+
+
+def test_drops_disperse_the_release_altitude(tmp_path):
+    # --scenario drop: run k is the case's drop released at its drawn altitude
+    from flexrocket import load_case
+    from flexrocket.montecarlo import variant
+
+    path = _case(tmp_path, 'seed = 8\nrelease_altitude = {uniform = ["2000 m", "4000 m"]}\n'
+                 'wind_speed = {uniform = [0, 5]}\n')
+    res = montecarlo(path, 2, rigid=True, scenario="drop", flutter="none")
+    assert not any(res.errors) and "apogee_m" not in res.outputs
+    base = load_case(path)
+    k = 1
+    inputs = {name: float(v[k]) for name, v in res.inputs.items()}
+    flight = variant(base, inputs).drop(altitude=inputs["release_altitude"], rigid=True)
+    assert float(flight.dataset["height_m"].values[0]) == pytest.approx(
+        inputs["release_altitude"], abs=0.5)
+    assert res.outputs["max_speed_mps"][k] == pytest.approx(
+        flight.summary["max_speed_mps"], rel=1e-12)
+    with pytest.raises(ConfigError, match="--scenario drop"):
+        montecarlo(path, 1)

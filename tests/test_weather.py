@@ -178,3 +178,98 @@ def test_a_university_of_wyoming_sounding(tmp_path):
     bad.write_text("no table here\n", encoding="utf-8")
     with pytest.raises(ConfigError, match="no 'PRES HGHT TEMP"):
         read_wyoming(bad)
+
+
+def test_a_flight_through_the_file_against_rocketpy(tmp_path, validation):
+    # the example (rigid, its drag table) flown through the ERA5 column by both, RocketPy
+    # reading the file itself (Reanalysis, ECMWF names); compared where the column ends
+    # (4 000 m above sea level: the file's top level is at 4 378 m, and above it the two
+    # extrapolate differently). The climb's time and speed agree to 1e-4; the downrange
+    # position (the rail points east) to 1 %; the crosswind drift (north, 46 m) to 25 %: the
+    # drift is the difference of the wind's push and the weathercocking into it, so it is
+    # sensitive to the normal force, Barrowman's in RocketPy and the estimator's here
+    pytest.importorskip("rocketpy", reason="RocketPy is a test extra")
+    from rocketpy import Environment, Flight
+    from scipy.optimize import brentq
+
+    from flexrocket import load_case
+    from rocketpy_reference import build_rocketpy_objects
+    from rocketpy_spec import case_with_drag, rocketpy_spec
+
+    case, drag = case_with_drag(tmp_path, EXAMPLE)
+    text = case.path.read_text(encoding="utf-8").replace('site_altitude = "0 m"',
+                                                         'site_altitude = "407 m"')
+    day = tmp_path / "day.toml"
+    day.write_text(text + f'\n[weather]\nfile = "{ERA5}"\nlatitude = {SITE[0]}\n'
+                   f'longitude = {SITE[1]}\ntime = "{SITE[2]}"\n', encoding="utf-8")
+    c = load_case(day)
+    ds = c.fly(rigid=True).dataset
+    z_top = 4000.0 - 407.0
+    h, t = ds["height_m"].values, ds["time"].values
+    k = int(np.argmax(h > z_top))
+    t_ours = float(np.interp(z_top, h[:k + 1], t[:k + 1]))
+    x_ours, y_ours = (float(np.interp(t_ours, t, ds["position_m"].values[:, i]))
+                      for i in (0, 1))
+    v_ours = float(np.interp(t_ours, t, ds["speed_mps"].values))
+
+    spec = rocketpy_spec(c, drag)
+    _env, rocket, _motor, fkw = build_rocketpy_objects(spec)
+    env = Environment(gravity=spec["gravity"], date=(2020, 2, 22, 13), latitude=SITE[0],
+                      longitude=SITE[1], elevation=407.0, max_expected_height=20_000.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        env.set_atmospheric_model(type="Reanalysis", file=str(ERA5), dictionary="ECMWF")
+        env.earth_rotation_vector = [0.0, 0.0, 0.0]
+        ref = Flight(rocket=rocket, environment=env, **fkw)
+    t_ref = brentq(lambda tt: ref.z(tt) - 407.0 - z_top, 0.5, ref.apogee_time)
+    assert t_ours == pytest.approx(t_ref, rel=1e-3)
+    assert v_ours == pytest.approx(ref.speed(t_ref), rel=1e-3)
+    assert x_ours == pytest.approx(ref.x(t_ref), rel=0.01)
+    assert y_ours == pytest.approx(ref.y(t_ref), rel=0.25)
+    assert y_ours < -20.0  # the day's northerly wind: drift to the south in both
+    validation("weather: flight through ERA5, downrange at 4 km", "RocketPy 1.13 reading the "
+               "file", x_ours / ref.x(t_ref) - 1, "1 %")
+    validation("weather: flight through ERA5, crosswind drift at 4 km", "RocketPy 1.13 "
+               "reading the file (normal-force models differ)", y_ours / ref.y(t_ref) - 1,
+               "25 %")
+
+
+def test_an_ensemble_file_gives_every_member(tmp_path):
+    # an ERA5-style ensemble ('number' dimension) made from the file: member j's wind is the
+    # file's × (1 + 0.2 j); each member's column is the file's own at a grid point, and the
+    # Monte Carlo's ensemble_member flies the member's wind
+    import xarray as xr
+
+    from flexrocket import load_case
+    from flexrocket.montecarlo import variant
+
+    with xr.open_dataset(ERA5) as src:
+        ds = xr.concat([src.assign(u=src["u"] * (1 + 0.2 * j), v=src["v"] * (1 + 0.2 * j))
+                        for j in range(3)], dim="number").assign_coords(number=[0, 1, 2])
+        ds.load()
+    ens = tmp_path / "ens.nc"
+    ds.to_netcdf(ens)
+    plain = read_era5(ERA5, 47.25, 9.0, SITE[2])
+    s = read_era5(ens, 47.25, 9.0, SITE[2], member=2)
+    assert len(s.ensemble) == 3
+    np.testing.assert_allclose(s.wind_east, 1.4 * plain.wind_east, rtol=1e-6)
+    for j, m in enumerate(s.ensemble):
+        np.testing.assert_allclose(m.wind_north, (1 + 0.2 * j) * plain.wind_north, rtol=1e-6)
+        np.testing.assert_allclose(m.temperature, plain.temperature, rtol=1e-12)
+    with pytest.raises(ConfigError, match="has 3 members"):
+        read_era5(ens, 47.25, 9.0, SITE[2], member=3)
+    with pytest.raises(ConfigError, match="no ensemble dimension"):
+        read_era5(ERA5, 47.25, 9.0, SITE[2], member=1)
+    text = EXAMPLE.read_text(encoding="utf-8").split("\n[dispersion]")[0].replace(
+        'file = "motors/', f'file = "{EXAMPLE.parent}/motors/')
+    path = tmp_path / "ens.toml"
+    path.write_text(text + f'\n[weather]\nfile = "{ens}"\nlatitude = 47.25\nlongitude = 9.0\n'
+                    f'time = "{SITE[2]}"\n\n[dispersion]\n'
+                    'ensemble_member = {choice = [0, 1, 2]}\n', encoding="utf-8")
+    base = load_case(path)
+    one = variant(base, {"ensemble_member": 1.0})
+    z = np.array([100.0, 1000.0, 3000.0])
+    np.testing.assert_allclose(np.asarray(one.spec.wind.profile.velocity(z)),
+                               1.2 * np.asarray(base.spec.wind.profile.velocity(z)), rtol=1e-6)
+    with pytest.raises(ConfigError, match="member index 0 to 2"):
+        variant(base, {"ensemble_member": 3.0})

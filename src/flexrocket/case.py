@@ -70,25 +70,35 @@ class Case:
         self._fv: dict = {}
         self._aero: dict = {}
         self._aero_transform = aero_transform  # AeroSet → AeroSet, applied to every table set
+        self._body_transform = None  # FlexibleBody → FlexibleBody, applied to each body built
+        self._body_parent = None  # the case whose bodies are transformed (`derived`)
 
     def derived(self, spec: CaseSpec, *, structure: bool = True, aero: bool = True,
-                aero_transform=None) -> Case:
+                aero_transform=None, body_transform=None) -> Case:
         """A case for ``spec`` — this one's with some inputs changed — that shares what they
         leave alone: the built structure (FE model, vehicle with the motor's masses, reduced
         bodies) when ``structure``, and with it the aerodynamic tables and flight vehicles
         when ``aero`` (and no ``aero_transform``, a map applied to each table set it builds);
-        the atmosphere when the weather is the same."""
+        the atmosphere when the weather is the same. ``body_transform``: a map applied to each
+        reduced body (`body`) of the new case — this case's when ``structure`` — its flight
+        vehicles built on them."""
         new = Case(spec, aero_transform=aero_transform)
+        new._body_transform = body_transform
         if spec.weather is self.spec.weather:
             new.__dict__["atmosphere"] = self.atmosphere
         if structure:
             self._model, self.vehicle  # noqa: B018 (built here, once, for every derived case)
-            new._bodies = self._bodies
             for key in ("_model", "vehicle", "fe_config"):
                 if key in self.__dict__:
                     new.__dict__[key] = self.__dict__[key]
+            if body_transform is None:
+                new._bodies = self._bodies
+            else:
+                new._body_parent = self
             if aero and aero_transform is None:
-                new._aero, new._fv = self._aero, self._fv
+                new._aero = self._aero
+                if body_transform is None:
+                    new._fv = self._fv
         return new
 
     @classmethod
@@ -181,9 +191,14 @@ class Case:
 
         key = "rigid" if rigid else (shapes or self.spec.flight.shapes)
         if key not in self._bodies:
-            model = self.model()
-            self._bodies[key] = rigid_body(model) if rigid else reduce_model(
-                model, key, damping=self.spec.flight.damping)
+            if self._body_parent is not None:
+                body = self._body_parent.body(rigid=rigid, shapes=shapes)
+            else:
+                model = self.model()
+                body = rigid_body(model) if rigid else reduce_model(
+                    model, key, damping=self.spec.flight.damping)
+            self._bodies[key] = body if self._body_transform is None else \
+                self._body_transform(body)
         return self._bodies[key]
 
     def propellant_terms(self, body):

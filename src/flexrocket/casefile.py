@@ -71,7 +71,7 @@ from .propulsion import ThrustCurve, read_thrust_curve
 
 CASE_TABLES = ("motor", "launch", "aero", "wind", "drop", "flight", "fe_model", "sweep",
                "sensors", "actuators", "recovery", "weather", "dispersion")
-WEATHER_KEYS = ("file", "format", "latitude", "longitude", "time")
+WEATHER_KEYS = ("file", "format", "latitude", "longitude", "time", "member")
 RECOVERY_KEYS = ("name", "kind", "cd_s", "cd", "diameter", "area", "trigger", "altitude", "after",
                  "delay", "lag", "inflation", "noise", "seed")
 MOTOR_KEYS = ("file", "thrust", "position", "propellant_mass", "loaded_mass", "length",
@@ -246,7 +246,8 @@ def parse_weather(value, base: Path):
     """The ``[weather]`` table: ``file`` (an ERA5 pressure-level netCDF, a University of
     Wyoming sounding, or a sounding CSV), ``format`` (era5, wyoming or csv, default from the
     suffix: .nc, .txt, else csv), and for a reanalysis file the site's
-    ``latitude`` and ``longitude`` [deg] and the ``time`` (ISO 8601)."""
+    ``latitude`` and ``longitude`` [deg], the ``time`` (ISO 8601) and, for an ensemble file,
+    the ``member`` (default 0)."""
     from .dynamics.weather import read_era5, read_sounding_csv, read_wyoming
 
     t = ConfigTable(value, "weather", WEATHER_KEYS)
@@ -267,7 +268,8 @@ def parse_weather(value, base: Path):
     except ValueError:
         raise ConfigError(f"weather.time: expected an ISO 8601 time such as "
                           f"'2020-02-22T13:00', got {when!r}") from None
-    return read_era5(path, lat, lon, stamp)
+    member = t.integer("member", 0, default=None)
+    return read_era5(path, lat, lon, stamp, member=member)
 
 
 def parse_recovery(value) -> tuple:

@@ -548,7 +548,8 @@ def _cmd_montecarlo(args) -> dict:
                      rigid=args.rigid, progress=not args.json,
                      record=Path(args.out) / "runs.jsonl" if args.out else None,
                      resume=args.resume,
-                     until=parse_until(args.until) if args.until else None)
+                     until=parse_until(args.until) if args.until else None,
+                     scenario=args.scenario, flutter=args.flutter)
     out = res.summary()
     if args.out:
         from .atomic import write_text_atomic
@@ -572,7 +573,8 @@ def _cmd_montecarlo(args) -> dict:
             out["kml"] = str(kml)
     if not args.json:
         print(f"{out['n_runs']} runs ({out['n_failed']} failed), seed {out['seed']}")
-        for key in ("apogee_m", "max_speed_mps", "max_q_pa", "descent_rate_mps"):
+        for key in ("apogee_m", "max_speed_mps", "max_q_pa", "descent_rate_mps",
+                    "min_flutter_margin"):
             st = out.get(key)
             if st:
                 print(f"  {key}: mean {st['mean']:.4g}, sd {st['std']:.3g}, p01 {st['p01']:.4g},"
@@ -841,6 +843,11 @@ def build_parser() -> argparse.ArgumentParser:
     mc.add_argument("--executor", default="serial",
                     help="serial (default), processes[:N], dask-local[:N] or dask://HOST:PORT")
     mc.add_argument("--rigid", action="store_true", help="fly the rigid body")
+    mc.add_argument("--scenario", choices=("ascent", "drop"), default="ascent",
+                    help="fly the ascent (default; to landing with [[recovery]]) or the drop")
+    mc.add_argument("--flutter", choices=("tn4197", "modal", "both", "none"), default="tn4197",
+                    help="each run's minimum flutter margin by TN 4197 (default), the modal "
+                         "analysis (slower), both, or none")
     mc.add_argument("--out", metavar="DIR", help="write montecarlo.nc (one record per run) "
                                                   "and runs.jsonl (each run as it finishes)")
     mc.add_argument("--resume", action="store_true",

@@ -8,7 +8,9 @@ flexible body), ``modes.nc`` (netCDF: frequencies, kinds, shapes), ``frequencies
 ``flight_rigid.nc`` (the ascent's time histories), ``flight.png``, ``drop.nc``, ``drop.png``,
 ``sweep.nc`` and ``stability_diagram.png`` (a coarse fin thickness × Mach sweep of both models),
 ``tvc_plant.mat`` and ``bode.png`` (the TVC plant), ``flutter.nc``, ``flutter_vg_set*.png``,
-``flutter_margins.png`` and ``flutter_thickness.png`` (fin flutter), ``report.md`` and
+``flutter_margins.png`` and ``flutter_thickness.png`` (fin flutter), ``montecarlo.nc``,
+``montecarlo.png`` and ``landing.kml`` (a Monte Carlo of the case's ``[dispersion]``, when it
+has one), ``report.md`` and
 ``report.html`` (one self-contained page with every figure). Every file is written atomically.
 """
 
@@ -51,7 +53,7 @@ def run_demo(config: str | None, out_dir: str | Path) -> dict:
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     timings: dict[str, float] = {}
-    steps = tqdm(total=11, desc="demo", unit="step", file=sys.stderr)
+    steps = tqdm(total=12, desc="demo", unit="step", file=sys.stderr)
 
     def step(label: str) -> None:
         steps.set_postfix_str(label)
@@ -110,11 +112,15 @@ def run_demo(config: str | None, out_dir: str | Path) -> dict:
     step("control plant")
     flutter = demo_flutter(case, out, flights.get("flexible"), sweep)
     step("fin flutter")
+    t0 = time.perf_counter()
+    dispersion = demo_dispersion(case, out)
+    timings["montecarlo_s"] = time.perf_counter() - t0
+    step("Monte Carlo")
     vtk = demo_vtk(case, out, free, flights.get("flexible"), drop)
     summary = model.summary()
     write_text_atomic(out / "report.md", demo_report(
         path, case.vehicle, summary, free, fin, body, case.spec.flight.shapes, aero_report,
-        flights, drop, timings, sweep, control, flutter, vtk))
+        flights, drop, timings, sweep, control, flutter, vtk, dispersion))
     build_html(out)
     step("report")
     steps.close()
@@ -124,7 +130,8 @@ def run_demo(config: str | None, out_dir: str | Path) -> dict:
             "flights": {k: f.summary for k, f in flights.items()}, "drop": drop.summary,
             "sweep": None if sweep is None else sweep.as_dict(),
             "control": None if control is None else control["plant"].as_dict(),
-            "flutter": None if flutter is None else flutter["json"]}
+            "flutter": None if flutter is None else flutter["json"],
+            "montecarlo": None if dispersion is None else dispersion["summary"]}
 
 
 DEMO_PLANT = (0.6, 2000.0)  # the demo's TVC plant: a powered vertical climb at Mach, altitude
@@ -164,6 +171,33 @@ def demo_vtk(case, out: Path, modes, flight, drop) -> list[str] | None:
         if run is not None:
             files.append(write_flight_series(case.model(), body, run.dataset, d, name=name))
     return [str(f.relative_to(out)) for f in files]
+
+
+DEMO_RUNS = 40  # the demo's Monte Carlo: flexible flights of the case's [dispersion]
+
+
+def demo_dispersion(case, out: Path, n: int = DEMO_RUNS) -> dict | None:
+    """``n`` flexible flights with the case's ``[dispersion]`` inputs (`montecarlo`), to
+    landing with its recovery devices: ``montecarlo.nc``, ``montecarlo.png`` and, at a site
+    with a latitude and longitude, ``landing.kml``; None for a case without the table."""
+    from .montecarlo import landing_kml, montecarlo
+    from .netcdf import write_netcdf
+    from .results.dispersionplot import plot_dispersion
+
+    if "dispersion" not in case.spec.vehicle.extra or case.spec.motor is None:
+        return None
+    res = montecarlo(case.path, n, progress=True, case=case)
+    write_netcdf(res.to_dataset(), out / "montecarlo.nc")
+    plot_dispersion(res, out / "montecarlo.png",
+                    title=f"{case.spec.vehicle.name}: {res.n_runs} flexible flights")
+    launch = case.spec.launch
+    summary = res.summary()
+    if summary.get("landing") and launch.latitude is not None and launch.longitude is not None:
+        write_text_atomic(out / "landing.kml", landing_kml(res, launch.latitude,
+                                                           launch.longitude,
+                                                           case.spec.vehicle.name))
+    inputs = {d: [float(v.min()), float(v.max())] for d, v in res.inputs.items()}
+    return {"result": res, "summary": summary, "inputs": inputs}
 
 
 DEMO_FLUTTER_THICKNESSES = 9  # the flutter-over-thickness study's points over the sweep range

@@ -22,6 +22,9 @@ INPUTS = {  # name → quantity kind of its values
     "drag_scale": "dimensionless", "normal_force_scale": "dimensionless",
     "cd_s_scale": "dimensionless", "lag": "time",
     "mass_scale": "dimensionless", "stiffness_scale": "dimensionless",
+    "cg_offset": "length", "inertia_scale": "dimensionless", "motor_position": "length",
+    "fin_thickness": "length", "ensemble_member": "dimensionless",
+    "release_altitude": "length",
 }
 DISTRIBUTIONS = {"normal": 2, "uniform": 2, "triangular": 3, "choice": None}
 

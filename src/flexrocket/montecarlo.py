@@ -31,6 +31,7 @@ points' 1-, 2- and 3-σ ellipses (the covariance's principal axes × n).
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass, replace
 from functools import partial
 from pathlib import Path
@@ -41,7 +42,8 @@ from .dispersion import draw, parse_dispersion
 from .errors import ConfigError, FlexrocketError
 
 OUTPUTS = ("apogee_m", "apogee_time_s", "max_speed_mps", "max_q_pa", "max_alpha_deg",
-           "max_fin_tip_deflection_m", "landing_x_m", "landing_y_m", "descent_rate_mps")
+           "max_fin_tip_deflection_m", "landing_x_m", "landing_y_m", "descent_rate_mps",
+           "min_flutter_margin")
 
 
 def _scaled_drag(case, s: float):
@@ -93,18 +95,81 @@ def _scaled_vehicle(vehicle, mass: float, stiffness: float, keep: tuple[str, ...
                            for p in vehicle.point_masses))
 
 
+def _moved_cg(vehicle, offset: float, keep: tuple[str, ...]):
+    """``vehicle`` with its CG without the motor (the masses named in ``keep``) moved aft by
+    ``offset`` [m]: every other point mass moved by offset × (that vehicle's mass) / (their
+    mass), the structure where it is."""
+    from .geometry import mass_properties
+
+    movable = [p for p in vehicle.point_masses if p.name not in keep]
+    if not movable:
+        raise ConfigError("dispersion.cg_offset moves the vehicle's point masses (payload, "
+                          "avionics, ballast); this vehicle has none besides the motor's")
+    dry = replace(vehicle, point_masses=tuple(p for p in vehicle.point_masses
+                                              if p.name not in keep))
+    shift = offset * mass_properties(dry).mass / sum(p.mass for p in movable)
+    moved = []
+    for p in vehicle.point_masses:
+        if p.name in keep:
+            moved.append(p)
+            continue
+        station = p.station + shift
+        if station < 0.0 or (station > vehicle.length and not p.off_body):
+            raise ConfigError(
+                f"dispersion.cg_offset = {offset:.4g} m moves point mass {p.name!r} by "
+                f"{shift:.4g} m to {station:.4g} m, outside the body [0, "
+                f"{vehicle.length:.4g}] m: the distribution is too wide for the masses "
+                "there are to move")
+        moved.append(replace(p, station=station))
+    return replace(vehicle, point_masses=tuple(moved))
+
+
+def _moved_motor(spec, offset: float):
+    """``spec`` with the motor (nozzle, propellant, case and the vehicle point masses it
+    names) ``offset`` [m] further aft."""
+    m = spec.motor
+    motor = replace(m, position=m.position + offset,
+                    propellant_station=m.propellant_station + offset,
+                    case_station=m.case_station + offset)
+    vehicle = spec.vehicle
+    if m.point_masses:
+        vehicle = replace(vehicle, point_masses=tuple(
+            replace(p, station=p.station + offset) if p.name in m.point_masses else p
+            for p in vehicle.point_masses))
+    if not 0.0 < motor.position <= vehicle.length + 1e-9 and not m.point_masses:
+        raise ConfigError(f"dispersion.motor_position = {offset:.4g} m puts the nozzle at "
+                          f"{motor.position:.4g} m, outside the body")
+    return replace(spec, motor=motor, vehicle=vehicle)
+
+
+def _scaled_inertia(body, s: float):
+    """``body`` (a `flexbody.body.FlexibleBody`) with its rotational inertia about the CG × s:
+    J0 + (s − 1)·J_cg, J_cg = J0 − m(|r|²I − r rᵀ), r = c/m; mass, CG and the elastic
+    couplings unchanged."""
+    r = np.asarray(body.c, dtype=float) / body.mass
+    j_cg = body.J0 - body.mass * (float(r @ r) * np.eye(3) - np.outer(r, r))
+    return replace(body, J0=body.J0 + (s - 1.0) * j_cg)
+
+
+def _positive_inputs(inputs: dict, *names: str) -> None:
+    for name in names:
+        if name in inputs and not inputs[name] > 0:
+            raise ConfigError(f"dispersion: {name} must be > 0, got {inputs[name]}")
+
+
 def variant(case, inputs: dict[str, float]):
     """A `Case` flying ``inputs`` (module docstring), sharing ``case``'s structure
-    (`case.Case.derived`)."""
+    (`case.Case.derived`) unless they change it."""
     from .dynamics.wind import WindProfile
 
+    _positive_inputs(inputs, "thrust_scale", "burn_time_scale", "mass_scale",
+                     "stiffness_scale", "normal_force_scale", "inertia_scale", "fin_thickness")
+    if "fin_thickness" in inputs:  # the FE model thickened in place (no re-mesh)
+        case = case.with_fin_thickness(inputs["fin_thickness"])
     spec = case.spec
     m = spec.motor
     if m is not None and ("thrust_scale" in inputs or "burn_time_scale" in inputs):
         s, b = inputs.get("thrust_scale", 1.0), inputs.get("burn_time_scale", 1.0)
-        if not (s > 0 and b > 0):
-            raise ConfigError(f"dispersion: thrust_scale and burn_time_scale must be > 0, got "
-                              f"{s}, {b}")
         curve = m.curve
         curve = replace(curve, time=np.asarray(curve.time) * b,
                         thrust=np.asarray(curve.thrust) * s / b)
@@ -115,6 +180,8 @@ def variant(case, inputs: dict[str, float]):
             launch = replace(launch, **{key: inputs[key]})
     spec = replace(spec, launch=launch)
     wind = spec.wind
+    if "ensemble_member" in inputs:
+        spec, wind = _ensemble_member(spec, inputs["ensemble_member"])
     if "wind_speed" in inputs or "wind_direction" in inputs:
         prof = wind.profile
         speed = inputs.get("wind_speed", prof.speed if prof.kind == "constant" else 0.0)
@@ -134,48 +201,97 @@ def variant(case, inputs: dict[str, float]):
         spec = replace(spec, recovery=tuple(
             replace(d, cd_s=d.cd_s * inputs.get("cd_s_scale", 1.0),
                     lag=max(inputs.get("lag", d.lag), 0.0)) for d in spec.recovery))
-    structure = "mass_scale" in inputs or "stiffness_scale" in inputs
-    if structure:
-        ms, ks = inputs.get("mass_scale", 1.0), inputs.get("stiffness_scale", 1.0)
-        if not (ms > 0 and ks > 0):
-            raise ConfigError(f"dispersion: mass_scale and stiffness_scale must be > 0, got "
-                              f"{ms}, {ks}")
-        if case.fe_config is not None:
-            raise ConfigError("dispersion: mass_scale and stiffness_scale scale the meshed "
-                              "vehicle; an imported FE model ([fe_model]) is not scaled")
-        keep = tuple(spec.motor.point_masses) if spec.motor is not None else ()
-        spec = replace(spec, vehicle=_scaled_vehicle(spec.vehicle, ms, ks, keep))
+    structural = [k for k in ("mass_scale", "stiffness_scale", "cg_offset", "motor_position")
+                  if k in inputs]
+    if structural and case.fe_config is not None and structural != ["motor_position"]:
+        raise ConfigError(f"dispersion: {', '.join(structural)} change the meshed vehicle; an "
+                          "imported FE model ([fe_model]) is not changed by them")
+    keep = tuple(spec.motor.point_masses) if spec.motor is not None else ()
+    if "mass_scale" in inputs or "stiffness_scale" in inputs:
+        spec = replace(spec, vehicle=_scaled_vehicle(spec.vehicle, inputs.get("mass_scale", 1.0),
+                                                     inputs.get("stiffness_scale", 1.0), keep))
+    if "cg_offset" in inputs:
+        spec = replace(spec, vehicle=_moved_cg(spec.vehicle, inputs["cg_offset"], keep))
+    if "motor_position" in inputs and spec.motor is not None:
+        spec = _moved_motor(spec, inputs["motor_position"])
     drag_changed = "drag_scale" in inputs
     if drag_changed:
         spec = replace(spec, aero=replace(spec.aero, drag=_scaled_drag(case,
                                                                         inputs["drag_scale"])))
     lift = inputs.get("normal_force_scale")
-    if lift is not None and not lift > 0:
-        raise ConfigError(f"dispersion: normal_force_scale must be > 0, got {lift}")
+    inertia = inputs.get("inertia_scale")
     # the structure is shared unless these inputs change it (its own aerodynamics then too:
     # the CG moved), the aerodynamics unless the drag or the lift changes
-    return case.derived(spec, structure=not structure, aero=not drag_changed,
-                        aero_transform=None if lift is None else partial(_scaled_lift, s=lift))
+    return case.derived(spec, structure=not structural, aero=not drag_changed,
+                        aero_transform=None if lift is None else partial(_scaled_lift, s=lift),
+                        body_transform=None if inertia is None else
+                        partial(_scaled_inertia, s=inertia))
 
 
-_CASES: dict = {}  # per process: the loaded case by path (its structure built once)
+def _ensemble_member(spec, value: float):
+    """``spec`` flying ensemble member ``value`` (an index) of its ``[weather]`` file: that
+    member's atmosphere and wind."""
+    weather = spec.weather
+    members = getattr(weather, "ensemble", ()) if weather is not None else ()
+    k = int(round(value))
+    if not members:
+        raise ConfigError("dispersion.ensemble_member: the case's [weather] file has no "
+                          "ensemble (a 'number' dimension, as ERA5's ensemble files have)")
+    if not (0 <= k < len(members) and abs(value - k) < 1e-9):
+        raise ConfigError(f"dispersion.ensemble_member: expected a member index 0 to "
+                          f"{len(members) - 1}, got {value!r}")
+    member = members[k]
+    wind = replace(spec.wind, profile=member.wind_profile(spec.launch.site_altitude))
+    return replace(spec, weather=member, wind=wind), wind
+
+
+_CASES: dict = {}  # per process: the loaded case by file (its structure built once)
+
+
+def _file_key(path: str) -> tuple:
+    """The case file's path and its modification stamp: an edited file is loaded again."""
+    st = os.stat(path)
+    return path, st.st_mtime_ns, st.st_size
+
+
+def _cached_case(path: str):
+    from .case import load_case
+
+    key = _file_key(path)
+    if key not in _CASES:
+        _CASES.clear()  # one case per process at a time (a worker serves one Monte Carlo)
+        _CASES[key] = load_case(path)
+    return _CASES[key]
+
+
+SCENARIOS = ("ascent", "drop")
+FLUTTER_METHODS = ("none", "tn4197", "modal", "both")
 
 
 def run_one(job: tuple) -> dict:
-    """One run (picklable for the executors): ``job`` = (case path, index, inputs, rigid)."""
-    from .case import load_case
-
-    path, index, inputs, rigid = job
-    if path not in _CASES:
-        _CASES[path] = load_case(path)
+    """One run (picklable for the executors): ``job`` = (case path, index, inputs, rigid,
+    scenario, flutter method)."""
+    path, index, inputs, rigid, scenario, flutter = job
     out = {"index": index, "inputs": inputs, "error": ""}
     try:
-        s = variant(_CASES[path], inputs).fly(rigid=rigid, loads=False).summary
-        out["outputs"] = {k: float(s[k]) for k in OUTPUTS[:6] if k in s}
+        case = variant(_cached_case(path), inputs)
+        if scenario == "drop":
+            flight = case.drop(altitude=inputs.get("release_altitude"), rigid=rigid)
+        else:
+            flight = case.fly(rigid=rigid, loads=False)
+        s = flight.summary
+        keep = OUTPUTS[:6] if scenario == "ascent" else OUTPUTS[2:6]
+        out["outputs"] = {k: float(s[k]) for k in keep if k in s}
         if "landing_xy_m" in s:
             out["outputs"].update(landing_x_m=float(s["landing_xy_m"][0]),
                                   landing_y_m=float(s["landing_xy_m"][1]),
                                   descent_rate_mps=float(s["descent_rate_mps"]))
+        if flutter != "none" and case.vehicle.fins:
+            from .aeroelastic.study import governing_minimum
+
+            low = governing_minimum(case.flutter_margins(flight, method=flutter))
+            out["outputs"]["min_flutter_margin"] = \
+                float("inf") if low is None or low["value"] is None else float(low["value"])
     except FlexrocketError as exc:
         out["error"] = str(exc).splitlines()[0]
     return out
@@ -203,6 +319,21 @@ class Dispersion:
         return {"mean": float(v.mean()), "std": float(v.std(ddof=1)) if v.size > 1 else 0.0,
                 "p01": float(np.percentile(v, 1)), "p50": float(np.percentile(v, 50)),
                 "p99": float(np.percentile(v, 99))}
+
+    def convergence(self, name: str) -> dict:
+        """How the statistics of output ``name`` settle with the number of runs, in run
+        order: ``n`` (1 … N flown), the running ``mean`` with its 95 % ``half_width``
+        (1.96 s/√n), and the running ``p01`` and ``p99``."""
+        v = self.outputs[name]
+        v = v[np.isfinite(v)]
+        n = np.arange(1, v.size + 1)
+        mean = np.cumsum(v) / n
+        sq = np.cumsum(v * v)
+        var = np.where(n > 1, (sq - n * mean**2) / np.maximum(n - 1, 1), np.nan)
+        half = 1.96 * np.sqrt(np.maximum(var, 0.0) / n)
+        p01 = np.array([np.percentile(v[:k], 1) for k in n])
+        p99 = np.array([np.percentile(v[:k], 99) for k in n])
+        return {"n": n, "mean": mean, "half_width": half, "p01": p01, "p99": p99}
 
     def landing_ellipses(self) -> dict:
         """The landing points' mean and 1-, 2-, 3-σ ellipses (semi-axes, major first, and the
@@ -322,29 +453,50 @@ def _converged(results: list, until: tuple[str, float] | None) -> bool:
 
 def montecarlo(path: str | Path, n: int, *, seed: int | None = None, executor: str = "serial",
                rigid: bool = False, progress: bool = False, record: str | Path | None = None,
-               resume: bool = False, until: tuple[str, float] | None = None) -> Dispersion:
+               resume: bool = False, until: tuple[str, float] | None = None,
+               scenario: str = "ascent", flutter: str = "tn4197", case=None) -> Dispersion:
     """``n`` flights of the case at ``path`` with the inputs of its ``[dispersion]`` table
-    (module docstring), run by ``executor`` (`parallel.get_executor`).
+    (module docstring), run by ``executor`` (`parallel.get_executor`): ascents (to landing
+    with recovery devices) or drops (``scenario``), each with its minimum flutter margin by
+    ``flutter`` (tn4197, modal, both or none; `aeroelastic.study.flight_margins`).
 
     ``record``: a JSON-lines file each run is appended to as it finishes (flushed); with
     ``resume`` the runs it holds already are not run again (the same seed: the same draws).
     ``until`` (`parse_until`): stop, in batches, once that output's mean is known to within
-    the given relative 95 % half-width, ``n`` runs at the most."""
+    the given relative 95 % half-width, ``n`` runs at the most. ``case``: the file already
+    loaded (a `Case` of ``path``), whose built structure the runs in this process reuse."""
     import json
 
     from .atomic import write_text_atomic
-    from .case import load_case
     from .parallel import get_executor
 
     if not (isinstance(n, int) and n >= 1):
         raise ConfigError(f"montecarlo: the number of runs must be an integer >= 1, got {n!r}")
+    if scenario not in SCENARIOS:
+        raise ConfigError(f"montecarlo: the scenario must be one of {', '.join(SCENARIOS)}, "
+                          f"got {scenario!r}")
+    if flutter not in FLUTTER_METHODS:
+        raise ConfigError(f"montecarlo: the flutter method must be one of "
+                          f"{', '.join(FLUTTER_METHODS)}, got {flutter!r}")
     path = str(Path(path).resolve())
-    case = load_case(path)
+    if case is not None:
+        _CASES.clear()
+        _CASES[_file_key(path)] = case
+    case = _cached_case(path)  # the serial runs share it
     extra = dict(case.spec.vehicle.extra)
     if "dispersion" not in extra:
         raise ConfigError(f"{path}: no [dispersion] table: say which inputs vary and how")
     file_seed, dists = parse_dispersion(extra["dispersion"])
     seed = file_seed if seed is None else int(seed)
+    names = {d.name for d in dists}
+    if scenario == "ascent" and "release_altitude" in names:
+        raise ConfigError(f"{path}: dispersion.release_altitude is the drop's: run "
+                          "montecarlo --scenario drop")
+    ascent_only = sorted(names & {"thrust_scale", "burn_time_scale", "elevation", "azimuth",
+                                  "rail_length", "motor_position"})
+    if scenario == "drop" and ascent_only:
+        raise ConfigError(f"{path}: the drop has no motor and no rail: dispersion."
+                          f"{', '.join(ascent_only)} do not apply to it")
     results: list = [None] * n
     log = Path(record) if record is not None else None
     if log is not None and resume and log.exists():
@@ -353,7 +505,8 @@ def montecarlo(path: str | Path, n: int, *, seed: int | None = None, executor: s
                 r = json.loads(line)
             except json.JSONDecodeError:
                 continue  # a line cut by a kill
-            if r.get("seed") == seed and 0 <= r.get("index", -1) < n:
+            if (r.get("seed") == seed and r.get("scenario", "ascent") == scenario
+                    and 0 <= r.get("index", -1) < n):
                 results[r["index"]] = r
         # written again with the whole records only (a kill may have cut the last line)
         write_text_atomic(log, "".join(json.dumps(r) + "\n" for r in results if r is not None))
@@ -370,9 +523,9 @@ def montecarlo(path: str | Path, n: int, *, seed: int | None = None, executor: s
             bar = tqdm(total=n, initial=n - len(todo), desc="montecarlo", unit="run")
         while todo and not _converged(results, until):
             now, todo = todo[:batch], todo[batch:]
-            jobs = [(path, k, draw(dists, seed, k), rigid) for k in now]
+            jobs = [(path, k, draw(dists, seed, k), rigid, scenario, flutter) for k in now]
             for i, res in ex.map_unordered(run_one, jobs):
-                res["seed"] = seed
+                res["seed"], res["scenario"] = seed, scenario
                 results[now[i]] = res
                 if log is not None:
                     with log.open("a", encoding="utf-8") as fh:

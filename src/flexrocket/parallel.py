@@ -63,6 +63,9 @@ class ProcessExecutor(SerialExecutor):
         self._pool.shutdown(cancel_futures=True)
 
 
+LOCAL_WORKER_CONFIG = {"distributed.worker.profile.enabled": False}
+
+
 class DaskExecutor(SerialExecutor):
     """A Dask distributed cluster: at ``address``, or a `LocalCluster` of ``workers``."""
 
@@ -76,9 +79,14 @@ class DaskExecutor(SerialExecutor):
                               "pip install 'flexrocket[dask]'") from None
         self._cluster = None
         if address is None:
+            import dask
+
             self.workers = workers or os.cpu_count() or 1
-            self._cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1,
-                                         processes=True, dashboard_address=None)
+            # the workers' statistical profiler samples the running task's stack every 10 ms
+            # (holding the GIL): off, as is the dashboard, for a cluster that only runs batches
+            with dask.config.set(LOCAL_WORKER_CONFIG):
+                self._cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1,
+                                             processes=True, dashboard_address=None)
             self._client = Client(self._cluster)
         else:
             try:

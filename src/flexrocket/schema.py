@@ -179,7 +179,19 @@ CASE = {
         "stiffness_scale": ("distribution", "none", "every Young's modulus × s (a reduction "
                             "per run)"),
         "cd_s_scale": ("distribution", "none", "every recovery device's C_D·S × s"),
-        "lag": ("distribution of times", "none", "every recovery device's lag")}),
+        "lag": ("distribution of times", "none", "every recovery device's lag"),
+        "cg_offset": ("distribution of lengths", "none", "the CG without the motor moved aft "
+                      "(the non-motor point masses moved; a reduction per run)"),
+        "inertia_scale": ("distribution", "none", "the rotational inertia about the CG × s "
+                          "(mass, CG and elastic couplings unchanged)"),
+        "motor_position": ("distribution of lengths", "none", "the motor moved aft (a "
+                           "reduction per run)"),
+        "fin_thickness": ("distribution of lengths", "none", "every fin set's thickness (the "
+                          "FE model thickened in place, a reduction per run)"),
+        "ensemble_member": ("distribution", "none", "the [weather] ensemble member flown "
+                            "(choice of indices)"),
+        "release_altitude": ("distribution of lengths", "none", "the drop's release height "
+                             "(montecarlo --scenario drop)")}),
     "weather": Table("[weather]", False, "The day's atmosphere and wind, from a reanalysis file or "
                      "a sounding (replaces [wind]'s profile; its gusts and turbulence stay).", {
         "file": ("path", "required", "an ERA5 pressure-level netCDF (z, t, u, v), a University "
@@ -188,7 +200,8 @@ CASE = {
         "format": ("string", "from the suffix", "era5 (.nc), wyoming (.txt) or csv"),
         "latitude": ("number", "required by era5", "the site's latitude [deg]"),
         "longitude": ("number", "required by era5", "the site's longitude [deg]"),
-        "time": ("string", "required by era5", "ISO 8601; the file's nearest time is read")}),
+        "time": ("string", "required by era5", "ISO 8601; the file's nearest time is read"),
+        "member": ("integer", "0", "the member of an ensemble file (its 'number' dimension)")}),
     "wind": Table("[wind]", False, "Wind, gusts and turbulence.", {
         "profile": ("string", "constant with a speed, else none",
                     "none, constant, power-law or table"),

@@ -18,7 +18,10 @@ Readers:
   latitude, longitude), read with xarray; the column at the site's latitude and longitude
   (bilinear between the four grid points around it, as RocketPy reads such files) and the
   file's nearest time. Geopotential height H = z/g₀ becomes geometric h = R H/(R − H)
-  (R = 6 356 766 m, the 1976 atmosphere's).
+  (R = 6 356 766 m, the 1976 atmosphere's). An ensemble file (ERA5's ``number`` dimension,
+  or ``member``/``realization``) gives one column per member: the `Sounding` of the chosen
+  ``member`` (default 0) holds them all in ``ensemble`` (a dispersion input,
+  `montecarlo`).
 - `read_sounding_csv`: a plain table of height [m above sea level], pressure [Pa],
   temperature [K], wind speed [m/s] and direction [deg, where it blows from].
 - `read_wyoming`: a radiosonde sounding as the University of Wyoming lists it ("Text: List":
@@ -56,6 +59,7 @@ class Sounding:
     wind_east: np.ndarray
     wind_north: np.ndarray
     source: str = ""
+    ensemble: tuple = ()  # every member's Sounding, when read from an ensemble file
 
     def __post_init__(self) -> None:
         h = np.asarray(self.height, dtype=float)
@@ -113,9 +117,14 @@ def geometric_height(geopotential: np.ndarray) -> np.ndarray:
     return R_GEOPOTENTIAL * h_geo / (R_GEOPOTENTIAL - h_geo)
 
 
-def read_era5(path: str | Path, latitude: float, longitude: float, time) -> Sounding:
+ENSEMBLE_DIMS = ("number", "member", "realization")
+
+
+def read_era5(path: str | Path, latitude: float, longitude: float, time,
+              member: int | None = None) -> Sounding:
     """The column of an ERA5 pressure-level file at the site and the nearest time (module
-    docstring); ``time`` a numpy datetime64, a datetime, or an ISO string."""
+    docstring); ``time`` a numpy datetime64, a datetime, or an ISO string; ``member`` the
+    ensemble member of an ensemble file (default 0)."""
     try:
         import xarray as xr
     except ImportError as exc:  # pragma: no cover - xarray is a core dependency
@@ -142,14 +151,33 @@ def read_era5(path: str | Path, latitude: float, longitude: float, time) -> Soun
         want = np.datetime64(time, "ns") if not isinstance(time, np.datetime64) else time
         k = int(np.argmin(np.abs(times - want)))
         col = ds.isel(time=k).interp(latitude=latitude, longitude=longitude)
-        pressure = col[level].values.astype(float) * 100.0  # hPa → Pa
-        height = geometric_height(col["z"].values)
-        order = np.argsort(height)
-        return Sounding(height[order], pressure[order], col["t"].values[order].astype(float),
-                        col["u"].values[order].astype(float),
-                        col["v"].values[order].astype(float),
-                        source=f"{path.name} at {latitude:g}°, {longitude:g}°, "
-                               f"{np.datetime_as_string(times[k], unit='m')}")
+        where = (f"{path.name} at {latitude:g}°, {longitude:g}°, "
+                 f"{np.datetime_as_string(times[k], unit='m')}")
+        ens = next((d for d in ENSEMBLE_DIMS if d in col.dims), None)
+        if ens is None:
+            if member not in (None, 0):
+                raise ConfigError(f"{path}: weather.member = {member}, but the file has no "
+                                  f"ensemble dimension ({', '.join(ENSEMBLE_DIMS)})")
+            return _era5_column(col, level, where)
+        n = col.sizes[ens]
+        member = 0 if member is None else member
+        if not 0 <= member < n:
+            raise ConfigError(f"{path}: weather.member = {member}, but the file has {n} "
+                              f"members (0 to {n - 1})")
+        members = tuple(_era5_column(col.isel({ens: j}), level, f"{where}, member {j}")
+                        for j in range(n))
+        chosen = members[member]
+        return Sounding(chosen.height, chosen.pressure, chosen.temperature, chosen.wind_east,
+                        chosen.wind_north, source=chosen.source, ensemble=members)
+
+
+def _era5_column(col, level: str, where: str) -> Sounding:
+    pressure = col[level].values.astype(float) * 100.0  # hPa → Pa
+    height = geometric_height(col["z"].values)
+    order = np.argsort(height)
+    return Sounding(height[order], pressure[order], col["t"].values[order].astype(float),
+                    col["u"].values[order].astype(float), col["v"].values[order].astype(float),
+                    source=where)
 
 
 def read_sounding_csv(path: str | Path) -> Sounding:

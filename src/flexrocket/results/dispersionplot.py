@@ -10,13 +10,16 @@ import numpy as np
 from ..atomic import atomic_path
 
 LABELS = {"apogee_m": ("apogee [m]", 1.0), "max_speed_mps": ("max speed [m/s]", 1.0),
-          "max_q_pa": ("max q [kPa]", 1e-3), "descent_rate_mps": ("descent rate [m/s]", 1.0)}
+          "max_q_pa": ("max q [kPa]", 1e-3), "descent_rate_mps": ("descent rate [m/s]", 1.0),
+          "max_alpha_deg": ("max α [deg]", 1.0),
+          "min_flutter_margin": ("min flutter margin V_f/V", 1.0)}
 
 
 def plot_dispersion(res, path, *, title: str | None = None) -> None:
-    """Histograms of apogee, max speed, max q and descent rate (with their mean and the 1st
-    and 99th percentiles), and the landing map (east, north from the rail's foot); written to
-    ``path`` atomically."""
+    """Histograms of apogee, max speed, max q, descent rate, max α and the minimum flutter
+    margin (with their mean and the 1st and 99th percentiles), the convergence of the first
+    one's mean (95 % band) and percentiles with the number of runs, and the landing map
+    (east, north from the rail's foot); written to ``path`` atomically."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -24,7 +27,7 @@ def plot_dispersion(res, path, *, title: str | None = None) -> None:
 
     names = [k for k in LABELS if k in res.outputs]
     land = res.landing_ellipses()
-    n_panels = len(names) + (1 if land else 0)
+    n_panels = len(names) + (1 if land else 0) + (1 if names else 0)
     cols = min(n_panels, 3)
     rows = math.ceil(n_panels / cols)
     fig, axes = plt.subplots(rows, cols, figsize=(4.6 * cols, 3.8 * rows),
@@ -43,8 +46,23 @@ def plot_dispersion(res, path, *, title: str | None = None) -> None:
         ax.set_ylabel("runs")
         ax.set_title(f"mean {st['mean'] * k:.4g}, sd {st['std'] * k:.3g} (p01, p99 dotted)",
                      fontsize=9)
-    if land:
+    if names:
         ax = axes[len(names)]
+        label, k = LABELS[names[0]]
+        conv = res.convergence(names[0])
+        n = conv["n"]
+        ax.fill_between(n, (conv["mean"] - conv["half_width"]) * k,
+                        (conv["mean"] + conv["half_width"]) * k, color="#4c72b0", alpha=0.25,
+                        label="mean ± 95 %")
+        ax.plot(n, conv["mean"] * k, color="#4c72b0", lw=1.2)
+        ax.plot(n, conv["p01"] * k, "k:", lw=1, label="p01, p99")
+        ax.plot(n, conv["p99"] * k, "k:", lw=1)
+        ax.set_xlabel("runs")
+        ax.set_ylabel(label)
+        ax.set_title("convergence with the number of runs", fontsize=9)
+        ax.legend(fontsize=7)
+    if land:
+        ax = axes[len(names) + 1]
         x, y = res.outputs["landing_x_m"], res.outputs["landing_y_m"]
         ax.plot(x, y, ".", ms=3, color="#4c72b0", label="landings")
         ax.plot([0], [0], "k^", label="launch")

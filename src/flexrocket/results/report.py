@@ -177,9 +177,50 @@ def _flutter_rows(flutter: dict) -> list[str]:
     return lines
 
 
+DISPERSION_ROWS = (("apogee_m", "apogee [m]", 1.0, "{:.0f}"),
+                   ("max_speed_mps", "max speed [m/s]", 1.0, "{:.1f}"),
+                   ("max_q_pa", "max q [kPa]", 1e-3, "{:.1f}"),
+                   ("max_alpha_deg", "max α [deg]", 1.0, "{:.2f}"),
+                   ("max_fin_tip_deflection_m", "max fin-tip deflection [mm]", 1e3, "{:.3f}"),
+                   ("min_flutter_margin", "min flutter margin V_f/V (TN 4197)", 1.0, "{:.3f}"),
+                   ("descent_rate_mps", "descent rate at landing [m/s]", 1.0, "{:.2f}"))
+
+
+def _dispersion_rows(mc: dict, seconds: float) -> list[str]:
+    """The Monte Carlo section: the inputs' ranges, the outputs' statistics and the landing
+    ellipses."""
+    s = mc["summary"]
+    lines = ["## Monte Carlo dispersion", "",
+             f"`flexrocket montecarlo`: {s['n_runs']} flexible flights ({s['n_failed']} "
+             f"failed), seed {s['seed']}, the case's `[dispersion]` inputs drawn per run, "
+             f"{seconds:.1f} s: `montecarlo.png`, `montecarlo.nc`"
+             + (", `landing.kml`" if s.get("landing") else "") + ".", "",
+             "Inputs drawn: " + "; ".join(f"{k} {lo:.4g} to {hi:.4g}"
+                                          for k, (lo, hi) in mc["inputs"].items()) + ".", "",
+             "| output | mean | sd | p01 | p50 | p99 |", "|---|---:|---:|---:|---:|---:|"]
+    for key, label, k, fmt in DISPERSION_ROWS:
+        st = s.get(key)
+        if st:
+            lines.append(f"| {label} | " + " | ".join(fmt.format(st[c] * k) for c in
+                                                      ("mean", "std", "p01", "p50", "p99"))
+                         + " |")
+    lines.append("")
+    land = s.get("landing")
+    if land:
+        cx, cy = land["mean_xy_m"]
+        lines.append(f"Mean landing point {cx:.0f} m east, {cy:.0f} m north of the rail; "
+                     "ellipses (semi-axes, major axis from east):")
+        lines.append("")
+        for e in land["ellipses"]:
+            a, b = e["semi_axes_m"]
+            lines.append(f"- {e['sigma']} σ: {a:.0f} m × {b:.0f} m at {e['angle_deg']:.0f}°")
+        lines.append("")
+    return lines
+
+
 def demo_report(path, vehicle, summary, free, fin, body, shapes_spec, aero, flights: dict,
                 drop, timings: dict, sweep=None, control=None, flutter=None,
-                vtk: list[str] | None = None) -> str:
+                vtk: list[str] | None = None, dispersion=None) -> str:
     """The report's Markdown text."""
     lines = [
         f"# flexrocket demo: {vehicle.name}", "", f"Case file: `{path}`", "",
@@ -233,6 +274,8 @@ def demo_report(path, vehicle, summary, free, fin, body, shapes_spec, aero, flig
         lines += _control_rows(control)
     if flutter is not None:
         lines += _flutter_rows(flutter)
+    if dispersion is not None:
+        lines += _dispersion_rows(dispersion, timings.get("montecarlo_s", float("nan")))
     lines += ["## ParaView", "",
               ("Open " + ", ".join(f"`{f}`" for f in vtk) + ": the mesh with each free-free "
                "mode as point data, and the ascent and the drop as time series of the "
@@ -244,11 +287,13 @@ def demo_report(path, vehicle, summary, free, fin, body, shapes_spec, aero, flig
               + (", `bode.png`" if control is not None else "")
               + (", `flutter_vg_set1.png`, `flutter_margins.png`, `flutter_thickness.png`"
                  if flutter is not None else "")
+              + (", `montecarlo.png`" if dispersion is not None else "")
               + ". Data: `modes.nc`, `frequencies.csv`, `model.npz`, `body.npz`, "
               "`flight.nc`, `flight_rigid.nc`, `drop.nc`"
               + (", `sweep.nc`" if sweep is not None else "")
               + (", `tvc_plant.mat`" if control is not None else "")
-              + (", `flutter.nc`" if flutter is not None else "") + ".", ""]
+              + (", `flutter.nc`" if flutter is not None else "")
+              + (", `montecarlo.nc`" if dispersion is not None else "") + ".", ""]
     return "\n".join(lines)
 
 
