@@ -77,18 +77,18 @@ def _body_stations(vehicle: Vehicle, fin_roots: list[np.ndarray]) -> np.ndarray:
     ``fin_roots`` [m], and uniform subdivision to the requested element length."""
     h = vehicle.mesh.body_element_length
     segments = vehicle.segments()
-    fixed = [seg.s0 for seg in segments] + [segments[-1].s1]
-    fixed += [min(pm.station, segments[-1].s1) for pm in vehicle.point_masses]
+    # Segment ends are always nodes (an element lies in one segment: one section, one
+    # material); the other stations (point masses, fin roots) are merged into a kept one
+    # closer than a tenth of an element.
+    ends = np.unique(np.round([seg.s0 for seg in segments] + [segments[-1].s1], 12))
+    others = [min(pm.station, segments[-1].s1) for pm in vehicle.point_masses]
     for stations in fin_roots:
-        fixed += list(stations)
-    fixed = np.unique(np.round(np.asarray(fixed, dtype=float), 12))
-    # Merge stations closer than a tenth of an element: keep the earlier one.
-    keep = [fixed[0]]
-    for s in fixed[1:]:
-        if s - keep[-1] > 0.1 * h or s == fixed[-1]:
-            keep.append(s)
-    if len(keep) >= 2 and keep[-1] - keep[-2] < 0.1 * h and len(keep) > 2:
-        keep.pop(-2)
+        others += list(stations)
+    kept = list(ends)
+    for s in np.unique(np.round(np.asarray(others, dtype=float), 12)):
+        if np.min(np.abs(np.asarray(kept) - s)) > 0.1 * h:
+            kept.append(float(s))
+    keep = sorted(kept)
     out = [keep[0]]
     for a, b in zip(keep[:-1], keep[1:], strict=True):
         n = max(1, int(np.ceil((b - a) / h - 1e-9)))

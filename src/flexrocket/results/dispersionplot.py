@@ -12,14 +12,15 @@ from ..atomic import atomic_path
 LABELS = {"apogee_m": ("apogee [m]", 1.0), "max_speed_mps": ("max speed [m/s]", 1.0),
           "max_q_pa": ("max q [kPa]", 1e-3), "descent_rate_mps": ("descent rate [m/s]", 1.0),
           "max_alpha_deg": ("max α [deg]", 1.0),
+          "max_fin_tip_deflection_m": ("max fin-tip deflection [mm]", 1e3),
           "min_flutter_margin": ("min flutter margin V_f/V", 1.0)}
 
 
 def plot_dispersion(res, path, *, title: str | None = None) -> None:
-    """Histograms of apogee, max speed, max q, descent rate, max α and the minimum flutter
-    margin (with their mean and the 1st and 99th percentiles), the convergence of the first
-    one's mean (95 % band) and percentiles with the number of runs, and the landing map
-    (east, north from the rail's foot); written to ``path`` atomically."""
+    """Histograms of apogee, max speed, max q, descent rate, max α, max fin-tip deflection
+    and the minimum flutter margin (with their mean and the 1st and 99th percentiles), the
+    convergence of the first one's mean (95 % band) and percentiles with the number of runs,
+    and the landing map (east, north from the rail's foot); written to ``path`` atomically."""
     import matplotlib
 
     matplotlib.use("Agg")

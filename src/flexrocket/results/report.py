@@ -186,6 +186,17 @@ DISPERSION_ROWS = (("apogee_m", "apogee [m]", 1.0, "{:.0f}"),
                    ("descent_rate_mps", "descent rate at landing [m/s]", 1.0, "{:.2f}"))
 
 
+def _input_range(name: str, lo: float, hi: float) -> str:
+    """A dispersed input's drawn range in the unit its kind is written in."""
+    from ..dispersion import INPUTS
+
+    kind = INPUTS.get(name)
+    if kind == "angle":
+        return f"{name} {np.degrees(lo):.2f}° to {np.degrees(hi):.2f}°"
+    unit = {"length": " m", "velocity": " m/s", "time": " s"}.get(kind, "")
+    return f"{name} {lo:.4g}{unit} to {hi:.4g}{unit}"
+
+
 def _dispersion_rows(mc: dict, seconds: float) -> list[str]:
     """The Monte Carlo section: the inputs' ranges, the outputs' statistics and the landing
     ellipses."""
@@ -195,8 +206,8 @@ def _dispersion_rows(mc: dict, seconds: float) -> list[str]:
              f"failed), seed {s['seed']}, the case's `[dispersion]` inputs drawn per run, "
              f"{seconds:.1f} s: `montecarlo.png`, `montecarlo.nc`"
              + (", `landing.kml`" if s.get("landing") else "") + ".", "",
-             "Inputs drawn: " + "; ".join(f"{k} {lo:.4g} to {hi:.4g}"
-                                          for k, (lo, hi) in mc["inputs"].items()) + ".", "",
+             "Inputs drawn (the runs' range): " + "; ".join(
+                 _input_range(k, lo, hi) for k, (lo, hi) in mc["inputs"].items()) + ".", "",
              "| output | mean | sd | p01 | p50 | p99 |", "|---|---:|---:|---:|---:|---:|"]
     for key, label, k, fmt in DISPERSION_ROWS:
         st = s.get(key)
@@ -205,6 +216,11 @@ def _dispersion_rows(mc: dict, seconds: float) -> list[str]:
                                                       ("mean", "std", "p01", "p50", "p99"))
                          + " |")
     lines.append("")
+    low = (s.get("min_flutter_margin") or {}).get("p01")
+    if low is not None and low < 1.0:
+        lines += [f"The minimum flutter margin V_f/V falls below 1 ({low:.3f} at the 1st "
+                  "percentile): TN 4197 predicts fin flutter within these flights; the fin "
+                  "flutter section above sets it beside the modal analysis.", ""]
     land = s.get("landing")
     if land:
         cx, cy = land["mean_xy_m"]
