@@ -473,9 +473,11 @@ class Case:
         return SolverOptions(**kw)
 
     def fly(self, *, rigid: bool = False, options=None, progress: bool = False,
-            to_ground: bool | None = None, loads: bool = True):
-        """The ascent from the rail to apogee (or to the ground): a `results.flight.Flight`
-        (without ``loads``, its dataset has no key-node loads: `results.flight.flight_result`)."""
+            to_ground: bool | None = None, detail: bool = True):
+        """The ascent from the rail to apogee (or to the ground), and on the case's recovery
+        devices to landing: a `results.flight.Flight`. With ``detail=False`` its dataset
+        leaves out what the summary does not need (the Monte Carlo's runs): the key-node
+        loads (`results.flight.flight_result`) and the descent (in ``Flight.descent``)."""
         from .dynamics.flight import Simulator
         from .dynamics.scenarios import ascent
         from .results.flight import flight_result
@@ -488,11 +490,11 @@ class Case:
         y0, plan = ascent(sys, sim, to_ground=down)
         run = _run_with_progress(sim, y0, plan, progress, "ascent")
         flight = flight_result(run, self.vehicle, kind="ascent", rigid=rigid,
-                               site_altitude=self.spec.launch.site_altitude, loads=loads)
+                               site_altitude=self.spec.launch.site_altitude, loads=detail)
         if self.spec.recovery and flight.summary.get("reason") == "apogee":
             descent = self.descend(flight)
-            flight = replace(flight, descent=descent, dataset=_with_descent(flight.dataset,
-                                                                            descent),
+            ds = _with_descent(flight.dataset, descent) if detail else flight.dataset
+            flight = replace(flight, descent=descent, dataset=ds,
                              summary={**flight.summary, **descent.summary()})
         return flight
 

@@ -278,7 +278,7 @@ def run_one(job: tuple) -> dict:
         if scenario == "drop":
             flight = case.drop(altitude=inputs.get("release_altitude"), rigid=rigid)
         else:
-            flight = case.fly(rigid=rigid, loads=False)
+            flight = case.fly(rigid=rigid, detail=False)
         s = flight.summary
         keep = OUTPUTS[:6] if scenario == "ascent" else OUTPUTS[2:6]
         out["outputs"] = {k: float(s[k]) for k in keep if k in s}

@@ -77,6 +77,20 @@ class _Reports:
             self.done.update(line.decode() for line in lines)
         return True
 
+    def poll(self) -> None:
+        """Read what reports have come, without waiting."""
+        while self.open:
+            ready, _, _ = select.select([self.fd], [], [], 0.0)
+            if not ready:
+                return
+            chunk = os.read(self.fd, 4096)
+            if not chunk:
+                self.close()
+                return
+            self.buffer += chunk
+            *lines, self.buffer = self.buffer.split(b"\n")
+            self.done.update(line.decode() for line in lines)
+
     def close(self) -> None:
         if self.open:
             self.open = False
@@ -119,6 +133,7 @@ class _Child:
 
 _child: _Child | None = None
 _started = False
+_step_ready = False  # `before_stepping` has compiled ``step`` in this process
 
 
 def enabled(environ=os.environ) -> bool:
@@ -192,14 +207,21 @@ def before_stepping(sim) -> None:
     from . import etd_kernel
     from .etd import LinearPart
 
+    global _step_ready
     child = _own_child()
     if child is None or not child.reports.open:
         return
-    size = sim.layout.size
-    y = np.zeros(size)
-    lin = LinearPart.none(size, sim.layout.elastic)  # the types the kernel's L has
-    _compile(etd_kernel.step, 0.0, y, 1e-3, y, lin.lam, lin.V, lin.Vi, lin.CV, lin.A, lin.C,
-             0, sim.P)
+    child.reports.poll()
+    if child.reports.done.issuperset(CHILD_SHARE):
+        child.stop()  # it has finished: reap it (and no more typing of arguments here)
+        return
+    if not _step_ready:
+        size = sim.layout.size
+        y = np.zeros(size)
+        lin = LinearPart.none(size, sim.layout.elastic)  # the types the kernel's L has
+        _compile(etd_kernel.step, 0.0, y, 1e-3, y, lin.lam, lin.V, lin.Vi, lin.CV, lin.A,
+                 lin.C, 0, sim.P)
+        _step_ready = True
     wait("linearize")
 
 
