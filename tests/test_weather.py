@@ -273,3 +273,21 @@ def test_an_ensemble_file_gives_every_member(tmp_path):
                                1.2 * np.asarray(base.spec.wind.profile.velocity(z)), rtol=1e-6)
     with pytest.raises(ConfigError, match="member index 0 to 2"):
         variant(base, {"ensemble_member": 3.0})
+
+
+def test_the_data_stores_2024_names(tmp_path):
+    # files from the Copernicus data store since its 2024 upgrade name the axes 'valid_time'
+    # and 'pressure_level' (and carry a scalar 'number'): the same column as the old names
+    import xarray as xr
+
+    with xr.open_dataset(ERA5) as src:
+        new = src.rename({"time": "valid_time", "level": "pressure_level"}).assign_coords(
+            number=0)
+        new.load()
+    path = tmp_path / "new.nc"
+    new.to_netcdf(path)
+    a = read_era5(ERA5, *SITE)
+    b = read_era5(path, *SITE)
+    for name in ("height", "pressure", "temperature", "wind_east", "wind_north"):
+        np.testing.assert_array_equal(getattr(b, name), getattr(a, name))
+    assert b.ensemble == ()

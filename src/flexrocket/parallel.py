@@ -63,7 +63,13 @@ class ProcessExecutor(SerialExecutor):
         self._pool.shutdown(cancel_futures=True)
 
 
-LOCAL_WORKER_CONFIG = {"distributed.worker.profile.enabled": False}
+# A local cluster's workers as the runs need them: without the statistical profiler (it
+# samples the running task's stack every 10 ms, holding the GIL) and with glibc's own malloc
+# trim threshold (Dask's 64 KiB hands the flights' short-lived arrays back to the kernel and
+# maps them again: page faults). Measured: tasks ~20 % slower in the workers than in spawned
+# processes before, ~5 % after (benchmarks/bench_montecarlo.py).
+LOCAL_WORKER_CONFIG = {"distributed.worker.profile.enabled": False,
+                       "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}
 
 
 class DaskExecutor(SerialExecutor):
@@ -82,9 +88,7 @@ class DaskExecutor(SerialExecutor):
             import dask
 
             self.workers = workers or os.cpu_count() or 1
-            # the workers' statistical profiler samples the running task's stack every 10 ms
-            # (holding the GIL): off, as is the dashboard, for a cluster that only runs batches
-            with dask.config.set(LOCAL_WORKER_CONFIG):
+            with dask.config.set(LOCAL_WORKER_CONFIG):  # no dashboard either
                 self._cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1,
                                              processes=True, dashboard_address=None)
             self._client = Client(self._cluster)

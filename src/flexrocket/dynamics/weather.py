@@ -147,10 +147,15 @@ def read_era5(path: str | Path, latitude: float, longitude: float, time,
             raise ConfigError(f"{path}: the site ({latitude:g}°, {longitude:g}°) is outside "
                               f"the file's grid ({lat.min():g}–{lat.max():g}°, "
                               f"{lon.min():g}–{lon.max():g}°)")
-        times = ds["time"].values
+        # the time axis: 'time', or 'valid_time' in the files the Copernicus data store has
+        # written since its 2024 upgrade (with 'pressure_level' for 'level')
+        tname = "time" if "time" in ds.dims else "valid_time"
+        if tname not in ds.dims:
+            raise ConfigError(f"{path}: no time dimension ('time' or 'valid_time')")
+        times = ds[tname].values
         want = np.datetime64(time, "ns") if not isinstance(time, np.datetime64) else time
         k = int(np.argmin(np.abs(times - want)))
-        col = ds.isel(time=k).interp(latitude=latitude, longitude=longitude)
+        col = ds.isel({tname: k}).interp(latitude=latitude, longitude=longitude)
         where = (f"{path.name} at {latitude:g}°, {longitude:g}°, "
                  f"{np.datetime_as_string(times[k], unit='m')}")
         ens = next((d for d in ENSEMBLE_DIMS if d in col.dims), None)
