@@ -16,7 +16,7 @@ import numpy as np
 from ..aero.kernels import _njit, _njit_inlined
 from .equations import FREE, RAIL
 from .etd import _INV_FACT, _TAYLOR_TERMS, MAX_COND
-from .kernel import load_jacobian, rail_block, rhs
+from .kernel import cg_state, conditions, load_jacobian, rail_block, rhs
 
 _TERMS = _TAYLOR_TERMS
 
@@ -126,8 +126,11 @@ def _f(t, y, phase, P, flags):
 @_njit
 def step(t, y, h, f0, lam, V, Vi, CV, A, C, phase, P):
     """One ETDRK4 step with the elastic corrector (`etd.etd4_step`). Returns (y1, err,
-    dense_z (4, m), dense_r (4, r), flags (2,)): the dense data are the (z, r) of y, N0, b1,
-    b2; flags the first non-zero aerodynamic status of the stages."""
+    dense_z (4, m), dense_r (4, r), flags (2,), after (10,)): the dense data are the (z, r)
+    of y, N0, b1, b2; flags the first non-zero aerodynamic status of the stages; after the
+    CG state (`kernel.cg_state`) and the conditions (`kernel.conditions`) at (t + h, y1),
+    which the events, the guard and the next linearization read (one call instead of
+    three)."""
     e0 = 13
     m = lam.size
     size = y.size
@@ -196,7 +199,11 @@ def step(t, y, h, f0, lam, V, Vi, CV, A, C, phase, P):
                     e0, m, size)
     for i in range(m):
         y1[e0 + i] = y_el[e0 + i]
-    return y1, err, dz, dr, flags
+    after = np.empty(10)
+    after[:6] = cg_state(t + h, y1, P)
+    qbar, mach, burnt, w = conditions(t + h, y1, P)
+    after[6], after[7], after[8], after[9] = qbar, mach, burnt, w
+    return y1, err, dz, dr, flags, after
 
 
 @_njit

@@ -216,6 +216,10 @@ class Simulator:
         vel = v + np.cross(w, r) + mb.first_moment_rate(fr, qd) / mb.mass(fr)
         return R + C @ r, C @ vel
 
+    def remember(self, kind: str, t: float, y: np.ndarray, value) -> None:
+        """Keep a read-out of (t, y) computed elsewhere (the compiled step's)."""
+        self._last[kind] = (t, y, value)
+
     def _read_out(self, kind: str, fn, t: float, y: np.ndarray):
         last = self._last.get(kind)
         if last is not None and last[0] == t and last[1] is y:
@@ -438,10 +442,15 @@ class KernelStepper:
 
     def step(self, t, y, h, f0, lin):
         self._h_prev = float(h)
-        y1, err, dz, dr, flags = self.k.step(float(t), y, float(h), f0, lin.lam, lin.V, lin.Vi,
-                                             lin.CV, lin.A, lin.C, self.phase, self.P)
+        y1, err, dz, dr, flags, after = self.k.step(float(t), y, float(h), f0, lin.lam, lin.V,
+                                                    lin.Vi, lin.CV, lin.A, lin.C, self.phase,
+                                                    self.P)
         self.stats.n_rhs += 5
         self._status(t, flags)
+        t1 = float(t) + float(h)  # as integrate_segment's t + h: the read-outs' key
+        self.sim.remember("cg", t1, y1, after[:6])
+        self.sim.remember("conditions", t1, y1, (float(after[6]), float(after[7]),
+                                                 float(after[8]), float(after[9])))
         return y1, err, (float(t), float(h), dz, dr)
 
     def dense(self, lin, dense, times):
