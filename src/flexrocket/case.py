@@ -201,11 +201,10 @@ class Case:
                 self._body_transform(body)
         return self._bodies[key]
 
-    def propellant_terms(self, body):
-        """The propellant's reduced inertia with ``body``'s shapes (None without a motor)."""
+    def propellant_mass_matrix(self):
+        """The propellant's mass matrix on the FE model (sparse, n_dof²), or None without a
+        motor: its point mass on the body nodes (`fem.masses.point_mass_matrix`)."""
         from .fem.masses import point_mass_matrix
-        from .flexbody.inertia import inertia_terms
-        from .flexbody.reduce import shape_matrix
 
         m = self.spec.motor
         if m is None:
@@ -215,11 +214,25 @@ class Case:
         pm = next(p for p in self.vehicle.point_masses if p.name == name) \
             if self.fe_config is None else next(p for p in m.added_point_masses()
                                                 if p.name == name)
+        key = ("propellant matrix", pm.station, pm.mass, tuple(pm.inertia))
+        if key not in self._bodies:  # cached with the bodies (shared by derived cases)
+            self._bodies[key] = point_mass_matrix(
+                model, [-pm.station, 0.0, 0.0], pm.mass, pm.inertia,
+                nodes=model.groups.get("body"), name=f"propellant {name!r}")
+        return self._bodies[key]
+
+    def propellant_terms(self, body):
+        """The propellant's reduced inertia with ``body``'s shapes (None without a motor)."""
+        from .flexbody.inertia import inertia_terms
+        from .flexbody.reduce import shape_matrix
+
+        M = self.propellant_mass_matrix()
+        if M is None:
+            return None
         # cached with the bodies: shared by derived cases that keep the structure and motor
-        key = ("propellant", id(body), pm.station, pm.mass, tuple(pm.inertia))
+        key = ("propellant", id(body), id(M))
         if key not in self._bodies:
-            M = point_mass_matrix(model, [-pm.station, 0.0, 0.0], pm.mass, pm.inertia,
-                                  nodes=model.groups.get("body"), name=f"propellant {name!r}")
+            model = self.model()
             self._bodies[key] = (body, inertia_terms(model, shape_matrix(body, model), M=M))
         return self._bodies[key][1]
 
@@ -543,6 +556,30 @@ class Case:
             events=dict(flight.summary.get("events", {})),
             site_altitude=self.spec.launch.site_altitude,
             max_time=max(3600.0, self.spec.flight.max_time))
+
+    def loads(self, flight=None, *, scenario: str = "ascent", stations=None,
+              rigid: bool = False):
+        """The structural loads of ``flight`` (or of the case's ascent or drop, flown here)
+        at ``stations`` [m] (default: every section joint and 20 evenly spaced cuts): a
+        `loads.flight.FlightLoads` (force summation, module docstring there)."""
+        from .loads.flight import default_stations, flight_loads
+
+        if flight is None:
+            if scenario == "drop":
+                flight = self.drop(rigid=rigid)
+            elif scenario == "ascent":
+                flight = self.fly(rigid=rigid)
+            else:
+                raise ParameterError("scenario", f"expected ascent or drop, got {scenario!r}")
+        rigid = bool(flight.run.system.layout.n == 0)
+        st = default_stations(self.vehicle) if stations is None else \
+            np.atleast_1d(np.asarray(stations, dtype=float))
+        if st.size == 0 or np.any(~np.isfinite(st)) or np.any(st <= 0) or \
+                np.any(st >= self.vehicle.length):
+            raise ParameterError("stations", f"expected stations inside the body (0, "
+                                 f"{self.vehicle.length:g}) m, got {st.tolist()}")
+        return flight_loads(self.model(), self.body(rigid=rigid), flight, stations=st,
+                            vehicle=self.vehicle, m_prop=self.propellant_mass_matrix())
 
     def drop(self, *, altitude: float | None = None, gust=None, duration: float | None = None,
              rigid: bool = False, options=None, progress: bool = False):

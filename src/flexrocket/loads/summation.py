@@ -1,0 +1,165 @@
+"""Internal loads by force summation (DESIGN §14): at each cut, what the part behind exerts on
+the part ahead, from the loads on the part ahead — external (aerodynamic, thrust), gravity and
+inertial (the FE mass matrix times the nodal accelerations) — so that only the model's
+matrices and nodes are needed.
+
+The nodal accelerations (B components, inertial, to first order in the elastic motion, as
+the flight's equations): on the translational DOF of a node at r
+
+    ä = a_O + α × r + ω × (ω × r) + Φ_t q̈ + 2 ω × Φ_t q̇,
+
+on its rotational DOF α + Φ_r q̈ + ω × Φ_r q̇ (a_O = v̇ + ω × v the B origin's acceleration,
+α = ω̇, Φ the shapes on the DOF). Gravity g_B on the translational DOF. With the propellant's
+mass matrix M_p burnt away by the fraction b, M(t) = M − b M_p. Every term is linear in a few
+motion quantities, so each cut's share is precomputed once (`CutLoads`): S M R (6 × 6),
+S M T (6 × 9, the centripetal fields), S M Φ (6 × n), S M U (6 × 3n, the Coriolis fields), and
+the same with M_p; a flight's loads are then small matrix products per sample.
+
+Sign: the loads are those the part behind exerts on the part ahead, about the cut's centre,
+in B axes: force F (3) and moment M (3). `loads_table` names them: axial N = −F_x (tension
+positive), shears V_y = F_y, V_z = F_z, torque T = M_x, bending M_y, M_z.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .cuts import axis_centres, point_load_resultants, summation_operator
+
+LOAD_NAMES = ("axial_n", "shear_y_n", "shear_z_n", "torque_nm", "bending_y_nm",
+              "bending_z_nm")
+
+
+def _fields(coords, dof_node, dof_comp, Phi):
+    """R (n_dof, 6) rigid fields about the origin; T (n_dof, 9) the centripetal fields
+    E_a r_b; U (n_dof, 3n) the Coriolis fields (2 e_a × Φ_t,k on translations, e_a × Φ_r,k
+    on rotations)."""
+    n_dof = dof_node.size
+    comp = dof_comp - 1
+    r = coords[dof_node]  # (n_dof, 3)
+    trans = comp < 3
+    R = np.zeros((n_dof, 6))
+    for a in range(3):
+        R[:, a] = np.where(comp == a, 1.0, 0.0)
+        # rotation about axis a: translations e_a × r, rotations e_a
+        e = np.zeros(3)
+        e[a] = 1.0
+        cr = np.cross(e, r)  # (n_dof, 3)
+        R[:, 3 + a] = np.where(trans, cr[np.arange(n_dof), np.minimum(comp, 2)], 0.0) + \
+            np.where(comp == 3 + a, 1.0, 0.0)
+    T = np.zeros((n_dof, 9))
+    for a in range(3):
+        for b in range(3):
+            T[:, 3 * a + b] = np.where(comp == a, r[:, b], 0.0)
+    n = Phi.shape[1]
+    U = np.zeros((n_dof, 3 * n))
+    if n:
+        # Φ_t and Φ_r of each DOF's node, as (n_dof, 3, n) by component
+        node_t = np.zeros((int(dof_node.max()) + 1, 3, n))
+        node_r = np.zeros_like(node_t)
+        for a in range(3):
+            sel = comp == a
+            node_t[dof_node[sel], a] = Phi[sel]
+            sel = comp == 3 + a
+            node_r[dof_node[sel], a] = Phi[sel]
+        for a in range(3):
+            e = np.zeros(3)
+            e[a] = 1.0
+            ct = np.cross(e[None, :, None], node_t[dof_node], axis=1)  # (n_dof, 3, n)
+            crr = np.cross(e[None, :, None], node_r[dof_node], axis=1)
+            rows = np.arange(n_dof)
+            part = np.where(trans[:, None], 2.0 * ct[rows, np.minimum(comp, 2)],
+                            crr[rows, np.clip(comp - 3, 0, 2)])
+            U[:, a * n:(a + 1) * n] = part
+    return R, T, U
+
+
+@dataclass(frozen=True)
+class CutLoads:
+    """Each cut's precomputed share of the inertial and gravity loads (module docstring):
+    ``stations`` (k,) [m] and ``centres`` (k, 3) [m, B], the moment centres; ``A``, ``C``,
+    ``B``, ``D`` the loaded structure's S M R (k, 6, 6), S M T (k, 6, 9), S M Φ (k, 6, n),
+    S M U (k, 6, 3n), and ``Ap`` … ``Dp`` the propellant's (zeros without one)."""
+
+    stations: np.ndarray
+    centres: np.ndarray
+    A: np.ndarray
+    C: np.ndarray
+    B: np.ndarray
+    D: np.ndarray
+    Ap: np.ndarray
+    Cp: np.ndarray
+    Bp: np.ndarray
+    Dp: np.ndarray
+
+    @classmethod
+    def build(cls, M, coords, dof_node, dof_comp, Phi, stations, *, M_prop=None,
+              weights=None, centres=None) -> CutLoads:
+        """From the FE mass matrix ``M`` (n_dof²; sparse or dense), the node ``coords``
+        (N, 3), the DOF table (``dof_node`` rows into coords, ``dof_comp`` 1–6), the shapes
+        ``Phi`` (n_dof, n) and the cut ``stations`` [m]; ``M_prop`` the propellant's mass
+        matrix; ``weights``/``centres`` as `cuts.summation_operator` (the fin roots')."""
+        coords = np.asarray(coords, dtype=float)
+        dof_node = np.asarray(dof_node, dtype=np.int64)
+        dof_comp = np.asarray(dof_comp, dtype=np.int64)
+        Phi = np.asarray(Phi, dtype=float).reshape(dof_node.size, -1)
+        stations = np.atleast_1d(np.asarray(stations, dtype=float))
+        S = summation_operator(coords, dof_node, dof_comp, stations, weights=weights,
+                               centres=centres)
+        R, T, U = _fields(coords, dof_node, dof_comp, Phi)
+        k, n = stations.size, Phi.shape[1]
+        X = np.hstack([R, T, Phi, U])
+
+        def share(Mat):
+            if Mat is None:
+                return [np.zeros((k, 6, w)) for w in (6, 9, n, 3 * n)]
+            Y = np.asarray(S @ (Mat @ X)).reshape(k, 6, -1)
+            return [Y[:, :, :6], Y[:, :, 6:15], Y[:, :, 15:15 + n], Y[:, :, 15 + n:]]
+
+        A, C, B, D = share(M)
+        Ap, Cp, Bp, Dp = share(M_prop)
+        return cls(stations, axis_centres(stations) if centres is None else
+                   np.asarray(centres, dtype=float), A, C, B, D, Ap, Cp, Bp, Dp)
+
+    def inertial(self, burnt, a_origin, alpha, omega, q_dd, q_d, g_b) -> np.ndarray:
+        """Σ over the part ahead of M(t)(ä − g) (t, k, 6) [N, N·m] for time series (t, …) of
+        the burnt fraction, a_O, α, ω (t, 3) [m/s², rad/s², rad/s], q̈, q̇ (t, n) and gravity
+        g_B (t, 3) [m/s²] in B."""
+        burnt = np.asarray(burnt, dtype=float).reshape(-1)
+        a = np.concatenate([np.asarray(a_origin) - np.asarray(g_b), np.asarray(alpha)], axis=1)
+        w = np.asarray(omega, dtype=float)
+        W = np.einsum("ta,tb->tab", w, w) - np.einsum("ta,ta->t", w, w)[:, None, None] * \
+            np.eye(3)[None]  # [ω×]²: ω×(ω×r) = W r
+        Wv = W.reshape(-1, 9)
+        cor = np.einsum("ta,tk->tak", w, np.asarray(q_d, dtype=float)).reshape(w.shape[0], -1)
+        qdd = np.asarray(q_dd, dtype=float)
+
+        def part(A, C, B, D):
+            return (np.einsum("kij,tj->tki", A, a) + np.einsum("kij,tj->tki", C, Wv)
+                    + np.einsum("kij,tj->tki", B, qdd) + np.einsum("kij,tj->tki", D, cor))
+
+        return part(self.A, self.C, self.B, self.D) - burnt[:, None, None] * part(
+            self.Ap, self.Cp, self.Bp, self.Dp)
+
+
+def internal_loads(cuts: CutLoads, motion: dict, point_loads: list[tuple]) -> np.ndarray:
+    """The loads (t, k, 6) the part behind each cut exerts on the part ahead (module
+    docstring): ``motion`` the keyword arguments of `CutLoads.inertial`; ``point_loads``
+    (positions (p, 3), forces (t, p, 3), moments (t, p, 3), weights (k, p)) of the external
+    loads [B], each point's share of each cut's part as in `cuts.station_weights`."""
+    out = cuts.inertial(**motion)
+    for positions, forces, moments, weights in point_loads:
+        out = out - point_load_resultants(positions, forces, moments, weights, cuts.centres)
+    return out
+
+
+def loads_table(raw: np.ndarray) -> np.ndarray:
+    """(…, 6) [F; M] → the named loads of `LOAD_NAMES` (axial tension positive)."""
+    out = np.array(raw, dtype=float, copy=True)
+    out[..., 0] = -out[..., 0]
+    return out
+
+
+__all__ = ["LOAD_NAMES", "CutLoads", "internal_loads", "loads_table"]

@@ -1,0 +1,165 @@
+"""Structural loads by force summation (flexrocket.loads).
+
+References: the free-free uniform beam's closed forms — under an end thrust T the axial load
+is N(x) = −T x/L (compression; the mass ahead of x pushed at T/m), with no shear or moment;
+under a pure couple C at one end the beam turns about its CG at α = C/I and the shear and
+moment follow by integrating the inertial line load μ α (s − L/2) and the section's rotary
+inertia ρ I α (any statics text) — converging as h² with the mesh. A rigid fin under a uniform
+acceleration needs from the body m_fin a at its root, with the moment of that force about the
+root (the geometry's own mass integration, not the FE model's). On the example's ascent: the
+free-body residual (the loads at a cut behind the vehicle) against the largest load.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from flexrocket.loads.cuts import station_weights
+from flexrocket.loads.summation import CutLoads, internal_loads, loads_table
+from test_femodel import RHO, RI, RO, L, beam_model
+
+Z3 = np.zeros((1, 3))
+Z0 = np.zeros((1, 0))
+
+
+def _beam_cuts(n: int, stations):
+    model = beam_model(n=n)
+    cuts = CutLoads.build(model.M, model.coords, model.dof_node_index, model.dofs[:, 1],
+                          np.zeros((model.n_dof, 0)), stations)
+    return model, cuts
+
+
+def test_end_thrust_compresses_the_beam_linearly():
+    st = np.linspace(0.0, L, 14)[1:-1]  # cuts through nodes and elements alike
+    model, cuts = _beam_cuts(25, st)
+    m = model.mass_properties().mass
+    thrust = 1000.0
+    aft = model.coords[-1:]
+    point = [(aft, np.array([[[thrust, 0.0, 0.0]]]), np.zeros((1, 1, 3)),
+              station_weights(aft, st, -model.coords[:, 0]))]
+    motion = dict(burnt=[0.0], a_origin=[[thrust / m, 0.0, 0.0]], alpha=Z3, omega=Z3,
+                  q_dd=Z0, q_d=Z0, g_b=Z3)
+    out = loads_table(internal_loads(cuts, motion, point))[0]
+    np.testing.assert_allclose(out[:, 0], -thrust * st / L, rtol=1e-12)
+    assert np.abs(out[:, 1:]).max() < 1e-9 * thrust
+
+
+def _pitch_error(n: int) -> float:
+    st = np.linspace(0.0, L, 11)[1:-1]
+    model, cuts = _beam_cuts(n, st)
+    mp = model.mass_properties()
+    couple = 500.0
+    al = couple / mp.inertia_cg[1, 1]
+    alpha = np.array([0.0, al, 0.0])
+    a_o = -np.cross(alpha, [-mp.cg_station, 0.0, 0.0])  # the CG does not accelerate
+    aft = model.coords[-1:]
+    point = [(aft, np.zeros((1, 1, 3)), np.array([[[0.0, couple, 0.0]]]),
+              station_weights(aft, st, -model.coords[:, 0]))]
+    motion = dict(burnt=[0.0], a_origin=[a_o], alpha=[alpha], omega=Z3, q_dd=Z0, q_d=Z0,
+                  g_b=Z3)
+    out = loads_table(internal_loads(cuts, motion, point))[0]
+    # closed form: a section at station s accelerates at a_z = α (s − L/2); the part ahead of
+    # x needs V_z = ∫₀ˣ μ a_z ds from the part behind, and about the cut (arm x − s along −x)
+    # M_y = −∫₀ˣ μ a_z (x − s) ds + ρ I α x = −μ α (x³/6 − L x²/4) + ρ I α x
+    mu = mp.mass / L
+    i_area = np.pi / 4 * (RO**4 - RI**4)
+    v_ref = mu * al * (st**2 / 2 - L * st / 2)
+    m_ref = -mu * al * (st**3 / 6 - L * st**2 / 4) + RHO * i_area * al * st
+    assert np.abs(out[:, [0, 1, 3, 5]]).max() < 1e-9 * couple
+    return max(np.abs(out[:, 2] - v_ref).max() / np.abs(v_ref).max(),
+               np.abs(out[:, 4] - m_ref).max() / np.abs(m_ref).max())
+
+
+def test_a_couple_bends_the_beam_as_the_closed_form(validation):
+    errors = [_pitch_error(n) for n in (20, 40, 80)]
+    assert errors[-1] < 5e-4
+    rates = [errors[i] / errors[i + 1] for i in range(2)]
+    assert min(rates) > 3.5  # h²
+    validation("loads: free-free beam under a couple, shear and moment", "closed form "
+               "(inertia relief)", errors[-1], "5e-4 at 80 elements, O(h²)")
+
+
+@pytest.fixture(scope="module")
+def ascent():
+    from flexrocket import load_case
+
+    case = load_case("examples/sounding_rocket.toml")
+    flight = case.fly()
+    return case, flight, case.loads(flight)
+
+
+def test_the_ascent_is_a_free_body(ascent, validation):
+    # the loads at a cut behind the whole vehicle vanish: the summation of the FE mass matrix
+    # times the nodal accelerations balances the external loads as the flight's reduced
+    # equations do (to first order in the elastic motion)
+    _case, _flight, loads = ascent
+    res = loads.summary()["free_body_residual"]
+    assert res["largest_load"] > 1e3
+    assert res["force_n"] < 1e-4 * res["largest_load"]
+    assert res["moment_nm"] < 1e-4 * res["largest_load"] * 3.0  # × the body length
+    validation("loads: free-body residual on the ascent", "zero (equilibrium)",
+               res["force_n"] / res["largest_load"], "1e-4 of the largest load")
+
+
+def test_the_ascent_loads_and_their_envelope(ascent, tmp_path):
+    # during the burn, ahead of the motor, the section carries the mass ahead of it times
+    # the thrust acceleration plus the drag ahead: compression, largest near the motor
+    case, flight, loads = ascent
+    s = loads.summary()
+    assert set(s) >= {"stations_m", "envelope", "fin_root", "critical"}
+    env = s["envelope"]["axial_n"]
+    assert env["min"] < -1e3 and env["time_min_s"] < case.spec.motor.curve.time[-1]
+    crit = s["critical"]
+    assert crit["load"] == "equivalent_axial_n" and crit["value"] >= -env["min"]
+    assert np.isnan(loads.loads[0]).all()  # on the rail: not modelled
+    ds = loads.to_dataset()
+    path = tmp_path / "loads.nc"
+    from flexrocket.netcdf import read_netcdf, write_netcdf
+
+    write_netcdf(ds, path)
+    back = read_netcdf(path)
+    np.testing.assert_array_equal(back["axial_n"].values, ds["axial_n"].values)
+    assert back.sizes["station"] == len(s["stations_m"])
+
+
+def test_a_fin_under_uniform_acceleration_needs_m_a_from_its_root():
+    # a rigid uniform acceleration a (and no aerodynamics): the body exerts m a on each fin,
+    # and the moment of it about the root centre. The fin is its FE group: for the meshed
+    # fins, the plate outboard of its root row, whose half-row strip the rigid links give to
+    # the body, so m = ρ t ∫ c(y) dy from Δ/2 (Δ the first row's width) to the tip, with c(y)
+    # the trapezoid's chord (the geometry, not the FE model); its CG lies near mid-span
+    from flexrocket import load_case
+    from flexrocket.loads.flight import _fin_parts
+
+    case = load_case("examples/sounding_rocket.toml")
+    model = case.model()
+    fins = _fin_parts(model)
+    fs = case.vehicle.fins[0]
+    r_root = case.vehicle.fin_root_radius(0)
+    weights = np.stack([w for _n, w, _r, _a in fins])
+    centres = np.stack([r for _n, _w, r, _a in fins])
+    cuts = CutLoads.build(model.M, model.coords, model.dof_node_index, model.dofs[:, 1],
+                          np.zeros((model.n_dof, 0)), np.zeros(len(fins)), weights=weights,
+                          centres=centres)
+    a = np.array([[5.0, 3.0, -4.0]])
+    raw = cuts.inertial(burnt=[0.0], a_origin=a, alpha=Z3, omega=Z3, q_dd=Z0, q_d=Z0,
+                        g_b=Z3)[0]
+    for i, (name, _w, _root, (_ex, e_span, _en)) in enumerate(fins):
+        pts = model.coords[model.node_rows(model.groups[name])]
+        first = np.hypot(pts[:, 1], pts[:, 2]).min() - r_root
+        y0, b = 0.5 * first, fs.span
+        strip = fs.root_chord * (b - y0) + 0.5 * (fs.tip_chord - fs.root_chord) * \
+            (b**2 - y0**2) / b
+        m_out = fs.material.rho * fs.thickness * strip
+        np.testing.assert_allclose(raw[i, :3], m_out * a[0], rtol=0.01)
+        # along x alone, the moment about the root row's centre is m a d_s about −e_n, with
+        # d_s the strip's CG span from that row: ∫ y c dy / ∫ c dy − Δ
+        first_moment = fs.root_chord * (b**2 - y0**2) / 2 + (fs.tip_chord - fs.root_chord) \
+            / b * (b**3 - y0**3) / 3
+        d_s = first_moment / strip - first
+        ax = np.array([[7.0, 0.0, 0.0]])
+        mx = cuts.inertial(burnt=[0.0], a_origin=ax, alpha=Z3, omega=Z3, q_dd=Z0, q_d=Z0,
+                           g_b=Z3)[0, i, 3:]
+        e_n = np.cross([1.0, 0.0, 0.0], e_span)
+        assert -(mx @ e_n) / (m_out * 7.0) == pytest.approx(d_s, rel=0.03)
