@@ -12,6 +12,8 @@ free-body residual (the loads at a cut behind the vehicle) against the largest l
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -163,3 +165,27 @@ def test_a_fin_under_uniform_acceleration_needs_m_a_from_its_root():
                            g_b=Z3)[0, i, 3:]
         e_n = np.cross([1.0, 0.0, 0.0], e_span)
         assert -(mx @ e_n) / (m_out * 7.0) == pytest.approx(d_s, rel=0.03)
+
+
+def test_the_loads_command(tmp_path, capsys):
+    # the CLI's JSON keys (issue #29) and its files; [loads] stations read from the case
+    import json
+
+    from flexrocket.cli import main
+
+    text = Path("examples/sounding_rocket.toml").read_text(encoding="utf-8").replace(
+        'file = "motors/', f'file = "{Path("examples").resolve()}/motors/')
+    path = tmp_path / "case.toml"
+    path.write_text(text + '\n[loads]\nstations = ["0.5 m", "1.5 m", "2.5 m"]\n',
+                    encoding="utf-8")
+    assert main(["loads", str(path), "--rigid", "--json", "--out", str(tmp_path / "o")]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["stations_m"] == [0.5, 1.5, 2.5]
+    assert {"max", "min", "time_max_s", "time_min_s"} <= set(out["envelope"]["axial_n"])
+    assert set(out["fin_root"]) == {"fin-1", "fin-2", "fin-3", "fin-4"}
+    assert set(out["fin_root"]["fin-1"]) == {"shear_n", "moment_nm", "torque_nm"}
+    assert set(out["critical"]) == {"load", "station_m", "time_s", "value"}
+    assert (tmp_path / "o" / "loads.nc").stat().st_size > 0
+    assert (tmp_path / "o" / "loads.png").read_bytes()[:4] == b"\x89PNG"
+    assert main(["loads", str(path), "--stations", "0.5m,9m", "--json"]) != 0  # outside
+    assert "stations" in capsys.readouterr().err

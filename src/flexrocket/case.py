@@ -557,12 +557,34 @@ class Case:
             site_altitude=self.spec.launch.site_altitude,
             max_time=max(3600.0, self.spec.flight.max_time))
 
+    def load_stations(self) -> np.ndarray:
+        """The case's ``[loads] stations`` [m] (a list of lengths, or START:STOP:COUNT), else
+        every body section joint and 20 evenly spaced cuts (`loads.flight.default_stations`)."""
+        from .configtable import ConfigTable
+        from .loads.flight import default_stations
+        from .units import parse_quantity, parse_range
+
+        extra = self.spec.vehicle.extra
+        if "loads" not in extra:
+            return default_stations(self.vehicle)
+        t = ConfigTable(extra["loads"], "loads", ("stations",))
+        value = t.d.get("stations") if t.has("stations") else None
+        if value is None:
+            return default_stations(self.vehicle)
+        if isinstance(value, str):
+            return parse_range(value, "loads.stations", "length")
+        if not isinstance(value, list) or not value:
+            raise ConfigError(f"loads.stations: expected a list of stations or "
+                              f"START:STOP:COUNT, got {value!r}")
+        return np.array([parse_quantity(v, "length", f"loads.stations[{i}]")
+                         for i, v in enumerate(value)])
+
     def loads(self, flight=None, *, scenario: str = "ascent", stations=None,
               rigid: bool = False):
         """The structural loads of ``flight`` (or of the case's ascent or drop, flown here)
         at ``stations`` [m] (default: every section joint and 20 evenly spaced cuts): a
         `loads.flight.FlightLoads` (force summation, module docstring there)."""
-        from .loads.flight import default_stations, flight_loads
+        from .loads.flight import flight_loads
 
         if flight is None:
             if scenario == "drop":
@@ -572,8 +594,9 @@ class Case:
             else:
                 raise ParameterError("scenario", f"expected ascent or drop, got {scenario!r}")
         rigid = bool(flight.run.system.layout.n == 0)
-        st = default_stations(self.vehicle) if stations is None else \
-            np.atleast_1d(np.asarray(stations, dtype=float))
+        if stations is None:
+            stations = self.load_stations()
+        st = np.atleast_1d(np.asarray(stations, dtype=float))
         if st.size == 0 or np.any(~np.isfinite(st)) or np.any(st <= 0) or \
                 np.any(st >= self.vehicle.length):
             raise ParameterError("stations", f"expected stations inside the body (0, "

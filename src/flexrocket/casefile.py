@@ -70,7 +70,7 @@ from .geometry import PointMass, Vehicle, load_vehicle
 from .propulsion import ThrustCurve, read_thrust_curve
 
 CASE_TABLES = ("motor", "launch", "aero", "wind", "drop", "flight", "fe_model", "sweep",
-               "sensors", "actuators", "recovery", "weather", "dispersion")
+               "sensors", "actuators", "recovery", "weather", "dispersion", "loads")
 WEATHER_KEYS = ("file", "format", "latitude", "longitude", "time", "member")
 RECOVERY_KEYS = ("name", "kind", "cd_s", "cd", "diameter", "area", "trigger", "altitude", "after",
                  "delay", "lag", "inflation", "noise", "seed")

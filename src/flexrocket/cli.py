@@ -590,6 +590,49 @@ def _cmd_montecarlo(args) -> dict:
     return out
 
 
+def _cmd_loads(args) -> dict:
+    from pathlib import Path
+
+    from .case import load_case
+    from .units import parse_range
+
+    case = load_case(args.config)
+    stations = None if args.stations is None else parse_range(args.stations, "--stations",
+                                                              "length")
+    flight = (case.drop(rigid=args.rigid, progress=not args.json) if args.scenario == "drop"
+              else case.fly(rigid=args.rigid, progress=not args.json))
+    loads = case.loads(flight, stations=stations)
+    out = loads.summary()
+    if args.out:
+        from .netcdf import write_netcdf
+        from .results.loadsplot import plot_loads
+
+        d = Path(args.out)
+        d.mkdir(parents=True, exist_ok=True)
+        write_netcdf(loads.to_dataset(), d / "loads.nc")
+        plot_loads(loads, d / "loads.png",
+                   title=f"{case.spec.vehicle.name}: {args.scenario} loads")
+        out["file"], out["plot"] = str(d / "loads.nc"), str(d / "loads.png")
+    if not args.json:
+        crit = out["critical"]
+        print(f"{args.scenario}: loads at {len(out['stations_m'])} stations")
+        for key in ("axial_n", "shear_n", "bending_nm", "equivalent_axial_n"):
+            e = out["envelope"].get(key)
+            if e:
+                print(f"  {key}: max {e['max']:.4g} ({e['station_max_m']:.3f} m, "
+                      f"{e['time_max_s']:.2f} s), min {e['min']:.4g} "
+                      f"({e['station_min_m']:.3f} m, {e['time_min_s']:.2f} s)")
+        if crit:
+            print(f"  critical: {crit['load']} {crit['value']:.4g} N at {crit['station_m']:.3f} "
+                  f"m, t = {crit['time_s']:.2f} s")
+        for fin, peaks in out["fin_root"].items():
+            print(f"  {fin} root: |shear| {peaks['shear_n']:.3g} N, |bending| "
+                  f"{peaks['moment_nm']:.3g} N m, |torque| {peaks['torque_nm']:.3g} N m")
+        if args.out:
+            print(f"written: {out['file']}, {out['plot']}")
+    return out
+
+
 def _cmd_import_ork(args) -> dict:
     from .openrocket.convert import import_ork
 
@@ -857,6 +900,19 @@ def build_parser() -> argparse.ArgumentParser:
                          "the most")
     mc.add_argument("--json", action="store_true", help="one JSON object on stdout")
     mc.set_defaults(func=_cmd_montecarlo)
+    lo = sub.add_parser("loads", help="internal loads along the body and at the fin roots "
+                                      "over a flight (force summation), with envelopes")
+    lo.add_argument("config", help="case file")
+    lo.add_argument("--scenario", choices=("ascent", "drop"), default="ascent",
+                    help="the flight to load the structure with (default ascent)")
+    lo.add_argument("--stations", default=None,
+                    help="cut stations aft of the nose tip: a list (0.5m,1.2m) or "
+                         "START:STOP:COUNT (default: the case's [loads], else every section "
+                         "joint and 20 even cuts)")
+    lo.add_argument("--rigid", action="store_true", help="fly the rigid vehicle")
+    lo.add_argument("--out", metavar="DIR", help="write loads.nc and loads.png to DIR")
+    lo.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    lo.set_defaults(func=_cmd_loads)
     io_ = sub.add_parser("import-ork", help="convert an OpenRocket design (.ork) into a case "
                                             "file (every command also takes the .ork itself)")
     io_.add_argument("ork", help="the OpenRocket design (.ork: a zip or the bare XML)")

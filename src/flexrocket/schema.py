@@ -192,6 +192,9 @@ CASE = {
                             "(choice of indices)"),
         "release_altitude": ("distribution of lengths", "none", "the drop's release height "
                              "(montecarlo --scenario drop)")}),
+    "loads": Table("[loads]", False, "flexrocket loads: where the body is cut.", {
+        "stations": ("lengths or range", "every section joint and 20 even cuts",
+                     "the cut stations aft of the nose tip: a list, or START:STOP:COUNT")}),
     "weather": Table("[weather]", False, "The day's atmosphere and wind, from a reanalysis file or "
                      "a sounding (replaces [wind]'s profile; its gusts and turbulence stay).", {
         "file": ("path", "required", "an ERA5 pressure-level netCDF (z, t, u, v), a University "

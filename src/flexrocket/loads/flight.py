@@ -65,10 +65,13 @@ class FlightLoads:
         return -self.loads[..., 0] + 2.0 * m_b / self.radius[None, :]
 
     def envelope(self) -> dict:
-        """Per load, over the flight: its largest and smallest value at any station, with
-        the station and the time."""
+        """Per load (`summation.LOAD_NAMES`, the resultant shear ``shear_n`` and bending
+        moment ``bending_nm``, and ``equivalent_axial_n``), over the flight: its largest and
+        smallest value at any station, with the station and the time."""
         out = {}
         series = {name: self.loads[..., j] for j, name in enumerate(LOAD_NAMES)}
+        series["shear_n"] = np.hypot(self.loads[..., 1], self.loads[..., 2])
+        series["bending_nm"] = np.hypot(self.loads[..., 4], self.loads[..., 5])
         series["equivalent_axial_n"] = self.equivalent_axial
         for name, v in series.items():
             if not np.isfinite(v).any():
