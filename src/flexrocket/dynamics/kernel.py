@@ -621,6 +621,19 @@ def rhs(t, y, phase, P, out):
     return flag, bad
 
 
+@_njit
+def rhs_many(times, states, phases, P, out):
+    """ẏ (k, size) at each sample (times (k,), states (k, size), phases (k,)) into ``out``
+    (`rhs` in one call: the loads' accelerations); returns the first non-zero aerodynamic
+    status (flag, value)."""
+    flag, bad = 0.0, 0.0
+    for k in range(times.size):
+        f, b = rhs(times[k], states[k], phases[k], P, out[k])
+        if f != 0.0 and flag == 0.0:
+            flag, bad = f, b
+    return flag, bad
+
+
 @_njit_inlined
 def _mass_matrix_term(y, P, burnt, Mm, b0, dJ, phase, out):
     """Subtract (∂𝕄/∂q_k)·acc from column k of ``out``: with it, 𝕄⁻¹·out is ∂acc/∂q.
@@ -751,4 +764,4 @@ def cg_state(t, y, P):
 
 
 __all__ = ["ENABLED", "FREE", "HAVE_NUMBA", "HOLD", "RAIL", "cg_state", "conditions",
-           "load_jacobian", "loads", "pack", "pack_body", "rhs"]
+           "load_jacobian", "loads", "pack", "pack_body", "rhs", "rhs_many"]

@@ -20,6 +20,8 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
+from ..vecmath import cross
+
 
 def tributary(grid: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The unique node stations of ``grid`` [m] and each one's tributary interval (lo, hi):
@@ -69,10 +71,15 @@ def point_load_resultants(positions: np.ndarray, forces: np.ndarray, moments: np
     positions = np.asarray(positions, dtype=float).reshape(-1, 3)
     forces = np.asarray(forces, dtype=float)
     moments = np.asarray(moments, dtype=float)
-    arms = positions[None, :, :] - np.asarray(centres, dtype=float)[:, None, :]  # (k, p, 3)
-    F = np.einsum("kp,tpa->tka", weights, forces)
-    M = np.einsum("kp,tpa->tka", weights, moments) + np.einsum(
-        "kp,tkpa->tka", weights, np.cross(arms[None, :, :, :], forces[:, None, :, :]))
+    w = np.asarray(weights, dtype=float)
+    t, p = forces.shape[0], positions.shape[0]
+    # Σ_p w (r_p − c) × F_p = Σ_p w r_p × F_p − c × Σ_p w F_p: two (t, p·3) × (p·3, k·3)
+    # products instead of the (t, k, p, 3) arms
+    wF = np.einsum("kp,ab->pakb", w, np.eye(3)).reshape(3 * p, -1)
+    F = (forces.reshape(t, 3 * p) @ wF).reshape(t, -1, 3)
+    own = cross(positions[None, :, :], forces) + moments  # (t, p, 3)
+    M = (own.reshape(t, 3 * p) @ wF).reshape(t, -1, 3) - cross(
+        np.asarray(centres, dtype=float)[None, :, :], F)
     return np.concatenate([F, M], axis=-1)
 
 

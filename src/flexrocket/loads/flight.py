@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..dynamics.equations import FREE, PHASES
+from ..vecmath import cross, quat_matrices
 from .cuts import station_weights
 from .summation import LOAD_NAMES, CutLoads, internal_loads, loads_table
 
@@ -178,7 +179,6 @@ def flight_loads(model, body, flight, *, stations, vehicle, m_prop=None,
     geometry (the outer radius), ``simulator`` a `dynamics.flight.Simulator` of the flight's
     system (one is made otherwise)."""
     from ..dynamics.flight import Simulator
-    from ..flexbody.motion import quat_to_matrix
     from ..flexbody.reduce import shape_matrix
 
     ds = flight.dataset
@@ -192,17 +192,25 @@ def flight_loads(model, body, flight, *, stations, vehicle, m_prop=None,
     sim = simulator or Simulator(sys, run.options)
     sim.gusts[:, 2] = run.gust_starts  # the gusts' path origins as the flight had them
     Yd = np.empty_like(Y)
-    fns = {}
-    for k in range(T.size):
-        p = int(ph[k])
-        if p not in fns:
-            fns[p] = sim.f(p)
-        Yd[k] = fns[p](float(T[k]), Y[k])
+    if sim.compiled:  # every sample in one call (`dynamics.kernel.rhs_many`)
+        from ..dynamics import kernel
+
+        flag, bad = kernel.rhs_many(np.ascontiguousarray(T, dtype=float),
+                                    np.ascontiguousarray(Y, dtype=float),
+                                    np.ascontiguousarray(ph, dtype=np.int64), sim.P, Yd)
+        if flag != 0.0:
+            sys.aero_vehicle(float(T[0]))._kernel_status(flag, bad)
+    else:
+        fns = {}
+        for k in range(T.size):
+            p = int(ph[k])
+            if p not in fns:
+                fns[p] = sim.f(p)
+            Yd[k] = fns[p](float(T[k]), Y[k])
     R, Qt, v, w, q, qd, _s = lay.split(Y)
     vd, wd, qdd = Yd[:, lay.v], Yd[:, lay.omega], Yd[:, lay.qdot]
-    a_o = vd + np.cross(w, v)
-    Qn = Qt / np.linalg.norm(Qt, axis=1, keepdims=True)
-    C = np.stack([quat_to_matrix(qq) for qq in Qn])
+    a_o = vd + cross(w, v)
+    C = quat_matrices(Qt / np.linalg.norm(Qt, axis=1, keepdims=True))  # B → I
     g = sys.atmosphere.gravity(ds["altitude_m"].values)
     g_b = np.einsum("kji,kj->ki", C, np.column_stack([np.zeros(T.size), np.zeros(T.size),
                                                        -np.asarray(g, dtype=float)]))
@@ -234,7 +242,7 @@ def flight_loads(model, body, flight, *, stations, vehicle, m_prop=None,
         if motor.jet_damping:
             cg = np.asarray(sys.mass.cg(1.0 - burnt, q), dtype=float)
             d = th.position[None, :] - cg
-            Mj[:, 0, :] = -mdot[:, None] * np.cross(d, np.cross(w, d))
+            Mj[:, 0, :] = -mdot[:, None] * cross(d, cross(w, d))
         point.append((pos, Ft, Mj, station_weights(pos, all_st, grid)))
     raw = internal_loads(cuts, motion, point)
     free = ph == FREE

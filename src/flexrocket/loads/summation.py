@@ -136,12 +136,17 @@ class CutLoads:
         cor = np.einsum("ta,tk->tak", w, np.asarray(q_d, dtype=float)).reshape(w.shape[0], -1)
         qdd = np.asarray(q_dd, dtype=float)
 
-        def part(A, C, B, D):
-            return (np.einsum("kij,tj->tki", A, a) + np.einsum("kij,tj->tki", C, Wv)
-                    + np.einsum("kij,tj->tki", B, qdd) + np.einsum("kij,tj->tki", D, cor))
+        x = np.concatenate([a, Wv, qdd, cor], axis=1)  # (t, 15 + 4n): one product per cut set
+        k = self.stations.size
 
-        return part(self.A, self.C, self.B, self.D) - burnt[:, None, None] * part(
-            self.Ap, self.Cp, self.Bp, self.Dp)
+        def part(*blocks):
+            G = np.concatenate(blocks, axis=2).reshape(6 * k, -1)  # (6k, 15 + 4n)
+            return (x @ G.T).reshape(-1, k, 6)
+
+        out = part(self.A, self.C, self.B, self.D)
+        if np.any(burnt != 0.0):
+            out -= burnt[:, None, None] * part(self.Ap, self.Cp, self.Bp, self.Dp)
+        return out
 
 
 def internal_loads(cuts: CutLoads, motion: dict, point_loads: list[tuple]) -> np.ndarray:

@@ -21,7 +21,7 @@ import numpy as np
 
 from ..dynamics.equations import PHASES
 from ..netcdf import write_netcdf
-from ..vecmath import cross
+from ..vecmath import cross, quat_matrices
 from ..vehicle import structural_probes
 
 
@@ -39,15 +39,6 @@ class Flight:
         write_netcdf(self.dataset, path)
 
 
-def _rotation_matrices(Q: np.ndarray) -> np.ndarray:
-    w, x, y, z = Q[:, 0], Q[:, 1], Q[:, 2], Q[:, 3]
-    return np.stack([
-        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
-        np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
-        np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
-    ], axis=-2)
-
-
 def flight_result(run, vehicle, *, kind: str, rigid: bool, site_altitude: float = 0.0,
                   loads: bool = True) -> Flight:
     """The `Flight` of a run (module docstring); without ``loads`` the dataset has no
@@ -61,7 +52,7 @@ def flight_result(run, vehicle, *, kind: str, rigid: bool, site_altitude: float 
     T, Y = run.times, run.states
     R, Qt, v, w, q, qd, s = lay.split(Y)
     Qn = Qt / np.linalg.norm(Qt, axis=1, keepdims=True)
-    C = _rotation_matrices(Qn)  # (k, 3, 3)
+    C = quat_matrices(Qn)  # (k, 3, 3)
     motor = sys.motor
     frac = np.ones(T.size) if motor is None or sys.mass.propellant is None else \
         motor.propellant_fraction(T)
