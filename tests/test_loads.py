@@ -189,3 +189,43 @@ def test_the_loads_command(tmp_path, capsys):
     assert (tmp_path / "o" / "loads.png").read_bytes()[:4] == b"\x89PNG"
     assert main(["loads", str(path), "--stations", "0.5m,9m", "--json"]) != 0  # outside
     assert "stations" in capsys.readouterr().err
+
+
+def test_mode_displacement_converges_to_force_summation(validation):
+    # the paper's drop test (side gust): the bending moment at three body stations by force
+    # summation, and by mode displacement (−S K Φ q) as the free-free basis grows. Force
+    # summation barely moves with the basis; mode displacement converges to it (the classic
+    # result: it needs the shapes to carry the static deflection, force summation does not)
+    from dataclasses import replace
+
+    from flexrocket import load_case
+    from flexrocket.flexbody.reduce import shape_matrix
+    from flexrocket.loads.summation import mode_displacement
+
+    base = load_case("examples/sounding_rocket.toml")
+    st = np.array([0.75, 1.55, 2.2])
+    peaks, errors = [], []
+    for n in (4, 8, 16):
+        spec = replace(base.spec, flight=replace(base.spec.flight, shapes=f"free-free:{n}"))
+        case = base.derived(spec, structure=True, aero=False)
+        flight = case.drop(duration=45.0)
+        fs = case.loads(flight, stations=st).loads
+        model, body = case.model(), case.body()
+        q = flight.run.states[:, flight.run.system.layout.q]
+        md = loads_table(mode_displacement(model.K, model.coords, model.dof_node_index,
+                                           model.dofs[:, 1], shape_matrix(body, model), st,
+                                           q))
+        ok = np.isfinite(fs[:, 0, 0])
+        mb_fs = np.hypot(fs[ok, :, 4], fs[ok, :, 5])
+        mb_md = np.hypot(md[ok, :, 4], md[ok, :, 5])
+        k = np.argmax(mb_fs, axis=0)
+        peaks.append(mb_fs.max(axis=0))
+        errors.append(np.abs(mb_md[k, range(3)] / mb_fs.max(axis=0) - 1))
+    peaks, errors = np.array(peaks), np.array(errors)
+    assert peaks.min() > 10.0  # N m: the gust bends the body
+    np.testing.assert_allclose(peaks, np.broadcast_to(peaks[-1], peaks.shape), rtol=0.03)
+    assert np.all(errors[1] < errors[0]) and np.all(errors[2] < errors[1])
+    assert errors[2, 1:].max() < 0.02 and errors[2, 0] < 0.12
+    validation("loads: mode displacement vs force summation, drop with gust, 16 shapes",
+               "force summation (same flight)", float(errors[2, 1:].max()),
+               "2 % mid-body (12 % near the nose), converging with the shapes")

@@ -160,6 +160,24 @@ def internal_loads(cuts: CutLoads, motion: dict, point_loads: list[tuple]) -> np
     return out
 
 
+def mode_displacement(K, coords, dof_node, dof_comp, Phi, stations, q) -> np.ndarray:
+    """The loads (t, k, 6) at the cuts by the mode-displacement method — the cross-check of
+    force summation on a meshed model: what the part behind exerts on the part ahead
+    through the structure's elastic forces, −S K Φ q, with S the cut operator on whole
+    nodes (a node ahead of the cut, station < s, or behind). The elements inside the part
+    ahead are in equilibrium on their own (K has the rigid motions in its null space), so
+    only those across the cut remain. It sees only the deformation the shapes Φ can take
+    (none of the axial inertia relief of bending and torsion shapes), so it converges with
+    the number of shapes; force summation does not need the shapes to."""
+    coords = np.asarray(coords, dtype=float)
+    stations = np.atleast_1d(np.asarray(stations, dtype=float))
+    hard = np.stack([(-coords[:, 0] < st).astype(float) for st in stations])
+    S = summation_operator(coords, np.asarray(dof_node), np.asarray(dof_comp), stations,
+                           weights=hard)
+    G = np.asarray(S @ (K @ np.asarray(Phi, dtype=float)))  # (6k, n)
+    return -(np.asarray(q, dtype=float) @ G.T).reshape(-1, stations.size, 6)
+
+
 def loads_table(raw: np.ndarray) -> np.ndarray:
     """(…, 6) [F; M] → the named loads of `LOAD_NAMES` (axial tension positive)."""
     out = np.array(raw, dtype=float, copy=True)
@@ -167,4 +185,4 @@ def loads_table(raw: np.ndarray) -> np.ndarray:
     return out
 
 
-__all__ = ["LOAD_NAMES", "CutLoads", "internal_loads", "loads_table"]
+__all__ = ["LOAD_NAMES", "CutLoads", "internal_loads", "loads_table", "mode_displacement"]
