@@ -176,6 +176,8 @@ def test_the_loads_command(tmp_path, capsys):
     text = Path("examples/sounding_rocket.toml").read_text(encoding="utf-8").replace(
         'file = "motors/', f'file = "{Path("examples").resolve()}/motors/')
     path = tmp_path / "case.toml"
+    # the motor section's allowable: the margin is allowable / P_eq − 1 at its stations
+    text = text.replace('name = "motor"', 'name = "motor"\nallowable_axial = "40 kN"', 1)
     path.write_text(text + '\n[loads]\nstations = ["0.5 m", "1.5 m", "2.5 m"]\n',
                     encoding="utf-8")
     assert main(["loads", str(path), "--rigid", "--json", "--out", str(tmp_path / "o")]) == 0
@@ -185,6 +187,10 @@ def test_the_loads_command(tmp_path, capsys):
     assert set(out["fin_root"]) == {"fin-1", "fin-2", "fin-3", "fin-4"}
     assert set(out["fin_root"]["fin-1"]) == {"shear_n", "moment_nm", "torque_nm"}
     assert set(out["critical"]) == {"load", "station_m", "time_s", "value"}
+    env = out["envelope"]["equivalent_axial_n"]
+    assert out["margin"]["station_m"] == 2.5 and out["margin"]["allowable_n"] == 40e3
+    assert env["station_max_m"] == 2.5  # the largest compression: at the motor
+    assert out["margin"]["min"] == pytest.approx(40e3 / env["max"] - 1.0, rel=1e-9)
     assert (tmp_path / "o" / "loads.nc").stat().st_size > 0
     assert (tmp_path / "o" / "loads.png").read_bytes()[:4] == b"\x89PNG"
     assert main(["loads", str(path), "--stations", "0.5m,9m", "--json"]) != 0  # outside

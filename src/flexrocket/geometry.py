@@ -261,10 +261,14 @@ class BodySection:
     wall_thickness: float
     material: Material
     aft_diameter: float | None = None
+    allowable_axial: float | None = None  # N, compression: the section's design allowable
 
     def __post_init__(self) -> None:
         _check_name(self)
         _floats(self, "length", "outer_diameter", "wall_thickness")
+        if self.allowable_axial is not None:
+            _floats(self, "allowable_axial")
+            _positive(self, "allowable_axial", unit="N")
         _positive(self, "length")
         _positive(self, "outer_diameter")
         _positive(self, "wall_thickness")
@@ -903,7 +907,8 @@ _REQUIRED = REQUIRED
 _TABLE_KEYS: dict[str, tuple[str, ...]] = {
     "vehicle": ("name",),
     "nose": ("shape", "length", "wall_thickness", "material", "base_radius", "shape_parameter"),
-    "body": ("name", "length", "outer_diameter", "wall_thickness", "material", "aft_diameter"),
+    "body": ("name", "length", "outer_diameter", "wall_thickness", "material", "aft_diameter",
+             "allowable_axial"),
     "boattail": ("length", "aft_diameter", "wall_thickness", "material"),
     "fins": ("count", "root_chord", "tip_chord", "span", "sweep", "thickness", "position",
              "roll_offset", "material", "planform", "points"),
@@ -968,6 +973,7 @@ def _parse_body(path: str, value: Any, index: int) -> BodySection:
         wall_thickness=t.quantity("wall_thickness", "length"),
         material=t.material(),
         aft_diameter=t.quantity("aft_diameter", "length", default=None),
+        allowable_axial=t.quantity("allowable_axial", "force", default=None),
     )  # fmt: skip
 
 
@@ -1162,6 +1168,7 @@ def vehicle_to_dict(vehicle: Vehicle) -> dict[str, Any]:
             "wall_thickness": s.wall_thickness,
             "material": _material_to_config(s.material),
             **({} if s.aft_diameter is None else {"aft_diameter": s.aft_diameter}),
+            **({} if s.allowable_axial is None else {"allowable_axial": s.allowable_axial}),
         }
         for s in vehicle.body
     ]

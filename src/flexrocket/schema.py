@@ -51,7 +51,9 @@ VEHICLE = {
         "material": MATERIAL,
         "aft_diameter": ("length", "outer_diameter (a tube)",
                          "a conical transition to this diameter at the aft end: a shoulder, "
-                         "boat tail or diameter change anywhere along the body")}),
+                         "boat tail or diameter change anywhere along the body"),
+        "allowable_axial": ("force", "none", "the section's allowable equivalent axial "
+                            "(compressive) load: flexrocket loads gives the margin")}),
     "boattail": Table("[boattail]", False, "A conical boat tail (or flare) after the last "
                       "section.", {
         "length": ("length", REQUIRED, "axial length"),

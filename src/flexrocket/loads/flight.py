@@ -48,7 +48,9 @@ class FlightLoads:
     named by `summation.LOAD_NAMES` [N, N·m]; ``radius`` (k,) the outer radius at each
     station [m]; ``fins`` the fin groups; ``fin_root`` (t, f, 3) named by `FIN_ROOT_NAMES`;
     ``residual`` (t, 6): the loads at a cut behind the whole vehicle, which vanish for a
-    free body (their size is the summation's consistency with the flight's equations)."""
+    free body (their size is the summation's consistency with the flight's equations);
+    ``allowable`` (k,) the section's ``allowable_axial`` at each station [N] (NaN where the
+    case gives none)."""
 
     time: np.ndarray
     stations: np.ndarray
@@ -58,6 +60,7 @@ class FlightLoads:
     fin_root: np.ndarray
     residual: np.ndarray
     phase: np.ndarray
+    allowable: np.ndarray | None = None
 
     @property
     def equivalent_axial(self) -> np.ndarray:
@@ -98,6 +101,21 @@ class FlightLoads:
         return {"load": "equivalent_axial_n", "station_m": env["station_max_m"],
                 "time_s": env["time_max_s"], "value": env["max"]}
 
+    def margin(self) -> dict | None:
+        """The smallest margin allowable / P_eq − 1 over the stations with an allowable and
+        the times of compression: {min, station_m, time_s, allowable_n}, or None."""
+        if self.allowable is None or not np.isfinite(self.allowable).any():
+            return None
+        p = self.equivalent_axial
+        with np.errstate(all="ignore"):
+            m = np.where(p > 0, self.allowable[None, :] / p - 1.0, np.inf)
+        m = np.where(np.isfinite(self.allowable)[None, :] & np.isfinite(p), m, np.inf)
+        k = np.unravel_index(np.argmin(m), m.shape)
+        if not np.isfinite(m[k]):
+            return None
+        return {"min": float(m[k]), "station_m": float(self.stations[k[1]]),
+                "time_s": float(self.time[k[0]]), "allowable_n": float(self.allowable[k[1]])}
+
     def fin_root_peaks(self) -> dict:
         """Per fin, the largest magnitude of each root load over the flight."""
         out = {}
@@ -113,7 +131,7 @@ class FlightLoads:
         scale = np.nanmax(np.abs(self.loads)) if np.isfinite(self.loads).any() else 0.0
         return {"stations_m": [float(s) for s in self.stations],
                 "envelope": self.envelope(), "fin_root": self.fin_root_peaks(),
-                "critical": self.critical(),
+                "critical": self.critical(), "margin": self.margin(),
                 "free_body_residual": {
                     "force_n": float(np.nanmax(res[:, :3])) if np.isfinite(res).any() else None,
                     "moment_nm": float(np.nanmax(res[:, 3:])) if np.isfinite(res).any()
@@ -272,8 +290,20 @@ def flight_loads(model, body, flight, *, stations, vehicle, m_prop=None,
                         dtype=float)
     return FlightLoads(time=T, stations=stations, loads=named, radius=radius,
                        fins=tuple(n for n, *_ in fins), fin_root=fin_root, residual=residual,
-                       phase=ph)
+                       phase=ph, allowable=section_allowables(vehicle, stations))
+
+
+def section_allowables(vehicle, stations: np.ndarray) -> np.ndarray:
+    """The ``allowable_axial`` [N] of the body section at each station (NaN for none, the
+    nose and the boat tail)."""
+    allow = {b.name: b.allowable_axial for b in vehicle.body}
+    out = np.full(np.size(stations), np.nan)
+    for seg in vehicle.segments():
+        a = allow.get(seg.name) if seg.kind in ("body", "transition") else None
+        if a is not None:
+            out[(stations >= seg.s0) & (stations <= seg.s1)] = a
+    return out
 
 
 __all__ = ["DEFAULT_EVEN_CUTS", "FIN_ROOT_NAMES", "FlightLoads", "default_stations",
-           "flight_loads"]
+           "flight_loads", "section_allowables"]
