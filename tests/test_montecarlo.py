@@ -331,3 +331,24 @@ def test_drops_disperse_the_release_altitude(tmp_path):
         flight.summary["max_speed_mps"], rel=1e-12)
     with pytest.raises(ConfigError, match="--scenario drop"):
         montecarlo(path, 1)
+
+
+def test_each_run_carries_its_loads(tmp_path):
+    # --loads: each run's peak loads and per-station maxima are those of its own flight
+    # (`Case.loads`); the summary gives their percentile bands over the runs
+    from flexrocket import load_case
+    from flexrocket.montecarlo import variant
+
+    path = _case(tmp_path, 'seed = 9\nthrust_scale = {normal = [1.0, 0.02]}\n')
+    res = montecarlo(path, 3, rigid=True, loads=True, flutter="none")
+    assert not any(res.errors) and res.station_outputs["bending_nm"].shape == (3, 23)
+    case = variant(load_case(path), {"thrust_scale": float(res.inputs["thrust_scale"][1])})
+    direct = case.loads(case.fly(rigid=True))
+    assert res.outputs["max_equivalent_axial_n"][1] == pytest.approx(
+        float(np.nanmax(direct.equivalent_axial)), rel=1e-12)
+    bands = res.summary()["loads"]
+    assert len(bands["stations_m"]) == 23
+    assert np.all(np.array(bands["equivalent_axial_n"]["p01"])
+                  <= np.array(bands["equivalent_axial_n"]["p99"]))
+    ds = res.to_dataset()
+    assert ds["station_max_bending_nm"].dims == ("run", "station")

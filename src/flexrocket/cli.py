@@ -549,7 +549,7 @@ def _cmd_montecarlo(args) -> dict:
                      record=Path(args.out) / "runs.jsonl" if args.out else None,
                      resume=args.resume,
                      until=parse_until(args.until) if args.until else None,
-                     scenario=args.scenario, flutter=args.flutter)
+                     scenario=args.scenario, flutter=args.flutter, loads=args.loads)
     out = res.summary()
     if args.out:
         from .atomic import write_text_atomic
@@ -891,6 +891,9 @@ def build_parser() -> argparse.ArgumentParser:
     mc.add_argument("--flutter", choices=("tn4197", "modal", "both", "none"), default="tn4197",
                     help="each run's minimum flutter margin by TN 4197 (default), the modal "
                          "analysis (slower), both, or none")
+    mc.add_argument("--loads", action="store_true",
+                    help="each run's structural loads too (flexrocket loads: the peaks and "
+                         "per-station percentile bands; about doubles a run's time)")
     mc.add_argument("--out", metavar="DIR", help="write montecarlo.nc (one record per run) "
                                                   "and runs.jsonl (each run as it finishes)")
     mc.add_argument("--resume", action="store_true",

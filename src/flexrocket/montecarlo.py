@@ -43,7 +43,9 @@ from .errors import ConfigError, FlexrocketError
 
 OUTPUTS = ("apogee_m", "apogee_time_s", "max_speed_mps", "max_q_pa", "max_alpha_deg",
            "max_fin_tip_deflection_m", "landing_x_m", "landing_y_m", "descent_rate_mps",
-           "min_flutter_margin")
+           "min_flutter_margin", "max_equivalent_axial_n", "max_bending_nm",
+           "max_fin_root_moment_nm")
+STATION_OUTPUTS = ("equivalent_axial_n", "bending_nm")  # per run and station, with loads
 
 
 def _scaled_drag(case, s: float):
@@ -264,21 +266,37 @@ def _cached_case(path: str):
     return _CASES[key]
 
 
+def _run_loads(case, flight) -> dict:
+    """A run's structural loads (`case.Case.loads`): its peaks, and per station the largest
+    equivalent axial load and bending moment over the flight."""
+    fl = case.loads(flight)
+    with np.errstate(all="ignore"):
+        p_eq = np.nanmax(fl.equivalent_axial, axis=0)
+        m_b = np.nanmax(np.hypot(fl.loads[..., 4], fl.loads[..., 5]), axis=0)
+        fin = float(np.nanmax(np.abs(fl.fin_root[..., 1]))) if fl.fins else float("nan")
+    return {"stations_m": [float(v) for v in fl.stations],
+            "station_outputs": {"equivalent_axial_n": [float(v) for v in p_eq],
+                                "bending_nm": [float(v) for v in m_b]},
+            "load_peaks": {"max_equivalent_axial_n": float(np.nanmax(p_eq)),
+                           "max_bending_nm": float(np.nanmax(m_b)),
+                           "max_fin_root_moment_nm": fin}}
+
+
 SCENARIOS = ("ascent", "drop")
 FLUTTER_METHODS = ("none", "tn4197", "modal", "both")
 
 
 def run_one(job: tuple) -> dict:
     """One run (picklable for the executors): ``job`` = (case path, index, inputs, rigid,
-    scenario, flutter method)."""
-    path, index, inputs, rigid, scenario, flutter = job
+    scenario, flutter method, loads)."""
+    path, index, inputs, rigid, scenario, flutter, loads = job
     out = {"index": index, "inputs": inputs, "error": ""}
     try:
         case = variant(_cached_case(path), inputs)
         if scenario == "drop":
             flight = case.drop(altitude=inputs.get("release_altitude"), rigid=rigid)
         else:
-            flight = case.fly(rigid=rigid, detail=False)
+            flight = case.fly(rigid=rigid, detail=loads)
         s = flight.summary
         keep = OUTPUTS[:6] if scenario == "ascent" else OUTPUTS[2:6]
         out["outputs"] = {k: float(s[k]) for k in keep if k in s}
@@ -292,6 +310,9 @@ def run_one(job: tuple) -> dict:
             low = governing_minimum(case.flutter_margins(flight, method=flutter))
             out["outputs"]["min_flutter_margin"] = \
                 float("inf") if low is None or low["value"] is None else float(low["value"])
+        if loads:
+            out.update(_run_loads(case, flight))
+            out["outputs"].update(out.pop("load_peaks"))
     except FlexrocketError as exc:
         out["error"] = str(exc).splitlines()[0]
     return out
@@ -306,6 +327,8 @@ class Dispersion:
     inputs: dict
     outputs: dict
     errors: tuple
+    stations: np.ndarray | None = None  # [m], with loads: the cuts of station_outputs
+    station_outputs: dict | None = None  # name → (n, k): per run, the largest at each cut
 
     @property
     def n_runs(self) -> int:
@@ -364,6 +387,12 @@ class Dispersion:
         land = self.landing_ellipses()
         if land:
             out["landing"] = land
+        if self.station_outputs:
+            out["loads"] = {"stations_m": [float(v) for v in self.stations]}
+            for name, v in self.station_outputs.items():
+                with np.errstate(all="ignore"):
+                    out["loads"][name] = {p: [float(x) for x in np.nanpercentile(v, q, axis=0)]
+                                          for p, q in (("p01", 1), ("p50", 50), ("p99", 99))}
         return out
 
     def to_dataset(self):
@@ -372,7 +401,13 @@ class Dispersion:
         data = {f"input_{k}": ("run", v) for k, v in self.inputs.items()}
         data.update({k: ("run", v) for k, v in self.outputs.items()})
         data["error"] = ("run", np.asarray(self.errors, dtype=str))
-        return xr.Dataset(data, coords={"run": np.arange(self.n_runs)},
+        coords = {"run": np.arange(self.n_runs)}
+        if self.station_outputs:
+            coords["station"] = ("station", np.asarray(self.stations), {"units": "m"})
+            for name, v in self.station_outputs.items():
+                data[f"station_max_{name}"] = (("run", "station"), v, {
+                    "description": "the run's largest over the flight at each station"})
+        return xr.Dataset(data, coords=coords,
                           attrs={"seed": self.seed, "title": "flexrocket Monte Carlo runs"})
 
 
@@ -454,11 +489,14 @@ def _converged(results: list, until: tuple[str, float] | None) -> bool:
 def montecarlo(path: str | Path, n: int, *, seed: int | None = None, executor: str = "serial",
                rigid: bool = False, progress: bool = False, record: str | Path | None = None,
                resume: bool = False, until: tuple[str, float] | None = None,
-               scenario: str = "ascent", flutter: str = "tn4197", case=None) -> Dispersion:
+               scenario: str = "ascent", flutter: str = "tn4197", loads: bool = False,
+               case=None) -> Dispersion:
     """``n`` flights of the case at ``path`` with the inputs of its ``[dispersion]`` table
     (module docstring), run by ``executor`` (`parallel.get_executor`): ascents (to landing
     with recovery devices) or drops (``scenario``), each with its minimum flutter margin by
-    ``flutter`` (tn4197, modal, both or none; `aeroelastic.study.flight_margins`).
+    ``flutter`` (tn4197, modal, both or none; `aeroelastic.study.flight_margins`) and, with
+    ``loads``, their structural loads (`case.Case.loads`: the peaks, and per station the
+    largest equivalent axial load and bending moment, as percentile bands).
 
     ``record``: a JSON-lines file each run is appended to as it finishes (flushed); with
     ``resume`` the runs it holds already are not run again (the same seed: the same draws).
@@ -523,7 +561,8 @@ def montecarlo(path: str | Path, n: int, *, seed: int | None = None, executor: s
             bar = tqdm(total=n, initial=n - len(todo), desc="montecarlo", unit="run")
         while todo and not _converged(results, until):
             now, todo = todo[:batch], todo[batch:]
-            jobs = [(path, k, draw(dists, seed, k), rigid, scenario, flutter) for k in now]
+            jobs = [(path, k, draw(dists, seed, k), rigid, scenario, flutter, loads)
+                    for k in now]
             for i, res in ex.map_unordered(run_one, jobs):
                 res["seed"], res["scenario"] = seed, scenario
                 results[now[i]] = res
@@ -540,7 +579,15 @@ def montecarlo(path: str | Path, n: int, *, seed: int | None = None, executor: s
                    key=lambda k: OUTPUTS.index(k))
     outputs = {k: np.array([r.get("outputs", {}).get(k, np.nan) for r in done])
                for k in names}
-    return Dispersion(seed, inputs, outputs, tuple(r["error"] for r in done))
+    with_loads = [r for r in done if "station_outputs" in r]
+    stations = station_outputs = None
+    if with_loads:
+        stations = np.asarray(with_loads[0]["stations_m"])
+        blank = [np.nan] * stations.size
+        station_outputs = {k: np.array([r.get("station_outputs", {}).get(k, blank)
+                                        for r in done]) for k in STATION_OUTPUTS}
+    return Dispersion(seed, inputs, outputs, tuple(r["error"] for r in done), stations,
+                      station_outputs)
 
 
 __all__ = ["OUTPUTS", "Dispersion", "landing_kml", "montecarlo", "parse_until", "run_one",
