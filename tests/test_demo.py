@@ -13,10 +13,10 @@ from flexrocket.netcdf import read_netcdf
 
 FILES = ("model.npz", "body.npz", "modes.nc", "frequencies.csv", "flight.nc",
          "flight_rigid.nc", "drop.nc", "sweep.nc", "tvc_plant.mat", "flutter.nc",
-         "montecarlo.nc", "report.md", "report.html")
+         "montecarlo.nc", "loads.nc", "report.md", "report.html")
 FIGURES = ("modes_free_free.png", "modes_fin_root.png", "aero.png", "flight.png", "drop.png",
            "stability_diagram.png", "bode.png", "flutter_vg_set1.png", "flutter_margins.png",
-           "flutter_thickness.png", "montecarlo.png")
+           "flutter_thickness.png", "loads.png", "montecarlo.png")
 
 
 def test_demo_writes_every_result(tmp_path):
@@ -34,6 +34,7 @@ def test_demo_writes_every_result(tmp_path):
     assert "vtk/flight.pvd" in report
     assert ("reached its terminal speed" in report) == out["drop"]["settled"]
     # the dispersion section: the example's [dispersion] flown DEMO_RUNS times to landing
+    assert "## Structural loads" in report and out["loads"]["critical"]["value"] > 0
     mc = out["montecarlo"]
     assert (mc["n_runs"], mc["n_failed"]) == (40, 0)
     assert "## Monte Carlo dispersion" in report and "1 σ:" in report
@@ -46,7 +47,7 @@ def test_demo_writes_every_result(tmp_path):
         assert "margin_tn4197_set1" in ds and "modal_flutter_speed_mps" in ds
     opened = open_every_output(tmp_path)
     assert {"flight_rigid.nc", "flight.nc", "drop.nc", "modes.nc", "sweep.nc", "flutter.nc",
-            "montecarlo.nc", "tvc_plant.mat", "model.npz", "body.npz"} <= opened
+            "montecarlo.nc", "loads.nc", "tvc_plant.mat", "model.npz", "body.npz"} <= opened
     # the rigid flight has no shapes: its q and qdot come back empty, with their dimensions
     rigid = read_netcdf(tmp_path / "flight_rigid.nc")
     assert rigid.sizes["shape"] == 0 and rigid["q"].dims == ("time", "shape")

@@ -8,7 +8,8 @@ flexible body), ``modes.nc`` (netCDF: frequencies, kinds, shapes), ``frequencies
 ``flight_rigid.nc`` (the ascent's time histories), ``flight.png``, ``drop.nc``, ``drop.png``,
 ``sweep.nc`` and ``stability_diagram.png`` (a coarse fin thickness × Mach sweep of both models),
 ``tvc_plant.mat`` and ``bode.png`` (the TVC plant), ``flutter.nc``, ``flutter_vg_set*.png``,
-``flutter_margins.png`` and ``flutter_thickness.png`` (fin flutter), ``montecarlo.nc``,
+``flutter_margins.png`` and ``flutter_thickness.png`` (fin flutter), ``loads.nc`` and
+``loads.png`` (the structural loads of the ascent, force summation), ``montecarlo.nc``,
 ``montecarlo.png`` and ``landing.kml`` (a Monte Carlo of the case's ``[dispersion]``, when it
 has one), ``report.md`` and
 ``report.html`` (one self-contained page with every figure). Every file is written atomically.
@@ -53,7 +54,7 @@ def run_demo(config: str | None, out_dir: str | Path) -> dict:
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     timings: dict[str, float] = {}
-    steps = tqdm(total=12, desc="demo", unit="step", file=sys.stderr)
+    steps = tqdm(total=13, desc="demo", unit="step", file=sys.stderr)
 
     def step(label: str) -> None:
         steps.set_postfix_str(label)
@@ -112,6 +113,8 @@ def run_demo(config: str | None, out_dir: str | Path) -> dict:
     step("control plant")
     flutter = demo_flutter(case, out, flights.get("flexible"), sweep)
     step("fin flutter")
+    loads = demo_loads(case, out, flights.get("flexible"), drop)
+    step("structural loads")
     t0 = time.perf_counter()
     dispersion = demo_dispersion(case, out)
     timings["montecarlo_s"] = time.perf_counter() - t0
@@ -120,7 +123,7 @@ def run_demo(config: str | None, out_dir: str | Path) -> dict:
     summary = model.summary()
     write_text_atomic(out / "report.md", demo_report(
         path, case.vehicle, summary, free, fin, body, case.spec.flight.shapes, aero_report,
-        flights, drop, timings, sweep, control, flutter, vtk, dispersion))
+        flights, drop, timings, sweep, control, flutter, vtk, dispersion, loads))
     build_html(out)
     step("report")
     steps.close()
@@ -131,7 +134,8 @@ def run_demo(config: str | None, out_dir: str | Path) -> dict:
             "sweep": None if sweep is None else sweep.as_dict(),
             "control": None if control is None else control["plant"].as_dict(),
             "flutter": None if flutter is None else flutter["json"],
-            "montecarlo": None if dispersion is None else dispersion["summary"]}
+            "montecarlo": None if dispersion is None else dispersion["summary"],
+            "loads": None if loads is None else loads["summary"]}
 
 
 DEMO_PLANT = (0.6, 2000.0)  # the demo's TVC plant: a powered vertical climb at Mach, altitude
@@ -171,6 +175,21 @@ def demo_vtk(case, out: Path, modes, flight, drop) -> list[str] | None:
         if run is not None:
             files.append(write_flight_series(case.model(), body, run.dataset, d, name=name))
     return [str(f.relative_to(out)) for f in files]
+
+
+def demo_loads(case, out: Path, flight, drop) -> dict | None:
+    """The structural loads of the ascent (``loads.nc``, ``loads.png``) and the drop's
+    envelope: `case.Case.loads` (force summation); None without a flight."""
+    from .netcdf import write_netcdf
+    from .results.loadsplot import plot_loads
+
+    if flight is None:
+        return None
+    ascent = case.loads(flight)
+    write_netcdf(ascent.to_dataset(), out / "loads.nc")
+    plot_loads(ascent, out / "loads.png", title=f"{case.spec.vehicle.name}: ascent loads")
+    return {"summary": ascent.summary(),
+            "drop": None if drop is None else case.loads(drop).summary()}
 
 
 DEMO_RUNS = 40  # the demo's Monte Carlo: flexible flights of the case's [dispersion]

@@ -186,6 +186,61 @@ DISPERSION_ROWS = (("apogee_m", "apogee [m]", 1.0, "{:.0f}"),
                    ("descent_rate_mps", "descent rate at landing [m/s]", 1.0, "{:.2f}"))
 
 
+LOAD_ROWS = (("axial_n", "axial load N [kN] (tension +)", 1e-3),
+             ("shear_n", "shear V, resultant [kN]", 1e-3),
+             ("bending_nm", "bending M_b, resultant [kN m]", 1e-3),
+             ("torque_nm", "torque [kN m]", 1e-3),
+             ("equivalent_axial_n", "equivalent axial P_eq [kN] (compression +)", 1e-3))
+
+
+def _loads_rows(loads: dict) -> list[str]:
+    """The structural-loads section: the envelopes of the ascent (and of the drop), the
+    critical section, the fin roots and the free-body check."""
+    s = loads["summary"]
+    lines = ["## Structural loads", "",
+             "`flexrocket loads`: internal loads at the body stations by force summation — the "
+             "external loads on the part ahead of each cut less its inertial loads (the FE "
+             "mass matrix times the nodal accelerations, rigid and elastic) — and at the fin "
+             f"roots: `loads.png`, `loads.nc`. {len(s['stations_m'])} stations; on the rail "
+             "the loads are not computed (its reactions are not modelled).", "",
+             "| load | max | at [m, s] | min | at [m, s] |" + (" drop max | drop min |"
+                                                             if loads.get("drop") else ""),
+             "|---|---:|---|---:|---|" + ("---:|---:|" if loads.get("drop") else "")]
+    drop = (loads.get("drop") or {}).get("envelope", {})
+    for key, label, k in LOAD_ROWS:
+        e = s["envelope"].get(key)
+        if not e:
+            continue
+        row = (f"| {label} | {e['max'] * k:.4g} | {e['station_max_m']:.2f}, "
+               f"{e['time_max_s']:.2f} | {e['min'] * k:.4g} | {e['station_min_m']:.2f}, "
+               f"{e['time_min_s']:.2f} |")
+        if loads.get("drop"):
+            d = drop.get(key)
+            row += (f" {d['max'] * k:.4g} | {d['min'] * k:.4g} |" if d else " — | — |")
+        lines.append(row)
+    lines.append("")
+    crit = s.get("critical")
+    if crit:
+        lines += [f"Critical: P_eq = {crit['value'] / 1e3:.2f} kN at {crit['station_m']:.2f} m, "
+                  f"t = {crit['time_s']:.2f} s" + (
+                      f"; the smallest margin on the allowables is {s['margin']['min']:.2f} "
+                      f"at {s['margin']['station_m']:.2f} m" if s.get("margin") else
+                      " (no [[body]] allowable_axial given: no margin)") + ".", ""]
+    fins = s.get("fin_root") or {}
+    if fins:
+        lines.append("Fin roots (largest over the ascent): " + "; ".join(
+            f"{fin}: shear {p['shear_n']:.3g} N, bending {p['moment_nm']:.3g} N m, torque "
+            f"{p['torque_nm']:.3g} N m" for fin, p in fins.items()) + ".")
+        lines.append("")
+    r = s["free_body_residual"]
+    lines += [f"Free-body check: at a cut behind the vehicle the loads vanish to "
+              f"{r['force_n']:.2g} N and {r['moment_nm']:.2g} N m, against a largest load of "
+              f"{r['largest_load'] / 1e3:.2f} kN. The body's aerodynamic force acts at its "
+              "key node (the nose's centre of pressure): right for the normal force, while "
+              "the body's drag, which the flight lumps there too, is not spread aft.", ""]
+    return lines
+
+
 def _input_range(name: str, lo: float, hi: float) -> str:
     """A dispersed input's drawn range in the unit its kind is written in."""
     from ..dispersion import INPUTS
@@ -236,7 +291,7 @@ def _dispersion_rows(mc: dict, seconds: float) -> list[str]:
 
 def demo_report(path, vehicle, summary, free, fin, body, shapes_spec, aero, flights: dict,
                 drop, timings: dict, sweep=None, control=None, flutter=None,
-                vtk: list[str] | None = None, dispersion=None) -> str:
+                vtk: list[str] | None = None, dispersion=None, loads=None) -> str:
     """The report's Markdown text."""
     lines = [
         f"# flexrocket demo: {vehicle.name}", "", f"Case file: `{path}`", "",
@@ -290,6 +345,8 @@ def demo_report(path, vehicle, summary, free, fin, body, shapes_spec, aero, flig
         lines += _control_rows(control)
     if flutter is not None:
         lines += _flutter_rows(flutter)
+    if loads is not None:
+        lines += _loads_rows(loads)
     if dispersion is not None:
         lines += _dispersion_rows(dispersion, timings.get("montecarlo_s", float("nan")))
     lines += ["## ParaView", "",
@@ -303,12 +360,14 @@ def demo_report(path, vehicle, summary, free, fin, body, shapes_spec, aero, flig
               + (", `bode.png`" if control is not None else "")
               + (", `flutter_vg_set1.png`, `flutter_margins.png`, `flutter_thickness.png`"
                  if flutter is not None else "")
+              + (", `loads.png`" if loads is not None else "")
               + (", `montecarlo.png`" if dispersion is not None else "")
               + ". Data: `modes.nc`, `frequencies.csv`, `model.npz`, `body.npz`, "
               "`flight.nc`, `flight_rigid.nc`, `drop.nc`"
               + (", `sweep.nc`" if sweep is not None else "")
               + (", `tvc_plant.mat`" if control is not None else "")
               + (", `flutter.nc`" if flutter is not None else "")
+              + (", `loads.nc`" if loads is not None else "")
               + (", `montecarlo.nc`" if dispersion is not None else "") + ".", ""]
     return "\n".join(lines)
 
