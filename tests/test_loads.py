@@ -114,7 +114,7 @@ def test_the_ascent_loads_and_their_envelope(ascent, tmp_path):
     assert env["min"] < -1e3 and env["time_min_s"] < case.spec.motor.curve.time[-1]
     crit = s["critical"]
     assert crit["load"] == "equivalent_axial_n" and crit["value"] >= -env["min"]
-    assert np.isnan(loads.loads[0]).all()  # on the rail: not modelled
+    assert np.isfinite(loads.loads).all()  # on the rail too (the guides' reactions)
     ds = loads.to_dataset()
     path = tmp_path / "loads.nc"
     from flexrocket.netcdf import read_netcdf, write_netcdf
@@ -235,3 +235,19 @@ def test_mode_displacement_converges_to_force_summation(validation):
     validation("loads: mode displacement vs force summation, drop with gust, 16 shapes",
                "force summation (same flight)", float(errors[2, 1:].max()),
                "2 % mid-body (12 % near the nose), converging with the shapes")
+
+
+def test_on_the_rail_the_guides_carry_the_weights_lateral_part(ascent):
+    # at lift-off the rail holds the vehicle at its elevation θ: ahead of the forward guide a
+    # cut carries the lateral part of the weight of what is ahead of it, m g cos θ (the
+    # nose cone's mass from the geometry's shell integration)
+    from flexrocket.geometry import segment_mass_properties
+
+    case, flight, _loads = ascent
+    nose = next(seg for seg in case.vehicle.segments() if seg.kind == "nose")
+    loads = case.loads(flight, stations=[nose.s1, 2.0])
+    assert flight.run.phases[0] != 1  # FREE is 1: the first sample is on the rail
+    shear = np.hypot(loads.loads[0, 0, 1], loads.loads[0, 0, 2])
+    g = float(flight.run.system.atmosphere.gravity(0.0))
+    m_nose = segment_mass_properties(nose).mass
+    assert shear == pytest.approx(m_nose * g * np.cos(case.spec.launch.elevation), rel=0.03)

@@ -7,7 +7,8 @@ state (the compiled kernel, or the numpy reference): the B origin's acceleration
 The external loads are the aerodynamic loads on the key nodes (the flight dataset's
 ``key_node_force_n`` and ``key_node_moment_nm``), the thrust along its line at the nozzle node
 and the jet-damping moment there. On the rail (and held before lift-off) the rail's reactions
-are not modelled here: those samples are NaN.
+at the guides are what balances the rest (`rail_reactions`); without two guides those samples
+are NaN.
 
 Fin roots: the loads the body exerts on each fin (the FE model's ``fin-k`` groups) about the
 fin's root centre, in the fin's axes: ``shear_n`` normal to the fin (along e_x × e_span),
@@ -27,7 +28,7 @@ import numpy as np
 
 from ..dynamics.equations import FREE, PHASES
 from ..vecmath import cross, quat_matrices
-from .cuts import station_weights
+from .cuts import point_load_resultants, station_weights
 from .summation import LOAD_NAMES, CutLoads, internal_loads, loads_table
 
 FIN_ROOT_NAMES = ("shear_n", "moment_nm", "torque_nm")
@@ -190,12 +191,13 @@ def _fin_parts(model, tol: float = 1e-3):
 
 
 def flight_loads(model, body, flight, *, stations, vehicle, m_prop=None,
-                 simulator=None) -> FlightLoads:
+                 simulator=None, guides=None) -> FlightLoads:
     """The loads of ``flight`` (a `results.flight.Flight` with its key-node loads) on
     ``model`` (the FE model ``body`` was reduced from) at ``stations`` [m] (module
     docstring); ``m_prop`` the propellant's mass matrix on the model, ``vehicle`` the
     geometry (the outer radius), ``simulator`` a `dynamics.flight.Simulator` of the flight's
-    system (one is made otherwise)."""
+    system (one is made otherwise), ``guides`` the rail guides' stations [m] (two or more:
+    the loads on the rail, `rail_reactions`; else NaN there)."""
     from ..dynamics.flight import Simulator
     from ..flexbody.reduce import shape_matrix
 
@@ -264,9 +266,21 @@ def flight_loads(model, body, flight, *, stations, vehicle, m_prop=None,
         point.append((pos, Ft, Mj, station_weights(pos, all_st, grid)))
     raw = internal_loads(cuts, motion, point)
     free = ph == FREE
-    raw[~free] = np.nan
+    held = ~free
+    if held.any():
+        if guides is not None and len(guides) >= 2 and guides[0] != guides[-1]:
+            # on the rail (and held before lift-off) the residual is the rail's reaction
+            pos, F_r, M_r = rail_reactions(raw[held, -1], guides, float(all_st[-1]))
+            react = np.zeros((T.size, 2, 3))
+            react_m = np.zeros((T.size, 2, 3))
+            react[held], react_m[held] = F_r, M_r
+            raw = raw - point_load_resultants(pos, react, react_m,
+                                              station_weights(pos, all_st, grid),
+                                              cuts.centres)
+        else:
+            raw[held] = np.nan
     named = loads_table(raw[:, :-1])
-    residual = raw[:, -1]
+    residual = np.where(free[:, None], raw[:, -1], np.nan)
 
     fins = _fin_parts(model)
     fin_root = np.full((T.size, len(fins), 3), np.nan)
@@ -293,6 +307,30 @@ def flight_loads(model, body, flight, *, stations, vehicle, m_prop=None,
                        phase=ph, allowable=section_allowables(vehicle, stations))
 
 
+def rail_reactions(residual: np.ndarray, guides, aft: float):
+    """The rail's loads on the vehicle while it holds it: ``residual`` (t, 6), the loads a
+    cut behind the vehicle (at station ``aft``) would carry, which the rail's reactions
+    cancel. The forward and aft guides (the first and last of ``guides`` [m], on the axis)
+    take the lateral forces — two per plane, from the force and the moment about the cut —
+    the aft guide the axial force (the pad before lift-off) and the roll torque. Returns
+    (positions (2, 3), forces (t, 2, 3), moments (t, 2, 3)) in B."""
+    g1, g2 = float(guides[0]), float(guides[-1])
+    pos = np.array([[-g1, 0.0, 0.0], [-g2, 0.0, 0.0]])
+    d1, d2 = aft - g1, aft - g2  # the guides' arms ahead of the cut, along +x
+    F = np.zeros((residual.shape[0], 2, 3))
+    M = np.zeros_like(F)
+    # the residual is what the rail must supply: R1 + R2 = F_res (y, z), and about the cut
+    # (d_i e_x) × R_i = (0, −d_i R_iz, d_i R_iy) sums to M_res (y, z)
+    A = np.array([[1.0, 1.0], [d1, d2]])
+    ry = np.linalg.solve(A, np.stack([residual[:, 1], residual[:, 5]]))
+    rz = np.linalg.solve(A, np.stack([residual[:, 2], -residual[:, 4]]))
+    F[:, 0, 1], F[:, 1, 1] = ry
+    F[:, 0, 2], F[:, 1, 2] = rz
+    F[:, 1, 0] = residual[:, 0]
+    M[:, 1, 0] = residual[:, 3]
+    return pos, F, M
+
+
 def section_allowables(vehicle, stations: np.ndarray) -> np.ndarray:
     """The ``allowable_axial`` [N] of the body section at each station (NaN for none, the
     nose and the boat tail)."""
@@ -306,4 +344,4 @@ def section_allowables(vehicle, stations: np.ndarray) -> np.ndarray:
 
 
 __all__ = ["DEFAULT_EVEN_CUTS", "FIN_ROOT_NAMES", "FlightLoads", "default_stations",
-           "flight_loads", "section_allowables"]
+           "flight_loads", "rail_reactions", "section_allowables"]

@@ -201,8 +201,8 @@ def _loads_rows(loads: dict) -> list[str]:
              "`flexrocket loads`: internal loads at the body stations by force summation — the "
              "external loads on the part ahead of each cut less its inertial loads (the FE "
              "mass matrix times the nodal accelerations, rigid and elastic) — and at the fin "
-             f"roots: `loads.png`, `loads.nc`. {len(s['stations_m'])} stations; on the rail "
-             "the loads are not computed (its reactions are not modelled).", "",
+             f"roots: `loads.png`, `loads.nc`. {len(s['stations_m'])} stations; on the rail the "
+             "guides' reactions balance the rest.", "",
              "| load | max | at [m, s] | min | at [m, s] |" + (" drop max | drop min |"
                                                              if loads.get("drop") else ""),
              "|---|---:|---|---:|---|" + ("---:|---:|" if loads.get("drop") else "")]
