@@ -291,3 +291,22 @@ def test_the_data_stores_2024_names(tmp_path):
     for name in ("height", "pressure", "temperature", "wind_east", "wind_north"):
         np.testing.assert_array_equal(getattr(b, name), getattr(a, name))
     assert b.ensemble == ()
+
+
+def test_a_gfs_file_in_nomads_names(tmp_path):
+    # the same column written as NOAA's GFS (NOMADS) names it: geopotential height hgtprs
+    # [gpm] = z/g₀, tmpprs, ugrdprs, vgrdprs over lev, lat, lon; a site west of Greenwich
+    # given in −180…180° on the file's 0…360° grid
+    import xarray as xr
+
+    with xr.open_dataset(ERA5) as src:
+        gfs = src.assign(z=src["z"] / 9.80665).rename(
+            {"z": "hgtprs", "t": "tmpprs", "u": "ugrdprs", "v": "vgrdprs", "level": "lev",
+             "latitude": "lat", "longitude": "lon"})
+        gfs.load()
+    path = tmp_path / "gfs.nc"
+    gfs.to_netcdf(path)
+    a = read_era5(ERA5, *SITE)
+    b = read_era5(path, SITE[0], SITE[1] - 360.0, SITE[2])
+    for name in ("height", "pressure", "temperature", "wind_east", "wind_north"):
+        np.testing.assert_allclose(getattr(b, name), getattr(a, name), rtol=1e-9)

@@ -199,7 +199,8 @@ CASE = {
                      "the cut stations aft of the nose tip: a list, or START:STOP:COUNT")}),
     "weather": Table("[weather]", False, "The day's atmosphere and wind, from a reanalysis file or "
                      "a sounding (replaces [wind]'s profile; its gusts and turbulence stay).", {
-        "file": ("path", "required", "an ERA5 pressure-level netCDF (z, t, u, v), a University "
+        "file": ("path", "required", "an ERA5 (z, t, u, v) or NOAA GFS/GEFS (hgtprs, tmpprs, "
+                 "ugrdprs, vgrdprs) pressure-level netCDF, a University "
                  "of Wyoming sounding (Text: List) or a sounding CSV (height ASL, pressure, "
                  "temperature, wind speed, direction from)"),
         "format": ("string", "from the suffix", "era5 (.nc), wyoming (.txt) or csv"),

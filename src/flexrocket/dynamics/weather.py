@@ -15,8 +15,11 @@ Readers:
 
 - `read_era5`: ECMWF ERA5 (or any CF) pressure-level netCDF with geopotential ``z``
   [m²/s²], temperature ``t`` [K] and wind ``u``, ``v`` [m/s] over (time, level [hPa],
-  latitude, longitude), read with xarray; the column at the site's latitude and longitude
-  (bilinear between the four grid points around it, as RocketPy reads such files) and the
+  latitude, longitude), read with xarray — or a NOAA GFS/GEFS one in NOMADS' names
+  (``hgtprs`` geopotential height [gpm], ``tmpprs``, ``ugrdprs``, ``vgrdprs`` over ``lev``,
+  ``lat``, ``lon`` from 0 to 360°, the ensemble over ``ens``); the column at the site's
+  latitude and longitude (bilinear between the four grid points around it, as RocketPy reads
+  such files) and the
   file's nearest time. Geopotential height H = z/g₀ becomes geometric h = R H/(R − H)
   (R = 6 356 766 m, the 1976 atmosphere's). An ensemble file (ERA5's ``number`` dimension,
   or ``member``/``realization``) gives one column per member: the `Sounding` of the chosen
@@ -135,6 +138,9 @@ def read_era5(path: str | Path, latitude: float, longitude: float, time,
     except (OSError, ValueError) as exc:
         raise ConfigError(f"{path}: not a readable netCDF file ({exc})") from None
     with ds:
+        ds = _as_era5_names(ds)
+        if float(ds["longitude"].min()) >= 0.0 and longitude < 0.0:
+            longitude = longitude + 360.0  # a 0–360° grid (GFS)
         for var in ("z", "t", "u", "v"):
             if var not in ds:
                 raise ConfigError(f"{path}: no {var!r} variable (an ERA5 pressure-level file "
@@ -174,6 +180,23 @@ def read_era5(path: str | Path, latitude: float, longitude: float, time,
         chosen = members[member]
         return Sounding(chosen.height, chosen.pressure, chosen.temperature, chosen.wind_east,
                         chosen.wind_north, source=chosen.source, ensemble=members)
+
+
+GFS_NAMES = {"hgtprs": "z", "tmpprs": "t", "ugrdprs": "u", "vgrdprs": "v", "lev": "level",
+             "lat": "latitude", "lon": "longitude"}  # NOAA GFS/GEFS pressure-level files
+
+
+def _as_era5_names(ds):
+    """``ds`` in ERA5's names: a NOAA GFS or GEFS pressure-level file (NOMADS' ``hgtprs``,
+    ``tmpprs``, ``ugrdprs``, ``vgrdprs`` over ``lev`` [hPa], ``lat``, ``lon``; the ensemble
+    over ``ens``) renamed, its geopotential height [gpm] made geopotential (× g₀)."""
+    if "hgtprs" not in ds:
+        return ds
+    names = {k: v for k, v in GFS_NAMES.items() if k in ds.variables}
+    if "ens" in ds.dims:
+        names["ens"] = "member"
+    out = ds.rename(names)
+    return out.assign(z=out["z"] * G0)
 
 
 def _era5_column(col, level: str, where: str) -> Sounding:
