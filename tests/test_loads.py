@@ -251,3 +251,30 @@ def test_on_the_rail_the_guides_carry_the_weights_lateral_part(ascent):
     g = float(flight.run.system.atmosphere.gravity(0.0))
     m_nose = segment_mass_properties(nose).mass
     assert shear == pytest.approx(m_nose * g * np.cos(case.spec.launch.elevation), rel=0.03)
+
+
+def test_the_bodys_drag_acts_where_its_parts_do(ascent):
+    # the estimator's body C_A = friction + nose pressure + base + the rest: spread, friction
+    # over the wetted area, nose pressure over the nose, base drag on the last node; the
+    # force moved equals the parts' share, so the totals (and the free-body check) stay
+    from flexrocket.loads.flight import spread_body_drag
+
+    case, _flight, _loads = ascent
+    table = case.aero_tables().body
+    c = table.coefficients
+    parts = c["ca_friction"] + c["ca_nose"] + c["ca_base"]
+    assert np.all(parts <= c["ca"] + 1e-12) and np.all(parts > 0.5 * c["ca"])
+    mach = np.array([0.5, 1.5, 2.5])
+    pos, F = spread_body_drag(case.model(), case.vehicle, table, mach, np.full(3, -100.0))
+    share = np.interp(mach, table.mach, parts / c["ca"])
+    np.testing.assert_allclose(F[:, :, 0].sum(axis=1), -100.0 * share, rtol=1e-12)
+    nose_len = next(s for s in case.vehicle.segments() if s.kind == "nose").s1
+    base = np.interp(mach, table.mach, c["ca_base"] / c["ca"]) * -100.0
+    aft = np.argmax(-pos[:, 0])
+    assert np.all(F[:, aft, 0] <= base + 1e-9)  # the base drag (and its friction) at the end
+    behind_nose = -pos[:, 0] > nose_len + 1e-9
+    fric = np.interp(mach, table.mach, c["ca_friction"] / c["ca"]) * -100.0
+    inner = behind_nose & (np.arange(pos.shape[0]) != aft)
+    assert F[:, inner, 0].sum(axis=1) == pytest.approx(
+        fric * 1.0, rel=0.5)  # most of the friction lies behind the nose
+    assert np.all(np.abs(F[:, :, 1:]) == 0.0)

@@ -603,7 +603,8 @@ class Case:
                                  f"{self.vehicle.length:g}) m, got {st.tolist()}")
         return flight_loads(self.model(), self.body(rigid=rigid), flight, stations=st,
                             vehicle=self.vehicle, m_prop=self.propellant_mass_matrix(),
-                            guides=self.spec.launch.guides or None)
+                            guides=self.spec.launch.guides or None,
+                            body_table=self.aero_tables().body)
 
     def drop(self, *, altitude: float | None = None, gust=None, duration: float | None = None,
              rigid: bool = False, options=None, progress: bool = False):

@@ -927,6 +927,8 @@ def estimate(
         * ones - 2.0 * tube_fin_moment2(protuberances, m, a_ref, x_m, fin_cp_fraction) / l_ref**2,
         "cn_alphadot": 4.0 * vol / (a_ref * l_ref) * ones,
         "cm_alphadot": 4.0 * vol * (x_m - x_vol) / (a_ref * l_ref**2) * ones,
+        # the axial force's parts (power off), where they act: for the structural loads
+        "ca_friction": cd_fric_body, "ca_nose": cd_nose, "ca_base": cd_base,
     }
     if power_on:
         body_coefs["ca_on"] = ca_body_on

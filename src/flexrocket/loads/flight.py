@@ -6,7 +6,8 @@ state (the compiled kernel, or the numpy reference): the B origin's acceleration
 α = ω̇, q̈, with q̇ and ω from the state; gravity g(z) at the CG's altitude as the flight has it.
 The external loads are the aerodynamic loads on the key nodes (the flight dataset's
 ``key_node_force_n`` and ``key_node_moment_nm``), the thrust along its line at the nozzle node
-and the jet-damping moment there. On the rail (and held before lift-off) the rail's reactions
+and the jet-damping moment there; the body's drag spread where its parts act
+(`spread_body_drag`). On the rail (and held before lift-off) the rail's reactions
 at the guides are what balances the rest (`rail_reactions`); without two guides those samples
 are NaN.
 
@@ -191,13 +192,14 @@ def _fin_parts(model, tol: float = 1e-3):
 
 
 def flight_loads(model, body, flight, *, stations, vehicle, m_prop=None,
-                 simulator=None, guides=None) -> FlightLoads:
+                 simulator=None, guides=None, body_table=None) -> FlightLoads:
     """The loads of ``flight`` (a `results.flight.Flight` with its key-node loads) on
     ``model`` (the FE model ``body`` was reduced from) at ``stations`` [m] (module
     docstring); ``m_prop`` the propellant's mass matrix on the model, ``vehicle`` the
     geometry (the outer radius), ``simulator`` a `dynamics.flight.Simulator` of the flight's
     system (one is made otherwise), ``guides`` the rail guides' stations [m] (two or more:
-    the loads on the rail, `rail_reactions`; else NaN there)."""
+    the loads on the rail, `rail_reactions`; else NaN there), ``body_table`` the body's
+    aerodynamic table, whose axial-force parts spread its drag (`spread_body_drag`)."""
     from ..dynamics.flight import Simulator
     from ..flexbody.reduce import shape_matrix
 
@@ -251,7 +253,20 @@ def flight_loads(model, body, flight, *, stations, vehicle, m_prop=None,
     key_pos = body.coords[key_rows]
     F_key = ds["key_node_force_n"].values
     M_key = ds["key_node_moment_nm"].values
-    point = [(key_pos, F_key, M_key, station_weights(key_pos, all_st, grid))]
+    names = list(fv.component_names)
+    if body_table is not None and "body" in names:
+        F_key = F_key.copy()
+        pos, F_spread = spread_body_drag(model, vehicle, body_table, ds["mach"].values,
+                                         F_key[:, names.index("body"), 0])
+        if pos is not None:
+            F_key[:, names.index("body"), 0] -= F_spread[:, :, 0].sum(axis=1)
+            point_extra = [(pos, F_spread, np.zeros_like(F_spread),
+                            station_weights(pos, all_st, grid))]
+        else:
+            point_extra = []
+    else:
+        point_extra = []
+    point = [(key_pos, F_key, M_key, station_weights(key_pos, all_st, grid)), *point_extra]
     if sys.thrust is not None:
         th = sys.thrust
         pos = (th.position + th.offset)[None, :]
@@ -307,6 +322,53 @@ def flight_loads(model, body, flight, *, stations, vehicle, m_prop=None,
                        phase=ph, allowable=section_allowables(vehicle, stations))
 
 
+def spread_body_drag(model, vehicle, body_table, mach: np.ndarray, axial: np.ndarray):
+    """The body component's axial force ``axial`` (t,) [N, B x] — which the flight applies
+    at its key node — spread where its parts act, by the shares of the body table's
+    ``ca_friction``, ``ca_nose`` and ``ca_base`` in its ``ca`` at each sample's ``mach``:
+    the skin friction over the body nodes by their wetted area (outer radius × tributary
+    length), the nose's pressure drag over the nose's nodes by the growth of the frontal
+    area (d(r²)/ds), the base drag on the aft-most body node; the rest (steps, boat tail,
+    protuberances) stays at the key node. Along the axis, so the total force and moment are
+    unchanged. Returns (positions (p, 3), forces (t, p, 3)), or (None, None) for a table
+    without those parts (DATCOM, CSV)."""
+    c = body_table.coefficients
+    if not all(k in c for k in ("ca", "ca_friction", "ca_nose", "ca_base")):
+        return None, None
+    m = np.asarray(body_table.mach, dtype=float)
+
+    def share(key):
+        with np.errstate(all="ignore"):
+            ratio = np.asarray(c[key], dtype=float).reshape(m.size, -1)[:, 0] / np.asarray(
+                c["ca"], dtype=float).reshape(m.size, -1)[:, 0]
+        return np.interp(mach, m, np.nan_to_num(ratio))
+
+    rows = model.node_rows(model.groups.get("body", model.node_ids))
+    pts = model.coords[rows]
+    order = np.argsort(-pts[:, 0])
+    rows, pts = rows[order], pts[order]
+    s = -pts[:, 0]
+    mid = 0.5 * (s[1:] + s[:-1])
+    lo, hi = np.concatenate([[s[0]], mid]), np.concatenate([mid, [s[-1]]])
+    r = np.asarray(vehicle.outer_radius(np.clip(s, 0.0, vehicle.length)), dtype=float)
+    wet = r * (hi - lo)
+    nose = next(seg for seg in vehicle.segments() if seg.kind == "nose")
+    r_lo = np.asarray(vehicle.outer_radius(np.clip(lo, 0.0, nose.s1)), dtype=float)
+    r_hi = np.asarray(vehicle.outer_radius(np.clip(hi, 0.0, nose.s1)), dtype=float)
+    frontal = np.where(s <= nose.s1 + 1e-9, np.maximum(r_hi**2 - r_lo**2, 0.0), 0.0)
+    base = np.zeros(s.size)
+    base[-1] = 1.0
+    shapes = []
+    for weights in (wet, frontal, base):
+        total = weights.sum()
+        shapes.append(weights / total if total > 0 else weights)
+    fr, no, ba = share("ca_friction"), share("ca_nose"), share("ca_base")
+    dist = fr[:, None] * shapes[0] + no[:, None] * shapes[1] + ba[:, None] * shapes[2]
+    F = np.zeros((mach.size, s.size, 3))
+    F[:, :, 0] = np.nan_to_num(axial)[:, None] * dist
+    return pts, F
+
+
 def rail_reactions(residual: np.ndarray, guides, aft: float):
     """The rail's loads on the vehicle while it holds it: ``residual`` (t, 6), the loads a
     cut behind the vehicle (at station ``aft``) would carry, which the rail's reactions
@@ -344,4 +406,4 @@ def section_allowables(vehicle, stations: np.ndarray) -> np.ndarray:
 
 
 __all__ = ["DEFAULT_EVEN_CUTS", "FIN_ROOT_NAMES", "FlightLoads", "default_stations",
-           "flight_loads", "rail_reactions", "section_allowables"]
+           "flight_loads", "rail_reactions", "section_allowables", "spread_body_drag"]

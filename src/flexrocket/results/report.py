@@ -235,9 +235,10 @@ def _loads_rows(loads: dict) -> list[str]:
     r = s["free_body_residual"]
     lines += [f"Free-body check: at a cut behind the vehicle the loads vanish to "
               f"{r['force_n']:.2g} N and {r['moment_nm']:.2g} N m, against a largest load of "
-              f"{r['largest_load'] / 1e3:.2f} kN. The body's aerodynamic force acts at its "
-              "key node (the nose's centre of pressure): right for the normal force, while "
-              "the body's drag, which the flight lumps there too, is not spread aft.", ""]
+              f"{r['largest_load'] / 1e3:.2f} kN. The body's normal force acts at its key "
+              "node (the nose's centre of pressure, as slender-body theory puts it); its drag "
+              "is spread where its parts act (friction along the body, the nose's pressure "
+              "drag on the nose, the base drag at the base).", ""]
     return lines
 
 
