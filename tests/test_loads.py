@@ -278,3 +278,14 @@ def test_the_bodys_drag_acts_where_its_parts_do(ascent):
     assert F[:, inner, 0].sum(axis=1) == pytest.approx(
         fric * 1.0, rel=0.5)  # most of the friction lies behind the nose
     assert np.all(np.abs(F[:, :, 1:]) == 0.0)
+
+
+def test_validate_reads_the_loads_table(tmp_path):
+    from flexrocket.validate import check_case
+
+    text = Path("examples/sounding_rocket.toml").read_text(encoding="utf-8").replace(
+        'file = "motors/', f'file = "{Path("examples").resolve()}/motors/')
+    path = tmp_path / "case.toml"
+    path.write_text(text + '\n[loads]\nstations = "oops"\n', encoding="utf-8")
+    problems = check_case(path)
+    assert any("loads.stations" in str(p) for p in problems)

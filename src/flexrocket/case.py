@@ -558,26 +558,13 @@ class Case:
             max_time=max(3600.0, self.spec.flight.max_time))
 
     def load_stations(self) -> np.ndarray:
-        """The case's ``[loads] stations`` [m] (a list of lengths, or START:STOP:COUNT), else
-        every body section joint and 20 evenly spaced cuts (`loads.flight.default_stations`)."""
-        from .configtable import ConfigTable
+        """The case's ``[loads] stations`` [m] (`casefile.parse_loads`), else every body
+        section joint and 20 evenly spaced cuts (`loads.flight.default_stations`)."""
+        from .casefile import parse_loads
         from .loads.flight import default_stations
-        from .units import parse_quantity, parse_range
 
-        extra = self.spec.vehicle.extra
-        if "loads" not in extra:
-            return default_stations(self.vehicle)
-        t = ConfigTable(extra["loads"], "loads", ("stations",))
-        value = t.d.get("stations") if t.has("stations") else None
-        if value is None:
-            return default_stations(self.vehicle)
-        if isinstance(value, str):
-            return parse_range(value, "loads.stations", "length")
-        if not isinstance(value, list) or not value:
-            raise ConfigError(f"loads.stations: expected a list of stations or "
-                              f"START:STOP:COUNT, got {value!r}")
-        return np.array([parse_quantity(v, "length", f"loads.stations[{i}]")
-                         for i, v in enumerate(value)])
+        given = parse_loads(self.spec.vehicle.extra.get("loads", {}))
+        return default_stations(self.vehicle) if given is None else given
 
     def loads(self, flight=None, *, scenario: str = "ascent", stations=None,
               rigid: bool = False):

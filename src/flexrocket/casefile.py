@@ -272,6 +272,24 @@ def parse_weather(value, base: Path):
     return read_era5(path, lat, lon, stamp, member=member)
 
 
+def parse_loads(value) -> np.ndarray | None:
+    """The ``[loads]`` table's ``stations`` [m]: a list of lengths or ``START:STOP:COUNT``
+    (`units.parse_range`); None when not given."""
+    from .units import parse_quantity, parse_range
+
+    t = ConfigTable(value, "loads", ("stations",))
+    if not t.has("stations"):
+        return None
+    v = t.d["stations"]
+    if isinstance(v, str):
+        return parse_range(v, "loads.stations", "length")
+    if not isinstance(v, list) or not v:
+        raise ConfigError(f"loads.stations: expected a list of stations or START:STOP:COUNT, "
+                          f"got {v!r}")
+    return np.array([parse_quantity(x, "length", f"loads.stations[{i}]")
+                     for i, x in enumerate(v)])
+
+
 def parse_recovery(value) -> tuple:
     """The ``[[recovery]]`` devices (`dynamics.recovery.RecoveryDevice`): each with its drag
     area as ``cd_s``, or ``cd`` and ``diameter`` (a canopy, π d²/4) or ``area``."""

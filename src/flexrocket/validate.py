@@ -140,6 +140,8 @@ def check_case(path: str | Path) -> list[Problem]:
         from .dispersion import parse_dispersion
 
         _check(problems, "[dispersion]", parse_dispersion, extra["dispersion"])
+    if "loads" in extra:
+        _check(problems, "[loads]", casefile.parse_loads, extra["loads"])
     if "weather" in extra:
         _check(problems, "[weather]", casefile.parse_weather, extra["weather"], base)
     if vehicle is None:
