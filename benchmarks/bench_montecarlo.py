@@ -68,22 +68,24 @@ def _spin(_=None) -> int:
     return s
 
 
-def machine_speedup(jobs: int = 8) -> float:
+def machine_speedup(jobs: int = 8, repeats: int = 3) -> float:
     """The speed-up this machine gives right now to ``jobs`` independent CPU-bound tasks in 2
-    spawned processes over one: the ceiling for the Monte Carlo's (2 cores shared with
-    whatever else runs)."""
+    spawned processes over one, the median of ``repeats`` serial/parallel pairs taken in
+    turn: the ceiling for the Monte Carlo's (2 cores shared with whatever else runs)."""
     import multiprocessing as mp
 
-    t0 = time.perf_counter()
-    for _ in range(jobs):
-        _spin()
-    serial = time.perf_counter() - t0
+    ratios = []
     with mp.get_context("spawn").Pool(2) as pool:
         pool.map(_spin, range(2))  # started
-        t0 = time.perf_counter()
-        pool.map(_spin, range(jobs))
-        parallel = time.perf_counter() - t0
-    return serial / parallel
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            for _ in range(jobs):
+                _spin()
+            serial = time.perf_counter() - t0
+            t0 = time.perf_counter()
+            pool.map(_spin, range(jobs))
+            ratios.append(serial / (time.perf_counter() - t0))
+    return float(np.median(ratios))
 
 
 def main() -> None:

@@ -282,6 +282,14 @@ def _run_loads(case, flight) -> dict:
                            "max_fin_root_moment_nm": fin}}
 
 
+CHUNK_MAX = 8  # runs per executor task at the most
+
+
+def run_chunk(jobs: list) -> list:
+    """Several runs in one task (`run_one` each, in order)."""
+    return [run_one(job) for job in jobs]
+
+
 SCENARIOS = ("ascent", "drop")
 FLUTTER_METHODS = ("none", "tn4197", "modal", "both")
 
@@ -563,14 +571,19 @@ def montecarlo(path: str | Path, n: int, *, seed: int | None = None, executor: s
             now, todo = todo[:batch], todo[batch:]
             jobs = [(path, k, draw(dists, seed, k), rigid, scenario, flutter, loads)
                     for k in now]
-            for i, res in ex.map_unordered(run_one, jobs):
-                res["seed"], res["scenario"] = seed, scenario
-                results[now[i]] = res
-                if log is not None:
-                    with log.open("a", encoding="utf-8") as fh:
-                        fh.write(json.dumps(res) + "\n")
-                if bar is not None:
-                    bar.update(1)
+            # a few runs per task: the executors' per-task cost (Dask's scheduling above
+            # all) shared, and still several tasks per worker to balance the load
+            size = max(1, min(CHUNK_MAX, len(jobs) // (4 * getattr(ex, "workers", 1))))
+            chunks = [jobs[i:i + size] for i in range(0, len(jobs), size)]
+            for _i, chunk in ex.map_unordered(run_chunk, chunks):
+                for res in chunk:
+                    res["seed"], res["scenario"] = seed, scenario
+                    results[res["index"]] = res
+                    if log is not None:
+                        with log.open("a", encoding="utf-8") as fh:
+                            fh.write(json.dumps(res) + "\n")
+                    if bar is not None:
+                        bar.update(1)
         if bar is not None:
             bar.close()
     done = [r for r in results if r is not None]
@@ -590,5 +603,5 @@ def montecarlo(path: str | Path, n: int, *, seed: int | None = None, executor: s
                       station_outputs)
 
 
-__all__ = ["OUTPUTS", "Dispersion", "landing_kml", "montecarlo", "parse_until", "run_one",
-           "variant"]
+__all__ = ["OUTPUTS", "Dispersion", "landing_kml", "montecarlo", "parse_until", "run_chunk",
+           "run_one", "variant"]
