@@ -352,3 +352,7 @@ def test_each_run_carries_its_loads(tmp_path):
                   <= np.array(bands["equivalent_axial_n"]["p99"]))
     ds = res.to_dataset()
     assert ds["station_max_bending_nm"].dims == ("run", "station")
+    from flexrocket.results.dispersionplot import plot_dispersion
+
+    plot_dispersion(res, tmp_path / "mc.png")  # with the loads' percentile bands
+    assert (tmp_path / "mc.png").read_bytes()[:4] == b"\x89PNG"

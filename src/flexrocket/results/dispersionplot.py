@@ -20,7 +20,8 @@ def plot_dispersion(res, path, *, title: str | None = None) -> None:
     """Histograms of apogee, max speed, max q, descent rate, max α, max fin-tip deflection
     and the minimum flutter margin (with their mean and the 1st and 99th percentiles), the
     convergence of the first one's mean (95 % band) and percentiles with the number of runs,
-    and the landing map (east, north from the rail's foot); written to ``path`` atomically."""
+    the landing map (east, north from the rail's foot) and, with the runs' loads, their
+    per-station percentile bands; written to ``path`` atomically."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -28,7 +29,8 @@ def plot_dispersion(res, path, *, title: str | None = None) -> None:
 
     names = [k for k in LABELS if k in res.outputs]
     land = res.landing_ellipses()
-    n_panels = len(names) + (1 if land else 0) + (1 if names else 0)
+    bands = bool(res.station_outputs)
+    n_panels = len(names) + (1 if land else 0) + (1 if names else 0) + (1 if bands else 0)
     cols = min(n_panels, 3)
     rows = math.ceil(n_panels / cols)
     fig, axes = plt.subplots(rows, cols, figsize=(4.6 * cols, 3.8 * rows),
@@ -81,6 +83,23 @@ def plot_dispersion(res, path, *, title: str | None = None) -> None:
         ax.set_ylabel("north [m]")
         ax.legend(fontsize=7)
         ax.set_title("landing", fontsize=9)
+    if bands:
+        ax = axes[n_panels - 1]
+        st = np.asarray(res.stations)
+        twin = ax.twinx()
+        for axis, key, label, k, color in (
+                (ax, "equivalent_axial_n", "P_eq [kN]", 1e-3, "#4c72b0"),
+                (twin, "bending_nm", "|M_b| [N m]", 1.0, "#dd8452")):
+            v = res.station_outputs[key] * k
+            with np.errstate(all="ignore"):
+                p01, p50, p99 = (np.nanpercentile(v, q, axis=0) for q in (1, 50, 99))
+            axis.fill_between(st, p01, p99, color=color, alpha=0.25)
+            axis.plot(st, p50, color=color, lw=1.2, label=f"{label}: p50, p01–p99")
+            axis.set_ylabel(f"largest {label} over each flight", color=color)
+        ax.set_xlabel("station aft of the nose tip [m]")
+        ax.set_title("structural loads over the runs", fontsize=9)
+        ax.legend(fontsize=7, loc="upper left")
+        twin.legend(fontsize=7, loc="lower right")
     for ax in axes[n_panels:]:
         ax.set_visible(False)
     fig.suptitle(title or f"Monte Carlo: {res.n_runs} runs, seed {res.seed}")
