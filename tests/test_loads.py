@@ -289,3 +289,18 @@ def test_validate_reads_the_loads_table(tmp_path):
     path.write_text(text + '\n[loads]\nstations = "oops"\n', encoding="utf-8")
     problems = check_case(path)
     assert any("loads.stations" in str(p) for p in problems)
+
+
+def test_a_derived_case_with_other_shapes_builds_its_own_flight_vehicle():
+    # Case.derived shares the flight vehicles with the aerodynamics; they sit on the reduced
+    # body, so another [flight] shapes spec gets its own
+    from dataclasses import replace
+
+    from flexrocket import load_case
+
+    base = load_case("examples/sounding_rocket.toml")
+    n0 = base.flight_vehicle().body.n_q
+    spec = replace(base.spec, flight=replace(base.spec.flight, shapes="free-free:4"))
+    other = base.derived(spec, structure=True, aero=True)
+    assert other.flight_vehicle().body.n_q == 4 != n0
+    assert base.flight_vehicle().body.n_q == n0

@@ -290,7 +290,7 @@ class Case:
         reduced body."""
         from .vehicle import build_flight_vehicle, with_out_of_range
 
-        key = (rigid, power_on)
+        key = (rigid, power_on, None if rigid else self.spec.flight.shapes)  # on its body
         if key not in self._fv:
             a = self.spec.aero
             keys = dict((self.fe_config or {}).get("key_nodes", {}))
