@@ -29,8 +29,8 @@ import numpy as np
 
 from ..dynamics.equations import FREE, PHASES
 from ..vecmath import cross, quat_matrices
-from .cuts import point_load_resultants, station_weights
-from .summation import LOAD_NAMES, CutLoads, internal_loads, loads_table
+from .cuts import point_load_resultants, station_weights, tributary
+from .summation import LOAD_NAMES, CutLoads, internal_loads, loads_table, mass_fields
 
 FIN_ROOT_NAMES = ("shear_n", "moment_nm", "torque_nm")
 DEFAULT_EVEN_CUTS = 20
@@ -246,8 +246,10 @@ def flight_loads(model, body, flight, *, stations, vehicle, m_prop=None,
     stations = np.atleast_1d(np.asarray(stations, dtype=float))
     behind = float(grid.max()) + 1.0  # a cut behind everything: the free-body residual
     all_st = np.append(stations, behind)
+    mass = mass_fields(model.M, model.coords, model.dof_node_index, model.dofs[:, 1], Phi,
+                       M_prop=m_prop)  # shared by the station cuts and the fin roots
     cuts = CutLoads.build(model.M, model.coords, model.dof_node_index, model.dofs[:, 1], Phi,
-                          all_st, M_prop=m_prop)
+                          all_st, mass=mass)
     fv = sys.vehicle
     key_rows = body.node_index(np.asarray(fv.key_nodes))
     key_pos = body.coords[key_rows]
@@ -303,8 +305,8 @@ def flight_loads(model, body, flight, *, stations, vehicle, m_prop=None,
         weights = np.stack([w_ for _n, w_, _r, _a in fins])
         centres = np.stack([r_ for _n, _w, r_, _a in fins])
         fcuts = CutLoads.build(model.M, model.coords, model.dof_node_index, model.dofs[:, 1],
-                               Phi, np.zeros(len(fins)), M_prop=m_prop, weights=weights,
-                               centres=centres)
+                               Phi, np.zeros(len(fins)), weights=weights, centres=centres,
+                               mass=mass)
         key_ids = np.asarray(fv.key_nodes)
         member = np.stack([np.isin(key_ids, model.groups[n]).astype(float)
                            for n, _w, _r, _a in fins])
@@ -348,8 +350,9 @@ def spread_body_drag(model, vehicle, body_table, mach: np.ndarray, axial: np.nda
     order = np.argsort(-pts[:, 0])
     rows, pts = rows[order], pts[order]
     s = -pts[:, 0]
-    mid = 0.5 * (s[1:] + s[:-1])
-    lo, hi = np.concatenate([[s[0]], mid]), np.concatenate([mid, [s[-1]]])
+    u, lo, hi = tributary(s)
+    at = np.searchsorted(u, s)  # nodes at one station (a solid model's) share its interval
+    lo, hi = lo[at], hi[at]
     r = np.asarray(vehicle.outer_radius(np.clip(s, 0.0, vehicle.length)), dtype=float)
     wet = r * (hi - lo)
     nose = next(seg for seg in vehicle.segments() if seg.kind == "nose")

@@ -76,6 +76,19 @@ def _fields(coords, dof_node, dof_comp, Phi):
     return R, T, U
 
 
+def mass_fields(M, coords, dof_node, dof_comp, Phi, *, M_prop=None):
+    """(M X, M_p X) with X = [R, T, Φ, U] (n_dof, 15 + 4n) the fields of `_fields`: what
+    every cut set's shares are summed from (`CutLoads.build`); M_p X is None without a
+    propellant."""
+    coords = np.asarray(coords, dtype=float)
+    dof_node = np.asarray(dof_node, dtype=np.int64)
+    dof_comp = np.asarray(dof_comp, dtype=np.int64)
+    Phi = np.asarray(Phi, dtype=float).reshape(dof_node.size, -1)
+    R, T, U = _fields(coords, dof_node, dof_comp, Phi)
+    X = np.hstack([R, T, Phi, U])
+    return M @ X, None if M_prop is None else M_prop @ X
+
+
 @dataclass(frozen=True)
 class CutLoads:
     """Each cut's precomputed share of the inertial and gravity loads (module docstring):
@@ -96,30 +109,31 @@ class CutLoads:
 
     @classmethod
     def build(cls, M, coords, dof_node, dof_comp, Phi, stations, *, M_prop=None,
-              weights=None, centres=None) -> CutLoads:
+              weights=None, centres=None, mass=None) -> CutLoads:
         """From the FE mass matrix ``M`` (n_dof²; sparse or dense), the node ``coords``
         (N, 3), the DOF table (``dof_node`` rows into coords, ``dof_comp`` 1–6), the shapes
         ``Phi`` (n_dof, n) and the cut ``stations`` [m]; ``M_prop`` the propellant's mass
-        matrix; ``weights``/``centres`` as `cuts.summation_operator` (the fin roots')."""
+        matrix; ``weights``/``centres`` as `cuts.summation_operator` (the fin roots');
+        ``mass`` the same arguments' `mass_fields`, computed once for several cut sets."""
         coords = np.asarray(coords, dtype=float)
         dof_node = np.asarray(dof_node, dtype=np.int64)
         dof_comp = np.asarray(dof_comp, dtype=np.int64)
-        Phi = np.asarray(Phi, dtype=float).reshape(dof_node.size, -1)
         stations = np.atleast_1d(np.asarray(stations, dtype=float))
+        if mass is None:
+            mass = mass_fields(M, coords, dof_node, dof_comp, Phi, M_prop=M_prop)
+        MX, MpX = mass
         S = summation_operator(coords, dof_node, dof_comp, stations, weights=weights,
                                centres=centres)
-        R, T, U = _fields(coords, dof_node, dof_comp, Phi)
-        k, n = stations.size, Phi.shape[1]
-        X = np.hstack([R, T, Phi, U])
+        k, n = stations.size, (MX.shape[1] - 15) // 4
 
-        def share(Mat):
-            if Mat is None:
+        def share(Y):
+            if Y is None:
                 return [np.zeros((k, 6, w)) for w in (6, 9, n, 3 * n)]
-            Y = np.asarray(S @ (Mat @ X)).reshape(k, 6, -1)
+            Y = np.asarray(S @ Y).reshape(k, 6, -1)
             return [Y[:, :, :6], Y[:, :, 6:15], Y[:, :, 15:15 + n], Y[:, :, 15 + n:]]
 
-        A, C, B, D = share(M)
-        Ap, Cp, Bp, Dp = share(M_prop)
+        A, C, B, D = share(MX)
+        Ap, Cp, Bp, Dp = share(MpX)
         return cls(stations, axis_centres(stations) if centres is None else
                    np.asarray(centres, dtype=float), A, C, B, D, Ap, Cp, Bp, Dp)
 
@@ -185,4 +199,5 @@ def loads_table(raw: np.ndarray) -> np.ndarray:
     return out
 
 
-__all__ = ["LOAD_NAMES", "CutLoads", "internal_loads", "loads_table", "mode_displacement"]
+__all__ = ["LOAD_NAMES", "CutLoads", "internal_loads", "loads_table", "mass_fields",
+           "mode_displacement"]
