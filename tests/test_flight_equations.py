@@ -107,6 +107,39 @@ def test_compiled_step_equals_the_numpy_step(windy):
 
             assert np.allclose(stepper.dense(lin, dense, ts),
                                dense_output(ref_lin, denser, ts, y.size), rtol=1e-9, atol=1e-13)
+            from flexrocket.dynamics.etd import dense_rates
+
+            ys, rs = stepper.dense_rates(lin, dense, ts)
+            ysr, rsr = dense_rates(ref_lin, denser, ts, y.size)
+            assert np.allclose(ys, ysr, rtol=1e-9, atol=1e-13)
+            assert np.allclose(rs, rsr, rtol=1e-8, atol=1e-10 * np.abs(rsr).max())
+
+
+def test_the_dense_output_rates_are_the_right_hand_side_to_the_steps_order(windy):
+    """ẏ = L y + N(θ) of the dense output against f(t, y) at the dense state inside a step:
+    they differ by the step quadratic's interpolation error of N, O(h³) (N smooth; the
+    structural loads read these rates, `loads.flight`)."""
+    from flexrocket.dynamics.etd import dense_rates
+
+    sim = Simulator(windy, SolverOptions(compiled=False))
+    lay = windy.layout
+    f = sim.f(eq.FREE)
+    t, y = next(iter(_states(windy, 1, seed=6)))
+    stepper = sim.stepper(eq.FREE, Stats())
+    lin, f0 = stepper.linearize(t, y)
+    errors = []
+    for h in (2e-3, 1e-3, 5e-4):
+        _y1, _err, dense = stepper.step(t, y, h, f0, lin)
+        ts = t + np.array([0.3, 0.77]) * h
+        ys, rs = dense_rates(lin, dense, ts, y.size)
+        exact = np.stack([f(tt, yy) for tt, yy in zip(ts, ys, strict=True)])
+        rows = np.r_[lay.v, lay.omega, lay.qdot]
+        errors.append(np.abs(rs[:, rows] - exact[:, rows]).max() /
+                      np.abs(exact[:, rows]).max())
+    # these states move their shapes fast (q̇ 0.3): N follows the elastic motion, which the
+    # quadratic resolves below a few milliseconds (0.09 % at 2 ms, 2e-5 at 0.5 ms)
+    assert errors[-1] < 5e-5
+    assert errors[0] / errors[1] > 4.5 and errors[1] / errors[2] > 4.5  # h³: 8
 
 
 def test_propellant_split_is_exact(example_case):

@@ -255,9 +255,9 @@ def test_on_the_rail_the_guides_carry_the_weights_lateral_part(ascent):
 
 def test_the_bodys_drag_acts_where_its_parts_do(ascent):
     # the estimator's body C_A = friction + nose pressure + base + the rest: spread, friction
-    # over the wetted area, nose pressure over the nose, base drag on the last node; the
+    # over the wetted area, nose pressure over the nose, base drag on the last station; the
     # force moved equals the parts' share, so the totals (and the free-body check) stay
-    from flexrocket.loads.flight import spread_body_drag
+    from flexrocket.loads.body import BodyStations, drag_shares, spread_body_load
 
     case, _flight, _loads = ascent
     table = case.aero_tables().body
@@ -265,19 +265,113 @@ def test_the_bodys_drag_acts_where_its_parts_do(ascent):
     parts = c["ca_friction"] + c["ca_nose"] + c["ca_base"]
     assert np.all(parts <= c["ca"] + 1e-12) and np.all(parts > 0.5 * c["ca"])
     mach = np.array([0.5, 1.5, 2.5])
-    pos, F = spread_body_drag(case.model(), case.vehicle, table, mach, np.full(3, -100.0))
+    stations = BodyStations.of(case.model(), case.vehicle)
+    F = np.zeros((3, 3))
+    F[:, 0] = -100.0
+    spread = spread_body_load(stations, case.vehicle, F, np.zeros((3, 3)),
+                              np.array([-1.0, 0.0, 0.0]), drag_shares(table, mach))
+    pos, Fs = spread.positions, spread.forces()
     share = np.interp(mach, table.mach, parts / c["ca"])
-    np.testing.assert_allclose(F[:, :, 0].sum(axis=1), -100.0 * share, rtol=1e-12)
+    np.testing.assert_allclose(Fs[:, :, 0].sum(axis=1), -100.0 * share, rtol=1e-12)
+    np.testing.assert_allclose(spread.force[:, 0], -100.0 * (1.0 - share), rtol=1e-12,
+                               atol=1e-9)
     nose_len = next(s for s in case.vehicle.segments() if s.kind == "nose").s1
     base = np.interp(mach, table.mach, c["ca_base"] / c["ca"]) * -100.0
     aft = np.argmax(-pos[:, 0])
-    assert np.all(F[:, aft, 0] <= base + 1e-9)  # the base drag (and its friction) at the end
+    assert np.all(Fs[:, aft, 0] <= base + 1e-9)  # the base drag (and its friction) at the end
     behind_nose = -pos[:, 0] > nose_len + 1e-9
     fric = np.interp(mach, table.mach, c["ca_friction"] / c["ca"]) * -100.0
     inner = behind_nose & (np.arange(pos.shape[0]) != aft)
-    assert F[:, inner, 0].sum(axis=1) == pytest.approx(
+    assert Fs[:, inner, 0].sum(axis=1) == pytest.approx(
         fric * 1.0, rel=0.5)  # most of the friction lies behind the nose
-    assert np.all(np.abs(F[:, :, 1:]) == 0.0)
+    assert np.all(np.abs(Fs[:, :, 1:]) == 0.0)
+
+
+def _stepped_vehicle():
+    # the estimator test's body (tests/test_estimator.py): a cone, a diameter step and a
+    # boat tail, whose Barrowman pieces are closed forms
+    from flexrocket.geometry import BoatTail, BodySection, NoseCone, Vehicle
+    from flexrocket.materials import get_material
+
+    alu = get_material("aluminium-6061-t6")
+    nose = NoseCone("conical", 0.3, 0.002, alu, 0.04)
+    body = (BodySection("a", 0.5, 0.08, 0.002, alu), BodySection("b", 0.8, 0.10, 0.002, alu))
+    return Vehicle("steps", nose, body, boattail=BoatTail(0.1, 0.07, 0.002, alu))
+
+
+def test_the_bodys_normal_force_lies_where_barrowman_puts_it(validation):
+    # slender-body theory's dN/ds ∝ dS/ds: its centroid over the nose, the shoulder and the
+    # boat tail is Barrowman's body centre of pressure (Barrowman 1967: cone 2/3 of its
+    # length, a step at its station, a frustum L (2 r_aft + r_fore)/(3 (r_fore + r_aft)) aft of
+    # its fore end, TD eq. 3.28),
+    # converging as h² with the stations' spacing
+    from flexrocket.loads.body import BodyStations
+
+    v = _stepped_vehicle()
+    pieces = [(0.04**2, 0.2), (0.05**2 - 0.04**2, 0.8),
+              (0.035**2 - 0.05**2, 1.6 + 0.1 * (2 * 0.035 + 0.05) / (3 * (0.05 + 0.035)))]
+    cp = sum(w * x for w, x in pieces) / sum(w for w, _x in pieces)
+    errors = []
+    for n in (17, 34, 68):  # stations on every segment end
+        grid = np.concatenate([np.linspace(0.0, 0.3, n // 2 + 1), np.linspace(0.3, 0.8, n),
+                               np.linspace(0.8, 1.6, n), np.linspace(1.6, 1.7, n // 4 + 1)])
+        st = BodyStations.on_grid(grid, v)
+        shape = st.normal_shapes()[0]
+        assert shape.sum() == pytest.approx(1.0, rel=1e-12)
+        errors.append(abs(float(shape @ st.stations) - cp))
+    assert errors[-1] < 2e-4 * v.length
+    assert errors[0] / errors[-1] > 10.0  # h²: 16 for two halvings
+    validation("loads: body normal-force distribution, centroid vs Barrowman cp", "Barrowman "
+               "1967 (slender-body pieces)", errors[-1] / v.length, "2e-4 of the length, h²")
+
+
+def test_the_spread_body_load_keeps_the_key_nodes_force_and_moment():
+    # the spread patterns carry exactly what the flight put at the key node: the same force,
+    # the same moment about any point (here: about the key node and about the nose tip)
+    from flexrocket.loads.body import BodyStations, spread_body_load
+    from flexrocket.loads.cuts import point_load_resultants
+
+    v = _stepped_vehicle()
+    st = BodyStations.on_grid(np.linspace(0.0, v.length, 60), v)
+    rng = np.random.default_rng(7)
+    F, M = rng.normal(size=(5, 3)) * 50.0, rng.normal(size=(5, 3)) * 5.0
+    M[:, 0] = 0.0
+    key = np.array([-0.9, 0.0, 0.0])
+    spread = spread_body_load(st, v, F, M, key, np.full((5, 3), 0.2))
+    assert np.abs(spread.force[:, 1:]).max() == 0.0 and np.abs(spread.moment[:, 1:]).max() == 0
+    for centre in (key, np.zeros(3)):
+        ones = np.ones((1, st.stations.size))
+        got = point_load_resultants(spread.positions, spread.forces(),
+                                    np.zeros_like(spread.forces()), ones, centre[None])[:, 0]
+        got += point_load_resultants(key[None], spread.force[:, None], spread.moment[:, None],
+                                     np.ones((1, 1)), centre[None])[:, 0]
+        want = point_load_resultants(key[None], F[:, None], M[:, None], np.ones((1, 1)),
+                                     centre[None])[:, 0]
+        np.testing.assert_allclose(got, want, atol=1e-9 * np.abs(want).max())
+
+
+def test_the_dense_output_rates_give_the_loads_of_the_right_hand_side(ascent, validation):
+    # the accelerations from the dense output's ẏ = L y + N(θ) against the right-hand side
+    # at every sample: the loads agree within the step's interpolation error of N
+    from flexrocket.loads.flight import flight_loads
+
+    case, flight, loads = ascent
+    exact = flight_loads(case.model(), case.body(), flight, stations=loads.stations,
+                         vehicle=case.vehicle, m_prop=case.propellant_mass_matrix(),
+                         guides=case.spec.launch.guides or None,
+                         body_table=case.aero_tables().body, exact_rates=True)
+    assert np.isnan(flight.run.rates).any(axis=1).sum() < 10  # only the events' end samples
+    top = np.nanmax(np.abs(exact.loads), axis=(0, 1))
+    err = np.nanmax(np.abs(loads.loads - exact.loads), axis=(0, 1))
+    big = top > 1e-6 * top.max()  # the loads that are not zero by symmetry
+    assert big.sum() >= 3  # axial, shear and bending in the pitch plane
+    assert np.all(err[big] < 0.01 * top[big])
+    env, env_x = loads.envelope(), exact.envelope()
+    for name in ("axial_n", "bending_nm", "equivalent_axial_n"):
+        assert env[name]["max"] == pytest.approx(env_x[name]["max"], rel=1e-4)
+    validation("loads: dense-output accelerations vs the right-hand side", "the flight's "
+               "f(t, y) at every sample", float(np.max(err[big] / top[big])),
+               "1 % of each load's largest value")
 
 
 def test_validate_reads_the_loads_table(tmp_path):

@@ -588,10 +588,23 @@ class Case:
                 np.any(st >= self.vehicle.length):
             raise ParameterError("stations", f"expected stations inside the body (0, "
                                  f"{self.vehicle.length:g}) m, got {st.tolist()}")
-        return flight_loads(self.model(), self.body(rigid=rigid), flight, stations=st,
-                            vehicle=self.vehicle, m_prop=self.propellant_mass_matrix(),
-                            guides=self.spec.launch.guides or None,
-                            body_table=self.aero_tables().body)
+        body = self.body(rigid=rigid)
+        key = ("loads", id(body), st.tobytes())  # the bodies live in the same cache
+        result = flight_loads(self.model(), body, flight, stations=st,
+                              vehicle=self.vehicle, m_prop=self.propellant_mass_matrix(),
+                              guides=self.spec.launch.guides or None,
+                              body_table=self._drag_parts_table(),
+                              setup=self._bodies.get(key))
+        self._bodies[key] = result.setup
+        return result
+
+    def _drag_parts_table(self):
+        """The body table whose axial-force parts spread the drag in the loads: the source's,
+        or — for a source without them (DATCOM, CSV) — the estimator's for this vehicle."""
+        body = self.aero_tables().body
+        if body is not None and "ca_friction" in body.coefficients:
+            return body
+        return self.aero_tables(source="estimator").body
 
     def drop(self, *, altitude: float | None = None, gust=None, duration: float | None = None,
              rigid: bool = False, options=None, progress: bool = False):

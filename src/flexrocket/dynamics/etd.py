@@ -231,4 +231,32 @@ def dense_output(lin: LinearPart, dense, times: np.ndarray, size: int) -> np.nda
     return out
 
 
-__all__ = ["MAX_COND", "LinearPart", "dense_output", "etd4_step", "phi_functions"]
+def dense_rates(lin: LinearPart, dense, times: np.ndarray, size: int
+                ) -> tuple[np.ndarray, np.ndarray]:
+    """(states, rates) (len(times), size) inside a step: the states of `dense_output` and
+    their time derivatives. The dense output solves ẏ = L y + N(θ) exactly, with the step's
+    quadratic N(θ) = N0 + θ b1 + θ² b2 (θ = τ/h), so ẏ = L y + N(θ) there: in modal form
+    the elastic rows Re(V (λ ⊙ z + z_N(θ))), the others Re(CV z) + r_N(θ). It differs from
+    f(t, y) by the quadratic's interpolation error of N, O(h³) over the step."""
+    t0, h, s0, sN0, sb1, sb2 = dense
+    states = np.empty((len(times), size))
+    rates = np.empty_like(states)
+    e = lin.e
+    for i, t in enumerate(times):
+        tau = float(t - t0)
+        th = tau / h
+        ph = phi_functions(tau * lin.lam)
+        states[i], ez = lin.combine([(1.0, 0, tau, ph, s0), (tau, 1, tau, ph, sN0),
+                                     (tau * th, 2, tau, ph, sb1),
+                                     (2 * tau * th * th, 3, tau, ph, sb2)], size)
+        zN = sN0[0] + th * sb1[0] + th * th * sb2[0]
+        rN = sN0[1] + th * sb1[1] + th * th * sb2[1]
+        rates[i, e] = (lin.V @ (lin.lam * ez + zN)).real
+        rr = rN + (lin.CV @ ez).real
+        rates[i, : e.start] = rr[: e.start]
+        rates[i, e.stop:] = rr[e.start:]
+    return states, rates
+
+
+__all__ = ["MAX_COND", "LinearPart", "dense_output", "dense_rates", "etd4_step",
+           "phi_functions"]

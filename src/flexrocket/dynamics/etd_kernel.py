@@ -224,6 +224,41 @@ def dense(t0, h, dz, dr, times, lam, V, CV, size):
 
 
 @_njit
+def dense_rates(t0, h, dz, dr, times, lam, V, CV, size):
+    """(states, rates) (len(times), size) inside a step (`etd.dense_rates`): ẏ = L y + N(θ)
+    of the step's quadratic N."""
+    e0 = 13
+    m = lam.size
+    nr = size - m
+    out = np.empty((times.size, size))
+    rates = np.empty((times.size, size))
+    ks = np.array([0, 1, 2, 3])
+    for i in range(times.size):
+        tau = times[i] - t0
+        th = tau / h
+        ph = phi5(lam, tau)
+        x, ez = _comb(ph, tau, np.array([1.0, tau, tau * th, 2.0 * tau * th * th]), ks, dz, dr,
+                      V, CV, e0, m, size)
+        out[i] = x
+        th2 = th * th
+        for j in range(m):
+            s = 0.0
+            for k in range(m):
+                s += (V[j, k] * (lam[k] * ez[k] + dz[1, k] + th * dz[2, k]
+                                 + th2 * dz[3, k])).real
+            rates[i, e0 + j] = s
+        for j in range(nr):
+            s = dr[1, j] + th * dr[2, j] + th2 * dr[3, j]
+            for k in range(m):
+                s += (CV[j, k] * ez[k]).real
+            if j < e0:
+                rates[i, j] = s
+            else:
+                rates[i, j + m] = s
+    return out, rates
+
+
+@_njit
 def _rows(phase, Mm, jb, n, size):
     m = 2 * n
     A = np.zeros((m, m))

@@ -99,7 +99,10 @@ class Segment:
 @dataclass
 class FlightRun:
     """A flight's raw results: samples of the state, the phase of each sample, the events
-    (name → time), the work counters, and why it ended."""
+    (name → time), the work counters, and why it ended. ``rates`` (like ``states``): ẏ at
+    each sample from the exponential integrator's dense output (`etd.dense_rates`; within
+    its interpolation error of f(t, y)), NaN rows where there is none (the first sample,
+    events' end samples, the `solve_ivp` reference runs)."""
 
     system: FlightSystem
     times: np.ndarray
@@ -114,6 +117,7 @@ class FlightRun:
     step_times: np.ndarray = field(default_factory=lambda: np.zeros(0))
     options: SolverOptions = field(default_factory=SolverOptions)
     compiled: bool = False
+    rates: np.ndarray | None = None
 
     @property
     def t_end(self) -> float:
@@ -305,6 +309,7 @@ class Simulator:
             knots += list(sched.times)
         gust_t = [g.start_time for g in sys.wind.gusts]
         times, states, phases = [np.array([t0])], [y0[None, :].copy()], [np.array([plan[0].phase])]
+        rates = [np.full((1, y0.size), np.nan)]
         events: dict[str, float] = {}
         t, y = float(t0), np.array(y0, dtype=float)
         reason, message = "end time", ""
@@ -323,6 +328,8 @@ class Simulator:
                                     knots, out_t, stats, progress)
                 times.append(res.times)
                 states.append(res.states)
+                rates.append(res.rates if res.rates is not None else
+                             np.full(res.states.shape, np.nan))
                 phases.append(np.full(res.times.size, seg.phase))
                 for name, te, msg in res.events:
                     events.setdefault(name, te)
@@ -349,15 +356,17 @@ class Simulator:
         T = np.concatenate(times)
         Y = np.concatenate(states)
         Ph = np.concatenate(phases)
+        Yd = np.concatenate(rates)
         keep = np.concatenate([[True], np.diff(T) > 1e-12])  # event samples may repeat a time
         if T[-1] < t - 1e-12:
             T, Y, Ph = np.append(T, t), np.vstack([Y, y]), np.append(Ph, Ph[-1])
+            Yd = np.vstack([Yd, np.full(y.size, np.nan)])
             keep = np.append(keep, True)
         return FlightRun(system=sys, times=T[keep], states=Y[keep], phases=Ph[keep],
                          events=dict(sorted(events.items(), key=lambda kv: kv[1])), stats=stats,
                          reason=reason, message=message, wall_s=time.perf_counter() - wall0,
                          gust_starts=self.gusts[:, 2].copy(), options=opts,
-                         compiled=self.compiled)
+                         compiled=self.compiled, rates=Yd[keep])
 
     def _segment(self, f, phase, t, y, t_stop, settings, seg_events, knots, out_t, stats,
                  progress):
@@ -457,6 +466,11 @@ class KernelStepper:
         t0, h, dz, dr = dense
         return self.k.dense(t0, h, dz, dr, np.asarray(times, dtype=float), lin.lam, lin.V,
                             lin.CV, self.size)
+
+    def dense_rates(self, lin, dense, times):
+        t0, h, dz, dr = dense
+        return self.k.dense_rates(t0, h, dz, dr, np.asarray(times, dtype=float), lin.lam,
+                                  lin.V, lin.CV, self.size)
 
 
 def _solve_ivp_segment(f, t0, y0, t_stop, opts, atol, events, knots, times, stats):

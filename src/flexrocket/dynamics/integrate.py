@@ -27,7 +27,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from ..errors import RunError
-from .etd import MAX_COND, LinearPart, dense_output, etd4_step
+from .etd import MAX_COND, LinearPart, dense_output, dense_rates, etd4_step
 
 
 class IntegrationError(RunError):
@@ -76,6 +76,7 @@ class SegmentResult:
     states: np.ndarray
     events: list = field(default_factory=list)
     step_times: list = field(default_factory=list)
+    rates: np.ndarray | None = None  # ẏ at the samples from the dense output (NaN rows: none)
 
 
 @dataclass(frozen=True)
@@ -161,6 +162,9 @@ class NumpyStepper:
     def dense(self, lin, dense, times):
         return dense_output(lin, dense, times, dense[2][1].size + lin.lam.size)
 
+    def dense_rates(self, lin, dense, times):
+        return dense_rates(lin, dense, times, dense[2][1].size + lin.lam.size)
+
 
 def integrate_segment(
     stepper,
@@ -192,11 +196,13 @@ def integrate_segment(
     out_t = out_t[(out_t > t0) & (out_t <= t_end)]
     samples_t: list[float] = []
     samples_y: list[np.ndarray] = []
+    samples_r: list[np.ndarray] = []  # ẏ at each sample: the dense output's, or NaN
+    t, y = float(t0), np.array(y0, dtype=float)
+    lin, f0 = stepper.linearize(t, y)
     if output_times is not None and np.any(np.isclose(output_times, t0, atol=1e-12)):
         samples_t.append(t0)
         samples_y.append(y0.copy())
-    t, y = float(t0), np.array(y0, dtype=float)
-    lin, f0 = stepper.linearize(t, y)
+        samples_r.append(np.array(f0, dtype=float))
     g_prev = [ev.g(t, y) for ev in events]
     rigid = np.ones(n_state, dtype=bool)
     rigid[elastic] = False
@@ -266,7 +272,9 @@ def integrate_segment(
         if k_end > out_k:
             ts = out_t[out_k:k_end]
             samples_t.extend(ts.tolist())
-            samples_y.extend(stepper.dense(lin, dense, ts))
+            ys_, rs_ = stepper.dense_rates(lin, dense, ts)
+            samples_y.extend(ys_)
+            samples_r.extend(rs_)
             out_k = k_end
         stats.n_steps += 1
         t, y = t1, y1
@@ -277,7 +285,8 @@ def integrate_segment(
             msg = guard(t, y)
             if msg is not None:
                 record.append(("diverged", t, msg))
-                return _result(t, y, None, "diverged", samples_t, samples_y, record, step_times)
+                return _result(t, y, None, "diverged", samples_t, samples_y, record, step_times,
+                               samples_r)
         if hit is not None:
             te, i = hit
             ev = events[i]
@@ -286,20 +295,24 @@ def integrate_segment(
                 if not samples_t or samples_t[-1] < t:
                     samples_t.append(t)
                     samples_y.append(y.copy())
-                return _result(t, y, None, ev.name, samples_t, samples_y, record, step_times)
+                    samples_r.append(np.full(y.size, np.nan))
+                return _result(t, y, None, ev.name, samples_t, samples_y, record, step_times,
+                               samples_r)
         g_prev = g_new
         if t >= t_end - 1e-12 * max(1.0, abs(t_end)):
-            return _result(t, y, None, None, samples_t, samples_y, record, step_times)
+            return _result(t, y, None, None, samples_t, samples_y, record, step_times,
+                           samples_r)
         lin, f0 = stepper.linearize(t, y)
         en = max(en, 1e-8)
         factor = 0.9 * en ** -0.25
         h = h_taken * min(5.0, max(0.2, factor))
 
 
-def _result(t, y, f0, event, ts, ys, record, step_times) -> SegmentResult:
+def _result(t, y, f0, event, ts, ys, record, step_times, rs) -> SegmentResult:
     states = np.array(ys) if ys else np.zeros((0, y.size))
+    rates = np.array(rs) if rs else np.zeros((0, y.size))
     return SegmentResult(t=t, y=y, f=f0, event=event, times=np.array(ts), states=states,
-                         events=record, step_times=step_times)
+                         events=record, step_times=step_times, rates=rates)
 
 
 __all__ = ["Event", "IntegrationError", "NumpyStepper", "SegmentResult", "Settings", "Stats",

@@ -33,18 +33,20 @@ def tributary(grid: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return u, lo, hi
 
 
-def node_weights(stations_of_points: np.ndarray, cut: float, grid: np.ndarray) -> np.ndarray:
+def node_weights(stations_of_points: np.ndarray, cut, grid: np.ndarray) -> np.ndarray:
     """Each point's share of the part ahead of the cut at station ``cut`` [m]: the fraction
     ahead of the cut of the tributary interval of its station among the node stations
-    ``grid`` (module docstring; a point between node stations takes the nearest one's)."""
+    ``grid`` (module docstring; a point between node stations takes the nearest one's).
+    ``cut`` may be an array (k,): the shares are then (k, p)."""
     u, lo, hi = tributary(grid)
     s = np.asarray(stations_of_points, dtype=float)
     k = np.clip(np.searchsorted(u, s), 0, u.size - 1)
     k = np.where((k > 0) & (np.abs(u[k - 1] - s) < np.abs(u[k] - s)), k - 1, k)
-    a, b = lo[k], hi[k]
+    a, b, at = lo[k], hi[k], u[k]
+    cut = np.asarray(cut, dtype=float)[..., None]  # (…, 1) against the points (p,)
     width = b - a
     frac = np.where(width > 0, np.clip((cut - a) / np.where(width > 0, width, 1.0), 0.0, 1.0),
-                    np.where(u[k] < cut, 1.0, np.where(u[k] > cut, 0.0, 0.5)))
+                    np.where(at < cut, 1.0, np.where(at > cut, 0.0, 0.5)))
     return frac
 
 
@@ -53,8 +55,8 @@ def station_weights(positions: np.ndarray, stations: np.ndarray, grid: np.ndarra
     """(k, p): the share of each point (``positions`` (p, 3) in B [m]) in the part ahead of
     each cut at ``stations``, on the node stations ``grid`` (`node_weights`)."""
     positions = np.asarray(positions, dtype=float).reshape(-1, 3)
-    return np.stack([node_weights(-positions[:, 0], s, grid)
-                     for s in np.atleast_1d(np.asarray(stations, dtype=float))])
+    stations = np.atleast_1d(np.asarray(stations, dtype=float))
+    return node_weights(-positions[:, 0], stations, grid)
 
 
 def axis_centres(stations: np.ndarray) -> np.ndarray:
@@ -63,24 +65,41 @@ def axis_centres(stations: np.ndarray) -> np.ndarray:
     return np.column_stack([-s, np.zeros(s.size), np.zeros(s.size)])
 
 
+_LEVI_CIVITA = np.zeros((3, 3, 3))
+for _i, _j, _k in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):
+    _LEVI_CIVITA[_i, _j, _k], _LEVI_CIVITA[_i, _k, _j] = 1.0, -1.0
+
+
+def point_load_operator(weights: np.ndarray, centres: np.ndarray) -> np.ndarray:
+    """O (6p, 6k): [F_p; r_p × F_p + m_p] (p points, stacked point by point, then the
+    moments) ↦ [F; M] about each cut's centre (cut by cut): F_c = Σ_p w_cp F_p and
+    M_c = Σ_p w_cp (r_p × F_p + m_p) − c_c × F_c (``weights`` (k, p), ``centres`` (k, 3))."""
+    w = np.asarray(weights, dtype=float)
+    c = np.asarray(centres, dtype=float).reshape(-1, 3)
+    k, p = w.shape
+    eye = np.eye(3)
+    O = np.zeros((2, p, 3, k, 6))
+    O[0, :, :, :, :3] = np.einsum("kp,ab->pakb", w, eye)
+    # −(c × F)_b = −ε_bja c_j F_a
+    O[0, :, :, :, 3:] = -np.einsum("kp,bja,kj->pakb", w, _LEVI_CIVITA, c)
+    O[1, :, :, :, 3:] = np.einsum("kp,ab->pakb", w, eye)
+    return O.reshape(6 * p, 6 * k)
+
+
 def point_load_resultants(positions: np.ndarray, forces: np.ndarray, moments: np.ndarray,
-                          weights: np.ndarray, centres: np.ndarray) -> np.ndarray:
+                          weights: np.ndarray, centres: np.ndarray,
+                          operator: np.ndarray | None = None) -> np.ndarray:
     """The resultant on the part ahead of each cut of point loads: ``positions`` (p, 3) [m,
     B], ``forces`` and ``moments`` (t, p, 3) [N, N·m, B], ``weights`` (k, p) each point's
-    share, ``centres`` (k, 3) the moment centres → (t, k, 6) [F; M]."""
+    share, ``centres`` (k, 3) the moment centres → (t, k, 6) [F; M]: one (t, 6p) × (6p, 6k)
+    product (`point_load_operator`, or ``operator`` precomputed)."""
     positions = np.asarray(positions, dtype=float).reshape(-1, 3)
     forces = np.asarray(forces, dtype=float)
-    moments = np.asarray(moments, dtype=float)
-    w = np.asarray(weights, dtype=float)
     t, p = forces.shape[0], positions.shape[0]
-    # Σ_p w (r_p − c) × F_p = Σ_p w r_p × F_p − c × Σ_p w F_p: two (t, p·3) × (p·3, k·3)
-    # products instead of the (t, k, p, 3) arms
-    wF = np.einsum("kp,ab->pakb", w, np.eye(3)).reshape(3 * p, -1)
-    F = (forces.reshape(t, 3 * p) @ wF).reshape(t, -1, 3)
-    own = cross(positions[None, :, :], forces) + moments  # (t, p, 3)
-    M = (own.reshape(t, 3 * p) @ wF).reshape(t, -1, 3) - cross(
-        np.asarray(centres, dtype=float)[None, :, :], F)
-    return np.concatenate([F, M], axis=-1)
+    own = cross(positions[None, :, :], forces) + np.asarray(moments, dtype=float)
+    X = np.concatenate([forces.reshape(t, 3 * p), own.reshape(t, 3 * p)], axis=1)
+    O = point_load_operator(weights, centres) if operator is None else operator
+    return (X @ O).reshape(t, -1, 6)
 
 
 def summation_operator(coords: np.ndarray, dof_node: np.ndarray, dof_comp: np.ndarray,
@@ -135,5 +154,5 @@ def summation_operator(coords: np.ndarray, dof_node: np.ndarray, dof_comp: np.nd
 
 
 
-__all__ = ["axis_centres", "node_weights", "point_load_resultants", "station_weights",
-           "summation_operator", "tributary"]
+__all__ = ["axis_centres", "node_weights", "point_load_operator", "point_load_resultants",
+           "station_weights", "summation_operator", "tributary"]

@@ -1,15 +1,22 @@
 """A flight's structural loads (issue #29): the internal loads at the case's body stations and
 at every fin root over the flight, by force summation (`summation`), with their envelopes.
 
-The motion at each output sample comes from the flight's own right-hand side at the sampled
-state (the compiled kernel, or the numpy reference): the B origin's acceleration a_O = v̇ + ω × v,
-α = ω̇, q̈, with q̇ and ω from the state; gravity g(z) at the CG's altitude as the flight has it.
-The external loads are the aerodynamic loads on the key nodes (the flight dataset's
-``key_node_force_n`` and ``key_node_moment_nm``), the thrust along its line at the nozzle node
-and the jet-damping moment there; the body's drag spread where its parts act
-(`spread_body_drag`). On the rail (and held before lift-off) the rail's reactions
-at the guides are what balances the rest (`rail_reactions`); without two guides those samples
-are NaN.
+The motion at each output sample is the state's rate there: the exponential integrator's dense
+output gives it with the state (`dynamics.etd.dense_rates`, within the interpolation error of the
+step's N: on the example the loads differ from those of the right-hand side f(t, y) at the
+samples by < 0.5 % of each load's largest value, `tests/test_loads.py`), the flight's own
+right-hand side gives it at the other samples (or all of them, ``exact_rates``): the B origin's
+acceleration a_O = v̇ + ω × v, α = ω̇, q̈, with q̇ and ω from the state; gravity g(z) at the CG's
+altitude as the flight has it. The external loads are the aerodynamic loads on the key nodes
+(the flight dataset's ``key_node_force_n`` and ``key_node_moment_nm``), the body's spread along
+it where the air puts them (`loads.body`: the same force and moment), the thrust along its line
+at the nozzle node and the jet-damping moment there. On the rail (and held before lift-off) the
+rail's reactions at the guides are what balances the rest (`rail_reactions`); without two
+guides those samples are NaN.
+
+Every load is linear in the flight's inputs at a sample — the motion vector, the key-node loads,
+the thrust, the body patterns' amplitudes — so a `LoadsSetup` computed once per vehicle and set
+of stations maps them to every cut's loads in one matrix product per flight.
 
 Fin roots: the loads the body exerts on each fin (the FE model's ``fin-k`` groups) about the
 fin's root centre, in the fin's axes: ``shear_n`` normal to the fin (along e_x × e_span),
@@ -29,8 +36,9 @@ import numpy as np
 
 from ..dynamics.equations import FREE, PHASES
 from ..vecmath import cross, quat_matrices
-from .cuts import point_load_resultants, station_weights, tributary
-from .summation import LOAD_NAMES, CutLoads, internal_loads, loads_table, mass_fields
+from .body import BodyLoadPatterns, BodyStations, drag_shares
+from .cuts import axis_centres, point_load_operator, point_load_resultants, station_weights
+from .summation import LOAD_NAMES, CutLoads
 
 FIN_ROOT_NAMES = ("shear_n", "moment_nm", "torque_nm")
 DEFAULT_EVEN_CUTS = 20
@@ -52,7 +60,7 @@ class FlightLoads:
     ``residual`` (t, 6): the loads at a cut behind the whole vehicle, which vanish for a
     free body (their size is the summation's consistency with the flight's equations);
     ``allowable`` (k,) the section's ``allowable_axial`` at each station [N] (NaN where the
-    case gives none)."""
+    case gives none); ``setup`` the `LoadsSetup` used (for the next flight of the vehicle)."""
 
     time: np.ndarray
     stations: np.ndarray
@@ -63,6 +71,7 @@ class FlightLoads:
     residual: np.ndarray
     phase: np.ndarray
     allowable: np.ndarray | None = None
+    setup: object = None  # the `LoadsSetup` they came from, for the next flight
 
     @property
     def equivalent_axial(self) -> np.ndarray:
@@ -191,17 +200,145 @@ def _fin_parts(model, tol: float = 1e-3):
     return out
 
 
+@dataclass(frozen=True)
+class LoadsSetup:
+    """What the loads of every flight of one vehicle share, computed once: one cut set
+    (`summation.CutLoads`) of the ``stations`` [m], a cut behind the vehicle (the free-body
+    residual) and the fin roots (``fins``: name, root centre (3,), axes (e_x, e_span, e_n)),
+    and the operator ``G`` (m, 6K) that maps one flight's inputs — the motion vector, its
+    burnt-propellant copy, the key-node loads, the thrust's and the body patterns'
+    amplitudes, in `inputs` order — to the loads at all K cuts in one product (the external
+    loads enter with a minus: the part behind carries what the part ahead does not). The
+    reduced ``body``, the flight's key nodes (``key_nodes``) and thrust point
+    (``thrust_position``, or None) are those it was built for (`matches`)."""
+
+    body: object
+    stations: np.ndarray
+    cut_stations: np.ndarray
+    centres: np.ndarray
+    fins: tuple
+    key_nodes: tuple
+    key_positions: np.ndarray
+    thrust_position: np.ndarray | None
+    body_index: int | None
+    patterns: object  # body.BodyLoadPatterns, or None without a body component
+    propellant: bool
+    G: np.ndarray
+    grid: np.ndarray
+    radius: np.ndarray
+    allowable: np.ndarray
+
+    @classmethod
+    def build(cls, model, body, vehicle, stations, *, key_nodes, component_names,
+              thrust_position=None, m_prop=None) -> LoadsSetup:
+        """For ``model`` (the FE model the flexible ``body`` was reduced from), ``vehicle``
+        (the geometry), the cut ``stations`` [m], the flight vehicle's ``key_nodes`` and
+        ``component_names``, the thrust's point of application [m, B] and the propellant's
+        mass matrix ``m_prop``."""
+        from ..flexbody.reduce import shape_matrix
+
+        stations = np.atleast_1d(np.asarray(stations, dtype=float))
+        Phi = shape_matrix(body, model) if body.n_q else np.zeros((model.n_dof, 0))
+        grid = -model.coords[:, 0]
+        behind = float(grid.max()) + 1.0  # a cut behind everything: the free-body residual
+        cut_st = np.append(stations, behind)
+        fins = _fin_parts(model)
+        k = cut_st.size
+        weights = np.concatenate([station_weights(model.coords, cut_st, grid),
+                                  np.stack([w for _n, w, _r, _a in fins]).reshape(
+                                      len(fins), model.n_nodes)])
+        centres = np.concatenate([axis_centres(cut_st),
+                                  np.array([r for _n, _w, r, _a in fins]).reshape(-1, 3)])
+        cuts = CutLoads.build(model.M, model.coords, model.dof_node_index, model.dofs[:, 1],
+                              Phi, np.concatenate([cut_st, np.zeros(len(fins))]),
+                              M_prop=m_prop, weights=weights, centres=centres)
+        G, Gp = cuts.operators()
+        key_ids = np.asarray(key_nodes)
+        key_pos = body.coords[body.node_index(key_ids)]
+        names = list(component_names)
+        body_index = names.index("body") if "body" in names else None
+        # the key nodes: a station cut takes its share of each; a fin root its own fin's
+        key_w = np.concatenate([station_weights(key_pos, cut_st, grid),
+                                np.stack([np.isin(key_ids, model.groups[n]).astype(float)
+                                          for n, _w, _r, _a in fins]).reshape(-1, key_ids.size)])
+        blocks = [G]
+        if m_prop is not None:
+            blocks.append(-Gp)
+        blocks.append(-point_load_operator(key_w, centres))
+
+        def on_stations(pos):  # loads on the body only: no share in the fin roots
+            w = np.zeros((centres.shape[0], pos.shape[0]))
+            w[:k] = station_weights(pos, cut_st, grid)
+            return point_load_operator(w, centres)
+
+        if thrust_position is not None:
+            thrust_position = np.asarray(thrust_position, dtype=float).reshape(3)
+            blocks.append(-on_stations(thrust_position[None, :]))
+        patterns = None
+        if body_index is not None:
+            patterns = BodyLoadPatterns.of(BodyStations.of(model, vehicle), vehicle)
+            pos = patterns.positions
+            # the patterns' own moments r × F: their [F; r × F] rows of the operator, once
+            unit = np.concatenate([patterns.patterns, cross(pos[None], patterns.patterns)],
+                                  axis=2)  # (7, p, 6)
+            X = np.concatenate([unit[:, :, :3].reshape(7, -1), unit[:, :, 3:].reshape(7, -1)],
+                               axis=1)
+            blocks.append(-(X @ on_stations(pos)))
+        radius = np.asarray(vehicle.outer_radius(np.clip(stations, 0.0, vehicle.length)),
+                            dtype=float)
+        return cls(body, stations, cut_st, centres, tuple((n, r, ax) for n, _w, r, ax in fins),
+                   tuple(int(i) for i in key_ids), key_pos,
+                   thrust_position, body_index, patterns, m_prop is not None,
+                   np.ascontiguousarray(np.concatenate(blocks, axis=0)), grid, radius,
+                   section_allowables(vehicle, stations))
+
+    def matches(self, body, stations, key_nodes, thrust_position) -> bool:
+        """Whether a flight of ``body`` (the same object) with these ``stations``, key nodes
+        and thrust point can use this setup."""
+        if body is not self.body or not np.array_equal(stations, self.stations):
+            return False
+        if tuple(int(i) for i in key_nodes) != self.key_nodes:
+            return False
+        if (thrust_position is None) != (self.thrust_position is None):
+            return False
+        return thrust_position is None or np.allclose(thrust_position, self.thrust_position)
+
+    def inputs(self, x, burnt, key_loads, thrust_loads, amplitudes) -> np.ndarray:
+        """Z (t, m), `G`'s rows: the motion vector ``x`` (t, 15 + 4n), b·x with the burnt
+        fraction ``burnt`` (t,), the key nodes' [F; r × F + M] ``key_loads`` (t, 6c), the
+        thrust's (t, 6) and the body patterns' ``amplitudes`` (t, 7) [N]."""
+        parts = [x]
+        if self.propellant:
+            parts.append(burnt[:, None] * x)
+        parts.append(key_loads)
+        if self.thrust_position is not None:
+            parts.append(thrust_loads)
+        if self.patterns is not None:
+            parts.append(amplitudes)
+        return np.concatenate(parts, axis=1)
+
+
+def _stacked(positions, forces, moments) -> np.ndarray:
+    """(t, 6p): the point loads' [F_p; r_p × F_p + m_p], `cuts.point_load_operator`'s rows."""
+    t = forces.shape[0]
+    own = cross(positions[None, :, :], forces) + moments
+    return np.concatenate([forces.reshape(t, -1), own.reshape(t, -1)], axis=1)
+
+
 def flight_loads(model, body, flight, *, stations, vehicle, m_prop=None,
-                 simulator=None, guides=None, body_table=None) -> FlightLoads:
+                 simulator=None, guides=None, body_table=None,
+                 exact_rates: bool = False, setup: LoadsSetup | None = None) -> FlightLoads:
     """The loads of ``flight`` (a `results.flight.Flight` with its key-node loads) on
     ``model`` (the FE model ``body`` was reduced from) at ``stations`` [m] (module
     docstring); ``m_prop`` the propellant's mass matrix on the model, ``vehicle`` the
     geometry (the outer radius), ``simulator`` a `dynamics.flight.Simulator` of the flight's
     system (one is made otherwise), ``guides`` the rail guides' stations [m] (two or more:
     the loads on the rail, `rail_reactions`; else NaN there), ``body_table`` the body's
-    aerodynamic table, whose axial-force parts spread its drag (`spread_body_drag`)."""
+    aerodynamic table, whose axial-force parts spread its drag (`body.drag_shares`);
+    ``exact_rates``: the accelerations from the right-hand side at every sample rather than
+    from the dense output (module docstring); ``setup`` a `LoadsSetup` of the same
+    arguments, computed once for many flights (built here otherwise)."""
     from ..dynamics.flight import Simulator
-    from ..flexbody.reduce import shape_matrix
 
     ds = flight.dataset
     if "key_node_force_n" not in ds:
@@ -210,166 +347,106 @@ def flight_loads(model, body, flight, *, stations, vehicle, m_prop=None,
     run = flight.run
     sys = run.system
     lay = sys.layout
+    fv = sys.vehicle
+    th = sys.thrust
+    thrust_pos = None if th is None else th.position + th.offset
+    stations = np.atleast_1d(np.asarray(stations, dtype=float))
+    if setup is None or not setup.matches(body, stations, fv.key_nodes, thrust_pos):
+        setup = LoadsSetup.build(model, body, vehicle, stations, key_nodes=fv.key_nodes,
+                                 component_names=fv.component_names,
+                                 thrust_position=thrust_pos, m_prop=m_prop)
     T, Y, ph = run.times, run.states, run.phases
     sim = simulator or Simulator(sys, run.options)
     sim.gusts[:, 2] = run.gust_starts  # the gusts' path origins as the flight had them
-    Yd = np.empty_like(Y)
-    if sim.compiled:  # every sample in one call (`dynamics.kernel.rhs_many`)
-        from ..dynamics import kernel
-
-        flag, bad = kernel.rhs_many(np.ascontiguousarray(T, dtype=float),
-                                    np.ascontiguousarray(Y, dtype=float),
-                                    np.ascontiguousarray(ph, dtype=np.int64), sim.P, Yd)
-        if flag != 0.0:
-            sys.aero_vehicle(float(T[0]))._kernel_status(flag, bad)
-    else:
-        fns = {}
-        for k in range(T.size):
-            p = int(ph[k])
-            if p not in fns:
-                fns[p] = sim.f(p)
-            Yd[k] = fns[p](float(T[k]), Y[k])
+    Yd = _state_rates(run, sim, exact=exact_rates)
     R, Qt, v, w, q, qd, _s = lay.split(Y)
     vd, wd, qdd = Yd[:, lay.v], Yd[:, lay.omega], Yd[:, lay.qdot]
     a_o = vd + cross(w, v)
     C = quat_matrices(Qt / np.linalg.norm(Qt, axis=1, keepdims=True))  # B → I
-    g = sys.atmosphere.gravity(ds["altitude_m"].values)
-    g_b = np.einsum("kji,kj->ki", C, np.column_stack([np.zeros(T.size), np.zeros(T.size),
-                                                       -np.asarray(g, dtype=float)]))
+    g = np.asarray(sys.atmosphere.gravity(ds["altitude_m"].values), dtype=float)
+    g_b = -g[:, None] * C[:, 2, :]  # Cᵀ (0, 0, −g)
     motor = sys.motor
     burnt = np.zeros(T.size) if motor is None or sys.mass.propellant is None else \
         1.0 - motor.propellant_fraction(T)
-    motion = dict(burnt=burnt, a_origin=a_o, alpha=wd, omega=w, q_dd=qdd, q_d=qd, g_b=g_b)
+    x = CutLoads.motion_vector(a_o, wd, w, qdd, qd, g_b)
 
-    Phi = shape_matrix(body, model) if body.n_q else np.zeros((model.n_dof, 0))
-    grid = -model.coords[:, 0]
-    stations = np.atleast_1d(np.asarray(stations, dtype=float))
-    behind = float(grid.max()) + 1.0  # a cut behind everything: the free-body residual
-    all_st = np.append(stations, behind)
-    mass = mass_fields(model.M, model.coords, model.dof_node_index, model.dofs[:, 1], Phi,
-                       M_prop=m_prop)  # shared by the station cuts and the fin roots
-    cuts = CutLoads.build(model.M, model.coords, model.dof_node_index, model.dofs[:, 1], Phi,
-                          all_st, mass=mass)
-    fv = sys.vehicle
-    key_rows = body.node_index(np.asarray(fv.key_nodes))
-    key_pos = body.coords[key_rows]
     F_key = ds["key_node_force_n"].values
     M_key = ds["key_node_moment_nm"].values
-    names = list(fv.component_names)
-    if body_table is not None and "body" in names:
-        F_key = F_key.copy()
-        pos, F_spread = spread_body_drag(model, vehicle, body_table, ds["mach"].values,
-                                         F_key[:, names.index("body"), 0])
-        if pos is not None:
-            F_key[:, names.index("body"), 0] -= F_spread[:, :, 0].sum(axis=1)
-            point_extra = [(pos, F_spread, np.zeros_like(F_spread),
-                            station_weights(pos, all_st, grid))]
-        else:
-            point_extra = []
-    else:
-        point_extra = []
-    point = [(key_pos, F_key, M_key, station_weights(key_pos, all_st, grid)), *point_extra]
-    if sys.thrust is not None:
-        th = sys.thrust
-        pos = (th.position + th.offset)[None, :]
-        thrust = ds["thrust_n"].values
-        Ft = thrust[:, None, None] * th.line[None, None, :]
+    amps = None
+    if setup.patterns is not None:  # the body's load where the air puts it (`loads.body`)
+        ib = setup.body_index
+        amps, F_b, M_b = setup.patterns.amplitudes(
+            F_key[:, ib], M_key[:, ib], setup.key_positions[ib],
+            None if body_table is None else drag_shares(body_table, ds["mach"].values))
+        F_key, M_key = F_key.copy(), M_key.copy()
+        F_key[:, ib], M_key[:, ib] = F_b, M_b
+    key_loads = _stacked(setup.key_positions, np.nan_to_num(F_key), np.nan_to_num(M_key))
+    thrust_loads = None
+    if th is not None:
+        Ft = ds["thrust_n"].values[:, None, None] * th.line[None, None, :]
         Mj = np.zeros_like(Ft)
-        mdot = np.asarray(motor.mass_flow(T), dtype=float)
         if motor.jet_damping:
+            mdot = np.asarray(motor.mass_flow(T), dtype=float)
             cg = np.asarray(sys.mass.cg(1.0 - burnt, q), dtype=float)
             d = th.position[None, :] - cg
             Mj[:, 0, :] = -mdot[:, None] * cross(d, cross(w, d))
-        point.append((pos, Ft, Mj, station_weights(pos, all_st, grid)))
-    raw = internal_loads(cuts, motion, point)
+        thrust_loads = _stacked(thrust_pos[None, :], Ft, Mj)
+    Z = setup.inputs(x, burnt, key_loads, thrust_loads, amps)
+    raw = (Z @ setup.G).reshape(T.size, -1, 6)  # every cut's loads in one product
+    k = setup.stations.size
     free = ph == FREE
     held = ~free
     if held.any():
         if guides is not None and len(guides) >= 2 and guides[0] != guides[-1]:
             # on the rail (and held before lift-off) the residual is the rail's reaction
-            pos, F_r, M_r = rail_reactions(raw[held, -1], guides, float(all_st[-1]))
-            react = np.zeros((T.size, 2, 3))
-            react_m = np.zeros((T.size, 2, 3))
-            react[held], react_m[held] = F_r, M_r
-            raw = raw - point_load_resultants(pos, react, react_m,
-                                              station_weights(pos, all_st, grid),
-                                              cuts.centres)
+            pos, F_r, M_r = rail_reactions(raw[held, k], guides, float(setup.cut_stations[-1]))
+            raw[held, :k + 1] -= point_load_resultants(
+                pos, F_r, M_r, station_weights(pos, setup.cut_stations, setup.grid),
+                setup.centres[:k + 1])
         else:
-            raw[held] = np.nan
-    named = loads_table(raw[:, :-1])
-    residual = np.where(free[:, None], raw[:, -1], np.nan)
-
-    fins = _fin_parts(model)
-    fin_root = np.full((T.size, len(fins), 3), np.nan)
-    if fins:
-        weights = np.stack([w_ for _n, w_, _r, _a in fins])
-        centres = np.stack([r_ for _n, _w, r_, _a in fins])
-        fcuts = CutLoads.build(model.M, model.coords, model.dof_node_index, model.dofs[:, 1],
-                               Phi, np.zeros(len(fins)), weights=weights, centres=centres,
-                               mass=mass)
-        key_ids = np.asarray(fv.key_nodes)
-        member = np.stack([np.isin(key_ids, model.groups[n]).astype(float)
-                           for n, _w, _r, _a in fins])
-        fraw = internal_loads(fcuts, motion, [(key_pos, F_key, M_key, member)])
-        fraw = -fraw  # the body's load on the fin: minus the fin's on the body
-        for i, (_n, _w, _r, (e_x, e_span, e_n)) in enumerate(fins):
-            fin_root[:, i, 0] = fraw[:, i, :3] @ e_n
-            fin_root[:, i, 1] = fraw[:, i, 3:] @ e_x
-            fin_root[:, i, 2] = fraw[:, i, 3:] @ e_span
-        fin_root[~free] = np.nan
-    radius = np.asarray(vehicle.outer_radius(np.clip(stations, 0.0, vehicle.length)),
-                        dtype=float)
-    return FlightLoads(time=T, stations=stations, loads=named, radius=radius,
-                       fins=tuple(n for n, *_ in fins), fin_root=fin_root, residual=residual,
-                       phase=ph, allowable=section_allowables(vehicle, stations))
+            raw[held, :k + 1] = np.nan
+    named = raw[:, :k]
+    named[..., 0] *= -1.0  # `summation.loads_table` in place: axial tension positive
+    residual = np.where(free[:, None], raw[:, k], np.nan)
+    fin_root = np.full((T.size, len(setup.fins), 3), np.nan)
+    for i, (_n, _r, (e_x, e_span, e_n)) in enumerate(setup.fins):
+        fraw = -raw[:, k + 1 + i]  # the body's load on the fin: minus the fin's on the body
+        fin_root[:, i, 0] = fraw[:, :3] @ e_n
+        fin_root[:, i, 1] = fraw[:, 3:] @ e_x
+        fin_root[:, i, 2] = fraw[:, 3:] @ e_span
+    fin_root[held] = np.nan
+    return FlightLoads(time=T, stations=stations, loads=named, radius=setup.radius,
+                       fins=tuple(n for n, *_ in setup.fins), fin_root=fin_root,
+                       residual=residual, phase=ph, allowable=setup.allowable, setup=setup)
 
 
-def spread_body_drag(model, vehicle, body_table, mach: np.ndarray, axial: np.ndarray):
-    """The body component's axial force ``axial`` (t,) [N, B x] — which the flight applies
-    at its key node — spread where its parts act, by the shares of the body table's
-    ``ca_friction``, ``ca_nose`` and ``ca_base`` in its ``ca`` at each sample's ``mach``:
-    the skin friction over the body nodes by their wetted area (outer radius × tributary
-    length), the nose's pressure drag over the nose's nodes by the growth of the frontal
-    area (d(r²)/ds), the base drag on the aft-most body node; the rest (steps, boat tail,
-    protuberances) stays at the key node. Along the axis, so the total force and moment are
-    unchanged. Returns (positions (p, 3), forces (t, p, 3)), or (None, None) for a table
-    without those parts (DATCOM, CSV)."""
-    c = body_table.coefficients
-    if not all(k in c for k in ("ca", "ca_friction", "ca_nose", "ca_base")):
-        return None, None
-    m = np.asarray(body_table.mach, dtype=float)
+def _state_rates(run, sim, *, exact: bool = False) -> np.ndarray:
+    """ẏ at the flight's samples: the dense output's (``run.rates``) where it has them, and
+    the right-hand side f(t, y) at the rest (every sample with ``exact``) — the compiled
+    kernel's `rhs_many` in one call, or the numpy reference."""
+    T, Y, ph = run.times, run.states, run.phases
+    Yd = np.full_like(Y, np.nan) if exact or run.rates is None else np.array(run.rates)
+    todo = np.flatnonzero(np.isnan(Yd).any(axis=1))
+    if todo.size == 0:
+        return Yd
+    if sim.compiled:
+        from ..dynamics import kernel
 
-    def share(key):
-        with np.errstate(all="ignore"):
-            ratio = np.asarray(c[key], dtype=float).reshape(m.size, -1)[:, 0] / np.asarray(
-                c["ca"], dtype=float).reshape(m.size, -1)[:, 0]
-        return np.interp(mach, m, np.nan_to_num(ratio))
-
-    rows = model.node_rows(model.groups.get("body", model.node_ids))
-    pts = model.coords[rows]
-    order = np.argsort(-pts[:, 0])
-    rows, pts = rows[order], pts[order]
-    s = -pts[:, 0]
-    u, lo, hi = tributary(s)
-    at = np.searchsorted(u, s)  # nodes at one station (a solid model's) share its interval
-    lo, hi = lo[at], hi[at]
-    r = np.asarray(vehicle.outer_radius(np.clip(s, 0.0, vehicle.length)), dtype=float)
-    wet = r * (hi - lo)
-    nose = next(seg for seg in vehicle.segments() if seg.kind == "nose")
-    r_lo = np.asarray(vehicle.outer_radius(np.clip(lo, 0.0, nose.s1)), dtype=float)
-    r_hi = np.asarray(vehicle.outer_radius(np.clip(hi, 0.0, nose.s1)), dtype=float)
-    frontal = np.where(s <= nose.s1 + 1e-9, np.maximum(r_hi**2 - r_lo**2, 0.0), 0.0)
-    base = np.zeros(s.size)
-    base[-1] = 1.0
-    shapes = []
-    for weights in (wet, frontal, base):
-        total = weights.sum()
-        shapes.append(weights / total if total > 0 else weights)
-    fr, no, ba = share("ca_friction"), share("ca_nose"), share("ca_base")
-    dist = fr[:, None] * shapes[0] + no[:, None] * shapes[1] + ba[:, None] * shapes[2]
-    F = np.zeros((mach.size, s.size, 3))
-    F[:, :, 0] = np.nan_to_num(axial)[:, None] * dist
-    return pts, F
+        out = np.empty((todo.size, Y.shape[1]))
+        flag, bad = kernel.rhs_many(np.ascontiguousarray(T[todo], dtype=float),
+                                    np.ascontiguousarray(Y[todo], dtype=float),
+                                    np.ascontiguousarray(ph[todo], dtype=np.int64), sim.P, out)
+        if flag != 0.0:
+            run.system.aero_vehicle(float(T[todo[0]]))._kernel_status(flag, bad)
+        Yd[todo] = out
+        return Yd
+    fns = {}
+    for k in todo:
+        p = int(ph[k])
+        if p not in fns:
+            fns[p] = sim.f(p)
+        Yd[k] = fns[p](float(T[k]), Y[k])
+    return Yd
 
 
 def rail_reactions(residual: np.ndarray, guides, aft: float):
@@ -408,5 +485,5 @@ def section_allowables(vehicle, stations: np.ndarray) -> np.ndarray:
     return out
 
 
-__all__ = ["DEFAULT_EVEN_CUTS", "FIN_ROOT_NAMES", "FlightLoads", "default_stations",
-           "flight_loads", "rail_reactions", "section_allowables", "spread_body_drag"]
+__all__ = ["DEFAULT_EVEN_CUTS", "FIN_ROOT_NAMES", "FlightLoads", "LoadsSetup", "default_stations",
+           "flight_loads", "rail_reactions", "section_allowables"]

@@ -137,30 +137,39 @@ class CutLoads:
         return cls(stations, axis_centres(stations) if centres is None else
                    np.asarray(centres, dtype=float), A, C, B, D, Ap, Cp, Bp, Dp)
 
-    def inertial(self, burnt, a_origin, alpha, omega, q_dd, q_d, g_b) -> np.ndarray:
-        """Σ over the part ahead of M(t)(ä − g) (t, k, 6) [N, N·m] for time series (t, …) of
-        the burnt fraction, a_O, α, ω (t, 3) [m/s², rad/s², rad/s], q̈, q̇ (t, n) and gravity
-        g_B (t, 3) [m/s²] in B."""
-        burnt = np.asarray(burnt, dtype=float).reshape(-1)
+    @staticmethod
+    def motion_vector(a_origin, alpha, omega, q_dd, q_d, g_b) -> np.ndarray:
+        """x (t, 15 + 4n): the motion the shares multiply — [a_O − g_B, α, [ω×]² (9), q̈,
+        ω ⊗ q̇ (3n)] — for time series (t, …) of a_O, α, ω (t, 3) [m/s², rad/s², rad/s],
+        q̈, q̇ (t, n) and gravity g_B (t, 3) [m/s²] in B."""
         a = np.concatenate([np.asarray(a_origin) - np.asarray(g_b), np.asarray(alpha)], axis=1)
         w = np.asarray(omega, dtype=float)
         W = np.einsum("ta,tb->tab", w, w) - np.einsum("ta,ta->t", w, w)[:, None, None] * \
             np.eye(3)[None]  # [ω×]²: ω×(ω×r) = W r
-        Wv = W.reshape(-1, 9)
         cor = np.einsum("ta,tk->tak", w, np.asarray(q_d, dtype=float)).reshape(w.shape[0], -1)
-        qdd = np.asarray(q_dd, dtype=float)
+        return np.concatenate([a, W.reshape(-1, 9), np.asarray(q_dd, dtype=float), cor], axis=1)
 
-        x = np.concatenate([a, Wv, qdd, cor], axis=1)  # (t, 15 + 4n): one product per cut set
+    def operators(self) -> tuple[np.ndarray, np.ndarray]:
+        """(G, G_p) (15 + 4n, 6k): the structure's and the propellant's shares, so that
+        Σ over the part ahead of M(t)(ä − g) = x G − b x G_p (x `motion_vector`, b the burnt
+        fraction), reshaped (t, k, 6)."""
         k = self.stations.size
 
-        def part(*blocks):
-            G = np.concatenate(blocks, axis=2).reshape(6 * k, -1)  # (6k, 15 + 4n)
-            return (x @ G.T).reshape(-1, k, 6)
+        def op(*blocks):
+            return np.ascontiguousarray(np.concatenate(blocks, axis=2).reshape(6 * k, -1).T)
 
-        out = part(self.A, self.C, self.B, self.D)
+        return op(self.A, self.C, self.B, self.D), op(self.Ap, self.Cp, self.Bp, self.Dp)
+
+    def inertial(self, burnt, a_origin, alpha, omega, q_dd, q_d, g_b) -> np.ndarray:
+        """Σ over the part ahead of M(t)(ä − g) (t, k, 6) [N, N·m] for time series (t, …) of
+        the burnt fraction and the motion of `motion_vector`."""
+        burnt = np.asarray(burnt, dtype=float).reshape(-1)
+        x = self.motion_vector(a_origin, alpha, omega, q_dd, q_d, g_b)
+        G, Gp = self.operators()
+        out = x @ G
         if np.any(burnt != 0.0):
-            out -= burnt[:, None, None] * part(self.Ap, self.Cp, self.Bp, self.Dp)
-        return out
+            out -= burnt[:, None] * (x @ Gp)
+        return out.reshape(x.shape[0], self.stations.size, 6)
 
 
 def internal_loads(cuts: CutLoads, motion: dict, point_loads: list[tuple]) -> np.ndarray:
