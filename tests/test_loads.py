@@ -398,3 +398,51 @@ def test_a_derived_case_with_other_shapes_builds_its_own_flight_vehicle():
     other = base.derived(spec, structure=True, aero=True)
     assert other.flight_vehicle().body.n_q == 4 != n0
     assert base.flight_vehicle().body.n_q == n0
+
+
+def test_the_allowables_come_from_the_material_and_wall_else_the_case(validation):
+    # NASA SP-8007 (1968), fig. 3 design curve read-offs: γ ≈ 0.58 at R/t = 100 and ≈ 0.22 at
+    # R/t = 1000; a thick aluminium tube yields before it buckles (the library's compressive
+    # yield, MIL-HDBK-5's F_cy ≈ 241 MPa, times the wall area), a thin one buckles first at
+    # γ E t / (R √(3 (1 − ν²))); a given allowable_axial wins; a laminate has no strength
+    from dataclasses import replace
+
+    from flexrocket.geometry import BodySection
+    from flexrocket.loads.allowables import knockdown_factor, section_allowable
+    from flexrocket.materials import get_material, material_from_config
+
+    assert knockdown_factor(100.0, 1.0) == pytest.approx(0.58, abs=0.02)
+    assert knockdown_factor(1000.0, 1.0) == pytest.approx(0.22, abs=0.02)
+    alu = get_material("al6061")
+    thick = BodySection("t", 1.0, 0.152, 0.002, alu)
+    value, mode = section_allowable(thick)
+    assert mode == "strength"
+    assert value == pytest.approx(241e6 * np.pi * (0.076**2 - 0.074**2), rel=1e-12)
+    thin = BodySection("t", 1.0, 0.152, 0.0002, alu)
+    value, mode = section_allowable(thin)
+    r, t = 0.076 - 0.0001, 0.0002
+    gamma = 1 - 0.901 * (1 - np.exp(-np.sqrt(r / t) / 16))
+    sigma = gamma * alu.E * t / (r * np.sqrt(3 * (1 - alu.nu**2)))
+    assert mode == "buckling" and sigma < 241e6
+    assert value == pytest.approx(sigma * 2 * np.pi * r * t, rel=1e-12)
+    assert section_allowable(replace(thin, allowable_axial=5e3)) == (5e3, "given")
+    assert section_allowable(BodySection("t", 1.0, 0.152, 0.002, get_material("g10")))[1] == \
+        "none"
+    custom = material_from_config({"E": "18 GPa", "nu": 0.12, "rho": "1850 kg/m^3",
+                                   "compressive_strength": "300 MPa"}, "m")
+    assert custom.compressive_strength == pytest.approx(300e6)
+    validation("loads: shell buckling knockdown γ at R/t = 100", "NASA SP-8007 fig. 3",
+               knockdown_factor(100.0, 1.0), "0.58 ± 0.02")
+
+
+def test_the_ascent_margin_is_on_the_material_allowable(ascent):
+    # the example's aluminium tubes: the margin comes from their compressive yield
+    case, _flight, loads = ascent
+    m = loads.summary()["margin"]
+    assert m is not None and m["mode"] == "strength"
+    k = int(np.argmin(np.abs(loads.stations - m["station_m"])))
+    p = np.nanmax(loads.equivalent_axial[:, k])
+    assert m["min"] == pytest.approx(m["allowable_n"] / p - 1.0, rel=1e-9)
+    sec = next(b for b in case.vehicle.body if b.name == "motor")
+    assert m["allowable_n"] <= 241e6 * np.pi * (sec.radius**2 - (sec.radius
+                                                                 - sec.wall_thickness)**2) * 1.0001

@@ -625,6 +625,10 @@ def _cmd_loads(args) -> dict:
         if crit:
             print(f"  critical: {crit['load']} {crit['value']:.4g} N at {crit['station_m']:.3f} "
                   f"m, t = {crit['time_s']:.2f} s")
+        m = out.get("margin")
+        if m:
+            print(f"  margin: {m['min']:.3g} at {m['station_m']:.3f} m, t = {m['time_s']:.2f} s "
+                  f"(allowable {m['allowable_n']:.4g} N, {m['mode']})")
         for fin, peaks in out["fin_root"].items():
             print(f"  {fin} root: |shear| {peaks['shear_n']:.3g} N, |bending| "
                   f"{peaks['moment_nm']:.3g} N m, |torque| {peaks['torque_nm']:.3g} N m")

@@ -1127,7 +1127,10 @@ def load_vehicle(path: str | os.PathLike[str]) -> Vehicle:
 def _material_to_config(material: Material) -> str | dict[str, Any]:
     if LIBRARY.get(material.name) == material:
         return material.name
-    return {"name": material.name, "E": material.E, "nu": material.nu, "rho": material.rho}
+    out = {"name": material.name, "E": material.E, "nu": material.nu, "rho": material.rho}
+    if material.compressive_strength is not None:
+        out["compressive_strength"] = material.compressive_strength
+    return out
 
 
 def _fin_to_dict(f: FinSet) -> dict[str, Any]:

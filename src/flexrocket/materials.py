@@ -20,17 +20,25 @@ __all__ = ["LIBRARY", "Material", "get_material", "known_materials", "material_f
 @dataclass(frozen=True)
 class Material:
     """Isotropic material: Young's modulus ``E`` [Pa], Poisson's ratio ``nu`` [–], density
-    ``rho`` [kg/m³]."""
+    ``rho`` [kg/m³]; ``compressive_strength`` [Pa] the compressive yield (or, for a laminate,
+    failure) stress the structural margins use (`loads.allowables`), None when not known."""
 
     name: str
     E: float
     nu: float
     rho: float
+    compressive_strength: float | None = None
 
     def __post_init__(self) -> None:
         for attr in ("E", "nu", "rho"):
             object.__setattr__(self, attr, float(getattr(self, attr)))
         _check_ranges(self.E, self.nu, self.rho, f"material {self.name!r}")
+        if self.compressive_strength is not None:
+            f = float(self.compressive_strength)
+            if not (math.isfinite(f) and f > 0.0):
+                raise ConfigError(f"material {self.name!r}.compressive_strength: expected a "
+                                  f"stress > 0 Pa, got {self.compressive_strength!r}")
+            object.__setattr__(self, "compressive_strength", f)
 
     @property
     def G(self) -> float:
@@ -48,15 +56,19 @@ def _check_ranges(E: float, nu: float, rho: float, where: str) -> None:
 
 
 # ---------------------------------------------------------------------------------------------
-# Library. Handbook values at room temperature.
+# Library. Handbook values at room temperature. The laminates and woods have no compressive
+# strength here (it depends on the layup, the grain and the moisture): give one in a table.
 # ---------------------------------------------------------------------------------------------
 LIBRARY: dict[str, Material] = {
     # Aluminium 6061-T6: MatWeb "Aluminum 6061-T6; 6061-T651" / ASM Aerospace Specification
-    # Metals data sheet: E = 68.9 GPa, ν = 0.33, ρ = 2.70 g/cm³.
-    "aluminium-6061-t6": Material("aluminium-6061-t6", 68.9e9, 0.33, 2700.0),
+    # Metals data sheet: E = 68.9 GPa, ν = 0.33, ρ = 2.70 g/cm³, tensile yield 276 MPa
+    # (typical; the compressive yield of the design handbooks, MIL-HDBK-5 / MMPDS sheet
+    # F_cy ≈ 35 ksi = 241 MPa, is lower: that one is used).
+    "aluminium-6061-t6": Material("aluminium-6061-t6", 68.9e9, 0.33, 2700.0, 241e6),
     # AISI 4130 steel, normalized: MatWeb "AISI 4130 Steel, normalized at 870 °C" / ASM
-    # Handbook Vol. 1: E = 205 GPa, ν = 0.29, ρ = 7.85 g/cm³.
-    "steel-4130": Material("steel-4130", 205e9, 0.29, 7850.0),
+    # Handbook Vol. 1: E = 205 GPa, ν = 0.29, ρ = 7.85 g/cm³, yield 460 MPa (typical; the
+    # compressive yield taken equal, as for the steels of MIL-HDBK-5).
+    "steel-4130": Material("steel-4130", 205e9, 0.29, 7850.0, 460e6),
     # G10/FR4 glass-epoxy laminate (NEMA LI 1): MatWeb "NEMA Grade G-10 / FR-4 glass epoxy",
     # typical in-plane (lengthwise) tensile modulus 18.6 GPa, ν ≈ 0.12, ρ = 1.80–1.90 g/cm³.
     "g10-fr4": Material("g10-fr4", 18.6e9, 0.12, 1850.0),
@@ -135,14 +147,17 @@ def get_material(name: str, field: str = "material") -> Material:
     return LIBRARY[key]
 
 
-_TABLE_KEYS = {"name": None, "E": "pressure", "nu": "dimensionless", "rho": "density"}
+_TABLE_KEYS = {"name": None, "E": "pressure", "nu": "dimensionless", "rho": "density",
+               "compressive_strength": "pressure"}
+_OPTIONAL_KEYS = ("compressive_strength",)
 
 
 def material_from_config(value: object, field: str) -> Material:
     """Material from a configuration value: a library name or a table.
 
-    A table has keys ``E``, ``nu``, ``rho`` (required, with units allowed) and ``name``
-    (optional, default ``"custom"``). A :class:`Material` instance is returned unchanged.
+    A table has keys ``E``, ``nu``, ``rho`` (required, with units allowed), ``name``
+    (optional, default ``"custom"``) and ``compressive_strength`` (optional, a stress). A
+    :class:`Material` instance is returned unchanged.
     """
     if isinstance(value, Material):
         return value
@@ -163,10 +178,16 @@ def material_from_config(value: object, field: str) -> Material:
         if kind is None:
             continue
         if key not in value:
+            if key in _OPTIONAL_KEYS:
+                continue
             raise ConfigError(f"{field}: missing required key {key!r} of the material table")
         parsed[key] = parse_quantity(value[key], kind, f"{field}.{key}")
     name = value.get("name", "custom")
     if not isinstance(name, str) or not name.strip():
         raise ConfigError(f"{field}.name: expected a non-empty string, got {name!r}")
     _check_ranges(parsed["E"], parsed["nu"], parsed["rho"], field)
-    return Material(name, parsed["E"], parsed["nu"], parsed["rho"])
+    strength = parsed.get("compressive_strength")
+    if strength is not None and not (math.isfinite(strength) and strength > 0.0):
+        raise ConfigError(f"{field}.compressive_strength: expected a stress > 0 Pa, got "
+                          f"{value['compressive_strength']!r}")
+    return Material(name, parsed["E"], parsed["nu"], parsed["rho"], strength)

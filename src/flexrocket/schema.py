@@ -29,7 +29,8 @@ class Table:
 
 MATERIAL = ("string or table", REQUIRED,
             "a library name (aluminium-6061-t6, steel-4130, g10-fr4, carbon-epoxy-qi, balsa, "
-            "birch-plywood) or a table {E, nu, rho} (an isotropic idealization)")
+            "birch-plywood) or a table {E, nu, rho, compressive_strength (optional: the "
+            "structural margins)} (an isotropic idealization)")
 
 VEHICLE = {
     "vehicle": Table("[vehicle]", False, "The vehicle's name.", {
@@ -52,8 +53,11 @@ VEHICLE = {
         "aft_diameter": ("length", "outer_diameter (a tube)",
                          "a conical transition to this diameter at the aft end: a shoulder, "
                          "boat tail or diameter change anywhere along the body"),
-        "allowable_axial": ("force", "none", "the section's allowable equivalent axial "
-                            "(compressive) load: flexrocket loads gives the margin")}),
+        "allowable_axial": ("force", "from the material and wall",
+                            "the section's allowable equivalent axial (compressive) load: "
+                            "flexrocket loads gives the margin; without it, the wall area "
+                            "times the lower of the material's compressive strength and "
+                            "NASA SP-8007's knocked-down shell buckling stress")}),
     "boattail": Table("[boattail]", False, "A conical boat tail (or flare) after the last "
                       "section.", {
         "length": ("length", REQUIRED, "axial length"),

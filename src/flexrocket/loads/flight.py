@@ -36,6 +36,7 @@ import numpy as np
 
 from ..dynamics.equations import FREE, PHASES
 from ..vecmath import cross, quat_matrices
+from .allowables import section_allowables
 from .body import BodyLoadPatterns, BodyStations, drag_shares
 from .cuts import axis_centres, point_load_operator, point_load_resultants, station_weights
 from .summation import LOAD_NAMES, CutLoads
@@ -60,7 +61,9 @@ class FlightLoads:
     ``residual`` (t, 6): the loads at a cut behind the whole vehicle, which vanish for a
     free body (their size is the summation's consistency with the flight's equations);
     ``allowable`` (k,) the section's ``allowable_axial`` at each station [N] (NaN where the
-    case gives none); ``setup`` the `LoadsSetup` used (for the next flight of the vehicle)."""
+    case gives none), from the case or the section's material and wall (`loads.allowables`:
+    ``allowable_mode`` says which, per station: given, strength, buckling, none); ``setup``
+    the `LoadsSetup` used (for the next flight of the vehicle)."""
 
     time: np.ndarray
     stations: np.ndarray
@@ -72,6 +75,7 @@ class FlightLoads:
     phase: np.ndarray
     allowable: np.ndarray | None = None
     setup: object = None  # the `LoadsSetup` they came from, for the next flight
+    allowable_mode: tuple[str, ...] = ()
 
     @property
     def equivalent_axial(self) -> np.ndarray:
@@ -114,7 +118,8 @@ class FlightLoads:
 
     def margin(self) -> dict | None:
         """The smallest margin allowable / P_eq − 1 over the stations with an allowable and
-        the times of compression: {min, station_m, time_s, allowable_n}, or None."""
+        the times of compression: {min, station_m, time_s, allowable_n, mode} (``mode``: how
+        the allowable was found, `loads.allowables`), or None."""
         if self.allowable is None or not np.isfinite(self.allowable).any():
             return None
         p = self.equivalent_axial
@@ -124,8 +129,10 @@ class FlightLoads:
         k = np.unravel_index(np.argmin(m), m.shape)
         if not np.isfinite(m[k]):
             return None
+        mode = self.allowable_mode[k[1]] if self.allowable_mode else "given"
         return {"min": float(m[k]), "station_m": float(self.stations[k[1]]),
-                "time_s": float(self.time[k[0]]), "allowable_n": float(self.allowable[k[1]])}
+                "time_s": float(self.time[k[0]]), "allowable_n": float(self.allowable[k[1]]),
+                "mode": mode}
 
     def fin_root_peaks(self) -> dict:
         """Per fin, the largest magnitude of each root load over the flight."""
@@ -171,6 +178,11 @@ class FlightLoads:
             "description": "loads at a cut behind the vehicle (zero for a free body)"})
         data["phase"] = ("time", self.phase.astype(np.int8), {
             "description": "; ".join(f"{k}: {v}" for k, v in PHASES.items())})
+        if self.allowable is not None:
+            data["allowable_axial_n"] = ("station", self.allowable, {
+                "units": "N", "description": "the section's allowable equivalent axial load "
+                "(NaN: none); how found: " + ", ".join(self.allowable_mode or ("given",) *
+                                                     self.stations.size)})
         return xr.Dataset(data, coords={
             "time": ("time", self.time, {"units": "s"}),
             "station": ("station", self.stations, {"units": "m",
@@ -227,6 +239,7 @@ class LoadsSetup:
     grid: np.ndarray
     radius: np.ndarray
     allowable: np.ndarray
+    allowable_mode: tuple[str, ...]
 
     @classmethod
     def build(cls, model, body, vehicle, stations, *, key_nodes, component_names,
@@ -290,7 +303,7 @@ class LoadsSetup:
                    tuple(int(i) for i in key_ids), key_pos,
                    thrust_position, body_index, patterns, m_prop is not None,
                    np.ascontiguousarray(np.concatenate(blocks, axis=0)), grid, radius,
-                   section_allowables(vehicle, stations))
+                   *section_allowables(vehicle, stations))
 
     def matches(self, body, stations, key_nodes, thrust_position) -> bool:
         """Whether a flight of ``body`` (the same object) with these ``stations``, key nodes
@@ -417,7 +430,8 @@ def flight_loads(model, body, flight, *, stations, vehicle, m_prop=None,
     fin_root[held] = np.nan
     return FlightLoads(time=T, stations=stations, loads=named, radius=setup.radius,
                        fins=tuple(n for n, *_ in setup.fins), fin_root=fin_root,
-                       residual=residual, phase=ph, allowable=setup.allowable, setup=setup)
+                       residual=residual, phase=ph, allowable=setup.allowable, setup=setup,
+                       allowable_mode=setup.allowable_mode)
 
 
 def _state_rates(run, sim, *, exact: bool = False) -> np.ndarray:
@@ -473,17 +487,5 @@ def rail_reactions(residual: np.ndarray, guides, aft: float):
     return pos, F, M
 
 
-def section_allowables(vehicle, stations: np.ndarray) -> np.ndarray:
-    """The ``allowable_axial`` [N] of the body section at each station (NaN for none, the
-    nose and the boat tail)."""
-    allow = {b.name: b.allowable_axial for b in vehicle.body}
-    out = np.full(np.size(stations), np.nan)
-    for seg in vehicle.segments():
-        a = allow.get(seg.name) if seg.kind in ("body", "transition") else None
-        if a is not None:
-            out[(stations >= seg.s0) & (stations <= seg.s1)] = a
-    return out
-
-
 __all__ = ["DEFAULT_EVEN_CUTS", "FIN_ROOT_NAMES", "FlightLoads", "LoadsSetup", "default_stations",
-           "flight_loads", "rail_reactions", "section_allowables"]
+           "flight_loads", "rail_reactions"]

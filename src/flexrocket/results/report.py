@@ -5,6 +5,10 @@ from __future__ import annotations
 
 import numpy as np
 
+_ALLOWABLE_FROM = {"given": "the case's allowable_axial",
+                   "strength": "the material's compressive strength × the wall area",
+                   "buckling": "NASA SP-8007 shell buckling × the wall area"}
+
 
 def _mode_rows(res) -> list[str]:
     rows = ["| mode | f [Hz] | kind |", "|---:|---:|---|"]
@@ -224,8 +228,12 @@ def _loads_rows(loads: dict) -> list[str]:
         lines += [f"Critical: P_eq = {crit['value'] / 1e3:.2f} kN at {crit['station_m']:.2f} m, "
                   f"t = {crit['time_s']:.2f} s" + (
                       f"; the smallest margin on the allowables is {s['margin']['min']:.2f} "
-                      f"at {s['margin']['station_m']:.2f} m" if s.get("margin") else
-                      " (no [[body]] allowable_axial given: no margin)") + ".", ""]
+                      f"at {s['margin']['station_m']:.2f} m (allowable "
+                      f"{s['margin']['allowable_n'] / 1e3:.3g} kN, "
+                      f"{_ALLOWABLE_FROM.get(s['margin'].get('mode'), 'given')})"
+                      if s.get("margin") else
+                      " (no allowable: give [[body]] allowable_axial, or a material with a "
+                      "compressive_strength)") + ".", ""]
     fins = s.get("fin_root") or {}
     if fins:
         lines.append("Fin roots (largest over the ascent): " + "; ".join(
