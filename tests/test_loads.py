@@ -446,3 +446,44 @@ def test_the_ascent_margin_is_on_the_material_allowable(ascent):
     sec = next(b for b in case.vehicle.body if b.name == "motor")
     assert m["allowable_n"] <= 241e6 * np.pi * (sec.radius**2 - (sec.radius
                                                                  - sec.wall_thickness)**2) * 1.0001
+
+
+def test_fly_with_loads_puts_them_in_the_flight_dataset(tmp_path, capsys):
+    # `flexrocket fly --loads`: the flight's netCDF gains the loads over (time, station), the
+    # JSON their summary — the numbers `flexrocket loads` gives
+    import json
+
+    from flexrocket.cli import main
+    from flexrocket.netcdf import read_netcdf
+
+    out = tmp_path / "o"
+    assert main(["fly", "examples/sounding_rocket.toml", "--loads", "--out", str(out),
+                 "--json"]) == 0
+    fly = json.loads(capsys.readouterr().out)
+    ds = read_netcdf(out / "flight.nc")
+    assert ds["loads_axial_n"].dims == ("time", "station") and ds.sizes["station"] == 23
+    behind_nose = ds["station"].values > 0.55  # the nose has no allowable
+    assert np.isfinite(ds["loads_allowable_axial_n"].values[behind_nose]).all()
+    peak = float(np.nanmax(ds["loads_equivalent_axial_n"].values))
+    assert main(["loads", "examples/sounding_rocket.toml", "--json"]) == 0
+    alone = json.loads(capsys.readouterr().out)
+    assert peak == pytest.approx(alone["critical"]["value"], rel=1e-9)
+    assert fly["loads"]["critical"] == alone["critical"]
+
+
+def test_a_table_without_drag_parts_borrows_the_estimators_shares(monkeypatch):
+    # DATCOM and CSV tables give the body's C_A alone: the loads spread it by the shares of
+    # the estimator's parts for the same vehicle
+    from dataclasses import replace
+
+    from flexrocket import load_case
+
+    case = load_case("examples/sounding_rocket.toml")
+    aero = case.aero_tables()
+    bare = replace(aero, body=replace(aero.body, coefficients={
+        k: v for k, v in aero.body.coefficients.items() if not k.startswith("ca_")}))
+    real = case.aero_tables
+    monkeypatch.setattr(case, "aero_tables", lambda source=None, **kw: bare if source is None
+                        else real(source=source, **kw))
+    parts = case._drag_parts_table()
+    assert "ca_friction" in parts.coefficients and parts is not bare.body

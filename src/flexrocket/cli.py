@@ -214,8 +214,13 @@ def _print_flight(summary: dict, what: str) -> None:
 
 
 def _flight_command(args, case, flight, stem: str, title: str) -> dict:
-    """The summary of a flown ``flight`` (files ``stem[_rigid]`` under --out, the printout)."""
+    """The summary of a flown ``flight`` (files ``stem[_rigid]`` under --out, the printout);
+    with --loads its structural loads join the dataset and the summary (``loads``)."""
     out = dict(flight.summary)
+    if getattr(args, "loads", False):
+        loads = case.loads(flight)
+        flight = flight.with_loads(loads)
+        out["loads"] = loads.summary()
     if args.out:
         _flight_outputs(case, flight, None, args.out, f"{stem}_rigid" if args.rigid else stem,
                         args)
@@ -745,6 +750,9 @@ def build_parser() -> argparse.ArgumentParser:
     fl.add_argument("config", help="case file (vehicle TOML with [motor], [launch], ...)")
     fl.add_argument("--rigid", action="store_true", help="fly the rigid vehicle (no shapes)")
     fl.add_argument("--out", metavar="DIR", help="write flight.nc and flight.png to DIR")
+    fl.add_argument("--loads", action="store_true",
+                    help="the structural loads at the case's [loads] stations join the "
+                         "dataset (loads_*) and the summary (as flexrocket loads gives them)")
     vtk_args(fl)
     fl.add_argument("--json", action="store_true", help="one JSON object on stdout")
     fl.set_defaults(func=_cmd_fly)
@@ -760,6 +768,8 @@ def build_parser() -> argparse.ArgumentParser:
                          "the fall is quasi-steady and the gust's response has decayed)")
     dr.add_argument("--rigid", action="store_true", help="drop the rigid vehicle")
     dr.add_argument("--out", metavar="DIR", help="write drop.nc and drop.png to DIR")
+    dr.add_argument("--loads", action="store_true",
+                    help="the structural loads join the dataset (loads_*) and the summary")
     vtk_args(dr)
     dr.add_argument("--json", action="store_true", help="one JSON object on stdout")
     dr.set_defaults(func=_cmd_drop)

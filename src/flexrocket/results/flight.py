@@ -38,6 +38,21 @@ class Flight:
     def to_netcdf(self, path) -> None:
         write_netcdf(self.dataset, path)
 
+    def with_loads(self, loads) -> Flight:
+        """This flight with its dataset gaining the structural ``loads`` (a
+        `loads.flight.FlightLoads` of it) as ``loads_<name>`` over (time, station),
+        ``loads_fin_root_<name>`` over (time, fin_root) and ``loads_allowable_axial_n`` over
+        station: NaN at samples the loads do not cover (the descent under a parachute)."""
+        from dataclasses import replace
+
+        lds = loads.to_dataset()
+        keep = [v for v in lds.data_vars if v != "phase"]
+        lds = lds[keep].rename({v: f"loads_{v}" for v in keep} |
+                               {"fin": "fin_root", "component": "resultant"})
+        ds = self.dataset
+        lds = lds.reindex(time=ds["time"].values, method="nearest", tolerance=1e-9)
+        return replace(self, dataset=ds.merge(lds, compat="override", join="left"))
+
 
 def flight_result(run, vehicle, *, kind: str, rigid: bool, site_altitude: float = 0.0,
                   loads: bool = True) -> Flight:
