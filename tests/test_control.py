@@ -255,11 +255,11 @@ def test_linear_tvc_step_matches_the_nonlinear_simulation(example_case, rigid):
 
 def _minimal(sys, trim, y):
     """The minimal state of a full state y (the inverse of `state_map`'s to_full)."""
-    from flexrocket.stability.linear import _log_quat, _quat_mul
+    from flexrocket.vecmath import quat_log, quat_multiply
 
     lay = sys.layout
     Q0 = trim.y[lay.Q]
-    th = _log_quat(_quat_mul(np.array([Q0[0], *(-Q0[1:])]), y[lay.Q]))
+    th = quat_log(quat_multiply(np.array([Q0[0], *(-Q0[1:])]), y[lay.Q]))
     return np.concatenate([th, y[lay.v], y[lay.omega], y[lay.q], y[lay.qdot]])
 
 

@@ -60,8 +60,9 @@ from exudyn.FEM import (
 from scipy.integrate import solve_ivp
 
 from flexrocket.fem.model import FEModel
-from flexrocket.flexbody.motion import initial_state, make_rhs, quat_to_matrix
+from flexrocket.flexbody.motion import initial_state, make_rhs
 from flexrocket.flexbody.reduce import reduce_model
+from flexrocket.vecmath import quat_to_matrix
 
 RTOL = 1e-8  # relative agreement of the inertia invariants and matrices (of each one's norm)
 N_FREE = 6  # free-free modes of the basis

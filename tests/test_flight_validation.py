@@ -22,7 +22,8 @@ from flexrocket.dynamics.flight import Segment, Simulator, SolverOptions
 from flexrocket.dynamics.scenarios import ascent, attitude_from_axes
 from flexrocket.dynamics.tables import UniformTable
 from flexrocket.dynamics.wind import WindModel
-from flexrocket.flexbody.motion import invariants, quat_to_matrix
+from flexrocket.flexbody.motion import invariants
+from flexrocket.vecmath import quat_to_matrix
 from flexrocket.vehicle import with_drag
 
 

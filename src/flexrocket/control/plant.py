@@ -37,10 +37,10 @@ from ..aero.components import ComponentSet
 from ..dynamics.equations import FREE, FlightSystem, LoadSchedule, cg_position, rhs
 from ..dynamics.massmodel import VariableMassBody
 from ..errors import ConfigError
-from ..flexbody.motion import quat_to_matrix
 from ..propulsion import ThrustCurve
 from ..stability.linear import Linearization, analyse, state_map
 from ..stability.trim import Trim, axial_force, steady_trim
+from ..vecmath import quat_to_matrix
 from .signals import Signal
 
 HOLD_HORIZON = 1.0e6  # [s] the held motor's "burn time": longer than any run

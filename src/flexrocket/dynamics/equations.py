@@ -39,8 +39,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..flexbody.body import FlexibleBody
-from ..flexbody.motion import quat_rate, quat_to_matrix
 from ..propulsion import Motor
+from ..vecmath import quat_rate, quat_to_matrix
 from ..vehicle import FlightVehicle
 from .environment import AtmosphereTable
 from .massmodel import VariableMassBody

@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..flexbody.motion import quat_to_matrix
+from ..vecmath import quat_to_matrix
 from . import warmup
 from .equations import FREE, HOLD, PHASES, RAIL, FlightSystem, rhs
 from .etd import LinearPart

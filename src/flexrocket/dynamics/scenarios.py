@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ConfigError
+from ..vecmath import matrix_to_quat
 from .equations import FREE, HOLD, RAIL, FlightSystem, Rail
 from .flight import Segment
 
@@ -66,30 +67,6 @@ def attitude_from_axes(x_axis: np.ndarray, y_hint: np.ndarray) -> np.ndarray:
     y = y / np.linalg.norm(y)
     C = np.column_stack([x, y, np.cross(x, y)])
     return matrix_to_quat(C)
-
-
-def matrix_to_quat(C: np.ndarray) -> np.ndarray:
-    """Unit quaternion (w, x, y, z) of a rotation matrix (Shepperd's method)."""
-    tr = np.trace(C)
-    k = int(np.argmax([tr, C[0, 0], C[1, 1], C[2, 2]]))
-    if k == 0:
-        w = 0.5 * np.sqrt(1 + tr)
-        q = [w, (C[2, 1] - C[1, 2]) / (4 * w), (C[0, 2] - C[2, 0]) / (4 * w),
-             (C[1, 0] - C[0, 1]) / (4 * w)]
-    elif k == 1:
-        x = 0.5 * np.sqrt(1 + 2 * C[0, 0] - tr)
-        q = [(C[2, 1] - C[1, 2]) / (4 * x), x, (C[0, 1] + C[1, 0]) / (4 * x),
-             (C[0, 2] + C[2, 0]) / (4 * x)]
-    elif k == 2:
-        y = 0.5 * np.sqrt(1 + 2 * C[1, 1] - tr)
-        q = [(C[0, 2] - C[2, 0]) / (4 * y), (C[0, 1] + C[1, 0]) / (4 * y), y,
-             (C[1, 2] + C[2, 1]) / (4 * y)]
-    else:
-        z = 0.5 * np.sqrt(1 + 2 * C[2, 2] - tr)
-        q = [(C[1, 0] - C[0, 1]) / (4 * z), (C[0, 2] + C[2, 0]) / (4 * z),
-             (C[1, 2] + C[2, 1]) / (4 * z), z]
-    q = np.asarray(q)
-    return q / np.linalg.norm(q) * (1 if q[0] >= 0 else -1)
 
 
 def rail_for(launch: Launch, nozzle_station: float, forward_guide: float | None) -> Rail:
@@ -146,7 +123,7 @@ def drop(sys: FlightSystem, *, altitude: float, pitch: float = 0.0, heading: flo
     x_axis = np.cos(pitch) * np.array([0.0, 0.0, -1.0]) + np.sin(pitch) * horiz
     Q0 = attitude_from_axes(x_axis, np.cross([0.0, 0.0, 1.0], horiz))
     cg = sys.mass.cg(1.0, np.zeros(lay.n))
-    from ..flexbody.motion import quat_to_matrix
+    from ..vecmath import quat_to_matrix
 
     R0 = np.array([0.0, 0.0, altitude]) - quat_to_matrix(Q0) @ cg  # the CG at the altitude
     y0 = lay.assemble(R=R0, Q=Q0)
@@ -269,4 +246,4 @@ def drop_settling(time: np.ndarray, speed: np.ndarray, alpha_deg: np.ndarray, *,
 
 
 __all__ = ["DropSettling", "Launch", "ascent", "custom", "attitude_from_axes", "drop",
-           "drop_settling", "matrix_to_quat", "quasi_static_q", "rail_for"]
+           "drop_settling", "quasi_static_q", "rail_for"]

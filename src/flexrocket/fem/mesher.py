@@ -25,6 +25,7 @@ import scipy.sparse as sp
 
 from ..errors import ConfigError
 from ..geometry import FinSet, MeshSettings, Vehicle
+from ..vecmath import skew
 from .assembly import assemble, rotate_element_matrices
 from .beam import BeamSection, beam_frame, beam_matrices, cowper_kappa_hollow_circle
 from .fin_mesh import (
@@ -146,14 +147,6 @@ def _body_elements(vehicle: Vehicle, stations: np.ndarray):
     return rotate_element_matrices(ke, rot), rotate_element_matrices(me, rot), beams
 
 
-def _skew(d: np.ndarray) -> np.ndarray:
-    out = np.zeros(d.shape[:-1] + (3, 3))
-    out[..., 0, 1], out[..., 0, 2] = -d[..., 2], d[..., 1]
-    out[..., 1, 0], out[..., 1, 2] = d[..., 2], -d[..., 0]
-    out[..., 2, 0], out[..., 2, 1] = -d[..., 1], d[..., 0]
-    return out
-
-
 def planform_mesh(fs: FinSet, mesh: MeshSettings) -> tuple[PlanformMesh, str | None]:
     """The shell mesh of one fin of ``fs`` in its planform coordinates (`fin_mesh`), and a note
     when the mesh leaves part of the planform out (a pointed tip)."""
@@ -252,7 +245,7 @@ def mesh_vehicle(vehicle: Vehicle) -> FEModel:
             ks, km = row_of[int(node)], row_of[int(master)]
             d = all_xyz[ks] - all_xyz[km]
             block = np.eye(6)
-            block[:3, 3:] = -_skew(d)  # u_s = u_m + θ × d = u_m − [d]ˣ θ
+            block[:3, 3:] = -skew(d)  # u_s = u_m + θ × d = u_m − [d]ˣ θ
             rr, cc = np.nonzero(block)
             t_rows.extend(6 * ks + rr)
             t_cols.extend(6 * indep_index[km] + cc)

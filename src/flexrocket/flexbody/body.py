@@ -32,19 +32,9 @@ import numpy as np
 
 from ..atomic import atomic_path
 from ..errors import ModelError
+from ..vecmath import cross3, skew
 
 SPIN_PAIRS = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """a × b for 3-vectors (np.cross costs ~10 µs of overhead on tiny inputs)."""
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
-                     a[0] * b[1] - a[1] * b[0]])
-
-
-def skew(v: np.ndarray) -> np.ndarray:
-    """[v]ˣ, with [v]ˣ w = v × w."""
-    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
 
 
 @dataclass(frozen=True)
@@ -171,8 +161,8 @@ class FlexibleBody:
         ct = self.c + self.P @ q
         Pqd = self.P @ qd
         out = np.empty(6 + n)
-        out[:3] = _cross(w, _cross(w, ct) + 2.0 * Pqd)
-        out[3:6] = Jdot @ w + Hdot @ qd + _cross(w, J @ w + Hq @ qd)
+        out[:3] = cross3(w, cross3(w, ct) + 2.0 * Pqd)
+        out[3:6] = Jdot @ w + Hdot @ qd + cross3(w, J @ w + Hq @ qd)
         gw = (w @ cache["G_a"]).reshape(n, n)
         out[6:] = gw @ qd - 0.5 * (dJ @ np.outer(w, w).ravel())
         return out

@@ -17,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..fem.model import FEModel, rigid_body_fields
+from ..vecmath import skew
 
 
 def translation_field(model: FEModel) -> np.ndarray:
@@ -69,14 +70,11 @@ def cross_operators(model: FEModel, shapes: np.ndarray) -> np.ndarray:
     vec = np.where(valid[None, :, :], shapes.T[:, np.where(valid, trip, 0)], 0.0)  # (n_q,n_t,3)
     out = np.zeros((n_q, n_dof, 3))
     # (ω × φ)_c = ε_cab ω_a φ_b → A[c, a] = ε_cab φ_b = −[φ]ˣ[c, a].
-    skew = np.zeros((n_q, trip.shape[0], 3, 3))
-    skew[..., 0, 1], skew[..., 0, 2] = vec[..., 2], -vec[..., 1]
-    skew[..., 1, 0], skew[..., 1, 2] = -vec[..., 2], vec[..., 0]
-    skew[..., 2, 0], skew[..., 2, 1] = vec[..., 1], -vec[..., 0]
+    minus = -skew(vec)
     for c in range(3):
         rows = trip[:, c]
         ok = rows >= 0
-        out[:, rows[ok], :] = skew[:, ok, c, :]
+        out[:, rows[ok], :] = minus[:, ok, c, :]
     return out
 
 

@@ -17,29 +17,8 @@ from collections.abc import Callable
 
 import numpy as np
 
-from .body import FlexibleBody, _cross
-
-
-def quat_to_matrix(qt: np.ndarray) -> np.ndarray:
-    """C(Q): rotation matrix taking B components to I, for a unit quaternion (w, x, y, z)."""
-    w, x, y, z = qt
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-    ])
-
-
-def quat_rate(qt: np.ndarray, omega: np.ndarray) -> np.ndarray:
-    """Q̇ = ½ Q ⊗ (0, ω) for ω in body components."""
-    w, x, y, z = qt
-    p, q, r = omega
-    return 0.5 * np.array([
-        -x * p - y * q - z * r,
-        w * p + y * r - z * q,
-        w * q + z * p - x * r,
-        w * r + x * q - y * p,
-    ])
+from ..vecmath import cross3, quat_rate, quat_to_matrix
+from .body import FlexibleBody
 
 
 def state_slices(n_q: int) -> dict[str, slice]:
@@ -83,7 +62,7 @@ def make_rhs(body: FlexibleBody, loads: Callable | None = None, *,
         out = np.empty_like(y)
         out[0:3] = quat_to_matrix(qt) @ v
         out[3:7] = quat_rate(qt, w) + (1.0 - qt @ qt) * qt  # keeps |Q| = 1 (drift term)
-        out[7:10] = acc[:3] - _cross(w, v)
+        out[7:10] = acc[:3] - cross3(w, v)
         out[10:13] = acc[3:6]
         out[13:13 + n] = qd
         out[13 + n:] = acc[6:]

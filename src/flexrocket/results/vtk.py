@@ -110,8 +110,8 @@ def write_flight_series(model, body, dataset, directory, *, name: str = "flight"
     ``dataset`` (a flight's xarray Dataset: ``time``, ``q``, ``position_m``, ``quaternion``).
     ``scale`` defaults to the factor that shows the largest deformation as 5 % of the
     vehicle's length. Returns the ``.pvd`` path."""
-    from ..flexbody.motion import quat_to_matrix
     from ..flexbody.reduce import shape_matrix
+    from ..vecmath import quat_to_matrix
 
     meshio = _meshio()
     if frame not in ("body", "inertial"):

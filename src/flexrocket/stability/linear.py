@@ -34,33 +34,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..dynamics.equations import FREE, FlightSystem, rhs
+from ..vecmath import quat_exp, quat_log, quat_multiply
 from .trim import Trim
 
 NEUTRAL_TOL = 1e-6  # |λ| [1/s] below this is a kinematic neutral mode
-
-
-def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    w1, x1, y1, z1 = a
-    w2, x2, y2, z2 = b
-    return np.array([w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
-                     w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
-                     w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
-                     w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2])
-
-
-def _exp_quat(theta: np.ndarray) -> np.ndarray:
-    ang = np.linalg.norm(theta)
-    if ang < 1e-300:
-        return np.array([1.0, *(0.5 * theta)])
-    return np.concatenate([[np.cos(ang / 2)], np.sin(ang / 2) * theta / ang])
-
-
-def _log_quat(Q: np.ndarray) -> np.ndarray:
-    w, v = Q[0], Q[1:]
-    s = np.linalg.norm(v)
-    if s < 1e-300:
-        return 2.0 * v
-    return 2.0 * np.arctan2(s, w) * v / s
 
 
 @dataclass(frozen=True)
@@ -133,7 +110,7 @@ def state_map(sys: FlightSystem, trim: Trim):
 
     def to_full(x):
         y = y0.copy()
-        y[lay.Q] = _quat_mul(Q0, _exp_quat(x[0:3]))
+        y[lay.Q] = quat_multiply(Q0, quat_exp(x[0:3]))
         y[lay.v] = x[3:6]
         y[lay.omega] = x[6:9]
         y[lay.q] = x[9:9 + n]
@@ -142,7 +119,7 @@ def state_map(sys: FlightSystem, trim: Trim):
 
     def from_full(y, ydot):
         # θ̇ = ω + ½θ × ω + O(θ²) (the rotation vector's kinematics).
-        th = _log_quat(_quat_mul(np.array([Q0[0], *(-Q0[1:])]), y[lay.Q]))
+        th = quat_log(quat_multiply(np.array([Q0[0], *(-Q0[1:])]), y[lay.Q]))
         w = y[lay.omega]
         th_dot = w + 0.5 * np.array([th[1] * w[2] - th[2] * w[1], th[2] * w[0] - th[0] * w[2],
                                      th[0] * w[1] - th[1] * w[0]])

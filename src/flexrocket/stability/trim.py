@@ -29,7 +29,7 @@ from scipy.optimize import brentq
 from ..dynamics.equations import FREE, FlightSystem
 from ..dynamics.scenarios import attitude_from_axes, quasi_static_q
 from ..errors import ConfigError
-from ..flexbody.motion import quat_to_matrix
+from ..vecmath import quat_to_matrix
 
 
 @dataclass(frozen=True)
