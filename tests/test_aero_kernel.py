@@ -23,6 +23,7 @@ from flexrocket.aero.table import OutOfRangeError
 from flexrocket.fem.mesher import mesh_vehicle
 from flexrocket.flexbody.reduce import reduce_model
 from flexrocket.geometry import load_vehicle
+from flexrocket.jit import jit_disabled
 from flexrocket.vehicle import build_flight_vehicle
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "sounding_rocket.toml"
@@ -30,11 +31,11 @@ RTOL = 1e-12
 
 
 def test_no_jit_switch():
-    assert not kernels.jit_disabled({})
+    assert not jit_disabled({})
     for off in ("", "0", "false", "No "):
-        assert not kernels.jit_disabled({"FLEXROCKET_NO_JIT": off})
+        assert not jit_disabled({"FLEXROCKET_NO_JIT": off})
     for on in ("1", "true", "yes"):
-        assert kernels.jit_disabled({"FLEXROCKET_NO_JIT": on})
+        assert jit_disabled({"FLEXROCKET_NO_JIT": on})
 
 
 @pytest.fixture(scope="module")
@@ -285,7 +286,7 @@ def test_kernel_alpha_out_of_range_is_the_numpy_one(nonlinear, jit, monkeypatch)
 def test_an_edited_kernel_source_clears_every_kernel_cache(tmp_path):
     """numba keys a cached function on its own file only: a kernel calling another module's
     kernel would keep that one's old code. One stamp over all kernel sources clears them all."""
-    from flexrocket.aero.kernels import KERNEL_SOURCES, refresh_kernel_cache
+    from flexrocket.jit import KERNEL_SOURCES, refresh_kernel_cache
 
     caches = []
     for rel in KERNEL_SOURCES:

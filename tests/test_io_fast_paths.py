@@ -329,7 +329,7 @@ def test_dmig_fast_path_reads_complex_columns_as_the_card_reader(tmp_path):
     p = nastran.write_dmig(tmp_path / "c.pch", mats)
     fast = nastran._dmig_fast(p, None)
     assert fast is not None
-    cards = nastran._dmig_from_cards(nastran._Deck(p).cards(), None, p.name)
+    cards = nastran._dmig_from_cards(nastran.Deck(p).cards(), None, p.name)
     for name in ("CRI", "RR"):
         assert fast[name].values.tolist() == cards[name].values.tolist()
         assert fast[name].rows.tolist() == cards[name].rows.tolist()
@@ -402,11 +402,11 @@ def test_numbers_a_c_parser_reads_short_load_only_as_the_careful_parser_reads_th
 def test_dmig_fast_path_column_labels_are_those_of_the_entries(beam, tmp_path):
     # The fast path takes each matrix's column labels from its column cards; they must be
     # the sorted unique labels of the entries' columns, as computed from the entries.
-    from flexrocket.fem.io.nastran_bulk import _unique_labels
+    from flexrocket.fem.io.nastran_bulk import unique_labels
 
     pch, _ = nastran.write(beam, tmp_path / "b.pch")
     mats = nastran._dmig_fast(pch, None)
     assert mats
     for m in mats.values():
         assert "column_labels" in m.__dict__  # seeded by the fast path
-        assert np.array_equal(m.column_labels, _unique_labels(m.cols)), m.name
+        assert np.array_equal(m.column_labels, unique_labels(m.cols)), m.name

@@ -13,60 +13,18 @@ arguments of the wrong length are reported too, so the caller raises, warns or f
 exactly as the numpy path does.
 
 ``FLEXROCKET_NO_JIT=1`` in the environment (read at import) or ``ENABLED = False`` at run time
-turns the kernels off; ``HAVE_NUMBA`` says whether numba could be imported.
+turns the kernels off; ``HAVE_NUMBA`` says whether numba could be imported (`jit`).
 """
 
 from __future__ import annotations
 
-import hashlib
 import os
-from pathlib import Path
 
 import numpy as np
 
-from ..jit import jit_disabled
+from ..jit import HAVE_NUMBA, jit_disabled, njit, prepare_kernel_cache
 
-try:
-    import numba
-except ImportError:  # optional dependency: the numpy path is used instead
-    numba = None
-
-HAVE_NUMBA = numba is not None
 ENABLED = HAVE_NUMBA and not jit_disabled(os.environ)
-
-# The modules whose functions are compiled (paths from the package root). numba's on-disk
-# cache keys each function on its own file's time stamp, so a kernel that calls another
-# module's kernel keeps that one's old machine code after it is edited.
-KERNEL_SOURCES = ("aero/kernels.py", "dynamics/kernel.py", "dynamics/etd_kernel.py")
-
-
-def refresh_kernel_cache(root: Path | None = None) -> bool:
-    """Remove every kernel module's numba cache files when any kernel source changed since
-    they were written (one stamp over all of them); True when it removed them. Errors (a
-    read-only installation) leave the cache alone: numba then compiles in memory."""
-    root = root or Path(__file__).resolve().parents[1]
-    try:
-        digest = hashlib.sha256()
-        for rel in KERNEL_SOURCES:
-            digest.update((root / rel).read_bytes())
-        stamp = root / "aero" / "__pycache__" / "kernel-sources.sha256"
-        if stamp.exists() and stamp.read_text().strip() == digest.hexdigest():
-            return False
-        for rel in KERNEL_SOURCES:
-            src = root / rel
-            for f in (src.parent / "__pycache__").glob(f"{src.stem}.*.nb[ic]"):
-                f.unlink(missing_ok=True)
-        stamp.parent.mkdir(exist_ok=True)
-        tmp = stamp.with_name(f"{stamp.name}.{os.getpid()}.tmp")
-        tmp.write_text(digest.hexdigest())
-        os.replace(tmp, stamp)
-        return True
-    except OSError:
-        return False
-
-
-if HAVE_NUMBA:
-    refresh_kernel_cache()
 
 # Status slots at the end of every kernel output: [flag, first out-of-range Mach or α [rad]].
 OK, BAD_MACH, BAD_SHAPE, BAD_ALPHA = 0.0, 1.0, 2.0, 3.0
@@ -81,29 +39,6 @@ N_COEF = 5
 # Columns of a nonlinear body's parameter row: first Mach, Mach step, n_mach, α step, n_α,
 # last α [rad].
 NL_WIDTH = 6
-
-
-def _njit(fn):
-    """``numba.njit`` (cached, strict IEEE, numpy's division semantics); identity without
-    numba (the plain-Python functions are never dispatched to then)."""
-    if numba is None:
-        return fn
-    return numba.njit(cache=True, fastmath=False, error_model="numpy")(fn)
-
-
-def _njit_inlined(fn):
-    """`_njit`, and inlined into its compiled callers at numba's IR level (still callable
-    from Python). For thin wrappers and functions with one call site: numba compiles every
-    compiled function into a library of its own and optimizes and generates the machine code
-    of all its callees again inside it, so each such level costs a copy of the whole tree
-    below it. Inlining `kernel.loads`, `kernel.load_jacobian`, `kernel._mass_matrix_term`,
-    `etd_kernel._f`, `_reuse` and `_diag_real` takes the ascent's first compilation from
-    69–79 s to 53–54 s here (`benchmarks/bench_demo.py`), with the same machine code speed;
-    inlining functions called from several places (`_environment`, `_inertia`,
-    `_external`) makes it longer instead (their bodies are then compiled once per call)."""
-    if numba is None:
-        return fn
-    return numba.njit(cache=True, fastmath=False, error_model="numpy", inline="always")(fn)
 
 
 def pack(grid: dict, key_position: np.ndarray, key_shapes: np.ndarray, reference_area: float,
@@ -123,6 +58,7 @@ def pack(grid: dict, key_position: np.ndarray, key_shapes: np.ndarray, reference
     secant-slope and secant × cp grids (`ComponentSet`'s `NonlinearBody`, zero-padded; one
     zero placeholder when there is none) and ``nl_par`` (n_nl, NL_WIDTH) their grid
     parameters."""
+    prepare_kernel_cache()  # before the first kernel is dispatched (`jit`)
     k = key_shapes.shape[0]
     geom = np.zeros((k, GEOM_WIDTH))
     geom[:, G_AXIS:G_AXIS + 3] = grid["axis"]
@@ -151,7 +87,7 @@ def pack(grid: dict, key_position: np.ndarray, key_shapes: np.ndarray, reference
     return np.ascontiguousarray(key_shapes, dtype=float), geom, table, par, nl_table, nl_par
 
 
-@_njit
+@njit
 def _node_motion(q, qdot, shapes, c, r0, geom, v, omega, u, ud, vel):
     """Into u, ud (6,): the motion S6ᵀq, S6ᵀq̇ of shape rows r0 … r0 + 5 of component c
     (translations, rotations); into vel (3,): v + ω × (x_key + u) + u̇ [m/s]."""
@@ -172,7 +108,7 @@ def _node_motion(q, qdot, shapes, c, r0, geom, v, omega, u, ud, vel):
     vel[2] = v[2] + (omega[0] * py - omega[1] * px) + ud[2]
 
 
-@_njit
+@njit
 def _fill_loads(v, omega, q, qdot, wind, rho, a, shapes, geom, table, par, nl_table, nl_par,
                 out):
     """Per-component loads of one state into ``out`` (3, k, 3): F [N], M [N·m] at the key
@@ -324,7 +260,7 @@ def _fill_loads(v, omega, q, qdot, wind, rho, a, shapes, geom, table, par, nl_ta
     return flag, bad
 
 
-@_njit
+@njit
 def component_loads(v, omega, q, qdot, wind, rho, a, shapes, geom, table, par, nl_table,
                     nl_par):
     """Loads of one state: (out (3, k, 3) = F [N], M [N·m], deformed key-node positions [m],
@@ -340,7 +276,7 @@ def component_loads(v, omega, q, qdot, wind, rho, a, shapes, geom, table, par, n
     return out, status
 
 
-@_njit
+@njit
 def resultants(loads, shapes, F, G, f):
     """The generalized forces of per-component ``loads`` (3, k, 3: F_k, M_k, pos_k) into
     F (3,) = Σ F_k, G (3,) = Σ pos_k × F_k + M_k (about the B origin) and f (n,) =
@@ -369,7 +305,7 @@ def resultants(loads, shapes, F, G, f):
         f[i] = sf + sm
 
 
-@_njit
+@njit
 def generalized_forces(v, omega, q, qdot, wind, rho, a, shapes, geom, table, par, nl_table,
                        nl_par):
     """Generalized aerodynamic forces of one state, one fresh array (6 + n + 2,):
@@ -389,5 +325,4 @@ def generalized_forces(v, omega, q, qdot, wind, rho, a, shapes, geom, table, par
     return out
 
 
-__all__ = ["ENABLED", "HAVE_NUMBA", "component_loads", "generalized_forces", "jit_disabled",
-           "pack"]
+__all__ = ["ENABLED", "HAVE_NUMBA", "component_loads", "generalized_forces", "pack"]

@@ -55,8 +55,8 @@ import numpy as np
 
 MAX_COND = 1e7
 KMAX = 4  # φ₀ … φ₄ are needed (φ₃ of the step and one more for the coupled rows)
-_TAYLOR_TERMS = 22
-_INV_FACT = np.array([1.0 / factorial(j) for j in range(_TAYLOR_TERMS + KMAX + 1)])
+TAYLOR_TERMS = 22
+INV_FACT = np.array([1.0 / factorial(j) for j in range(TAYLOR_TERMS + KMAX + 1)])
 
 
 def phi_functions(z: np.ndarray, kmax: int = KMAX) -> np.ndarray:
@@ -68,13 +68,13 @@ def phi_functions(z: np.ndarray, kmax: int = KMAX) -> np.ndarray:
     zl = np.where(small, 1.0, z)
     out[0] = np.exp(z)
     for k in range(1, kmax + 1):
-        out[k] = (out[k - 1] - _INV_FACT[k - 1]) / zl
+        out[k] = (out[k - 1] - INV_FACT[k - 1]) / zl
     if np.any(small):
         # φ_k(z) = Σ_j z^j/(j+k)!, Horner from the highest term.
         for k in range(kmax + 1):
-            acc = np.full(z.shape, _INV_FACT[_TAYLOR_TERMS + k], dtype=complex)
-            for j in range(_TAYLOR_TERMS - 1, -1, -1):
-                acc = acc * zs + _INV_FACT[j + k]
+            acc = np.full(z.shape, INV_FACT[TAYLOR_TERMS + k], dtype=complex)
+            for j in range(TAYLOR_TERMS - 1, -1, -1):
+                acc = acc * zs + INV_FACT[j + k]
             out[k] = np.where(small, acc, out[k])
     return out
 
@@ -141,7 +141,7 @@ class LinearPart:
         for c, k, tau, phis, (z, xr) in terms:
             ez = ez + c * phis[k] * z
             rz = rz + (c * tau) * phis[k + 1] * z
-            term = (c * _INV_FACT[k]) * xr
+            term = (c * INV_FACT[k]) * xr
             r = term if r is None else r + term
         out = np.empty(size)
         e = self.e

@@ -13,15 +13,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..aero.kernels import _njit, _njit_inlined
+from ..jit import njit, njit_inlined
 from .equations import FREE, RAIL
-from .etd import _INV_FACT, _TAYLOR_TERMS, MAX_COND
+from .etd import INV_FACT, MAX_COND, TAYLOR_TERMS
 from .kernel import cg_state, conditions, load_jacobian, rail_block, rhs
 
-_TERMS = _TAYLOR_TERMS
+_TERMS = TAYLOR_TERMS
 
 
-@_njit
+@njit
 def phi5(lam, tau):
     """φ₀ … φ₄ (5, m) of τλ (complex), Taylor series where |τλ| < 1."""
     m = lam.size
@@ -30,18 +30,18 @@ def phi5(lam, tau):
         z = tau * lam[i]
         if abs(z) < 1.0:
             for k in range(5):
-                acc = _INV_FACT[_TERMS + k] + 0j
+                acc = INV_FACT[_TERMS + k] + 0j
                 for j in range(_TERMS - 1, -1, -1):
-                    acc = acc * z + _INV_FACT[j + k]
+                    acc = acc * z + INV_FACT[j + k]
                 out[k, i] = acc
         else:
             out[0, i] = np.exp(z)
             for k in range(1, 5):
-                out[k, i] = (out[k - 1, i] - _INV_FACT[k - 1]) / z
+                out[k, i] = (out[k - 1, i] - INV_FACT[k - 1]) / z
     return out
 
 
-@_njit
+@njit
 def _split(x, Vi, e0, m):
     """(z = V⁻¹ x_e, r) of a state vector."""
     size = x.size
@@ -59,7 +59,7 @@ def _split(x, Vi, e0, m):
     return z, r
 
 
-@_njit
+@njit
 def _comb(ph, tau, cs, ks, zs, rs, V, CV, e0, m, size):
     """Σ_j c_j φ_{k_j}(τL) x_j (`etd.LinearPart.combine` with one τ): (x, ez)."""
     nt = cs.size
@@ -73,7 +73,7 @@ def _comb(ph, tau, cs, ks, zs, rs, V, CV, e0, m, size):
         for i in range(m):
             ez[i] += c * ph[k, i] * zs[j, i]
             rz[i] += (c * tau) * ph[k + 1, i] * zs[j, i]
-        ck = c * _INV_FACT[k]
+        ck = c * INV_FACT[k]
         for i in range(nr):
             r[i] += ck * rs[j, i]
     x = np.empty(size)
@@ -93,7 +93,7 @@ def _comb(ph, tau, cs, ks, zs, rs, V, CV, e0, m, size):
     return x, ez
 
 
-@_njit
+@njit
 def _lin_apply(x, A, C, e0, m):
     """L x."""
     size = x.size
@@ -114,7 +114,7 @@ def _lin_apply(x, A, C, e0, m):
     return out
 
 
-@_njit_inlined
+@njit_inlined
 def _f(t, y, phase, P, flags):
     out = np.empty(y.size)
     fl, bad = rhs(t, y, phase, P, out)
@@ -123,7 +123,7 @@ def _f(t, y, phase, P, flags):
     return out
 
 
-@_njit
+@njit
 def step(t, y, h, f0, lam, V, Vi, CV, A, C, phase, P):
     """One ETDRK4 step with the elastic corrector (`etd.etd4_step`). Returns (y1, err,
     dense_z (4, m), dense_r (4, r), flags (2,), after (10,)): the dense data are the (z, r)
@@ -206,7 +206,7 @@ def step(t, y, h, f0, lam, V, Vi, CV, A, C, phase, P):
     return y1, err, dz, dr, flags, after
 
 
-@_njit
+@njit
 def dense(t0, h, dz, dr, times, lam, V, CV, size):
     """States (len(times), size) inside a step (`etd.dense_output`)."""
     e0 = 13
@@ -223,7 +223,7 @@ def dense(t0, h, dz, dr, times, lam, V, CV, size):
     return out
 
 
-@_njit
+@njit
 def dense_rates(t0, h, dz, dr, times, lam, V, CV, size):
     """(states, rates) (len(times), size) inside a step (`etd.dense_rates`): ẏ = L y + N(θ)
     of the step's quadratic N."""
@@ -258,7 +258,7 @@ def dense_rates(t0, h, dz, dr, times, lam, V, CV, size):
     return out, rates
 
 
-@_njit
+@njit
 def _rows(phase, Mm, jb, n, size):
     m = 2 * n
     A = np.zeros((m, m))
@@ -288,7 +288,7 @@ def _rows(phase, Mm, jb, n, size):
     return A, C
 
 
-@_njit
+@njit
 def _modal(A, C):
     lam, V = np.linalg.eig(A.astype(np.complex128))
     Vi = np.linalg.inv(V)
@@ -307,7 +307,7 @@ def _modal(A, C):
     return lam, V, Vi, CV, n1 * n2
 
 
-@_njit_inlined
+@njit_inlined
 def _reuse(A, V, Vi, h, limit):
     """Diagonal of V⁻¹AV when the last step's eigenvectors still nearly diagonalize A — the
     off-diagonal rate times the step ``h`` below ``limit`` in every row — else an empty
@@ -327,7 +327,7 @@ def _reuse(A, V, Vi, h, limit):
     return lam
 
 
-@_njit_inlined
+@njit_inlined
 def _diag_real(V, lam, Vi):
     """Re(V diag(λ) V⁻¹): the A that the exponential with these (λ, V) represents."""
     m = lam.size
@@ -341,7 +341,7 @@ def _diag_real(V, lam, Vi):
     return out
 
 
-@_njit
+@njit
 def linearize(t, y, phase, P, scale, jb_struct, V_prev, Vi_prev, h_prev, reuse_limit):
     """(lam, V, Vi, CV, A_L, C, f0, kind, flags, ratio) at (t, y) (module docstring); ``kind``
     0: a fresh eigen-decomposition, 1: the last eigenvectors reused (`_reuse`), 2: the
@@ -384,7 +384,7 @@ def linearize(t, y, phase, P, scale, jb_struct, V_prev, Vi_prev, h_prev, reuse_l
 
 
 
-@_njit
+@njit
 def minimal_jacobian(y0, P, scales, h_rel, out):
     """A = ∂ẋ/∂x of the minimal state x = [θ, v, ω, q, q̇] at the trim state ``y0`` (FREE
     phase; `stability.linear`): central differences of the compiled right-hand side, column j

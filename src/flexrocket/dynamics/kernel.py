@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..aero import kernels as _ak
-from ..aero.kernels import _njit, _njit_inlined
+from ..jit import njit, njit_inlined
 from .equations import FREE, HOLD, RAIL, FlightSystem
 from .wind import from_direction
 
@@ -100,7 +100,7 @@ def pack(sys: FlightSystem, gusts: np.ndarray) -> tuple:
 # Small helpers.
 
 
-@_njit
+@njit
 def _hermite(x, par, values, slopes, out):
     """Cubic Hermite on a uniform table (`dynamics.tables`) into ``out`` (m,)."""
     n = int(par[2])
@@ -131,7 +131,7 @@ def _hermite(x, par, values, slopes, out):
                   + h11 * dx * slopes[k + 1, j])
 
 
-@_njit
+@njit
 def _quat_matrix(qt, C):
     w, x, y, z = qt[0], qt[1], qt[2], qt[3]
     C[0, 0] = 1 - 2 * (y * y + z * z)
@@ -145,14 +145,14 @@ def _quat_matrix(qt, C):
     C[2, 2] = 1 - 2 * (x * x + y * y)
 
 
-@_njit
+@njit
 def _cross(a, b, out):
     out[0] = a[1] * b[2] - a[2] * b[1]
     out[1] = a[2] * b[0] - a[0] * b[2]
     out[2] = a[0] * b[1] - a[1] * b[0]
 
 
-@_njit
+@njit
 def _mv2(Af, Ap, x, wp):
     """(Af − wp·Ap) @ x by loops (BLAS calls cost more than these small products)."""
     m, n = Af.shape
@@ -167,7 +167,7 @@ def _mv2(Af, Ap, x, wp):
     return out
 
 
-@_njit
+@njit
 def _vm2(x, Af, Ap, wp):
     """x @ (Af − wp·Ap) by loops."""
     m, n = Af.shape
@@ -180,7 +180,7 @@ def _vm2(x, Af, Ap, wp):
     return out
 
 
-@_njit
+@njit
 def spd_solve(A, b):
     """x = A⁻¹ b for a symmetric positive definite A (the mass matrix 𝕄 and its blocks) by
     Cholesky, A = L Lᵀ, in plain loops: 3× faster than the LAPACK call for the (6 + n)²
@@ -215,7 +215,7 @@ def spd_solve(A, b):
     return x
 
 
-@_njit
+@njit
 def rail_block(Mm, n):
     """The (n + 1)² block of the mass matrix 𝕄 that the rail leaves free: the axial
     translation (row and column 0) and the n elastic coordinates (6 …)."""
@@ -229,7 +229,7 @@ def rail_block(Mm, n):
     return sub
 
 
-@_njit
+@njit
 def _mv(A, x):
     m, n = A.shape
     out = np.empty(m)
@@ -241,7 +241,7 @@ def _mv(A, x):
     return out
 
 
-@_njit
+@njit
 def _vm(x, A):
     m, n = A.shape
     out = np.zeros(n)
@@ -253,7 +253,7 @@ def _vm(x, A):
     return out
 
 
-@_njit
+@njit
 def _interp_time(t, tk, vk):
     """Piecewise-linear value of (tk, vk) at t, zero outside [tk[0], tk[-1]]."""
     n = tk.size
@@ -268,7 +268,7 @@ def _interp_time(t, tk, vk):
     return vk[k] + (vk[k + 1] - vk[k]) * w
 
 
-@_njit
+@njit
 def _impulse(t, tk, fk, ik):
     """Burned impulse at t (exact on the piecewise-linear curve)."""
     n = tk.size
@@ -287,7 +287,7 @@ def _impulse(t, tk, fk, ik):
 # the external loads (aerodynamics, gravity, thrust, jet damping) and the inertia terms.
 
 
-@_njit
+@njit
 def _environment(t, y, P):
     """(burnt fraction, C (3, 3), ρ, a, g, wind in B (3,)) at (t, y)."""
     body_f, body_p, elastic, thrust = P[0], P[1], P[2], P[4]
@@ -342,7 +342,7 @@ def _environment(t, y, P):
     return burnt, C, rho, a_snd, g, _vm(wind_i, C)
 
 
-@_njit
+@njit
 def _external(t, y, P, burnt, C, rho, a_snd, g, wind_b, F, G, f):
     """Generalized external loads (F, G about the B origin, f) into F, G, f: aerodynamics,
     gravity, thrust, jet damping, applied load schedules. Returns the aerodynamic status
@@ -430,7 +430,7 @@ def _external(t, y, P, burnt, C, rho, a_snd, g, wind_b, F, G, f):
     return flag, bad
 
 
-@_njit
+@njit
 def _inertia(y, P, burnt, b, Mm, dQ):
     """Subtract Q(ω, q, q̇) and the elastic forces from b (which holds the external loads),
     fill 𝕄(q) into Mm, and — when dQ has 2n columns — the main part of ∂(Q + [0; 0; Kq +
@@ -553,7 +553,7 @@ def _inertia(y, P, burnt, b, Mm, dQ):
     return dJ
 
 
-@_njit_inlined
+@njit_inlined
 def loads(t, y, P, b, Mm):
     """b = [F; G; f] − Q − [0; 0; K q + D q̇] and 𝕄 at (t, y) (module docstring).
 
@@ -571,7 +571,7 @@ def loads(t, y, P, b, Mm):
     return flag, bad, wind_b[0], wind_b[1], wind_b[2]
 
 
-@_njit
+@njit
 def rhs(t, y, phase, P, out):
     """ẏ at (t, y) in ``phase`` (RAIL, FREE or HOLD of `dynamics.equations`) into ``out``;
     returns the aerodynamic kernel's status (flag, value)."""
@@ -621,7 +621,7 @@ def rhs(t, y, phase, P, out):
     return flag, bad
 
 
-@_njit
+@njit
 def rhs_many(times, states, phases, P, out):
     """ẏ (k, size) at each sample (times (k,), states (k, size), phases (k,)) into ``out``
     (`rhs` in one call: the loads' accelerations); returns the first non-zero aerodynamic
@@ -634,7 +634,7 @@ def rhs_many(times, states, phases, P, out):
     return flag, bad
 
 
-@_njit_inlined
+@njit_inlined
 def _mass_matrix_term(y, P, burnt, Mm, b0, dJ, phase, out):
     """Subtract (∂𝕄/∂q_k)·acc from column k of ``out``: with it, 𝕄⁻¹·out is ∂acc/∂q.
     ∂𝕄/∂q_k = [[0, −[P_k]ˣ, 0], [[P_k]ˣ, ∂J/∂q_k, H1_k], [0, H1_kᵀ, 0]]; acc is the phase's
@@ -690,7 +690,7 @@ def _mass_matrix_term(y, P, burnt, Mm, b0, dJ, phase, out):
             out[6 + ll, k] -= s
 
 
-@_njit_inlined
+@njit_inlined
 def load_jacobian(t, y, P, scale, out, Mm, b0, phase):
     """∂b/∂(q, q̇) (6+n × 2n) into ``out``, less (∂𝕄/∂q)·acc (`_mass_matrix_term`), with 𝕄
     and b at the base point into ``Mm`` and ``b0``: the external loads by forward differences
@@ -726,7 +726,7 @@ def load_jacobian(t, y, P, scale, out, Mm, b0, phase):
     return flag, bad
 
 
-@_njit
+@njit
 def conditions(t, y, P):
     """(dynamic pressure [Pa], Mach, burnt fraction, |ω| [rad/s]) at (t, y), from the B
     origin's air-relative speed: what the linear part of the integrator depends on."""
@@ -737,7 +737,7 @@ def conditions(t, y, P):
     return 0.5 * rho * v2, np.sqrt(v2) / a_snd, burnt, w
 
 
-@_njit
+@njit
 def cg_state(t, y, P):
     """CG position and velocity in I [m, m/s] (6,) of the deformed body at (t, y)."""
     body_f, body_p, elastic, thrust = P[0], P[1], P[2], P[4]

@@ -44,27 +44,27 @@ from ...errors import ModelError
 from ..model import FEModel
 from .columns import line_ends
 from .common import (
-    _SNIFF_BYTES,
     COMPONENT_CODES,
     CONSTRAINED_DIAGONAL,
+    HEAD_BYTES,
     UNIT_SYSTEMS,
     LabelledMatrix,
-    _fail,
-    _head,
-    _head_text,
-    _read_lines,
-    _to_float,
     all_distinct,
     build_model,
     check_length_unit,
     count_tokens,
+    fail,
     format_rows,
+    head_text,
     labelled_matrix,
     matrix_role,
     numeric_table,
+    read_head,
+    read_lines,
     read_node_table,
     read_text,
     records_table,
+    to_float,
 )
 from .numbers import read_reals, read_unsigned
 
@@ -223,7 +223,7 @@ def _read_fields(path: Path, chunk: list[str], first: int, fields: list[FortranF
                     break  # the rest of the record is blank
                 s = "0"
             if len(vals) == n_values:
-                raise _fail(path, first + k + 1, f"{what}: more values than the {n_values} the "
+                raise fail(path, first + k + 1, f"{what}: more values than the {n_values} the "
                             "header declares")
             try:
                 if integer:
@@ -234,10 +234,10 @@ def _read_fields(path: Path, chunk: list[str], first: int, fields: list[FortranF
                         v /= 10.0 ** f.scale
                     vals.append(v)
             except ValueError:
-                raise _fail(path, first + k + 1, f"{what} {len(vals) + 1}: {s.strip()!r} is not "
+                raise fail(path, first + k + 1, f"{what} {len(vals) + 1}: {s.strip()!r} is not "
                             f"{'an integer' if integer else 'a number'}") from None
     if len(vals) != n_values:
-        raise _fail(path, first + n_lines, f"{what}: the header declares {n_values} values in "
+        raise fail(path, first + n_lines, f"{what}: the header declares {n_values} values in "
                     f"{n_lines} lines (lines {first + 1}–{first + n_lines}), found {len(vals)}")
     return np.asarray(vals, dtype=np.int64 if integer else float)
 
@@ -265,13 +265,13 @@ class HBMatrix:
 def _hb_ints(path: Path, line: str, k: int, names: Sequence[str], need: int) -> list[int]:
     toks = line.split()
     if len(toks) < need:
-        raise _fail(path, k, f"expected {', '.join(names[:need])} here, got {line.strip()!r}")
+        raise fail(path, k, f"expected {', '.join(names[:need])} here, got {line.strip()!r}")
     out = []
     for name, t in zip(names, toks, strict=False):
         try:
             out.append(int(t))
         except ValueError:
-            raise _fail(path, k, f"{name} {t!r} is not an integer") from None
+            raise fail(path, k, f"{name} {t!r} is not an integer") from None
     return out + [0] * (len(names) - len(out))
 
 
@@ -290,7 +290,7 @@ def _hb_formats(path: Path, line: str, k: int) -> list[str]:
                     fmts.append(cur)
                     cur = ""
         if len(fmts) < 3:
-            raise _fail(path, k, "expected the pointer, index and value formats, e.g. "
+            raise fail(path, k, "expected the pointer, index and value formats, e.g. "
                         f"'(16I5) (16I5) (3D25.15)', got {line.strip()!r}")
     return fmts
 
@@ -311,34 +311,34 @@ class _HBHeader:
 
 def _hb_header(path: Path, lines: Sequence[str]) -> _HBHeader:
     if len(lines) < 4:
-        raise _fail(path, len(lines), "a Harwell-Boeing file has at least 4 header lines")
+        raise fail(path, len(lines), "a Harwell-Boeing file has at least 4 header lines")
     title, key = lines[0][:72].strip(), lines[0][72:80].strip()
     totcrd, ptrcrd, indcrd, valcrd, rhscrd = _hb_ints(
         path, lines[1], 2, ("TOTCRD", "PTRCRD", "INDCRD", "VALCRD", "RHSCRD"), 4)
     mxtype = lines[2][:3].upper()
     if not re.fullmatch(r"[RCP][SUHZR][AE]", mxtype):
-        raise _fail(path, 3, f"MXTYPE {lines[2][:3]!r} is not a Harwell-Boeing matrix type")
+        raise fail(path, 3, f"MXTYPE {lines[2][:3]!r} is not a Harwell-Boeing matrix type")
     if mxtype[0] != "R" or mxtype[2] != "A" or mxtype[1] not in "SU":
-        raise _fail(path, 3, f"MXTYPE {mxtype}: only real assembled matrices (RSA, RUA) are "
+        raise fail(path, 3, f"MXTYPE {mxtype}: only real assembled matrices (RSA, RUA) are "
                     "read")
     nrow, ncol, nnz, _ = _hb_ints(path, lines[2][3:], 3, ("NROW", "NCOL", "NNZERO", "NELTVL"),
                                   3)
     if nrow != ncol:
-        raise _fail(path, 3, f"NROW {nrow} ≠ NCOL {ncol}: a mass or stiffness matrix is square")
+        raise fail(path, 3, f"NROW {nrow} ≠ NCOL {ncol}: a mass or stiffness matrix is square")
     fmts = _hb_formats(path, lines[3], 4)
     for name, n in (("PTRCRD", ptrcrd), ("INDCRD", indcrd), ("VALCRD", valcrd),
                     ("RHSCRD", rhscrd)):
         if n < 0:
-            raise _fail(path, 2, f"{name} {n} is negative")
+            raise fail(path, 2, f"{name} {n} is negative")
     if totcrd != ptrcrd + indcrd + valcrd + rhscrd:
-        raise _fail(path, 2, f"TOTCRD {totcrd} ≠ PTRCRD + INDCRD + VALCRD + RHSCRD = "
+        raise fail(path, 2, f"TOTCRD {totcrd} ≠ PTRCRD + INDCRD + VALCRD + RHSCRD = "
                     f"{ptrcrd + indcrd + valcrd + rhscrd}")
     parsed = []
     for name, f in zip(("pointer", "row index", "value"), fmts[:3], strict=True):
         try:
             parsed.append(parse_fortran_format(f))
         except ValueError as exc:
-            raise _fail(path, 4, f"{name} format {f!r}: {exc}") from None
+            raise fail(path, 4, f"{name} format {f!r}: {exc}") from None
     return _HBHeader(title=title, key=key, cards=(ptrcrd, indcrd, valcrd, rhscrd),
                      mxtype=mxtype, n=nrow, nnz=nnz, fields=tuple(parsed),
                      start=5 if rhscrd > 0 else 4)
@@ -351,10 +351,10 @@ def read_hbmat_matrix(path: str | Path) -> HBMatrix:
     fast = _hbmat_fast(path)
     if fast is not None:
         return fast
-    lines = _read_lines(path)
+    lines = read_lines(path)
     h = _hb_header(path, lines)
     if len(lines) < h.start + sum(h.cards):
-        raise _fail(path, len(lines), f"the header declares {sum(h.cards)} data lines after "
+        raise fail(path, len(lines), f"the header declares {sum(h.cards)} data lines after "
                     f"line {h.start}, the file has {len(lines) - h.start} (truncated?)")
     ptrcrd, indcrd, valcrd, _ = h.cards
     f_ptr, f_idx, f_val = h.fields
@@ -379,7 +379,7 @@ def _hbmat_fast(path: Path) -> HBMatrix | None:
     except OSError:
         return None
     raw = raw[3:] if raw.startswith(b"\xef\xbb\xbf") else raw
-    head = raw[:_SNIFF_BYTES].split(b"\n", 5)
+    head = raw[:HEAD_BYTES].split(b"\n", 5)
     if len(head) < 6 or _PLAIN_HEADER.search(b"".join(head[:5])):
         return None  # (five whole lines, or the careful reader says what is wrong)
     head = head[:5]
@@ -444,19 +444,19 @@ def _hb_matrix(path: Path, h: _HBHeader, ptr: np.ndarray, idx: np.ndarray,
     ptrcrd, indcrd, _, _ = h.cards
     nnz, nrow = h.nnz, h.n
     if ptr[0] != 1 or ptr[-1] != nnz + 1 or np.any(np.diff(ptr) < 0):
-        raise _fail(path, h.start + 1, f"column pointers must rise from 1 to NNZERO+1 = "
+        raise fail(path, h.start + 1, f"column pointers must rise from 1 to NNZERO+1 = "
                     f"{nnz + 1}, they run from {ptr[0]} to {ptr[-1]}")
     bad = np.nonzero((idx < 1) | (idx > nrow))[0]
     if bad.size:
-        raise _fail(path, h.start + ptrcrd + 1, f"row index {int(bad[0]) + 1} is "
+        raise fail(path, h.start + ptrcrd + 1, f"row index {int(bad[0]) + 1} is "
                     f"{idx[bad[0]]}, outside 1..{nrow}")
     if not np.all(np.isfinite(val)):
-        raise _fail(path, h.start + ptrcrd + indcrd + 1, "a value is not finite")
+        raise fail(path, h.start + ptrcrd + indcrd + 1, "a value is not finite")
     cols = np.repeat(np.arange(h.n), np.diff(ptr))
     rows = idx - 1
     if h.mxtype[1] == "S":
         if np.any(rows < cols) and np.any(rows > cols):
-            raise _fail(path, h.start + ptrcrd + 1, "a symmetric (RSA) matrix stores one "
+            raise fail(path, h.start + ptrcrd + 1, "a symmetric (RSA) matrix stores one "
                         "triangle, this one has entries above and below the diagonal")
         rows, cols = np.maximum(rows, cols), np.minimum(rows, cols)
     return HBMatrix(path=path, shape=(h.n, h.n), rows=rows, cols=cols, values=val,
@@ -472,43 +472,43 @@ def read_hbmat_mapping(path: str | Path) -> np.ndarray:
         return fast
     eqs: list[int] = []
     labels: list[tuple[int, int]] = []
-    lines = _read_lines(path)
+    lines = read_lines(path)
     for k, raw in enumerate(lines, start=1):
         toks = raw.split()
         if not toks or not toks[0].lstrip("+-").isdigit():
             continue  # header or blank
         if len(toks) < 3:
-            raise _fail(path, k, f"expected 'equation node DOF', got {raw.strip()!r}")
+            raise fail(path, k, f"expected 'equation node DOF', got {raw.strip()!r}")
         try:
             eq = int(toks[0])
         except ValueError:
-            raise _fail(path, k, f"equation {toks[0]!r} is not an integer") from None
+            raise fail(path, k, f"equation {toks[0]!r} is not an integer") from None
         try:
             node = int(toks[1])
         except ValueError:
-            raise _fail(path, k, f"node {toks[1]!r} is not an integer") from None
+            raise fail(path, k, f"node {toks[1]!r} is not an integer") from None
         name = toks[2].upper()
         if name.lower() not in COMPONENT_CODES:
-            raise _fail(path, k, f"DOF {toks[2]!r} is not a structural DOF ({' '.join(DOF_NAMES)})")
+            raise fail(path, k, f"DOF {toks[2]!r} is not a structural DOF ({' '.join(DOF_NAMES)})")
         eqs.append(eq)
         labels.append((node, COMPONENT_CODES[name.lower()]))
     if not eqs:
-        raise _fail(path, None, "no 'equation node DOF' lines")
+        raise fail(path, None, "no 'equation node DOF' lines")
     n = len(eqs)
     outside = [q for q in eqs if not 1 <= q <= n]
     if outside:
-        raise _fail(path, None, f"equations must be 1..{n} once each; got {outside[0]}")
+        raise fail(path, None, f"equations must be 1..{n} once each; got {outside[0]}")
     e = np.asarray(eqs, dtype=np.int64)
     if not np.array_equal(np.sort(e), np.arange(1, n + 1)):
         missing = np.setdiff1d(np.arange(1, n + 1), e)
-        raise _fail(path, None, f"equations must be 1..{n} once each; missing "
+        raise fail(path, None, f"equations must be 1..{n} once each; missing "
                     f"{missing[:5].tolist()} or repeated")
     out = np.empty((e.size, 2), dtype=np.int64)
     out[e - 1] = np.asarray(labels)
     uk, counts = np.unique(out[:, 0] * 8 + out[:, 1], return_counts=True)
     if np.any(counts > 1):
         k = int(uk[counts > 1][0])
-        raise _fail(path, None, f"DOF {DOF_NAMES[k % 8 - 1]} of node {k // 8} is mapped twice")
+        raise fail(path, None, f"DOF {DOF_NAMES[k % 8 - 1]} of node {k // 8} is mapped twice")
     return out
 
 
@@ -688,16 +688,16 @@ def _cdb_int(path: Path, k: int, text: str, what: str) -> int:
     try:
         return int(float(text)) if text.strip() else 0
     except ValueError:
-        raise _fail(path, k, f"{what} {text!r} is not an integer") from None
+        raise fail(path, k, f"{what} {text!r} is not an integer") from None
 
 
 def _block_format(path: Path, lines: list[str], i: int, block: str) -> list[FortranField]:
     if i >= len(lines):
-        raise _fail(path, i, f"{block} has no format line (truncated?)")
+        raise fail(path, i, f"{block} has no format line (truncated?)")
     try:
         return parse_fortran_format(lines[i].strip())
     except ValueError as exc:
-        raise _fail(path, i + 1, f"{block} format line {lines[i].strip()!r}: {exc}") from None
+        raise fail(path, i + 1, f"{block} format line {lines[i].strip()!r}: {exc}") from None
 
 
 def _fixed_values(path: Path, k: int, line: str, fields: list[FortranField],
@@ -719,9 +719,9 @@ def _fixed_values(path: Path, k: int, line: str, fields: list[FortranField],
             out.append(None)
             continue
         try:
-            out.append(int(s) if f.kind == "i" else _to_float(s))
+            out.append(int(s) if f.kind == "i" else to_float(s))
         except ValueError:
-            raise _fail(path, k, f"{name} {s.strip()!r} is not "
+            raise fail(path, k, f"{name} {s.strip()!r} is not "
                         f"{'an integer' if f.kind == 'i' else 'a number'}") from None
     return out
 
@@ -736,7 +736,7 @@ def read_cdb(path: str | Path) -> CdbData:
     item count) against what was read, and that every block ends with its terminator.
     """
     path = Path(path)
-    lines = _read_lines(path)
+    lines = read_lines(path)
     # The nodes in chunks (an NBLOCK's arrays, an N command's row), joined at the end.
     ids: list[np.ndarray] = []
     xyz: list[np.ndarray] = []
@@ -788,10 +788,10 @@ def read_cdb(path: str | Path) -> CdbData:
         i += 1
     node_ids = np.concatenate(ids) if ids else np.zeros(0, dtype=np.int64)
     if not node_ids.size:
-        raise _fail(path, None, "no nodes (no NBLOCK or N commands)")
+        raise fail(path, None, "no nodes (no NBLOCK or N commands)")
     uniq, counts = np.unique(node_ids, return_counts=True)
     if np.any(counts > 1):
-        raise _fail(path, None, f"node {int(uniq[counts > 1][0])} is defined twice")
+        raise fail(path, None, f"node {int(uniq[counts > 1][0])} is defined twice")
     angles = np.concatenate(ang)
     rotated = np.nonzero(np.any(angles != 0.0, axis=1))[0]
     frames = {int(node_ids[r]): nodal_frame(*angles[r]) for r in rotated}
@@ -807,9 +807,9 @@ def _cdb_float(path: Path, k: int, text: str, what: str) -> float:
     if not text.strip():
         return 0.0
     try:
-        return _to_float(text)
+        return to_float(text)
     except ValueError:
-        raise _fail(path, k, f"{what} {text!r} is not a number") from None
+        raise fail(path, k, f"{what} {text!r} is not a number") from None
 
 
 def _is_terminator(line: str) -> bool:
@@ -855,7 +855,7 @@ def _nblock(path, lines, i, ids, xyz, ang) -> int:
     n_int = sum(f.kind == "i" for f in fields)
     n_real = sum(f.kind == "r" for f in fields)
     if n_int < 1 or n_real < 3:
-        raise _fail(path, i + 2, f"NBLOCK format {lines[i + 1].strip()!r} must give a node "
+        raise fail(path, i + 2, f"NBLOCK format {lines[i + 1].strip()!r} must give a node "
                     "number and 3 coordinates")
     names = ["node number"] + [f"integer field {j + 2}" for j in range(n_int - 1)] + list(
         _NB_REALS[:n_real])
@@ -873,7 +873,7 @@ def _nblock(path, lines, i, ids, xyz, ang) -> int:
     b_ang: list[list[float]] = []
     while True:
         if j >= len(lines):
-            raise _fail(path, j, f"NBLOCK of line {k0} ends at the end of the file without its "
+            raise fail(path, j, f"NBLOCK of line {k0} ends at the end of the file without its "
                         "terminator (N,R5.3,LOC,-1 or -1): truncated?")
         line = lines[j]
         if _is_terminator(line):
@@ -883,7 +883,7 @@ def _nblock(path, lines, i, ids, xyz, ang) -> int:
             continue
         vals = _fixed_values(path, j + 1, line, fields, names)
         if vals[0] is None:
-            raise _fail(path, j + 1, "node number is missing")
+            raise fail(path, j + 1, "node number is missing")
         reals = [0.0 if v is None else float(v) for v in vals[n_int:]]
         reals += [0.0] * (6 - len(reals))
         b_ids.append(int(vals[0]))
@@ -892,7 +892,7 @@ def _nblock(path, lines, i, ids, xyz, ang) -> int:
         count += 1
         j += 1
     if ndsel is not None and count != ndsel:
-        raise _fail(path, j + 1, f"NBLOCK of line {k0} declares {ndsel} nodes (NDSEL) but holds "
+        raise fail(path, j + 1, f"NBLOCK of line {k0} declares {ndsel} nodes (NDSEL) but holds "
                     f"{count}")
     ids.append(np.array(b_ids, dtype=np.int64))
     xyz.append(np.array(b_xyz, dtype=float).reshape(-1, 3))
@@ -912,7 +912,7 @@ def _eblock(path, lines, i, elements) -> int:
     count = 0
     while True:
         if j >= len(lines):
-            raise _fail(path, j, f"EBLOCK of line {k0} ends at the end of the file without its "
+            raise fail(path, j, f"EBLOCK of line {k0} ends at the end of the file without its "
                         "-1 terminator: truncated?")
         line = lines[j]
         if _is_terminator(line):
@@ -924,21 +924,21 @@ def _eblock(path, lines, i, elements) -> int:
         vals = [int(v) for v in vals]
         if solid:
             if len(vals) < 11:
-                raise _fail(path, j + 1, f"EBLOCK element record has {len(vals)} fields, a "
+                raise fail(path, j + 1, f"EBLOCK element record has {len(vals)} fields, a "
                             "SOLID record has at least 11 (attributes and element number)")
             n_nodes = vals[8]
             nodes = vals[11:]
             while len(nodes) < n_nodes:
                 j += 1
                 if j >= len(lines) or _is_terminator(lines[j]):
-                    raise _fail(path, j + 1, f"element {vals[10]} lists {len(nodes)} of its "
+                    raise fail(path, j + 1, f"element {vals[10]} lists {len(nodes)} of its "
                                 f"{n_nodes} nodes (truncated?)")
                 more = _fixed_values(path, j + 1, lines[j], fields, ())
                 nodes += [int(v) for v in more if v is not None]
             elements[vals[10]] = (vals[1], vals[0], np.asarray(nodes[:n_nodes], dtype=np.int64))
         else:
             if len(vals) < 3:
-                raise _fail(path, j + 1, "EBLOCK element record is too short")
+                raise fail(path, j + 1, "EBLOCK element record is too short")
             # Non-SOLID records: element number, type, real, material, … (kinds and counts
             # only; their node lists are not decoded).
             elements[vals[0]] = (vals[1], vals[3] if len(vals) > 3 else 0,
@@ -946,7 +946,7 @@ def _eblock(path, lines, i, elements) -> int:
         count += 1
         j += 1
     if count_decl is not None and count != count_decl:
-        raise _fail(path, j + 1, f"EBLOCK of line {k0} declares {count_decl} elements but holds "
+        raise fail(path, j + 1, f"EBLOCK of line {k0} declares {count_decl} elements but holds "
                     f"{count}")
     return j + 1
 
@@ -955,7 +955,7 @@ def _cmblock(path, lines, i, groups, ecomps) -> int:
     head = _cmd_fields(lines[i])
     k0 = i + 1
     if len(head) < 4:
-        raise _fail(path, k0, "CMBLOCK needs a name, an entity and an item count")
+        raise fail(path, k0, "CMBLOCK needs a name, an entity and an item count")
     name, entity = head[1].strip(), head[2].strip().upper()
     n_items = _cdb_int(path, k0, head[3], "CMBLOCK item count")
     fields = _block_format(path, lines, i + 1, "CMBLOCK")
@@ -964,19 +964,19 @@ def _cmblock(path, lines, i, groups, ecomps) -> int:
     while len(items) < n_items:
         if j >= len(lines) or lines[j].strip().upper().startswith(("CMBLOCK", "NBLOCK",
                                                                     "EBLOCK", "/", "*")):
-            raise _fail(path, j, f"CMBLOCK {name} of line {k0} declares {n_items} items, the "
+            raise fail(path, j, f"CMBLOCK {name} of line {k0} declares {n_items} items, the "
                         f"block ends after {len(items)} (truncated?)")
         vals = _fixed_values(path, j + 1, lines[j], fields, ())
         items += [int(v) for v in vals if v is not None]
         j += 1
     if len(items) != n_items:
-        raise _fail(path, j, f"CMBLOCK {name} of line {k0} declares {n_items} items, its lines "
+        raise fail(path, j, f"CMBLOCK {name} of line {k0} declares {n_items} items, its lines "
                     f"hold {len(items)}")
     members: list[int] = []
     for v in items:
         if v < 0:
             if not members:
-                raise _fail(path, i + 3, f"CMBLOCK {name}: a range end {v} with no start")
+                raise fail(path, i + 3, f"CMBLOCK {name}: a range end {v} with no start")
             members.extend(range(members[-1] + 1, -v + 1))
         else:
             members.append(v)
@@ -993,13 +993,13 @@ def _mp(path: Path, k: int, raw: str, mats) -> None:
     if f[0].upper() == "MPDATA":
         if len(f) > 1 and re.fullmatch(r"R\d+(\.\d+)?", f[1].upper()):
             if len(f) < 7:
-                raise _fail(path, k, "MPDATA needs LENGTH, Lab, MAT, STLOC and values")
+                raise fail(path, k, "MPDATA needs LENGTH, Lab, MAT, STLOC and values")
             length = _cdb_int(path, k, f[2], "MPDATA LENGTH")
             lab, mat, stloc = f[3].upper(), _cdb_int(path, k, f[4], "MPDATA MAT"), f[5]
             vals = f[6:6 + length]
         else:
             if len(f) < 5:
-                raise _fail(path, k, "MPDATA needs Lab, MAT, STLOC and a value")
+                raise fail(path, k, "MPDATA needs Lab, MAT, STLOC and a value")
             lab, mat, stloc = f[1].upper(), _cdb_int(path, k, f[2], "MPDATA MAT"), f[3]
             vals = [v for v in f[4:] if v]
         loc = _cdb_int(path, k, stloc, "MPDATA STLOC") if stloc else 1
@@ -1008,7 +1008,7 @@ def _mp(path: Path, k: int, raw: str, mats) -> None:
             props[loc + off] = _cdb_float(path, k, v, f"MPDATA {lab} value")
     else:  # MP,Lab,MAT,C0
         if len(f) < 4:
-            raise _fail(path, k, "MP needs Lab, MAT and a value")
+            raise fail(path, k, "MP needs Lab, MAT and a value")
         lab, mat = f[1].upper(), _cdb_int(path, k, f[2], "MP MAT")
         mats.setdefault(mat, {})[lab] = {1: _cdb_float(path, k, f[3], f"MP {lab} value")}
 
@@ -1473,13 +1473,13 @@ def sniff(path: str | Path) -> str | None:
     /PREP7 …), ``"ansys-hbmat"`` (a Harwell-Boeing matrix or an HBMAT ``.mapping`` file), or
     None. Reads only the first few KB."""
     path = Path(path)
-    raw = _head(path)
+    raw = read_head(path)
     if len(raw) >= 16:
         for e in ("<", ">"):
             w = np.frombuffer(raw[:16], dtype=f"{e}i4")
             if w[0] == 100 and w[2] == 4:
                 return "ansys-full"
-    text = _head_text(path)
+    text = head_text(path)
     if not text:
         return None
     lines = text.splitlines()
@@ -1512,16 +1512,16 @@ def read(paths: Sequence[str | Path], *, units: str | None = None) -> FEModel:
         elif kind == "ansys-cdb":
             cdb.append(p)
         elif kind == "ansys-hbmat":
-            first = next((ln for ln in _head_text(p).splitlines() if ln.strip()), "")
+            first = next((ln for ln in head_text(p).splitlines() if ln.strip()), "")
             if re.match(r"\s*matrix\s+eqn", first, re.IGNORECASE):
                 maps.append(p)
                 continue
-            role = matrix_role(p, [_head_text(p).splitlines()[0]])
+            role = matrix_role(p, [head_text(p).splitlines()[0]])
             (hb[role] if role else unsure).append(p)
-        elif _head_text(p).lstrip().lower().startswith("%%matrixmarket"):
+        elif head_text(p).lstrip().lower().startswith("%%matrixmarket"):
             raise ModelError(f"{p}: a Matrix Market file (ANSYS *EXPORT MMF?): read it with "
                              "flexrocket.fem.io.matrix_market")
-        elif _head_text(p).strip():
+        elif head_text(p).strip():
             tables.append(p)
         else:
             raise ModelError(f"{p}: not an ANSYS file this reader knows (FULL, CDB, HBMAT, "

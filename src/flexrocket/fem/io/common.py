@@ -224,7 +224,7 @@ def _positions(keys: np.ndarray, values: np.ndarray) -> np.ndarray:
     return np.searchsorted(keys, values)
 
 
-def _to_matrix(t: MatrixTriplets, keys: np.ndarray, source: str) -> sp.csr_matrix:
+def triplets_to_matrix(t: MatrixTriplets, keys: np.ndarray, source: str) -> sp.csr_matrix:
     """Sparse matrix over the sorted label keys. With ``symmetric``, the stored entries may be
     one triangle in any label order (mirrored here) or both triangles (taken as they are)."""
     pos_r = _positions(keys, _label_key(t.rows))
@@ -323,8 +323,8 @@ def build_model(
             np.concatenate([_label_key(M.rows), _label_key(M.cols), _label_key(K.rows),
                             _label_key(K.cols)])
         )
-        Mm = _to_matrix(M, labels, source)
-        Km = _to_matrix(K, labels, source)
+        Mm = triplets_to_matrix(M, labels, source)
+        Km = triplets_to_matrix(K, labels, source)
     dofs = np.column_stack([labels // 8, labels % 8])
     node_ids = np.asarray(node_ids, dtype=np.int64)
     missing = np.setdiff1d(dofs[:, 0], node_ids)
@@ -410,15 +410,16 @@ def check_units_sane(model: FEModel, us: UnitSystem, source: str) -> None:
 
 
 # ----------------------------------------------------------------------------- text files
-_SNIFF_BYTES = 4096
+HEAD_BYTES = 4096
 
 
-def _fail(path: Path | str, line: int | None, msg: str) -> ModelError:
+def fail(path: Path | str, line: int | None, msg: str) -> ModelError:
+    """The error to raise for bad input: ``msg`` at ``path`` (and ``line``, 1-based)."""
     where = f"{path}, line {line}" if line is not None else f"{path}"
     return ModelError(f"{where}: {msg}")
 
 
-def _read_lines(path: Path) -> list[str]:
+def read_lines(path: Path) -> list[str]:
     """The file's lines (UTF-8, else Latin-1: ANSYS on Windows writes ANSI text)."""
     return read_text(path).splitlines()
 
@@ -429,7 +430,7 @@ def read_text(path: Path) -> str:
         raw = path.read_bytes()
     except OSError as exc:
         raise ModelError(f"{path}: cannot read ({exc.strerror or exc})") from exc
-    if b"\x00" in raw[:_SNIFF_BYTES]:
+    if b"\x00" in raw[:HEAD_BYTES]:
         raise ModelError(f"{path}: binary data where a text file was expected")
     try:
         return raw.decode("utf-8-sig")
@@ -486,7 +487,7 @@ def split_header(text: str, delim_of=None) -> tuple[str, str | None, str | None]
             delim = delim_of(line) if delim_of else (
                 "," if "," in line else ("\t" if "\t" in line else (";" if ";" in line
                                                                      else None)))
-            first = _split_fields(line, delim)[0]
+            first = split_fields(line, delim)[0]
             if _is_number(first):
                 return text[pos:], delim, None
             return text[end + 1:], delim, line
@@ -561,7 +562,7 @@ def _loadtxt(source, ncols: int, delim: str | None) -> np.ndarray | None:
     return arr
 
 
-def _head(path: Path, n: int = _SNIFF_BYTES) -> bytes:
+def read_head(path: Path, n: int = HEAD_BYTES) -> bytes:
     try:
         with open(path, "rb") as f:
             return f.read(n)
@@ -569,14 +570,14 @@ def _head(path: Path, n: int = _SNIFF_BYTES) -> bytes:
         return b""
 
 
-def _head_text(path: Path) -> str:
-    raw = _head(path)
+def head_text(path: Path) -> str:
+    raw = read_head(path)
     if b"\x00" in raw:
         return ""
     return raw.decode("latin-1")
 
 
-def _to_float(token: str) -> float:
+def to_float(token: str) -> float:
     """A float from Fortran-ish text: ``1.5D+03``, ``1.5d3`` and ``1,5`` are all accepted."""
     t = token.strip()
     try:
@@ -587,7 +588,7 @@ def _to_float(token: str) -> float:
 
 def _is_number(token: str) -> bool:
     try:
-        _to_float(token)
+        to_float(token)
     except ValueError:
         return False
     return True
@@ -619,7 +620,7 @@ LENGTH_UNITS: dict[str, float] = {
 }
 
 
-def _split_fields(line: str, delim: str | None) -> list[str]:
+def split_fields(line: str, delim: str | None) -> list[str]:
     if delim is None:
         return line.split()
     return [f.strip() for f in line.rstrip("\r\n").split(delim)]
@@ -663,7 +664,7 @@ def read_node_table(path: str | Path) -> NodeTable:
     fast = _node_table_fast(path)
     if fast is not None:
         return fast
-    lines = _read_lines(path)
+    lines = read_lines(path)
     rows: list[tuple[int, list[str]]] = []
     header: list[str] | None = None
     delim: str | None = None
@@ -674,35 +675,35 @@ def read_node_table(path: str | Path) -> NodeTable:
             continue
         if not rows and header is None:
             delim, dec_comma = _pick_delimiter(raw)
-            fields = _split_fields(raw, delim)
+            fields = split_fields(raw, delim)
             if not _is_number(fields[0]):
                 header = fields
                 continue
-        fields = _split_fields(raw, delim)
+        fields = split_fields(raw, delim)
         rows.append((k, fields))
     if not rows:
-        raise _fail(path, None, "no node rows (expected node, x, y, z)")
+        raise fail(path, None, "no node rows (expected node, x, y, z)")
     names = ("node id", "x", "y", "z")
     ids = np.empty(len(rows), dtype=np.int64)
     xyz = np.empty((len(rows), 3))
     for r, (k, fields) in enumerate(rows):
         if len(fields) < 4:
-            raise _fail(path, k, f"expected 4 fields (node, x, y, z), got {len(fields)}")
+            raise fail(path, k, f"expected 4 fields (node, x, y, z), got {len(fields)}")
         try:
             ids[r] = int(fields[0])
         except ValueError:
-            raise _fail(path, k, f"node id {fields[0]!r} is not an integer") from None
+            raise fail(path, k, f"node id {fields[0]!r} is not an integer") from None
         for c in range(3):
             t = fields[1 + c]
             try:
-                xyz[r, c] = _to_float(t) if dec_comma else float(t)
+                xyz[r, c] = to_float(t) if dec_comma else float(t)
             except ValueError:
-                raise _fail(path, k, f"{names[1 + c]} {t!r} is not a number") from None
+                raise fail(path, k, f"{names[1 + c]} {t!r} is not a number") from None
     uniq, first, counts = np.unique(ids, return_index=True, return_counts=True)
     if np.any(counts > 1):
         dup = int(uniq[counts > 1][0])
         again = [k for (k, f) in rows if int(f[0]) == dup][1]
-        raise _fail(path, again, f"node {dup} is listed twice")
+        raise fail(path, again, f"node {dup} is listed twice")
     return NodeTable(path=path, node_ids=ids, coords=xyz, length_unit=_header_unit(header))
 
 
@@ -734,7 +735,7 @@ def _node_table_fast(path: Path) -> NodeTable | None:
         return None
     return NodeTable(path=path, node_ids=ids, coords=coords,
                      length_unit=_header_unit(None if header is None
-                                              else _split_fields(header, delim)))
+                                              else split_fields(header, delim)))
 
 
 def check_length_unit(path: Path, unit: str | None, units: str | None) -> None:

@@ -44,24 +44,24 @@ from . import records
 from .ansys import load_nodes
 from .ansys import sniff as ansys_sniff
 from .common import (
-    _SNIFF_BYTES,
+    HEAD_BYTES,
     LabelledMatrix,
     NodeTable,
-    _fail,
-    _head_text,
-    _read_lines,
-    _split_fields,
-    _to_float,
     all_distinct,
     build_model,
     component_code,
+    fail,
+    head_text,
     labelled_matrix,
     matrix_role,
     numeric_table,
+    read_lines,
     read_node_table,
     read_text,
     records_table,
+    split_fields,
     split_header,
+    to_float,
     tokens_per_line,
 )
 from .numbers import DIGITS, numbers_well_formed
@@ -102,23 +102,23 @@ class MMFile:
 def _mm_banner(line: str, path: Path) -> tuple[str, str, str]:
     parts = line.split()
     if len(parts) < 5 or parts[0].lower() != "%%matrixmarket":
-        raise _fail(path, 1, "not a Matrix Market file (first line must be "
+        raise fail(path, 1, "not a Matrix Market file (first line must be "
                     "'%%MatrixMarket matrix <coordinate|array> <field> <symmetry>')")
     obj, layout, fld, sym = (p.lower() for p in parts[1:5])
     if obj != "matrix":
-        raise _fail(path, 1, f"Matrix Market object {parts[1]!r} is not 'matrix'")
+        raise fail(path, 1, f"Matrix Market object {parts[1]!r} is not 'matrix'")
     if layout not in ("coordinate", "array"):
-        raise _fail(path, 1, f"Matrix Market format {parts[2]!r} is not coordinate or array")
+        raise fail(path, 1, f"Matrix Market format {parts[2]!r} is not coordinate or array")
     if fld == "double":
         fld = "real"
     if fld not in ("real", "integer", "pattern"):
-        raise _fail(path, 1, f"Matrix Market field {parts[3]!r} is not supported "
+        raise fail(path, 1, f"Matrix Market field {parts[3]!r} is not supported "
                     "(real, double, integer or pattern)")
     if sym not in ("general", "symmetric"):
-        raise _fail(path, 1, f"Matrix Market symmetry {parts[4]!r} is not supported "
+        raise fail(path, 1, f"Matrix Market symmetry {parts[4]!r} is not supported "
                     "(general or symmetric; a mass or stiffness matrix is never skew or complex)")
     if layout == "array" and fld == "pattern":
-        raise _fail(path, 1, "a Matrix Market array cannot be of field 'pattern'")
+        raise fail(path, 1, "a Matrix Market array cannot be of field 'pattern'")
     return layout, fld, sym
 
 
@@ -172,7 +172,7 @@ def _fmm_coordinate(path: Path) -> MMFile | None:
 def _fmm_of(path: Path, raw: bytes | mmap.mmap) -> MMFile | None:
     """`_fmm_coordinate` of the file's contents ``raw`` (its bytes, or a map of them for the
     compiled proof)."""
-    if b"\x00" in raw[:_SNIFF_BYTES]:
+    if b"\x00" in raw[:HEAD_BYTES]:
         return None
     # Header: the banner, comments and the size line (our checks and messages).
     pos, comments, size_line = 0, [], None
@@ -279,9 +279,9 @@ def _fmm_entries(path: Path, shape: tuple[int, int], nnz: int, fld: str):
 
 def _read_mm_careful(path: Path) -> MMFile:
     """`read_mm` by our own parser: every fault named by its line."""
-    lines = _read_lines(path)
+    lines = read_lines(path)
     if not lines:
-        raise _fail(path, None, "empty file")
+        raise fail(path, None, "empty file")
     layout, fld, sym = _mm_banner(lines[0], path)
     comments: list[str] = []
     i = 1
@@ -290,17 +290,17 @@ def _read_mm_careful(path: Path) -> MMFile:
             comments.append(lines[i].lstrip()[1:].strip())
         i += 1
     if i == len(lines):
-        raise _fail(path, len(lines), "the file ends before the size line")
+        raise fail(path, len(lines), "the file ends before the size line")
     size_line = i + 1
     size_tokens = lines[i].split()
     want = 3 if layout == "coordinate" else 2
     if len(size_tokens) != want or not all(t.isdigit() for t in size_tokens):
         names = "rows columns entries" if want == 3 else "rows columns"
-        raise _fail(path, size_line, f"size line must hold {want} integers ({names}), got "
+        raise fail(path, size_line, f"size line must hold {want} integers ({names}), got "
                     f"{lines[i].strip()!r}")
     nr, nc = int(size_tokens[0]), int(size_tokens[1])
     if sym == "symmetric" and nr != nc:
-        raise _fail(path, size_line, f"a symmetric matrix must be square, the size line says "
+        raise fail(path, size_line, f"a symmetric matrix must be square, the size line says "
                     f"{nr}×{nc}")
     if layout == "coordinate" and fld in ("real", "integer", "double"):
         fast = _fast_coordinate(lines[i + 1:], int(size_tokens[2]), nr, nc, sym)
@@ -317,15 +317,15 @@ def _read_mm_careful(path: Path) -> MMFile:
         if len(body) != nnz:
             if len(body) < nnz:
                 last = body[-1][0] if body else size_line
-                raise _fail(path, last, f"the size line (line {size_line}) declares {nnz} "
+                raise fail(path, last, f"the size line (line {size_line}) declares {nnz} "
                             f"entries but the file ends after {len(body)} (truncated?)")
-            raise _fail(path, body[nnz][0], f"entry {nnz + 1}: more entries than the {nnz} the "
+            raise fail(path, body[nnz][0], f"entry {nnz + 1}: more entries than the {nnz} the "
                         f"size line (line {size_line}) declares")
         tokens = [ln.split() for _, ln in body]
         bad = [k for k, t in enumerate(tokens) if len(t) != per]
         if bad:
             k = bad[0]
-            raise _fail(path, body[k][0], f"entry {k + 1}: expected {per} fields (row, column"
+            raise fail(path, body[k][0], f"entry {k + 1}: expected {per} fields (row, column"
                         f"{', value' if per == 3 else ''}), got {len(tokens[k])}")
         idx = _ints([t[0] for t in tokens], body, path, "row index")
         jdx = _ints([t[1] for t in tokens], body, path, "column index")
@@ -333,7 +333,7 @@ def _read_mm_careful(path: Path) -> MMFile:
             out = np.nonzero((arr < 1) | (arr > lim))[0]
             if out.size:
                 k = int(out[0])
-                raise _fail(path, body[k][0], f"entry {k + 1}: {name} {arr[k]} is outside "
+                raise fail(path, body[k][0], f"entry {k + 1}: {name} {arr[k]} is outside "
                             f"1..{lim}")
         if fld == "pattern":
             vals = np.ones(nnz)
@@ -346,7 +346,7 @@ def _read_mm_careful(path: Path) -> MMFile:
             upper = rows < cols
             if upper.any() and (rows > cols).any():
                 k = int(np.nonzero(upper)[0][0])
-                raise _fail(path, body[k][0], f"entry {k + 1}: a symmetric file stores one "
+                raise fail(path, body[k][0], f"entry {k + 1}: a symmetric file stores one "
                             f"triangle, but this entry ({idx[k]}, {jdx[k]}) is above the "
                             "diagonal while others are below it")
             rows, cols = np.maximum(rows, cols), np.minimum(rows, cols)
@@ -356,10 +356,10 @@ def _read_mm_careful(path: Path) -> MMFile:
         if len(tokens) != n_expected:
             if len(tokens) < n_expected:
                 last = body[-1][0] if body else size_line
-                raise _fail(path, last, f"the size line (line {size_line}) declares "
+                raise fail(path, last, f"the size line (line {size_line}) declares "
                             f"{n_expected} array values but the file ends after {len(tokens)} "
                             "(truncated?)")
-            raise _fail(path, tokens[n_expected][0], f"value {n_expected + 1}: more values "
+            raise fail(path, tokens[n_expected][0], f"value {n_expected + 1}: more values "
                         f"than the {n_expected} the size line (line {size_line}) declares")
         pseudo = [(ln_no, "") for ln_no, _ in tokens]
         conv = _ints if fld == "integer" else _floats
@@ -416,9 +416,9 @@ def _ints(tokens: list[str], body, path: Path, what: str) -> np.ndarray:
             try:
                 np.int64(int(t))
             except ValueError:
-                raise _fail(path, body[k][0], f"{what} {t!r} is not an integer") from None
+                raise fail(path, body[k][0], f"{what} {t!r} is not an integer") from None
             except OverflowError:
-                raise _fail(path, body[k][0], f"{what} {t!r} is too large") from None
+                raise fail(path, body[k][0], f"{what} {t!r} is too large") from None
         raise
 
 
@@ -429,13 +429,13 @@ def _floats(tokens: list[str], body, path: Path, what: str) -> np.ndarray:
         vals = np.empty(len(tokens))
         for k, t in enumerate(tokens):
             try:
-                vals[k] = _to_float(t)
+                vals[k] = to_float(t)
             except ValueError:
-                raise _fail(path, body[k][0], f"{what} {t!r} is not a number") from None
+                raise fail(path, body[k][0], f"{what} {t!r} is not a number") from None
     bad = np.nonzero(~np.isfinite(vals))[0]
     if bad.size:
         k = int(bad[0])
-        raise _fail(path, body[k][0], f"{what} {tokens[k]!r} is not finite")
+        raise fail(path, body[k][0], f"{what} {tokens[k]!r} is not finite")
     return vals
 
 
@@ -475,7 +475,7 @@ def read_dof_table(path: str | Path) -> np.ndarray:
         if np.all((comp >= 1) & (comp <= 6)) and \
                 all_distinct(table[:, 0] * 8 + comp):
             return table
-    lines = _read_lines(path)
+    lines = read_lines(path)
     out: list[tuple[int, int]] = []
     seen: dict[tuple[int, int], int] = {}
     delim: str | None = None
@@ -488,28 +488,28 @@ def read_dof_table(path: str | Path) -> np.ndarray:
             delim = "," if "," in raw else ("\t" if "\t" in raw else
                                              (";" if ";" in raw else None))
             started = True
-            f0 = _split_fields(raw, delim)
+            f0 = split_fields(raw, delim)
             if not f0[0].lstrip("+-").isdigit():
                 continue  # header
-        fields = _split_fields(raw, delim)
+        fields = split_fields(raw, delim)
         if len(fields) < 2:
-            raise _fail(path, k, f"expected 2 fields (node, component), got {len(fields)}")
+            raise fail(path, k, f"expected 2 fields (node, component), got {len(fields)}")
         try:
             node = int(fields[0])
         except ValueError:
-            raise _fail(path, k, f"node {fields[0]!r} is not an integer") from None
+            raise fail(path, k, f"node {fields[0]!r} is not an integer") from None
         try:
             comp = component_code(fields[1])
         except (ValueError, KeyError):
-            raise _fail(path, k, f"component {fields[1]!r} is not 1..6 or one of "
+            raise fail(path, k, f"component {fields[1]!r} is not 1..6 or one of "
                         "ux uy uz rx ry rz / UX UY UZ ROTX ROTY ROTZ") from None
         if (node, comp) in seen:
-            raise _fail(path, k, f"DOF (node {node}, component {comp}) is listed twice "
+            raise fail(path, k, f"DOF (node {node}, component {comp}) is listed twice "
                         f"(first at line {seen[(node, comp)]})")
         seen[(node, comp)] = k
         out.append((node, comp))
     if not out:
-        raise _fail(path, None, "no DOF rows (expected node, component)")
+        raise fail(path, None, "no DOF rows (expected node, component)")
     return np.asarray(out, dtype=np.int64)
 
 
@@ -550,19 +550,19 @@ def read_group_table(path: str | Path) -> dict[str, np.ndarray]:
     if fast is not None:
         return fast
     groups: dict[str, list[int]] = {}
-    for k, raw in enumerate(_read_lines(path), start=1):
+    for k, raw in enumerate(read_lines(path), start=1):
         s = raw.strip()
         if not s or s[0] in "#!%":
             continue
         fields = [f.strip() for f in s.split(",")]
         if len(fields) != 2:
-            raise _fail(path, k, f"expected 2 fields (group, node), got {len(fields)}")
+            raise fail(path, k, f"expected 2 fields (group, node), got {len(fields)}")
         if fields[0].lower() == "group" and fields[1].lower() == "node":
             continue
         try:
             groups.setdefault(fields[0], []).append(int(np.int64(int(fields[1]))))
         except (ValueError, OverflowError):
-            raise _fail(path, k, f"node {fields[1]!r} is not an integer node id") from None
+            raise fail(path, k, f"node {fields[1]!r} is not an integer node id") from None
     return {g: np.asarray(v, dtype=np.int64) for g, v in groups.items()}
 
 
@@ -608,16 +608,16 @@ def read_element_table(path: str | Path) -> dict[str, int]:
     Knoten…`` or ``Element Number  Element Type  Nodes…``): the second column's values."""
     path = Path(path)
     kinds: dict[str, int] = {}
-    for k, raw in enumerate(_read_lines(path), start=1):
+    for k, raw in enumerate(read_lines(path), start=1):
         fields = raw.split("\t") if "\t" in raw else raw.split()
         if not fields or not fields[0].strip():
             continue
         if not fields[0].strip().isdigit():
             if k == 1 or not kinds:
                 continue  # header
-            raise _fail(path, k, f"element number {fields[0]!r} is not an integer")
+            raise fail(path, k, f"element number {fields[0]!r} is not an integer")
         if len(fields) < 2 or not fields[1].strip():
-            raise _fail(path, k, "element type is missing")
+            raise fail(path, k, "element type is missing")
         kinds[fields[1].strip()] = kinds.get(fields[1].strip(), 0) + 1
     return kinds
 
@@ -643,7 +643,7 @@ def read_matrix_market(
     """
     k_mm, m_mm = read_mm(stiffness), read_mm(mass)
     dofs_path = Path(dofs)
-    if _head_text(dofs_path).lstrip().lower().startswith("%%matrixmarket"):
+    if head_text(dofs_path).lstrip().lower().startswith("%%matrixmarket"):
         mapping = read_mm(dofs_path)
         k_labels = labels_from_mapping_vector(mapping, k_mm.shape[0])
         m_labels = labels_from_mapping_vector(mapping, m_mm.shape[0])
@@ -693,7 +693,7 @@ def sniff(path: str | Path) -> str | None:
     DOF mapping vector), ``"matrix-market"`` for any other Matrix Market file or a
     ``node,component`` DOF map; None otherwise (node tables are shared by several formats).
     Reads only the first few KB."""
-    text = _head_text(Path(path))
+    text = head_text(Path(path))
     if not text:
         return None
     first = text.lstrip().split("\n", 1)[0].lower()
@@ -708,7 +708,7 @@ def sniff(path: str | Path) -> str | None:
 
 
 def _file_kind(path: Path) -> str:
-    text = _head_text(path)
+    text = head_text(path)
     first = text.lstrip().split("\n", 1)[0]
     low = first.lower()
     if low.startswith("%%matrixmarket"):
@@ -744,7 +744,7 @@ def read(paths: Sequence[str | Path], *, units: str | None = None) -> FEModel:
             raise ModelError(f"{p}: no such file")
         kind = _file_kind(p)
         if kind == "matrix":
-            hints = [ln for ln in _head_text(p).splitlines()[1:20] if ln.startswith("%")]
+            hints = [ln for ln in head_text(p).splitlines()[1:20] if ln.startswith("%")]
             role = matrix_role(p, hints)
             (roles[role] if role else unsure).append(p)
         elif kind == "mapping":

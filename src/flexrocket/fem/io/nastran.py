@@ -59,19 +59,19 @@ from .nastran_bulk import (
     SNIFF_BYTES,
     Card,
     CoordSystem,
+    Deck,
     NastranBulk,
-    _Deck,
-    _fast_real,
-    _keys,
-    _read_text,
-    _unique_labels,
     cards_of,
+    fast_real,
+    label_keys,
     model_from_bulk,
     parse_real,
     pick_matrices,
     read_bdf_grids,
+    read_deck_text,
     real16_array,
     sniff,
+    unique_labels,
     write_bdf,
 )
 from .numbers import field_lines, parse_real_lines, read_reals, unsigned_fields
@@ -108,11 +108,11 @@ class DMIGMatrix:
     @cached_property
     def labels(self) -> np.ndarray:
         """Sorted unique (grid, component) labels of rows and columns (square forms)."""
-        return _unique_labels(self.rows, self.cols)
+        return unique_labels(self.rows, self.cols)
 
     @cached_property
     def column_labels(self) -> np.ndarray:
-        return _unique_labels(self.cols)
+        return unique_labels(self.cols)
 
     def dof_list(self) -> np.ndarray:
         """Row labels in file order of a one-column matrix (``VAX``: the a-set DOF)."""
@@ -132,9 +132,9 @@ class DMIGMatrix:
 
     def to_rectangular(self) -> tuple[sp.csr_matrix, np.ndarray, np.ndarray]:
         """(matrix, row labels, column labels), both sorted (any form; form 6 not mirrored)."""
-        rl, cl = _unique_labels(self.rows), _unique_labels(self.cols)
-        r = np.searchsorted(_keys(rl), _keys(self.rows))
-        c = np.searchsorted(_keys(cl), _keys(self.cols))
+        rl, cl = unique_labels(self.rows), unique_labels(self.cols)
+        r = np.searchsorted(label_keys(rl), label_keys(self.rows))
+        c = np.searchsorted(label_keys(cl), label_keys(self.cols))
         dtype = complex if self.is_complex else float
         a = sp.coo_matrix((self.values.astype(dtype), (r, c)), shape=(rl.shape[0], cl.shape[0]))
         return a.tocsr(), rl, cl
@@ -259,10 +259,10 @@ def _dmig_from_cards(cards: Iterator[Card], names: set[str] | None, source: str
                 gi = int(gs)
                 cs = fields[i + 1]
                 ci = int(cs) if cs and not cs.isspace() else 0
-                a = _fast_real(fields[i + 2])
+                a = fast_real(fields[i + 2])
                 bs = fields[i + 3] if i + 3 < nf else ""
                 if cplx:
-                    b = _fast_real(bs) if bs and not bs.isspace() else 0.0
+                    b = fast_real(bs) if bs and not bs.isspace() else 0.0
                 elif bs and not bs.isspace():
                     raise ValueError
                 else:
@@ -387,7 +387,7 @@ def read_dmig(path: str | Path, names: Sequence[str] | None = None) -> dict[str,
     wanted = None if names is None else {n.upper() for n in names}
     mats = _dmig_fast(path, wanted)
     if mats is None:
-        mats = _dmig_from_cards(_Deck(path).cards(), wanted, path.name)
+        mats = _dmig_from_cards(Deck(path).cards(), wanted, path.name)
     if wanted is not None:
         missing = sorted(wanted - set(mats))
         if missing:
@@ -710,7 +710,7 @@ def _check_pair(K: DMIGMatrix, M: DMIGMatrix, source: str) -> None:
                 f"{source}: DMIG {K.name}: the header says {ncol} columns but {n_k} were read "
                 "(truncated file?)"
             )
-        union = _unique_labels(np.concatenate([K.labels, M.labels]))
+        union = unique_labels(np.concatenate([K.labels, M.labels]))
         if union.shape[0] != ncol:
             raise ModelError(
                 f"{source}: {K.name} and {M.name} span {union.shape[0]} DOF where the headers "
@@ -719,7 +719,7 @@ def _check_pair(K: DMIGMatrix, M: DMIGMatrix, source: str) -> None:
     # A mass matrix whose columns stop early while the tail DOF include translations.
     if M.cols.size and K.cols.size:
         klab, mlab = K.column_labels, M.column_labels
-        kk, mk = _keys(klab), _keys(mlab)
+        kk, mk = label_keys(klab), label_keys(mlab)
         tail = klab[kk > mk.max()]
         if tail.shape[0] and np.any(tail[:, 1] <= 3):
             warnings.warn(
@@ -758,8 +758,8 @@ def read_nastran(
         **dict(metadata or {}),
     }
     if len(vax) == 1:
-        aset = _unique_labels(vax[0].dof_list())
-        union = _unique_labels(np.concatenate([K.labels, M.labels]))
+        aset = unique_labels(vax[0].dof_list())
+        union = unique_labels(np.concatenate([K.labels, M.labels]))
         if aset.shape != union.shape or not np.array_equal(aset, union):
             raise ModelError(
                 f"{punch.name}: the DOF list {vax[0].name} ({aset.shape[0]} DOF) differs from "
@@ -785,7 +785,7 @@ def read_f06_eigenvalues(path: str | Path) -> dict[str, np.ndarray]:
     path = Path(path)
     rows: list[tuple] = []
     in_table = False
-    for line in _read_text(path).splitlines():
+    for line in read_deck_text(path).splitlines():
         if _EIG_HEADER_RE.search(line):
             in_table = True
             continue

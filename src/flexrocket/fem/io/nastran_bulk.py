@@ -26,9 +26,9 @@ from .columns import TextLines
 from .common import (
     LabelledMatrix,
     MatrixTriplets,
-    _to_matrix,
     all_distinct,
     build_model,
+    triplets_to_matrix,
     unique_ints,
 )
 from .numbers import field_lines, read_reals, unsigned_fields
@@ -55,7 +55,7 @@ def parse_real(text: str) -> float:
     raise ValueError(f"not a Nastran real: {text!r}")
 
 
-def _fast_real(s: str) -> float:
+def fast_real(s: str) -> float:
     """`parse_real` for bulk numbers: Python's float first, the compact forms after."""
     try:
         v = float(s.replace("D", "E").replace("d", "e"))
@@ -170,14 +170,14 @@ _SPC_CC_RE = re.compile(r"\s*SPC\s*=\s*(\d+)", re.I)
 _INCLUDE_RE = re.compile(r"\s*INCLUDE\s+(?:'([^']*)'|\"([^\"]*)\"|(\S+))", re.I)
 
 
-def _read_text(path: Path) -> str:
+def read_deck_text(path: Path) -> str:
     try:
         return path.read_bytes().decode("latin-1")
     except OSError as exc:
         raise ModelError(f"{path}: cannot read the file ({exc.strerror or exc})") from exc
 
 
-class _Deck:
+class Deck:
     """Cards of one Nastran file (and its INCLUDEs), with what the case control selects."""
 
     def __init__(self, path: str | Path):
@@ -189,7 +189,7 @@ class _Deck:
 
     # -- physical lines of the bulk section: (text, line number, file name)
     def _lines(self, path: Path, depth: int) -> Iterator[tuple[str, int, str]]:
-        text = _read_text(path)
+        text = read_deck_text(path)
         lines = text.splitlines()
         name = path.name
         start = 0
@@ -773,7 +773,7 @@ def read_bdf_grids(path: str | Path) -> NastranBulk:
 
 
 def _read_bdf_grids(path: Path, fast: _GridColumns | None) -> NastranBulk:
-    deck = _Deck(path)
+    deck = Deck(path)
     if fast is not None:
         deck.skip = frozenset(k for ks in fast.card_lines.values() for k in ks)
     grdset = None
@@ -1090,14 +1090,14 @@ def pick_matrices(names: Sequence[str], stiffness: str | None, mass: str | None,
     )
 
 
-def _unique_labels(*labels: np.ndarray) -> np.ndarray:
+def unique_labels(*labels: np.ndarray) -> np.ndarray:
     """Sorted unique (id, component) rows (ids ≥ 0, components 0..7) of one or more (n, 2)
     label arrays (their union: no concatenated copy of the labels)."""
-    k = unique_ints(*(_keys(a) for a in labels))
+    k = unique_ints(*(label_keys(a) for a in labels))
     return np.column_stack([k // 8, k % 8])
 
 
-def _keys(labels: np.ndarray) -> np.ndarray:
+def label_keys(labels: np.ndarray) -> np.ndarray:
     labels = np.asarray(labels, dtype=np.int64).reshape(-1, 2)
     return labels[:, 0] * 8 + labels[:, 1]
 
@@ -1105,7 +1105,7 @@ def _keys(labels: np.ndarray) -> np.ndarray:
 def _drop_labels(t: MatrixTriplets, drop_keys: np.ndarray) -> MatrixTriplets:
     if not drop_keys.size:
         return t
-    keep = ~(np.isin(_keys(t.rows), drop_keys) | np.isin(_keys(t.cols), drop_keys))
+    keep = ~(np.isin(label_keys(t.rows), drop_keys) | np.isin(label_keys(t.cols), drop_keys))
     if keep.all():
         return t
     return MatrixTriplets(t.rows[keep], t.cols[keep], np.asarray(t.values)[keep],
@@ -1127,11 +1127,12 @@ def model_from_bulk(
                 f"{source}: {t.name} has DOF on scalar or extra point {bad[0][0]} (component "
                 "0); an FE model needs grid DOF only"
             )
-    held = _unique_labels(np.concatenate([bulk.ps_dofs, bulk.spc_dofs]))
-    held_keys = _keys(held)
+    held = unique_labels(np.concatenate([bulk.ps_dofs, bulk.spc_dofs]))
+    held_keys = label_keys(held)
     K = _drop_labels(K, held_keys)
     M = _drop_labels(M, held_keys)
-    labels = unique_ints(_keys(K.rows), _keys(K.cols), _keys(M.rows), _keys(M.cols))
+    labels = unique_ints(label_keys(K.rows), label_keys(K.cols), label_keys(M.rows),
+                         label_keys(M.cols))
     present = np.column_stack([labels // 8, labels % 8])
     condensed = bulk.condensed_dofs.reshape(-1, 2)
     # Which held DOF are a constraint on the model (admissible rigid motions): on a grid
@@ -1172,8 +1173,8 @@ def model_from_bulk(
         )
     # The matrices over the labels just found (build_model need not find them again).
     return build_model(
-        M=LabelledMatrix(present, _to_matrix(M, labels, source), M.name),
-        K=LabelledMatrix(present, _to_matrix(K, labels, source), K.name),
+        M=LabelledMatrix(present, triplets_to_matrix(M, labels, source), M.name),
+        K=LabelledMatrix(present, triplets_to_matrix(K, labels, source), K.name),
         node_ids=bulk.node_ids, coords=bulk.coords, frames=bulk.frames,
         groups=bulk.groups, element_kinds=bulk.element_kinds, metadata=meta, units=units,
         source=source,
