@@ -124,14 +124,14 @@ def test_kernel_edge_flows(setup, jit, monkeypatch, case):
 
 
 def _grid_x(fv, mach):
-    g = fv.components._grid
+    g = fv.components.resampled
     return (np.clip(mach, *g["range"]) - g["mach0"]) / g["step"]
 
 
 @pytest.mark.parametrize("where", ["node", "low end", "high end"])
 def test_kernel_on_grid_nodes(setup, jit, monkeypatch, where):
     _, body, _, fv = setup
-    g = fv.components._grid
+    g = fv.components.resampled
     z = np.zeros(body.n_q)
     lo, hi = g["range"]
     # Speed of sound 1 m/s: the key nodes' Mach is the speed; axial flow keeps it at |v|.
@@ -147,7 +147,7 @@ def test_kernel_on_grid_nodes(setup, jit, monkeypatch, where):
 @pytest.mark.parametrize("mach", [3.4, 0.01, 0.0])
 def test_out_of_range_error_is_the_numpy_one(setup, jit, monkeypatch, mach):
     _, body, _, fv = setup
-    assert fv.components._grid["policy"] == "error"
+    assert fv.components.resampled["policy"] == "error"
     z = np.zeros(body.n_q)
     state = (np.array([mach * 330.0, 1.0, 0.0]), np.zeros(3), z, z, np.zeros(3), 1.0, 330.0)
     _same_error(monkeypatch, fv, state)
@@ -250,7 +250,7 @@ def nonlinear(setup):
 
 def test_kernel_equals_numpy_with_a_nonlinear_body(nonlinear, jit, monkeypatch):
     _, body, _, fv = nonlinear
-    assert fv.components._grid["nl"]
+    assert fv.components.resampled["nl"]
     rng = np.random.default_rng(11)
     for _ in range(100):
         state = list(_random_state(rng, body.n_q))

@@ -140,7 +140,7 @@ def test_fin_flapping_velocity_adds_plunge_incidence(setup, roots):
         u = u_rk + r * (u - u_rk)
     # The flow is taken at the panel's cp: the key node's velocity plus its rotation rate
     # times the arm to the cp (the first-order field around the key node).
-    g = fv.components._grid
+    g = fv.components.resampled
     cp = float(aero.fins[0]("cp", 0.5))
     arm = (-cp - g["key"][k, 0]) * g["axis"][k] + g["cp_off"][k]
     w_dot = (u[:3] + np.cross(u[3:], arm)) @ np.array([0, 0, 1.0])

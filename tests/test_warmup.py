@@ -27,8 +27,8 @@ flex, rigid = case.fly(), case.fly(rigid=True)
 warmup.wait("minimal_jacobian")  # what a stability analysis would wait for
 child = warmup._own_child()
 entry = {f.__name__: len(f.signatures) for f in (
-    kernel.rhs, kernel._environment, kernel._external, kernel._inertia, etd_kernel.step,
-    etd_kernel.linearize)}
+    kernel.rhs, kernel.environment_state, kernel.external_loads, kernel.inertia_terms,
+    etd_kernel.step, etd_kernel.linearize)}
 print(json.dumps({"child": None if child is None else sorted(child.reports.done),
                   "entry": entry, "apogee": flex.summary["apogee_m"],
                   "rigid": rigid.summary["apogee_m"]}))
@@ -58,9 +58,9 @@ def test_first_flights_share_the_compilation_with_a_child():
 @needs_fork
 def test_reports_end_with_the_pipe_or_the_silence():
     r, w = os.pipe()
-    os.write(w, b"_inertia\nlinea")
+    os.write(w, b"inertia_terms\nlinea")
     reports = warmup._Reports(r)
-    assert reports.wait_for("_inertia")
+    assert reports.wait_for("inertia_terms")
     assert not reports.wait_for("linearize", timeout=0.05)  # half a line, then silence
     assert not reports.open
     os.close(w)

@@ -50,8 +50,8 @@ def njit_inlined(fn):
     below it. Inlining `kernel.loads`, `kernel.load_jacobian`, `kernel._mass_matrix_term`,
     `etd_kernel._f`, `_reuse` and `_diag_real` takes the ascent's first compilation from
     69–79 s to 53–54 s here (`benchmarks/bench_demo.py`), with the same machine code speed;
-    inlining functions called from several places (`_environment`, `_inertia`,
-    `_external`) makes it longer instead (their bodies are then compiled once per call)."""
+    inlining functions called from several places (`environment_state`, `inertia_terms`,
+    `external_loads`) makes it longer instead (their bodies are then compiled once per call)."""
     if numba is None:
         return fn
     return numba.njit(cache=True, fastmath=False, error_model="numpy", inline="always")(fn)

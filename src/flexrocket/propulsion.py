@@ -34,6 +34,8 @@ class ThrustCurve:
     time, thrust
         (k,) data points [s], [N]; time strictly increasing from 0, thrust ≥ 0, zero after the
         last point.
+    cumulative_impulse
+        (k,) the impulse from ignition to each data point [N·s] (derived; the kernels read it).
     designation, manufacturer
         as the file names them ("M1670-BS", "CTI"); empty for a CSV curve.
     diameter, length
@@ -56,7 +58,7 @@ class ThrustCurve:
     loaded_mass: float = float("nan")
     delays: str = ""
     source: str = ""
-    _impulse: np.ndarray = field(default=None, init=False, repr=False, compare=False)
+    cumulative_impulse: np.ndarray = field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         t = np.asarray(self.time, dtype=float).ravel()
@@ -78,7 +80,7 @@ class ThrustCurve:
         object.__setattr__(self, "time", t)
         object.__setattr__(self, "thrust", f)
         seg = 0.5 * np.diff(t) * (f[1:] + f[:-1])
-        object.__setattr__(self, "_impulse", np.concatenate([[0.0], np.cumsum(seg)]))
+        object.__setattr__(self, "cumulative_impulse", np.concatenate([[0.0], np.cumsum(seg)]))
 
     # ------------------------------------------------------------------ values
     @property
@@ -89,7 +91,7 @@ class ThrustCurve:
     @property
     def total_impulse(self) -> float:
         """I_tot [N·s]."""
-        return float(self._impulse[-1])
+        return float(self.cumulative_impulse[-1])
 
     @property
     def average_thrust(self) -> float:
@@ -112,7 +114,7 @@ class ThrustCurve:
         t0, f0 = self.time[k], self.thrust[k]
         slope = (self.thrust[k + 1] - f0) / (self.time[k + 1] - t0)
         dt = t - t0
-        return self._impulse[k] + f0 * dt + 0.5 * slope * dt * dt
+        return self.cumulative_impulse[k] + f0 * dt + 0.5 * slope * dt * dt
 
     def burned_fraction(self, t) -> np.ndarray:
         """I(t)/I_tot, from 0 at ignition to 1 at burnout."""

@@ -124,8 +124,8 @@ class FlightVehicle:
         # Static arguments of the compiled single-state kernel (only with numba).
         if _kernels.HAVE_NUMBA:
             c = self.components
-            object.__setattr__(self, "_kernel_args", _kernels.pack(
-                c._grid, key_pos, np.concatenate([shapes, rigid], axis=1), c.reference_area,
+            object.__setattr__(self, "kernel_args", _kernels.pack(
+                c.resampled, key_pos, np.concatenate([shapes, rigid], axis=1), c.reference_area,
                 c.reference_length, np.array([node >= 0 for node in roots], dtype=float)))
 
     @property
@@ -157,21 +157,21 @@ class FlightVehicle:
         if _kernels.ENABLED:
             state = _kernel_state(v, omega, q, qdot, wind_b, density, speed_of_sound)
             if state is not None:
-                out, status = _kernels.component_loads(*state, *self._kernel_args)
+                out, status = _kernels.component_loads(*state, *self.kernel_args)
                 if status[0] != _kernels.BAD_SHAPE:
-                    self._kernel_status(status[0], status[1])
+                    self.kernel_status(status[0], status[1])
                     return out[0], out[1], out[2]
-        return self._aero_loads_numpy(v, omega, q, qdot, wind_b, density, speed_of_sound)
+        return self.aero_loads_numpy(v, omega, q, qdot, wind_b, density, speed_of_sound)
 
-    def _kernel_status(self, flag: float, value: float) -> None:
+    def kernel_status(self, flag: float, value: float) -> None:
         """Raise or warn, as the numpy path does, for a kernel's out-of-range flag."""
         if flag == _kernels.BAD_MACH:
             self.components.out_of_range(value, stacklevel=3)
         elif flag == _kernels.BAD_ALPHA:
-            nl = next(b for b in self.components._grid["nl"] if b.alpha_max < value)
+            nl = next(b for b in self.components.resampled["nl"] if b.alpha_max < value)
             self.components.alpha_out_of_range(nl, value, stacklevel=3)
 
-    def _aero_loads_numpy(self, v, omega, q, qdot, wind_b, density, speed_of_sound):
+    def aero_loads_numpy(self, v, omega, q, qdot, wind_b, density, speed_of_sound):
         """`aero_loads` vectorized with numpy over any leading batch axes (the reference)."""
         pos, vel, theta, om = self.key_node_motion(v, omega, q, qdot)
         wind = np.asarray(wind_b, dtype=float)[..., None, :]
@@ -188,7 +188,7 @@ class FlightVehicle:
             v_flow = wind - (vel_r + r * (vel - vel_r))
             theta = theta_r + r * (theta - theta_r)
             om = om_r + r * (om - om_r)
-        g = self.components._grid
+        g = self.components.resampled
         # Deformed axes: both rotated by the (flow's) elastic rotation θ (first order).
         both = cross(theta[..., None, :], g["axis_normal"])  # (..., k, 2, 3)
         axis = g["axis"] + both[..., 0, :]
@@ -204,14 +204,14 @@ class FlightVehicle:
         if _kernels.ENABLED:
             state = _kernel_state(v, omega, q, qdot, wind_b, density, speed_of_sound)
             if state is not None:
-                out = _kernels.generalized_forces(*state, *self._kernel_args)
+                out = _kernels.generalized_forces(*state, *self.kernel_args)
                 flag = out[-2]  # status slots: flag, first out-of-range Mach or α
                 if flag != _kernels.BAD_SHAPE:
                     if flag != _kernels.OK:
-                        self._kernel_status(flag, out[-1])
+                        self.kernel_status(flag, out[-1])
                     return out[:3], out[3:6], out[6:-2]
                 # BAD_SHAPE: the numpy path raises its own error
-        Fk, Mk, pos = self._aero_loads_numpy(v, omega, q, qdot, wind_b, density,
+        Fk, Mk, pos = self.aero_loads_numpy(v, omega, q, qdot, wind_b, density,
                                              speed_of_sound)
         lead = Fk.shape[:-2]
         k = len(self.key_nodes)

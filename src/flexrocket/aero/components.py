@@ -95,7 +95,9 @@ class ComponentSet:
     components: tuple[AeroComponent, ...]
     reference_area: float
     reference_length: float
-    _grid: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+    # the coefficients on the uniform Mach grid (module docstring): what the loads and the
+    # kernels' `aero.kernels.pack` read
+    resampled: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         comps = self.components
@@ -114,7 +116,7 @@ class ComponentSet:
                 return c.table(name, mach, np.full(mach.size, a0))
             return c.table(name, mach)
 
-        g = self._grid
+        g = self.resampled
         g["mach0"], g["step"], g["n"] = lo, GRID_STEP, mach.size
         g["policy"], g["range"] = policy, (lo, hi)
         g["cna"] = np.stack([sample(c, "cn_alpha") for c in comps])
@@ -166,7 +168,7 @@ class ComponentSet:
         """Raise `OutOfRangeError` (policy "error") or warn and go on clamped (policy "clamp")
         for a Mach number outside the tables' common range; ``stacklevel`` as the caller would
         pass it to `warnings.warn`."""
-        lo, hi = self._grid["range"]
+        lo, hi = self.resampled["range"]
         self._out_of_range(f"aero components: Mach {mach:.4g} outside the tables' common "
                            f"range [{lo:.4g}, {hi:.4g}]", stacklevel + 1)
 
@@ -177,12 +179,12 @@ class ComponentSet:
                            f"{np.degrees(nl.alpha_max):.4g}° ({nl.source})", stacklevel + 1)
 
     def _out_of_range(self, msg: str, stacklevel: int) -> None:
-        if self._grid["policy"] == "error":
+        if self.resampled["policy"] == "error":
             raise OutOfRangeError(msg)
         warnings.warn(msg + "; clamped", stacklevel=stacklevel + 1)
 
     def _index(self, mach: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        g = self._grid
+        g = self.resampled
         lo, hi = g["range"]
         bad = (mach < lo - 1e-12) | (mach > hi + 1e-12)
         if np.any(bad):
@@ -192,13 +194,13 @@ class ComponentSet:
         return i0, x - i0
 
     def _coef(self, name: str, comp_idx: np.ndarray, i0: np.ndarray, w: np.ndarray):
-        a = self._grid[name]
+        a = self.resampled[name]
         return a[comp_idx, i0] * (1 - w) + a[comp_idx, i0 + 1] * w
 
     def deflection_ratio(self, mach: np.ndarray) -> np.ndarray:
         """(..., n_comp): each component's deflection ratio at ``mach`` (..., n_comp), on the
         coefficients' grid (1 for the body)."""
-        g = self._grid
+        g = self.resampled
         lo, hi = g["range"]  # clamped quietly: `loads` reports a Mach out of range
         x = (np.clip(np.asarray(mach, dtype=float), lo, hi) - g["mach0"]) / g["step"]
         i0 = np.clip(np.floor(x).astype(int), 0, g["n"] - 2)
@@ -219,7 +221,7 @@ class ComponentSet:
         the angles, when it differs from ``v_air``, which sets Mach and q̄ (a fin's flow
         kinematics split at its root: `vehicle`). Returns (F, M), each (..., n_comp, 3).
         """
-        g = self._grid
+        g = self.resampled
         v_air = np.asarray(v_air, dtype=float)
         ax = g["axis"] if axis is None else np.asarray(axis, dtype=float)
         nrm = g["normal"] if normal is None else np.asarray(normal, dtype=float)
@@ -283,7 +285,7 @@ class ComponentSet:
         a nonlinear body at (Mach, α [rad])."""
         if np.any(alpha > nl.alpha_max + 1e-12):
             self.alpha_out_of_range(nl, float(np.max(alpha)), stacklevel=4)
-        lo, hi = self._grid["range"]
+        lo, hi = self.resampled["range"]
         xm = (np.clip(mach, lo, hi) - nl.mach0) / nl.mach_step
         xa = np.clip(alpha, 0.0, nl.alpha_max) / nl.alpha_step
         n_m, n_a = nl.grid.shape[:2]

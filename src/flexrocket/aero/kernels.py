@@ -46,7 +46,7 @@ def pack(grid: dict, key_position: np.ndarray, key_shapes: np.ndarray, reference
     """The static kernel arguments ``(shapes, geom, table, par, nl_table, nl_par)`` of a
     vehicle.
 
-    ``grid``: `ComponentSet._grid`; ``key_position`` (k, 3): undeformed key-node positions in
+    ``grid``: `ComponentSet.resampled`; ``key_position`` (k, 3): undeformed key-node positions in
     B [m]; ``key_shapes`` (k, 12, n): the key nodes' shape rows (translations [m], rotations
     [rad] per unit q), then those of the root sections' motion carried rigidly to them
     (`vehicle`); ``has_root`` (k,): 1 where a component's flow splits at its root. Returns
@@ -109,7 +109,7 @@ def _node_motion(q, qdot, shapes, c, r0, geom, v, omega, u, ud, vel):
 
 
 @njit
-def _fill_loads(v, omega, q, qdot, wind, rho, a, shapes, geom, table, par, nl_table, nl_par,
+def fill_loads(v, omega, q, qdot, wind, rho, a, shapes, geom, table, par, nl_table, nl_par,
                 out):
     """Per-component loads of one state into ``out`` (3, k, 3): F [N], M [N·m] at the key
     nodes and the deformed key-node positions [m], B axes. Returns (flag, first bad Mach)."""
@@ -269,7 +269,7 @@ def component_loads(v, omega, q, qdot, wind, rho, a, shapes, geom, table, par, n
     v, ω (3,) [m/s, rad/s] and wind (3,) [m/s] in B; q, q̇ (n,); ρ [kg/m³]; a [m/s]; the
     static arrays from `pack`."""
     out = np.empty((3, shapes.shape[0], 3))
-    flag, bad = _fill_loads(v, omega, q, qdot, wind, rho, a, shapes, geom, table, par,
+    flag, bad = fill_loads(v, omega, q, qdot, wind, rho, a, shapes, geom, table, par,
                             nl_table, nl_par, out)
     status = np.empty(N_STATUS)
     status[0], status[1] = flag, bad
@@ -316,7 +316,7 @@ def generalized_forces(v, omega, q, qdot, wind, rho, a, shapes, geom, table, par
     k, _, n = shapes.shape
     loads = np.empty((3, k, 3))
     out = np.zeros(6 + n + N_STATUS)
-    flag, bad = _fill_loads(v, omega, q, qdot, wind, rho, a, shapes, geom, table, par,
+    flag, bad = fill_loads(v, omega, q, qdot, wind, rho, a, shapes, geom, table, par,
                             nl_table, nl_par, loads)
     out[6 + n], out[7 + n] = flag, bad
     if flag == BAD_SHAPE:

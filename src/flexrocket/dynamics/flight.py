@@ -186,7 +186,7 @@ class Simulator:
                 out = np.empty_like(y)
                 flag, bad = k_rhs(float(t), y, phase, P, out)
                 if flag != 0.0:
-                    sys.aero_vehicle(t)._kernel_status(flag, bad)
+                    sys.aero_vehicle(t).kernel_status(flag, bad)
                 return out
 
             return f
@@ -406,7 +406,7 @@ class KernelStepper:
 
     def _status(self, t, flags) -> None:
         if flags[0] != 0.0:
-            self.sim.sys.aero_vehicle(t)._kernel_status(flags[0], flags[1])
+            self.sim.sys.aero_vehicle(t).kernel_status(flags[0], flags[1])
 
     def _fresh(self, t, y) -> bool:
         """Whether the last L still serves at (t, y): the aerodynamic share of the elastic

@@ -54,8 +54,8 @@ def pack(sys: FlightSystem, gusts: np.ndarray) -> tuple:
         body_prop = tuple(np.zeros_like(a) for a in body_full)
     elastic = (np.ascontiguousarray(full.Kq), np.ascontiguousarray(full.Dq))
     fv = sys.vehicle
-    shapes, geom, table, par, nl_table, nl_par = fv._kernel_args
-    table_on = sys.vehicle_on._kernel_args[2] if sys.vehicle_on is not None else table
+    shapes, geom, table, par, nl_table, nl_par = fv.kernel_args
+    table_on = sys.vehicle_on.kernel_args[2] if sys.vehicle_on is not None else table
     aero = (shapes, geom, table, table_on, par, nl_table, nl_par)
     th = sys.thrust
     if th is not None:
@@ -63,7 +63,7 @@ def pack(sys: FlightSystem, gusts: np.ndarray) -> tuple:
         tpar = np.array([curve.total_impulse, th.motor.propellant_mass, 1.0,
                          float(th.motor.jet_damping), curve.burn_time,
                          float(sys.mass.propellant is not None)])
-        thrust = (curve.time.copy(), curve.thrust.copy(), curve._impulse.copy(), tpar,
+        thrust = (curve.time.copy(), curve.thrust.copy(), curve.cumulative_impulse.copy(), tpar,
                   np.ascontiguousarray(th.position, dtype=float),
                   np.ascontiguousarray(th.shapes, dtype=float),
                   np.ascontiguousarray(th.line, dtype=float),
@@ -288,7 +288,7 @@ def _impulse(t, tk, fk, ik):
 
 
 @njit
-def _environment(t, y, P):
+def environment_state(t, y, P):
     """(burnt fraction, C (3, 3), ρ, a, g, wind in B (3,)) at (t, y)."""
     body_f, body_p, elastic, thrust = P[0], P[1], P[2], P[4]
     atm, winds, misc = P[5], P[6], P[7]
@@ -343,7 +343,7 @@ def _environment(t, y, P):
 
 
 @njit
-def _external(t, y, P, burnt, C, rho, a_snd, g, wind_b, F, G, f):
+def external_loads(t, y, P, burnt, C, rho, a_snd, g, wind_b, F, G, f):
     """Generalized external loads (F, G about the B origin, f) into F, G, f: aerodynamics,
     gravity, thrust, jet damping, applied load schedules. Returns the aerodynamic status
     (flag, value)."""
@@ -365,7 +365,7 @@ def _external(t, y, P, burnt, C, rho, a_snd, g, wind_b, F, G, f):
     table = table_on if burning else table_off
     k_comp = shapes.shape[0]
     comp = np.empty((3, k_comp, 3))
-    flag, bad = _ak._fill_loads(v, w, q, qd, wind_b, rho, a_snd, shapes, geom, table, apar,
+    flag, bad = _ak.fill_loads(v, w, q, qd, wind_b, rho, a_snd, shapes, geom, table, apar,
                                 nl_table, nl_par, comp)
     _ak.resultants(comp, shapes, F, G, f)
     # Gravity: m g, c_total × g, Pᵀ g.
@@ -431,7 +431,7 @@ def _external(t, y, P, burnt, C, rho, a_snd, g, wind_b, F, G, f):
 
 
 @njit
-def _inertia(y, P, burnt, b, Mm, dQ):
+def inertia_terms(y, P, burnt, b, Mm, dQ):
     """Subtract Q(ω, q, q̇) and the elastic forces from b (which holds the external loads),
     fill 𝕄(q) into Mm, and — when dQ has 2n columns — the main part of ∂(Q + [0; 0; Kq +
     Dq̇])/∂(q, q̇) into dQ (the gyroscopic and centrifugal terms linear in ω; those that are
@@ -559,15 +559,15 @@ def loads(t, y, P, b, Mm):
 
     Returns (flag, value, wind_b x, y, z): the aerodynamic kernel's status and the wind in B."""
     n = P[2][0].shape[0]
-    burnt, C, rho, a_snd, g, wind_b = _environment(t, y, P)
+    burnt, C, rho, a_snd, g, wind_b = environment_state(t, y, P)
     F = np.empty(3)
     G = np.empty(3)
     f = np.empty(n)
-    flag, bad = _external(t, y, P, burnt, C, rho, a_snd, g, wind_b, F, G, f)
+    flag, bad = external_loads(t, y, P, burnt, C, rho, a_snd, g, wind_b, F, G, f)
     b[0:3] = F
     b[3:6] = G
     b[6:] = f
-    _inertia(y, P, burnt, b, Mm, np.empty((0, 0)))
+    inertia_terms(y, P, burnt, b, Mm, np.empty((0, 0)))
     return flag, bad, wind_b[0], wind_b[1], wind_b[2]
 
 
@@ -695,27 +695,27 @@ def load_jacobian(t, y, P, scale, out, Mm, b0, phase):
     """∂b/∂(q, q̇) (6+n × 2n) into ``out``, less (∂𝕄/∂q)·acc (`_mass_matrix_term`), with 𝕄
     and b at the base point into ``Mm`` and ``b0``: the external loads by forward differences
     (the step of column j is √ε·max(|y_j|, scale_j)), the structure and the main inertia terms
-    analytically (`_inertia`). The environment (air, wind, gravity) is held at the base point.
+    analytically (`inertia_terms`). The environment (air, wind, gravity) is held at the base point.
     Returns the aerodynamic status of the base point."""
     n = P[2][0].shape[0]
     nw = 6 + n
-    burnt, C, rho, a_snd, g, wind_b = _environment(t, y, P)
+    burnt, C, rho, a_snd, g, wind_b = environment_state(t, y, P)
     F = np.empty(3)
     G = np.empty(3)
     f = np.empty(n)
-    flag, bad = _external(t, y, P, burnt, C, rho, a_snd, g, wind_b, F, G, f)
+    flag, bad = external_loads(t, y, P, burnt, C, rho, a_snd, g, wind_b, F, G, f)
     e0 = np.empty(nw)
     e0[0:3], e0[3:6], e0[6:] = F, G, f
     b0[:] = e0
     dQ = np.empty((nw, 2 * n))
-    dJ = _inertia(y, P, burnt, b0, Mm, dQ)
+    dJ = inertia_terms(y, P, burnt, b0, Mm, dQ)
     yy = y.copy()
     sq = np.sqrt(2.220446049250313e-16)
     for j in range(2 * n):
         k = 13 + j
         d = sq * max(abs(y[k]), scale[j])
         yy[k] = y[k] + d
-        _external(t, yy, P, burnt, C, rho, a_snd, g, wind_b, F, G, f)
+        external_loads(t, yy, P, burnt, C, rho, a_snd, g, wind_b, F, G, f)
         for i in range(3):
             out[i, j] = (F[i] - e0[i]) / d - dQ[i, j]
             out[3 + i, j] = (G[i] - e0[3 + i]) / d - dQ[3 + i, j]
@@ -730,7 +730,7 @@ def load_jacobian(t, y, P, scale, out, Mm, b0, phase):
 def conditions(t, y, P):
     """(dynamic pressure [Pa], Mach, burnt fraction, |ω| [rad/s]) at (t, y), from the B
     origin's air-relative speed: what the linear part of the integrator depends on."""
-    burnt, C, rho, a_snd, g, wind_b = _environment(t, y, P)
+    burnt, C, rho, a_snd, g, wind_b = environment_state(t, y, P)
     dx, dy, dz = y[7] - wind_b[0], y[8] - wind_b[1], y[9] - wind_b[2]
     v2 = dx * dx + dy * dy + dz * dz
     w = np.sqrt(y[10] * y[10] + y[11] * y[11] + y[12] * y[12])

@@ -1,21 +1,21 @@
 """The first compilation of the flight kernels, shared with the second core.
 
 On a cold numba cache the first flight of a process compiles the right-hand side ``rhs`` with
-its three large callees (``_environment``, ``_external``, ``_inertia``: 3, 6 and 7 s on the
-development machine, ``rhs`` itself 8 s), then three entry points that each generate that
-tree again inside themselves (`aero.kernels`): ``step``, ``linearize`` and, for the stability
-analysis, ``minimal_jacobian`` (13, 14 and 9 s). Compilation is single-threaded; with two
-cores, half of it can run elsewhere. When the first compiled `Simulator` of a process is
-built, `start` forks a child process and the two share the work through numba's on-disk
-cache:
+its three large callees (``environment_state``, ``external_loads``, ``inertia_terms``: 3, 6
+and 7 s on the development machine, ``rhs`` itself 8 s), then three entry points that each
+generate that tree again inside themselves (`jit.njit_inlined`): ``step``, ``linearize``
+and, for the stability analysis, ``minimal_jacobian`` (13, 14 and 9 s). Compilation is
+single-threaded; with two cores, half of it can run elsewhere. When the first compiled
+`Simulator` of a process is built, `start` forks a child process and the two share the work
+through numba's on-disk cache:
 
-=========================================  ================================================
-parent                                     child
-=========================================  ================================================
-``_environment``, ``_external``            ``_inertia``
-``rhs`` (loads the child's ``_inertia``)   waits for ``rhs`` (loads it)
-``step``, before the first step            ``linearize``, then ``minimal_jacobian``
-=========================================  ================================================
+==============================================  ===========================================
+parent                                          child
+==============================================  ===========================================
+``environment_state``, ``external_loads``       ``inertia_terms``
+``rhs`` (loads the child's ``inertia_terms``)   waits for ``rhs`` (loads it)
+``step``, before the first step                 ``linearize``, then ``minimal_jacobian``
+==============================================  ===========================================
 
 Where one side reaches what the other is compiling at that moment, it waits for the report
 that it is cached (`wait`), and numba then loads it instead of compiling it a second time;
@@ -45,7 +45,7 @@ from ..jit import jit_disabled
 
 # What the child compiles, in this order; the parent waits for the first before ``rhs``, for
 # the second before its first linearization, for the third before a stability analysis.
-CHILD_SHARE = ("_inertia", "linearize", "minimal_jacobian")
+CHILD_SHARE = ("inertia_terms", "linearize", "minimal_jacobian")
 WAIT_LIMIT_S = 240.0  # a side silent for this long is taken as hung (the longest item: ~15 s)
 _ENV = "FLEXROCKET_NO_BACKGROUND_COMPILE"
 
@@ -243,15 +243,15 @@ def _plain_state(sim) -> np.ndarray:
 
 
 def _parent_share_to_rhs(sim) -> None:
-    """``_environment`` and ``_external`` by type (the environment's values at a plain state
-    type the loads), then ``rhs`` once the child has cached ``_inertia``."""
+    """``environment_state`` and ``external_loads`` by type (the environment's values at a
+    plain state type the loads), then ``rhs`` once the child has cached ``inertia_terms``."""
     from . import kernel
 
     y, n = _plain_state(sim), sim.layout.n
-    _compile(kernel._environment, 0.0, y, sim.P)
-    env = kernel._environment(0.0, y, sim.P)  # (burnt, C, ρ, a, g, wind_b)
-    _compile(kernel._external, 0.0, y, sim.P, *env, np.empty(3), np.empty(3), np.empty(n))
-    wait("_inertia")
+    _compile(kernel.environment_state, 0.0, y, sim.P)
+    env = kernel.environment_state(0.0, y, sim.P)  # (burnt, C, ρ, a, g, wind_b)
+    _compile(kernel.external_loads, 0.0, y, sim.P, *env, np.empty(3), np.empty(3), np.empty(n))
+    wait("inertia_terms")
     _compile(kernel.rhs, 0.0, y, 0, sim.P, y)
 
 
@@ -262,8 +262,8 @@ def _child_share(sim, linearize_once, parent: _Reports):
 
     y, n = _plain_state(sim), sim.layout.n
     b = np.zeros(6 + n)
-    _compile(kernel._inertia, y, sim.P, 0.0, b, np.empty((6 + n, 6 + n)), np.empty((0, 0)))
-    yield "_inertia"
+    _compile(kernel.inertia_terms, y, sim.P, 0.0, b, np.empty((6 + n, 6 + n)), np.empty((0, 0)))
+    yield "inertia_terms"
     if not parent.wait_for("rhs"):
         return
     if n:

@@ -451,7 +451,7 @@ def _state_rates(run, sim, *, exact: bool = False) -> np.ndarray:
                                     np.ascontiguousarray(Y[todo], dtype=float),
                                     np.ascontiguousarray(ph[todo], dtype=np.int64), sim.P, out)
         if flag != 0.0:
-            run.system.aero_vehicle(float(T[todo[0]]))._kernel_status(flag, bad)
+            run.system.aero_vehicle(float(T[todo[0]])).kernel_status(flag, bad)
         Yd[todo] = out
         return Yd
     fns = {}

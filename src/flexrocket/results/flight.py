@@ -103,7 +103,7 @@ def flight_result(run, vehicle, *, kind: str, rigid: bool, site_altitude: float 
                 fv, sel = fv_off, sel
             if not np.any(sel):
                 continue
-            Fk, Mk, _ = fv._aero_loads_numpy(v[sel], w[sel], q[sel], qd[sel], wind_b[sel],
+            Fk, Mk, _ = fv.aero_loads_numpy(v[sel], w[sel], q[sel], qd[sel], wind_b[sel],
                                              rho[sel], a[sel])
             F[sel], M[sel] = Fk, Mk
     # Attitude angles.

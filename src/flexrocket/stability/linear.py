@@ -146,7 +146,7 @@ def jacobian(sys: FlightSystem, trim: Trim, f=None, *, rel_step: float | None = 
         A = np.empty((x0.size, x0.size))
         flags = etd_kernel.minimal_jacobian(trim.y, kernel.P, scales, h_rel, A)
         if flags[0] != 0.0:
-            sys.aero_vehicle(0.0)._kernel_status(flags[0], flags[1])
+            sys.aero_vehicle(0.0).kernel_status(flags[0], flags[1])
         return A, labels, scales
     m = x0.size
     A = np.empty((m, m))

@@ -193,7 +193,7 @@ def planar_aero(fv, cg_station: float, mach: float) -> PlanarAero:
     """`PlanarAero` from a `vehicle.FlightVehicle`'s component set (the same tables and the
     same packing as the detailed model's), at ``mach``: the body component and the first fin."""
     cs = fv.components
-    g = cs._grid
+    g = cs.resampled
     lo = g["mach0"]
     x = (mach - lo) / g["step"]
     i0 = int(np.clip(np.floor(x), 0, g["n"] - 2))

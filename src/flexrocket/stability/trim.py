@@ -118,7 +118,7 @@ def terminal_speed(sys: FlightSystem, altitude: float) -> float:
 
 def mach_range(sys: FlightSystem) -> tuple[float, float]:
     """The Mach range of the vehicle's aerodynamic tables."""
-    return sys.aero_vehicle(0.0).components._grid["range"]
+    return sys.aero_vehicle(0.0).components.resampled["range"]
 
 
 def terminal_mach(sys: FlightSystem, altitude: float) -> float:
