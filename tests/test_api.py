@@ -3,7 +3,10 @@ same functions the CLI calls (the CLI's JSON is the results' own `as_dict`)."""
 
 from __future__ import annotations
 
+import ast
+import importlib
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -40,3 +43,97 @@ def test_stability_api_is_the_cli_stability(case, capsys):
     assert main(["stability", "examples/sounding_rocket.toml", "--mach", "1.5", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["sigma_d"] == pytest.approx(st["sigma_d"], rel=1e-9)
+
+
+# ---------------------------------------------------------------------- the public surface
+SRC = Path(__file__).resolve().parents[1] / "src" / "flexrocket"
+#: modules whose names the package does not offer: the compiled kernels and their warm-up
+INTERNAL = {"aero": {"kernels"}, "dynamics": {"kernel", "etd_kernel", "warmup"}}
+
+
+def _module_names():
+    for path in sorted(SRC.rglob("*.py")):
+        parts = path.relative_to(SRC.parent).with_suffix("").parts
+        yield ".".join(parts[:-1] if parts[-1] == "__init__" else parts), path
+
+
+def _defined(tree) -> set[str]:
+    """The names a module's top level binds itself (not by import), in ``if``/``try``
+    blocks too, not inside functions or classes."""
+    out: set[str] = set()
+
+    def visit(stmts):
+        for node in stmts:
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+                out.add(node.name)
+            elif isinstance(node, (ast.Assign, ast.AnnAssign, ast.AugAssign)):
+                targets = node.targets if isinstance(node, ast.Assign) else [node.target]
+                out.update(n.id for t in targets for n in ast.walk(t) if isinstance(n, ast.Name))
+            elif isinstance(node, (ast.If, ast.Try, ast.With, ast.For)):
+                for field in ("body", "orelse", "finalbody"):
+                    visit(getattr(node, field, []))
+                for handler in getattr(node, "handlers", []):
+                    visit(handler.body)
+
+    visit(tree.body)
+    return out
+
+
+def test_every_module_says_what_it_offers():
+    # each module has an __all__ of names it defines (one home for each name: no re-export)
+    missing, foreign = [], []
+    for name, path in _module_names():
+        if path.name == "__init__.py":
+            continue
+        module = importlib.import_module(name)
+        names = getattr(module, "__all__", None)
+        if names is None:
+            missing.append(name)
+            continue
+        defined = _defined(ast.parse(path.read_text(encoding="utf-8")))
+        foreign += [f"{name}.{n}" for n in names if n not in defined and n != "sniff"]
+        assert all(hasattr(module, n) for n in names), name
+    assert not missing, missing
+    assert not foreign, foreign
+
+
+def test_each_package_offers_its_modules_public_names():
+    # the lazy tables of the subpackages' __init__ (`flexrocket.lazy`) against the modules'
+    # own __all__: every public name of every module (but the kernels) and nothing else
+    for pkg_dir in sorted(p for p in SRC.iterdir() if (p / "__init__.py").exists()):
+        pkg = importlib.import_module(f"flexrocket.{pkg_dir.name}")
+        want = set()
+        for path in pkg_dir.glob("*.py"):
+            if path.name == "__init__.py" or path.stem in INTERNAL.get(pkg_dir.name, ()):
+                continue
+            module = importlib.import_module(f"flexrocket.{pkg_dir.name}.{path.stem}")
+            defined = _defined(ast.parse(path.read_text(encoding="utf-8")))
+            want |= {n for n in module.__all__ if n in defined}
+        if pkg_dir.name == "fem":
+            want |= {"read_model", "write_model"}  # the format registry's entry points
+        assert set(pkg.__all__) == want, pkg_dir.name
+        for n in pkg.__all__:
+            assert getattr(pkg, n) is not None
+
+
+def test_the_package_offers_the_entry_points():
+    from flexrocket.case import Case, load_case
+
+    assert flexrocket.load_case is load_case and flexrocket.Case is Case
+    assert {"read_model", "reduce_model", "estimate", "load_vehicle", "FEModel",
+            "FlexibleBody", "ConfigError"} <= set(flexrocket.__all__)
+    assert flexrocket.aero.estimator.estimate is flexrocket.estimate  # submodules as attributes
+    with pytest.raises(AttributeError):
+        flexrocket.no_such_name  # noqa: B018
+
+
+def test_no_private_name_crosses_a_module_boundary():
+    # `from .x import _y` between flexrocket's modules: a private name is its module's own
+    found = []
+    for name, path in _module_names():
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.ImportFrom) and (node.level > 0 or (
+                    node.module or "").startswith("flexrocket")):
+                found += [f"{name}: {a.name}" for a in node.names
+                          if a.name.startswith("_") and not a.name.startswith("__")]
+    assert not found, found

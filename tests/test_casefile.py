@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from flexrocket.casefile import load_case
+from flexrocket.casefile import load_case_spec
 from flexrocket.errors import ConfigError
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "sounding_rocket.toml"
@@ -23,7 +23,7 @@ def write(tmp_path, extra: str) -> Path:
 
 
 def test_the_example_case():
-    spec = load_case(EXAMPLE)
+    spec = load_case_spec(EXAMPLE)
     m = spec.motor
     assert m.curve.designation == "N9500-FR"
     assert m.point_masses == ("motor-case", "propellant")
@@ -37,14 +37,14 @@ def test_the_example_case():
 
 
 def test_defaults_without_flight_tables(tmp_path):
-    spec = load_case(write(tmp_path, ""))
+    spec = load_case_spec(write(tmp_path, ""))
     assert spec.motor is None and spec.wind.is_calm
     assert spec.launch.rail_length == 6.0 and spec.launch.guides is None
     assert spec.drop.altitude == 3000.0 and spec.flight.output_rate == 200.0
 
 
 def test_a_motor_that_adds_its_masses(tmp_path):
-    spec = load_case(write(tmp_path, MOTOR + 'position = "3.0 m"\n'))
+    spec = load_case_spec(write(tmp_path, MOTOR + 'position = "3.0 m"\n'))
     m = spec.motor
     assert m.propellant_mass == 17.0 and m.case_mass == pytest.approx(8.0)
     assert m.propellant_station == pytest.approx(3.0 - 0.6)  # the middle of the 1.2 m motor
@@ -82,18 +82,18 @@ def test_a_motor_that_adds_its_masses(tmp_path):
 def test_bad_case_files_name_the_key(tmp_path, extra, match):
     p = write(tmp_path, extra)
     with pytest.raises(ConfigError, match=match) as exc:
-        load_case(p)
+        load_case_spec(p)
     assert str(p) in str(exc.value)
 
 
 def test_drag_table(tmp_path):
     (tmp_path / "drag.csv").write_text("mach,ca_power_off,ca_power_on\n0,0.5,0.4\n2,0.6,0.5\n")
-    spec = load_case(write(tmp_path, "[aero]\ndrag = 'drag.csv'\n"))
+    spec = load_case_spec(write(tmp_path, "[aero]\ndrag = 'drag.csv'\n"))
     assert spec.aero.drag("ca", 1.0) == pytest.approx(0.55)
     assert spec.aero.drag("ca_on", 1.0) == pytest.approx(0.45)
     (tmp_path / "bad.csv").write_text("mach,cd\n0,x\n")
     with pytest.raises(ConfigError, match="bad.csv"):
-        load_case(write(tmp_path, "[aero]\ndrag = 'bad.csv'\n"))
+        load_case_spec(write(tmp_path, "[aero]\ndrag = 'bad.csv'\n"))
 
 
 def test_sweep_defaults(tmp_path, capsys):
@@ -101,7 +101,7 @@ def test_sweep_defaults(tmp_path, capsys):
     range names the case file's key."""
     from flexrocket.cli import main
 
-    spec = load_case(write(tmp_path, "[sweep]\nthickness = ['1 mm', '2.4 mm']\n"
+    spec = load_case_spec(write(tmp_path, "[sweep]\nthickness = ['1 mm', '2.4 mm']\n"
                                      "mach = '1.5:2.5:2'\nmodel = 'planar'\n"))
     assert spec.sweep.thickness == "1 mm,2.4 mm" and spec.sweep.model == "planar"
     assert spec.sweep.planar_fin == "torsion" and spec.sweep.executor == "serial"

@@ -15,13 +15,13 @@ import numpy as np
 import pytest
 
 from flexrocket.dynamics import equations as eq
-from flexrocket.dynamics import kernel as K
 from flexrocket.dynamics.etd import LinearPart, etd4_step
 from flexrocket.dynamics.flight import Simulator, SolverOptions
 from flexrocket.dynamics.integrate import Stats, elastic_jacobian
 from flexrocket.dynamics.wind import DrydenTurbulence, Gust, WindModel, WindProfile
+from flexrocket.jit import HAVE_NUMBA
 
-pytestmark = pytest.mark.skipif(not K.HAVE_NUMBA, reason="the compiled kernel needs numba "
+pytestmark = pytest.mark.skipif(not HAVE_NUMBA, reason="the compiled kernel needs numba "
                                 "(the 'fast' extra), which the test extra installs")
 
 

@@ -15,6 +15,7 @@ import scipy.sparse as sp
 from flexrocket.errors import ModelError
 from flexrocket.fem.io import ansys
 from flexrocket.fem.io import matrix_market as mmio
+from flexrocket.fem.io.common import read_node_table
 from flexrocket.fem.modal import free_free_modes
 from flexrocket.fem.model import FEModel
 from test_femodel import beam_parts
@@ -79,7 +80,7 @@ def test_ansys_mmf_rotor_matches_sources(fixtures):
 
 
 def test_german_node_list_with_decimal_commas(fixtures):
-    table = mmio.read_node_table(fixtures / "exudyn-rotor" / ROTOR[3])
+    table = read_node_table(fixtures / "exudyn-rotor" / ROTOR[3])
     assert table.node_ids.size == 115 and table.length_unit == "m"
     # Rows "1  …  0,15" and "2  …  1,e-001" of the file.
     assert table.coords[0, 2] == pytest.approx(0.15)
@@ -236,13 +237,13 @@ def test_malformed_matrix_market(tmp_path, text, pattern):
 @pytest.mark.parametrize(
     ("name", "text", "reader", "pattern"),
     [
-        ("n.csv", "node,x,y,z\n1,0,0,0\n2,0.5,zero,0\n", mmio.read_node_table,
+        ("n.csv", "node,x,y,z\n1,0,0,0\n2,0.5,zero,0\n", read_node_table,
          r"n\.csv, line 3: y 'zero'"),
-        ("n.csv", "node,x,y,z\n1,0,0,0\n2,0.5,0\n", mmio.read_node_table,
+        ("n.csv", "node,x,y,z\n1,0,0,0\n2,0.5,0\n", read_node_table,
          r"n\.csv, line 3: expected 4 fields"),
-        ("n.csv", "node,x,y,z\n1,0,0,0\n1,0.5,0,0\n", mmio.read_node_table,
+        ("n.csv", "node,x,y,z\n1,0,0,0\n1,0.5,0,0\n", read_node_table,
          r"n\.csv, line 3: node 1 is listed twice"),
-        ("n.txt", "Knoten\tX (m)\tY (m)\tZ (m)\n1\t0,5\t0\tx,2\n", mmio.read_node_table,
+        ("n.txt", "Knoten\tX (m)\tY (m)\tZ (m)\n1\t0,5\t0\tx,2\n", read_node_table,
          r"n\.txt, line 2: z 'x,2'"),
         ("d.csv", "node,component\n1,1\n1,UW\n", mmio.read_dof_table,
          r"d\.csv, line 3: component 'UW'"),

@@ -21,13 +21,12 @@ from flexrocket.errors import ModelError
 from flexrocket.fem.io import nastran
 from flexrocket.fem.io.nastran import (
     DMIGMatrix,
-    parse_real,
-    read_bdf_grids,
     read_dmig,
     read_f06_eigenvalues,
     read_nastran,
     write_dmig,
 )
+from flexrocket.fem.io.nastran_bulk import parse_real, read_bdf_grids
 from flexrocket.fem.model import FEModel
 from test_femodel import beam_parts
 

@@ -17,7 +17,8 @@ import xarray as xr
 from flexrocket.cli import main
 from flexrocket.errors import ConfigError
 from flexrocket.parallel import SerialExecutor, get_executor
-from flexrocket.stability.sweep import SweepSpec, parse_range, run_sweep, sigma_at, sweep_context
+from flexrocket.stability.sweep import SweepSpec, run_sweep, sigma_at, sweep_context
+from flexrocket.units import parse_range
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "sounding_rocket.toml"
 SPEC = SweepSpec(thickness=np.array([1.0e-3, 1.6e-3, 2.4e-3]), mach=np.array([1.5, 2.5]))

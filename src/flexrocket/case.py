@@ -2,10 +2,15 @@
 
 The command line, the demo and the Python API all go through `Case`:
 
->>> case = load_case("examples/sounding_rocket.toml")      # doctest: +SKIP
->>> case.model().n_dof                                     # doctest: +SKIP
->>> flight = case.fly()                                    # doctest: +SKIP
->>> flight.summary["apogee_m"]                             # doctest: +SKIP
+>>> case = load_case("examples/sounding_rocket.toml")
+>>> case.model().n_dof                  # the meshed FE model, with the motor's masses
+2220
+>>> modes = case.modes(4)               # its free-free modes
+>>> [round(float(f), 1) for f in modes.frequencies_hz[modes.n_rigid:]]
+[56.6, 56.6, 132.8, 132.8]
+>>> flight = case.fly()                 # the flexible ascent
+>>> 10_000 < flight.summary["apogee_m"] < 11_000
+True
 
 Each stage is computed on first use and kept: the FE model (meshed with the motor's masses, or
 imported with them attached), its modes, the reduced body (the case's shapes, or none for the
@@ -24,8 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from .aero.estimator import FLIGHT_MACH_STEP, flight_mach_grid  # noqa: F401 (re-exported)
-from .casefile import CaseSpec
-from .casefile import load_case as load_case_spec
+from .casefile import CaseSpec, load_case_spec
 from .errors import ConfigError, FlexrocketError, ParameterError
 
 
@@ -355,7 +359,8 @@ class Case:
         ``time_check``). ``executor``: a `parallel` executor or its spec string
         (``processes:2``, ``dask-local``)."""
         from .parallel import get_executor
-        from .stability.sweep import SweepSpec, parse_range, run_sweep
+        from .stability.sweep import SweepSpec, run_sweep
+        from .units import parse_range
 
         d = self.spec.sweep
 
@@ -735,4 +740,4 @@ def load_case(path: str | os.PathLike) -> Case:
     return Case.load(path)
 
 
-__all__ = ["Case", "case_file", "compute_modes", "flight_mach_grid", "load_case", "load_model"]
+__all__ = ["Case", "case_file", "compute_modes", "load_case", "load_model"]

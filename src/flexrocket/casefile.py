@@ -199,7 +199,7 @@ class CaseSpec:
         return self.path.parent
 
 
-def load_case(path: str | os.PathLike) -> CaseSpec:
+def load_case_spec(path: str | os.PathLike) -> CaseSpec:
     """Read a case file (module docstring); errors name the file and the key path."""
     path = Path(path)
     vehicle = load_vehicle(path)
@@ -618,4 +618,4 @@ def _flight(value) -> FlightSpec:
 
 
 __all__ = ["CASE_TABLES", "AeroSpec", "CaseSpec", "DropSpec", "FlightSpec", "MotorSpec",
-           "SweepDefaults", "cylinder_inertia", "load_case", "parse_gust"]
+           "SweepDefaults", "cylinder_inertia", "load_case_spec", "parse_gust"]

@@ -1026,3 +1026,6 @@ def _print_json(out) -> None:
 
 if __name__ == "__main__":
     raise SystemExit(main())
+
+
+__all__ = ["build_parser", "main"]

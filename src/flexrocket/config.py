@@ -57,3 +57,6 @@ def fe_model_config(vehicle, base_dir: Path) -> dict | None:
 
 
 DEFAULT_SHAPES = "free-free:bending-y,bending-z,torsion+fin-root-clamped:flap,torsion"
+
+
+__all__ = ["DEFAULT_SHAPES", "FE_MODEL_KEYS", "fe_model_config"]

@@ -266,7 +266,8 @@ def demo_flutter(case, out: Path, flight, sweep) -> dict | None:
 
 def coarse_sweep_spec(case, n_thickness: int = DEMO_SWEEP[0], n_mach: int = DEMO_SWEEP[1]):
     """The demo's sweep: the case's [sweep] ranges at ``n_thickness`` × ``n_mach`` points."""
-    from .stability.sweep import SweepSpec, parse_range
+    from .stability.sweep import SweepSpec
+    from .units import parse_range
 
     d = case.spec.sweep
     t = parse_range(d.thickness, f"{case.path}: sweep.thickness", "length")
@@ -275,3 +276,8 @@ def coarse_sweep_spec(case, n_thickness: int = DEMO_SWEEP[0], n_mach: int = DEMO
     return SweepSpec(thickness=np.linspace(t.min(), t.max(), n_thickness),
                      mach=np.linspace(m.min(), m.max(), n_mach), models=models,
                      planar_dof=d.planar_fin)
+
+
+__all__ = ["DEFAULT_CONFIG", "DEMO_FLUTTER_THICKNESSES", "DEMO_PLANT", "DEMO_RUNS", "DEMO_SWEEP",
+           "REPORT_MACH", "coarse_sweep_spec", "demo_control", "demo_dispersion", "demo_flutter",
+           "demo_loads", "demo_vtk", "run_demo"]

@@ -27,3 +27,6 @@ class ModelError(FlexrocketError, ValueError):
 
 class RunError(FlexrocketError):
     """A run that could not finish on valid input (an integration that cannot go on)."""
+
+
+__all__ = ["ConfigError", "FlexrocketError", "ModelError", "ParameterError", "RunError"]

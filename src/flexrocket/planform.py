@@ -244,3 +244,6 @@ def free_form(points) -> Planform:
         raise ConfigError("fin points: no point off the root (y > 0)")
     shape = Planform("free-form", cr, span, points=tuple(map(tuple, p.tolist())))
     return shape
+
+
+__all__ = ["PLANFORMS", "Planform", "SpanIntegrals", "free_form"]

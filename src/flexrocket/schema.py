@@ -281,3 +281,6 @@ def markdown() -> str:
 
 if __name__ == "__main__":
     print(markdown(), end="")
+
+
+__all__ = ["CASE", "MATERIAL", "REQUIRED", "Table", "VEHICLE", "markdown"]

@@ -162,3 +162,6 @@ def check_case(path: str | Path) -> list[Problem]:
             if model is not None:
                 log.info("FE model: %d nodes, %d DOF", model.n_nodes, model.n_dof)
     return [Problem(p.where, _strip(p.message, path)) for p in problems]
+
+
+__all__ = ["Problem", "check_case"]

@@ -41,6 +41,7 @@ from .aero.table import AeroTable
 from .errors import ConfigError
 from .flexbody.body import FlexibleBody
 from .geometry import Vehicle
+from .jit import HAVE_NUMBA
 from .vecmath import cross
 
 _F8 = np.dtype(np.float64)
@@ -122,7 +123,7 @@ class FlightVehicle:
         object.__setattr__(self, "_St", np.ascontiguousarray(shapes[:, :3].reshape(k * 3, n)))
         object.__setattr__(self, "_Sr", np.ascontiguousarray(shapes[:, 3:].reshape(k * 3, n)))
         # Static arguments of the compiled single-state kernel (only with numba).
-        if _kernels.HAVE_NUMBA:
+        if HAVE_NUMBA:
             c = self.components
             object.__setattr__(self, "kernel_args", _kernels.pack(
                 c.resampled, key_pos, np.concatenate([shapes, rigid], axis=1), c.reference_area,
@@ -430,3 +431,7 @@ def structural_probes(body: FlexibleBody, vehicle: Vehicle) -> StructuralProbes:
     tip = body.node_shapes[r_nose, 1:3]
     return StructuralProbes(np.array(defl).reshape(-1, n), np.array(twist).reshape(-1, n),
                             tip.reshape(2, n), tuple(tips), tuple(roots))
+
+
+__all__ = ["FlightVehicle", "StructuralProbes", "build_flight_vehicle", "drag_applied",
+           "structural_probes", "with_drag", "with_drag_tables", "with_out_of_range"]

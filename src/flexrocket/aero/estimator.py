@@ -737,6 +737,22 @@ def estimate(
     protuberances
         launch lugs and rail buttons (`protuberance.Protuberance`): their drag
         (`protuberance.protuberance_drag`) joins the body's axial force.
+
+    Returns
+    -------
+    EstimatedAero
+        the body's and each fin panel's coefficients over ``mach``, their totals, and the
+        axial force's build-up.
+
+    Examples
+    --------
+    >>> import flexrocket
+    >>> vehicle = flexrocket.load_case("examples/sounding_rocket.toml").vehicle
+    >>> aero = estimate(vehicle, [0.5, 2.0])
+    >>> [round(float(c), 2) for c in aero.total("cn_alpha", [0.5, 2.0])]   # per radian
+    [11.46, 12.0]
+    >>> [round(float(x), 2) for x in aero.total("cp", [0.5, 2.0])]        # m aft of the tip
+    [2.36, 2.42]
     """
     m = _check_mach(mach)
     if fin_profile not in FIN_PROFILES:

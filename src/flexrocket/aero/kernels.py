@@ -325,4 +325,4 @@ def generalized_forces(v, omega, q, qdot, wind, rho, a, shapes, geom, table, par
     return out
 
 
-__all__ = ["ENABLED", "HAVE_NUMBA", "component_loads", "generalized_forces", "pack"]
+__all__ = ["ENABLED", "component_loads", "generalized_forces", "pack"]

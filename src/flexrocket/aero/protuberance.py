@@ -189,3 +189,7 @@ def tube_fin_moment2(parts, mach: np.ndarray, reference_area: float, x_m: float,
             cp = mom / cna
             out = out + cna * (cp - x_m) ** 2
     return out
+
+
+__all__ = ["KINDS", "Protuberance", "STALL", "protuberance_drag", "tube_fin_lift",
+           "tube_fin_moment2"]

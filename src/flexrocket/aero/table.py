@@ -150,3 +150,6 @@ class AeroTable:
             self._interp[name] = f
         m, a = np.broadcast_arrays(m, a)
         return f(np.stack([m.ravel(), a.ravel()], axis=-1)).reshape(m.shape)
+
+
+__all__ = ["AeroTable", "OutOfRangeError"]

@@ -242,3 +242,8 @@ def required_thickness(thickness: Sequence[float], flutter_speed: Sequence[float
     if not np.isfinite(vf[i]):
         return float(t[i])
     return float(np.interp(speed, [vf[i - 1], vf[i]], [t[i - 1], t[i]]))
+
+
+__all__ = ["FinFlutter", "FlightMargins", "METHODS", "MatchedFlow", "TRANSONIC", "TRANSONIC_MODELS",
+           "flutter_at_altitude", "margins_along_flight", "matched_flow", "required_thickness",
+           "speed_grid", "thickness_grid"]

@@ -157,3 +157,7 @@ def fin_flutter_model(model: FEModel, vehicle: Vehicle, fin_set: int, *, n_modes
         fin_set=fin_set + 1, group=group, structure=structure, strips=strips,
         planform=FinPlanform(fs.root_chord, fs.tip_chord, fs.span, fs.thickness),
         shear_modulus=fs.material.G, frequencies_hz=omega / (2 * np.pi))
+
+
+__all__ = ["CHORD_FIT_DEGREE", "FinFlutterModel", "STRUCTURAL_DAMPING", "fin_flutter_model",
+           "fin_groups_of_sets", "tn4197_fin_model"]

@@ -247,3 +247,6 @@ def _divergence(structure: ModalStructure, flow, steady, V) -> float | None:
         return None
     i = int(down[0])
     return float(brentq(margin, V[i], V[i + 1], xtol=1e-9 * V[i + 1]))
+
+
+__all__ = ["FlutterPoint", "FlutterSweep", "ModalStructure", "pk_sweep"]

@@ -95,3 +95,6 @@ def rigid_strips(width, semichord, h, alpha, *, n_gauss: int = 4,
     w_xi = np.broadcast_to(-alpha[:, None, :], w.shape).copy()
     ys = np.cumsum(width) - 0.5 * width if span_station is None else np.asarray(span_station)
     return LiftingStrips(width, b, xi, wq, w, w_xi, np.asarray(ys, dtype=float))
+
+
+__all__ = ["LiftingStrips", "chord_points", "rigid_strips"]

@@ -153,3 +153,7 @@ def thickness_study(case, thickness: Sequence[float], *, altitude: float = 0.0,
         if progress is not None:
             progress()
     return ThicknessStudy(t, float(altitude), modal, tn, freq, max_airspeed, checked)
+
+
+__all__ = ["FlutterOptions", "ThicknessStudy", "fin_models", "flight_margins", "flutter_of_case",
+           "governing_minimum", "thickness_study"]

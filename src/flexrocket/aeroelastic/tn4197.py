@@ -108,3 +108,7 @@ def tn4197_flutter_q(fin: FinPlanform, shear_modulus: float, pressure, speed_of_
     """Dynamic pressure ½ρV_f² [Pa] at the TN 4197 flutter speed."""
     v = tn4197_flutter_speed(fin, shear_modulus, pressure, speed_of_sound, variant=variant)
     return 0.5 * np.asarray(density, dtype=float) * np.asarray(v) ** 2
+
+
+__all__ = ["EPSILON", "FinPlanform", "GAMMA_AIR", "K_TN4197", "VARIANTS", "flutter_parameter",
+           "tn4197_flutter_q", "tn4197_flutter_speed"]

@@ -120,3 +120,6 @@ class PistonStrips:
         beta, cd = self.coefficients(mach)
         q = 0.5 * density * speed**2
         return -(4.0 * q / beta) * (self.A_slope + (1j * omega * cd / speed) * self.A_disp)
+
+
+__all__ = ["PISTON_FORMS", "PistonStrips", "TheodorsenStrips", "theodorsen"]

@@ -22,9 +22,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..jit import HAVE_NUMBA
 from ..vecmath import quat_to_matrix
 from . import warmup
-from .equations import FREE, HOLD, PHASES, RAIL, FlightSystem, rhs
+from .equations import FREE, RAIL, FlightSystem, rhs
 from .etd import LinearPart
 from .integrate import (
     Event,
@@ -135,7 +136,7 @@ class Simulator:
         self.layout = sys.layout
         n = self.layout.n
         use = kernel.ENABLED if options.compiled is None else options.compiled
-        if use and not kernel.HAVE_NUMBA:
+        if use and not HAVE_NUMBA:
             raise RuntimeError("the compiled flight kernel needs numba (pip install '.[fast]')")
         self.compiled = bool(use)
         self.gusts = np.array([[g.amplitude, g.length, np.nan, *g.direction, 0.0]
@@ -520,5 +521,4 @@ def _solve_ivp_segment(f, t0, y0, t_stop, opts, atol, events, knots, times, stat
                          states=np.array(ys).reshape(-1, y0.size), events=rec)
 
 
-__all__ = ["FREE", "HOLD", "PHASES", "RAIL", "FlightRun", "Segment", "Simulator",
-           "SolverOptions"]
+__all__ = ["FlightRun", "Segment", "Simulator", "SolverOptions"]

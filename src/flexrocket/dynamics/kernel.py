@@ -19,10 +19,9 @@ import numpy as np
 
 from ..aero import kernels as _ak
 from ..jit import njit, njit_inlined
-from .equations import FREE, HOLD, RAIL, FlightSystem
+from .equations import FREE, RAIL, FlightSystem
 from .wind import from_direction
 
-HAVE_NUMBA = _ak.HAVE_NUMBA
 ENABLED = _ak.ENABLED
 
 
@@ -763,5 +762,5 @@ def cg_state(t, y, P):
     return out
 
 
-__all__ = ["ENABLED", "FREE", "HAVE_NUMBA", "HOLD", "RAIL", "cg_state", "conditions",
+__all__ = ["ENABLED", "cg_state", "conditions",
            "load_jacobian", "loads", "pack", "pack_body", "rhs", "rhs_many"]

@@ -79,3 +79,6 @@ def hermite(x: np.ndarray, x0: float, dx: float, values: np.ndarray,
     h11 = s3 - s2
     return (h00 * values[k] + h10 * dx * slopes[k] + h01 * values[k + 1]
             + h11 * dx * slopes[k + 1])
+
+
+__all__ = ["UniformTable", "hermite"]

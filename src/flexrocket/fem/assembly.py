@@ -50,3 +50,6 @@ def rotate_element_matrices(ke_local: np.ndarray, rotation: np.ndarray) -> np.nd
     k4 = ke_local.reshape(n_el, nb, 3, nb, 3)
     kg = np.einsum("eji,eajbk,ekl->eaibl", rot, k4, rot, optimize=True)
     return kg.reshape(n_el, n_edof, n_edof)
+
+
+__all__ = ["assemble", "rotate_element_matrices"]

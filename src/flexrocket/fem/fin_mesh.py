@@ -229,3 +229,7 @@ def _split_into_quads(pts: np.ndarray, tri: np.ndarray) -> tuple[np.ndarray, np.
     renum = -np.ones(len(xy), dtype=np.int64)
     renum[used] = np.arange(used.size)
     return xy[used], renum[quads]
+
+
+__all__ = ["CORNER_DEG", "PlanformMesh", "ROOT_TOL", "element_size", "structured_planform_mesh",
+           "unstructured_planform_mesh"]

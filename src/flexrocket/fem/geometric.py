@@ -149,3 +149,6 @@ def geometric_stiffness(model, u: np.ndarray) -> sp.csr_matrix:
         kg_full = kg_full + assemble(6 * n_full, edof, ke)
     out = (data.T.T @ kg_full @ data.T).tocsr()
     return 0.5 * (out + out.T)
+
+
+__all__ = ["BeamElements", "ElementData", "ShellElements", "geometric_stiffness"]

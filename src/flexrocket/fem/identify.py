@@ -286,3 +286,7 @@ def align_degenerate(
         else:
             j += 1
     return shapes
+
+
+__all__ = ["DEGENERATE_RTOL", "SPURIOUS_DRILLING_SHARE", "align_degenerate", "body_axis",
+           "drilling_share", "identify_modes"]

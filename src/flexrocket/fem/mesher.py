@@ -366,3 +366,7 @@ def mesh_beam_line(
         groups={"body": ids}, element_kinds={"beam-timoshenko": n_el}, metadata=meta,
         elements=ElementData(coords=pts, T=T, beams=(beams,), shells=()),
     )
+
+
+__all__ = ["FinMesh", "MIN_TIP_CHORD", "mesh_beam_line", "mesh_vehicle", "offset_mass_block",
+           "planform_mesh"]

@@ -483,3 +483,10 @@ def _where_is_motion(model: FEModel, phi: np.ndarray, basis: np.ndarray) -> str:
         return ", ".join(top[:3])
     hot = model.node_ids[np.argsort(node_energy)[::-1][:5]]
     return f"nodes {hot.tolist()}"
+
+
+__all__ = ["DENSE_LIMIT", "LOBPCG_MAXITER", "LOBPCG_RTOL", "ModalResult", "PROGRESS_FROM",
+           "ZERO_RTOL", "amg_shifted", "clamped_modes", "fin_root_clamped_modes", "fin_root_dofs",
+           "free_free_modes", "free_free_path", "is_dense", "iterative_eigen", "known_free_free",
+           "shift_and_factor", "shifted_factorization", "shifted_preconditioner", "solve_eigen",
+           "zero_energy_threshold"]

@@ -658,3 +658,9 @@ def condense_massless(
         kaa = kaa - correction
     kc = 0.5 * (kaa + kaa.T)
     return M[a][:, a].tocsr(), sp.csr_matrix(kc), dofs[a], dofs[b]
+
+
+__all__ = ["COMPONENT_NAMES", "CONDENSE_LIMIT", "FEModel", "MassProperties", "RIGID_MOTION_NAMES",
+           "RIGID_RESIDUAL_RTOL", "SYMMETRY_RTOL", "ThicknessPart", "ThicknessSplit",
+           "condense_massless", "dof_label", "rigid_body_fields", "rigid_residual",
+           "symmetric_by_construction"]

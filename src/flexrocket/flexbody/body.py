@@ -274,3 +274,6 @@ class FlexibleBody:
             groups={g: np.asarray(v, dtype=np.int64) for g, v in meta["groups"].items()},
             **arrays,
         )
+
+
+__all__ = ["FlexibleBody", "SPIN_PAIRS"]

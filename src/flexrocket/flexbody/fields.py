@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..fem.model import FEModel, rigid_body_fields
+from ..fem.model import FEModel
 from ..vecmath import skew
 
 
@@ -81,7 +81,6 @@ def cross_operators(model: FEModel, shapes: np.ndarray) -> np.ndarray:
 __all__ = [
     "cross_operators",
     "linear_fields",
-    "rigid_body_fields",
     "rotation_field",
     "translation_field",
     "triplet_index",

@@ -61,3 +61,6 @@ def reduced_geometric_stiffness(
         kg = geometric_stiffness(model, static_deflection(model, load))
         kg_acc[axis] = Phi.T @ (kg @ Phi)
     return 0.5 * (kg_spin + kg_spin.transpose(0, 2, 1)), 0.5 * (kg_acc + kg_acc.transpose(0, 2, 1))
+
+
+__all__ = ["centrifugal_field", "default_thrust_node", "reduced_geometric_stiffness"]

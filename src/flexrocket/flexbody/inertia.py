@@ -105,3 +105,6 @@ def inertia_terms(model: FEModel, shapes: np.ndarray, M: sp.spmatrix | None = No
         mass=mass, c=c, J0=0.5 * (J0 + J0.T), P=P, H0=H0, Mq=0.5 * (Mq + Mq.T),
         J1=J1, J2=J2, H1=H1, inertia_method=method,
     )
+
+
+__all__ = ["InertiaTerms", "inertia_terms", "is_solid_model"]

@@ -83,3 +83,6 @@ def invariants(body: FlexibleBody, y: np.ndarray) -> dict[str, np.ndarray | floa
         "angular_momentum": np.cross(y[0:3], p_i) + C @ h,
         "energy": body.kinetic_energy(v, w, q, qd) + body.strain_energy(q),
     }
+
+
+__all__ = ["initial_state", "invariants", "make_rhs", "state_slices"]

@@ -157,6 +157,14 @@ def reduce_model(
     ``damping``: modal damping ratio ζ of each reduced mode (one value or one per kept
     shape). ``geometric``: also compute geometric-stiffness terms (needs element data, i.e. a
     meshed model).
+
+    Examples
+    --------
+    >>> import flexrocket
+    >>> model = flexrocket.load_case("examples/sounding_rocket.toml").model()
+    >>> body = reduce_model(model, "free-free:2")
+    >>> body.n_q, body.shape_labels[0]
+    (2, 'free-free 1 (bending-y, 56.56 Hz)')
     """
     cache: dict = {}
     candidates: list[tuple[np.ndarray, str]] = []
@@ -296,3 +304,7 @@ def rigid_body(model: FEModel) -> FlexibleBody:
     """The rigid body of ``model`` (no elastic shapes): the flight simulator's rigid mode."""
     return body_from_shapes(model, np.zeros((model.n_dof, 0)), (),
                             notes=("rigid: no elastic shapes",))
+
+
+__all__ = ["DEFAULT_DAMPING", "FIN_KIND", "FREE_FREE_SEARCH", "body_from_shapes", "reduce_model",
+           "rigid_body", "shape_matrix"]

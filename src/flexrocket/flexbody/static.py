@@ -92,3 +92,6 @@ def _refined(model: FEModel, balanced: np.ndarray, relieved) -> np.ndarray | Non
         rz, rz_old = r @ z, rz
         p = z + (rz / rz_old) * p
     return None
+
+
+__all__ = ["REFINE_RTOL", "REFINE_STEPS", "static_deflection", "support_dofs"]

@@ -107,3 +107,6 @@ def canonical_names(data: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         if canonical is not None and canonical not in out:
             out[canonical] = values
     return out
+
+
+__all__ = ["COLUMN_NAMES", "MOTOR_OR_PROPELLANT_MASS", "canonical_names"]

@@ -605,3 +605,8 @@ def import_ork(path: str | Path, out: str | Path | None = None, *,
             "What was approximated:"] + [f"#   - {n}" for n in conv.notes] + [""]
     write_text_atomic(target, "\n".join(head) + "\n" + dumps_toml(conv.doc))
     return target, conv
+
+
+__all__ = ["CONVERTER_VERSION", "Conversion", "DEFAULT_ELASTIC", "ELASTIC_BY_NAME",
+           "FINISH_ROUGHNESS", "MIN_DENSITY", "NOSE_SHAPES", "design_to_case", "import_ork",
+           "protuberances", "refuse_unsupported"]

@@ -305,3 +305,7 @@ def structure_mass(design: OrkDesign) -> tuple[float, float]:
     parts = component_masses(design)
     m = sum(p.mass for p in parts)
     return m, sum(p.mass * p.cg for p in parts) / m
+
+
+__all__ = ["ComponentMass", "RELATIVE_VOLUME", "component_masses", "fillet_area", "fin_planform",
+           "shape_radius", "structure_mass", "tube_fin_radii"]

@@ -578,3 +578,8 @@ def read_ork(path: str | Path) -> OrkDesign:
                      motors=tuple(motors), simulations=sims,
                      reference_type=(rocket.findtext("referencetype") or "maximum").strip(),
                      configurations=_configurations(rocket))
+
+
+__all__ = ["ASSEMBLY_KINDS", "AutoValue", "BODY_KINDS", "DEFAULT_RADIUS", "FIN_KINDS",
+           "INNER_KINDS", "Material", "MotorChoice", "MotorConfiguration", "OrkComponent",
+           "OrkDesign", "OrkError", "SUPPORTED", "StoredSimulation", "is_auto", "read_ork"]

@@ -73,3 +73,6 @@ def recovery_devices(design: OrkDesign) -> list[RecoveryDevice]:
             altitude=c.number("deployaltitude", 0.0), delay=c.number("deploydelay", 0.0),
             station=c.start + c.length / 2))
     return sorted(out, key=lambda r: r.station)
+
+
+__all__ = ["PARACHUTE_DEFAULT_CD", "RecoveryDevice", "STREAMER_MAX_CD", "recovery_devices"]

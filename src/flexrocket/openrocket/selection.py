@@ -91,3 +91,6 @@ def select_flight(design: OrkDesign, *, config: str | None = None,
         same.sort(key=lambda s: s.status != "uptodate")
         sim = same[0] if same else None
     return FlightSelection(conf, motor, sim)
+
+
+__all__ = ["FlightSelection", "select_flight"]

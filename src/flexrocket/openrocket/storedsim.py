@@ -129,3 +129,7 @@ def descent_drift_direction(sim: StoredSimulation, wind_speed: float) -> float |
     if not (wind_speed > 0 and abs(speed / wind_speed - 1.0) <= 0.25):
         return None
     return float(np.arctan2(d_e, d_n) + np.pi) % (2 * np.pi)
+
+
+__all__ = ["DragTable", "descent_drift_direction", "drag_table", "liftoff_mass_cg", "motor_masses",
+           "thrust_curve"]

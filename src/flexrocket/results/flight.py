@@ -227,4 +227,4 @@ def flight_summary(ds, events: dict, run) -> dict:
     return out
 
 
-__all__ = ["Flight", "flight_result", "flight_summary", "write_netcdf"]  # write_netcdf: netcdf
+__all__ = ["Flight", "flight_result", "flight_summary"]

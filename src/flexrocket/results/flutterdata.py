@@ -49,3 +49,6 @@ def flutter_dataset(results, margins=None, study=None, *, title: str = ""):
             ds["modal_flutter_speed_mps"] = (("fin_set", "thickness"), study.modal)
         ds.attrs["thickness_altitude_m"] = study.altitude
     return ds
+
+
+__all__ = ["flutter_dataset"]

@@ -97,3 +97,6 @@ def plot_thickness(study, path, *, t_crit: dict | None = None, title: str | None
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=120, format="png")
     plt.close(fig)
+
+
+__all__ = ["plot_margins", "plot_thickness", "plot_vg"]

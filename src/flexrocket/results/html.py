@@ -179,3 +179,6 @@ def build_html(out_dir: str | Path, *, title: str | None = None) -> Path:
     target = out / "report.html"
     write_text_atomic(target, page)
     return target
+
+
+__all__ = ["build_html", "markdown_to_html"]

@@ -130,3 +130,6 @@ def plot_modes(
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=110)
     plt.close(fig)
+
+
+__all__ = ["node_displacements", "plot_modes"]

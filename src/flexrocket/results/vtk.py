@@ -153,3 +153,6 @@ def write_flight_series(model, body, dataset, directory, *, name: str = "flight"
                       '<VTKFile type="Collection" version="0.1">\n  <Collection>\n'
                       + "\n".join(entries) + "\n  </Collection>\n</VTKFile>\n")
     return pvd
+
+
+__all__ = ["VtkMesh", "vtk_mesh", "write_flight_series", "write_modes_vtu"]

@@ -1,2 +1,18 @@
 """Aeroelastic stability (DESIGN §9): trim, linearization, eigen-analysis with mode
 identification, the planar low-detail model, and sweeps over fin thickness × Mach."""
+
+from ..lazy import attach
+
+__getattr__, __dir__, __all__ = attach(__name__, {
+    "analysis": ("MODELS", "StabilityResult", "stability_at"),
+    "linear": ("Linearization", "NEUTRAL_TOL", "analyse", "angle_of_attack", "jacobian",
+        "state_map"),
+    "planar": ("FinPlate", "PlanarAero", "PlanarModel", "fin_plate", "planar_aero", "planar_model",
+        "planar_modes", "planar_sigma"),
+    "sweep": ("SweepResult", "SweepSpec", "neutral_thickness", "point", "row_task",
+        "run_sweep", "sweep_context", "write_sweep"),
+    "thickness": ("ThicknessBasis", "thickness_basis"),
+    "timedomain": ("frozen_atmosphere", "matrix_pencil", "time_domain_check"),
+    "trim": ("Trim", "axial_area", "axial_force", "mach_range", "steady_trim", "terminal_altitude",
+        "terminal_mach", "terminal_speed", "terminal_trim"),
+})

@@ -25,10 +25,9 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ConfigError, ParameterError
-from ..units import parse_range
+from .analysis import MODELS
 from .planar import DOFS, fin_plate, planar_aero, planar_model, planar_sigma
 
-MODELS = ("detailed", "planar")
 N_EIG = 12  # eigenvalues kept per point (largest real parts, non-neutral, upper half-plane)
 
 
@@ -589,5 +588,5 @@ def write_sweep(res: SweepResult, path) -> None:
     write_netcdf(ds, path)
 
 
-__all__ = ["MODELS", "SweepResult", "SweepSpec", "neutral_thickness", "parse_range", "point",
-           "row_task", "run_sweep", "sweep_context", "write_sweep"]
+__all__ = ["SweepResult", "SweepSpec", "neutral_thickness", "point", "row_task", "run_sweep",
+           "sweep_context", "write_sweep"]

@@ -102,7 +102,17 @@ def read_model(
     units: str | None = None, groups: Mapping[str, object] | None = None,
 ) -> FEModel:
     """Read an FE model from one or more files (format detected, or named by ``format``),
-    converting ``units`` (e.g. ``"mm-t-s"``) to SI, then apply user ``groups``."""
+    converting ``units`` (e.g. ``"mm-t-s"``) to SI, then apply user ``groups``.
+
+    Examples
+    --------
+    >>> import tempfile, flexrocket
+    >>> model = flexrocket.load_case("examples/sounding_rocket.toml").model()
+    >>> [path] = write_model(model, tempfile.mkdtemp() + "/rocket.npz")
+    >>> back = read_model(path)         # the format is found from the file's content
+    >>> back.n_dof, back.n_nodes, (back.M != model.M).nnz
+    (2220, 370, 0)
+    """
     if isinstance(paths, (str, Path)):
         paths = [paths]
     paths = [Path(p) for p in paths]
@@ -203,3 +213,7 @@ def apply_groups(model: FEModel, groups: Mapping[str, object]) -> FEModel:
     for name, spec in groups.items():
         new[str(name)] = parse_node_set(spec, model, str(name))
     return dataclasses.replace(model, groups=new)
+
+
+__all__ = ["FAMILIES", "apply_groups", "detect_family", "family_of", "parse_node_set",
+           "read_model", "sniff", "write_model"]

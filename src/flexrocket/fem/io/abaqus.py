@@ -1504,3 +1504,8 @@ def write(model: FEModel, path: str | Path) -> list[Path]:
     with atomic_path(inp) as tmp:
         tmp.write_text("\n".join(out) + "\n", encoding="utf-8")
     return [inp, stif, mass]
+
+
+__all__ = ["ELEMENT_DOF_RULES", "FORMATS", "InpData", "LABEL_MAX", "MAX_INCLUDE_DEPTH", "MtxData",
+           "SNIFF_BYTES", "element_dofs", "read", "read_abaqus", "read_inp", "read_mtx", "sniff",
+           "write"]

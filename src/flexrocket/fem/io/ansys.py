@@ -1591,6 +1591,6 @@ __all__ = [
     "FORMATS", "CdbData", "FullMatrices", "HBMatrix", "cdb_unit_system", "nodal_frame",
     "parse_fortran_format", "read", "read_cdb", "read_full", "read_full_matrices",
     "read_full_with_extra", "read_hbmat", "read_hbmat_mapping", "read_hbmat_matrix",
-    "read_node_table", "sniff", "write", "write_cdb", "write_hbmat", "write_hbmat_mapping",
+    "sniff", "write", "write_cdb", "write_hbmat", "write_hbmat_mapping",
     "write_hbmat_matrix",
 ]

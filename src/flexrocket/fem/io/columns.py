@@ -65,3 +65,6 @@ class TextLines:
             rows[np.arange(width) >= keep[:, None]] = 32
             u[short] = rows
         return out
+
+
+__all__ = ["TextLines", "line_ends"]

@@ -797,3 +797,13 @@ def matrix_role(path: Path, text_hints: Sequence[str] = ()) -> str | None:
         words = [w.lower() for h in text_hints for w in re.findall(r"[A-Za-z]{4,}", h)]
         role = role_of(words)
     return role
+
+
+__all__ = ["COMPONENT_CODES", "CONSTRAINED_DIAGONAL", "HEAD_BYTES", "LENGTH_UNITS",
+           "LabelledMatrix", "MatrixTriplets", "NodeTable", "UNIT_SYSTEMS", "UnitSystem",
+           "all_distinct", "build_model", "check_length_unit", "check_units_sane", "component_code",
+           "count_tokens", "fail", "format_rows", "full_triplets", "head_text", "labelled_matrix",
+           "matrix_role", "mirrored", "name_tokens", "numeric_table", "read_head", "read_lines",
+           "read_node_table", "read_text", "records_table", "rotation_to_basic", "split_fields",
+           "split_header", "to_float", "tokens_per_line", "triplets_to_matrix", "unique_ints",
+           "unit_system"]

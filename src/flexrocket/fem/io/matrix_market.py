@@ -46,7 +46,6 @@ from .ansys import sniff as ansys_sniff
 from .common import (
     HEAD_BYTES,
     LabelledMatrix,
-    NodeTable,
     all_distinct,
     build_model,
     component_code,
@@ -56,7 +55,6 @@ from .common import (
     matrix_role,
     numeric_table,
     read_lines,
-    read_node_table,
     read_text,
     records_table,
     split_fields,
@@ -829,7 +827,7 @@ def labelled_matrices(mm: MMFile, labels: np.ndarray) -> tuple[np.ndarray, sp.cs
 
 
 __all__ = [
-    "FORMATS", "MMFile", "NodeTable", "read", "read_ansys_mmf", "read_dof_table",
+    "FORMATS", "MMFile", "read", "read_ansys_mmf", "read_dof_table",
     "read_element_table", "read_group_table", "read_matrix_market", "read_mm",
-    "read_node_table", "sniff", "write", "write_mm", "labels_from_mapping_vector",
+    "sniff", "write", "write_mm", "labels_from_mapping_vector",
 ]

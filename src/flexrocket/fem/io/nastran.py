@@ -54,18 +54,12 @@ from . import op4, records
 from .columns import TextLines
 from .common import MatrixTriplets, all_distinct, unique_ints
 from .nastran_bulk import (
-    BASIC,
-    MAX_INCLUDE_DEPTH,
-    SNIFF_BYTES,
     Card,
-    CoordSystem,
     Deck,
-    NastranBulk,
     cards_of,
     fast_real,
     label_keys,
     model_from_bulk,
-    parse_real,
     pick_matrices,
     read_bdf_grids,
     read_deck_text,
@@ -848,9 +842,5 @@ def read(paths: Sequence[str | Path] | str | Path, *, units: str | None = None) 
 
 
 # The bulk-data names live in nastran_bulk (shared with op4) and are part of this module's API.
-__all__ = [
-    "BASIC", "FORMATS", "MAX_INCLUDE_DEPTH", "SNIFF_BYTES", "Card", "CoordSystem", "DMIGMatrix",
-    "NastranBulk", "model_from_bulk", "parse_real", "pick_matrices", "read", "read_bdf_grids",
-    "read_dmig", "read_f06_eigenvalues", "read_nastran", "sniff", "write", "write_bdf",
-    "write_dmig",
-]
+__all__ = ["FORMATS", "DMIGMatrix", "read", "read_dmig", "read_f06_eigenvalues", "read_nastran",
+           "sniff", "write", "write_dmig"]  # sniff: `nastran_bulk`'s, the family's entry point

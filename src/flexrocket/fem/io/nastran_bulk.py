@@ -1211,3 +1211,9 @@ def sniff(path: str | Path) -> str | None:
     if _BDF_RE.search(text):
         return "nastran-bdf"
     return None
+
+
+__all__ = ["BASIC", "Card", "CoordSystem", "Deck", "MAX_INCLUDE_DEPTH", "NastranBulk",
+           "SNIFF_BYTES", "cards_of", "fast_real", "label_keys", "model_from_bulk", "parse_real",
+           "pick_matrices", "read_bdf_grids", "read_deck_text", "real16_array", "sniff",
+           "unique_labels", "write_bdf"]

@@ -127,3 +127,6 @@ def load_npz(path: str | os.PathLike) -> FEModel:
             )
         except KeyError as exc:
             raise ModelError(f"{path}: missing array {exc.args[0]!r}") from exc
+
+
+__all__ = ["FORMAT_TAG", "FORMAT_VERSION", "load_npz", "save_npz"]

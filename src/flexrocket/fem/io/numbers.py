@@ -251,3 +251,7 @@ def _digits_after_blanks(x: np.ndarray) -> bool:
     lead = blank.view(np.uint64).ravel() * np.uint64(255)
     return bool(np.all(digit | blank) and np.all(lead < np.uint64(1 << 56))
                 and not np.any(lead & (lead + np.uint64(1))))
+
+
+__all__ = ["DIGITS", "SCAN_BLOCK", "field_lines", "numbers_well_formed", "parse_real_lines",
+           "read_reals", "read_unsigned", "right_justified_unsigned", "unsigned_fields"]

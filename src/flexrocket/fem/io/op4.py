@@ -697,3 +697,7 @@ def read(paths: Sequence[str | Path] | str | Path, *, units: str | None = None) 
             f"(got {len(bdfs)})"
         )
     return read_op4_model(op4s[0], stiffness=None, mass=None, grids=bdfs[0], units=units)
+
+
+__all__ = ["DENSE_LIMIT", "FORMATS", "MAX_STRING_WORDS", "gset_matrices", "is_binary", "read",
+           "read_op4", "read_op4_model", "sniff", "write", "write_op4"]

@@ -417,3 +417,7 @@ def _half_way_line_end(u: np.ndarray) -> int:
         return mid + int(ends[0]) + 1
     found = u[mid:].tobytes().find(b"\n")
     return u.size if found < 0 else mid + found + 1
+
+
+__all__ = ["MAX_DIGITS", "MIN_BYTES", "Records", "SMALL_BYTES", "SPLIT_BYTES", "available",
+           "mirror_triangle", "scan_fields", "scan_records"]
