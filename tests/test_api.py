@@ -137,3 +137,16 @@ def test_no_private_name_crosses_a_module_boundary():
                 found += [f"{name}: {a.name}" for a in node.names
                           if a.name.startswith("_") and not a.name.startswith("__")]
     assert not found, found
+
+
+def test_library_errors_name_parameters_and_the_cli_its_options(capsys):
+    # the library says which parameter is wrong; the CLI says it with the option that set it
+    from flexrocket.errors import ParameterError
+    from flexrocket.montecarlo import parse_until
+
+    with pytest.raises(ParameterError) as info:
+        parse_until("apogee:ci=-1%")
+    assert info.value.parameter == "until" and "--" not in str(info.value)
+    assert main(["montecarlo", "examples/sounding_rocket.toml", "-n", "2",
+                 "--until", "apogee:sigma=1"]) == 2
+    assert "--until: expected OUTPUT:ci=X%" in capsys.readouterr().err

@@ -1001,6 +1001,7 @@ OPTION_OF_PARAMETER = {
     "model": "--model", "models": "--model", "planar_dof": "--planar-fin",
     "executor": "--executor", "format": "--format", "inputs": "--inputs",
     "outputs": "--outputs", "method": "--method", "clamp": "--clamp", "duration": "--duration",
+    "until": "--until", "resume": "--resume", "stations": "--stations", "scenario": "--scenario",
 }
 
 

@@ -39,7 +39,7 @@ from pathlib import Path
 import numpy as np
 
 from .dispersion import draw, parse_dispersion
-from .errors import ConfigError, FlexrocketError
+from .errors import ConfigError, FlexrocketError, ParameterError
 
 OUTPUTS = ("apogee_m", "apogee_time_s", "max_speed_mps", "max_q_pa", "max_alpha_deg",
            "max_fin_tip_deflection_m", "landing_x_m", "landing_y_m", "descent_rate_mps",
@@ -470,15 +470,15 @@ def parse_until(text: str) -> tuple[str, float]:
     name, sep, rule = text.partition(":")
     key, eq, value = rule.partition("=")
     if not sep or key.strip() != "ci" or not eq or name.strip() not in OUTPUTS:
-        raise ConfigError(f"--until: expected OUTPUT:ci=X% with OUTPUT one of "
-                          f"{', '.join(OUTPUTS)}, got {text!r}")
+        raise ParameterError("until", f"expected OUTPUT:ci=X% with OUTPUT one of "
+                             f"{', '.join(OUTPUTS)}, got {text!r}")
     v = value.strip()
     try:
         width = float(v[:-1]) / 100.0 if v.endswith("%") else float(v)
     except ValueError:
-        raise ConfigError(f"--until: the interval's width {v!r} is not a number") from None
+        raise ParameterError("until", f"the interval's width {v!r} is not a number") from None
     if not width > 0:
-        raise ConfigError(f"--until: the interval's width must be > 0, got {v!r}")
+        raise ParameterError("until", f"the interval's width must be > 0, got {v!r}")
     return name.strip(), width
 
 

@@ -341,9 +341,9 @@ def _read_log(path: Path, spec: SweepSpec) -> dict:
             raise ConfigError(f"{path}, line {k + 1}: not a sweep record") from None
         if k == 0:
             if rec.get("grid") != _grid_key(spec):
-                raise ConfigError(f"{path}: --resume with another grid or model set than the "
-                                  "sweep it holds; give the same --thickness, --mach, "
-                                  "--model and --planar-fin, or a new --out")
+                raise ParameterError("resume", f"{path} holds a sweep of another grid or model "
+                                     "set: give the same thicknesses, Mach numbers, models "
+                                     "and planar fin, or another output directory")
             continue
         done[(rec["i"], rec["j"])] = rec
     return done
