@@ -50,6 +50,12 @@ HOLD, RAIL, FREE = 2, 0, 1
 PHASES = {HOLD: "on the launcher", RAIL: "rail", FREE: "free flight"}
 
 
+#: where each part of the state starts (`StateLayout`; the compiled kernels index with them):
+#: the position R (3), the attitude quaternion Q (4), v (3), ω (3), then q and q̇ (n each) and
+#: the air path s
+POSITION_START, QUATERNION_START, VELOCITY_START, OMEGA_START, ELASTIC_START = 0, 3, 7, 10, 13
+
+
 @dataclass(frozen=True)
 class StateLayout:
     """Where each part of the flight state sits, for ``n`` elastic coordinates."""
@@ -58,40 +64,40 @@ class StateLayout:
 
     @property
     def size(self) -> int:
-        return 14 + 2 * self.n
+        return ELASTIC_START + 2 * self.n + 1
 
     @property
     def R(self) -> slice:
-        return slice(0, 3)
+        return slice(POSITION_START, POSITION_START + 3)
 
     @property
     def Q(self) -> slice:
-        return slice(3, 7)
+        return slice(QUATERNION_START, QUATERNION_START + 4)
 
     @property
     def v(self) -> slice:
-        return slice(7, 10)
+        return slice(VELOCITY_START, VELOCITY_START + 3)
 
     @property
     def omega(self) -> slice:
-        return slice(10, 13)
+        return slice(OMEGA_START, OMEGA_START + 3)
 
     @property
     def q(self) -> slice:
-        return slice(13, 13 + self.n)
+        return slice(ELASTIC_START, ELASTIC_START + self.n)
 
     @property
     def qdot(self) -> slice:
-        return slice(13 + self.n, 13 + 2 * self.n)
+        return slice(ELASTIC_START + self.n, ELASTIC_START + 2 * self.n)
 
     @property
     def s(self) -> int:
-        return 13 + 2 * self.n
+        return ELASTIC_START + 2 * self.n
 
     @property
     def elastic(self) -> slice:
         """q and q̇ together (contiguous)."""
-        return slice(13, 13 + 2 * self.n)
+        return slice(ELASTIC_START, ELASTIC_START + 2 * self.n)
 
     def split(self, y: np.ndarray):
         """(R, Q, v, ω, q, q̇, s) views of ``y`` (…, size)."""
@@ -345,6 +351,7 @@ def rail_acceleration(sys: FlightSystem, t: float, y: np.ndarray, gust_starts=()
     return float(rhs(sys, t, y, RAIL, gust_starts)[sys.layout.v][0])
 
 
-__all__ = ["FREE", "HOLD", "PHASES", "RAIL", "FlightSystem", "LoadSchedule", "Rail",
+__all__ = ["ELASTIC_START", "FREE", "HOLD", "OMEGA_START", "PHASES", "POSITION_START",
+           "QUATERNION_START", "RAIL", "VELOCITY_START", "FlightSystem", "LoadSchedule", "Rail",
            "StateLayout", "Thrust", "cg_position", "generalized_loads", "rail_acceleration",
            "rhs", "thrust_line"]

@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..jit import njit, njit_inlined
-from .equations import FREE, RAIL
+from .equations import ELASTIC_START, FREE, OMEGA_START, QUATERNION_START, RAIL, VELOCITY_START
 from .etd import INV_FACT, MAX_COND, TAYLOR_TERMS
 from .kernel import cg_state, conditions, load_jacobian, rail_block, rhs
 
@@ -131,7 +131,7 @@ def step(t, y, h, f0, lam, V, Vi, CV, A, C, phase, P):
     CG state (`kernel.cg_state`) and the conditions (`kernel.conditions`) at (t + h, y1),
     which the events, the guard and the next linearization read (one call instead of
     three)."""
-    e0 = 13
+    e0 = ELASTIC_START
     m = lam.size
     size = y.size
     flags = np.zeros(2)
@@ -209,7 +209,7 @@ def step(t, y, h, f0, lam, V, Vi, CV, A, C, phase, P):
 @njit
 def dense(t0, h, dz, dr, times, lam, V, CV, size):
     """States (len(times), size) inside a step (`etd.dense_output`)."""
-    e0 = 13
+    e0 = ELASTIC_START
     m = lam.size
     out = np.empty((times.size, size))
     ks = np.array([0, 1, 2, 3])
@@ -227,7 +227,7 @@ def dense(t0, h, dz, dr, times, lam, V, CV, size):
 def dense_rates(t0, h, dz, dr, times, lam, V, CV, size):
     """(states, rates) (len(times), size) inside a step (`etd.dense_rates`): ẏ = L y + N(θ)
     of the step's quadratic N."""
-    e0 = 13
+    e0 = ELASTIC_START
     m = lam.size
     nr = size - m
     out = np.empty((times.size, size))
@@ -398,13 +398,13 @@ def minimal_jacobian(y0, P, scales, h_rel, out):
     for i in range(m):
         for j in range(m):
             out[i, j] = 0.0
-    w0 = y0[10:13]
+    w0 = y0[OMEGA_START:OMEGA_START + 3]
     for i in range(3):
         out[i, 6 + i] = 1.0
     out[0, 1], out[0, 2] = 0.5 * w0[2], -0.5 * w0[1]
     out[1, 0], out[1, 2] = -0.5 * w0[2], 0.5 * w0[0]
     out[2, 0], out[2, 1] = 0.5 * w0[1], -0.5 * w0[0]
-    q0 = y0[3:7]
+    q0 = y0[QUATERNION_START:QUATERNION_START + 4]
     yp = y0.copy()
     fp = np.empty(size)
     fm = np.empty(size)
@@ -418,12 +418,12 @@ def minimal_jacobian(y0, P, scales, h_rel, out):
                 c, s = np.cos(0.5 * d), np.sin(0.5 * d)
                 e = np.zeros(3)
                 e[j] = s
-                yp[3] = q0[0] * c - q0[1] * e[0] - q0[2] * e[1] - q0[3] * e[2]
-                yp[4] = q0[0] * e[0] + q0[1] * c + q0[2] * e[2] - q0[3] * e[1]
-                yp[5] = q0[0] * e[1] - q0[1] * e[2] + q0[2] * c + q0[3] * e[0]
-                yp[6] = q0[0] * e[2] + q0[1] * e[1] - q0[2] * e[0] + q0[3] * c
+                yp[QUATERNION_START] = q0[0] * c - q0[1] * e[0] - q0[2] * e[1] - q0[3] * e[2]
+                yp[QUATERNION_START + 1] = q0[0] * e[0] + q0[1] * c + q0[2] * e[2] - q0[3] * e[1]
+                yp[QUATERNION_START + 2] = q0[0] * e[1] - q0[1] * e[2] + q0[2] * c + q0[3] * e[0]
+                yp[QUATERNION_START + 3] = q0[0] * e[2] + q0[1] * e[1] - q0[2] * e[0] + q0[3] * c
             else:
-                yp[7 + (j - 3)] += d  # v, ω, q, q̇ sit contiguously from y[7]
+                yp[VELOCITY_START + (j - 3)] += d  # v, ω, q, q̇ sit contiguously from v
             f = fp if sgn > 0 else fm
             fl, bad = rhs(0.0, yp, FREE, P, f)
             if fl != 0.0 and flags[0] == 0.0:

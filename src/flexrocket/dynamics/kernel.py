@@ -19,7 +19,12 @@ import numpy as np
 
 from ..aero import kernels as _ak
 from ..jit import njit, njit_inlined
+from .equations import ELASTIC_START as E0
 from .equations import FREE, RAIL, FlightSystem
+from .equations import OMEGA_START as W0
+from .equations import POSITION_START as R0
+from .equations import QUATERNION_START as Q0
+from .equations import VELOCITY_START as V0
 from .wind import from_direction
 
 ENABLED = _ak.ENABLED
@@ -297,17 +302,17 @@ def environment_state(t, y, P):
     atm_par, atm_v, atm_d = atm
     prof_par, prof_v, prof_d, turb_par, turb_v, turb_d, gusts = winds
     n = elastic[0].shape[0]
-    q = y[13:13 + n]
-    s_path = y[13 + 2 * n]
+    q = y[E0:E0 + n]
+    s_path = y[E0 + 2 * n]
     burnt = 0.0
     if tpar[2] != 0.0 and tpar[5] != 0.0:  # propellant left: body = full − burnt·propellant
         burnt = _impulse(t, tk, fk, ik) / tpar[0]
     m = mf[0] - burnt * mp[0]
     ct = cf - burnt * cp + _mv2(Pf, Pp, q, burnt)
     C = np.empty((3, 3))
-    _quat_matrix(y[3:7], C)
+    _quat_matrix(y[Q0:Q0 + 4], C)
     # Atmosphere and gravity at the CG's altitude.
-    r_cg = y[0:3] + _mv(C, ct / m)
+    r_cg = y[R0:R0 + 3] + _mv(C, ct / m)
     z = r_cg[2] + misc[0]
     av = np.empty(2)
     _hermite(z, atm_par, atm_v, atm_d, av)
@@ -353,10 +358,10 @@ def external_loads(t, y, P, burnt, C, rho, a_snd, g, wind_b, F, G, f):
     shapes, geom, table_off, table_on, apar, nl_table, nl_par = aero
     tk, fk, ik, tpar, noz_pos, noz_shapes, line, offset = thrust
     n = elastic[0].shape[0]
-    q = y[13:13 + n]
-    qd = y[13 + n:13 + 2 * n]
-    w = y[10:13]
-    v = y[7:10]
+    q = y[E0:E0 + n]
+    qd = y[E0 + n:E0 + 2 * n]
+    w = y[W0:W0 + 3]
+    v = y[V0:V0 + 3]
     m = mf[0] - burnt * mp[0]
     ct = cf - burnt * cp + _mv2(Pf, Pp, q, burnt)
     has_motor = tpar[2] != 0.0
@@ -440,9 +445,9 @@ def inertia_terms(y, P, burnt, b, Mm, dQ):
     mp, cp, J0p, Pp, H0p, Mqp, J1p, J2p, H1p, Gp = body_p
     Kq, Dq = elastic
     n = Kq.shape[0]
-    q = y[13:13 + n]
-    qd = y[13 + n:13 + 2 * n]
-    w = y[10:13]
+    q = y[E0:E0 + n]
+    qd = y[E0 + n:E0 + 2 * n]
+    w = y[W0:W0 + 3]
     m = mf[0] - burnt * mp[0]
     c = cf - burnt * cp
     # Inertia terms at q (as FlexibleBody.quadratic_velocity and generalized_mass), each
@@ -580,24 +585,24 @@ def rhs(t, y, phase, P, out):
     Mm = np.empty((nw, nw))
     flag, bad, wbx, wby, wbz = loads(t, y, P, b, Mm)
     C = np.empty((3, 3))
-    _quat_matrix(y[3:7], C)
-    v = y[7:10]
-    w = y[10:13]
-    out[0:3] = _mv(C, v)
+    _quat_matrix(y[Q0:Q0 + 4], C)
+    v = y[V0:V0 + 3]
+    w = y[W0:W0 + 3]
+    out[R0:R0 + 3] = _mv(C, v)
     if phase == FREE:
         acc = spd_solve(Mm, b)
-        qt = y[3:7]
+        qt = y[Q0:Q0 + 4]
         p_, q_, r_ = w[0], w[1], w[2]
         drift = 1.0 - (qt[0] * qt[0] + qt[1] * qt[1] + qt[2] * qt[2] + qt[3] * qt[3])
-        out[3] = 0.5 * (-qt[1] * p_ - qt[2] * q_ - qt[3] * r_) + drift * qt[0]
-        out[4] = 0.5 * (qt[0] * p_ + qt[2] * r_ - qt[3] * q_) + drift * qt[1]
-        out[5] = 0.5 * (qt[0] * q_ + qt[3] * p_ - qt[1] * r_) + drift * qt[2]
-        out[6] = 0.5 * (qt[0] * r_ + qt[1] * q_ - qt[2] * p_) + drift * qt[3]
+        out[Q0] = 0.5 * (-qt[1] * p_ - qt[2] * q_ - qt[3] * r_) + drift * qt[0]
+        out[Q0 + 1] = 0.5 * (qt[0] * p_ + qt[2] * r_ - qt[3] * q_) + drift * qt[1]
+        out[Q0 + 2] = 0.5 * (qt[0] * q_ + qt[3] * p_ - qt[1] * r_) + drift * qt[2]
+        out[Q0 + 3] = 0.5 * (qt[0] * r_ + qt[1] * q_ - qt[2] * p_) + drift * qt[3]
         wv = np.empty(3)
         _cross(w, v, wv)
-        out[7:10] = acc[0:3] - wv
-        out[10:13] = acc[3:6]
-        out[13 + n:13 + 2 * n] = acc[6:]
+        out[V0:V0 + 3] = acc[0:3] - wv
+        out[W0:W0 + 3] = acc[3:6]
+        out[E0 + n:E0 + 2 * n] = acc[6:]
     else:
         if phase == RAIL:
             rb = np.empty(n + 1)
@@ -608,15 +613,15 @@ def rhs(t, y, phase, P, out):
             ax = np.zeros(n + 1)
             if n > 0:
                 ax[1:] = spd_solve(Mm[6:, 6:], b[6:])
-        out[3:7] = 0.0
-        out[7] = ax[0]
-        out[8] = 0.0
-        out[9] = 0.0
-        out[10:13] = 0.0
-        out[13 + n:13 + 2 * n] = ax[1:]
-    out[13:13 + n] = y[13 + n:13 + 2 * n]
+        out[Q0:Q0 + 4] = 0.0
+        out[V0] = ax[0]
+        out[V0 + 1] = 0.0
+        out[V0 + 2] = 0.0
+        out[W0:W0 + 3] = 0.0
+        out[E0 + n:E0 + 2 * n] = ax[1:]
+    out[E0:E0 + n] = y[E0 + n:E0 + 2 * n]
     dx, dy, dz = v[0] - wbx, v[1] - wby, v[2] - wbz
-    out[13 + 2 * n] = np.sqrt(dx * dx + dy * dy + dz * dz)
+    out[E0 + 2 * n] = np.sqrt(dx * dx + dy * dy + dz * dz)
     return flag, bad
 
 
@@ -711,7 +716,7 @@ def load_jacobian(t, y, P, scale, out, Mm, b0, phase):
     yy = y.copy()
     sq = np.sqrt(2.220446049250313e-16)
     for j in range(2 * n):
-        k = 13 + j
+        k = E0 + j
         d = sq * max(abs(y[k]), scale[j])
         yy[k] = y[k] + d
         external_loads(t, yy, P, burnt, C, rho, a_snd, g, wind_b, F, G, f)
@@ -730,9 +735,9 @@ def conditions(t, y, P):
     """(dynamic pressure [Pa], Mach, burnt fraction, |ω| [rad/s]) at (t, y), from the B
     origin's air-relative speed: what the linear part of the integrator depends on."""
     burnt, C, rho, a_snd, g, wind_b = environment_state(t, y, P)
-    dx, dy, dz = y[7] - wind_b[0], y[8] - wind_b[1], y[9] - wind_b[2]
+    dx, dy, dz = y[V0] - wind_b[0], y[V0 + 1] - wind_b[1], y[V0 + 2] - wind_b[2]
     v2 = dx * dx + dy * dy + dz * dz
-    w = np.sqrt(y[10] * y[10] + y[11] * y[11] + y[12] * y[12])
+    w = np.sqrt(y[W0] * y[W0] + y[W0 + 1] * y[W0 + 1] + y[W0 + 2] * y[W0 + 2])
     return 0.5 * rho * v2, np.sqrt(v2) / a_snd, burnt, w
 
 
@@ -744,8 +749,8 @@ def cg_state(t, y, P):
     mp, cp, Pp = body_p[0], body_p[1], body_p[3]
     tk, fk, ik, tpar = thrust[0], thrust[1], thrust[2], thrust[3]
     n = elastic[0].shape[0]
-    q = y[13:13 + n]
-    qd = y[13 + n:13 + 2 * n]
+    q = y[E0:E0 + n]
+    qd = y[E0 + n:E0 + 2 * n]
     burnt = 0.0
     if tpar[2] != 0.0 and tpar[5] != 0.0:
         burnt = _impulse(t, tk, fk, ik) / tpar[0]
@@ -753,12 +758,12 @@ def cg_state(t, y, P):
     r = (cf - burnt * cp + _mv2(Pf, Pp, q, burnt)) / m
     rd = _mv2(Pf, Pp, qd, burnt) / m
     C = np.empty((3, 3))
-    _quat_matrix(y[3:7], C)
+    _quat_matrix(y[Q0:Q0 + 4], C)
     wr = np.empty(3)
-    _cross(y[10:13], r, wr)
+    _cross(y[W0:W0 + 3], r, wr)
     out = np.empty(6)
-    out[0:3] = y[0:3] + _mv(C, r)
-    out[3:6] = _mv(C, y[7:10] + wr + rd)
+    out[0:3] = y[R0:R0 + 3] + _mv(C, r)  # the CG position and velocity in I
+    out[3:6] = _mv(C, y[V0:V0 + 3] + wr + rd)
     return out
 
 

@@ -45,12 +45,13 @@ def make_rhs(body: FlexibleBody, loads: Callable | None = None, *,
 
     ``geometric``: include the stress stiffening K_G(ω) of the current spin (needs the body's
     ``Kg_spin``)."""
-    n = body.n_q
+    at = state_slices(body.n_q)
+    sR, sQ, sv, sw, sq, sqd = (at[k] for k in ("R", "Q", "v", "omega", "q", "qdot"))
 
     def rhs(t: float, y: np.ndarray) -> np.ndarray:
-        qt = y[3:7]
-        v, w = y[7:10], y[10:13]
-        q, qd = y[13:13 + n], y[13 + n:]
+        qt = y[sQ]
+        v, w = y[sv], y[sw]
+        q, qd = y[sq], y[sqd]
         rhs_vec = -body.quadratic_velocity(w, q, qd)
         rhs_vec[6:] -= body.elastic_force(q, qd, omega=w if geometric else None)
         if loads is not None:
@@ -60,12 +61,12 @@ def make_rhs(body: FlexibleBody, loads: Callable | None = None, *,
             rhs_vec[6:] += f
         acc = np.linalg.solve(body.generalized_mass(q), rhs_vec)
         out = np.empty_like(y)
-        out[0:3] = quat_to_matrix(qt) @ v
-        out[3:7] = quat_rate(qt, w) + (1.0 - qt @ qt) * qt  # keeps |Q| = 1 (drift term)
-        out[7:10] = acc[:3] - cross3(w, v)
-        out[10:13] = acc[3:6]
-        out[13:13 + n] = qd
-        out[13 + n:] = acc[6:]
+        out[sR] = quat_to_matrix(qt) @ v
+        out[sQ] = quat_rate(qt, w) + (1.0 - qt @ qt) * qt  # keeps |Q| = 1 (drift term)
+        out[sv] = acc[:3] - cross3(w, v)
+        out[sw] = acc[3:6]
+        out[sq] = qd
+        out[sqd] = acc[6:]
         return out
 
     return rhs
@@ -73,14 +74,14 @@ def make_rhs(body: FlexibleBody, loads: Callable | None = None, *,
 
 def invariants(body: FlexibleBody, y: np.ndarray) -> dict[str, np.ndarray | float]:
     """Inertial linear momentum, angular momentum about the I origin, and total energy."""
-    n = body.n_q
-    C = quat_to_matrix(y[3:7])
-    v, w, q, qd = y[7:10], y[10:13], y[13:13 + n], y[13 + n:]
+    at = state_slices(body.n_q)
+    C = quat_to_matrix(y[at["Q"]])
+    v, w, q, qd = (y[at[k]] for k in ("v", "omega", "q", "qdot"))
     p, h = body.momentum(v, w, q, qd)
     p_i = C @ p
     return {
         "linear_momentum": p_i,
-        "angular_momentum": np.cross(y[0:3], p_i) + C @ h,
+        "angular_momentum": np.cross(y[at["R"]], p_i) + C @ h,
         "energy": body.kinetic_energy(v, w, q, qd) + body.strain_energy(q),
     }
 
