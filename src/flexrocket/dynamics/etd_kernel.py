@@ -16,7 +16,7 @@ import numpy as np
 from ..jit import njit, njit_inlined
 from .equations import ELASTIC_START, FREE, OMEGA_START, QUATERNION_START, RAIL, VELOCITY_START
 from .etd import INV_FACT, MAX_COND, TAYLOR_TERMS
-from .kernel import cg_state, conditions, load_jacobian, rail_block, rhs
+from .kernel import P_ELASTIC, cg_state, conditions, load_jacobian, rail_block, rhs
 
 _TERMS = TAYLOR_TERMS
 
@@ -347,7 +347,7 @@ def linearize(t, y, phase, P, scale, jb_struct, V_prev, Vi_prev, h_prev, reuse_l
     0: a fresh eigen-decomposition, 1: the last eigenvectors reused (`_reuse`), 2: the
     structural fallback; ``ratio`` the largest entry of the non-structural part of ∂f_q/∂q
     (aerodynamic and thrust stiffness) over the largest of K_q."""
-    n = P[2][0].shape[0]
+    n = P[P_ELASTIC][0].shape[0]
     nw = 6 + n
     size = y.size
     jb = np.empty((nw, 2 * n))
@@ -391,7 +391,7 @@ def minimal_jacobian(y0, P, scales, h_rel, out):
     with the step h_rel·scales[j]; the attitude perturbed as Q₀ ⊗ exp(θ/2). The θ rows are
     analytic: θ̇ = ω + ½θ × ω, so ∂θ̇/∂ω = I and ∂θ̇/∂θ = −½[ω₀×]. Returns the aerodynamic
     status flags."""
-    n = P[2][0].shape[0]
+    n = P[P_ELASTIC][0].shape[0]
     m = 9 + 2 * n
     size = y0.size
     flags = np.zeros(2)

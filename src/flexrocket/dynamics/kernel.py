@@ -29,6 +29,19 @@ from .wind import from_direction
 
 ENABLED = _ak.ENABLED
 
+# The static data's layout (`pack`): groups read by name, not by position.
+P_BODY, P_PROPELLANT, P_ELASTIC, P_AERO, P_THRUST, P_ATMOSPHERE, P_WIND, P_MISC, P_LOADS = range(9)
+# a body's inertia arrays (`pack_body`)
+B_MASS, B_C, B_J0, B_P, B_H0, B_MQ, B_J1, B_J2, B_H1, B_G = range(10)
+# the thrust group: times, thrust, cumulative impulse, parameters, nozzle position, its shape
+# rows, thrust line, its offset; the parameters: total impulse, propellant mass, a motor (1/0),
+# jet damping (1/0), burn time, a propellant mass model (1/0)
+T_TIME, T_THRUST, T_IMPULSE, T_PAR, T_POSITION, T_SHAPES, T_LINE, T_OFFSET = range(8)
+TP_IMPULSE, TP_PROPELLANT, TP_MOTOR, TP_JET_DAMPING, TP_BURN_TIME, TP_HAS_PROPELLANT = range(6)
+# misc: site altitude, the wind profile's kind (0 none, 1 table, 2 power law), the power law's
+# wind at the reference height (3), the reference height, the exponent
+MISC_SITE, MISC_PROFILE, MISC_V_REF, MISC_H_REF, MISC_EXPONENT = 0, 1, 2, 5, 6
+
 
 def pack_body(body) -> tuple:
     """Inertia arrays of a `FlexibleBody` (or the propellant's `InertiaTerms`) in the kernel's
@@ -294,26 +307,27 @@ def _impulse(t, tk, fk, ik):
 @njit
 def environment_state(t, y, P):
     """(burnt fraction, C (3, 3), ρ, a, g, wind in B (3,)) at (t, y)."""
-    body_f, body_p, elastic, thrust = P[0], P[1], P[2], P[4]
-    atm, winds, misc = P[5], P[6], P[7]
-    mf, cf, Pf = body_f[0], body_f[1], body_f[3]
-    mp, cp, Pp = body_p[0], body_p[1], body_p[3]
-    tk, fk, ik, tpar = thrust[0], thrust[1], thrust[2], thrust[3]
+    body_f, body_p, elastic, thrust = P[P_BODY], P[P_PROPELLANT], P[P_ELASTIC], P[P_THRUST]
+    atm, winds, misc = P[P_ATMOSPHERE], P[P_WIND], P[P_MISC]
+    mf, cf, Pf = body_f[B_MASS], body_f[B_C], body_f[B_P]
+    mp, cp, Pp = body_p[B_MASS], body_p[B_C], body_p[B_P]
+    tk, fk, ik, tpar = thrust[T_TIME], thrust[T_THRUST], thrust[T_IMPULSE], thrust[T_PAR]
     atm_par, atm_v, atm_d = atm
     prof_par, prof_v, prof_d, turb_par, turb_v, turb_d, gusts = winds
     n = elastic[0].shape[0]
     q = y[E0:E0 + n]
     s_path = y[E0 + 2 * n]
     burnt = 0.0
-    if tpar[2] != 0.0 and tpar[5] != 0.0:  # propellant left: body = full − burnt·propellant
-        burnt = _impulse(t, tk, fk, ik) / tpar[0]
+    # propellant left: body = full − burnt·propellant
+    if tpar[TP_MOTOR] != 0.0 and tpar[TP_HAS_PROPELLANT] != 0.0:
+        burnt = _impulse(t, tk, fk, ik) / tpar[TP_IMPULSE]
     m = mf[0] - burnt * mp[0]
     ct = cf - burnt * cp + _mv2(Pf, Pp, q, burnt)
     C = np.empty((3, 3))
     _quat_matrix(y[Q0:Q0 + 4], C)
     # Atmosphere and gravity at the CG's altitude.
     r_cg = y[R0:R0 + 3] + _mv(C, ct / m)
-    z = r_cg[2] + misc[0]
+    z = r_cg[2] + misc[MISC_SITE]
     av = np.empty(2)
     _hermite(z, atm_par, atm_v, atm_d, av)
     rho = np.exp(av[0])
@@ -322,15 +336,15 @@ def environment_state(t, y, P):
     # Wind in I: profile at the height above the site, gusts and turbulence along the path.
     wind_i = np.zeros(3)
     tmp3 = np.empty(3)
-    if misc[1] == 1.0:
+    if misc[MISC_PROFILE] == 1.0:
         _hermite(r_cg[2], prof_par, prof_v, prof_d, tmp3)
         wind_i += tmp3
-    elif misc[1] == 2.0:  # power law, analytically (its slope is infinite at the ground)
+    elif misc[MISC_PROFILE] == 2.0:  # power law, analytically (its slope is infinite at the ground)
         zz = r_cg[2] if r_cg[2] > 0.0 else 0.0
-        fac = (zz / misc[5]) ** misc[6]
-        wind_i[0] += fac * misc[2]
-        wind_i[1] += fac * misc[3]
-        wind_i[2] += fac * misc[4]
+        fac = (zz / misc[MISC_H_REF]) ** misc[MISC_EXPONENT]
+        wind_i[0] += fac * misc[MISC_V_REF]
+        wind_i[1] += fac * misc[MISC_V_REF + 1]
+        wind_i[2] += fac * misc[MISC_V_REF + 2]
     for i in range(gusts.shape[0]):
         s0 = gusts[i, 2]
         if s0 == s0:
@@ -351,10 +365,11 @@ def external_loads(t, y, P, burnt, C, rho, a_snd, g, wind_b, F, G, f):
     """Generalized external loads (F, G about the B origin, f) into F, G, f: aerodynamics,
     gravity, thrust, jet damping, applied load schedules. Returns the aerodynamic status
     (flag, value)."""
-    body_f, body_p, elastic, aero, thrust = P[0], P[1], P[2], P[3], P[4]
-    sched_rows, sched_off, sched_pos, sched_shapes = P[8]
-    mf, cf, Pf = body_f[0], body_f[1], body_f[3]
-    mp, cp, Pp = body_p[0], body_p[1], body_p[3]
+    body_f, body_p, elastic = P[P_BODY], P[P_PROPELLANT], P[P_ELASTIC]
+    aero, thrust = P[P_AERO], P[P_THRUST]
+    sched_rows, sched_off, sched_pos, sched_shapes = P[P_LOADS]
+    mf, cf, Pf = body_f[B_MASS], body_f[B_C], body_f[B_P]
+    mp, cp, Pp = body_p[B_MASS], body_p[B_C], body_p[B_P]
     shapes, geom, table_off, table_on, apar, nl_table, nl_par = aero
     tk, fk, ik, tpar, noz_pos, noz_shapes, line, offset = thrust
     n = elastic[0].shape[0]
@@ -364,8 +379,8 @@ def external_loads(t, y, P, burnt, C, rho, a_snd, g, wind_b, F, G, f):
     v = y[V0:V0 + 3]
     m = mf[0] - burnt * mp[0]
     ct = cf - burnt * cp + _mv2(Pf, Pp, q, burnt)
-    has_motor = tpar[2] != 0.0
-    burning = has_motor and 0.0 <= t < tpar[4]
+    has_motor = tpar[TP_MOTOR] != 0.0
+    burning = has_motor and 0.0 <= t < tpar[TP_BURN_TIME]
     table = table_on if burning else table_off
     k_comp = shapes.shape[0]
     comp = np.empty((3, k_comp, 3))
@@ -399,8 +414,8 @@ def external_loads(t, y, P, burnt, C, rho, a_snd, g, wind_b, F, G, f):
             for i in range(n):
                 f[i] += (Ft[0] * noz_shapes[0, i] + Ft[1] * noz_shapes[1, i]
                          + Ft[2] * noz_shapes[2, i])
-            if tpar[3] != 0.0:
-                mdot = tpar[1] * thr / tpar[0]
+            if tpar[TP_JET_DAMPING] != 0.0:
+                mdot = tpar[TP_PROPELLANT] * thr / tpar[TP_IMPULSE]
                 d = noz_pos + u[0:3] - ct / m
                 wd = np.empty(3)
                 _cross(w, d, wd)
@@ -440,7 +455,7 @@ def inertia_terms(y, P, burnt, b, Mm, dQ):
     fill 𝕄(q) into Mm, and — when dQ has 2n columns — the main part of ∂(Q + [0; 0; Kq +
     Dq̇])/∂(q, q̇) into dQ (the gyroscopic and centrifugal terms linear in ω; those that are
     small with q̇ are left out: this is only for the linear part L)."""
-    body_f, body_p, elastic = P[0], P[1], P[2]
+    body_f, body_p, elastic = P[P_BODY], P[P_PROPELLANT], P[P_ELASTIC]
     mf, cf, J0f, Pf, H0f, Mqf, J1f, J2f, H1f, Gf = body_f
     mp, cp, J0p, Pp, H0p, Mqp, J1p, J2p, H1p, Gp = body_p
     Kq, Dq = elastic
@@ -562,7 +577,7 @@ def loads(t, y, P, b, Mm):
     """b = [F; G; f] − Q − [0; 0; K q + D q̇] and 𝕄 at (t, y) (module docstring).
 
     Returns (flag, value, wind_b x, y, z): the aerodynamic kernel's status and the wind in B."""
-    n = P[2][0].shape[0]
+    n = P[P_ELASTIC][0].shape[0]
     burnt, C, rho, a_snd, g, wind_b = environment_state(t, y, P)
     F = np.empty(3)
     G = np.empty(3)
@@ -579,7 +594,7 @@ def loads(t, y, P, b, Mm):
 def rhs(t, y, phase, P, out):
     """ẏ at (t, y) in ``phase`` (RAIL, FREE or HOLD of `dynamics.equations`) into ``out``;
     returns the aerodynamic kernel's status (flag, value)."""
-    n = P[2][0].shape[0]
+    n = P[P_ELASTIC][0].shape[0]
     nw = 6 + n
     b = np.empty(nw)
     Mm = np.empty((nw, nw))
@@ -643,9 +658,9 @@ def _mass_matrix_term(y, P, burnt, Mm, b0, dJ, phase, out):
     """Subtract (∂𝕄/∂q_k)·acc from column k of ``out``: with it, 𝕄⁻¹·out is ∂acc/∂q.
     ∂𝕄/∂q_k = [[0, −[P_k]ˣ, 0], [[P_k]ˣ, ∂J/∂q_k, H1_k], [0, H1_kᵀ, 0]]; acc is the phase's
     acceleration (a, ω̇, q̈) at the base point."""
-    body_f, body_p = P[0], P[1]
-    Pf, H1f = body_f[3], body_f[8]
-    Pp, H1p = body_p[3], body_p[8]
+    body_f, body_p = P[P_BODY], P[P_PROPELLANT]
+    Pf, H1f = body_f[B_P], body_f[B_H1]
+    Pp, H1p = body_p[B_P], body_p[B_H1]
     n = Pf.shape[1]
     nw = 6 + n
     acc = np.zeros(nw)
@@ -701,7 +716,7 @@ def load_jacobian(t, y, P, scale, out, Mm, b0, phase):
     (the step of column j is √ε·max(|y_j|, scale_j)), the structure and the main inertia terms
     analytically (`inertia_terms`). The environment (air, wind, gravity) is held at the base point.
     Returns the aerodynamic status of the base point."""
-    n = P[2][0].shape[0]
+    n = P[P_ELASTIC][0].shape[0]
     nw = 6 + n
     burnt, C, rho, a_snd, g, wind_b = environment_state(t, y, P)
     F = np.empty(3)
@@ -744,16 +759,16 @@ def conditions(t, y, P):
 @njit
 def cg_state(t, y, P):
     """CG position and velocity in I [m, m/s] (6,) of the deformed body at (t, y)."""
-    body_f, body_p, elastic, thrust = P[0], P[1], P[2], P[4]
-    mf, cf, Pf = body_f[0], body_f[1], body_f[3]
-    mp, cp, Pp = body_p[0], body_p[1], body_p[3]
-    tk, fk, ik, tpar = thrust[0], thrust[1], thrust[2], thrust[3]
+    body_f, body_p, elastic, thrust = P[P_BODY], P[P_PROPELLANT], P[P_ELASTIC], P[P_THRUST]
+    mf, cf, Pf = body_f[B_MASS], body_f[B_C], body_f[B_P]
+    mp, cp, Pp = body_p[B_MASS], body_p[B_C], body_p[B_P]
+    tk, fk, ik, tpar = thrust[T_TIME], thrust[T_THRUST], thrust[T_IMPULSE], thrust[T_PAR]
     n = elastic[0].shape[0]
     q = y[E0:E0 + n]
     qd = y[E0 + n:E0 + 2 * n]
     burnt = 0.0
-    if tpar[2] != 0.0 and tpar[5] != 0.0:
-        burnt = _impulse(t, tk, fk, ik) / tpar[0]
+    if tpar[TP_MOTOR] != 0.0 and tpar[TP_HAS_PROPELLANT] != 0.0:
+        burnt = _impulse(t, tk, fk, ik) / tpar[TP_IMPULSE]
     m = mf[0] - burnt * mp[0]
     r = (cf - burnt * cp + _mv2(Pf, Pp, q, burnt)) / m
     rd = _mv2(Pf, Pp, qd, burnt) / m
@@ -767,5 +782,10 @@ def cg_state(t, y, P):
     return out
 
 
-__all__ = ["ENABLED", "cg_state", "conditions",
-           "load_jacobian", "loads", "pack", "pack_body", "rhs", "rhs_many"]
+__all__ = ["B_C", "B_G", "B_H0", "B_H1", "B_J0", "B_J1", "B_J2", "B_MASS", "B_MQ", "B_P", "ENABLED",
+           "MISC_EXPONENT", "MISC_H_REF", "MISC_PROFILE", "MISC_SITE", "MISC_V_REF", "P_AERO",
+           "P_ATMOSPHERE", "P_BODY", "P_ELASTIC", "P_LOADS", "P_MISC", "P_PROPELLANT", "P_THRUST",
+           "P_WIND", "TP_BURN_TIME", "TP_HAS_PROPELLANT", "TP_IMPULSE", "TP_JET_DAMPING",
+           "TP_MOTOR", "TP_PROPELLANT", "T_IMPULSE", "T_LINE", "T_OFFSET", "T_PAR", "T_POSITION",
+           "T_SHAPES", "T_THRUST", "T_TIME", "cg_state", "conditions", "load_jacobian", "loads",
+           "pack", "pack_body", "rhs", "rhs_many"]
