@@ -21,9 +21,9 @@ import numpy as np
 from flexrocket.aero import kernels
 from flexrocket.aero.atmosphere import standard_atmosphere
 from flexrocket.aero.estimator import estimate
+from flexrocket.casefile.vehicle import load_vehicle
 from flexrocket.fem.mesher import mesh_vehicle
 from flexrocket.flexbody.reduce import reduce_model
-from flexrocket.geometry import load_vehicle
 from flexrocket.vehicle import build_flight_vehicle
 from record import record  # noqa: E402
 

@@ -11,9 +11,9 @@ import sys
 import time
 from pathlib import Path
 
+from flexrocket.casefile.vehicle import load_vehicle
 from flexrocket.fem.mesher import mesh_vehicle
 from flexrocket.fem.modal import free_free_modes
-from flexrocket.geometry import load_vehicle
 from record import record  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]

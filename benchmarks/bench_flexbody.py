@@ -13,9 +13,9 @@ from pathlib import Path
 
 import numpy as np
 
+from flexrocket.casefile.vehicle import load_vehicle
 from flexrocket.fem.mesher import mesh_vehicle
 from flexrocket.flexbody.reduce import reduce_model
-from flexrocket.geometry import load_vehicle
 from record import record  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]

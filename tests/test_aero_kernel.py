@@ -20,9 +20,9 @@ import pytest
 from flexrocket.aero import kernels
 from flexrocket.aero.estimator import estimate
 from flexrocket.aero.table import OutOfRangeError
+from flexrocket.casefile.vehicle import load_vehicle
 from flexrocket.fem.mesher import mesh_vehicle
 from flexrocket.flexbody.reduce import reduce_model
-from flexrocket.geometry import load_vehicle
 from flexrocket.jit import jit_disabled
 from flexrocket.vehicle import build_flight_vehicle
 

@@ -29,15 +29,11 @@ from flexrocket.aero.summary import (
     aero_tables,
     format_summary,
 )
+from flexrocket.casefile.vehicle import load_vehicle
 from flexrocket.errors import ConfigError
 from flexrocket.fem.mesher import mesh_vehicle
 from flexrocket.flexbody.reduce import reduce_model
-from flexrocket.geometry import (
-    MeshSettings,
-    Vehicle,
-    load_vehicle,
-    mass_properties,
-)
+from flexrocket.geometry import MeshSettings, Vehicle, mass_properties
 from flexrocket.materials import LIBRARY
 from flexrocket.results.aeroplot import plot_aero
 from flexrocket.vehicle import build_flight_vehicle

@@ -123,6 +123,8 @@ def test_the_package_offers_the_entry_points():
     assert {"read_model", "reduce_model", "estimate", "load_vehicle", "FEModel",
             "FlexibleBody", "ConfigError"} <= set(flexrocket.__all__)
     assert flexrocket.aero.estimator.estimate is flexrocket.estimate  # submodules as attributes
+    for name in flexrocket.__all__:
+        assert getattr(flexrocket, name) is not None, name
     with pytest.raises(AttributeError):
         flexrocket.no_such_name  # noqa: B018
 

@@ -16,10 +16,10 @@ import pytest
 
 from flexrocket.aero.estimator import estimate
 from flexrocket.aero.interference import K_wing_body
+from flexrocket.casefile.vehicle import load_vehicle
 from flexrocket.errors import ConfigError
 from flexrocket.fem.mesher import mesh_vehicle
 from flexrocket.flexbody.reduce import reduce_model
-from flexrocket.geometry import load_vehicle
 from flexrocket.vehicle import build_flight_vehicle
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "sounding_rocket.toml"

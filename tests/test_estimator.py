@@ -37,15 +37,9 @@ from flexrocket.aero.estimator import (
     stagnation_drag_coefficient,
 )
 from flexrocket.aero.table import AeroTable
+from flexrocket.casefile.vehicle import load_vehicle
 from flexrocket.errors import ConfigError
-from flexrocket.geometry import (
-    BodySection,
-    FinSet,
-    NoseCone,
-    Vehicle,
-    load_vehicle,
-    mass_properties,
-)
+from flexrocket.geometry import BodySection, FinSet, NoseCone, Vehicle, mass_properties
 from flexrocket.materials import LIBRARY
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "sounding_rocket.toml"

@@ -14,11 +14,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from flexrocket.casefile.vehicle import load_vehicle
 from flexrocket.errors import ConfigError
 from flexrocket.fem.fin_mesh import element_size, unstructured_planform_mesh
 from flexrocket.fem.mesher import mesh_vehicle
 from flexrocket.fem.modal import fin_root_clamped_modes
-from flexrocket.geometry import load_vehicle
 from flexrocket.planform import free_form
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "sounding_rocket.toml"

@@ -27,10 +27,10 @@ import pytest
 import scipy.sparse as sp
 from scipy.sparse.linalg import eigsh
 
+from flexrocket.casefile.vehicle import load_vehicle
 from flexrocket.fem.identify import drilling_share, identify_modes
 from flexrocket.fem.mesher import mesh_vehicle
 from flexrocket.fem.modal import fin_root_clamped_modes, fin_root_dofs
-from flexrocket.geometry import load_vehicle
 from plate_reference import argyris_root_clamped_hz
 
 skfem = pytest.importorskip("skfem")

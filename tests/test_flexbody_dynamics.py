@@ -18,13 +18,13 @@ import pytest
 import scipy.sparse as sp
 from scipy.integrate import solve_ivp
 
+from flexrocket.casefile.vehicle import load_vehicle, vehicle_from_dict
 from flexrocket.fem.assembly import assemble, rotate_element_matrices
 from flexrocket.fem.mesher import mesh_vehicle
 from flexrocket.fem.model import FEModel
 from flexrocket.fem.shell import local_frame, shell_matrices
 from flexrocket.flexbody.motion import initial_state, invariants, make_rhs
 from flexrocket.flexbody.reduce import reduce_model
-from flexrocket.geometry import load_vehicle, vehicle_from_dict
 from flexrocket.vecmath import quat_to_matrix
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "sounding_rocket.toml"

@@ -16,12 +16,12 @@ import pytest
 import scipy.sparse as sp
 from scipy.spatial import Delaunay
 
+from flexrocket.casefile.vehicle import load_vehicle
 from flexrocket.fem.mesher import mesh_vehicle
 from flexrocket.fem.model import FEModel
 from flexrocket.flexbody.fields import linear_fields
 from flexrocket.flexbody.inertia import inertia_terms, is_solid_model
 from flexrocket.flexbody.reduce import reduce_model
-from flexrocket.geometry import load_vehicle
 from test_femodel import beam_model
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "sounding_rocket.toml"

@@ -21,11 +21,12 @@ hypothesis = pytest.importorskip("hypothesis")
 from hypothesis import HealthCheck, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
-from flexrocket.casefile import _case  # noqa: E402
+from flexrocket.casefile.flight import case_spec  # noqa: E402
+from flexrocket.casefile.vehicle import load_vehicle, vehicle_from_dict  # noqa: E402
 from flexrocket.errors import FlexrocketError  # noqa: E402
 from flexrocket.fem.io import read_model, write_model  # noqa: E402
 from flexrocket.fem.mesher import mesh_vehicle  # noqa: E402
-from flexrocket.geometry import MeshSettings, load_vehicle, vehicle_from_dict  # noqa: E402
+from flexrocket.geometry import MeshSettings  # noqa: E402
 from test_geometry import with_key  # noqa: E402
 from test_io_fast_paths import fast_paths_off  # noqa: E402
 
@@ -232,7 +233,7 @@ def test_case_loader_fails_cleanly(path, value):
     doc = with_key(DOC, path, value, _DELETE)
     try:
         vehicle = vehicle_from_dict(doc, source="case.toml")
-        spec = _case(EXAMPLE, vehicle)
+        spec = case_spec(EXAMPLE, vehicle)
         _run_and_read_back(spec)
     except Exception as exc:  # noqa: BLE001
         assert isinstance(exc, FlexrocketError), f"{path}={value!r}: {type(exc).__name__}: {exc}"

@@ -11,6 +11,8 @@ import numpy as np
 import pytest
 from scipy.integrate import trapezoid
 
+from flexrocket.casefile.vehicle import load_vehicle, vehicle_from_dict
+from flexrocket.casefile.writer import save_vehicle, vehicle_to_dict
 from flexrocket.errors import ConfigError
 from flexrocket.geometry import (
     BoatTail,
@@ -23,14 +25,10 @@ from flexrocket.geometry import (
     Vehicle,
     combine_mass_properties,
     fin_set_mass_properties,
-    load_vehicle,
     mass_breakdown,
     mass_properties,
     point_mass_properties,
-    save_vehicle,
     segment_mass_properties,
-    vehicle_from_dict,
-    vehicle_to_dict,
 )
 from flexrocket.materials import LIBRARY, Material, get_material, material_from_config
 

@@ -166,8 +166,8 @@ def test_round_trip_beam(beam, tmp_path):
 
 
 def test_round_trip_meshed_vehicle(tmp_path):
+    from flexrocket.casefile.vehicle import load_vehicle
     from flexrocket.fem.mesher import mesh_vehicle
-    from flexrocket.geometry import load_vehicle
 
     model = mesh_vehicle(load_vehicle("examples/sounding_rocket.toml"))
     back = abaqus.read(abaqus.write(model, tmp_path / "rocket"))

@@ -365,8 +365,8 @@ def test_malformed_mapping(tmp_path):
 
 
 def test_hbmat_round_trip_meshed_vehicle(tmp_path):
+    from flexrocket.casefile.vehicle import load_vehicle
     from flexrocket.fem.mesher import mesh_vehicle
-    from flexrocket.geometry import load_vehicle
 
     model = mesh_vehicle(load_vehicle("examples/sounding_rocket.toml"))
     files = ansys.write(model, tmp_path / "rocket")

@@ -123,8 +123,8 @@ def test_sniff(fixtures, tmp_path, beam):
 
 # ----------------------------------------------------------------------------- round trips
 def test_round_trip_meshed_vehicle(tmp_path):
+    from flexrocket.casefile.vehicle import load_vehicle
     from flexrocket.fem.mesher import mesh_vehicle
-    from flexrocket.geometry import load_vehicle
 
     model = mesh_vehicle(load_vehicle("examples/sounding_rocket.toml"))
     files = mmio.write(model, tmp_path / "rocket.mtx")

@@ -426,8 +426,8 @@ def test_swept_plane_round_trip_keeps_condensed_and_held_dof(swept, tmp_path):
 
 
 def test_meshed_vehicle_round_trip(tmp_path):
+    from flexrocket.casefile.vehicle import load_vehicle
     from flexrocket.fem.mesher import mesh_vehicle
-    from flexrocket.geometry import load_vehicle
 
     root = Path(__file__).resolve().parents[1]
     model = mesh_vehicle(load_vehicle(root / "examples" / "sounding_rocket.toml"))

@@ -17,12 +17,12 @@ import pytest
 import scipy.sparse.linalg as spla
 
 from flexrocket.case import load_model
+from flexrocket.casefile.vehicle import load_vehicle
 from flexrocket.cli import main
 from flexrocket.errors import ConfigError, ModelError
 from flexrocket.fem.io import apply_groups, detect_family, read_model, write_model
 from flexrocket.fem.mesher import mesh_vehicle
 from flexrocket.fem.modal import fin_root_clamped_modes, free_free_modes
-from flexrocket.geometry import load_vehicle
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "sounding_rocket.toml"
 

@@ -15,10 +15,11 @@ import numpy as np
 import pytest
 import scipy.sparse.linalg as spla
 
+from flexrocket.casefile.vehicle import load_vehicle
 from flexrocket.fem.mesher import mesh_vehicle
 from flexrocket.fem.modal import fin_root_clamped_modes, free_free_modes
 from flexrocket.fem.model import rigid_residual
-from flexrocket.geometry import load_vehicle, mass_properties
+from flexrocket.geometry import mass_properties
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "sounding_rocket.toml"
 

@@ -107,7 +107,7 @@ def test_elliptical_fin_is_carried_over_exactly(design):
     conv = design_to_case(design)
     f = conv.doc["fins"][0]
     assert (f["planform"], f["root_chord"], f["span"]) == ("elliptical", 0.09, 0.08)
-    from flexrocket.geometry import vehicle_from_dict
+    from flexrocket.casefile.vehicle import vehicle_from_dict
 
     v = vehicle_from_dict(conv.doc)
     # its equivalent trapezoid (for the trapezoid-only models) keeps area and centroid

@@ -353,7 +353,8 @@ def test_stage_and_subcomponent_overrides_follow_openrocket(tmp_path):
     assert m == pytest.approx(m0 + 0.2, rel=1e-12)
     # and the converted case weighs the override
     p = tmp_path / "legacy.ork"
-    from flexrocket.geometry import mass_properties, vehicle_from_dict
+    from flexrocket.casefile.vehicle import vehicle_from_dict
+    from flexrocket.geometry import mass_properties
     from flexrocket.openrocket.convert import design_to_case
 
     doc = design_to_case(read_ork(p)).doc
@@ -371,9 +372,11 @@ def test_a_mass_aft_of_the_airframe_is_carried_rigidly():
     from dataclasses import replace
 
     from flexrocket import load_case
+    from flexrocket.casefile.vehicle import vehicle_from_dict
+    from flexrocket.casefile.writer import vehicle_to_dict
     from flexrocket.errors import ConfigError
     from flexrocket.fem.mesher import mesh_vehicle
-    from flexrocket.geometry import PointMass, mass_properties, vehicle_from_dict, vehicle_to_dict
+    from flexrocket.geometry import PointMass, mass_properties
 
     example = Path(__file__).resolve().parents[1] / "examples" / "sounding_rocket.toml"
     v = load_case(example).spec.vehicle

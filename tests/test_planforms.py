@@ -11,16 +11,12 @@ import numpy as np
 import pytest
 
 from flexrocket.aero.estimator import estimate, fin_geometry
+from flexrocket.casefile.vehicle import load_vehicle, vehicle_from_dict
+from flexrocket.casefile.writer import vehicle_to_dict
 from flexrocket.errors import ConfigError
 from flexrocket.fem.mesher import mesh_vehicle
 from flexrocket.fem.modal import fin_root_clamped_modes
-from flexrocket.geometry import (
-    FinSet,
-    load_vehicle,
-    mass_breakdown,
-    vehicle_from_dict,
-    vehicle_to_dict,
-)
+from flexrocket.geometry import FinSet, mass_breakdown
 from flexrocket.planform import Planform
 from plate_reference import argyris_root_clamped_hz
 from test_estimator import SEA_LEVEL as SEA

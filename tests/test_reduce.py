@@ -12,12 +12,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from flexrocket.casefile.vehicle import load_vehicle
 from flexrocket.errors import ConfigError
 from flexrocket.fem.mesher import mesh_vehicle
 from flexrocket.fem.modal import free_free_modes
 from flexrocket.flexbody.body import FlexibleBody
 from flexrocket.flexbody.reduce import reduce_model, static_deflection
-from flexrocket.geometry import load_vehicle
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "sounding_rocket.toml"
 

@@ -5,12 +5,14 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from flexrocket import casefile, config, geometry, schema
+from flexrocket import config, schema
+from flexrocket.casefile import flight as casefile
+from flexrocket.casefile import vehicle as vehicle_tables
 
 
 def test_schema_keys_are_the_loaders():
     for name, table in schema.VEHICLE.items():
-        assert tuple(table.keys) == geometry._TABLE_KEYS[name], name
+        assert tuple(table.keys) == vehicle_tables.VEHICLE_KEYS[name], name
     loader = {"motor": casefile.MOTOR_KEYS, "launch": casefile.LAUNCH_KEYS,
               "aero": casefile.AERO_KEYS, "wind": casefile.WIND_KEYS,
               "drop": casefile.DROP_KEYS, "flight": casefile.FLIGHT_KEYS,
@@ -18,7 +20,7 @@ def test_schema_keys_are_the_loaders():
     for name, keys in loader.items():
         assert set(schema.CASE[name].keys) == set(keys), name
     assert set(schema.CASE) == set(casefile.CASE_TABLES)
-    assert set(schema.VEHICLE) == set(geometry._OWNED)
+    assert set(schema.VEHICLE) == set(vehicle_tables.VEHICLE_TABLES)
     from flexrocket.materials import known_materials
 
     for name in known_materials():  # the material library named in the reference

@@ -13,16 +13,11 @@ import numpy as np
 import pytest
 
 from flexrocket.aero.estimator import estimate
+from flexrocket.casefile.vehicle import load_vehicle, vehicle_from_dict
+from flexrocket.casefile.writer import vehicle_to_dict
 from flexrocket.errors import ConfigError
 from flexrocket.fem.mesher import mesh_vehicle
-from flexrocket.geometry import (
-    BodySection,
-    load_vehicle,
-    mass_breakdown,
-    mass_properties,
-    vehicle_from_dict,
-    vehicle_to_dict,
-)
+from flexrocket.geometry import BodySection, mass_breakdown, mass_properties
 from test_estimator import SEA_LEVEL as SEA
 
 

@@ -21,10 +21,10 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from flexrocket.aero.estimator import estimate
+from flexrocket.casefile.vehicle import load_vehicle
 from flexrocket.fem.mesher import mesh_vehicle
 from flexrocket.flexbody.motion import initial_state, make_rhs
 from flexrocket.flexbody.reduce import reduce_model
-from flexrocket.geometry import load_vehicle
 from flexrocket.vehicle import build_flight_vehicle
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "sounding_rocket.toml"

@@ -16,7 +16,8 @@ __version__ = "0.1.0"
 
 __getattr__, __dir__, _names = attach(__name__, {
     "case": ("Case", "load_case", "load_model"),
-    "geometry": ("Vehicle", "load_vehicle"),
+    "geometry": ("Vehicle",),
+    "casefile.vehicle": ("load_vehicle",),
     "errors": ("ConfigError", "FlexrocketError", "ModelError", "ParameterError", "RunError"),
     "fem.io": ("read_model", "write_model"),
     "fem.model": ("FEModel",),

@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from .aero.estimator import FLIGHT_MACH_STEP, flight_mach_grid  # noqa: F401 (re-exported)
-from .casefile import CaseSpec, load_case_spec
+from .casefile.flight import CaseSpec, load_case_spec
 from .errors import ConfigError, FlexrocketError, ParameterError
 
 
@@ -565,7 +565,7 @@ class Case:
     def load_stations(self) -> np.ndarray:
         """The case's ``[loads] stations`` [m] (`casefile.parse_loads`), else every body
         section joint and 20 evenly spaced cuts (`loads.flight.default_stations`)."""
-        from .casefile import parse_loads
+        from .casefile.flight import parse_loads
         from .loads.flight import default_stations
 
         given = parse_loads(self.spec.vehicle.extra.get("loads", {}))

@@ -14,27 +14,20 @@ against.
 
 from __future__ import annotations
 
-import datetime as _dt
-import difflib
 import functools
 import math
-import os
 import re
-import tempfile
-import tomllib
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 from scipy import integrate, optimize
 
-from .configtable import REQUIRED, ConfigTable, did_you_mean
+from .configtable import did_you_mean
 from .errors import ConfigError
-from .materials import LIBRARY, Material, material_from_config
+from .materials import Material
 from .planform import PLANFORMS, Planform, free_form
-from .units import parse_quantity
 
 __all__ = [
     "NOSE_SHAPES",
@@ -47,16 +40,13 @@ __all__ = [
     "PointMass",
     "Segment",
     "Vehicle",
+    "FieldError",
     "combine_mass_properties",
     "fin_set_mass_properties",
-    "load_vehicle",
     "mass_breakdown",
     "mass_properties",
     "point_mass_properties",
-    "save_vehicle",
     "segment_mass_properties",
-    "vehicle_from_dict",
-    "vehicle_to_dict",
 ]
 
 NOSE_SHAPES = ("conical", "tangent-ogive", "von-karman", "haack", "elliptical")
@@ -82,7 +72,7 @@ _SHAPE_ALIASES = {
 _STATION_TOL = 1e-9
 
 
-class _FieldError(ConfigError):
+class FieldError(ConfigError):
     """A component's own check failed; the loader prefixes the field path of the component."""
 
     def __init__(self, owner: str, field_name: str, detail: str):
@@ -116,10 +106,10 @@ def _floats(obj: Any, *names: str) -> None:
     for name in names:
         value = getattr(obj, name)
         if isinstance(value, bool) or not isinstance(value, int | float | np.floating):
-            raise _FieldError(owner, name, f"expected a number, got {value!r}")
+            raise FieldError(owner, name, f"expected a number, got {value!r}")
         value = float(value)
         if not math.isfinite(value):
-            raise _FieldError(owner, name, f"expected a finite number, got {value!r}")
+            raise FieldError(owner, name, f"expected a finite number, got {value!r}")
         _set(obj, name, value)
 
 
@@ -127,19 +117,19 @@ def _positive(obj: Any, name: str, unit: str = "m", allow_zero: bool = False) ->
     value = getattr(obj, name)
     if value < 0.0 or (value == 0.0 and not allow_zero):
         rel = ">= 0" if allow_zero else "> 0"
-        raise _FieldError(type(obj).__name__, name, f"expected {rel} {unit}, got {value!r} {unit}")
+        raise FieldError(type(obj).__name__, name, f"expected {rel} {unit}, got {value!r} {unit}")
 
 
 def _check_material(obj: Any) -> None:
     if not isinstance(obj.material, Material):
-        raise _FieldError(
+        raise FieldError(
             type(obj).__name__, "material", f"expected a Material, got {obj.material!r}"
         )
 
 
 def _check_name(obj: Any) -> None:
     if not isinstance(obj.name, str) or not obj.name.strip():
-        raise _FieldError(
+        raise FieldError(
             type(obj).__name__, "name", f"expected a non-empty string, got {obj.name!r}"
         )
 
@@ -169,7 +159,7 @@ class NoseCone:
         owner = "NoseCone"
         key = re.sub(r"[\s\-_]+", "", str(self.shape).strip().lower())
         if key not in _SHAPE_ALIASES:
-            raise _FieldError(
+            raise FieldError(
                 owner, "shape",
                 f"unknown nose shape {self.shape!r}{did_you_mean(self.shape, NOSE_SHAPES)}; "
                 f"expected one of {', '.join(NOSE_SHAPES)}",
@@ -182,13 +172,13 @@ class NoseCone:
         _positive(self, "base_radius")
         _check_material(self)
         if self.wall_thickness >= self.base_radius:
-            raise _FieldError(
+            raise FieldError(
                 owner, "wall_thickness",
                 f"expected less than the base radius {self.base_radius!r} m, "
                 f"got {self.wall_thickness!r} m",
             )  # fmt: skip
         if shape == "tangent-ogive" and self.length < self.base_radius:
-            raise _FieldError(
+            raise FieldError(
                 owner, "length",
                 f"a tangent ogive needs length >= base radius {self.base_radius!r} m, "
                 f"got {self.length!r} m",
@@ -199,13 +189,13 @@ class NoseCone:
                 c = LV_HAACK_C
             c = LV_HAACK_C if c is None else c
             if isinstance(c, bool) or not isinstance(c, int | float) or not 0.0 <= c <= 2.0 / 3.0:
-                raise _FieldError(
+                raise FieldError(
                     owner, "shape_parameter",
                     f"expected a Haack parameter C in [0, 2/3] (1/3 is LV-Haack), got {c!r}",
                 )  # fmt: skip
             _set(self, "shape_parameter", float(c))
         elif c is not None:
-            raise _FieldError(
+            raise FieldError(
                 owner, "shape_parameter",
                 f"only the 'haack' shape takes a shape parameter, got {c!r} for {shape!r}",
             )  # fmt: skip
@@ -277,7 +267,7 @@ class BodySection:
             _positive(self, "aft_diameter")
         _check_material(self)
         if self.wall_thickness >= min(self.radius, self.aft_radius):
-            raise _FieldError(
+            raise FieldError(
                 "BodySection", "wall_thickness",
                 f"expected less than the outer radius {min(self.radius, self.aft_radius)!r} "
                 f"m, got {self.wall_thickness!r} m",
@@ -318,7 +308,7 @@ class BoatTail:
         _positive(self, "wall_thickness")
         _check_material(self)
         if self.wall_thickness >= self.aft_diameter / 2.0:
-            raise _FieldError(
+            raise FieldError(
                 "BoatTail", "wall_thickness",
                 f"expected less than the aft radius {self.aft_diameter / 2.0!r} m, "
                 f"got {self.wall_thickness!r} m",
@@ -352,24 +342,24 @@ class FinSet:
 
     def __post_init__(self) -> None:
         if isinstance(self.count, bool) or not isinstance(self.count, int | np.integer):
-            raise _FieldError("FinSet", "count", f"expected an integer >= 1, got {self.count!r}")
+            raise FieldError("FinSet", "count", f"expected an integer >= 1, got {self.count!r}")
         _set(self, "count", int(self.count))
         if self.count < 1:
-            raise _FieldError("FinSet", "count", f"expected an integer >= 1, got {self.count!r}")
+            raise FieldError("FinSet", "count", f"expected an integer >= 1, got {self.count!r}")
         if self.planform not in PLANFORMS:
-            raise _FieldError("FinSet", "planform", f"expected one of {PLANFORMS}"
+            raise FieldError("FinSet", "planform", f"expected one of {PLANFORMS}"
                               f"{did_you_mean(str(self.planform), PLANFORMS)}, got "
                               f"{self.planform!r}")
         if self.planform == "free-form":
             try:
                 shape = free_form(self.points)
             except ConfigError as exc:
-                raise _FieldError("FinSet", "points", str(exc)) from None
+                raise FieldError("FinSet", "points", str(exc)) from None
             _set(self, "points", shape.points)
             _set(self, "root_chord", shape.root_chord)
             _set(self, "span", shape.span)
         elif self.points:
-            raise _FieldError("FinSet", "points", "only a free-form planform takes points")
+            raise FieldError("FinSet", "points", "only a free-form planform takes points")
         if self.planform != "trapezoid":
             _floats(self, "root_chord", "span")
             _positive(self, "root_chord")
@@ -463,7 +453,7 @@ class PointMass:
         except (TypeError, ValueError):
             inertia = ()
         if len(inertia) != 3 or not all(math.isfinite(v) and v >= 0.0 for v in inertia):
-            raise _FieldError(
+            raise FieldError(
                 "PointMass", "inertia",
                 f"expected three moments of inertia (Ixx, Iyy, Izz) >= 0 kg*m^2, "
                 f"got {self.inertia!r}",
@@ -471,7 +461,7 @@ class PointMass:
         a, b, c = inertia
         slack = 1e-9 * max(inertia)
         if a > b + c + slack or b > a + c + slack or c > a + b + slack:
-            raise _FieldError(
+            raise FieldError(
                 "PointMass", "inertia",
                 f"principal moments must satisfy the triangle inequality (each <= sum of the "
                 f"other two), got {inertia!r} kg*m^2",
@@ -498,12 +488,12 @@ class MeshSettings:
         _floats(self, "body_element_length")
         _positive(self, "body_element_length")
         if self.fin_mesh not in FIN_MESHES:
-            raise _FieldError("MeshSettings", "fin_mesh",
+            raise FieldError("MeshSettings", "fin_mesh",
                               f"expected one of {FIN_MESHES}, got {self.fin_mesh!r}")
         for name in ("fin_chordwise", "fin_spanwise"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
-                raise _FieldError("MeshSettings", name, f"expected an integer >= 1, got {value!r}")
+                raise FieldError("MeshSettings", name, f"expected an integer >= 1, got {value!r}")
             _set(self, name, int(value))
 
 
@@ -897,430 +887,3 @@ def mass_properties(vehicle: Vehicle) -> MassProperties:
     independent integration of the geometry (shells of revolution, flat-plate fins, point
     masses)."""
     return combine_mass_properties(mass_breakdown(vehicle).values())
-
-
-# ---------------------------------------------------------------------------------------------
-# Configuration (TOML) in and out
-# ---------------------------------------------------------------------------------------------
-_REQUIRED = REQUIRED
-
-_TABLE_KEYS: dict[str, tuple[str, ...]] = {
-    "vehicle": ("name",),
-    "nose": ("shape", "length", "wall_thickness", "material", "base_radius", "shape_parameter"),
-    "body": ("name", "length", "outer_diameter", "wall_thickness", "material", "aft_diameter",
-             "allowable_axial"),
-    "boattail": ("length", "aft_diameter", "wall_thickness", "material"),
-    "fins": ("count", "root_chord", "tip_chord", "span", "sweep", "thickness", "position",
-             "roll_offset", "material", "planform", "points"),
-    "point_mass": ("name", "station", "mass", "inertia", "off_body"),
-    "mesh": ("body_element_length", "fin_chordwise", "fin_spanwise", "fin_mesh"),
-}  # fmt: skip
-_OWNED = tuple(_TABLE_KEYS)
-
-
-def _show(value: Any) -> str:
-    # control characters (a newline) are escaped: an error message stays on one line
-    return f"'{value}'" if isinstance(value, str) and value.isprintable() else repr(value)
-
-
-class _Table(ConfigTable):
-    """A vehicle table being read (`configtable.ConfigTable`), with materials."""
-
-    def material(self, key: str = "material") -> Material:
-        value = self._get(key, _REQUIRED, "a material name such as 'aluminium-6061-t6' or a table")
-        return material_from_config(value, f"{self.path}.{key}")
-
-
-def _build(cls: Callable[..., Any], path: str, **kwargs: Any) -> Any:
-    try:
-        return cls(**kwargs)
-    except _FieldError as exc:
-        raise ConfigError(f"{path}.{exc.field}: {exc.detail}") from None
-
-
-def _as_list(value: Any, key: str) -> list[tuple[str, Any]]:
-    """``[key]`` (one table) or ``[[key]]`` (array of tables) → list of (path, table)."""
-    if isinstance(value, dict):
-        return [(f"{key}[0]", value)]
-    if isinstance(value, list):
-        return [(f"{key}[{i}]", v) for i, v in enumerate(value)]
-    raise ConfigError(f"{key}: expected a table or an array of tables, got {_show(value)}")
-
-
-def _parse_nose(value: Any, first_radius: float | None) -> NoseCone:
-    t = _Table(value, "nose", _TABLE_KEYS["nose"])
-    shape = t.string("shape")
-    length = t.quantity("length", "length")
-    wall = t.quantity("wall_thickness", "length")
-    material = t.material()
-    base = t.quantity("base_radius", "length", default=None)
-    if base is None:
-        if first_radius is None:
-            raise ConfigError("nose: missing 'base_radius' and no [[body]] section to take it from")
-        base = first_radius
-    param = t.quantity("shape_parameter", "dimensionless", default=None)
-    return _build(NoseCone, "nose", shape=shape, length=length, wall_thickness=wall,
-                  material=material, base_radius=base, shape_parameter=param)  # fmt: skip
-
-
-def _parse_body(path: str, value: Any, index: int) -> BodySection:
-    t = _Table(value, path, _TABLE_KEYS["body"])
-    return _build(
-        BodySection, path,
-        name=t.string("name", default=f"body{index}"),
-        length=t.quantity("length", "length"),
-        outer_diameter=t.quantity("outer_diameter", "length"),
-        wall_thickness=t.quantity("wall_thickness", "length"),
-        material=t.material(),
-        aft_diameter=t.quantity("aft_diameter", "length", default=None),
-        allowable_axial=t.quantity("allowable_axial", "force", default=None),
-    )  # fmt: skip
-
-
-def _parse_boattail(value: Any) -> BoatTail:
-    t = _Table(value, "boattail", _TABLE_KEYS["boattail"])
-    return _build(
-        BoatTail, "boattail",
-        length=t.quantity("length", "length"),
-        aft_diameter=t.quantity("aft_diameter", "length"),
-        wall_thickness=t.quantity("wall_thickness", "length"),
-        material=t.material(),
-    )  # fmt: skip
-
-
-def _parse_fins(path: str, value: Any) -> FinSet:
-    t = _Table(value, path, _TABLE_KEYS["fins"])
-    kind = t.string("planform", default="trapezoid")
-    if kind not in PLANFORMS:
-        raise ConfigError(f"{path}.planform: expected one of {', '.join(PLANFORMS)}"
-                          f"{did_you_mean(kind, PLANFORMS)}, got {kind!r}")
-    points: tuple = ()
-    if kind == "free-form":
-        raw = t._get("points", REQUIRED, "a list of [x, y] points [m]")
-        try:
-            points = tuple((parse_quantity(x, "length", f"{path}.points"),
-                            parse_quantity(y, "length", f"{path}.points")) for x, y in raw)
-        except (TypeError, ValueError):
-            raise ConfigError(f"{path}.points: expected a list of [x, y] pairs (lengths), got "
-                              f"{_show(raw)}") from None
-    elif t.has("points"):
-        raise ConfigError(f"{path}.points: only planform = 'free-form' takes points")
-    trapezoid = kind == "trapezoid"
-    derived = None if not trapezoid else REQUIRED
-    return _build(
-        FinSet, path,
-        count=t.integer("count", 1),
-        root_chord=t.quantity("root_chord", "length", default=None if kind == "free-form"
-                              else REQUIRED) or 0.0,
-        tip_chord=t.quantity("tip_chord", "length", default=derived),
-        span=t.quantity("span", "length", default=None if kind == "free-form"
-                        else REQUIRED) or 0.0,
-        sweep=t.quantity("sweep", "length", default=derived),
-        thickness=t.quantity("thickness", "length"),
-        position=t.quantity("position", "length"),
-        roll_offset=t.quantity("roll_offset", "angle", default=0.0),
-        material=t.material(),
-        planform=kind,
-        points=points,
-    )  # fmt: skip
-
-
-def _parse_point_mass(path: str, value: Any, index: int) -> PointMass:
-    t = _Table(value, path, _TABLE_KEYS["point_mass"])
-    name = t.string("name", default=f"mass{index}")
-    station = t.quantity("station", "length")
-    mass = t.quantity("mass", "mass")
-    raw = t._get("inertia", [0.0, 0.0, 0.0], "")
-    if not isinstance(raw, list) or len(raw) != 3:
-        raise ConfigError(
-            f"{path}.inertia: expected [Ixx, Iyy, Izz] such as "
-            f"['0.01 kg*m^2', '0.3 kg*m^2', '0.3 kg*m^2'], got {_show(raw)}"
-        )
-    inertia = tuple(parse_quantity(v, "inertia", f"{path}.inertia[{i}]") for i, v in enumerate(raw))
-    return _build(PointMass, path, name=name, station=station, mass=mass, inertia=inertia,
-                  off_body=t.boolean("off_body", default=False))
-
-
-def _parse_mesh(value: Any) -> MeshSettings:
-    t = _Table(value, "mesh", _TABLE_KEYS["mesh"])
-    default = MeshSettings()
-    return _build(
-        MeshSettings, "mesh",
-        body_element_length=t.quantity("body_element_length", "length",
-                                       default=default.body_element_length),
-        fin_chordwise=t.integer("fin_chordwise", 1, default=default.fin_chordwise),
-        fin_spanwise=t.integer("fin_spanwise", 1, default=default.fin_spanwise),
-        fin_mesh=t.string("fin_mesh", default.fin_mesh, FIN_MESHES),
-    )  # fmt: skip
-
-
-def _is_table_like(value: Any) -> bool:
-    return isinstance(value, dict) or (
-        isinstance(value, list) and bool(value) and all(isinstance(v, dict) for v in value)
-    )
-
-
-def _vehicle_from_dict(d: Any) -> Vehicle:
-    if not isinstance(d, dict):
-        raise ConfigError(f"expected a table of tables at the top level, got {_show(d)}")
-    extra: dict[str, Any] = {}
-    for key, value in d.items():
-        if key in _OWNED:
-            continue
-        close = difflib.get_close_matches(str(key), _OWNED, n=1, cutoff=0.8)
-        if close:
-            raise ConfigError(
-                f"unknown top-level table {key!r} (did you mean {close[0]!r}?); the vehicle "
-                f"tables are: {', '.join(_OWNED)}"
-            )
-        if not _is_table_like(value):
-            raise ConfigError(
-                f"unknown top-level key {key!r}: only tables may appear at the top level "
-                f"(the vehicle tables are: {', '.join(_OWNED)})"
-            )
-        extra[key] = value
-    for required in ("vehicle", "nose", "body"):
-        if required not in d:
-            what = "[[body]]" if required == "body" else f"[{required}]"
-            raise ConfigError(f"missing required table {what}")
-    name = _Table(d["vehicle"], "vehicle", _TABLE_KEYS["vehicle"]).string("name")
-    body = tuple(_parse_body(path, v, i) for i, (path, v) in enumerate(_as_list(d["body"], "body")))
-    if not body:
-        raise ConfigError("body: at least one [[body]] section is required")
-    nose = _parse_nose(d["nose"], body[0].radius)
-    boattail = _parse_boattail(d["boattail"]) if "boattail" in d else None
-    fins = tuple(_parse_fins(p, v) for p, v in _as_list(d.get("fins", []), "fins"))
-    masses = tuple(
-        _parse_point_mass(p, v, i)
-        for i, (p, v) in enumerate(_as_list(d.get("point_mass", []), "point_mass"))
-    )
-    mesh = _parse_mesh(d.get("mesh", {}))
-    return Vehicle(name, nose, body, boattail, fins, masses, mesh, extra)
-
-
-def vehicle_from_dict(d: Mapping[str, Any], source: str = "<dict>") -> Vehicle:
-    """Build a :class:`Vehicle` from a configuration dict (the parsed TOML document).
-
-    Every error is a :class:`ConfigError` whose message starts with ``source`` and names the
-    field path (``body[1].wall_thickness``, ``fins[0].span``, ...).
-    """
-    try:
-        return _vehicle_from_dict(dict(d) if isinstance(d, Mapping) else d)
-    except ConfigError as exc:
-        raise ConfigError(f"{source}: {exc}") from None
-
-
-def load_vehicle(path: str | os.PathLike[str]) -> Vehicle:
-    """Read a vehicle TOML file (see ``examples/sounding_rocket.toml``)."""
-    path = Path(path)
-    try:
-        doc = tomllib.loads(path.read_bytes().decode("utf-8-sig"))  # a BOM is accepted
-    except OSError as exc:
-        raise ConfigError(f"{path}: cannot read the vehicle file ({exc.strerror or exc})") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{path}: invalid TOML: {exc}") from None
-    except UnicodeDecodeError as exc:
-        raise ConfigError(f"{path}: invalid TOML: not UTF-8 ({exc})") from None
-    return vehicle_from_dict(doc, source=str(path))
-
-
-def _material_to_config(material: Material) -> str | dict[str, Any]:
-    if LIBRARY.get(material.name) == material:
-        return material.name
-    out = {"name": material.name, "E": material.E, "nu": material.nu, "rho": material.rho}
-    if material.compressive_strength is not None:
-        out["compressive_strength"] = material.compressive_strength
-    return out
-
-
-def _fin_to_dict(f: FinSet) -> dict[str, Any]:
-    out: dict[str, Any] = {"count": f.count}
-    if f.planform == "free-form":
-        out.update(planform="free-form", points=[list(p) for p in f.points])
-    else:
-        out.update(root_chord=f.root_chord, span=f.span)
-        if f.planform == "trapezoid":
-            out.update(tip_chord=f.tip_chord, sweep=f.sweep)
-        else:
-            out["planform"] = f.planform
-    out.update(thickness=f.thickness, position=f.position, roll_offset=f.roll_offset,
-               material=_material_to_config(f.material))
-    return out
-
-
-def vehicle_to_dict(vehicle: Vehicle) -> dict[str, Any]:
-    """The configuration dict of a vehicle, SI floats throughout;
-    ``vehicle_from_dict(vehicle_to_dict(v)) == v``."""
-    n = vehicle.nose
-    nose: dict[str, Any] = {
-        "shape": n.shape,
-        "length": n.length,
-        "wall_thickness": n.wall_thickness,
-        "material": _material_to_config(n.material),
-    }
-    if n.base_radius != vehicle.body[0].radius:
-        nose["base_radius"] = n.base_radius
-    if n.shape_parameter is not None:
-        nose["shape_parameter"] = n.shape_parameter
-    out: dict[str, Any] = {"vehicle": {"name": vehicle.name}, "nose": nose}
-    out["body"] = [
-        {
-            "name": s.name,
-            "length": s.length,
-            "outer_diameter": s.outer_diameter,
-            "wall_thickness": s.wall_thickness,
-            "material": _material_to_config(s.material),
-            **({} if s.aft_diameter is None else {"aft_diameter": s.aft_diameter}),
-            **({} if s.allowable_axial is None else {"allowable_axial": s.allowable_axial}),
-        }
-        for s in vehicle.body
-    ]
-    if vehicle.boattail is not None:
-        bt = vehicle.boattail
-        out["boattail"] = {
-            "length": bt.length,
-            "aft_diameter": bt.aft_diameter,
-            "wall_thickness": bt.wall_thickness,
-            "material": _material_to_config(bt.material),
-        }
-    fins = [_fin_to_dict(f) for f in vehicle.fins]
-    if len(fins) == 1:
-        out["fins"] = fins[0]
-    elif fins:
-        out["fins"] = fins
-    if vehicle.point_masses:
-        out["point_mass"] = [
-            {"name": p.name, "station": p.station, "mass": p.mass, "inertia": list(p.inertia),
-             **({"off_body": True} if p.off_body else {})}
-            for p in vehicle.point_masses
-        ]
-    m = vehicle.mesh
-    out["mesh"] = {
-        "body_element_length": m.body_element_length,
-        "fin_chordwise": m.fin_chordwise,
-        "fin_spanwise": m.fin_spanwise,
-    }
-    if m.fin_mesh != "auto":
-        out["mesh"]["fin_mesh"] = m.fin_mesh
-    for key, value in vehicle.extra.items():
-        out[key] = value
-    return out
-
-
-# -- a small TOML writer ----------------------------------------------------------------------
-_UNIT_COMMENTS = {
-    "length": "m", "wall_thickness": "m", "outer_diameter": "m", "base_radius": "m",
-    "aft_diameter": "m", "root_chord": "m", "tip_chord": "m", "span": "m", "sweep": "m",
-    "thickness": "m", "position": "m (station of the root leading edge)", "station": "m",
-    "roll_offset": "rad", "mass": "kg", "inertia": "kg*m^2: Ixx, Iyy, Izz about own CG",
-    "E": "Pa", "rho": "kg/m^3", "body_element_length": "m",
-}  # fmt: skip
-_BARE_KEY = re.compile(r"^[A-Za-z0-9_-]+$")
-_ESCAPES = {'"': '\\"', "\\": "\\\\", "\b": "\\b", "\t": "\\t", "\n": "\\n", "\f": "\\f",
-            "\r": "\\r"}  # fmt: skip
-
-
-def _toml_string(s: str) -> str:
-    out = []
-    for ch in s:
-        if ch in _ESCAPES:
-            out.append(_ESCAPES[ch])
-        elif ord(ch) < 0x20 or ord(ch) == 0x7F:
-            out.append(f"\\u{ord(ch):04x}")
-        else:
-            out.append(ch)
-    return '"' + "".join(out) + '"'
-
-
-def _toml_key(key: str) -> str:
-    return key if _BARE_KEY.match(key) else _toml_string(key)
-
-
-def _toml_value(value: Any) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, int | np.integer):
-        return str(int(value))
-    if isinstance(value, float | np.floating):
-        v = float(value)
-        if math.isnan(v):
-            return "nan"
-        if math.isinf(v):
-            return "inf" if v > 0 else "-inf"
-        return repr(v)
-    if isinstance(value, str):
-        return _toml_string(value)
-    if isinstance(value, _dt.datetime | _dt.date | _dt.time):
-        return value.isoformat()
-    if isinstance(value, list | tuple):
-        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
-    if isinstance(value, dict):
-        items = ", ".join(f"{_toml_key(str(k))} = {_toml_value(v)}" for k, v in value.items())
-        return "{ " + items + " }" if items else "{}"
-    raise TypeError(f"cannot write {type(value).__name__} value {value!r} as TOML")
-
-
-def _toml_table(table: Mapping[str, Any], prefix: list[str], comments: bool, out: list[str]):
-    for key, value in table.items():
-        if isinstance(value, dict) or _is_table_like(value) and isinstance(value, list):
-            continue
-        line = f"{_toml_key(key)} = {_toml_value(value)}"
-        if comments and key in _UNIT_COMMENTS:
-            line = f"{line}  # {_UNIT_COMMENTS[key]}"
-        out.append(line)
-    for key, value in table.items():
-        path = ".".join(_toml_key(k) for k in [*prefix, key])
-        if isinstance(value, dict):
-            out.extend(["", f"[{path}]"])
-            _toml_table(value, [*prefix, key], comments, out)
-        elif isinstance(value, list) and _is_table_like(value):
-            for item in value:
-                out.extend(["", f"[[{path}]]"])
-                _toml_table(item, [*prefix, key], comments, out)
-
-
-def dumps_toml(doc: Mapping[str, Any], comment_keys: Iterable[str] = ()) -> str:
-    """Serialize a dict as TOML. Tables listed in ``comment_keys`` get unit comments."""
-    commented = set(comment_keys)
-    out: list[str] = []
-    scalars = {k: v for k, v in doc.items() if not _is_table_like(v)}
-    _toml_table(scalars, [], False, out)
-    for key, value in doc.items():
-        if key in scalars:
-            continue
-        _toml_table({key: value}, [], key in commented, out)
-    return "\n".join(out).lstrip("\n") + "\n"
-
-
-def save_vehicle(vehicle: Vehicle, path: str | os.PathLike[str]) -> None:
-    """Write the vehicle as TOML (SI floats written with ``repr``, so a load of the file equals
-    ``vehicle``). The file is replaced atomically (temporary file + ``os.replace``)."""
-    path = Path(path)
-    header = (
-        f"# flexrocket vehicle {vehicle.name!r}, written by flexrocket.geometry.save_vehicle.\n"
-        '# SI units throughout (m, kg, s, rad, Pa); unit strings such as "3 mm" are also '
-        "accepted.\n"
-        "# Stations are measured from the nose tip aft.\n\n"
-    )
-    text = header + dumps_toml(vehicle_to_dict(vehicle), _OWNED)
-    directory = path.parent if str(path.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        try:
-            mode = os.stat(path).st_mode & 0o777
-        except FileNotFoundError:
-            umask = os.umask(0)
-            os.umask(umask)
-            mode = 0o666 & ~umask
-        os.chmod(tmp, mode)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise

@@ -17,7 +17,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from . import casefile, geometry
+from .casefile import flight as casefile
+from .casefile import vehicle as vehicle_tables
 from .configtable import did_you_mean
 from .errors import FlexrocketError
 
@@ -73,7 +74,7 @@ def check_case(path: str | Path) -> list[Problem]:
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         return [Problem(str(path), f"invalid TOML: {exc}")]
     problems: list[Problem] = []
-    owned = geometry._OWNED
+    owned = vehicle_tables.VEHICLE_TABLES
     extra = {}
     for key, value in doc.items():
         if key in owned:
@@ -90,45 +91,45 @@ def check_case(path: str | Path) -> list[Problem]:
             what = "[[body]]" if required == "body" else f"[{required}]"
             problems.append(Problem(what, f"missing required table {what}"))
     if "vehicle" in doc:
-        _check(problems, "[vehicle]", lambda v: geometry._Table(
-            v, "vehicle", geometry._TABLE_KEYS["vehicle"]).string("name"), doc["vehicle"])
+        _check(problems, "[vehicle]", lambda v: vehicle_tables.VehicleTable(
+            v, "vehicle", vehicle_tables.VEHICLE_KEYS["vehicle"]).string("name"), doc["vehicle"])
     body = []
     if "body" in doc:
-        items = _check(problems, "[[body]]", geometry._as_list, doc["body"], "body") or []
+        items = _check(problems, "[[body]]", vehicle_tables.as_list, doc["body"], "body") or []
         for i, (where, v) in enumerate(items):
-            sec = _check(problems, where, geometry._parse_body, where, v, i)
+            sec = _check(problems, where, vehicle_tables.parse_body, where, v, i)
             body.append(sec)
     # a nose without base_radius takes the first section's; when that section is itself at
     # fault, check the nose's own keys against a stand-in radius rather than report it twice
     first_radius = (body[0].radius if body[0] is not None else 1.0) if body else None
     if "nose" in doc:
-        _check(problems, "[nose]", geometry._parse_nose, doc["nose"], first_radius)
+        _check(problems, "[nose]", vehicle_tables.parse_nose, doc["nose"], first_radius)
     if "boattail" in doc:
-        _check(problems, "[boattail]", geometry._parse_boattail, doc["boattail"])
-    for key, parse in (("fins", geometry._parse_fins), ("point_mass", None)):
+        _check(problems, "[boattail]", vehicle_tables.parse_boattail, doc["boattail"])
+    for key, parse in (("fins", vehicle_tables.parse_fins), ("point_mass", None)):
         if key not in doc:
             continue
-        items = _check(problems, f"[[{key}]]", geometry._as_list, doc[key], key) or []
+        items = _check(problems, f"[[{key}]]", vehicle_tables.as_list, doc[key], key) or []
         for i, (where, v) in enumerate(items):
             if parse is None:
-                _check(problems, where, geometry._parse_point_mass, where, v, i)
+                _check(problems, where, vehicle_tables.parse_point_mass, where, v, i)
             else:
                 _check(problems, where, parse, where, v)
     if "mesh" in doc:
-        _check(problems, "[mesh]", geometry._parse_mesh, doc["mesh"])
+        _check(problems, "[mesh]", vehicle_tables.parse_mesh, doc["mesh"])
     vehicle = None
     if not problems:
-        vehicle = _check(problems, "vehicle", geometry.vehicle_from_dict, doc, str(path))
+        vehicle = _check(problems, "vehicle", vehicle_tables.vehicle_from_dict, doc, str(path))
     # --- the case's tables: those that need no vehicle first
     base = path.parent
-    launch = _check(problems, "[launch]", casefile._launch, extra.get("launch", {}))
-    for key, fn in (("drop", casefile._drop), ("flight", casefile._flight),
-                    ("sweep", casefile._sweep)):
+    launch = _check(problems, "[launch]", casefile.parse_launch, extra.get("launch", {}))
+    for key, fn in (("drop", casefile.parse_drop), ("flight", casefile.parse_flight),
+                    ("sweep", casefile.parse_sweep)):
         if key in extra:
             _check(problems, f"[{key}]", fn, extra[key])
     if "wind" in extra:
-        _check(problems, "[wind]", casefile._wind, extra["wind"], base,
-               launch or casefile._launch({}))
+        _check(problems, "[wind]", casefile.parse_wind, extra["wind"], base,
+               launch or casefile.parse_launch({}))
     from .control.signals import INPUT_KINDS, OUTPUT_KINDS, check_table
 
     for key, kinds in (("sensors", OUTPUT_KINDS), ("actuators", INPUT_KINDS)):
@@ -150,8 +151,8 @@ def check_case(path: str | Path) -> list[Problem]:
             log.info("not checked without a valid vehicle: %s", ", ".join(skipped))
         return [Problem(p.where, _strip(p.message, path)) for p in problems]
     if "motor" in extra:
-        _check(problems, "[motor]", casefile._motor, extra["motor"], vehicle, base)
-    _check(problems, "[aero]", casefile._aero, extra.get("aero", {}), vehicle, base)
+        _check(problems, "[motor]", casefile.parse_motor, extra["motor"], vehicle, base)
+    _check(problems, "[aero]", casefile.parse_aero, extra.get("aero", {}), vehicle, base)
     if not problems:  # the whole case, then its FE model (meshed, or read from its files)
         from .case import Case
 

@@ -6,8 +6,9 @@ from ..lazy import attach
 
 __getattr__, __dir__, __all__ = attach(__name__, {
     "environment": ("AtmosphereTable", "standard_atmosphere_table"),
-    "equations": ("FREE", "FlightSystem", "HOLD", "LoadSchedule", "PHASES", "RAIL", "Rail",
-        "StateLayout", "Thrust", "cg_position", "generalized_loads", "rail_acceleration", "rhs",
+    "equations": ("ELASTIC_START", "FREE", "FlightSystem", "HOLD", "LoadSchedule", "OMEGA_START",
+        "PHASES", "POSITION_START", "QUATERNION_START", "RAIL", "Rail", "StateLayout", "Thrust",
+        "VELOCITY_START", "cg_position", "generalized_loads", "rail_acceleration", "rhs",
         "thrust_line"),
     "etd": ("LinearPart", "MAX_COND", "dense_output", "dense_rates", "etd4_step", "phi_functions"),
     "flight": ("FlightRun", "Segment", "Simulator", "SolverOptions"),

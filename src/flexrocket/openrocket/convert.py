@@ -28,8 +28,9 @@ from pathlib import Path
 import numpy as np
 
 from ..atomic import write_text_atomic
+from ..casefile.vehicle import vehicle_from_dict
+from ..casefile.writer import dumps_toml
 from ..errors import ConfigError
-from ..geometry import dumps_toml, vehicle_from_dict
 from ..propulsion import read_thrust_curve
 from .mass import component_masses, fin_planform, tube_fin_radii
 from .reader import ASSEMBLY_KINDS, FIN_KINDS, OrkComponent, OrkDesign, OrkError, read_ork

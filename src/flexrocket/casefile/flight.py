@@ -59,15 +59,16 @@ from pathlib import Path
 
 import numpy as np
 
-from .aero.estimator import FIN_PROFILES
-from .aero.table import AeroTable
-from .config import DEFAULT_SHAPES
-from .configtable import ConfigTable, did_you_mean, show
-from .dynamics.scenarios import Launch
-from .dynamics.wind import DrydenTurbulence, Gust, WindModel, WindProfile, from_direction
-from .errors import ConfigError
-from .geometry import PointMass, Vehicle, load_vehicle
-from .propulsion import ThrustCurve, read_thrust_curve
+from ..aero.estimator import FIN_PROFILES
+from ..aero.table import AeroTable
+from ..config import DEFAULT_SHAPES
+from ..configtable import ConfigTable, did_you_mean, show
+from ..dynamics.scenarios import Launch
+from ..dynamics.wind import DrydenTurbulence, Gust, WindModel, WindProfile, from_direction
+from ..errors import ConfigError
+from ..geometry import PointMass, Vehicle
+from ..propulsion import ThrustCurve, read_thrust_curve
+from .vehicle import load_vehicle
 
 CASE_TABLES = ("motor", "launch", "aero", "wind", "drop", "flight", "fe_model", "sweep",
                "sensors", "actuators", "recovery", "weather", "dispersion", "loads")
@@ -204,25 +205,25 @@ def load_case_spec(path: str | os.PathLike) -> CaseSpec:
     path = Path(path)
     vehicle = load_vehicle(path)
     try:
-        return _case(path, vehicle)
+        return case_spec(path, vehicle)
     except ConfigError as exc:
         raise ConfigError(f"{path}: {exc}") from None
 
 
-def _case(path: Path, vehicle: Vehicle) -> CaseSpec:
+def case_spec(path: Path, vehicle: Vehicle) -> CaseSpec:
     extra = dict(vehicle.extra)
     for key in extra:
         if key not in CASE_TABLES:
             raise ConfigError(f"unknown table [{key}]{did_you_mean(key, CASE_TABLES)}; the case "
                               f"tables are: {', '.join(CASE_TABLES)}")
     base = path.parent
-    motor = _motor(extra["motor"], vehicle, base) if "motor" in extra else None
-    launch = _launch(extra.get("launch", {}))
-    aero = _aero(extra.get("aero", {}), vehicle, base)
-    wind = _wind(extra.get("wind", {}), base, launch)
+    motor = parse_motor(extra["motor"], vehicle, base) if "motor" in extra else None
+    launch = parse_launch(extra.get("launch", {}))
+    aero = parse_aero(extra.get("aero", {}), vehicle, base)
+    wind = parse_wind(extra.get("wind", {}), base, launch)
     weather = parse_weather(extra["weather"], base) if "weather" in extra else None
     if "dispersion" in extra:  # checked here; drawn by montecarlo
-        from .dispersion import parse_dispersion
+        from ..dispersion import parse_dispersion
 
         parse_dispersion(extra["dispersion"])
     if weather is not None:
@@ -230,12 +231,12 @@ def _case(path: Path, vehicle: Vehicle) -> CaseSpec:
             raise ConfigError("[weather] gives the wind; drop [wind]'s profile (its gusts and "
                               "turbulence may stay)")
         wind = replace(wind, profile=weather.wind_profile(launch.site_altitude))
-    drop = _drop(extra.get("drop", {}))
-    flight = _flight(extra.get("flight", {}))
-    from .control.signals import INPUT_KINDS, OUTPUT_KINDS, check_table
+    drop = parse_drop(extra.get("drop", {}))
+    flight = parse_flight(extra.get("flight", {}))
+    from ..control.signals import INPUT_KINDS, OUTPUT_KINDS, check_table
 
     return CaseSpec(path=path, vehicle=vehicle, motor=motor, launch=launch, aero=aero,
-                    wind=wind, drop=drop, flight=flight, sweep=_sweep(extra.get("sweep", {})),
+                    wind=wind, drop=drop, flight=flight, sweep=parse_sweep(extra.get("sweep", {})),
                     sensors=check_table(extra.get("sensors", {}), "sensors", OUTPUT_KINDS),
                     actuators=check_table(extra.get("actuators", {}), "actuators",
                                           INPUT_KINDS),
@@ -248,7 +249,7 @@ def parse_weather(value, base: Path):
     suffix: .nc, .txt, else csv), and for a reanalysis file the site's
     ``latitude`` and ``longitude`` [deg], the ``time`` (ISO 8601) and, for an ensemble file,
     the ``member`` (default 0)."""
-    from .dynamics.weather import read_era5, read_sounding_csv, read_wyoming
+    from ..dynamics.weather import read_era5, read_sounding_csv, read_wyoming
 
     t = ConfigTable(value, "weather", WEATHER_KEYS)
     path = _resolve(base, t.string("file"), "weather.file")
@@ -275,7 +276,7 @@ def parse_weather(value, base: Path):
 def parse_loads(value) -> np.ndarray | None:
     """The ``[loads]`` table's ``stations`` [m]: a list of lengths or ``START:STOP:COUNT``
     (`units.parse_range`); None when not given."""
-    from .units import parse_quantity, parse_range
+    from ..units import parse_quantity, parse_range
 
     t = ConfigTable(value, "loads", ("stations",))
     if not t.has("stations"):
@@ -293,7 +294,7 @@ def parse_loads(value) -> np.ndarray | None:
 def parse_recovery(value) -> tuple:
     """The ``[[recovery]]`` devices (`dynamics.recovery.RecoveryDevice`): each with its drag
     area as ``cd_s``, or ``cd`` and ``diameter`` (a canopy, π d²/4) or ``area``."""
-    from .dynamics.recovery import TRIGGERS, RecoveryDevice
+    from ..dynamics.recovery import TRIGGERS, RecoveryDevice
 
     if isinstance(value, dict):
         value = [value]
@@ -329,7 +330,7 @@ def parse_recovery(value) -> tuple:
     return tuple(out)
 
 
-def _sweep(value) -> SweepDefaults:
+def parse_sweep(value) -> SweepDefaults:
     t = ConfigTable(value, "sweep", SWEEP_KEYS)
     d = SweepDefaults()
 
@@ -372,7 +373,7 @@ def cylinder_inertia(mass: float, radius: float, length: float, *, shell: bool =
     return (ixx, iyy, iyy)
 
 
-def _motor(value, vehicle: Vehicle, base: Path) -> MotorSpec:
+def parse_motor(value, vehicle: Vehicle, base: Path) -> MotorSpec:
     t = ConfigTable(value, "motor", MOTOR_KEYS)
     if t.has("file") and t.has("thrust"):
         raise ConfigError("motor: give 'file' or 'thrust', not both")
@@ -438,7 +439,7 @@ def _motor(value, vehicle: Vehicle, base: Path) -> MotorSpec:
                      **spec)
 
 
-def _launch(value) -> Launch:
+def parse_launch(value) -> Launch:
     t = ConfigTable(value, "launch", LAUNCH_KEYS)
     guides = t.quantities("guides", "length", 2, default=None)
     if guides is not None:
@@ -452,8 +453,8 @@ def _launch(value) -> Launch:
                   longitude=t.number("longitude", default=None, minimum=-360.0))
 
 
-def _aero(value, vehicle: Vehicle, base: Path) -> AeroSpec:
-    from .aero.csv_table import read_csv_table
+def parse_aero(value, vehicle: Vehicle, base: Path) -> AeroSpec:
+    from ..aero.csv_table import read_csv_table
 
     t = ConfigTable(value, "aero", AERO_KEYS)
     drag = None
@@ -477,7 +478,7 @@ def _aero(value, vehicle: Vehicle, base: Path) -> AeroSpec:
 
 
 def _protuberances(t: ConfigTable) -> tuple:
-    from .aero.protuberance import KINDS, Protuberance
+    from ..aero.protuberance import KINDS, Protuberance
 
     out = []
     for k, p in enumerate(t.tables("protuberance", PROTUBERANCE_KEYS)):
@@ -547,7 +548,7 @@ def _wind_table(path: Path):
     return a[:, 0], a[:, 1], np.radians(a[:, 2])
 
 
-def _wind(value, base: Path, launch: Launch) -> WindModel:
+def parse_wind(value, base: Path, launch: Launch) -> WindModel:
     t = ConfigTable(value, "wind", WIND_KEYS)
     kind = t.string("profile", default="constant" if t.has("speed") else "none",
                     choices=("none", "constant", "power-law", "table"))
@@ -587,7 +588,7 @@ def _wind(value, base: Path, launch: Launch) -> WindModel:
     return WindModel(profile=prof, gusts=tuple(gusts), turbulence=turb)
 
 
-def _drop(value) -> DropSpec:
+def parse_drop(value) -> DropSpec:
     t = ConfigTable(value, "drop", DROP_KEYS)
     gust = parse_gust(t.table("gust"), "drop.gust") if t.table("gust") is not None else None
     spec = DropSpec(altitude=t.quantity("altitude", "length", default=3000.0),
@@ -599,7 +600,7 @@ def _drop(value) -> DropSpec:
     return spec
 
 
-def _flight(value) -> FlightSpec:
+def parse_flight(value) -> FlightSpec:
     t = ConfigTable(value, "flight", FLIGHT_KEYS)
     spec = FlightSpec(rtol=t.number("rtol", default=1e-6, minimum=0.0, exclusive=True),
                       max_step=t.quantity("max_step", "time", default=1.0),
@@ -617,5 +618,9 @@ def _flight(value) -> FlightSpec:
     return spec
 
 
-__all__ = ["CASE_TABLES", "AeroSpec", "CaseSpec", "DropSpec", "FlightSpec", "MotorSpec",
-           "SweepDefaults", "cylinder_inertia", "load_case_spec", "parse_gust"]
+__all__ = ["AERO_KEYS", "AeroSpec", "CASE_TABLES", "CaseSpec", "DROP_KEYS", "DropSpec",
+           "FLIGHT_KEYS", "FlightSpec", "GUST_KEYS", "LAUNCH_KEYS", "MOTOR_KEYS", "MotorSpec",
+           "PROTUBERANCE_KEYS", "RECOVERY_KEYS", "SWEEP_KEYS", "SweepDefaults", "TURBULENCE_KEYS",
+           "WEATHER_KEYS", "WIND_KEYS", "case_spec", "cylinder_inertia", "load_case_spec",
+           "parse_aero", "parse_drop", "parse_flight", "parse_gust", "parse_launch", "parse_loads",
+           "parse_motor", "parse_recovery", "parse_sweep", "parse_weather", "parse_wind"]
