@@ -216,19 +216,22 @@ def _lin3(c0, s0, c1, s1, c2, s2, c3, s3):
             c0 * s0[1] + c1 * s1[1] + c2 * s2[1] + c3 * s3[1])
 
 
+def _dense_point(lin: LinearPart, dense, t: float, size: int):
+    """(x, z, θ) at time ``t`` inside a step: the state, its elastic rows' modal coordinates
+    and the step fraction."""
+    t0, h, s0, sN0, sb1, sb2 = dense
+    tau = float(t - t0)
+    th = tau / h
+    ph = phi_functions(tau * lin.lam)
+    x, ez = lin.combine([(1.0, 0, tau, ph, s0), (tau, 1, tau, ph, sN0),
+                         (tau * th, 2, tau, ph, sb1), (2 * tau * th * th, 3, tau, ph, sb2)], size)
+    return x, ez, th
+
+
 def dense_output(lin: LinearPart, dense, times: np.ndarray, size: int) -> np.ndarray:
     """States (len(times), size) inside a step from its `etd4_step` data: the exact
     integral of the step's quadratic N (module docstring) from its start to each time."""
-    t0, h, s0, sN0, sb1, sb2 = dense
-    out = np.empty((len(times), size))
-    for i, t in enumerate(times):
-        tau = float(t - t0)
-        th = tau / h
-        ph = phi_functions(tau * lin.lam)
-        out[i], _ = lin.combine([(1.0, 0, tau, ph, s0), (tau, 1, tau, ph, sN0),
-                                 (tau * th, 2, tau, ph, sb1),
-                                 (2 * tau * th * th, 3, tau, ph, sb2)], size)
-    return out
+    return np.array([_dense_point(lin, dense, t, size)[0] for t in times]).reshape(-1, size)
 
 
 def dense_rates(lin: LinearPart, dense, times: np.ndarray, size: int
@@ -238,17 +241,12 @@ def dense_rates(lin: LinearPart, dense, times: np.ndarray, size: int
     quadratic N(θ) = N0 + θ b1 + θ² b2 (θ = τ/h), so ẏ = L y + N(θ) there: in modal form
     the elastic rows Re(V (λ ⊙ z + z_N(θ))), the others Re(CV z) + r_N(θ). It differs from
     f(t, y) by the quadratic's interpolation error of N, O(h³) over the step."""
-    t0, h, s0, sN0, sb1, sb2 = dense
+    _t0, _h, _s0, sN0, sb1, sb2 = dense
     states = np.empty((len(times), size))
     rates = np.empty_like(states)
     e = lin.e
     for i, t in enumerate(times):
-        tau = float(t - t0)
-        th = tau / h
-        ph = phi_functions(tau * lin.lam)
-        states[i], ez = lin.combine([(1.0, 0, tau, ph, s0), (tau, 1, tau, ph, sN0),
-                                     (tau * th, 2, tau, ph, sb1),
-                                     (2 * tau * th * th, 3, tau, ph, sb2)], size)
+        states[i], ez, th = _dense_point(lin, dense, t, size)
         zN = sN0[0] + th * sb1[0] + th * th * sb2[0]
         rN = sN0[1] + th * sb1[1] + th * th * sb2[1]
         rates[i, e] = (lin.V @ (lin.lam * ez + zN)).real

@@ -206,20 +206,24 @@ def step(t, y, h, f0, lam, V, Vi, CV, A, C, phase, P):
     return y1, err, dz, dr, flags, after
 
 
+@njit_inlined
+def _dense_point(t0, h, dz, dr, t, lam, V, CV, size):
+    """(x, z, θ) at time ``t`` inside a step: the state, its elastic rows' modal coordinates
+    and the step fraction (`etd.dense_output`)."""
+    tau = t - t0
+    th = tau / h
+    ph = phi5(lam, tau)
+    x, ez = _comb(ph, tau, np.array([1.0, tau, tau * th, 2.0 * tau * th * th]),
+                  np.array([0, 1, 2, 3]), dz, dr, V, CV, ELASTIC_START, lam.size, size)
+    return x, ez, th
+
+
 @njit
 def dense(t0, h, dz, dr, times, lam, V, CV, size):
     """States (len(times), size) inside a step (`etd.dense_output`)."""
-    e0 = ELASTIC_START
-    m = lam.size
     out = np.empty((times.size, size))
-    ks = np.array([0, 1, 2, 3])
     for i in range(times.size):
-        tau = times[i] - t0
-        th = tau / h
-        ph = phi5(lam, tau)
-        x, _ = _comb(ph, tau, np.array([1.0, tau, tau * th, 2.0 * tau * th * th]), ks, dz, dr,
-                     V, CV, e0, m, size)
-        out[i] = x
+        out[i] = _dense_point(t0, h, dz, dr, times[i], lam, V, CV, size)[0]
     return out
 
 
@@ -232,13 +236,8 @@ def dense_rates(t0, h, dz, dr, times, lam, V, CV, size):
     nr = size - m
     out = np.empty((times.size, size))
     rates = np.empty((times.size, size))
-    ks = np.array([0, 1, 2, 3])
     for i in range(times.size):
-        tau = times[i] - t0
-        th = tau / h
-        ph = phi5(lam, tau)
-        x, ez = _comb(ph, tau, np.array([1.0, tau, tau * th, 2.0 * tau * th * th]), ks, dz, dr,
-                      V, CV, e0, m, size)
+        x, ez, th = _dense_point(t0, h, dz, dr, times[i], lam, V, CV, size)
         out[i] = x
         th2 = th * th
         for j in range(m):
