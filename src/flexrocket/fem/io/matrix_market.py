@@ -153,8 +153,8 @@ def _fmm_coordinate(path: Path) -> MMFile | None:
     lines, finite values and (symmetric) one triangle. fast_matrix_market alone would read
     ``1.5D+03`` as 1.5 and drop a fourth field, so those are ruled out first."""
     try:
-        from scipy.io._fast_matrix_market import _read_body_coo  # noqa: F401
-    except ImportError:  # another SciPy: the careful parser reads everything
+        import fast_matrix_market  # noqa: F401
+    except ImportError:  # not installed: the careful parser reads everything
         return None
     try:
         size = path.stat().st_size
@@ -257,17 +257,13 @@ def _body_proved(raw: bytes | mmap.mmap, pos: int, nnz: int) -> bool:
 def _fmm_entries(path: Path, shape: tuple[int, int], nnz: int, fld: str):
     """(rows, cols, values) of a proved body (`_body_proved`) by fast_matrix_market's
     coordinate reader; None for anything else."""
-    from scipy.io._fast_matrix_market import _get_read_cursor, _read_body_coo
+    import fast_matrix_market as fmm
 
     try:
-        cursor, stream = _get_read_cursor(str(path))
-        try:
-            (vals, (rows, cols)), got = _read_body_coo(cursor, generalize_symmetry=False)
-        finally:
-            if stream is not None:
-                stream.close()
+        (vals, (rows, cols)), got = fmm.read_coo(str(path), generalize_symmetry=False)
     except (ValueError, RuntimeError, OverflowError):
         return None
+    rows, cols = rows.astype(np.int64, copy=False), cols.astype(np.int64, copy=False)
     # (fast_matrix_market checks every index against the size line itself.)
     if tuple(got) != shape or vals.size != nnz or (fld == "real" and
                                                     not np.all(np.isfinite(vals))):

@@ -136,15 +136,14 @@ def read_reals(text: bytes, count: int, *, fortran_d: bool = False,
 def parse_real_lines(lines: bytes, count: int) -> np.ndarray | None:
     """Exactly ``count`` finite floats from ``lines``, one proved-whole token a line (blank
     lines skipped), by fast_matrix_market's ``array`` reader, correctly rounded; None for
-    another count, a value that is not finite or a SciPy without fast_matrix_market."""
+    another count, a value that is not finite or without fast_matrix_market."""
     try:
-        from scipy.io._fast_matrix_market import _get_read_cursor, _read_body_array
-    except ImportError:  # another SciPy: the careful parsers read everything
+        import fast_matrix_market as fmm
+    except ImportError:  # not installed: the careful parsers read everything
         return None
     head = b"%%%%MatrixMarket matrix array real general\n%d 1\n" % count
     try:
-        cursor, _ = _get_read_cursor(io.BytesIO(head + lines))
-        vals = _read_body_array(cursor).ravel()
+        vals = fmm.read_array(io.BytesIO(head + lines)).ravel()
     except (ValueError, RuntimeError, OverflowError):
         return None
     if vals.size != count or not np.isfinite(vals).all():
