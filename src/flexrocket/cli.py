@@ -190,29 +190,6 @@ def _flight_outputs(case, flight, rigid_flight, out_dir, stem: str, args) -> Non
                 title=f"{case.spec.vehicle.name}: {stem}")
 
 
-def _print_flight(summary: dict, what: str) -> None:
-    ev = ", ".join(f"{k} {v:.3f} s" for k, v in summary["events"].items())
-    rail = summary["rail_exit_speed_mps"]
-    print(f"{what}: ended by {summary['reason']} at t = {summary['t_end_s']:.3f} s")
-    if summary.get("message"):
-        print(f"  {summary['message']}")
-    print(f"  apogee             {summary['apogee_m']:.2f} m above the site")
-    if rail is not None:
-        print(f"  rail-exit speed    {rail:.3f} m/s")
-    print(f"  max speed          {summary['max_speed_mps']:.2f} m/s (Mach "
-          f"{summary['max_mach']:.3f}), max q {summary['max_q_pa'] / 1e3:.2f} kPa")
-    print(f"  max α              {summary['max_alpha_deg']:.3f} deg")
-    print(f"  max fin-tip defl.  {summary['max_fin_tip_deflection_m'] * 1e3:.4f} mm")
-    print(f"  events             {ev}")
-    print(f"  integration        {summary['n_steps']} steps, {summary['n_rhs']} right-hand "
-          f"sides, {summary['wall_s']:.3f} s")
-    settling = summary.get("settling")
-    if settling is not None:
-        print("  settled            " + ("yes: the fall reached its terminal speed" + (
-            ", the gust's response decayed" if settling["gust_decayed"] else "")
-            if settling["settled"] else f"no: {settling['message']}"))
-
-
 def _flight_command(args, case, flight, stem: str, title: str) -> dict:
     """The summary of a flown ``flight`` (files ``stem[_rigid]`` under --out, the printout);
     with --loads its structural loads join the dataset and the summary (``loads``)."""
@@ -236,7 +213,7 @@ def _flight_command(args, case, flight, stem: str, title: str) -> dict:
         if not args.json:
             print(f"ParaView series: {pvd}")
     if not args.json:
-        _print_flight(out, f"{title} (rigid)" if args.rigid else title)
+        print(flight.text(f"{title} (rigid)" if args.rigid else title))
     return out
 
 
@@ -277,19 +254,7 @@ def _cmd_stability(args) -> dict:
                          rigid=args.rigid, planar_dof=args.planar_fin, gamma=gamma)
     out = res.as_dict()
     if not args.json:
-        t = out["trim"]
-        print(f"{out['model']} model, fin thickness {out['thickness_m'] * 1e3:.3g} mm")
-        what = ("terminal fall" if t["kind"] == "terminal"
-                else f"steady flight at γ = {t['gamma_deg']:.3g}°")
-        print(f"trim: {what} at Mach {t['mach']:.4f}, {t['altitude_m'] / 1e3:.3f} km, "
-              f"{t['speed_mps']:.2f} m/s, q = {t['dynamic_pressure_pa'] / 1e3:.2f} kPa")
-        print(f"σ_d = {out['sigma_d']:.5g} 1/s ({'unstable' if out['sigma_d'] > 0 else 'stable'})")
-        print(f"{'Re λ [1/s]':>12} {'f [Hz]':>10} {'ζ':>8}  kind")
-        for e in out["eigenvalues"]:
-            print(f"{e['real']:12.5g} {e['frequency_hz']:10.4g} {e['damping_ratio']:8.4f}  "
-                  f"{e['kind']}")
-        for note in out["notes"]:
-            print(f"note: {note}")
+        print(res.text())
     return out
 
 
@@ -619,24 +584,7 @@ def _cmd_loads(args) -> dict:
                    title=f"{case.spec.vehicle.name}: {args.scenario} loads")
         out["file"], out["plot"] = str(d / "loads.nc"), str(d / "loads.png")
     if not args.json:
-        crit = out["critical"]
-        print(f"{args.scenario}: loads at {len(out['stations_m'])} stations")
-        for key in ("axial_n", "shear_n", "bending_nm", "equivalent_axial_n"):
-            e = out["envelope"].get(key)
-            if e:
-                print(f"  {key}: max {e['max']:.4g} ({e['station_max_m']:.3f} m, "
-                      f"{e['time_max_s']:.2f} s), min {e['min']:.4g} "
-                      f"({e['station_min_m']:.3f} m, {e['time_min_s']:.2f} s)")
-        if crit:
-            print(f"  critical: {crit['load']} {crit['value']:.4g} N at {crit['station_m']:.3f} "
-                  f"m, t = {crit['time_s']:.2f} s")
-        m = out.get("margin")
-        if m:
-            print(f"  margin: {m['min']:.3g} at {m['station_m']:.3f} m, t = {m['time_s']:.2f} s "
-                  f"(allowable {m['allowable_n']:.4g} N, {m['mode']})")
-        for fin, peaks in out["fin_root"].items():
-            print(f"  {fin} root: |shear| {peaks['shear_n']:.3g} N, |bending| "
-                  f"{peaks['moment_nm']:.3g} N m, |torque| {peaks['torque_nm']:.3g} N m")
+        print(loads.text(args.scenario))
         if args.out:
             print(f"written: {out['file']}, {out['plot']}")
     return out

@@ -156,6 +156,31 @@ class FlightLoads:
                     else None,
                     "largest_load": float(scale)}}
 
+    def text(self, what: str = "flight") -> str:
+        """The envelope's extremes, the critical section, the margin and the fin roots as
+        lines of text (``flexrocket loads``)."""
+        out = self.summary()
+        lines = [f"{what}: loads at {len(out['stations_m'])} stations"]
+        for key in ("axial_n", "shear_n", "bending_nm", "equivalent_axial_n"):
+            e = out["envelope"].get(key)
+            if e:
+                lines.append(f"  {key}: max {e['max']:.4g} ({e['station_max_m']:.3f} m, "
+                             f"{e['time_max_s']:.2f} s), min {e['min']:.4g} "
+                             f"({e['station_min_m']:.3f} m, {e['time_min_s']:.2f} s)")
+        crit = out["critical"]
+        if crit:
+            lines.append(f"  critical: {crit['load']} {crit['value']:.4g} N at "
+                         f"{crit['station_m']:.3f} m, t = {crit['time_s']:.2f} s")
+        m = out.get("margin")
+        if m:
+            lines.append(f"  margin: {m['min']:.3g} at {m['station_m']:.3f} m, t = "
+                         f"{m['time_s']:.2f} s (allowable {m['allowable_n']:.4g} N, "
+                         f"{m['mode']})")
+        for fin, peaks in out["fin_root"].items():
+            lines.append(f"  {fin} root: |shear| {peaks['shear_n']:.3g} N, |bending| "
+                         f"{peaks['moment_nm']:.3g} N m, |torque| {peaks['torque_nm']:.3g} N m")
+        return "\n".join(lines)
+
     def to_dataset(self):
         """An xarray Dataset: the loads over (time, station) and the fin-root loads over
         (time, fin)."""

@@ -6,7 +6,7 @@ __getattr__, __dir__, __all__ = attach(__name__, {
     "aeroplot": ("plot_aero",),
     "controlplot": ("plot_bode",),
     "dispersionplot": ("plot_dispersion",),
-    "flight": ("Flight", "flight_result", "flight_summary"),
+    "flight": ("Flight", "flight_result", "flight_summary", "summary_text"),
     "flightplot": ("plot_flight",),
     "flutterdata": ("flutter_dataset",),
     "flutterplot": ("plot_margins", "plot_thickness", "plot_vg"),

@@ -38,6 +38,10 @@ class Flight:
     def to_netcdf(self, path) -> None:
         write_netcdf(self.dataset, path)
 
+    def text(self, what: str = "flight") -> str:
+        """The summary as a few lines of text (what ``flexrocket fly`` and ``drop`` print)."""
+        return summary_text(self.summary, what)
+
     def with_loads(self, loads) -> Flight:
         """This flight with its dataset gaining the structural ``loads`` (a
         `loads.flight.FlightLoads` of it) as ``loads_<name>`` over (time, station),
@@ -227,4 +231,30 @@ def flight_summary(ds, events: dict, run) -> dict:
     return out
 
 
-__all__ = ["Flight", "flight_result", "flight_summary"]
+def summary_text(summary: dict, what: str) -> str:
+    """A flight's `flight_summary` as text: how it ended, apogee, speeds, α, the fin tips,
+    the events and the integration's work."""
+    ev = ", ".join(f"{k} {v:.3f} s" for k, v in summary["events"].items())
+    rail = summary["rail_exit_speed_mps"]
+    lines = [f"{what}: ended by {summary['reason']} at t = {summary['t_end_s']:.3f} s"]
+    if summary.get("message"):
+        lines.append(f"  {summary['message']}")
+    lines.append(f"  apogee             {summary['apogee_m']:.2f} m above the site")
+    if rail is not None:
+        lines.append(f"  rail-exit speed    {rail:.3f} m/s")
+    lines += [f"  max speed          {summary['max_speed_mps']:.2f} m/s (Mach "
+              f"{summary['max_mach']:.3f}), max q {summary['max_q_pa'] / 1e3:.2f} kPa",
+              f"  max α              {summary['max_alpha_deg']:.3f} deg",
+              f"  max fin-tip defl.  {summary['max_fin_tip_deflection_m'] * 1e3:.4f} mm",
+              f"  events             {ev}",
+              f"  integration        {summary['n_steps']} steps, {summary['n_rhs']} "
+              f"right-hand sides, {summary['wall_s']:.3f} s"]
+    settling = summary.get("settling")
+    if settling is not None:
+        lines.append("  settled            " + ("yes: the fall reached its terminal speed" + (
+            ", the gust's response decayed" if settling["gust_decayed"] else "")
+            if settling["settled"] else f"no: {settling['message']}"))
+    return "\n".join(lines)
+
+
+__all__ = ["Flight", "flight_result", "flight_summary", "summary_text"]

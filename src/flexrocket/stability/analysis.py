@@ -38,6 +38,23 @@ class StabilityResult:
                                 for m in self.modes if not m["neutral"]],
                 "sigma_d": self.sigma_d, "notes": list(self.notes), **self.extra}
 
+    def text(self) -> str:
+        """The trim, σ_d and the eigenvalues as lines of text (``flexrocket stability``)."""
+        out = self.as_dict()
+        t = out["trim"]
+        what = ("terminal fall" if t["kind"] == "terminal"
+                else f"steady flight at γ = {t['gamma_deg']:.3g}°")
+        lines = [f"{out['model']} model, fin thickness {out['thickness_m'] * 1e3:.3g} mm",
+                 f"trim: {what} at Mach {t['mach']:.4f}, {t['altitude_m'] / 1e3:.3f} km, "
+                 f"{t['speed_mps']:.2f} m/s, q = {t['dynamic_pressure_pa'] / 1e3:.2f} kPa",
+                 f"σ_d = {out['sigma_d']:.5g} 1/s "
+                 f"({'unstable' if out['sigma_d'] > 0 else 'stable'})",
+                 f"{'Re λ [1/s]':>12} {'f [Hz]':>10} {'ζ':>8}  kind"]
+        lines += [f"{e['real']:12.5g} {e['frequency_hz']:10.4g} {e['damping_ratio']:8.4f}  "
+                  f"{e['kind']}" for e in out["eigenvalues"]]
+        lines += [f"note: {note}" for note in out["notes"]]
+        return "\n".join(lines)
+
 
 def stability_at(case, *, mach: float | None = None, altitude: float | None = None,
                  model: str = "detailed", rigid: bool = False,
