@@ -115,7 +115,8 @@ def test_vehicle_toml_names_an_imported_model(meshed, tmp_path):
     assert clamped["fin-3"].kinds == ("fin-flap", "fin-torsion")
     # A wrong key in the table is named.
     cfg.write_text(text.replace("format = ", "formt = "))
-    with pytest.raises(ConfigError, match=r"fe_model: unknown key\(s\) \['formt'\]"):
+    with pytest.raises(ConfigError,
+                       match=r"fe_model: unknown key 'formt' \(did you mean 'format'\?\)"):
         load_model(cfg)
 
 

@@ -5,7 +5,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from flexrocket import config, schema
+from flexrocket import schema
+from flexrocket.casefile import fe_model
 from flexrocket.casefile import flight as casefile
 from flexrocket.casefile import vehicle as vehicle_tables
 
@@ -16,7 +17,7 @@ def test_schema_keys_are_the_loaders():
     loader = {"motor": casefile.MOTOR_KEYS, "launch": casefile.LAUNCH_KEYS,
               "aero": casefile.AERO_KEYS, "wind": casefile.WIND_KEYS,
               "drop": casefile.DROP_KEYS, "flight": casefile.FLIGHT_KEYS,
-              "sweep": casefile.SWEEP_KEYS, "fe_model": config.FE_MODEL_KEYS}
+              "sweep": casefile.SWEEP_KEYS, "fe_model": fe_model.FE_MODEL_KEYS}
     for name, keys in loader.items():
         assert set(schema.CASE[name].keys) == set(keys), name
     assert set(schema.CASE) == set(casefile.CASE_TABLES)

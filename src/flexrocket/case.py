@@ -148,7 +148,7 @@ class Case:
 
     @cached_property
     def fe_config(self) -> dict | None:
-        from .config import fe_model_config
+        from .casefile.fe_model import fe_model_config
 
         return fe_model_config(self.spec.vehicle, self.spec.base_dir)
 

@@ -41,7 +41,7 @@ hold (every one optional; the defaults are named here and in the user guide):
 ``[flight]``
     ``rtol`` (1e-6), ``max_step`` (1 s), ``output_rate`` (200 Hz), ``max_time`` (600 s),
     ``to_ground`` (false: the ascent ends at apogee), ``shapes`` (the reduction spec, default
-    `config.DEFAULT_SHAPES`), ``damping`` (0.02).
+    `DEFAULT_SHAPES`), ``damping`` (0.02).
 ``[sensors]``, ``[actuators]``
     the default outputs and inputs of ``flexrocket linearize``: name = spec, e.g.
     ``nose_gyro = "gyro@station:0.3m"``, ``tvc = "tvc"`` (`control.signals`).
@@ -61,7 +61,6 @@ import numpy as np
 
 from ..aero.estimator import FIN_PROFILES
 from ..aero.table import AeroTable
-from ..config import DEFAULT_SHAPES
 from ..configtable import ConfigTable, did_you_mean, show
 from ..dynamics.scenarios import Launch
 from ..dynamics.wind import DrydenTurbulence, Gust, WindModel, WindProfile, from_direction
@@ -70,6 +69,7 @@ from ..geometry import PointMass, Vehicle
 from ..propulsion import ThrustCurve, read_thrust_curve
 from .vehicle import load_vehicle
 
+DEFAULT_SHAPES = "free-free:bending-y,bending-z,torsion+fin-root-clamped:flap,torsion"
 CASE_TABLES = ("motor", "launch", "aero", "wind", "drop", "flight", "fe_model", "sweep",
                "sensors", "actuators", "recovery", "weather", "dispersion", "loads")
 WEATHER_KEYS = ("file", "format", "latitude", "longitude", "time", "member")
@@ -618,7 +618,8 @@ def parse_flight(value) -> FlightSpec:
     return spec
 
 
-__all__ = ["AERO_KEYS", "AeroSpec", "CASE_TABLES", "CaseSpec", "DROP_KEYS", "DropSpec",
+__all__ = ["AERO_KEYS", "DEFAULT_SHAPES", "AeroSpec", "CASE_TABLES", "CaseSpec", "DROP_KEYS",
+           "DropSpec",
            "FLIGHT_KEYS", "FlightSpec", "GUST_KEYS", "LAUNCH_KEYS", "MOTOR_KEYS", "MotorSpec",
            "PROTUBERANCE_KEYS", "RECOVERY_KEYS", "SWEEP_KEYS", "SweepDefaults", "TURBULENCE_KEYS",
            "WEATHER_KEYS", "WIND_KEYS", "case_spec", "cylinder_inertia", "load_case_spec",

@@ -22,41 +22,26 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .errors import ConfigError
+from ..configtable import REQUIRED, ConfigTable
 
 FE_MODEL_KEYS = ("files", "format", "units", "groups", "key_nodes")
 
 
 def fe_model_config(vehicle, base_dir: Path) -> dict | None:
     """The validated ``[fe_model]`` table of a vehicle (paths made absolute), or None."""
-    table = vehicle.extra.get("fe_model")
-    if table is None:
+    value = vehicle.extra.get("fe_model")
+    if value is None:
         return None
-    if not isinstance(table, dict):
-        raise ConfigError("fe_model: expected a table")
-    unknown = set(table) - set(FE_MODEL_KEYS)
-    if unknown:
-        raise ConfigError(
-            f"fe_model: unknown key(s) {sorted(unknown)}; allowed: {', '.join(FE_MODEL_KEYS)}"
-        )
-    files = table.get("files")
-    if isinstance(files, str):
-        files = [files]
-    if not files or not all(isinstance(f, str) for f in files):
-        raise ConfigError("fe_model.files: expected a list of file paths")
-    out = dict(table)
+    t = ConfigTable(value, "fe_model", FE_MODEL_KEYS)
+    files = t.strings("files", REQUIRED)
+    out = dict(value)
     out["files"] = [str((base_dir / f).resolve()) if not Path(f).is_absolute() else f
                     for f in files]
     for key in ("format", "units"):
-        if key in out and not isinstance(out[key], str):
-            raise ConfigError(f"fe_model.{key}: expected a string")
+        t.string(key, None)
     for key in ("groups", "key_nodes"):
-        if key in out and not isinstance(out[key], dict):
-            raise ConfigError(f"fe_model.{key}: expected a table")
+        t.table(key)
     return out
 
 
-DEFAULT_SHAPES = "free-free:bending-y,bending-z,torsion+fin-root-clamped:flap,torsion"
-
-
-__all__ = ["DEFAULT_SHAPES", "FE_MODEL_KEYS", "fe_model_config"]
+__all__ = ["FE_MODEL_KEYS", "fe_model_config"]
