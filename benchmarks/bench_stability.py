@@ -38,7 +38,7 @@ def baseline() -> float:
 def split(case, spec) -> dict:
     """Mean seconds per point of each phase, over one thickness row of ``spec``."""
     from flexrocket.dynamics.equations import FREE
-    from flexrocket.dynamics.flight import Simulator, SolverOptions
+    from flexrocket.dynamics.simulator import Simulator, SolverOptions
     from flexrocket.stability.linear import jacobian
     from flexrocket.stability.planar import fin_plate, planar_aero, planar_model
     from flexrocket.stability.sweep import _mass_props, _system_at, sweep_context

@@ -14,7 +14,7 @@ References:
 * a rate gyro sees a structural mode in proportion to the mode's slope at the gyro (the modal
   residue c·v, Greensite ch. 3 / Bisplinghoff, Ashley & Halfman §9): the bending pole cancels
   where the slope is zero;
-* the nonlinear simulation of the same model from the same trim (`dynamics.flight`).
+* the nonlinear simulation of the same model from the same trim (`dynamics.simulator`).
 """
 
 from __future__ import annotations
@@ -28,11 +28,11 @@ from scipy.linalg import expm
 from scipy.signal import ss2tf
 
 from flexrocket.control.export import to_control, to_dataset, write_plant
-from flexrocket.control.linearize import plant_at, plants_along_ascent
 from flexrocket.control.plant import build_plant, powered_trim
+from flexrocket.control.plants import plant_at, plants_along_ascent
 from flexrocket.control.signals import parse_inputs, parse_outputs
 from flexrocket.dynamics.equations import FREE
-from flexrocket.dynamics.flight import Segment, Simulator, SolverOptions
+from flexrocket.dynamics.simulator import Segment, Simulator, SolverOptions
 from flexrocket.errors import ConfigError
 from flexrocket.stability.timedomain import frozen_atmosphere
 
@@ -444,7 +444,7 @@ def test_cli_linearize_bode_and_argument_errors(tmp_path, capsys):
 
 
 def test_bending_antinode_is_where_the_first_bending_slope_vanishes(example_case):
-    from flexrocket.control.linearize import bending_antinode_station
+    from flexrocket.control.plants import bending_antinode_station
 
     body = example_case.body()
     x = bending_antinode_station(body)

@@ -16,8 +16,8 @@ import pytest
 
 from flexrocket.dynamics import equations as eq
 from flexrocket.dynamics.etd import LinearPart, etd4_step
-from flexrocket.dynamics.flight import Simulator, SolverOptions
 from flexrocket.dynamics.integrate import Stats, elastic_jacobian
+from flexrocket.dynamics.simulator import Simulator, SolverOptions
 from flexrocket.dynamics.wind import DrydenTurbulence, Gust, WindModel, WindProfile
 from flexrocket.jit import HAVE_NUMBA
 

@@ -18,8 +18,8 @@ import pytest
 from flexrocket.aero.table import AeroTable
 from flexrocket.dynamics.environment import AtmosphereTable
 from flexrocket.dynamics.equations import FREE
-from flexrocket.dynamics.flight import Segment, Simulator, SolverOptions
 from flexrocket.dynamics.scenarios import ascent, attitude_from_axes
+from flexrocket.dynamics.simulator import Segment, Simulator, SolverOptions
 from flexrocket.dynamics.tables import UniformTable
 from flexrocket.dynamics.wind import WindModel
 from flexrocket.flexbody.motion import invariants

@@ -13,10 +13,10 @@ import pytest
 import scipy.sparse as sp
 
 from flexrocket.fem.assembly import assemble, rotate_element_matrices
-from flexrocket.fem.geometric import ElementData, ShellElements, geometric_stiffness
 from flexrocket.fem.modal import clamped_modes, solve_eigen
 from flexrocket.fem.model import FEModel
 from flexrocket.fem.shell import local_frame, shell_matrices
+from flexrocket.fem.stress_stiffness import ElementData, ShellElements, geometric_stiffness
 
 A, B, T = 1.0, 0.6, 0.005
 E, NU, RHO = 70e9, 0.3, 2700.0

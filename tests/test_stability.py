@@ -16,7 +16,7 @@ import pytest
 
 from flexrocket.dynamics.environment import AtmosphereTable
 from flexrocket.dynamics.equations import FREE
-from flexrocket.dynamics.flight import Simulator, SolverOptions
+from flexrocket.dynamics.simulator import Simulator, SolverOptions
 from flexrocket.dynamics.tables import UniformTable
 from flexrocket.errors import ConfigError
 from flexrocket.stability.linear import analyse, jacobian

@@ -393,14 +393,14 @@ class Case:
         balancing drag and weight — with ``inputs`` and ``outputs`` (spec strings,
         `control.signals`; default: the case's [actuators] and [sensors]): a
         `control.plant.Plant`."""
-        from .control.linearize import plant_at
+        from .control.plants import plant_at
 
         return plant_at(self, mach=mach, altitude=altitude, gamma=gamma, powered=powered,
                         inputs=inputs, outputs=outputs, rigid=rigid)
 
     def plants(self, times, *, inputs=None, outputs=None, rigid: bool = False, flight=None):
         """Frozen-time plants at ``times`` [s] of the ascent (flown once, or ``flight``)."""
-        from .control.linearize import plants_along_ascent
+        from .control.plants import plants_along_ascent
 
         return plants_along_ascent(self, times, inputs=inputs, outputs=outputs, rigid=rigid,
                                    flight=flight)
@@ -482,7 +482,7 @@ class Case:
                             vehicle_on=vehicle_on)
 
     def solver_options(self, **overrides):
-        from .dynamics.flight import SolverOptions
+        from .dynamics.simulator import SolverOptions
 
         f = self.spec.flight
         kw = dict(rtol=f.rtol, max_step=f.max_step, output_rate=f.output_rate,
@@ -496,8 +496,8 @@ class Case:
         devices to landing: a `results.flight.Flight`. With ``detail=False`` its dataset
         leaves out what the summary does not need (the Monte Carlo's runs): the key-node
         loads (`results.flight.flight_result`) and the descent (in ``Flight.descent``)."""
-        from .dynamics.flight import Simulator
         from .dynamics.scenarios import ascent
+        from .dynamics.simulator import Simulator
         from .results.flight import flight_result
 
         if self.spec.motor is None:
@@ -621,9 +621,9 @@ class Case:
         start + 20 s) up to ``flight.max_time``, or until the ground. The summary's
         ``settled`` and ``settling`` say how far it came; ``settling.message`` what it did
         not reach."""
-        from .dynamics.flight import Simulator
         from .dynamics.scenarios import drop as drop_plan
         from .dynamics.scenarios import drop_settling
+        from .dynamics.simulator import Simulator
         from .results.flight import flight_result
 
         d = self.spec.drop

@@ -354,7 +354,7 @@ def _cmd_linearize(args) -> dict:
             stem = "plant" if p.time is None else f"plant_t{p.time:g}s"
             files.append(str(write_plant(p, out / f"{stem}.{args.format}", args.format)))
         if args.bode:
-            from .control.linearize import bode_study
+            from .control.plants import bode_study
             from .results.controlplot import plot_bode
 
             point = plants[0].point

@@ -145,7 +145,7 @@ def demo_control(case, out: Path) -> dict | None:
     """The TVC plant of a powered vertical climb (`tvc_plant.mat`) and its Bode plot
     (`bode.png`), for a case with a motor and bending shapes; None otherwise."""
     from .control.export import write_plant
-    from .control.linearize import bode_study
+    from .control.plants import bode_study
     from .results.controlplot import plot_bode
 
     body = case.body()

@@ -405,7 +405,7 @@ def build_plant(sys: FlightSystem, point: Trim, inputs: tuple[Signal, ...],
                 outputs: tuple[Signal, ...], *, kernel=None, fin_tips: np.ndarray | None = None,
                 time: float | None = None, rel_step: float | None = None) -> Plant:
     """The `Plant` of the time-invariant ``sys`` (a trim's, or `held_system`'s) at ``point``
-    (module docstring). ``kernel``: a `dynamics.flight.Simulator` of ``sys`` whose compiled
+    (module docstring). ``kernel``: a `dynamics.simulator.Simulator` of ``sys`` whose compiled
     kernel computes A (as the stability analysis does); ``fin_tips`` (n_fin, n): the fin-tip
     deflection rows (`vehicle.structural_probes`) for the ``fin_tip`` outputs."""
     if not inputs:

@@ -5,7 +5,7 @@ Step for step the arithmetic of `dynamics.etd` (the numpy reference, which the t
 this with) around the compiled right-hand side of `dynamics.kernel`, so that one step is one
 call: four right-hand sides, the φ-functions and the modal sums in loops. The linearization
 (`linearize`) differences the loads, maps them through the phase's mass matrix
-(`dynamics.linearize`), and diagonalizes A; with an ill-conditioned eigenvector matrix it falls
+(`dynamics.jacobian`), and diagonalizes A; with an ill-conditioned eigenvector matrix it falls
 back to the structure's own A, as `integrate.linear_part` does.
 """
 

@@ -9,7 +9,7 @@ free flight) — from (t0, y0) to t_end or to its first terminal event:
 * known discontinuities (the thrust curve's corners, burnout, a gust's start) are
   ``breakpoints``: no step crosses one;
 * the linear part L — the Jacobian of f with respect to the elastic coordinates — comes from
-  the caller's ``linearize(t, y)`` at the start of every step (`dynamics.linearize`; a stale L
+  the caller's ``linearize(t, y)`` at the start of every step (`dynamics.jacobian`; a stale L
   would cost step size, never accuracy: N = f − L y is exact for any L, but the fins'
   aerodynamic stiffness moves with the dynamic pressure too fast to keep one for long);
 * events g(t, y) = 0 are found by their sign change over a step, located on the dense output

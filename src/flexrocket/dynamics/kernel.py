@@ -10,7 +10,7 @@ Entry points (all ``njit``; plain Python functions without numba, never dispatch
 ``rhs(t, y, phase, P, out) -> (flag, value)`` — ẏ into ``out``, with the aerodynamic kernel's
 status; ``loads(t, y, P, b, Mm)`` — the right-hand side b = [F; G; f] − Q − [0; 0; K q + D q̇]
 and the mass matrix 𝕄; ``load_jacobian(t, y, P, scale, out)`` — ∂b/∂(q, q̇) by forward
-differences (the structured Jacobian of `dynamics.linearize`).
+differences (the structured Jacobian of `dynamics.jacobian`).
 """
 
 from __future__ import annotations

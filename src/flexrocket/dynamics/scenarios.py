@@ -22,7 +22,7 @@ import numpy as np
 from ..errors import ConfigError
 from ..vecmath import matrix_to_quat
 from .equations import FREE, HOLD, RAIL, FlightSystem, Rail
-from .flight import Segment
+from .simulator import Segment
 
 
 @dataclass(frozen=True)

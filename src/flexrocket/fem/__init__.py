@@ -9,7 +9,6 @@ __getattr__, __dir__, __all__ = attach(__name__, {
         "hollow_circular_section"),
     "fin_mesh": ("CORNER_DEG", "PlanformMesh", "ROOT_TOL", "element_size",
         "structured_planform_mesh", "unstructured_planform_mesh"),
-    "geometric": ("BeamElements", "ElementData", "ShellElements", "geometric_stiffness"),
     "identify": ("DEGENERATE_RTOL", "SPURIOUS_DRILLING_SHARE", "align_degenerate", "body_axis",
         "drilling_share", "identify_modes"),
     "linsolve": ("Factorization", "LARGE_DOF", "PARDISO_FROM", "SOLVERS", "amg_preconditioner",
@@ -29,4 +28,5 @@ __getattr__, __dir__, __all__ = attach(__name__, {
         "symmetric_by_construction"),
     "shell": ("DEFAULT_DRILL_FACTOR", "DRILL_FREQUENCY_RATIO", "ShellMatrices", "local_frame",
         "shell_matrices"),
+    "stress_stiffness": ("BeamElements", "ElementData", "ShellElements", "geometric_stiffness"),
 })

@@ -34,9 +34,9 @@ from .fin_mesh import (
     structured_planform_mesh,
     unstructured_planform_mesh,
 )
-from .geometric import BeamElements, ElementData, ShellElements
 from .model import FEModel, ThicknessPart, ThicknessSplit
 from .shell import local_frame, shell_matrices
+from .stress_stiffness import BeamElements, ElementData, ShellElements
 
 _GAUSS3_X = np.array([-np.sqrt(0.6), 0.0, np.sqrt(0.6)])
 _GAUSS3_W = np.array([5.0, 8.0, 5.0]) / 9.0

@@ -31,7 +31,7 @@ import scipy.sparse.linalg as spla
 from ..errors import ModelError
 
 if TYPE_CHECKING:
-    from .geometric import ElementData
+    from .stress_stiffness import ElementData
 
 COMPONENT_NAMES = ("ux", "uy", "uz", "rx", "ry", "rz")
 RIGID_MOTION_NAMES = ("tx", "ty", "tz", "rx", "ry", "rz")
@@ -149,7 +149,7 @@ class FEModel:
         for meshed models, the fin matrices split by thickness power.
     elements
         for meshed models, the element data that geometric stiffening needs
-        (`fem.geometric.ElementData`).
+        (`fem.stress_stiffness.ElementData`).
     """
 
     M: sp.csr_matrix

@@ -280,7 +280,7 @@ def body_from_shapes(
 
     kg_spin = kg_accel = None
     if geometric and n:
-        from .geometric import reduced_geometric_stiffness
+        from .stiffening import reduced_geometric_stiffness
 
         kg_spin, kg_accel = reduced_geometric_stiffness(model, Phi)
 

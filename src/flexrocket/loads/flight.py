@@ -369,14 +369,14 @@ def flight_loads(model, body, flight, *, stations, vehicle, m_prop=None,
     """The loads of ``flight`` (a `results.flight.Flight` with its key-node loads) on
     ``model`` (the FE model ``body`` was reduced from) at ``stations`` [m] (module
     docstring); ``m_prop`` the propellant's mass matrix on the model, ``vehicle`` the
-    geometry (the outer radius), ``simulator`` a `dynamics.flight.Simulator` of the flight's
+    geometry (the outer radius), ``simulator`` a `dynamics.simulator.Simulator` of the flight's
     system (one is made otherwise), ``guides`` the rail guides' stations [m] (two or more:
     the loads on the rail, `rail_reactions`; else NaN there), ``body_table`` the body's
     aerodynamic table, whose axial-force parts spread its drag (`body.drag_shares`);
     ``exact_rates``: the accelerations from the right-hand side at every sample rather than
     from the dense output (module docstring); ``setup`` a `LoadsSetup` of the same
     arguments, computed once for many flights (built here otherwise)."""
-    from ..dynamics.flight import Simulator
+    from ..dynamics.simulator import Simulator
 
     ds = flight.dataset
     if "key_node_force_n" not in ds:

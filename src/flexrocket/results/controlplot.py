@@ -1,5 +1,5 @@
 """Bode plots of control-design plants: gyro and accelerometer over the TVC gimbal, rigid against
-flexible, with the structural poles marked (`control.linearize.bode_study`)."""
+flexible, with the structural poles marked (`control.plants.bode_study`)."""
 
 from __future__ import annotations
 

@@ -1,7 +1,7 @@
 """A flight's results: the xarray `Dataset` over time, its summary (DESIGN §10 keys) and the
 netCDF file.
 
-Everything is derived from the sampled states of a `dynamics.flight.FlightRun` by the numpy
+Everything is derived from the sampled states of a `dynamics.simulator.FlightRun` by the numpy
 reference path, vectorized over the samples: the CG's position and velocity, the air at the
 CG (the tabulated 1976 atmosphere), the wind, the angles of attack, the aerodynamic loads on
 each key node, thrust and mass, and the structure's read-outs (`vehicle.structural_probes`).

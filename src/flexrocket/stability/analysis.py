@@ -63,7 +63,7 @@ def stability_at(case, *, mach: float | None = None, altitude: float | None = No
     both, steady flight there at the flight-path angle ``gamma`` [rad, default −90°: nose
     down]; ``planar_dof``: the planar model's fin twisting (``torsion``) or flapping
     (``flap``)."""
-    from ..dynamics.flight import Simulator, SolverOptions
+    from ..dynamics.simulator import Simulator, SolverOptions
 
     if model not in MODELS:
         raise ParameterError("model", f"expected one of {', '.join(MODELS)}, got {model!r}")

@@ -134,7 +134,7 @@ def jacobian(sys: FlightSystem, trim: Trim, f=None, *, rel_step: float | None = 
              kernel=None):
     """A = ∂ẋ/∂x at the trim (module docstring) and the minimal-state labels and scales.
     ``f``: the FREE-phase right-hand side (default: the numpy reference); ``kernel``: a
-    `dynamics.flight.Simulator` whose compiled kernel does the whole difference loop in one
+    `dynamics.simulator.Simulator` whose compiled kernel does the whole difference loop in one
     call (`etd_kernel.minimal_jacobian`, the same arithmetic)."""
     f = f or (lambda t, y: rhs(sys, t, y, FREE))
     to_full, from_full, labels, scales, x0 = state_map(sys, trim)

@@ -164,7 +164,7 @@ def point(sys, vt, mach: float, models, sim=None, planar_dof: str = "torsion",
     """σ_d and the leading eigenvalues of each model at one Mach (the terminal-fall trim,
     or steady flight at ``altitude`` and ``gamma``)."""
     from ..dynamics.equations import FREE
-    from ..dynamics.flight import Simulator, SolverOptions
+    from ..dynamics.simulator import Simulator, SolverOptions
     from .linear import analyse
     from .trim import steady_trim, terminal_trim
 
@@ -209,7 +209,7 @@ def point(sys, vt, mach: float, models, sim=None, planar_dof: str = "torsion",
 def row_task(args) -> list[dict]:
     """One thickness row: (ctx, i_thickness, thickness, [(j, mach) …]) → point dicts."""
     ctx, i, thickness, machs = args
-    from ..dynamics.flight import Simulator, SolverOptions
+    from ..dynamics.simulator import Simulator, SolverOptions
 
     sys, vt = _system_at(ctx, thickness)
     sim = Simulator(sys, SolverOptions())
@@ -249,7 +249,7 @@ def _time_task(args) -> dict:
     """The time-domain cross-check (`stability.timedomain`) of the detailed model at one
     (thickness, Mach): (ctx, thickness, mach) → its dict, with the thickness."""
     from ..dynamics.equations import FREE
-    from ..dynamics.flight import Simulator, SolverOptions
+    from ..dynamics.simulator import Simulator, SolverOptions
     from .timedomain import time_domain_check
     from .trim import steady_trim, terminal_trim
 

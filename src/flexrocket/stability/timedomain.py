@@ -48,7 +48,7 @@ def time_domain_check(sys, trim, *, duration: float = 6.0, settle: float = 0.5,
     out) after a ``sideslip_deg`` disturbance, sampled at ``rate`` [Hz]: a dict of both
     (``eigen``, ``fit``: [real, imag] [1/s]) and their differences."""
     from ..dynamics.equations import FREE
-    from ..dynamics.flight import Segment, Simulator, SolverOptions
+    from ..dynamics.simulator import Segment, Simulator, SolverOptions
     from .linear import analyse
 
     frozen = frozen_atmosphere(sys, trim)

@@ -64,7 +64,7 @@ def _labels(sys, point) -> tuple[str, ...]:
 
 
 def _plant(case, sys, point, inputs, outputs, powered, time=None) -> Plant:
-    from ..dynamics.flight import Simulator, SolverOptions
+    from ..dynamics.simulator import Simulator, SolverOptions
 
     ins, outs = _signals(case, sys, inputs, outputs, powered, _labels(sys, point))
     sim = Simulator(sys, SolverOptions())
@@ -77,7 +77,7 @@ def plant_at(case, *, mach: float, altitude: float | None = None, gamma: float |
     """The plant at a trim: the terminal fall at ``mach`` (the stability analysis' trim), or
     steady flight at ``mach``, ``altitude`` and ``gamma`` [rad] — with ``powered``, the thrust
     balancing drag and weight along the path (at the loaded mass)."""
-    from ..dynamics.flight import Simulator, SolverOptions
+    from ..dynamics.simulator import Simulator, SolverOptions
     from ..stability.trim import steady_trim, terminal_trim
 
     if powered:
@@ -102,7 +102,7 @@ def plant_at(case, *, mach: float, altitude: float | None = None, gamma: float |
 def ascent_state(run, time: float) -> np.ndarray:
     """The state of an ascent ``run`` at ``time`` [s] (in free flight), integrated from the
     last sample before it."""
-    from ..dynamics.flight import Segment, Simulator
+    from ..dynamics.simulator import Segment, Simulator
 
     T = run.times
     if not T[0] < time <= T[-1]:

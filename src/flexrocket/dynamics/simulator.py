@@ -36,7 +36,7 @@ from .integrate import (
     difference_linearizer,
     integrate_segment,
 )
-from .linearize import structural_loads_jacobian
+from .jacobian import structural_loads_jacobian
 
 # Typical magnitudes of the rigid-body states: atol = rtol × these (R, Q, v, ω, s).
 SCALE_POSITION = 1000.0  # m
@@ -413,7 +413,7 @@ class KernelStepper:
         """Whether the last L still serves at (t, y): the aerodynamic share of the elastic
         stiffness moved by less than STALE_LIMIT (from the changes of dynamic pressure and
         Mach), the propellant's share of the mass likewise, ω by less than 0.1 rad/s, and it is
-        less than STALE_AGE old (`dynamics.linearize`)."""
+        less than STALE_AGE old (`dynamics.jacobian`)."""
         if self._prev is None:
             return False
         qbar, mach, burnt, w = self.sim.conditions(t, y)

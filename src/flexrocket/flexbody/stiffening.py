@@ -3,7 +3,7 @@
 For a steady spin ω the centrifugal inertia load of the undeformed body is linear in the six
 products ω_aω_b; for a steady frame acceleration a, the load is a force m·a at the thrust (or
 drag) node balanced by the body's inertia. Each unit case is solved statically (inertia relief
-for a free body, the clamp for a held one), its element stresses give K_G (`fem.geometric`),
+for a free body, the clamp for a held one), its element stresses give K_G (`fem.stress_stiffness`),
 and the reduced Φᵀ K_G Φ are stored so that K_G(ω, a) = Σ ω_aω_b K_G^{ab} + Σ a_i K_G^{i}
 costs a few multiply-adds in flight.
 """
@@ -12,8 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..fem.geometric import geometric_stiffness
 from ..fem.model import FEModel
+from ..fem.stress_stiffness import geometric_stiffness
 from .body import SPIN_PAIRS
 from .fields import translation_field
 from .static import static_deflection
