@@ -23,18 +23,20 @@ from scipy import integrate
 from flexrocket.aero import estimator
 from flexrocket.aero.atmosphere import standard_atmosphere
 from flexrocket.aero.datcom import read_for006, to_aero_table, vehicle_from_case
+from flexrocket.aero.drag import (
+    base_drag_coefficient,
+    nose_pressure_drag,
+    skin_friction_coefficient,
+    stagnation_drag_coefficient,
+)
 from flexrocket.aero.estimator import (
     MACH_BLEND,
-    base_drag_coefficient,
     body_carryover,
     estimate,
     fin_cn_alpha,
     fin_cp_fraction,
     fin_geometry,
-    nose_pressure_drag,
     nose_properties,
-    skin_friction_coefficient,
-    stagnation_drag_coefficient,
 )
 from flexrocket.aero.table import AeroTable
 from flexrocket.casefile.vehicle import load_vehicle
