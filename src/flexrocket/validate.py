@@ -19,7 +19,6 @@ from pathlib import Path
 
 from .casefile import flight as casefile
 from .casefile import vehicle as vehicle_tables
-from .configtable import did_you_mean
 from .errors import FlexrocketError
 
 log = logging.getLogger(__name__)
@@ -79,12 +78,11 @@ def check_case(path: str | Path) -> list[Problem]:
     for key, value in doc.items():
         if key in owned:
             continue
-        if key in casefile.CASE_TABLES:
+        problem = casefile.unknown_table(key)
+        if problem:
+            problems.append(Problem(f"[{key}]", problem))
+        else:
             extra[key] = value
-            continue
-        hint = did_you_mean(key, (*owned, *casefile.CASE_TABLES))
-        problems.append(Problem(f"[{key}]", f"unknown table{hint}; the tables are: "
-                                            f"{', '.join((*owned, *casefile.CASE_TABLES))}"))
     # --- the vehicle's tables, each on its own
     for required in ("vehicle", "nose", "body"):
         if required not in doc:

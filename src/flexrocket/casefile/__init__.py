@@ -13,7 +13,7 @@ __getattr__, __dir__, __all__ = attach(__name__, {
         "TURBULENCE_KEYS", "WEATHER_KEYS", "WIND_KEYS", "case_spec", "cylinder_inertia",
         "load_case_spec", "parse_aero", "parse_drop", "parse_flight", "parse_gust", "parse_launch",
         "parse_loads", "parse_motor", "parse_recovery", "parse_sweep", "parse_weather",
-        "parse_wind"),
+        "parse_wind", "unknown_table"),
     "vehicle": ("VEHICLE_KEYS", "VEHICLE_TABLES", "VehicleTable", "as_list", "is_table_like",
         "load_vehicle", "parse_boattail", "parse_body", "parse_fins", "parse_mesh", "parse_nose",
         "parse_point_mass", "vehicle_from_dict"),

@@ -67,7 +67,7 @@ from ..dynamics.wind import DrydenTurbulence, Gust, WindModel, WindProfile, from
 from ..errors import ConfigError
 from ..geometry import PointMass, Vehicle
 from ..propulsion import ThrustCurve, read_thrust_curve
-from .vehicle import load_vehicle
+from .vehicle import VEHICLE_TABLES, load_vehicle
 
 DEFAULT_SHAPES = "free-free:bending-y,bending-z,torsion+fin-root-clamped:flap,torsion"
 CASE_TABLES = ("motor", "launch", "aero", "wind", "drop", "flight", "fe_model", "sweep",
@@ -210,12 +210,23 @@ def load_case_spec(path: str | os.PathLike) -> CaseSpec:
         raise ConfigError(f"{path}: {exc}") from None
 
 
+def unknown_table(key: str) -> str | None:
+    """What is wrong with a top-level table ``[key]`` of a case file: None for a vehicle or
+    case table, else the message naming the closest table and listing them all (the one
+    check, `case_spec`'s and `validate`'s)."""
+    tables = (*VEHICLE_TABLES, *CASE_TABLES)
+    if key in tables:
+        return None
+    return (f"unknown table [{key}]{did_you_mean(key, tables)}; the tables are: "
+            f"{', '.join(tables)}")
+
+
 def case_spec(path: Path, vehicle: Vehicle) -> CaseSpec:
     extra = dict(vehicle.extra)
     for key in extra:
-        if key not in CASE_TABLES:
-            raise ConfigError(f"unknown table [{key}]{did_you_mean(key, CASE_TABLES)}; the case "
-                              f"tables are: {', '.join(CASE_TABLES)}")
+        problem = unknown_table(key)
+        if problem:
+            raise ConfigError(problem)
     base = path.parent
     motor = parse_motor(extra["motor"], vehicle, base) if "motor" in extra else None
     launch = parse_launch(extra.get("launch", {}))
@@ -624,4 +635,5 @@ __all__ = ["AERO_KEYS", "DEFAULT_SHAPES", "AeroSpec", "CASE_TABLES", "CaseSpec",
            "PROTUBERANCE_KEYS", "RECOVERY_KEYS", "SWEEP_KEYS", "SweepDefaults", "TURBULENCE_KEYS",
            "WEATHER_KEYS", "WIND_KEYS", "case_spec", "cylinder_inertia", "load_case_spec",
            "parse_aero", "parse_drop", "parse_flight", "parse_gust", "parse_launch", "parse_loads",
-           "parse_motor", "parse_recovery", "parse_sweep", "parse_weather", "parse_wind"]
+           "parse_motor", "parse_recovery", "parse_sweep", "parse_weather", "parse_wind",
+           "unknown_table"]
