@@ -152,3 +152,17 @@ def test_library_errors_name_parameters_and_the_cli_its_options(capsys):
     assert main(["montecarlo", "examples/sounding_rocket.toml", "-n", "2",
                  "--until", "apogee:sigma=1"]) == 2
     assert "--until: expected OUTPUT:ci=X%" in capsys.readouterr().err
+
+
+def test_a_long_function_says_why_it_reads_best_whole():
+    # a function over 120 lines only where one sequence reads best whole, with a line saying so
+    long = []
+    for name, path in _module_names():
+        text = path.read_text(encoding="utf-8")
+        for node in ast.walk(ast.parse(text)):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) and \
+                    node.end_lineno - node.lineno + 1 > 120:
+                body = "\n".join(text.split("\n")[node.lineno - 1:node.end_lineno])
+                if "# Read whole (over 120 lines):" not in body:
+                    long.append(f"{name}.{node.name}")
+    assert not long, long

@@ -621,6 +621,7 @@ def _cmd_demo(args) -> dict:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    # Read whole (over 120 lines): the command table: one sub-parser after another.
     p = argparse.ArgumentParser(
         prog="flexrocket", description="Flight and aeroelastic stability of flexible rockets."
     )

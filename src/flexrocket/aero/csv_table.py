@@ -166,6 +166,8 @@ def read_csv_table(path: str | os.PathLike, *, name: str | None = None,
         naming the file, line and column: missing ``mach`` column, unknown column, non-numeric
         cell, ragged (incomplete) α grid, repeated or non-increasing Mach, bad unit.
     """
+    # Read whole (over 120 lines): one table's columns checked and converted in the order a
+    # user reads them.
     path = Path(path)
     if extra not in ("error", "ignore", "keep"):
         raise ConfigError("read_csv_table: extra must be 'error', 'ignore' or 'keep'")

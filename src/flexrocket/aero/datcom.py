@@ -1190,6 +1190,8 @@ def to_aero_table(case: DatcomCase, *, nose_station: float | None = None,
     CMQ, CNAD, CMAD at α = 0) and ``clp`` (CLLP at α = 0, rescaled by (LATREF/LREF)² to the
     table's single reference length). Moments are about ``moment_reference`` = XCG − X0.
     """
+    # Read whole (over 120 lines): the DATCOM case's columns mapped to the table's, one
+    # coefficient after another.
     if missing not in ("error", "drop_alpha", "drop_coefficient"):
         raise ConfigError("to_aero_table: missing must be 'error', 'drop_alpha' or "
                           "'drop_coefficient'")

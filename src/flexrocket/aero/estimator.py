@@ -628,6 +628,8 @@ def estimate(
     >>> [round(float(x), 2) for x in aero.total("cp", [0.5, 2.0])]        # m aft of the tip
     [2.36, 2.42]
     """
+    # Read whole (over 120 lines): the build-up of every coefficient, piece by piece, in the
+    # order of the module docstring.
     m = _check_mach(mach)
     if fin_profile not in FIN_PROFILES:
         raise ConfigError(f"estimate: fin_profile must be one of {', '.join(FIN_PROFILES)}, "

@@ -113,6 +113,7 @@ def fill_loads(v, omega, q, qdot, wind, rho, a, shapes, geom, table, par, nl_tab
                 out):
     """Per-component loads of one state into ``out`` (3, k, 3): F [N], M [N·m] at the key
     nodes and the deformed key-node positions [m], B axes. Returns (flag, first bad Mach)."""
+    # Read whole (over 120 lines): a compiled kernel's one loop over the components.
     k, _, n = shapes.shape
     if v.size != 3 or omega.size != 3 or wind.size != 3 or q.size != n or qdot.size != n:
         return BAD_SHAPE, 0.0

@@ -187,6 +187,7 @@ def integrate_segment(
     f0, lin) -> (y1, err, dense)``, ``dense(lin, dense, times) -> states``, each counting its
     evaluations in ``stats``. ``guard(t, y)``: a message when the run must stop (divergence),
     else None."""
+    # Read whole (over 120 lines): the integrator's step loop: step, error control, events, output.
     stats = stats if stats is not None else Stats()
     n_state = y0.size
     rtol, atol = settings.rtol, settings.atol

@@ -172,6 +172,7 @@ def descend(t0: float, position: np.ndarray, velocity: np.ndarray, mass: float,
     ``wind(height)`` (3,) [m/s] in I, ``body_cd_a(speed, z_asl)`` the vehicle's own C_D·A
     [m²] (default none); ``events`` the ascent's event times [s] (lift-off, burnout,
     apogee) for time triggers; ``max_time`` [s] after ``t0``."""
+    # Read whole (over 120 lines): the descent's phases in flight order.
     if not mass > 0:
         raise ConfigError(f"recovery: the vehicle's mass must be > 0 kg, got {mass!r}")
     names = [d.name for d in devices]

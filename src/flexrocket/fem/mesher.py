@@ -188,6 +188,7 @@ def planform_mesh(fs: FinSet, mesh: MeshSettings) -> tuple[PlanformMesh, str | N
 
 def mesh_vehicle(vehicle: Vehicle) -> FEModel:
     """Build the detailed FE model of ``vehicle`` at its mesh settings."""
+    # Read whole (over 120 lines): the mesher's one pass: body, fins, links, masses, groups.
     plans, notes = [], []
     for set_no, fs in enumerate(vehicle.fins, start=1):
         pm, note = planform_mesh(fs, vehicle.mesh)

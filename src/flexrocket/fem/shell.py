@@ -212,6 +212,8 @@ def shell_matrices(
         element (non-positive Jacobian determinant at a Gauss point or corner); the message
         names the offending element indices.
     """
+    # Read whole (over 120 lines): the element's quadrature loop: membrane, bending, shear and
+    # drilling terms.
     xy = np.asarray(xy, dtype=float)
     if xy.ndim != 3 or xy.shape[1:] != (4, 2):
         raise ModelError(f"xy must have shape (n_el, 4, 2), got {xy.shape}")

@@ -63,6 +63,7 @@ def flight_result(run, vehicle, *, kind: str, rigid: bool, site_altitude: float 
     """The `Flight` of a run (module docstring); without ``loads`` the dataset has no
     key-node loads (``key_node_force_n``, ``key_node_moment_nm``: a third of the cost, which
     the summary does not need — the Monte Carlo's runs)."""
+    # Read whole (over 120 lines): the dataset's variables in the order the dataset lists them.
     import xarray as xr
 
     sys = run.system

@@ -719,6 +719,7 @@ class _InpParser:
 
     # ---------------------------------------------------------------- flatten
     def _finish(self) -> InpData:
+        # Read whole (over 120 lines): the input deck's keyword table, resolved in order.
         R, c = np.eye(3), np.zeros(3)
         scopes: list[_Scope]
         placed: set[int] = set()  # scopes whose nodes the instance positioning moves
@@ -1221,6 +1222,7 @@ def _assemble(
     inp: InpData, K: MtxData, M: MtxData, *, units: str | None,
     element_dofs: Mapping[str, Sequence[int]] | None, massless_ok: bool,
 ) -> FEModel:
+    # Read whole (over 120 lines): the assembly of the parsed keywords into one model.
     us = unit_system(units)
     if K.form != M.form:
         raise ModelError(f"{K.path.name} is in {K.form} form but {M.path.name} in {M.form} "

@@ -473,6 +473,7 @@ def _dmig_fast(path: Path, names: set[str] | None) -> dict[str, DMIGMatrix] | No
     one entry GI, CI, A, B per continuation line); reals with ``E``/``D`` exponents; no tabs,
     commas, INCLUDEs or inline comments. Header cards are parsed card by card. None for
     anything else — and for any fault, which the careful reader then names."""
+    # Read whole (over 120 lines): the fast path's proof steps, each guarding the next.
     try:
         raw = path.read_bytes()
     except OSError:

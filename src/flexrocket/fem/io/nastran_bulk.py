@@ -773,6 +773,7 @@ def read_bdf_grids(path: str | Path) -> NastranBulk:
 
 
 def _read_bdf_grids(path: Path, fast: _GridColumns | None) -> NastranBulk:
+    # Read whole (over 120 lines): the GRID/CORD2* card loop with its coordinate-system resolution.
     deck = Deck(path)
     if fast is not None:
         deck.skip = frozenset(k for ks in fast.card_lines.values() for k in ks)
