@@ -184,9 +184,10 @@ def integrate_segment(
 ) -> SegmentResult:
     """Integrate from t0 to t_end (module docstring) with ``stepper`` — `NumpyStepper` or the
     compiled `flight.KernelStepper`: ``linearize(t, y) -> (lin, f(t, y))``, ``step(t, y, h,
-    f0, lin) -> (y1, err, dense)``, ``dense(lin, dense, times) -> states``, each counting its
-    evaluations in ``stats``. ``guard(t, y)``: a message when the run must stop (divergence),
-    else None."""
+    f0, lin) -> (y1, err, dense)``, ``dense(lin, dense, times) -> states`` and
+    ``dense_rates(lin, dense, times) -> (states, rates)`` (the samples' ẏ, kept in the
+    result's ``rates``), each counting its evaluations in ``stats``. ``guard(t, y)``: a
+    message when the run must stop (divergence), else None."""
     # Read whole (over 120 lines): the integrator's step loop: step, error control, events, output.
     stats = stats if stats is not None else Stats()
     n_state = y0.size
