@@ -5,6 +5,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+import pytest
+
 from flexrocket import schema
 from flexrocket.casefile import fe_model
 from flexrocket.casefile import flight as casefile
@@ -32,3 +35,34 @@ def test_the_reference_page_is_generated():
     page = Path(__file__).resolve().parents[1] / "docs" / "case-file.md"
     assert page.read_text(encoding="utf-8") == schema.markdown(), (
         "docs/case-file.md is stale: python -m flexrocket.schema > docs/case-file.md")
+
+
+def test_a_default_is_written_once_in_the_schema():
+    # [launch], [drop] and [flight] take their keys and defaults from the schema alone: an
+    # empty table parses to every value default the schema states, and the specs they build
+    # carry no defaults of their own (so no second copy can drift)
+    import dataclasses
+
+    from flexrocket.casefile.flight import (
+        DropSpec,
+        FlightSpec,
+        parse_drop,
+        parse_flight,
+        parse_launch,
+    )
+    from flexrocket.dynamics.scenarios import Launch
+
+    for table, parse, cls in (("launch", parse_launch, Launch), ("drop", parse_drop, DropSpec),
+                              ("flight", parse_flight, FlightSpec)):
+        spec = parse({})
+        want = schema.defaults(table)
+        assert want, table
+        for key, value in want.items():
+            assert getattr(spec, key) == value, (table, key)
+        assert all(f.default is dataclasses.MISSING and
+                   f.default_factory is dataclasses.MISSING for f in dataclasses.fields(cls))
+        assert casefile.__dict__[f"{table.upper()}_KEYS"] == schema.keys(table)
+    assert schema.default_value("launch", "rail_length") == 6.0  # "6 m"
+    assert schema.default_value("launch", "elevation") == pytest.approx(np.radians(84.0))
+    with pytest.raises(ValueError, match="computed by the parser"):
+        schema.default_value("launch", "guides")  # "the nozzle"

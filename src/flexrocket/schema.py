@@ -2,7 +2,8 @@
 
 This is the one place the user guide's case-file reference (``docs/case-file.md``) is generated
 from (``python -m flexrocket.schema > docs/case-file.md``). `tests/test_schema.py` checks that
-its keys are exactly the loader's (`geometry`, `casefile`, `config`) and that the committed
+its keys are exactly the loader's (`casefile`; `[launch]`, `[drop]` and `[flight]` read their
+keys and value defaults from here: `keys`, `defaults`) and that the committed
 page is the generated one, so neither can drift from the code.
 
 A key is ``(kind, default, meaning)``: kind a quantity kind of `units` (``length``,
@@ -12,9 +13,13 @@ A key is ``(kind, default, meaning)``: kind a quantity kind of `units` (``length
 
 from __future__ import annotations
 
+import ast
 from dataclasses import dataclass
 
+from .units import KINDS, parse_quantity
+
 REQUIRED = "required"
+NONE = "none"
 
 
 @dataclass(frozen=True)
@@ -256,6 +261,52 @@ CASE = {
                        "name = spec.", {"NAME": ("string", "none", "tvc, wind, force@LOC, "
                                                  "moment@LOC, fin:K, fins")}),
 }
+
+
+def default_value(table: str, key: str) -> object:
+    """The value a case-file key takes when it is left out, from its schema entry — the one
+    place it is written: ``none`` → None; a quantity kind's default (``"6 m"``, ``"84 deg"``)
+    in SI; a number, an integer, a boolean (``true``/``false``); a list of quantities
+    (``"[0, 0]"`` for ``list of 2 angles``) as a tuple; a string kind's text. A default that
+    only says what is taken (``"the nozzle"``) is a ValueError: the parser computes it."""
+    spec = (CASE.get(table) or VEHICLE[table]).keys[key]
+    kind, text = spec[0], spec[1]
+    where = f"schema [{table}] {key}"
+    if text == REQUIRED:
+        raise ValueError(f"{where}: required, no default")
+    if text == NONE:
+        return None
+    if kind in KINDS:
+        return parse_quantity(text, kind, where)
+    if kind == "number":
+        return float(text)
+    if kind == "integer":
+        return int(text)
+    if kind == "boolean" and text in ("true", "false"):
+        return text == "true"
+    if kind.startswith("list of ") and text.startswith("["):
+        item = kind.split()[-1].rstrip("s")
+        values = ast.literal_eval(text)
+        return tuple(parse_quantity(v, item, where) if item in KINDS else v for v in values)
+    if kind == "string" and " " not in text:
+        return text
+    raise ValueError(f"{where}: the default {text!r} is computed by the parser")
+
+
+def defaults(table: str) -> dict[str, object]:
+    """Every key of ``table`` whose default is a value (`default_value`), with that value."""
+    out = {}
+    for key in (CASE.get(table) or VEHICLE[table]).keys:
+        try:
+            out[key] = default_value(table, key)
+        except ValueError:
+            continue
+    return out
+
+
+def keys(table: str) -> tuple[str, ...]:
+    """The keys of ``table``, in the schema's order (the parsers' allowed keys)."""
+    return tuple((CASE.get(table) or VEHICLE[table]).keys)
 
 
 def markdown() -> str:

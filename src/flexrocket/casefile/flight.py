@@ -1,52 +1,12 @@
-"""The case file: the vehicle TOML and its flight tables, parsed once into typed specs.
+"""The case file's flight tables — ``[motor]``, ``[launch]``, ``[aero]``, ``[wind]``,
+``[drop]``, ``[flight]``, ``[sweep]``, ``[[recovery]]``, ``[weather]``, ``[loads]``, with
+``[sensors]``/``[actuators]`` (`control.signals`) and ``[dispersion]`` (`dispersion`) checked
+here too — parsed once into typed specs (`CaseSpec`), one ``parse_*`` per table.
 
-Beside the vehicle's own tables (`geometry`) and ``[fe_model]`` (`config`), a case file may
-hold (every one optional; the defaults are named here and in the user guide):
-
-``[motor]``
-    ``file`` (a RASP ``.eng``, or a CSV of time [s], thrust [N]) or ``thrust`` (a CSV), the
-    path relative to the case file; ``position`` — station of the nozzle exit (default: the
-    vehicle's aft end); ``propellant_mass``, ``loaded_mass``, ``length``, ``diameter`` — from the
-    ``.eng`` header unless given; ``propellant_station`` — the grain's centre (default: the
-    motor's middle); ``point_masses = ["CASE", "PROPELLANT"]`` — names of vehicle point masses
-    that already hold the motor case and the propellant (their mass, station and inertia are
-    then the motor's, and nothing is added); ``misalignment = ["0.1 deg", "0 deg"]`` (pitch,
-    yaw), ``offset = ["0 m", "0 m"]`` (y, z); ``jet_damping = true``.
-``[launch]``
-    ``rail_length`` (6 m), ``guides`` (forward and aft rail-guide stations; default: the
-    nozzle, i.e. the whole vehicle leaves the rail with the nozzle), ``elevation`` (84°),
-    ``azimuth`` (90°, from north, clockwise), ``site_altitude`` (0 m above sea level).
-``[aero]``
-    ``source`` (``estimator``, ``datcom:FILE``, ``csv:FILE[,FILE]``), ``drag`` — a CSV of C_A at
-    α = 0 over Mach (columns ``mach``, ``ca_power_off``[, ``ca_power_on``]) on the vehicle's
-    reference area, replacing the source's axial force; ``mach_max`` (4, the estimator's
-    grid), ``out_of_range`` (``error`` or ``clamp``); ``fin_roots`` (true: each fin's own
-    deflection relative to the body section at its root carries the deflection interference
-    factors, `vehicle`; false: every fin motion the angle-of-attack ones); ``fin_profile``
-    (the estimator's fin edges: ``rounded``, ``square``, ``airfoil`` or ``wedge``);
-    ``roughness`` (the surfaces' roughness height, for the estimator's roughness-limited skin
-    friction, TD eq. 3.80; default none: smooth);
-    ``[aero.key_nodes]`` (``body``, ``fin-N``, ``fin-N-root``).
-``[wind]``
-    ``profile`` (``none``, ``constant``, ``power-law``, ``table``), ``speed``, ``direction``
-    (from, clockwise from north), ``reference_height`` (10 m), ``exponent`` (1/7), ``table``
-    (CSV of height [m], speed [m/s], direction [deg]); ``[[wind.gust]]`` with ``speed``,
-    ``length``, ``time``, ``direction`` (from, default 270°: blowing east) or ``vector``;
-    ``[wind.turbulence]`` with ``intensity`` (one value or u, v, w), ``scale`` (533.4 m),
-    ``seed`` (0), ``step`` and ``max_path``.
-``[drop]``
-    ``altitude`` (above the site, default 3000 m), ``pitch`` (0°, from the vertical),
-    ``heading`` (0°), ``duration`` (until the fall is quasi-steady and the gust's response has
-    decayed, at most ``flight.max_time``); ``[drop.gust]`` as a wind gust (default none).
-``[flight]``
-    ``rtol`` (1e-6), ``max_step`` (1 s), ``output_rate`` (200 Hz), ``max_time`` (600 s),
-    ``to_ground`` (false: the ascent ends at apogee), ``shapes`` (the reduction spec, default
-    `DEFAULT_SHAPES`), ``damping`` (0.02).
-``[sensors]``, ``[actuators]``
-    the default outputs and inputs of ``flexrocket linearize``: name = spec, e.g.
-    ``nose_gyro = "gyro@station:0.3m"``, ``tvc = "tvc"`` (`control.signals`).
-
-Every wrong key, unit or value is a `ConfigError` naming its key path.
+Every key, its kind, unit and default is in `schema` (and so in ``docs/case-file.md``);
+``[launch]``, ``[drop]`` and ``[flight]`` read their keys and defaults from it
+(`schema.keys`, `schema.defaults`), so a default is written in one place. Every wrong key,
+unit or value is a `ConfigError` naming its key path.
 """
 
 from __future__ import annotations
@@ -59,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import schema
 from ..aero.estimator import FIN_PROFILES
 from ..aero.table import AeroTable
 from ..configtable import ConfigTable, did_you_mean, show
@@ -78,8 +39,8 @@ RECOVERY_KEYS = ("name", "kind", "cd_s", "cd", "diameter", "area", "trigger", "a
 MOTOR_KEYS = ("file", "thrust", "position", "propellant_mass", "loaded_mass", "length",
               "diameter", "propellant_station", "point_masses", "misalignment", "offset",
               "jet_damping")
-LAUNCH_KEYS = ("rail_length", "guides", "elevation", "azimuth", "site_altitude", "latitude",
-               "longitude")
+# the tables whose keys and defaults the schema holds alone (`schema.keys`, `schema.defaults`)
+LAUNCH_KEYS = schema.keys("launch")
 AERO_KEYS = ("source", "drag", "mach_max", "out_of_range", "key_nodes", "fin_roots",
              "fin_profile", "roughness", "protuberance")
 PROTUBERANCE_KEYS = ("kind", "station", "outer_diameter", "inner_diameter", "length", "height",
@@ -88,9 +49,9 @@ WIND_KEYS = ("profile", "speed", "direction", "reference_height", "exponent", "t
              "turbulence")
 GUST_KEYS = ("speed", "length", "time", "direction", "vector")
 TURBULENCE_KEYS = ("intensity", "scale", "seed", "step", "max_path")
-DROP_KEYS = ("altitude", "pitch", "heading", "duration", "gust")
+DROP_KEYS = schema.keys("drop")
 SWEEP_KEYS = ("thickness", "mach", "model", "planar_fin", "executor")
-FLIGHT_KEYS = ("rtol", "max_step", "output_rate", "max_time", "to_ground", "shapes", "damping")
+FLIGHT_KEYS = schema.keys("flight")
 
 
 @dataclass(frozen=True)
@@ -146,22 +107,22 @@ class AeroSpec:
 
 @dataclass(frozen=True)
 class DropSpec:
-    altitude: float = 3000.0
-    pitch: float = 0.0
-    heading: float = 0.0
-    duration: float | None = None  # None: until settled (`case.Case.drop`)
-    gust: Gust | None = None
+    altitude: float
+    pitch: float
+    heading: float
+    duration: float | None  # None: until settled (`case.Case.drop`)
+    gust: Gust | None
 
 
 @dataclass(frozen=True)
 class FlightSpec:
-    rtol: float = 1e-6
-    max_step: float = 1.0
-    output_rate: float = 200.0
-    max_time: float = 600.0
-    to_ground: bool = False
-    shapes: str = DEFAULT_SHAPES
-    damping: float = 0.02
+    rtol: float
+    max_step: float
+    output_rate: float
+    max_time: float
+    to_ground: bool
+    shapes: str
+    damping: float
 
 
 @dataclass(frozen=True)
@@ -455,13 +416,15 @@ def parse_launch(value) -> Launch:
     guides = t.quantities("guides", "length", 2, default=None)
     if guides is not None:
         guides = tuple(sorted(guides))
-    return Launch(rail_length=t.quantity("rail_length", "length", default=6.0),
+    d = schema.defaults("launch")
+    return Launch(rail_length=t.quantity("rail_length", "length", default=d["rail_length"]),
                   guides=guides,
-                  elevation=t.quantity("elevation", "angle", default=np.radians(84.0)),
-                  azimuth=t.quantity("azimuth", "angle", default=np.radians(90.0)),
-                  site_altitude=t.quantity("site_altitude", "length", default=0.0),
-                  latitude=t.number("latitude", default=None, minimum=-90.0),
-                  longitude=t.number("longitude", default=None, minimum=-360.0))
+                  elevation=t.quantity("elevation", "angle", default=d["elevation"]),
+                  azimuth=t.quantity("azimuth", "angle", default=d["azimuth"]),
+                  site_altitude=t.quantity("site_altitude", "length",
+                                           default=d["site_altitude"]),
+                  latitude=t.number("latitude", default=d["latitude"], minimum=-90.0),
+                  longitude=t.number("longitude", default=d["longitude"], minimum=-360.0))
 
 
 def parse_aero(value, vehicle: Vehicle, base: Path) -> AeroSpec:
@@ -602,9 +565,10 @@ def parse_wind(value, base: Path, launch: Launch) -> WindModel:
 def parse_drop(value) -> DropSpec:
     t = ConfigTable(value, "drop", DROP_KEYS)
     gust = parse_gust(t.table("gust"), "drop.gust") if t.table("gust") is not None else None
-    spec = DropSpec(altitude=t.quantity("altitude", "length", default=3000.0),
-                    pitch=t.quantity("pitch", "angle", default=0.0),
-                    heading=t.quantity("heading", "angle", default=0.0),
+    d = schema.defaults("drop")
+    spec = DropSpec(altitude=t.quantity("altitude", "length", default=d["altitude"]),
+                    pitch=t.quantity("pitch", "angle", default=d["pitch"]),
+                    heading=t.quantity("heading", "angle", default=d["heading"]),
                     duration=t.quantity("duration", "time", default=None), gust=gust)
     if not spec.altitude > 0 or not (spec.duration is None or spec.duration > 0):
         raise ConfigError("drop: altitude and duration must be > 0")
@@ -613,13 +577,15 @@ def parse_drop(value) -> DropSpec:
 
 def parse_flight(value) -> FlightSpec:
     t = ConfigTable(value, "flight", FLIGHT_KEYS)
-    spec = FlightSpec(rtol=t.number("rtol", default=1e-6, minimum=0.0, exclusive=True),
-                      max_step=t.quantity("max_step", "time", default=1.0),
-                      output_rate=t.quantity("output_rate", "frequency", default=200.0),
-                      max_time=t.quantity("max_time", "time", default=600.0),
-                      to_ground=t.boolean("to_ground", default=False),
+    d = schema.defaults("flight")
+    spec = FlightSpec(rtol=t.number("rtol", default=d["rtol"], minimum=0.0, exclusive=True),
+                      max_step=t.quantity("max_step", "time", default=d["max_step"]),
+                      output_rate=t.quantity("output_rate", "frequency",
+                                             default=d["output_rate"]),
+                      max_time=t.quantity("max_time", "time", default=d["max_time"]),
+                      to_ground=t.boolean("to_ground", default=d["to_ground"]),
                       shapes=t.string("shapes", default=DEFAULT_SHAPES),
-                      damping=t.number("damping", default=0.02, minimum=0.0))
+                      damping=t.number("damping", default=d["damping"], minimum=0.0))
     if not (1e-14 < spec.rtol < 1e-1):
         raise ConfigError(f"flight.rtol: expected a tolerance between 1e-14 and 0.1, got "
                           f"{spec.rtol:g}")

@@ -28,15 +28,16 @@ from .simulator import Segment
 @dataclass(frozen=True)
 class Launch:
     """A launch rail: ``rail_length`` [m], rail-guide stations (forward, aft) [m from the nose
-    tip], ``elevation`` and ``azimuth`` [rad], ``site_altitude`` [m above sea level]."""
+    tip], ``elevation`` and ``azimuth`` [rad], ``site_altitude`` [m above sea level] (the
+    defaults a case file leaves out: `schema`'s ``[launch]``)."""
 
-    rail_length: float = 6.0
-    guides: tuple[float, float] | None = None
-    elevation: float = np.radians(84.0)
-    azimuth: float = np.radians(90.0)
-    site_altitude: float = 0.0
-    latitude: float | None = None  # deg: where the site is (maps, KML); the flight is flat
-    longitude: float | None = None
+    rail_length: float
+    guides: tuple[float, float] | None  # None: the nozzle's station, both
+    elevation: float
+    azimuth: float
+    site_altitude: float
+    latitude: float | None  # deg: where the site is (maps, KML); the flight is flat
+    longitude: float | None
 
     def __post_init__(self) -> None:
         if not self.rail_length > 0:
