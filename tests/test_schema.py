@@ -38,27 +38,34 @@ def test_the_reference_page_is_generated():
 
 
 def test_a_default_is_written_once_in_the_schema():
-    # [launch], [drop] and [flight] take their keys and defaults from the schema alone: an
+    # [launch], [aero], [drop] and [flight] take their keys and defaults from the schema alone: an
     # empty table parses to every value default the schema states, and the specs they build
     # carry no defaults of their own (so no second copy can drift)
     import dataclasses
 
     from flexrocket.casefile.flight import (
+        AeroSpec,
         DropSpec,
         FlightSpec,
+        parse_aero,
         parse_drop,
         parse_flight,
         parse_launch,
     )
+    from flexrocket.casefile.vehicle import load_vehicle
     from flexrocket.dynamics.scenarios import Launch
 
+    vehicle = load_vehicle("examples/sounding_rocket.toml")
+    named_otherwise = {("aero", "protuberance")}  # a list of tables: AeroSpec.protuberances
     for table, parse, cls in (("launch", parse_launch, Launch), ("drop", parse_drop, DropSpec),
-                              ("flight", parse_flight, FlightSpec)):
+                              ("flight", parse_flight, FlightSpec),
+                              ("aero", lambda v: parse_aero(v, vehicle, Path(".")), AeroSpec)):
         spec = parse({})
         want = schema.defaults(table)
         assert want, table
         for key, value in want.items():
-            assert getattr(spec, key) == value, (table, key)
+            if (table, key) not in named_otherwise:
+                assert getattr(spec, key) == value, (table, key)
         assert all(f.default is dataclasses.MISSING and
                    f.default_factory is dataclasses.MISSING for f in dataclasses.fields(cls))
         assert casefile.__dict__[f"{table.upper()}_KEYS"] == schema.keys(table)

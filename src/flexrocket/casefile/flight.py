@@ -4,7 +4,7 @@
 here too — parsed once into typed specs (`CaseSpec`), one ``parse_*`` per table.
 
 Every key, its kind, unit and default is in `schema` (and so in ``docs/case-file.md``);
-``[launch]``, ``[drop]`` and ``[flight]`` read their keys and defaults from it
+``[launch]``, ``[aero]``, ``[drop]`` and ``[flight]`` read their keys and defaults from it
 (`schema.keys`, `schema.defaults`), so a default is written in one place. Every wrong key,
 unit or value is a `ConfigError` naming its key path.
 """
@@ -41,8 +41,7 @@ MOTOR_KEYS = ("file", "thrust", "position", "propellant_mass", "loaded_mass", "l
               "jet_damping")
 # the tables whose keys and defaults the schema holds alone (`schema.keys`, `schema.defaults`)
 LAUNCH_KEYS = schema.keys("launch")
-AERO_KEYS = ("source", "drag", "mach_max", "out_of_range", "key_nodes", "fin_roots",
-             "fin_profile", "roughness", "protuberance")
+AERO_KEYS = schema.keys("aero")
 PROTUBERANCE_KEYS = ("kind", "station", "outer_diameter", "inner_diameter", "length", "height",
                      "inner_height", "count")
 WIND_KEYS = ("profile", "speed", "direction", "reference_height", "exponent", "table", "gust",
@@ -94,15 +93,15 @@ class MotorSpec:
 
 @dataclass(frozen=True)
 class AeroSpec:
-    source: str = "estimator"
-    drag: AeroTable | None = None
-    mach_max: float = 4.0
-    out_of_range: str = "error"
-    key_nodes: dict = field(default_factory=dict)
-    fin_roots: bool = True
-    fin_profile: str = "rounded"
-    roughness: float | None = None
-    protuberances: tuple = ()  # aero.protuberance.Protuberance: launch lugs, rail buttons
+    source: str
+    drag: AeroTable | None
+    mach_max: float
+    out_of_range: str
+    key_nodes: dict
+    fin_roots: bool
+    fin_profile: str
+    roughness: float | None
+    protuberances: tuple  # aero.protuberance.Protuberance: launch lugs, rail buttons
 
 
 @dataclass(frozen=True)
@@ -441,12 +440,14 @@ def parse_aero(value, vehicle: Vehicle, base: Path) -> AeroSpec:
         if drag.coefficients["ca"].ndim != 1:
             raise ConfigError(f"aero.drag: {p} must give C_A over Mach only (α = 0)")
     keys = t.table("key_nodes") or {}
-    return AeroSpec(source=t.string("source", default="estimator"), drag=drag,
-                    mach_max=t.number("mach_max", default=4.0, minimum=0.1),
-                    out_of_range=t.string("out_of_range", default="error",
+    d = schema.defaults("aero")
+    return AeroSpec(source=t.string("source", default=d["source"]), drag=drag,
+                    mach_max=t.number("mach_max", default=d["mach_max"], minimum=0.1),
+                    out_of_range=t.string("out_of_range", default=d["out_of_range"],
                                           choices=("error", "clamp")),
-                    key_nodes=dict(keys), fin_roots=t.boolean("fin_roots", default=True),
-                    fin_profile=t.string("fin_profile", default="rounded",
+                    key_nodes=dict(keys), fin_roots=t.boolean("fin_roots",
+                                                              default=d["fin_roots"]),
+                    fin_profile=t.string("fin_profile", default=d["fin_profile"],
                                          choices=FIN_PROFILES),
                     roughness=_roughness(t), protuberances=_protuberances(t))
 
