@@ -45,7 +45,7 @@ except ImportError:  # a checkout without an installed package: use its src/
 from flexrocket.errors import ModelError  # noqa: E402
 from flexrocket.fem import model as fem_model  # noqa: E402
 from flexrocket.fem.beam import BeamSection  # noqa: E402
-from flexrocket.fem.io import abaqus, ansys, nastran, native, op4, records  # noqa: E402
+from flexrocket.fem.io import abaqus, ansys, ansys_full, nastran, native, op4, records  # noqa: E402
 from flexrocket.fem.io import matrix_market as mmio  # noqa: E402
 from flexrocket.fem.mesher import mesh_beam_line  # noqa: E402
 from flexrocket.fem.model import FEModel  # noqa: E402
@@ -115,12 +115,12 @@ def fixture_cases() -> list[tuple[str, str, list[Path], Callable[[], object]]]:
     sparse_full = f / "ansys" / "sparse.full"
     return [
         ("ANSYS FULL+CDB", "ansys.read", hex_files, lambda: ansys.read(hex_files)),
-        ("ANSYS FULL", "ansys.read_full_matrices", hex_files[:1],
-         lambda: ansys.read_full_matrices(hex_files[0])),
-        ("ANSYS FULL+nodes", "ansys.read_full", [sparse_full, rotor_nodes],
-         lambda: ansys.read_full(sparse_full, nodes=rotor_nodes)),
-        ("ANSYS FULL", "ansys.read_full_matrices", [sparse_full],
-         lambda: ansys.read_full_matrices(sparse_full)),
+        ("ANSYS FULL", "ansys_full.read_full_matrices", hex_files[:1],
+         lambda: ansys_full.read_full_matrices(hex_files[0])),
+        ("ANSYS FULL+nodes", "ansys_full.read_full", [sparse_full, rotor_nodes],
+         lambda: ansys_full.read_full(sparse_full, nodes=rotor_nodes)),
+        ("ANSYS FULL", "ansys_full.read_full_matrices", [sparse_full],
+         lambda: ansys_full.read_full_matrices(sparse_full)),
         ("ANSYS MMF", "matrix_market.read", mmf, lambda: mmio.read(mmf)),
         ("Abaqus inp+mtx", "abaqus.read", block, lambda: abaqus.read(block)),
         ("Nastran DMIG+BDF", "nastran.read", swept, lambda: nastran.read(swept)),
@@ -132,7 +132,7 @@ def fixture_cases() -> list[tuple[str, str, list[Path], Callable[[], object]]]:
 def n_dof_of(result: object) -> int:
     if isinstance(result, FEModel):
         return result.n_dof
-    if isinstance(result, ansys.FullMatrices):
+    if isinstance(result, ansys_full.FullMatrices):
         return result.neqn
     if isinstance(result, dict):  # read_op4: name → (matrix, form)
         return sum(int(m.shape[0]) for m, _ in result.values())

@@ -17,7 +17,7 @@ import scipy.sparse as sp
 from scipy.spatial.transform import Rotation
 
 from flexrocket.errors import ModelError
-from flexrocket.fem.io import ansys
+from flexrocket.fem.io import ansys, ansys_cdb, ansys_format, ansys_full, ansys_hb
 from flexrocket.fem.io import matrix_market as mmio
 from flexrocket.fem.modal import free_free_modes
 from flexrocket.fem.model import FEModel, rigid_body_fields
@@ -42,7 +42,7 @@ def hexbeam(fixtures):
 def test_sparse_full_rotor_matches_sources(fixtures):
     # SOURCES.md, ansys/sparse.full: neqn 345, 115 nodes × UX UY UZ, no constraints; stored
     # terms K 7002, M 2883; full nonzeros K 13659, M 5421; trace(M) 69.30315293, ΣM 233.8981411.
-    fm = ansys.read_full_matrices(fixtures / "ansys" / "sparse.full")
+    fm = ansys_full.read_full_matrices(fixtures / "ansys" / "sparse.full")
     assert fm.neqn == 345 and np.unique(fm.dofs[:, 0]).size == 115
     assert set(fm.dofs[:, 1].tolist()) == {1, 2, 3} and not fm.constrained.any()
     assert (fm.header["ntermK"], fm.header["ntermM"]) == (7002, 2883)
@@ -51,7 +51,7 @@ def test_sparse_full_rotor_matches_sources(fixtures):
     assert fm.M.sum() == pytest.approx(233.8981411, rel=1e-9)
     assert fm.version == "20.1" and fm.units == "MKS"
     # Rigid mass 77.96605 kg; frequencies 116.733109, 116.733109, 230.605367 Hz after 6 rigid.
-    model = ansys.read_full(fixtures / "ansys" / "sparse.full",
+    model = ansys_full.read_full(fixtures / "ansys" / "sparse.full",
                             nodes=fixtures.joinpath(*ROTOR_NODES))
     assert model.mass_properties().mass == pytest.approx(77.96605, rel=1e-6)
     res = free_free_modes(model, 3, identify=False)
@@ -63,7 +63,7 @@ def test_sparse_full_rotor_matches_sources(fixtures):
 def test_full_needs_coordinates(fixtures):
     path = fixtures / "ansys" / "sparse.full"
     with pytest.raises(ModelError, match=r"sparse\.full: a FULL file holds no node coordinates"):
-        ansys.read_full(path)
+        ansys_full.read_full(path)
     with pytest.raises(ModelError, match="coordinates"):
         ansys.read([path])
 
@@ -94,8 +94,8 @@ def test_hexbeam_geometry_fits_the_full_stiffness(fixtures):
     # The pair is the same mesh: away from the clamp, K (from the FULL file) annihilates the
     # rigid motions of the CDB geometry; equations pair with nodes by label.
     d = hexbeam(fixtures)
-    fm = ansys.read_full_matrices(d / "file.full")
-    cdb = ansys.read_cdb(d / "HexBeam.cdb")
+    fm = ansys_full.read_full_matrices(d / "file.full")
+    cdb = ansys_cdb.read_cdb(d / "HexBeam.cdb")
     clamped = set(fm.constrained_dofs[:, 0].tolist())
     near = {n for _, _, nodes in cdb.elements.values() if clamped & set(nodes.tolist())
             for n in nodes.tolist()}
@@ -112,7 +112,7 @@ def test_hexbeam_geometry_fits_the_full_stiffness(fixtures):
 def test_hexbeam_box_volume_and_the_mass_mismatch(fixtures):
     # The mesh is a box: the 40 hexahedra fill the nodes' bounding box (1 × 1 × 5 m).
     d = hexbeam(fixtures)
-    cdb = ansys.read_cdb(d / "HexBeam.cdb")
+    cdb = ansys_cdb.read_cdb(d / "HexBeam.cdb")
     xyz = {int(n): c for n, c in zip(cdb.node_ids, cdb.coords, strict=True)}
     tets = ((0, 1, 2, 6), (0, 2, 3, 6), (0, 3, 7, 6), (0, 7, 4, 6), (0, 4, 5, 6), (0, 5, 1, 6))
     vol = 0.0
@@ -125,7 +125,7 @@ def test_hexbeam_box_volume_and_the_mass_mismatch(fixtures):
     # The FULL file's whole mass (all 963 equations, clamp included) is 0.0020704 per
     # direction, NOT DENS·V = 13500 kg: file.full was not made with HexBeam.cdb's material
     # (its frequencies fit neither). Same mesh (test above), other material/scale.
-    fm = ansys.read_full_matrices(d / "file.full")
+    fm = ansys_full.read_full_matrices(d / "file.full")
     ex = (fm.dofs[:, 1] == 1).astype(float)
     total = ex @ fm.M @ ex
     assert total == pytest.approx(0.0020704, rel=1e-6)
@@ -136,7 +136,7 @@ def test_hexbeam_box_volume_and_the_mass_mismatch(fixtures):
 def test_missing_extra_names_it(monkeypatch, fixtures):
     monkeypatch.setitem(sys.modules, "ansys.mapdl", None)
     with pytest.raises(ModelError, match=r"flexrocket\[ansys\]"):
-        ansys.read_full_with_extra(fixtures / "ansys" / "sparse.full")
+        ansys_full.read_full_with_extra(fixtures / "ansys" / "sparse.full")
 
 
 @pytest.mark.parametrize(
@@ -151,7 +151,7 @@ def test_truncated_full(fixtures, tmp_path, cut, pattern):
     bad = tmp_path / "bad.full"
     bad.write_bytes((fixtures / "ansys" / "sparse.full").read_bytes()[:cut])
     with pytest.raises(ModelError, match=pattern):
-        ansys.read_full_matrices(bad)
+        ansys_full.read_full_matrices(bad)
 
 
 def test_corrupt_full(fixtures, tmp_path):
@@ -161,23 +161,23 @@ def test_corrupt_full(fixtures, tmp_path):
     words[103 + 2 + 160] = 7  # the FULL header record's trailer
     bad.write_bytes(words.tobytes())
     with pytest.raises(ModelError, match=r"bad\.full: FULL header: .*word 103.*trailer says 7"):
-        ansys.read_full_matrices(bad)
+        ansys_full.read_full_matrices(bad)
     words = np.frombuffer(bytes(raw), "<i4").copy()
     words[105 + 8] += 1  # ntermK: one term more than stored
     bad.write_bytes(words.tobytes())
     with pytest.raises(ModelError, match=r"K holds 7002 terms, the FULL header says 7003"):
-        ansys.read_full_matrices(bad)
+        ansys_full.read_full_matrices(bad)
     bad.write_text("%%MatrixMarket matrix coordinate real general\n1 1 1\n1 1 1.0\n")
     with pytest.raises(ModelError, match="not an ANSYS binary file"):
-        ansys.read_full_matrices(bad)
+        ansys_full.read_full_matrices(bad)
 
 
 def test_record_by_record_path_gives_the_same_matrices(fixtures, monkeypatch):
     # Compressed matrix records take the record-by-record path: it must agree with the fast one.
     path = hexbeam(fixtures) / "file.full"
-    fast = ansys.read_full_matrices(path)
-    monkeypatch.setattr(ansys, "_full_columns_fast", lambda *a: None)
-    slow = ansys.read_full_matrices(path)
+    fast = ansys_full.read_full_matrices(path)
+    monkeypatch.setattr(ansys_full, "_full_columns_fast", lambda *a: None)
+    slow = ansys_full.read_full_matrices(path)
     assert abs(fast.K - slow.K).max() == 0 and abs(fast.M - slow.M).max() == 0
 
 
@@ -198,7 +198,7 @@ def test_compressed_records(tmp_path):
     ])
     path = tmp_path / "c.full"
     path.write_bytes(words.tobytes())
-    f = ansys._Words(path)
+    f = ansys_full._Words(path)
     _, pos = f.record(0, "header")
     a, pos = f.record(pos, "bsparse")
     assert a.tolist() == [0, 7, 8, 0, 9]
@@ -212,12 +212,12 @@ def test_compressed_records(tmp_path):
 def test_nodal_frame_angles():
     # ANSYS NROTAT/NBLOCK: THXY about Z (X toward Y), THYZ about the new X, THZX about the
     # new Y. Columns are the nodal axes in global components.
-    assert ansys.nodal_frame(90, 0, 0)[:, 0] == pytest.approx([0, 1, 0])  # X_n = +Y
-    assert ansys.nodal_frame(0, 90, 0)[:, 1] == pytest.approx([0, 0, 1])  # Y_n = +Z
-    assert ansys.nodal_frame(0, 0, 90)[:, 2] == pytest.approx([1, 0, 0])  # Z_n = +X
+    assert ansys_cdb.nodal_frame(90, 0, 0)[:, 0] == pytest.approx([0, 1, 0])  # X_n = +Y
+    assert ansys_cdb.nodal_frame(0, 90, 0)[:, 1] == pytest.approx([0, 0, 1])  # Y_n = +Z
+    assert ansys_cdb.nodal_frame(0, 0, 90)[:, 2] == pytest.approx([1, 0, 0])  # Z_n = +X
     # Order: after THXY = 90 the axes are (+Y, −X, +Z); THYZ = 90 about that new X (= +Y)
     # turns Y_n (−X) onto +Z and Z_n (+Z) onto +X.
-    lam = ansys.nodal_frame(90, 90, 0)
+    lam = ansys_cdb.nodal_frame(90, 90, 0)
     assert lam[:, 0] == pytest.approx([0, 1, 0])
     assert lam[:, 1] == pytest.approx([0, 0, 1])
     assert lam[:, 2] == pytest.approx([1, 0, 0])
@@ -233,18 +233,18 @@ def test_cdb_rotated_nodal_frames_round_trip(tmp_path, beam):
     rng = np.random.default_rng(4)
     angles = rng.uniform(-180, 180, size=(beam.n_nodes, 3))
     angles[0] = 0.0  # one node without rotation: a short NBLOCK line
-    frames = [ansys.nodal_frame(*a) for a in angles]
+    frames = [ansys_cdb.nodal_frame(*a) for a in angles]
     T = sp.block_diag([sp.block_diag([f, f]) for f in frames]).tocsr()  # u_basic = T u_local
-    ansys.write_hbmat_matrix(tmp_path / "r_stiff.matrix", T.T @ beam.K @ T, "K local", "K")
-    ansys.write_hbmat_matrix(tmp_path / "r_mass.matrix", T.T @ beam.M @ T, "M local", "M")
-    ansys.write_hbmat_mapping(tmp_path / "r.mapping", beam.dofs)
+    ansys_hb.write_hbmat_matrix(tmp_path / "r_stiff.matrix", T.T @ beam.K @ T, "K local", "K")
+    ansys_hb.write_hbmat_matrix(tmp_path / "r_mass.matrix", T.T @ beam.M @ T, "M local", "M")
+    ansys_hb.write_hbmat_mapping(tmp_path / "r.mapping", beam.dofs)
     lines = ["/PREP7", f"NBLOCK,6,SOLID,{beam.node_ids.max()},{beam.n_nodes}",
              "(3i9,6e21.13e3)"]
     lines += [_nblock_line(int(n), x, None if k == 0 else angles[k])
               for k, (n, x) in enumerate(zip(beam.node_ids, beam.coords.tolist(), strict=True))]
     lines += ["N,R5.3,LOC,       -1,", "FINISH"]
     (tmp_path / "r.cdb").write_text("\n".join(lines) + "\n")
-    cdb = ansys.read_cdb(tmp_path / "r.cdb")
+    cdb = ansys_cdb.read_cdb(tmp_path / "r.cdb")
     assert len(cdb.frames) == beam.n_nodes - 1
     model = ansys.read(sorted(tmp_path.iterdir()))
     _, kb, mb = by_label(beam)
@@ -271,7 +271,7 @@ def test_malformed_cdb(fixtures, tmp_path, edit, pattern):
     bad = tmp_path / "HexBeam.cdb"
     bad.write_text("\n".join(edit(lines)) + "\n")
     with pytest.raises(ModelError, match=pattern):
-        ansys.read_cdb(bad)
+        ansys_cdb.read_cdb(bad)
 
 
 # ----------------------------------------------------------------------------- HBMAT
@@ -319,7 +319,7 @@ def write_bar(tmp_path, k_text=BAR_K, m_text=BAR_M):
 
 def test_hand_written_hbmat_with_d_exponents(tmp_path):
     files = write_bar(tmp_path)
-    hb = ansys.read_hbmat_matrix(files[0])  # glued fields: "1.0000D+06-1.0000D+06"
+    hb = ansys_hb.read_hbmat_matrix(files[0])  # glued fields: "1.0000D+06-1.0000D+06"
     assert hb.mxtype == "RSA" and hb.key == "KBAR" and hb.values.tolist() == [1e6, -1e6, 1e6]
     model = ansys.read(files[::-1])
     dofs, K, M = by_label(model)
@@ -351,14 +351,14 @@ def test_hand_written_hbmat_with_d_exponents(tmp_path):
 def test_malformed_hbmat(tmp_path, k_text, pattern):
     files = write_bar(tmp_path, k_text=k_text)
     with pytest.raises(ModelError, match=pattern):
-        ansys.read_hbmat_matrix(files[0])
+        ansys_hb.read_hbmat_matrix(files[0])
 
 
 def test_malformed_mapping(tmp_path):
     files = write_bar(tmp_path)
     files[2].write_text(BAR_MAP.replace("20    UY", "20  TEMP"))
     with pytest.raises(ModelError, match=r"bar\.mapping, line 6: DOF 'TEMP'"):
-        ansys.read_hbmat_mapping(files[2])
+        ansys_hb.read_hbmat_mapping(files[2])
     files[2].write_text(BAR_MAP.rsplit("\n", 2)[0] + "\n")
     with pytest.raises(ModelError, match=r"bar_STIF\.txt: K has 6 equations but .* maps 5"):
         ansys.read(files)
@@ -382,10 +382,10 @@ def test_mm_t_s_hbmat_converts_to_si(tmp_path, beam):
     # mm–t–s files; the .cdb says /UNITS,MPA (mm, t, s), so units=None picks mm-t-s.
     s = sp.diags(np.where(beam.dofs[:, 1] <= 3, 1e-3, 1.0))
     to_mm = lambda A: (s @ A @ s) / 1e-3  # noqa: E731
-    ansys.write_hbmat_matrix(tmp_path / "b_stiff.matrix", to_mm(beam.K), "K", "K")
-    ansys.write_hbmat_matrix(tmp_path / "b_mass.matrix", to_mm(beam.M), "M", "M")
-    ansys.write_hbmat_mapping(tmp_path / "b.mapping", beam.dofs)
-    ansys.write_cdb(tmp_path / "b.cdb", beam.node_ids, 1e3 * beam.coords, units="MPA")
+    ansys_hb.write_hbmat_matrix(tmp_path / "b_stiff.matrix", to_mm(beam.K), "K", "K")
+    ansys_hb.write_hbmat_matrix(tmp_path / "b_mass.matrix", to_mm(beam.M), "M", "M")
+    ansys_hb.write_hbmat_mapping(tmp_path / "b.mapping", beam.dofs)
+    ansys_cdb.write_cdb(tmp_path / "b.cdb", beam.node_ids, 1e3 * beam.coords, units="MPA")
     files = sorted(tmp_path.iterdir())
     for units in (None, "mm-t-s"):
         with warnings.catch_warnings():
@@ -426,18 +426,18 @@ def test_sniff_fixtures(fixtures):
 
 
 def test_fortran_formats():
-    f = ansys.parse_fortran_format("(1P,3D25.15)")
+    f = ansys_format.parse_fortran_format("(1P,3D25.15)")
     assert [(x.kind, x.width) for x in f] == [("r", 25)] * 3
-    f = ansys.parse_fortran_format("(3i9,6e21.13e3)")
+    f = ansys_format.parse_fortran_format("(3i9,6e21.13e3)")
     assert [x.kind for x in f] == ["i"] * 3 + ["r"] * 6 and f[3].width == 21
-    f = ansys.parse_fortran_format("(2(1X,E20.12))")
+    f = ansys_format.parse_fortran_format("(2(1X,E20.12))")
     assert [(x.kind, x.width) for x in f] == [("x", 1), ("r", 20)] * 2
     with pytest.raises(ValueError, match="unsupported"):
-        ansys.parse_fortran_format("(3Q5)")
+        ansys_format.parse_fortran_format("(3Q5)")
 
 
 def test_random_rotation_helper_is_orthonormal():
     # nodal_frame is a proper rotation for any angles (a sanity check of the convention code).
     for a in Rotation.random(5, random_state=1).as_euler("zxy", degrees=True):
-        lam = ansys.nodal_frame(*a)
+        lam = ansys_cdb.nodal_frame(*a)
         assert np.allclose(lam.T @ lam, np.eye(3)) and np.linalg.det(lam) == pytest.approx(1)

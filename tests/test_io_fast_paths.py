@@ -17,7 +17,17 @@ import numpy as np
 import pytest
 
 from flexrocket.errors import ModelError
-from flexrocket.fem.io import abaqus, ansys, common, nastran, nastran_bulk, numbers, records
+from flexrocket.fem.io import (
+    abaqus,
+    ansys,
+    ansys_cdb,
+    ansys_hb,
+    common,
+    nastran,
+    nastran_bulk,
+    numbers,
+    records,
+)
 from flexrocket.fem.io import matrix_market as mmio
 from flexrocket.fem.model import FEModel
 from test_femodel import beam_parts
@@ -42,9 +52,9 @@ def fast_paths_off(mp) -> None:
     mp.setattr(nastran, "_dmig_fast", lambda path, names: None)
     mp.setattr(nastran_bulk, "_grid_fields_fast", lambda *a: None)
     mp.setattr(nastran_bulk, "_grid_columns", lambda raw: None)
-    mp.setattr(ansys, "_hbmat_mapping_fast", lambda path: None)
-    mp.setattr(ansys, "_hbmat_fast", lambda path: None)
-    mp.setattr(ansys, "_nblock_fast", lambda *a: None)
+    mp.setattr(ansys_hb, "_hbmat_mapping_fast", lambda path: None)
+    mp.setattr(ansys_hb, "_hbmat_fast", lambda path: None)
+    mp.setattr(ansys_cdb, "_nblock_fast", lambda *a: None)
     mp.setattr(common, "_node_table_fast", lambda path: None)
     mp.setattr(abaqus, "_read_mtx_fast", lambda path, data: None)
     mp.setattr(records, "scan_records", lambda *a, **k: None)
@@ -106,13 +116,13 @@ def test_the_fast_paths_are_taken_on_clean_files(beam, tmp_path):
     pch, _ = nastran.write(beam, tmp_path / "b.pch")
     assert nastran._dmig_fast(pch, None) is not None
     hb = ansys.write(beam, tmp_path / "h")
-    assert ansys._hbmat_mapping_fast(next(p for p in hb if p.suffix == ".mapping")) is not None
+    assert ansys_hb._hbmat_mapping_fast(next(p for p in hb if p.suffix == ".mapping")) is not None
     inp, stif, _ = abaqus.write(beam, tmp_path / "a")
     assert abaqus._read_mtx_fast(stif, stif.read_text()) is not None
     cdb = next(p for p in hb if p.suffix == ".cdb")
     lines = cdb.read_text().splitlines()
     nb = next(i for i, ln in enumerate(lines) if ln.startswith("NBLOCK"))
-    assert ansys._nblock_fast(lines, nb + 2, 1, 3) is not None
+    assert ansys_cdb._nblock_fast(lines, nb + 2, 1, 3) is not None
 
 
 MM_HEAD = "%%MatrixMarket matrix coordinate real symmetric\n% test\n3 3 3\n"
@@ -297,7 +307,7 @@ READERS = {
     "nodes": (lambda b, d: mmio.write(b, d / "m")[3], common.read_node_table),
     "mtx": (lambda b, d: abaqus.write(b, d / "a")[1], abaqus.read_mtx),
     "mapping": (lambda b, d: next(p for p in ansys.write(b, d / "h") if p.suffix == ".mapping"),
-                ansys.read_hbmat_mapping),
+                ansys_hb.read_hbmat_mapping),
     "dmig": (lambda b, d: nastran.write(b, d / "n.pch")[0], nastran.read_dmig),
 }
 

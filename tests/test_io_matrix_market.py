@@ -13,7 +13,7 @@ import pytest
 import scipy.sparse as sp
 
 from flexrocket.errors import ModelError
-from flexrocket.fem.io import ansys
+from flexrocket.fem.io import ansys_full
 from flexrocket.fem.io import matrix_market as mmio
 from flexrocket.fem.io.common import read_node_table
 from flexrocket.fem.modal import free_free_modes
@@ -102,7 +102,7 @@ def test_mmf_and_full_are_the_same_rotor(fixtures):
     labels = mmio.labels_from_mapping_vector(mmio.read_mm(files[2]), 345)
     _, k_mmf = mmio.labelled_matrices(k_mm, labels)
     _, m_mmf = mmio.labelled_matrices(m_mm, labels)
-    full = ansys.read_full_matrices(fixtures / "ansys" / "sparse.full")
+    full = ansys_full.read_full_matrices(fixtures / "ansys" / "sparse.full")
     key = {int(n) * 8 + int(c): i for i, (n, c) in enumerate(full.dofs)}
     p = np.array([key[int(n) * 8 + int(c)] for n, c in labels])  # MMF row → FULL row
     k_full = full.K[p][:, p]

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
-from flexrocket.fem.io import ansys
+from flexrocket.fem.io import ansys, ansys_hb
 from flexrocket.fem.io.columns import TextLines
 from flexrocket.fem.io.numbers import (
     field_lines,
@@ -132,10 +132,10 @@ def test_punch_columns_past_a_line_end_are_blanks():
 ])
 def test_hbmat_line_blocks_are_the_lines_splitlines_gives(lines):
     raw = b"head\n" + b"\n".join(lines) + b"\n"
-    bounds = ansys._line_blocks(raw, 5, (2, 0, 3, 2))
+    bounds = ansys_hb._line_blocks(raw, 5, (2, 0, 3, 2))
     got = [raw[a:b].splitlines() for a, b in zip(bounds[:-1], bounds[1:], strict=True)]
     assert got == [lines[:2], [], lines[2:5], lines[5:7]]
-    assert ansys._line_blocks(raw, 5, (4, 4)) is None  # more lines than the text has
+    assert ansys_hb._line_blocks(raw, 5, (4, 4)) is None  # more lines than the text has
 
 
 def test_hbmat_fast_path_reads_crlf_files_as_the_careful_reader(tmp_path, monkeypatch):
@@ -144,10 +144,10 @@ def test_hbmat_fast_path_reads_crlf_files_as_the_careful_reader(tmp_path, monkey
     for p in files:
         p.write_bytes(p.read_bytes().replace(b"\n", b"\r\n"))
     stiff = next(p for p in files if p.name.endswith("_stiff.matrix"))
-    fast = ansys._hbmat_fast(stiff)
+    fast = ansys_hb._hbmat_fast(stiff)
     assert fast is not None
     fast_paths_off(monkeypatch)
-    slow = ansys.read_hbmat_matrix(stiff)
+    slow = ansys_hb.read_hbmat_matrix(stiff)
     for name in ("rows", "cols", "values"):
         assert np.array_equal(getattr(fast, name), getattr(slow, name))
 
@@ -295,7 +295,7 @@ def test_written_models_take_the_column_paths(tmp_path):
     assert nastran._dmig_fast(pch, None) is not None
     assert nastran_bulk._grid_columns(bdf.read_bytes()) is not None
     hb = [p for p in ansys.write(model, tmp_path / "h") if p.suffix == ".matrix"]
-    assert hb and all(ansys._hbmat_fast(p) is not None for p in hb)
+    assert hb and all(ansys_hb._hbmat_fast(p) is not None for p in hb)
 
 
 def test_hbmat_p_scaled_values_are_read_with_their_scale(tmp_path):
@@ -309,5 +309,5 @@ def test_hbmat_p_scaled_values_are_read_with_their_scale(tmp_path):
              "    1    2    3", "    1    2", "     1.500   2.500e1"]
     path = tmp_path / "p.matrix"
     path.write_text("\n".join(lines) + "\n")
-    assert ansys._hbmat_fast(path) is None
-    assert ansys.read_hbmat_matrix(path).values.tolist() == [0.15, 25.0]
+    assert ansys_hb._hbmat_fast(path) is None
+    assert ansys_hb.read_hbmat_matrix(path).values.tolist() == [0.15, 25.0]

@@ -41,8 +41,8 @@ from ...atomic import atomic_path, write_text_atomic
 from ...errors import ModelError
 from ..model import FEModel
 from . import records
-from .ansys import load_nodes
 from .ansys import sniff as ansys_sniff
+from .ansys_cdb import load_nodes
 from .common import (
     HEAD_BYTES,
     LabelledMatrix,
