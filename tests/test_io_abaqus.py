@@ -23,7 +23,7 @@ from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 
 from flexrocket.errors import ModelError
-from flexrocket.fem.io import abaqus
+from flexrocket.fem.io import abaqus, abaqus_inp
 from flexrocket.fem.modal import free_free_modes
 from flexrocket.fem.model import FEModel
 from test_femodel import beam_parts
@@ -74,7 +74,7 @@ def _nodes_inp(ids, x, extra=""):
 
 # ------------------------------------------------------------------------ fixtures
 def test_rotor_sizes_mass_and_frequencies(rotor, rotor_files):
-    inp = abaqus.read_inp(rotor_files[0])
+    inp = abaqus_inp.read_inp(rotor_files[0])
     assert rotor.n_dof == 345 and rotor.M.shape == (345, 345)
     assert rotor.n_nodes == 115 and rotor.element_kinds == {"C3D8": 48}
     assert rotor.metadata["mtx_form"] == "coordinate"
@@ -124,7 +124,7 @@ def test_rotor_stiffness_is_100_times_the_ansys_one(rotor, fixtures):
 def test_block_c3d4(block_files):
     # The read time of these files is a row of benchmarks/bench_io.py ("Abaqus inp+mtx").
     model = abaqus.read_abaqus(inp=block_files[0], stiffness=block_files[1], mass=block_files[2])
-    inp = abaqus.read_inp(block_files[0])
+    inp = abaqus_inp.read_inp(block_files[0])
     assert inp.node_ids.size == 214 and inp.element_kinds() == {"C3D4": 767}
     assert model.n_dof == 642 == 3 * 214
     rho = inp.materials["steel"]["density"]
@@ -196,7 +196,7 @@ def test_transform_rectangular(beam, tmp_path):
     (tmp_path / "m.inp").write_text(_nodes_inp(beam.node_ids, beam.coords, "\n".join(extra)))
     _write_labelled(tmp_path / "m_STIF1.mtx", k_loc, beam.dofs)
     _write_labelled(tmp_path / "m_MASS1.mtx", m_loc, beam.dofs)
-    inp = abaqus.read_inp(tmp_path / "m.inp")
+    inp = abaqus_inp.read_inp(tmp_path / "m.inp")
     assert np.allclose(inp.transforms[3], R[2], atol=1e-14)
     back = abaqus.read([tmp_path / "m.inp"])
     assert abs(back.K - beam.K).max() <= 1e-12 * abs(beam.K).max()
@@ -308,7 +308,7 @@ def test_deck_features(tmp_path):
         "*Material, name=Al\n*Density\n2700., 20.\n*Elastic\n7e10, 0.33\n"
         "*Shell Section, elset=plates, material=al\n0.002, 5\n"
     )
-    d = abaqus.read_inp(tmp_path / "d.inp")
+    d = abaqus_inp.read_inp(tmp_path / "d.inp")
     assert d.node_ids.tolist() == [1, 2, 3, 4, 5]
     assert d.nodes[3].tolist() == [2.0, 0.0, 0.0] and d.nodes[5][0] == 4.0
     assert d.elements[10] == ("S4R", (1, 2, 3, 4))
@@ -357,35 +357,35 @@ def test_malformed_inp_names_file_line_and_field(tmp_path):
     bad.write_text("*Heading\n*Node\n1, 0., 0., 0.\n2, 0.5, abc, 0.\n")
     with pytest.raises(ModelError, match=r"block\.inp line 4: \*Node entry: expected "
                                          r"'id, x, y, z', got '2, 0.5, abc, 0.'"):
-        abaqus.read_inp(bad)
+        abaqus_inp.read_inp(bad)
     bad.write_text("*Node\n1.5, 0, 0, 0\n")
     with pytest.raises(ModelError, match=r"block\.inp line 2: \*Node entry.*integer id"):
-        abaqus.read_inp(bad)
+        abaqus_inp.read_inp(bad)
     bad.write_text("*Node\n1, 0, 0, 0\n*Element, type=C3D4\n1, 1, 2, x, 4\n")
     with pytest.raises(ModelError, match=r"block\.inp line 4: \*Element entry"):
-        abaqus.read_inp(bad)
+        abaqus_inp.read_inp(bad)
     bad.write_text("*Node\n1, 0, 0, 0\n*Element, type=C3D4\n1, 1, 2, 3, 4\n")
     with pytest.raises(ModelError, match=r"line 4: element 1 \(C3D4\) uses node 2"):
-        abaqus.read_inp(bad)
+        abaqus_inp.read_inp(bad)
     bad.write_text("*Node\n1, 0, 0, 0\n2, 1, 0, 0\n1, 2, 0, 0\n")
     with pytest.raises(ModelError, match=r"line 4: node 1 defined twice \(first at block\.inp "
                                          r"line 2\)"):
-        abaqus.read_inp(bad)
+        abaqus_inp.read_inp(bad)
     bad.write_text("*Nset, nset=a, generate\n1, 10, 0\n")
     with pytest.raises(ModelError, match=r"line 2: \*Nset, generate entry"):
-        abaqus.read_inp(bad)
+        abaqus_inp.read_inp(bad)
     bad.write_text("*Node\n1, 0, 0, 0\n*Element, type=C3D20\n1, 1, 1,\n")
     with pytest.raises(ModelError, match=r"line 4: \*Element entry ends with a comma"):
-        abaqus.read_inp(bad)
+        abaqus_inp.read_inp(bad)
     bad.write_text("*Density\n7850.\n")
     with pytest.raises(ModelError, match=r"line 2: \*Density data outside a \*Material"):
-        abaqus.read_inp(bad)
+        abaqus_inp.read_inp(bad)
     bad.write_text("*Node\n1, 0, 0, 0\n*Transform, nset=nowhere\n1, 0, 0, 0, 1, 0\n")
     with pytest.raises(ModelError, match=r"line 4: \*Transform, nset=nowhere: no such node set"):
-        abaqus.read_inp(bad)
+        abaqus_inp.read_inp(bad)
     bad.write_text("*Include, input=missing.inp\n")
     with pytest.raises(ModelError, match=r"block\.inp line 1: included file 'missing\.inp'"):
-        abaqus.read_inp(bad)
+        abaqus_inp.read_inp(bad)
 
 
 def test_malformed_and_truncated_mtx(block_files, beam, tmp_path):

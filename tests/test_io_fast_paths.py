@@ -19,6 +19,7 @@ import pytest
 from flexrocket.errors import ModelError
 from flexrocket.fem.io import (
     abaqus,
+    abaqus_mtx,
     ansys,
     ansys_cdb,
     ansys_hb,
@@ -56,7 +57,7 @@ def fast_paths_off(mp) -> None:
     mp.setattr(ansys_hb, "_hbmat_fast", lambda path: None)
     mp.setattr(ansys_cdb, "_nblock_fast", lambda *a: None)
     mp.setattr(common, "_node_table_fast", lambda path: None)
-    mp.setattr(abaqus, "_read_mtx_fast", lambda path, data: None)
+    mp.setattr(abaqus_mtx, "_read_mtx_fast", lambda path, data: None)
     mp.setattr(records, "scan_records", lambda *a, **k: None)
 
 
@@ -118,7 +119,7 @@ def test_the_fast_paths_are_taken_on_clean_files(beam, tmp_path):
     hb = ansys.write(beam, tmp_path / "h")
     assert ansys_hb._hbmat_mapping_fast(next(p for p in hb if p.suffix == ".mapping")) is not None
     inp, stif, _ = abaqus.write(beam, tmp_path / "a")
-    assert abaqus._read_mtx_fast(stif, stif.read_text()) is not None
+    assert abaqus_mtx._read_mtx_fast(stif, stif.read_text()) is not None
     cdb = next(p for p in hb if p.suffix == ".cdb")
     lines = cdb.read_text().splitlines()
     nb = next(i for i, ln in enumerate(lines) if ln.startswith("NBLOCK"))
@@ -241,7 +242,7 @@ def test_abaqus_matrix_with_comments_goes_to_the_careful_parser(beam, tmp_path):
     inp, stif, mass = abaqus.write(beam, tmp_path / "a")
     text = stif.read_text()
     stif.write_text("** written by hand\n" + text)
-    assert abaqus._read_mtx_fast(stif, stif.read_text()) is None
+    assert abaqus_mtx._read_mtx_fast(stif, stif.read_text()) is None
     assert_same_model(abaqus.read([inp, stif, mass]), beam)
     stif.write_text(text.replace(",", ",,", 1))
     with pytest.raises(ModelError, match="line 1: matrix entry"):
@@ -305,7 +306,7 @@ READERS = {
     "mm": (lambda b, d: mmio.write(b, d / "m")[0], mmio.read_mm),
     "dofs": (lambda b, d: mmio.write(b, d / "m")[2], mmio.read_dof_table),
     "nodes": (lambda b, d: mmio.write(b, d / "m")[3], common.read_node_table),
-    "mtx": (lambda b, d: abaqus.write(b, d / "a")[1], abaqus.read_mtx),
+    "mtx": (lambda b, d: abaqus.write(b, d / "a")[1], abaqus_mtx.read_mtx),
     "mapping": (lambda b, d: next(p for p in ansys.write(b, d / "h") if p.suffix == ".mapping"),
                 ansys_hb.read_hbmat_mapping),
     "dmig": (lambda b, d: nastran.write(b, d / "n.pch")[0], nastran.read_dmig),
