@@ -26,6 +26,7 @@ from flexrocket.fem.io import (
     common,
     nastran,
     nastran_bulk,
+    nastran_cards,
     numbers,
     records,
 )
@@ -215,7 +216,7 @@ def test_dmig_cards_the_array_parse_refuses_go_to_the_card_reader(beam, tmp_path
     lines = text.splitlines()
     k = next(i for i, ln in enumerate(lines) if ln.startswith("*"))
     value = lines[k][40:56]
-    lines[k] = lines[k][:40] + f"{nastran_bulk.parse_real(value):16.9E}".replace("E", "")[:16]
+    lines[k] = lines[k][:40] + f"{nastran_cards.parse_real(value):16.9E}".replace("E", "")[:16]
     implicit = tmp_path / "implicit.pch"
     implicit.write_text("\n".join(lines) + "\n")
     assert nastran._dmig_fast(implicit, None) is None

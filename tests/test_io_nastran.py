@@ -26,7 +26,8 @@ from flexrocket.fem.io.nastran import (
     read_nastran,
     write_dmig,
 )
-from flexrocket.fem.io.nastran_bulk import parse_real, read_bdf_grids
+from flexrocket.fem.io.nastran_bulk import read_bdf_grids
+from flexrocket.fem.io.nastran_cards import parse_real
 from flexrocket.fem.model import FEModel
 from test_femodel import beam_parts
 

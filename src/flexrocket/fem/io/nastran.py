@@ -27,8 +27,9 @@ cards for the groups and ``$FLEXROCKET`` comments for what Nastran has no card f
 the model reads back equal (to the 11 significant digits a 16-column field holds).
 
 The bulk-data side (numbers, cards, the deck, coordinate systems, grids, `model_from_bulk`,
-`write_bdf` and `sniff`) lives in :mod:`flexrocket.fem.io.nastran_bulk`, which the OP4 reader
-shares; its public names are re-exported here.
+`write_bdf` and `sniff`) lives in :mod:`flexrocket.fem.io.nastran_bulk` and
+:mod:`flexrocket.fem.io.nastran_cards`, which the OP4 reader
+shares.
 
 Every malformed card raises `ModelError` naming the file, line, card and field; a file cut
 short (no ENDDATA after BEGIN BULK, a last line without its newline, fewer DMIG columns than
@@ -54,20 +55,14 @@ from . import op4, records
 from .columns import TextLines
 from .common import MatrixTriplets, all_distinct, unique_ints
 from .nastran_bulk import (
-    Card,
-    Deck,
-    cards_of,
-    fast_real,
     label_keys,
     model_from_bulk,
     pick_matrices,
     read_bdf_grids,
-    read_deck_text,
-    real16_array,
     sniff,
     unique_labels,
-    write_bdf,
 )
+from .nastran_cards import Card, Deck, cards_of, fast_real, read_deck_text, real16_array, write_bdf
 from .numbers import field_lines, parse_real_lines, read_reals, unsigned_fields
 
 FORMATS = ("nastran-dmig", "nastran-bdf", "nastran-f06")
@@ -842,6 +837,5 @@ def read(paths: Sequence[str | Path] | str | Path, *, units: str | None = None) 
     return read_nastran(roles["nastran-dmig"][0], bdf, units=units, metadata=meta)
 
 
-# The bulk-data names live in nastran_bulk (shared with op4) and are part of this module's API.
 __all__ = ["FORMATS", "DMIGMatrix", "read", "read_dmig", "read_f06_eigenvalues", "read_nastran",
            "sniff", "write", "write_dmig"]  # sniff: `nastran_bulk`'s, the family's entry point

@@ -35,7 +35,7 @@ import scipy.sparse as sp
 from ...atomic import atomic_path
 from ...errors import ModelError
 from ..model import FEModel
-from . import nastran_bulk
+from . import nastran_bulk, nastran_cards
 from .common import MatrixTriplets
 
 FORMATS = ("nastran-op4",)
@@ -165,7 +165,7 @@ def _fortran_real(s: str) -> float:
     try:
         return float(s)
     except ValueError:
-        return nastran_bulk.parse_real(s)  # 1.0-100: Fortran drops the E of 3-digit exponents
+        return nastran_cards.parse_real(s)  # 1.0-100: Fortran drops the E of 3-digit exponents
 
 
 def _read_ascii(path: Path, names, sparse) -> dict:
@@ -645,7 +645,7 @@ def write(model: FEModel, path: str | Path, *, binary: bool = False) -> list[Pat
         raise ModelError(f"{path}: give the OP4 file a suffix other than .bdf")
     K, M, _ = gset_matrices(model)
     write_op4(path, {"KGG": (K, 6), "MGG": (M, 6)}, binary=binary)
-    nastran_bulk.write_bdf(model, bdf, matrices=f"KGG (stiffness), MGG (mass) in {path.name}, "
+    nastran_cards.write_bdf(model, bdf, matrices=f"KGG (stiffness), MGG (mass) in {path.name}, "
                            "g-set order (grids by ascending id, 6 components each)")
     return [path, bdf]
 
