@@ -21,7 +21,8 @@ import numpy as np  # noqa: E402
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
 
-from flexrocket.aero.datcom import read_for006, to_aero_table, vehicle_from_case  # noqa: E402
+from flexrocket.aero.datcom import read_for006  # noqa: E402
+from flexrocket.aero.datcom_convert import to_aero_table, vehicle_from_case  # noqa: E402
 from flexrocket.aero.estimator import estimate, fin_cn_alpha, fin_geometry  # noqa: E402
 from flexrocket.geometry import Vehicle  # noqa: E402
 from flexrocket.materials import LIBRARY  # noqa: E402

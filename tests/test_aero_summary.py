@@ -19,7 +19,8 @@ import numpy as np
 import pytest
 
 from flexrocket.aero.csv_table import write_csv_table
-from flexrocket.aero.datcom import DatcomOutput, read_for006, vehicle_from_case
+from flexrocket.aero.datcom import DatcomOutput, read_for006
+from flexrocket.aero.datcom_convert import vehicle_from_case
 from flexrocket.aero.estimator import estimate
 from flexrocket.aero.summary import (
     DEFAULT_MACH,
@@ -63,7 +64,7 @@ def listing(fixtures):
 
 def datcom_vehicle(case, count: int = 4) -> Vehicle:
     """The fixture's body-tail geometry in SI from the echoed namelists
-    (`aero.datcom.vehicle_from_case`), with ``count`` panels in its fin set."""
+    (`aero.datcom_convert.vehicle_from_case`), with ``count`` panels in its fin set."""
     v = vehicle_from_case(case, material=ALU, name="datcom-body-tail")
     return dataclasses.replace(v, fins=(dataclasses.replace(v.fins[0], count=count),))
 

@@ -166,3 +166,9 @@ def test_a_long_function_says_why_it_reads_best_whole():
                 if "# Read whole (over 120 lines):" not in body:
                     long.append(f"{name}.{node.name}")
     assert not long, long
+
+
+def test_no_module_is_over_a_thousand_lines():
+    big = {name: n for name, path in _module_names()
+           if (n := len(path.read_text(encoding="utf-8").splitlines())) > 1000}
+    assert not big, big

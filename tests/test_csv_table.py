@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 
 from flexrocket.aero.csv_table import read_csv_table, write_csv_table
-from flexrocket.aero.datcom import read_for006, to_aero_table
+from flexrocket.aero.datcom import read_for006
+from flexrocket.aero.datcom_convert import to_aero_table
 from flexrocket.aero.table import AeroTable
 from flexrocket.errors import ConfigError
 

@@ -15,14 +15,9 @@ import math
 import numpy as np
 import pytest
 
-from flexrocket.aero.datcom import (
-    DatcomCase,
-    case_from_for004,
-    read_for004,
-    read_for006,
-    read_for042,
-    to_aero_table,
-)
+from flexrocket.aero.datcom import DatcomCase, read_for006
+from flexrocket.aero.datcom_convert import to_aero_table
+from flexrocket.aero.datcom_files import case_from_for004, read_for004, read_for042
 from flexrocket.aero.table import OutOfRangeError
 from flexrocket.errors import ConfigError
 
@@ -489,7 +484,7 @@ def test_vehicle_from_case_reads_the_echoed_geometry(fixtures):
     # 6.5 ft; 4 panels, chords 0.6667/0.333 ft, exposed span 0.5 ft, XLE 7.33 ft.
     import dataclasses
 
-    from flexrocket.aero.datcom import vehicle_from_case
+    from flexrocket.aero.datcom_convert import vehicle_from_case
     from flexrocket.errors import ConfigError
 
     case = read_for006(fixtures / "datcom" / "benchmarkDataForMissileDatcomData.dat").case(

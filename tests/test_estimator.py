@@ -22,7 +22,8 @@ from scipy import integrate
 
 from flexrocket.aero import estimator
 from flexrocket.aero.atmosphere import standard_atmosphere
-from flexrocket.aero.datcom import read_for006, to_aero_table, vehicle_from_case
+from flexrocket.aero.datcom import read_for006
+from flexrocket.aero.datcom_convert import to_aero_table, vehicle_from_case
 from flexrocket.aero.drag import (
     base_drag_coefficient,
     nose_pressure_drag,
@@ -309,11 +310,11 @@ FT = 0.3048
 
 
 def datcom_vehicle(case) -> Vehicle:
-    """The DATCOM geometry from the echoed namelists, in SI (`aero.datcom.vehicle_from_case`:
-    ogive nose LNOSE × DNOSE, centre body LCENTR × DCENTR, FINSET1 with SSPAN from the root —
-    exposed span 0.5 ft; DATCOM's printed panel area 0.2499 ft² and aspect ratio 1.000 confirm
-    it — root/tip CHORD, leading-edge SWEEP, XLE; thickness 2·ZUPPER × MAC, which only enters
-    drag)."""
+    """The DATCOM geometry from the echoed namelists, in SI
+    (`aero.datcom_convert.vehicle_from_case`): ogive nose LNOSE × DNOSE, centre body LCENTR ×
+    DCENTR, FINSET1 with SSPAN from the root — exposed span 0.5 ft; DATCOM's printed panel
+    area 0.2499 ft² and aspect ratio 1.000 confirm it — root/tip CHORD, leading-edge SWEEP,
+    XLE; thickness 2·ZUPPER × MAC, which only enters drag."""
     ax, fs = case.inputs["AXIBOD"], case.inputs["FINSET1"]
     assert ax["TNOSE"] == [1.0] and fs["NPANEL"] == [4.0] and fs["SSPAN"][0] == 0.0
     return vehicle_from_case(case, material=ALU, name="datcom-body-tail")

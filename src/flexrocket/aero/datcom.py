@@ -25,41 +25,23 @@ Conventions (checked on the REV 3/99 listing in the shared fixtures)
 
 from __future__ import annotations
 
-import csv
-import io
 import math
 import re
-import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from scipy.interpolate import PchipInterpolator
 
 from ..errors import ConfigError
-from .table import AeroTable
 
-__all__ = [
-    "DYNAMIC_NAMES",
-    "DatcomCase",
-    "DatcomOutput",
-    "DatcomReference",
-    "case_from_for004",
-    "read_for004",
-    "read_for006",
-    "read_for042",
-    "to_aero_table",
-    "vehicle_from_case",
-]
-
-_LENGTH_TO_M = {"FT": 0.3048, "IN": 0.0254, "M": 1.0, "CM": 0.01}
-_UNIT_WORDS = {
+LENGTH_TO_M = {"FT": 0.3048, "IN": 0.0254, "M": 1.0, "CM": 0.01}
+UNIT_WORDS = {
     "FT": "FT", "FEET": "FT", "FOOT": "FT", "IN": "IN", "INCH": "IN", "INCHES": "IN",
     "M": "M", "METER": "M", "METERS": "M", "METRE": "M", "METRES": "M",
     "CM": "CM", "CENTIMETER": "CM", "CENTIMETERS": "CM",
 }
-_DEG = math.pi / 180.0
+DEG = math.pi / 180.0
 
 #: DATCOM names of the dynamic (rate) derivatives.
 DYNAMIC_NAMES = frozenset({
@@ -67,11 +49,11 @@ DYNAMIC_NAMES = frozenset({
     "CNP", "CMP", "CAP", "CYP", "CLNP", "CLLP", "CNAD", "CMAD",
 })
 #: Static columns that are derivatives (converted per degree → per radian when needed).
-_STATIC_DERIVATIVES = frozenset({"CNA", "CMA", "CYB", "CLNB", "CLLB"})
+STATIC_DERIVATIVES = frozenset({"CNA", "CMA", "CYB", "CLNB", "CLLB"})
 
 # for004 layouts (0-based offsets in each block)
-_SB1_NAMES = ("CN", "CM", "CA", "CY", "CLN", "CLL", "CNA", "CMA", "CYB", "CLNB", "CLLB")
-_DB1_NAMES = ("CNQ", "CMQ", "CAQ", "CYQ", "CLNQ", "CLLQ", "CNR", "CMR", "CAR", "CYR", "CLNR",
+SB1_NAMES = ("CN", "CM", "CA", "CY", "CLN", "CLL", "CNA", "CMA", "CYB", "CLNB", "CLLB")
+DB1_NAMES = ("CNQ", "CMQ", "CAQ", "CYQ", "CLNQ", "CLLQ", "CNR", "CMR", "CAR", "CYR", "CLNR",
               "CLLR", "CNP", "CMP", "CAP", "CYP", "CLNP", "CLLP", "CNAD", "CMAD")
 
 _NUM = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[EeDd][-+]?\d+)?"
@@ -196,7 +178,7 @@ class DatcomOutput:
 # small helpers
 
 
-def _to_float(text: str) -> float:
+def datcom_float(text: str) -> float:
     """Fortran number (``4.``, ``.5``, ``0.7E6``, ``1.0D+01``); missing markers → NaN."""
     t = text.strip()
     if not t or t.startswith("*") or t.upper() in _MISSING:
@@ -208,7 +190,7 @@ def _is_number(text: str) -> bool:
     return bool(_NUM_RE.match(text.strip()))
 
 
-def _read_lines(path: Path) -> list[str]:
+def listing_lines(path: Path) -> list[str]:
     try:
         text = path.read_text(encoding="utf-8-sig", errors="replace")
     except OSError as exc:
@@ -232,7 +214,7 @@ def _config_name(title: str) -> str:
     return re.sub(r"[^a-z0-9+]+", "-", t.lower()).strip("-")
 
 
-def _column_name(token: str) -> str:
+def column_name(token: str) -> str:
     t = token.strip().strip("'\"").upper()
     if t.replace(".", "").replace("-", "") == "XCP":
         return "XCP"
@@ -261,7 +243,7 @@ def _parse_values(text: str) -> list:
             continue
         m = re.fullmatch(r"(\d+)\*(.+)", tok)
         count, tok = (int(m.group(1)), m.group(2)) if m else (1, tok)
-        val: object = _to_float(tok) if _is_number(tok) else tok.strip("'\"")
+        val: object = datcom_float(tok) if _is_number(tok) else tok.strip("'\"")
         out.extend([val] * count)
     return out
 
@@ -331,7 +313,7 @@ def _parse_cards(lines: list[tuple[int, str]], where) -> _Cards:
         elif m := re.match(r"CASEID\s*(.*)$", s, re.I):
             cards.case_id = m.group(1).strip()
         elif m := re.match(r"DIM\s+(\w+)", up):
-            cards.dim = _UNIT_WORDS.get(m.group(1), m.group(1))
+            cards.dim = UNIT_WORDS.get(m.group(1), m.group(1))
         elif m := re.match(r"DERIV\s+(\w+)", up):
             cards.deriv = "RAD" if m.group(1).startswith("RAD") else "DEG"
         elif up.startswith("SAVE"):
@@ -416,7 +398,7 @@ class _For006:
     def __init__(self, path: Path, require_end: bool = True) -> None:
         self.path = path
         self.require_end = require_end
-        self.lines = _read_lines(path)
+        self.lines = listing_lines(path)
         self.pages = self._split_pages()
         self.cards: dict[int, _Cards] = {}
         self.blocks: dict[tuple[int, str, str], _Block] = {}
@@ -482,7 +464,7 @@ class _For006:
         for i in body:
             up = lines[i].upper()
             if m := re.search(r"INPUT UNITS ARE IN (\w+)", up):
-                self.units_line[case_no] = _UNIT_WORDS.get(m.group(1), m.group(1))
+                self.units_line[case_no] = UNIT_WORDS.get(m.group(1), m.group(1))
                 if s := re.search(rf"SCALE FACTOR IS\s*({_NUM})", up):
                     self.scale[case_no] = float(s.group(1))
         for i in body:
@@ -511,7 +493,7 @@ class _For006:
         mach = None
         for i in range(page.start, title):
             if m := _FC["mach"].search(self.lines[i].upper()):
-                mach = _to_float(m.group(1))
+                mach = datcom_float(m.group(1))
         if mach is None:
             raise ConfigError(f"{self.where(title)}: interference factors of fin set {fin_set} "
                               f"(case {case_no}) without a 'MACH NO =' line above them")
@@ -529,7 +511,7 @@ class _For006:
             if len(toks) != len(cols):
                 raise ConfigError(f"{self.where(i)}: interference row {self.lines[i].strip()!r} "
                                   f"has {len(toks)} values for the columns {cols}")
-            row = dict(zip(cols, (_to_float(t) for t in toks), strict=True))
+            row = dict(zip(cols, (datcom_float(t) for t in toks), strict=True))
             if abs(row["ALPHA"]) < 1e-9:
                 want = ("K-W(B)", "K-B(W)", "KK-W(B)", "KK-B(W)")
                 if not set(want) <= set(row):
@@ -574,7 +556,7 @@ class _For006:
             s = lines[i].upper()
             for key, rx in _FC.items():
                 if key not in fc and (m := rx.search(s)):
-                    fc[key] = (_to_float(m.group(1)), m.group(2) if m.lastindex > 1 else "")
+                    fc[key] = (datcom_float(m.group(1)), m.group(2) if m.lastindex > 1 else "")
             if per is None and (m := _PER.search(s)):
                 per = "RAD" if m.group(1) == "RADIAN" else "DEG"
         if "mach" in fc:
@@ -654,7 +636,7 @@ class _For006:
         spans = [(m.start(), m.end(), m.group()) for m in re.finditer(r"\S+", s)]
         names: list[str] = []
         for _, _, tok in spans:
-            name = _column_name(tok)
+            name = column_name(tok)
             base, k = name, 2
             while name in names:
                 name, k = f"{base}_{k}", k + 1
@@ -674,7 +656,7 @@ class _For006:
         ncol = len(table.columns)
         values = [math.nan] * ncol
         if len(toks) == ncol:
-            values = [_to_float(t.group()) for t in toks]
+            values = [datcom_float(t.group()) for t in toks]
         elif len(toks) < ncol:
             taken = set()
             for t in toks:
@@ -683,7 +665,7 @@ class _For006:
                     raise ConfigError(f"{self.where(i)}: cannot read table row {s.strip()!r}: "
                                       f"two values under column {table.columns[col]}")
                 taken.add(col)
-                values[col] = _to_float(t.group())
+                values[col] = datcom_float(t.group())
         else:
             raise ConfigError(f"{self.where(i)}: table row {s.strip()!r} has {len(toks)} values "
                               f"for {ncol} columns {table.columns}")
@@ -812,8 +794,8 @@ class _For006:
     def _length_unit(self, case_no: int, cards: _Cards) -> str:
         for key in ("sref", "lref", "xcg"):
             unit = self.printed.get(case_no, {}).get(key, (0, ""))[1]
-            if unit in _UNIT_WORDS:
-                return _UNIT_WORDS[unit]
+            if unit in UNIT_WORDS:
+                return UNIT_WORDS[unit]
         return cards.dim or self.units_line.get(case_no) or "FT"
 
     def _reference(self, case_no: int, nl: dict) -> DatcomReference | None:
@@ -855,492 +837,6 @@ def read_for006(path: str | Path, *, require_end: bool = True) -> DatcomOutput:
     return _For006(Path(path), require_end).parse()
 
 
-# ---------------------------------------------------------------------------------------------
-# for004 data file
-
-
-_CONTENTS = re.compile(r"CONTENTS\s*OF\s+(\w+)\s*,\s*(\d+)\s*,\s*FROM\s*(\d+)\s*TO\s*(\d+)", re.I)
-
-
-def read_for004(path: str | Path, *, decode: bool = True, db1_unit: str = "RAD") -> dict:
-    """Read a Missile DATCOM ``for004.dat`` (output of ``WRITE FLC/SB1/DB1`` cards).
-
-    Returns a dict with
-
-    ``blocks``
-        list (one entry per repetition, DATCOM writes one per Mach number) of dicts
-        ``{"FLC": array, "SB1": array, "DB1": array, …}`` of the raw values.
-    and, when ``decode`` is true (needs FLC and SB1 blocks, one repetition per Mach):
-    ``nalpha``, ``alpha_deg`` (n_a,), ``beta``, ``phi``, ``nmach``, ``mach`` (n_m,),
-    ``altitude``, ``reynolds``, ``velocity``, ``temperature``, ``pressure`` (n_m,) (FLC slots
-    [0], [1:21], [21], [22], [23], [24:44], [44:64], [64:84], [84:104], [104:124], [124:144]);
-    ``static``: CN CM CA CY CLN CLL CNA CMA CYB CLNB CLLB → (n_m, n_a) from the 20-slot arrays of
-    SB1 (the five derivatives converted from SB1's per degree to per radian); ``dynamic``:
-    CNQ CMQ CAQ CYQ CLNQ CLLQ CNR CMR CAR CYR CLNR CLLR CNP CMP CAP CYP CLNP CLLP CNAD CMAD →
-    (n_m, n_a) from DB1 (``db1_unit``: the unit DB1 is stored in, converted to per radian);
-    ``source``.
-    """
-    path = Path(path)
-    lines = _read_lines(path)
-    blocks: list[dict[str, np.ndarray]] = []
-    cur: dict[str, np.ndarray] = {}
-    name = None
-    values: list[float] = []
-    declared = 0
-    head_line = 0
-
-    def close(at: int) -> None:
-        nonlocal name
-        if name is None:
-            return
-        if not (declared - 1 <= len(values) <= declared):
-            raise ConfigError(f"{path}: line {head_line}: block {name} declares {declared} "
-                              f"values, {len(values)} found before line {at} (file truncated "
-                              f"or damaged?)")
-        if name in cur:
-            blocks.append(dict(cur))
-            cur.clear()
-        cur[name] = np.array(values)
-        name = None
-
-    for k, s in enumerate(lines, start=1):
-        if not s.strip():
-            continue
-        m = _CONTENTS.search(s)
-        if m:
-            close(k)
-            name, declared, head_line = m.group(1).upper(), int(m.group(4)) - int(m.group(3)) + 1, k
-            values = []
-            continue
-        if name is None:
-            raise ConfigError(f"{path}: line {k}: data before any 'CONTENTS OF' header; not a "
-                              f"for004 file")
-        for tok in s.split():
-            try:
-                values.append(_to_float(tok))
-            except ValueError:
-                raise ConfigError(f"{path}: line {k}: cannot read value {tok!r} of block "
-                                  f"{name}") from None
-    close(len(lines) + 1)
-    if cur:
-        blocks.append(dict(cur))
-    if not blocks:
-        raise ConfigError(f"{path}: no 'CONTENTS OF' blocks; not a for004 file")
-    out: dict = {"source": str(path), "blocks": blocks}
-    if decode:
-        out.update(_decode_for004(path, blocks, db1_unit))
-    return out
-
-
-def _decode_for004(path: Path, blocks: list[dict], db1_unit: str) -> dict:
-    if db1_unit.upper() not in ("RAD", "DEG"):
-        raise ConfigError("read_for004: db1_unit must be 'RAD' or 'DEG'")
-    for k, b in enumerate(blocks):
-        for need, size in (("FLC", 144), ("SB1", 220)):
-            if need not in b or b[need].size < size:
-                raise ConfigError(f"{path}: repetition {k + 1} has no complete {need} block "
-                                  f"(write FLC,1,145 and SB1,1,220)")
-    flc = blocks[0]["FLC"]
-    nalpha, nmach = flc[0], flc[23]
-    for what, n in (("NALPHA", nalpha), ("NMACH", nmach)):
-        if not (n == int(n) and 1 <= n <= 20):
-            raise ConfigError(f"{path}: FLC {what} = {n:g} is not an integer in 1..20; not a "
-                              f"decodable for004 file (use decode=False for the raw blocks)")
-    na, nm = int(nalpha), int(nmach)
-    if len(blocks) != nm:
-        raise ConfigError(f"{path}: {len(blocks)} FLC/SB1 repetitions but NMACH = {nm} (one "
-                          f"per Mach number expected; file truncated?)")
-    mach = flc[24:24 + nm]
-    if np.any(np.diff(mach) <= 0):
-        raise ConfigError(f"{path}: FLC Mach numbers {list(mach)} are not increasing")
-    out = {
-        "nalpha": na, "alpha_deg": flc[1:1 + na].copy(), "beta": float(flc[21]),
-        "phi": float(flc[22]), "nmach": nm, "mach": mach.copy(),
-        "altitude": flc[44:44 + nm].copy(), "reynolds": flc[64:64 + nm].copy(),
-        "velocity": flc[84:84 + nm].copy(), "temperature": flc[104:104 + nm].copy(),
-        "pressure": flc[124:124 + nm].copy(),
-    }
-    static = {}
-    for j, nm_ in enumerate(_SB1_NAMES):
-        arr = np.array([b["SB1"][20 * j:20 * j + na] for b in blocks])
-        static[nm_] = arr / _DEG if nm_ in _STATIC_DERIVATIVES else arr
-    out["static"] = static
-    dyn = {}
-    if all("DB1" in b and b["DB1"].size >= 400 for b in blocks):
-        scale = 1.0 / _DEG if db1_unit.upper() == "DEG" else 1.0
-        for j, nm_ in enumerate(_DB1_NAMES):
-            dyn[nm_] = np.array([b["DB1"][20 * j:20 * j + na] for b in blocks]) * scale
-    out["dynamic"] = dyn
-    return out
-
-
-def case_from_for004(data: Mapping, *, sref: float, lref: float, xcg: float,
-                     latref: float | None = None, length_unit: str = "FT",
-                     nose_station: float = 0.0, configuration: str = "total") -> DatcomCase:
-    """A :class:`DatcomCase` from decoded :func:`read_for004` data (for004 has no reference
-    quantities: give them in ``length_unit``, as in $REFQ)."""
-    if "static" not in data:
-        raise ConfigError("case_from_for004: give the decoded read_for004(...) result")
-    unit = _UNIT_WORDS.get(length_unit.upper())
-    if unit is None:
-        raise ConfigError(f"case_from_for004: unknown length unit {length_unit!r}")
-    alpha = np.asarray(data["alpha_deg"], dtype=float)
-    order = np.argsort(alpha)
-    if np.any(np.diff(alpha[order]) <= 0):
-        raise ConfigError(f"{data.get('source', 'for004')}: α values {list(alpha)} repeat")
-
-    def sort(d: Mapping) -> dict:
-        return {k: np.asarray(v)[:, order] for k, v in d.items()}
-
-    return DatcomCase(
-        configuration=configuration, mach=data["mach"], alpha_deg=alpha[order],
-        static=sort(data["static"]), dynamic=sort(data.get("dynamic", {})),
-        reference=DatcomReference(sref, lref, lref if latref is None else latref, xcg),
-        units=(unit, "RAD"), nose_station=nose_station, source=str(data.get("source", "")))
-
-
-# ---------------------------------------------------------------------------------------------
-# for042.csv
-
-
-_META_042 = frozenset({"CASE", "MACH", "ALPHA", "RE", "REN", "ALT", "Q", "BETA", "PHI", "SREF",
-                       "XCG", "XMRP", "LREF", "LATREF", "RAD?", "TRIM?", "V", "VINF", "P", "T"})
-
-
-def _flag(text: str) -> float:
-    t = text.strip().strip("'\"").upper().strip(".")
-    if t in ("T", "TRUE", "Y", "YES"):
-        return 1.0
-    if t in ("F", "FALSE", "N", "NO"):
-        return 0.0
-    return float(t)
-
-
-def read_for042(path: str | Path, *, length_unit: str = "FT", deriv_unit: str | None = None,
-                configuration: str = "total") -> DatcomOutput:
-    """Read the ``for042.csv`` of Missile DATCOM 2008/2011: one row per (case, Mach, α).
-
-    Column names are matched without regard to case, quotes or order (``'MACH'``, ``mach``);
-    ``X-C.P.`` becomes ``XCP``; ``SIZES`` lines and repeated header lines are skipped; empty
-    cells are NaN. Rows are grouped by the ``CASE`` column (all one case without it). The
-    derivative unit comes from the ``RAD?`` column when present, else ``deriv_unit`` (DATCOM's
-    default ``"DEG"`` when None); lengths (SREF, LREF, LATREF, XCG/XMRP) are in ``length_unit``.
-    """
-    path = Path(path)
-    unit = _UNIT_WORDS.get(length_unit.upper())
-    if unit is None:
-        raise ConfigError(f"read_for042: unknown length unit {length_unit!r}")
-    try:
-        text = path.read_text(encoding="utf-8-sig", errors="replace")
-    except OSError as exc:
-        raise ConfigError(f"{path}: cannot read: {exc}") from None
-    header: list[str] | None = None
-    rows: dict[str, list[tuple[int, dict[str, float]]]] = {}
-    for k, cells in enumerate(csv.reader(io.StringIO(text), skipinitialspace=True), start=1):
-        cells = [c.strip().strip("'\"").strip() for c in cells]
-        while cells and not cells[-1]:
-            cells.pop()
-        if not cells or cells[0].startswith("#"):
-            continue
-        if cells[0].upper() == "SIZES":
-            continue
-        names = [_column_name(c) for c in cells]
-        if "MACH" in names and "ALPHA" in names:
-            header = names
-            continue
-        if header is None:
-            raise ConfigError(f"{path}: line {k}: data before a header line naming MACH and "
-                              f"ALPHA")
-        if len(cells) > len(header):
-            raise ConfigError(f"{path}: line {k}: {len(cells)} cells for {len(header)} columns")
-        row: dict[str, float] = {}
-        for col, cell in zip(header, cells + [""] * (len(header) - len(cells)), strict=True):
-            if col == "CASE":
-                continue
-            try:
-                row[col] = _flag(cell) if col.endswith("?") else _to_float(cell)
-            except ValueError:
-                raise ConfigError(f"{path}: line {k}, column {col}: not a number: "
-                                  f"{cell!r}") from None
-        case_key = cells[header.index("CASE")] if "CASE" in header else "1"
-        rows.setdefault(case_key, []).append((k, row))
-    if not rows:
-        raise ConfigError(f"{path}: no data rows (expected a header with MACH and ALPHA)")
-    cases = []
-    for ordinal, (case_key, case_rows) in enumerate(rows.items(), start=1):
-        cases.append(_case_from_rows(path, case_key, ordinal, case_rows, unit, deriv_unit,
-                                     configuration.strip().lower()))
-    return DatcomOutput(str(path), tuple(cases))
-
-
-def _case_from_rows(path: Path, case_key: str, ordinal: int, rows, unit: str,
-                    deriv_unit: str | None, configuration: str) -> DatcomCase:
-    try:
-        number = int(float(case_key))
-    except ValueError:
-        number = ordinal
-    for k, r in rows:
-        if not (math.isfinite(r.get("MACH", math.nan)) and math.isfinite(r.get("ALPHA",
-                                                                                math.nan))):
-            raise ConfigError(f"{path}: line {k}: MACH and ALPHA must be numbers")
-    machs = sorted({r["MACH"] for _, r in rows})
-    alphas = sorted({r["ALPHA"] for _, r in rows})
-    seen: dict[tuple[float, float], int] = {}
-    for k, r in rows:
-        key = (r["MACH"], r["ALPHA"])
-        if key in seen:
-            raise ConfigError(f"{path}: line {k}: case {case_key}: Mach {key[0]:g}, α "
-                              f"{key[1]:g} already given on line {seen[key]} (several "
-                              f"deflection blocks? split the file)")
-        seen[key] = k
-    for m in machs:
-        for a in alphas:
-            if (m, a) not in seen:
-                raise ConfigError(f"{path}: case {case_key}: no row for Mach {m:g}, α {a:g} "
-                                  f"(incomplete grid; rows on lines {rows[0][0]}–{rows[-1][0]})")
-    names = list(dict.fromkeys(n for _, r in rows for n in r if n not in _META_042))
-    static: dict[str, np.ndarray] = {}
-    dynamic: dict[str, np.ndarray] = {}
-    for n in names:
-        arr = np.full((len(machs), len(alphas)), np.nan)
-        for _, r in rows:
-            arr[machs.index(r["MACH"]), alphas.index(r["ALPHA"])] = r.get(n, math.nan)
-        (dynamic if n in DYNAMIC_NAMES else static)[n] = arr
-    first = rows[0][1]
-    flags = {r.get("RAD?") for _, r in rows if "RAD?" in r}
-    if flags and len(flags) == 1 and math.isfinite(next(iter(flags))):
-        deriv = "RAD" if next(iter(flags)) else "DEG"
-    else:
-        deriv = (deriv_unit or "DEG").upper()
-        if deriv not in ("RAD", "DEG"):
-            raise ConfigError("read_for042: deriv_unit must be 'RAD' or 'DEG'")
-
-    def ref(name: str) -> float | None:
-        v = first.get(name)
-        return v if v is not None and math.isfinite(v) else None
-
-    sref, lref = ref("SREF"), ref("LREF")
-    reference = None
-    if sref is not None and lref is not None:
-        xcg = ref("XMRP") if ref("XMRP") is not None else (ref("XCG") or 0.0)
-        reference = DatcomReference(sref, lref, ref("LATREF") or lref, xcg)
-    return DatcomCase(configuration=configuration, mach=np.array(machs),
-                      alpha_deg=np.array(alphas), static=static, dynamic=dynamic,
-                      reference=reference, units=(unit, deriv), number=number,
-                      case_id="" if case_key == str(number) else case_key, source=str(path))
-
-
-# ---------------------------------------------------------------------------------------------
-# conversion to AeroTable
-
-
-_DYNAMIC_TO_TABLE = {"CNQ": "cnq", "CMQ": "cmq", "CNAD": "cn_alphadot", "CMAD": "cm_alphadot",
-                     "CLLP": "clp"}
-
-
-def _at_zero(values: np.ndarray, alpha_rad: np.ndarray, what: str, where: str) -> np.ndarray:
-    """Value of each row at α = 0 (the α = 0 column, else PCHIP interpolation)."""
-    hit = np.flatnonzero(np.isclose(alpha_rad, 0.0, atol=1e-12))
-    if hit.size:
-        return values[:, hit[0]]
-    if not (alpha_rad[0] < 0.0 < alpha_rad[-1]):
-        raise ConfigError(f"{where}: α = 0 is outside the α range "
-                          f"[{np.degrees(alpha_rad[0]):g}°, {np.degrees(alpha_rad[-1]):g}°]: "
-                          f"cannot evaluate {what} at α = 0")
-    return PchipInterpolator(alpha_rad, values, axis=1)(0.0)
-
-
-def _slope_at_zero(values: np.ndarray, alpha_rad: np.ndarray, what: str, where: str):
-    if alpha_rad.size < 2 or not (alpha_rad[0] <= 0.0 <= alpha_rad[-1]):
-        raise ConfigError(f"{where}: cannot take the slope of {what} at α = 0 from α = "
-                          f"{list(np.degrees(alpha_rad))}°")
-    if alpha_rad.size == 2:
-        return (values[:, 1] - values[:, 0]) / (alpha_rad[1] - alpha_rad[0])
-    return PchipInterpolator(alpha_rad, values, axis=1).derivative()(0.0)
-
-
-def to_aero_table(case: DatcomCase, *, nose_station: float | None = None,
-                  out_of_range: str = "error", alpha_axis: bool = True, missing: str = "error",
-                  name: str | None = None) -> AeroTable:
-    """Convert one DATCOM configuration to an SI :class:`AeroTable`.
-
-    Parameters
-    ----------
-    case
-        from :func:`read_for006`, :func:`read_for042` or :func:`case_from_for004`.
-    nose_station
-        station of the nose tip in the DATCOM axes, in the file's length unit; default the
-        case's ``X0`` ($AXIBOD, 0 when not given).
-    out_of_range
-        the table's policy, ``"error"`` or ``"clamp"``.
-    alpha_axis
-        give ``cn``, ``cm``, ``ca`` over (Mach, α) (when the case has ≥ 2 α values); otherwise
-        a Mach-only table with ``ca`` at α = 0.
-    missing
-        what to do with NaN (``*****``, ``NDM``…) among the values used: ``"error"``;
-        ``"drop_alpha"``: drop the α columns where ``cn``/``cm``/``ca`` have a NaN;
-        ``"drop_coefficient"``: leave out every coefficient with a NaN.
-    name
-        table name, default the configuration name.
-
-    Returns a table with (all per radian, lengths in m, stations from the nose tip):
-    ``cn_alpha``, ``cm_alpha`` (CNA, CMA at α = 0, or the slope of CN, CM when the listing has
-    no derivative table), ``cp`` = (XCG − X0) − (CMα/CNα)·LREF, ``ca`` (α = 0 or 2-D), ``cn``,
-    ``cm`` (2-D), and when present ``cnq``, ``cmq``, ``cn_alphadot``, ``cm_alphadot`` (CNQ,
-    CMQ, CNAD, CMAD at α = 0) and ``clp`` (CLLP at α = 0, rescaled by (LATREF/LREF)² to the
-    table's single reference length). Moments are about ``moment_reference`` = XCG − X0.
-    """
-    # Read whole (over 120 lines): the DATCOM case's columns mapped to the table's, one
-    # coefficient after another.
-    if missing not in ("error", "drop_alpha", "drop_coefficient"):
-        raise ConfigError("to_aero_table: missing must be 'error', 'drop_alpha' or "
-                          "'drop_coefficient'")
-    where = f"{case.source or 'DATCOM'}: case {case.number} {case.configuration!r}"
-    if case.reference is None:
-        raise ConfigError(f"{where}: no reference area/length (give them to the reader)")
-    if not case.static:
-        raise ConfigError(f"{where}: no static coefficients (only "
-                          f"{sorted(case.dynamic)}); pick a configuration with a 'STATIC "
-                          f"AERODYNAMICS' block")
-    length, deriv = case.units
-    try:
-        f = _LENGTH_TO_M[length]
-    except KeyError:
-        raise ConfigError(f"{where}: unknown length unit {length!r}") from None
-    per_rad = 1.0 if deriv == "RAD" else 1.0 / _DEG
-    ref = case.reference
-    x0 = case.nose_station if nose_station is None else float(nose_station)
-    alpha = np.radians(case.alpha_deg)
-    st = case.static
-
-    grid = {k: st[k] for k in ("CN", "CM", "CA") if k in st}
-    keep = np.ones(alpha.size, dtype=bool)
-    if missing == "drop_alpha" and grid:
-        for arr in grid.values():
-            keep &= np.all(np.isfinite(arr), axis=0)
-        if not keep.any():
-            raise ConfigError(f"{where}: every α column has a missing CN/CM/CA value")
-    alpha_k = alpha[keep]
-
-    coefs: dict[str, np.ndarray] = {}
-    problems: list[str] = []
-
-    def put(key: str, arr: np.ndarray, what: str) -> None:
-        arr = np.asarray(arr, dtype=float)
-        if np.all(np.isfinite(arr)):
-            coefs[key] = arr
-        elif missing == "drop_coefficient":
-            return
-        else:
-            bad = np.argwhere(~np.isfinite(arr))[0]
-            at = f"Mach {case.mach[bad[0]]:g}" + (
-                f", α {np.degrees(alpha_k[bad[1]]):g}°" if arr.ndim == 2 else "")
-            problems.append(f"{key} ({what}) is missing at {at}")
-
-    def sub(arr: np.ndarray) -> np.ndarray:
-        return arr[:, keep]
-
-    # normal-force and moment slopes at α = 0
-    slopes = {}
-    for key, col, base in (("cn_alpha", "CNA", "CN"), ("cm_alpha", "CMA", "CM")):
-        if col in st:
-            slopes[key] = _at_zero(sub(st[col]), alpha_k, col, where) * per_rad
-        elif base in st:
-            slopes[key] = _slope_at_zero(sub(st[base]), alpha_k, base, where)
-        else:
-            raise ConfigError(f"{where}: neither {col} nor {base} is in the case")
-        put(key, slopes[key], col if col in st else f"slope of {base}")
-    xref = (ref.xcg - x0) * f
-    lref = ref.lref * f
-    if "cn_alpha" in coefs and "cm_alpha" in coefs:
-        with np.errstate(divide="ignore", invalid="ignore"):
-            cp = xref - coefs["cm_alpha"] / coefs["cn_alpha"] * lref
-        put("cp", cp, "−CMα/CNα·LREF from the moment centre")
-    two_d = alpha_axis and alpha_k.size >= 2
-    if "CA" in st:
-        put("ca", sub(st["CA"]) if two_d else _at_zero(sub(st["CA"]), alpha_k, "CA", where),
-            "CA")
-    if two_d:
-        for key, col in (("cn", "CN"), ("cm", "CM")):
-            if col in st:
-                put(key, sub(st[col]), col)
-    lat = (ref.latref / ref.lref) ** 2
-    for col, key in _DYNAMIC_TO_TABLE.items():
-        if col in case.dynamic:
-            arr = np.asarray(case.dynamic[col], dtype=float)
-            val = arr if arr.ndim == 1 else _at_zero(arr[:, keep], alpha_k, col, where)
-            put(key, val * per_rad * (lat if col == "CLLP" else 1.0), col)
-    if problems:
-        raise ConfigError(f"{where}: " + "; ".join(problems)
-                          + " (missing='drop_alpha' or 'drop_coefficient' to leave them out)")
-    if missing == "drop_alpha" and not keep.all():
-        warnings.warn(f"{where}: dropped α = {list(case.alpha_deg[~keep])}° (missing values)",
-                      stacklevel=2)
-    return AeroTable(
-        name=name or case.configuration, mach=case.mach, coefficients=coefs,
-        reference_area=ref.sref * f * f, reference_length=lref, moment_reference=xref,
-        alpha=alpha_k if two_d else None, out_of_range=out_of_range,
-        source=f"Missile DATCOM {case.source} case {case.number}"
-               + (f" ({case.case_id})" if case.case_id else "") + f" {case.configuration}",
-    )
-
-
-_NOSE_SHAPES = {1: "tangent-ogive", 0: "conical"}  # DATCOM TNOSE: 0 = cone, 1 = ogive
-
-
-def vehicle_from_case(case: DatcomCase, *, material=None, wall_thickness: float = 0.003,
-                      name: str | None = None):
-    """The parametric `Vehicle` (SI) of a DATCOM case, from its echoed ``$AXIBOD`` and
-    ``$FINSET1`` namelists: a conical (TNOSE = 0) or tangent-ogive (TNOSE = 1) nose of LNOSE ×
-    DNOSE, one centre body LCENTR × DCENTR, and one fin set of NPANEL trapezoidal panels (root and
-    tip CHORD, exposed span from SSPAN, leading-edge SWEEP, root leading edge XLE, thickness
-    2·ZUPPER × the mean aerodynamic chord, roll PHIF of the first panel).
-
-    The structure (``material``, default aluminium 6061-T6, and ``wall_thickness`` [m]) is not
-    in a DATCOM input; give it when the vehicle is meshed. Other body forms (afterbodies,
-    boat tails, several fin sets, non-trapezoidal panels) raise a ConfigError naming the input.
-    """
-    import math
-
-    from ..geometry import BodySection, FinSet, NoseCone, Vehicle
-    from ..materials import LIBRARY
-
-    where = f"{case.source or 'DATCOM case'} ({case.configuration})"
-    mat = material if material is not None else LIBRARY["aluminium-6061-t6"]
-    ax = case.inputs.get("AXIBOD")
-    fs = case.inputs.get("FINSET1")
-    if not ax or not fs:
-        raise ConfigError(f"{where}: the case echoes no $AXIBOD and $FINSET1 namelists")
-    if ax.get("LAFT") and any(float(v) > 0 for v in ax["LAFT"]):
-        raise ConfigError(f"{where}: $AXIBOD LAFT: afterbodies are not supported here")
-    if any(k.startswith("FINSET") and k != "FINSET1" for k in case.inputs):
-        raise ConfigError(f"{where}: several fin sets are not supported here")
-    f = _LENGTH_TO_M[case.units[0]]
-
-    def one(nl, key, nl_name):
-        vals = nl.get(key)
-        if not vals:
-            raise ConfigError(f"{where}: ${nl_name} {key} is missing")
-        return float(vals[0])
-
-    tnose = int(one(ax, "TNOSE", "AXIBOD")) if ax.get("TNOSE") else 1
-    if tnose not in _NOSE_SHAPES:
-        raise ConfigError(f"{where}: $AXIBOD TNOSE = {tnose}: only 0 (cone) and 1 (ogive)")
-    r = one(ax, "DNOSE", "AXIBOD") / 2 * f
-    nose = NoseCone(_NOSE_SHAPES[tnose], one(ax, "LNOSE", "AXIBOD") * f, wall_thickness, mat, r)
-    body = (BodySection("centre", one(ax, "LCENTR", "AXIBOD") * f,
-                        one(ax, "DCENTR", "AXIBOD") * f, wall_thickness, mat),)
-    chord = fs.get("CHORD") or []
-    sspan = fs.get("SSPAN") or []
-    if len(chord) != 2 or len(sspan) != 2:
-        raise ConfigError(f"{where}: $FINSET1 must give two CHORD and two SSPAN values "
-                          "(a trapezoidal panel)")
-    cr, ct = (float(x) * f for x in chord)
-    span = (float(sspan[1]) - float(sspan[0])) * f
-    sweep = span * math.tan(math.radians(one(fs, "SWEEP", "FINSET1"))) if fs.get("SWEEP") else 0.0
-    mac = 2.0 / 3.0 * (cr * cr + cr * ct + ct * ct) / (cr + ct)
-    t_over_c = 2.0 * float(fs["ZUPPER"][0]) if fs.get("ZUPPER") else 0.02
-    roll = math.radians(float(fs["PHIF"][0])) if fs.get("PHIF") else 0.0
-    fin = FinSet(int(one(fs, "NPANEL", "FINSET1")), cr, ct, span, sweep, t_over_c * mac,
-                 one(fs, "XLE", "FINSET1") * f, roll, mat)
-    return Vehicle(name or f"datcom-{case.configuration}", nose, body, fins=(fin,))
+__all__ = ["DB1_NAMES", "DEG", "DYNAMIC_NAMES", "DatcomCase", "DatcomOutput", "DatcomReference",
+           "LENGTH_TO_M", "SB1_NAMES", "STATIC_DERIVATIVES", "UNIT_WORDS", "column_name",
+           "datcom_float", "listing_lines", "read_for006"]

@@ -236,7 +236,7 @@ def aero_set_from_datcom(output, vehicle=None, *, source: str | None = None,
     docstring: total from the body-fin configuration, body from the body-alone block, fin
     panels from their difference). ``number``: the DATCOM case, needed when the output holds
     several."""
-    from .datcom import to_aero_table
+    from .datcom_convert import to_aero_table
 
     path = output.path
     source = source or f"datcom:{path}"
