@@ -38,19 +38,21 @@ def test_the_reference_page_is_generated():
 
 
 def test_a_default_is_written_once_in_the_schema():
-    # [launch], [aero], [drop] and [flight] take their keys and defaults from the schema alone: an
-    # empty table parses to every value default the schema states, and the specs they build
-    # carry no defaults of their own (so no second copy can drift)
+    # [launch], [aero], [drop], [flight] and [sweep] take their keys and defaults from the
+    # schema alone: an empty table parses to every value default the schema states, and the
+    # specs they build carry no defaults of their own (so no second copy can drift)
     import dataclasses
 
     from flexrocket.casefile.flight import (
         AeroSpec,
         DropSpec,
         FlightSpec,
+        SweepDefaults,
         parse_aero,
         parse_drop,
         parse_flight,
         parse_launch,
+        parse_sweep,
     )
     from flexrocket.casefile.vehicle import load_vehicle
     from flexrocket.dynamics.scenarios import Launch
@@ -59,7 +61,8 @@ def test_a_default_is_written_once_in_the_schema():
     named_otherwise = {("aero", "protuberance")}  # a list of tables: AeroSpec.protuberances
     for table, parse, cls in (("launch", parse_launch, Launch), ("drop", parse_drop, DropSpec),
                               ("flight", parse_flight, FlightSpec),
-                              ("aero", lambda v: parse_aero(v, vehicle, Path(".")), AeroSpec)):
+                              ("aero", lambda v: parse_aero(v, vehicle, Path(".")), AeroSpec),
+                              ("sweep", parse_sweep, SweepDefaults)):
         spec = parse({})
         want = schema.defaults(table)
         assert want, table

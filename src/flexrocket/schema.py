@@ -2,9 +2,9 @@
 
 This is the one place the user guide's case-file reference (``docs/case-file.md``) is generated
 from (``python -m flexrocket.schema > docs/case-file.md``). `tests/test_schema.py` checks that
-its keys are exactly the loader's (`casefile`; `[launch]`, `[aero]`, `[drop]` and `[flight]`
-read their keys and value defaults from here: `keys`, `defaults`) and that the committed page
-is the generated one, so neither can drift from the code.
+its keys are exactly the loader's (`casefile`; `[launch]`, `[aero]`, `[drop]`, `[flight]` and
+`[sweep]` read their keys and value defaults from here: `keys`, `defaults`) and that the
+committed page is the generated one, so neither can drift from the code.
 
 A key is ``(kind, default, meaning)``: kind a quantity kind of `units` (``length``,
 ``mass``, …, given as ``"3 mm"`` or a bare SI number), or ``string``, ``integer``,
@@ -288,7 +288,7 @@ def default_value(table: str, key: str) -> object:
         item = kind.split()[-1].rstrip("s")
         values = ast.literal_eval(text)
         return tuple(parse_quantity(v, item, where) if item in KINDS else v for v in values)
-    if kind == "string" and " " not in text:
+    if kind in ("string", "range") and " " not in text:
         return text
     raise ValueError(f"{where}: the default {text!r} is computed by the parser")
 

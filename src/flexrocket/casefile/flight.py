@@ -4,9 +4,9 @@
 here too — parsed once into typed specs (`CaseSpec`), one ``parse_*`` per table.
 
 Every key, its kind, unit and default is in `schema` (and so in ``docs/case-file.md``);
-``[launch]``, ``[aero]``, ``[drop]`` and ``[flight]`` read their keys and defaults from it
-(`schema.keys`, `schema.defaults`), so a default is written in one place. Every wrong key,
-unit or value is a `ConfigError` naming its key path.
+``[launch]``, ``[aero]``, ``[drop]``, ``[flight]`` and ``[sweep]`` read their keys and
+defaults from it (`schema.keys`, `schema.defaults`), so a default is written in one place.
+Every wrong key, unit or value is a `ConfigError` naming its key path.
 """
 
 from __future__ import annotations
@@ -49,7 +49,7 @@ WIND_KEYS = ("profile", "speed", "direction", "reference_height", "exponent", "t
 GUST_KEYS = ("speed", "length", "time", "direction", "vector")
 TURBULENCE_KEYS = ("intensity", "scale", "seed", "step", "max_path")
 DROP_KEYS = schema.keys("drop")
-SWEEP_KEYS = ("thickness", "mach", "model", "planar_fin", "executor")
+SWEEP_KEYS = schema.keys("sweep")
 FLIGHT_KEYS = schema.keys("flight")
 
 
@@ -130,11 +130,11 @@ class SweepDefaults:
     ``mach`` as ``START:STOP:COUNT`` or lists (values may carry units), ``model`` (``both``,
     ``detailed``, ``planar``), ``planar_fin`` (``torsion``, ``flap``), ``executor``."""
 
-    thickness: str = "0.5mm:6mm:40"
-    mach: str = "0.8:3.0:40"
-    model: str = "both"
-    planar_fin: str = "torsion"
-    executor: str = "serial"
+    thickness: str
+    mach: str
+    model: str
+    planar_fin: str
+    executor: str
 
 
 @dataclass(frozen=True)
@@ -149,7 +149,7 @@ class CaseSpec:
     wind: WindModel
     drop: DropSpec
     flight: FlightSpec
-    sweep: SweepDefaults = field(default_factory=lambda: SweepDefaults())
+    sweep: SweepDefaults
     sensors: dict = field(default_factory=dict)
     actuators: dict = field(default_factory=dict)
     recovery: tuple = ()  # dynamics.recovery.RecoveryDevice, in the file's order
@@ -303,11 +303,11 @@ def parse_recovery(value) -> tuple:
 
 def parse_sweep(value) -> SweepDefaults:
     t = ConfigTable(value, "sweep", SWEEP_KEYS)
-    d = SweepDefaults()
+    d = schema.defaults("sweep")
 
     def grid(key: str) -> str:
         if not t.has(key):
-            return getattr(d, key)
+            return d[key]
         v = t.d[key]
         if isinstance(v, list) and v and all(isinstance(x, (int, float, str)) for x in v):
             return ",".join(str(x) for x in v)
@@ -317,11 +317,11 @@ def parse_sweep(value) -> SweepDefaults:
                           f"a list of values, got {v!r}")
 
     return SweepDefaults(thickness=grid("thickness"), mach=grid("mach"),
-                         model=t.string("model", default=d.model,
+                         model=t.string("model", default=d["model"],
                                         choices=("both", "detailed", "planar")),
-                         planar_fin=t.string("planar_fin", default=d.planar_fin,
+                         planar_fin=t.string("planar_fin", default=d["planar_fin"],
                                              choices=("torsion", "flap")),
-                         executor=t.string("executor", default=d.executor))
+                         executor=t.string("executor", default=d["executor"]))
 
 
 def _resolve(base: Path, value: str, where: str) -> Path:
