@@ -38,7 +38,7 @@ def test_the_reference_page_is_generated():
 
 
 def test_a_default_is_written_once_in_the_schema():
-    # [launch], [aero], [drop], [flight] and [sweep] take their keys and defaults from the
+    # [motor], [launch], [aero], [drop], [flight] and [sweep] take their keys and defaults from the
     # schema alone: an empty table parses to every value default the schema states, and the
     # specs they build carry no defaults of their own (so no second copy can drift)
     import dataclasses
@@ -47,11 +47,13 @@ def test_a_default_is_written_once_in_the_schema():
         AeroSpec,
         DropSpec,
         FlightSpec,
+        MotorSpec,
         SweepDefaults,
         parse_aero,
         parse_drop,
         parse_flight,
         parse_launch,
+        parse_motor,
         parse_sweep,
     )
     from flexrocket.casefile.vehicle import load_vehicle
@@ -62,7 +64,10 @@ def test_a_default_is_written_once_in_the_schema():
     for table, parse, cls in (("launch", parse_launch, Launch), ("drop", parse_drop, DropSpec),
                               ("flight", parse_flight, FlightSpec),
                               ("aero", lambda v: parse_aero(v, vehicle, Path(".")), AeroSpec),
-                              ("sweep", parse_sweep, SweepDefaults)):
+                              ("sweep", parse_sweep, SweepDefaults),
+                              ("motor", lambda v: parse_motor(
+                                  {"file": "motors/flexrocket-demo-N9500.eng", **v}, vehicle,
+                                  Path("examples")), MotorSpec)):
         spec = parse({})
         want = schema.defaults(table)
         assert want, table
@@ -70,7 +75,8 @@ def test_a_default_is_written_once_in_the_schema():
             if (table, key) not in named_otherwise:
                 assert getattr(spec, key) == value, (table, key)
         assert all(f.default is dataclasses.MISSING and
-                   f.default_factory is dataclasses.MISSING for f in dataclasses.fields(cls))
+                   f.default_factory is dataclasses.MISSING for f in dataclasses.fields(cls)
+                   if f.name in schema.keys(table))
         assert casefile.__dict__[f"{table.upper()}_KEYS"] == schema.keys(table)
     assert schema.default_value("launch", "rail_length") == 6.0  # "6 m"
     assert schema.default_value("launch", "elevation") == pytest.approx(np.radians(84.0))

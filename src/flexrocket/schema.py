@@ -2,9 +2,9 @@
 
 This is the one place the user guide's case-file reference (``docs/case-file.md``) is generated
 from (``python -m flexrocket.schema > docs/case-file.md``). `tests/test_schema.py` checks that
-its keys are exactly the loader's (`casefile`; `[launch]`, `[aero]`, `[drop]`, `[flight]` and
-`[sweep]` read their keys and value defaults from here: `keys`, `defaults`) and that the
-committed page is the generated one, so neither can drift from the code.
+its keys are exactly the loader's (`casefile`: `[motor]`, `[launch]`, `[aero]`, `[drop]`,
+`[flight]` and `[sweep]` read their keys and value defaults from here, `keys` and `defaults`)
+and that the committed page is the generated one, so neither can drift from the code.
 
 A key is ``(kind, default, meaning)``: kind a quantity kind of `units` (``length``,
 ``mass``, …, given as ``"3 mm"`` or a bare SI number), or ``string``, ``integer``,

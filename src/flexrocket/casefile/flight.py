@@ -4,8 +4,8 @@
 here too — parsed once into typed specs (`CaseSpec`), one ``parse_*`` per table.
 
 Every key, its kind, unit and default is in `schema` (and so in ``docs/case-file.md``);
-``[launch]``, ``[aero]``, ``[drop]``, ``[flight]`` and ``[sweep]`` read their keys and
-defaults from it (`schema.keys`, `schema.defaults`), so a default is written in one place.
+``[motor]``, ``[launch]``, ``[aero]``, ``[drop]``, ``[flight]`` and ``[sweep]`` read their
+keys and defaults from it (`schema.keys`, `schema.defaults`), so a default is written in one place.
 Every wrong key, unit or value is a `ConfigError` naming its key path.
 """
 
@@ -36,10 +36,8 @@ CASE_TABLES = ("motor", "launch", "aero", "wind", "drop", "flight", "fe_model", 
 WEATHER_KEYS = ("file", "format", "latitude", "longitude", "time", "member")
 RECOVERY_KEYS = ("name", "kind", "cd_s", "cd", "diameter", "area", "trigger", "altitude", "after",
                  "delay", "lag", "inflation", "noise", "seed")
-MOTOR_KEYS = ("file", "thrust", "position", "propellant_mass", "loaded_mass", "length",
-              "diameter", "propellant_station", "point_masses", "misalignment", "offset",
-              "jet_damping")
 # the tables whose keys and defaults the schema holds alone (`schema.keys`, `schema.defaults`)
+MOTOR_KEYS = schema.keys("motor")
 LAUNCH_KEYS = schema.keys("launch")
 AERO_KEYS = schema.keys("aero")
 PROTUBERANCE_KEYS = ("kind", "station", "outer_diameter", "inner_diameter", "length", "height",
@@ -68,11 +66,11 @@ class MotorSpec:
     case_mass: float
     case_station: float
     case_inertia: tuple[float, float, float]
-    point_masses: tuple[str, ...] = ()
-    misalignment: tuple[float, float] = (0.0, 0.0)
-    offset: tuple[float, float] = (0.0, 0.0)
-    jet_damping: bool = True
-    notes: tuple[str, ...] = ()
+    point_masses: tuple[str, ...]
+    misalignment: tuple[float, float]
+    offset: tuple[float, float]
+    jet_damping: bool
+    notes: tuple[str, ...] = ()  # what the parser assumed or took from the file
 
     def added_point_masses(self) -> tuple[PointMass, ...]:
         """The point masses the motor adds to the vehicle (none when it names its own)."""
@@ -352,7 +350,8 @@ def parse_motor(value, vehicle: Vehicle, base: Path) -> MotorSpec:
     src = t.string(key)
     curve = read_thrust_curve(_resolve(base, src, f"motor.{key}"))
     position = t.quantity("position", "length", default=vehicle.length)
-    names = t.strings("point_masses", default=())
+    d = schema.defaults("motor")
+    names = t.strings("point_masses", default=d["point_masses"])
     notes = []
     if names:
         if len(names) != 2:
@@ -402,11 +401,12 @@ def parse_motor(value, vehicle: Vehicle, base: Path) -> MotorSpec:
         raise ConfigError(f"motor.position: the nozzle station {position:g} m is outside the "
                           f"vehicle (0 to {vehicle.length:g} m, and a motor may overhang the "
                           f"airframe by at most its length, {overhang:g} m)")
-    mis = t.quantities("misalignment", "angle", 2, default=(0.0, 0.0))
-    off = t.quantities("offset", "length", 2, default=(0.0, 0.0))
+    mis = t.quantities("misalignment", "angle", 2, default=d["misalignment"])
+    off = t.quantities("offset", "length", 2, default=d["offset"])
     return MotorSpec(curve=curve, position=position, point_masses=tuple(names),
                      misalignment=tuple(mis), offset=tuple(off),
-                     jet_damping=t.boolean("jet_damping", default=True), notes=tuple(notes),
+                     jet_damping=t.boolean("jet_damping", default=d["jet_damping"]),
+                     notes=tuple(notes),
                      **spec)
 
 
