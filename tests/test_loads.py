@@ -487,3 +487,26 @@ def test_a_table_without_drag_parts_borrows_the_estimators_shares(monkeypatch):
                         else real(source=source, **kw))
     parts = case._drag_parts_table()
     assert "ca_friction" in parts.coefficients and parts is not bare.body
+
+
+def test_a_model_without_fin_groups_has_loads_and_no_fin_roots():
+    # a bare tube (no fin groups): the one operator is built without fin-root cuts, and a
+    # uniform thrust acceleration gives N(x) = −T x/L (the beam's closed form above)
+    from flexrocket.flexbody.reduce import reduce_model
+    from flexrocket.loads.flight import LoadsSetup
+
+    model = beam_model(n=24)
+    body = reduce_model(model, "free-free:2")
+    st = np.array([0.75, 1.5, 2.25])
+    setup = LoadsSetup.build(model, body, _stepped_vehicle(), st,
+                             key_nodes=(int(model.node_ids[0]),), component_names=("body",),
+                             thrust_position=model.coords[-1])
+    assert setup.fins == () and setup.centres.shape == (st.size + 1, 3)
+    m, thrust = model.mass_properties().mass, 1000.0
+    x = CutLoads.motion_vector([[thrust / m, 0, 0]], Z3, Z3, np.zeros((1, 2)),
+                               np.zeros((1, 2)), Z3)
+    thrust_loads = np.zeros((1, 6))
+    thrust_loads[0, 0] = thrust
+    Z = setup.inputs(x, np.zeros(1), np.zeros((1, 6)), thrust_loads, np.zeros((1, 7)))
+    raw = (Z @ setup.G).reshape(1, -1, 6)
+    np.testing.assert_allclose(-raw[0, :st.size, 0], -thrust * st / L, rtol=1e-9)

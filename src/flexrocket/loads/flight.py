@@ -282,8 +282,9 @@ class LoadsSetup:
         cut_st = np.append(stations, behind)
         fins = _fin_parts(model)
         k = cut_st.size
+        # (np.array, not np.stack, of the fins' rows: a model without fin groups has none)
         weights = np.concatenate([station_weights(model.coords, cut_st, grid),
-                                  np.stack([w for _n, w, _r, _a in fins]).reshape(
+                                  np.array([w for _n, w, _r, _a in fins]).reshape(
                                       len(fins), model.n_nodes)])
         centres = np.concatenate([axis_centres(cut_st),
                                   np.array([r for _n, _w, r, _a in fins]).reshape(-1, 3)])
@@ -297,7 +298,7 @@ class LoadsSetup:
         body_index = names.index("body") if "body" in names else None
         # the key nodes: a station cut takes its share of each; a fin root its own fin's
         key_w = np.concatenate([station_weights(key_pos, cut_st, grid),
-                                np.stack([np.isin(key_ids, model.groups[n]).astype(float)
+                                np.array([np.isin(key_ids, model.groups[n]).astype(float)
                                           for n, _w, _r, _a in fins]).reshape(-1, key_ids.size)])
         blocks = [G]
         if m_prop is not None:
