@@ -10,7 +10,7 @@ __getattr__, __dir__, __all__ = attach(__name__, {
     "body": ("BodyLoadPatterns", "BodyStations", "MIN_CENTROID_GAP", "SpreadBodyLoad",
         "drag_shares", "spread_body_load"),
     "cuts": ("axis_centres", "node_weights", "point_load_operator", "point_load_resultants",
-        "station_weights", "summation_operator", "tributary"),
+        "point_load_rows", "station_weights", "summation_operator", "tributary"),
     "flight": ("DEFAULT_EVEN_CUTS", "FIN_ROOT_NAMES", "FlightLoads", "LoadsSetup",
         "default_stations", "flight_loads", "rail_reactions"),
     "summation": ("CutLoads", "LOAD_NAMES", "internal_loads", "loads_table", "mass_fields",

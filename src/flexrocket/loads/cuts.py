@@ -86,6 +86,17 @@ def point_load_operator(weights: np.ndarray, centres: np.ndarray) -> np.ndarray:
     return O.reshape(6 * p, 6 * k)
 
 
+def point_load_rows(positions: np.ndarray, forces: np.ndarray, moments: np.ndarray
+                    ) -> np.ndarray:
+    """(t, 6p): point loads as `point_load_operator`'s rows, [F_p; r_p × F_p + m_p] for
+    ``positions`` (p, 3) [m, B] and ``forces``, ``moments`` (t, p, 3) [N, N·m, B]."""
+    positions = np.asarray(positions, dtype=float).reshape(-1, 3)
+    forces = np.asarray(forces, dtype=float)
+    t = forces.shape[0]
+    own = cross(positions[None, :, :], forces) + np.asarray(moments, dtype=float)
+    return np.concatenate([forces.reshape(t, -1), own.reshape(t, -1)], axis=1)
+
+
 def point_load_resultants(positions: np.ndarray, forces: np.ndarray, moments: np.ndarray,
                           weights: np.ndarray, centres: np.ndarray,
                           operator: np.ndarray | None = None) -> np.ndarray:
@@ -93,13 +104,9 @@ def point_load_resultants(positions: np.ndarray, forces: np.ndarray, moments: np
     B], ``forces`` and ``moments`` (t, p, 3) [N, N·m, B], ``weights`` (k, p) each point's
     share, ``centres`` (k, 3) the moment centres → (t, k, 6) [F; M]: one (t, 6p) × (6p, 6k)
     product (`point_load_operator`, or ``operator`` precomputed)."""
-    positions = np.asarray(positions, dtype=float).reshape(-1, 3)
-    forces = np.asarray(forces, dtype=float)
-    t, p = forces.shape[0], positions.shape[0]
-    own = cross(positions[None, :, :], forces) + np.asarray(moments, dtype=float)
-    X = np.concatenate([forces.reshape(t, 3 * p), own.reshape(t, 3 * p)], axis=1)
+    X = point_load_rows(positions, forces, moments)
     O = point_load_operator(weights, centres) if operator is None else operator
-    return (X @ O).reshape(t, -1, 6)
+    return (X @ O).reshape(X.shape[0], -1, 6)
 
 
 def summation_operator(coords: np.ndarray, dof_node: np.ndarray, dof_comp: np.ndarray,
@@ -155,4 +162,5 @@ def summation_operator(coords: np.ndarray, dof_node: np.ndarray, dof_comp: np.nd
 
 
 __all__ = ["axis_centres", "node_weights", "point_load_operator", "point_load_resultants",
+           "point_load_rows",
            "station_weights", "summation_operator", "tributary"]

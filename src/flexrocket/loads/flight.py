@@ -38,7 +38,13 @@ from ..dynamics.equations import FREE, PHASES
 from ..vecmath import cross, quat_matrices
 from .allowables import section_allowables
 from .body import BodyLoadPatterns, BodyStations, drag_shares
-from .cuts import axis_centres, point_load_operator, point_load_resultants, station_weights
+from .cuts import (
+    axis_centres,
+    point_load_operator,
+    point_load_resultants,
+    point_load_rows,
+    station_weights,
+)
 from .summation import LOAD_NAMES, CutLoads
 
 FIN_ROOT_NAMES = ("shear_n", "moment_nm", "torque_nm")
@@ -318,11 +324,8 @@ class LoadsSetup:
             patterns = BodyLoadPatterns.of(BodyStations.of(model, vehicle), vehicle)
             pos = patterns.positions
             # the patterns' own moments r × F: their [F; r × F] rows of the operator, once
-            unit = np.concatenate([patterns.patterns, cross(pos[None], patterns.patterns)],
-                                  axis=2)  # (7, p, 6)
-            X = np.concatenate([unit[:, :, :3].reshape(7, -1), unit[:, :, 3:].reshape(7, -1)],
-                               axis=1)
-            blocks.append(-(X @ on_stations(pos)))
+            unit = point_load_rows(pos, patterns.patterns, np.zeros_like(patterns.patterns))
+            blocks.append(-(unit @ on_stations(pos)))  # the 7 patterns' rows, once
         radius = np.asarray(vehicle.outer_radius(np.clip(stations, 0.0, vehicle.length)),
                             dtype=float)
         return cls(body, stations, cut_st, centres, tuple((n, r, ax) for n, _w, r, ax in fins),
@@ -355,13 +358,6 @@ class LoadsSetup:
         if self.patterns is not None:
             parts.append(amplitudes)
         return np.concatenate(parts, axis=1)
-
-
-def _stacked(positions, forces, moments) -> np.ndarray:
-    """(t, 6p): the point loads' [F_p; r_p × F_p + m_p], `cuts.point_load_operator`'s rows."""
-    t = forces.shape[0]
-    own = cross(positions[None, :, :], forces) + moments
-    return np.concatenate([forces.reshape(t, -1), own.reshape(t, -1)], axis=1)
 
 
 def flight_loads(model, body, flight, *, stations, vehicle, m_prop=None,
@@ -419,7 +415,7 @@ def flight_loads(model, body, flight, *, stations, vehicle, m_prop=None,
             None if body_table is None else drag_shares(body_table, ds["mach"].values))
         F_key, M_key = F_key.copy(), M_key.copy()
         F_key[:, ib], M_key[:, ib] = F_b, M_b
-    key_loads = _stacked(setup.key_positions, np.nan_to_num(F_key), np.nan_to_num(M_key))
+    key_loads = point_load_rows(setup.key_positions, np.nan_to_num(F_key), np.nan_to_num(M_key))
     thrust_loads = None
     if th is not None:
         Ft = ds["thrust_n"].values[:, None, None] * th.line[None, None, :]
@@ -429,7 +425,7 @@ def flight_loads(model, body, flight, *, stations, vehicle, m_prop=None,
             cg = np.asarray(sys.mass.cg(1.0 - burnt, q), dtype=float)
             d = th.position[None, :] - cg
             Mj[:, 0, :] = -mdot[:, None] * cross(d, cross(w, d))
-        thrust_loads = _stacked(thrust_pos[None, :], Ft, Mj)
+        thrust_loads = point_load_rows(thrust_pos[None, :], Ft, Mj)
     Z = setup.inputs(x, burnt, key_loads, thrust_loads, amps)
     raw = (Z @ setup.G).reshape(T.size, -1, 6)  # every cut's loads in one product
     k = setup.stations.size
