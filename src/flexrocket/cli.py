@@ -14,6 +14,7 @@ import time
 
 import numpy as np
 
+from . import schema
 from .errors import FlexrocketError
 
 
@@ -738,7 +739,8 @@ def build_parser() -> argparse.ArgumentParser:
     st.add_argument("--model", default="detailed", choices=["detailed", "planar"],
                     help="the detailed flexible model (default) or the planar low-detail one")
     st.add_argument("--rigid", action="store_true", help="detailed model without its shapes")
-    st.add_argument("--planar-fin", default="torsion", choices=["torsion", "flap"],
+    st.add_argument("--planar-fin", default=schema.default_value("sweep", "planar_fin"),
+                    choices=["torsion", "flap"],
                     help="the planar model's fin twists (default) or flaps on its root spring")
     st.add_argument("--json", action="store_true", help="one JSON object on stdout")
     st.set_defaults(func=_cmd_stability)

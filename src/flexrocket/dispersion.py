@@ -11,21 +11,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import schema
 from .configtable import ConfigTable
 from .errors import ConfigError
 from .units import parse_quantity
 
-INPUTS = {  # name → quantity kind of its values
-    "thrust_scale": "dimensionless", "burn_time_scale": "dimensionless",
-    "elevation": "angle", "azimuth": "angle", "rail_length": "length",
-    "wind_speed": "velocity", "wind_direction": "angle", "wind_scale": "dimensionless",
-    "drag_scale": "dimensionless", "normal_force_scale": "dimensionless",
-    "cd_s_scale": "dimensionless", "lag": "time",
-    "mass_scale": "dimensionless", "stiffness_scale": "dimensionless",
-    "cg_offset": "length", "inertia_scale": "dimensionless", "motor_position": "length",
-    "fin_thickness": "length", "ensemble_member": "dimensionless",
-    "release_altitude": "length",
-}
+# name → quantity kind of its values, from the schema's [dispersion] table (their one home)
+INPUTS = {name: schema.quantity_kind("dispersion", name) for name in schema.keys("dispersion")
+          if name != "seed"}
 DISTRIBUTIONS = {"normal": 2, "uniform": 2, "triangular": 3, "choice": None}
 
 
@@ -51,7 +44,7 @@ class Distribution:
 def parse_dispersion(value) -> tuple[int, tuple[Distribution, ...]]:
     """The ``[dispersion]`` table: its ``seed`` and its distributions (module docstring)."""
     t = ConfigTable(value, "dispersion", ("seed", *INPUTS))
-    seed = t.integer("seed", 0, default=0)
+    seed = t.integer("seed", 0, default=schema.default_value("dispersion", "seed"))
     out = []
     for name, kind in INPUTS.items():
         if not t.has(name):

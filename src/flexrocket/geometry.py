@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 from scipy import integrate, optimize
 
+from . import schema
 from .configtable import did_you_mean
 from .errors import ConfigError
 from .materials import Material
@@ -337,7 +338,7 @@ class FinSet:
     position: float
     roll_offset: float
     material: Material
-    planform: str = "trapezoid"
+    planform: str = schema.default_value("fins", "planform")  # the case file's, its one home
     points: tuple = ()
 
     def __post_init__(self) -> None:
@@ -440,8 +441,9 @@ class PointMass:
     name: str
     station: float
     mass: float
-    inertia: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    off_body: bool = False
+    # the defaults are the case file's [[point_mass]] table's (`schema`, their one home)
+    inertia: tuple[float, float, float] = schema.default_value("point_mass", "inertia")
+    off_body: bool = schema.default_value("point_mass", "off_body")
 
     def __post_init__(self) -> None:
         _check_name(self)
@@ -479,10 +481,11 @@ class MeshSettings:
     ``"unstructured"`` (any outline: about chordwise × spanwise quadrilaterals from a
     triangulation) or ``"auto"`` (structured where it can be)."""
 
-    body_element_length: float = 0.03
-    fin_chordwise: int = 10
-    fin_spanwise: int = 6
-    fin_mesh: str = "auto"
+    # the defaults are the case file's [mesh] table's (`schema`, their one home)
+    body_element_length: float = schema.default_value("mesh", "body_element_length")
+    fin_chordwise: int = schema.default_value("mesh", "fin_chordwise")
+    fin_spanwise: int = schema.default_value("mesh", "fin_spanwise")
+    fin_mesh: str = schema.default_value("mesh", "fin_mesh")
 
     def __post_init__(self) -> None:
         _floats(self, "body_element_length")

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import ast
 from dataclasses import dataclass
+from fractions import Fraction
 
 from .units import KINDS, parse_quantity
 
@@ -98,10 +99,10 @@ VEHICLE = {
         "body_element_length": ("length", "0.03 m", "body beam element length"),
         "fin_chordwise": ("integer", "10", "shell elements along a fin's chord"),
         "fin_spanwise": ("integer", "6", "shell elements along a fin's span"),
-        "fin_mesh": ("auto, structured or unstructured", "auto", "the fin mesher: a chord × "
-                     "span grid, or quadrilaterals from a triangulation of any outline (about "
-                     "chordwise × spanwise of them); auto takes the grid where every span "
-                     "station is one chord")}),
+        "fin_mesh": ("string", "auto", "the fin mesher, auto, structured or unstructured: a "
+                     "chord × span grid, or quadrilaterals from a triangulation of any outline "
+                     "(about chordwise × spanwise of them); auto takes the grid where every "
+                     "span station is one chord")}),
 }
 
 CASE = {
@@ -146,11 +147,8 @@ CASE = {
                         "airfoil or wedge (their pressure and wave drag)"),
         "roughness": ("length", "none (smooth)", "surface roughness height for the "
                       "roughness-limited skin friction (TD eq. 3.80), e.g. 60 µm for paint"),
-        "protuberance": ("array of tables", "none", "[[aero.protuberance]]: kind (launch-lug, "
-                         "rail-button or tube-fins), station, outer_diameter, inner_diameter, "
-                         "length (lug, tubes), height and inner_height (button), count: their "
-                         "drag, and the tube fins' lift (OpenRocket's TubeCalc, RailButtonCalc, "
-                         "TubeFinSetCalc)")}),
+        "protuberance": ("array of tables", "none", "[[aero.protuberance]]: launch lugs, "
+                         "rail buttons and tube fins (below)")}),
     "recovery": Table("[[recovery]]", True, "Parachutes and streamers: the descent from apogee "
                       "to the ground (a point mass on its devices in the mean wind).", {
         "name": ("string", "deviceN", "its name"),
@@ -226,10 +224,8 @@ CASE = {
         "reference_height": ("length", "10 m", "the power law's reference height"),
         "exponent": ("number", "1/7", "the power law's exponent"),
         "table": ("path", "none", "CSV of height [m], speed [m/s], direction [deg]"),
-        "gust": ("array of tables", "none", "[[wind.gust]]: speed, length, time, "
-                 "direction or vector (1-cosine)"),
-        "turbulence": ("table", "none", "[wind.turbulence]: intensity, scale (533.4 m), seed, "
-                       "step, max_path (Dryden)")}),
+        "gust": ("array of tables", "none", "[[wind.gust]]: 1-cosine gusts (below)"),
+        "turbulence": ("table", "none", "[wind.turbulence]: Dryden turbulence (below)")}),
     "drop": Table("[drop]", False, "The drop test (paper §4.2).", {
         "altitude": ("length", "3000 m", "release height above the site"),
         "pitch": ("angle", "0 deg", "attitude from the vertical"),
@@ -237,7 +233,7 @@ CASE = {
         "duration": ("time", "until settled", "length of the run (by default until the fall is "
                      "quasi-steady and the gust's response has decayed, at most "
                      "flight.max_time)"),
-        "gust": ("table", "none", "[drop.gust]: a 1-cosine gust as in [[wind.gust]]")}),
+        "gust": ("table", "none", "[drop.gust]: one 1-cosine gust, keys as [[wind.gust]]")}),
     "flight": Table("[flight]", False, "The simulator.", {
         "rtol": ("number", "1e-6", "relative tolerance of the rigid-body states"),
         "max_step": ("time", "1 s", "largest step"),
@@ -263,13 +259,67 @@ CASE = {
 }
 
 
+# tables inside a table: their keys are read like a table's (`default_value`, `keys`)
+SUBTABLES = {
+    "wind.gust": Table("[[wind.gust]]", True, "1-cosine discrete gusts (MIL-F-8785C); "
+                       "[drop.gust] takes the same keys.", {
+        "speed": ("velocity", REQUIRED, "peak gust speed"),
+        "length": ("length", REQUIRED, "the gust's length along the air path (the full "
+                   "1-cosine)"),
+        "time": ("time", REQUIRED, "when the vehicle meets it"),
+        "direction": ("angle", "270 deg", "where it blows from, clockwise from north "
+                      "(horizontal)"),
+        "vector": ("list of 3 numbers", "none", "its direction as a vector (east, north, up) "
+                   "in place of direction")}),
+    "wind.turbulence": Table("[wind.turbulence]", False, "Dryden turbulence (MIL-F-8785C), "
+                             "the u component along the rail.", {
+        "intensity": ("velocity", REQUIRED, "σ: one value or three (u, v, w)"),
+        "scale": ("length", "533.4 m", "L: one value or three (u, v, w); 533.4 m (1750 ft) "
+                  "is MIL-F-8785C's medium/high-altitude scale"),
+        "seed": ("integer", "0", "the random seed"),
+        "step": ("length", "none", "the air-path step it is generated at (from the scales)"),
+        "max_path": ("length", "100 km", "the longest air path generated")}),
+    "aero.protuberance": Table("[[aero.protuberance]]", True, "Launch lugs, rail buttons and "
+                               "tube fins: their drag, and the tube fins' lift (OpenRocket's "
+                               "TubeCalc, RailButtonCalc, TubeFinSetCalc).", {
+        "kind": ("string", REQUIRED, "launch-lug, rail-button or tube-fins"),
+        "station": ("length", REQUIRED, "its station (the lug's or tubes' forward end)"),
+        "outer_diameter": ("length", REQUIRED, "outer diameter"),
+        "inner_diameter": ("length", "0 m", "inner diameter (lug, tubes)"),
+        "length": ("length", "0 m", "length (lug, tubes)"),
+        "height": ("length", "0 m", "the button's height"),
+        "inner_height": ("length", "0 m", "the button's waist height"),
+        "count": ("integer", "1", "how many")}),
+}
+
+
+def table_spec(table: str) -> Table:
+    """The schema's `Table` named ``table``: a case or vehicle table, or a sub-table such as
+    ``wind.gust``."""
+    for tables in (CASE, VEHICLE, SUBTABLES):
+        if table in tables:
+            return tables[table]
+    raise KeyError(f"no table {table!r} in the schema")
+
+
+def quantity_kind(table: str, key: str) -> str:
+    """The `units` quantity kind a key's values are read in: its kind itself, or the kind of
+    a ``list of 3 angles`` or ``distribution of velocities``; ``dimensionless`` for a plain
+    ``distribution``, ``number`` or ``list of 3 numbers``."""
+    kind = table_spec(table).keys[key][0]
+    word = kind.split()[-1]
+    for plural, singular in (("ies", "y"), ("ses", "s"), ("s", "")):
+        if word.endswith(plural) and word[:-len(plural)] + singular in KINDS:
+            return word[:-len(plural)] + singular
+    return word if word in KINDS else "dimensionless"
+
 def default_value(table: str, key: str) -> object:
     """The value a case-file key takes when it is left out, from its schema entry — the one
     place it is written: ``none`` → None; a quantity kind's default (``"6 m"``, ``"84 deg"``)
     in SI; a number, an integer, a boolean (``true``/``false``); a list of quantities
     (``"[0, 0]"`` for ``list of 2 angles``) as a tuple; a string kind's text. A default that
     only says what is taken (``"the nozzle"``) is a ValueError: the parser computes it."""
-    spec = (CASE.get(table) or VEHICLE[table]).keys[key]
+    spec = table_spec(table).keys[key]
     kind, text = spec[0], spec[1]
     where = f"schema [{table}] {key}"
     if text == REQUIRED:
@@ -279,7 +329,7 @@ def default_value(table: str, key: str) -> object:
     if kind in KINDS:
         return parse_quantity(text, kind, where)
     if kind == "number":
-        return float(text)
+        return float(Fraction(text))  # "1/7" reads as written
     if kind == "integer":
         return int(text)
     if kind == "boolean" and text in ("true", "false"):
@@ -296,7 +346,7 @@ def default_value(table: str, key: str) -> object:
 def defaults(table: str) -> dict[str, object]:
     """Every key of ``table`` whose default is a value (`default_value`), with that value."""
     out = {}
-    for key in (CASE.get(table) or VEHICLE[table]).keys:
+    for key in table_spec(table).keys:
         try:
             out[key] = default_value(table, key)
         except ValueError:
@@ -306,7 +356,7 @@ def defaults(table: str) -> dict[str, object]:
 
 def keys(table: str) -> tuple[str, ...]:
     """The keys of ``table``, in the schema's order (the parsers' allowed keys)."""
-    return tuple((CASE.get(table) or VEHICLE[table]).keys)
+    return tuple(table_spec(table).keys)
 
 
 def markdown() -> str:
@@ -318,7 +368,8 @@ def markdown() -> str:
              "with a unit are strings (`\"3 mm\"`, `\"70 GPa\"`, `\"84 deg\"`); a bare number "
              "is SI (angles in radians). `flexrocket validate CASE` checks a file and lists "
              "every problem.", ""]
-    for title, tables in (("The vehicle", VEHICLE), ("The case", CASE)):
+    for title, tables in (("The vehicle", VEHICLE), ("The case", CASE),
+                          ("Tables inside tables", SUBTABLES)):
         lines += [f"## {title}", ""]
         for tab in tables.values():
             lines += [f"### `{tab.header}`", "", tab.about, "",
@@ -334,4 +385,5 @@ if __name__ == "__main__":
     print(markdown(), end="")
 
 
-__all__ = ["CASE", "MATERIAL", "REQUIRED", "Table", "VEHICLE", "markdown"]
+__all__ = ["CASE", "MATERIAL", "NONE", "REQUIRED", "SUBTABLES", "Table", "VEHICLE", "default_value",
+           "defaults", "keys", "markdown", "quantity_kind", "table_spec"]

@@ -128,11 +128,10 @@ def check_case(path: str | Path) -> list[Problem]:
     if "wind" in extra:
         _check(problems, "[wind]", casefile.parse_wind, extra["wind"], base,
                launch or casefile.parse_launch({}))
-    from .control.signals import INPUT_KINDS, OUTPUT_KINDS, check_table
-
-    for key, kinds in (("sensors", OUTPUT_KINDS), ("actuators", INPUT_KINDS)):
+    for key, parse in (("sensors", casefile.parse_sensors),
+                       ("actuators", casefile.parse_actuators)):
         if key in extra:
-            _check(problems, f"[{key}]", check_table, extra[key], key, kinds)
+            _check(problems, f"[{key}]", parse, extra[key])
     if "recovery" in extra:
         _check(problems, "[[recovery]]", casefile.parse_recovery, extra["recovery"])
     if "dispersion" in extra:

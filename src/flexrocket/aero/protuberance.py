@@ -38,6 +38,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import schema
 from ..errors import ConfigError
 
 KINDS = ("launch-lug", "rail-button", "tube-fins")
@@ -58,11 +59,12 @@ class Protuberance:
     kind: str
     station: float
     outer_diameter: float
-    inner_diameter: float = 0.0
-    length: float = 0.0
-    height: float = 0.0
-    inner_height: float = 0.0
-    count: int = 1
+    # the defaults are the case file's [[aero.protuberance]] table's (`schema`, their one home)
+    inner_diameter: float = schema.default_value("aero.protuberance", "inner_diameter")
+    length: float = schema.default_value("aero.protuberance", "length")
+    height: float = schema.default_value("aero.protuberance", "height")
+    inner_height: float = schema.default_value("aero.protuberance", "inner_height")
+    count: int = schema.default_value("aero.protuberance", "count")
 
     def __post_init__(self) -> None:
         where = f"protuberance {self.kind!r}"

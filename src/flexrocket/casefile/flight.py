@@ -1,12 +1,14 @@
 """The case file's flight tables — ``[motor]``, ``[launch]``, ``[aero]``, ``[wind]``,
-``[drop]``, ``[flight]``, ``[sweep]``, ``[[recovery]]``, ``[weather]``, ``[loads]``, with
-``[sensors]``/``[actuators]`` (`control.signals`) and ``[dispersion]`` (`dispersion`) checked
-here too — parsed once into typed specs (`CaseSpec`), one ``parse_*`` per table.
+``[drop]``, ``[flight]``, ``[sweep]``, ``[[recovery]]``, ``[weather]``, ``[loads]``,
+``[sensors]``, ``[actuators]`` (their spec grammar is `control.signals`'), with
+``[dispersion]`` (`dispersion`) checked here too — parsed once into typed specs (`CaseSpec`),
+one ``parse_*`` per table.
 
-Every key, its kind, unit and default is in `schema` (and so in ``docs/case-file.md``);
-``[motor]``, ``[launch]``, ``[aero]``, ``[drop]``, ``[flight]`` and ``[sweep]`` read their
-keys and defaults from it (`schema.keys`, `schema.defaults`), so a default is written in one place.
-Every wrong key, unit or value is a `ConfigError` naming its key path.
+Every key, its kind, unit and default is in `schema` (and so in ``docs/case-file.md``); the
+parsers read their keys and defaults from it (`schema.keys`, `schema.defaults`), and so do the
+API's dataclasses that take the same defaults (`dynamics.recovery.RecoveryDevice`,
+`dynamics.wind.WindProfile`, …), so a default is written in one place. Every wrong key, unit or
+value is a `ConfigError` naming its key path.
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ from .. import schema
 from ..aero.estimator import FIN_PROFILES
 from ..aero.table import AeroTable
 from ..configtable import ConfigTable, did_you_mean, show
+from ..control.signals import INPUT_KINDS, OUTPUT_KINDS, check_spec
 from ..dynamics.scenarios import Launch
 from ..dynamics.wind import DrydenTurbulence, Gust, WindModel, WindProfile, from_direction
 from ..errors import ConfigError
@@ -33,19 +36,16 @@ from .vehicle import VEHICLE_TABLES, load_vehicle
 DEFAULT_SHAPES = "free-free:bending-y,bending-z,torsion+fin-root-clamped:flap,torsion"
 CASE_TABLES = ("motor", "launch", "aero", "wind", "drop", "flight", "fe_model", "sweep",
                "sensors", "actuators", "recovery", "weather", "dispersion", "loads")
-WEATHER_KEYS = ("file", "format", "latitude", "longitude", "time", "member")
-RECOVERY_KEYS = ("name", "kind", "cd_s", "cd", "diameter", "area", "trigger", "altitude", "after",
-                 "delay", "lag", "inflation", "noise", "seed")
-# the tables whose keys and defaults the schema holds alone (`schema.keys`, `schema.defaults`)
+# every table's keys and defaults are the schema's alone (`schema.keys`, `schema.defaults`)
+WEATHER_KEYS = schema.keys("weather")
+RECOVERY_KEYS = schema.keys("recovery")
 MOTOR_KEYS = schema.keys("motor")
 LAUNCH_KEYS = schema.keys("launch")
 AERO_KEYS = schema.keys("aero")
-PROTUBERANCE_KEYS = ("kind", "station", "outer_diameter", "inner_diameter", "length", "height",
-                     "inner_height", "count")
-WIND_KEYS = ("profile", "speed", "direction", "reference_height", "exponent", "table", "gust",
-             "turbulence")
-GUST_KEYS = ("speed", "length", "time", "direction", "vector")
-TURBULENCE_KEYS = ("intensity", "scale", "seed", "step", "max_path")
+PROTUBERANCE_KEYS = schema.keys("aero.protuberance")
+WIND_KEYS = schema.keys("wind")
+GUST_KEYS = schema.keys("wind.gust")
+TURBULENCE_KEYS = schema.keys("wind.turbulence")
 DROP_KEYS = schema.keys("drop")
 SWEEP_KEYS = schema.keys("sweep")
 FLIGHT_KEYS = schema.keys("flight")
@@ -202,14 +202,31 @@ def case_spec(path: Path, vehicle: Vehicle) -> CaseSpec:
         wind = replace(wind, profile=weather.wind_profile(launch.site_altitude))
     drop = parse_drop(extra.get("drop", {}))
     flight = parse_flight(extra.get("flight", {}))
-    from ..control.signals import INPUT_KINDS, OUTPUT_KINDS, check_table
 
     return CaseSpec(path=path, vehicle=vehicle, motor=motor, launch=launch, aero=aero,
                     wind=wind, drop=drop, flight=flight, sweep=parse_sweep(extra.get("sweep", {})),
-                    sensors=check_table(extra.get("sensors", {}), "sensors", OUTPUT_KINDS),
-                    actuators=check_table(extra.get("actuators", {}), "actuators",
-                                          INPUT_KINDS),
+                    sensors=parse_sensors(extra.get("sensors", {})),
+                    actuators=parse_actuators(extra.get("actuators", {})),
                     recovery=parse_recovery(extra.get("recovery", [])), weather=weather)
+
+
+def _signal_table(value, table: str, kinds: tuple[str, ...]) -> dict[str, str]:
+    if not isinstance(value, dict):
+        raise ConfigError(f"{table}: expected a table of name = \"spec\", got {show(value)}")
+    return {str(name): check_spec(spec, f"{table}.{name}", kinds)
+            for name, spec in value.items()}
+
+
+def parse_sensors(value) -> dict[str, str]:
+    """The ``[sensors]`` table: name → output spec (``gyro@LOC``, ``accel@LOC``, ``alpha``, …:
+    `control.signals`), each checked; `flexrocket linearize`'s default outputs."""
+    return _signal_table(value, "sensors", OUTPUT_KINDS)
+
+
+def parse_actuators(value) -> dict[str, str]:
+    """The ``[actuators]`` table: name → input spec (``tvc``, ``wind``, ``force@LOC``,
+    ``fin:K``, …: `control.signals`), each checked; `flexrocket linearize`'s default inputs."""
+    return _signal_table(value, "actuators", INPUT_KINDS)
 
 
 def parse_weather(value, base: Path):
@@ -238,7 +255,7 @@ def parse_weather(value, base: Path):
     except ValueError:
         raise ConfigError(f"weather.time: expected an ISO 8601 time such as "
                           f"'2020-02-22T13:00', got {when!r}") from None
-    member = t.integer("member", 0, default=None)
+    member = t.integer("member", 0, default=schema.default_value("weather", "member"))
     return read_era5(path, lat, lon, stamp, member=member)
 
 
@@ -268,6 +285,7 @@ def parse_recovery(value) -> tuple:
     if isinstance(value, dict):
         value = [value]
     t = ConfigTable({"recovery": value}, "recovery", ("recovery",))
+    d = schema.defaults("recovery")
     out = []
     for k, r in enumerate(t.tables("recovery", RECOVERY_KEYS)):
         where = f"recovery[{k}]"
@@ -284,16 +302,16 @@ def parse_recovery(value) -> tuple:
         try:
             out.append(RecoveryDevice(
                 name=r.string("name", default=f"device{k + 1}"), cd_s=cd_s,
-                kind=r.string("kind", default="parachute", choices=("parachute", "streamer")),
-                trigger=r.string("trigger", default="apogee",
+                kind=r.string("kind", default=d["kind"], choices=("parachute", "streamer")),
+                trigger=r.string("trigger", default=d["trigger"],
                                  choices=tuple(x for x in TRIGGERS if x != "predicate")),
-                noise=r.quantity("noise", "pressure", default=0.0),
-                seed=r.integer("seed", 0, default=0),
-                altitude=r.quantity("altitude", "length", default=0.0),
-                after=r.string("after", default="apogee"),
-                delay=r.quantity("delay", "time", default=0.0),
-                lag=r.quantity("lag", "time", default=0.0),
-                inflation=r.quantity("inflation", "time", default=0.0)))
+                noise=r.quantity("noise", "pressure", default=d["noise"]),
+                seed=r.integer("seed", 0, default=d["seed"]),
+                altitude=r.quantity("altitude", "length", default=d["altitude"]),
+                after=r.string("after", default=d["after"]),
+                delay=r.quantity("delay", "time", default=d["delay"]),
+                lag=r.quantity("lag", "time", default=d["lag"]),
+                inflation=r.quantity("inflation", "time", default=d["inflation"])))
         except ConfigError as exc:
             raise ConfigError(f"{where}: {exc}") from None
     return tuple(out)
@@ -455,17 +473,19 @@ def parse_aero(value, vehicle: Vehicle, base: Path) -> AeroSpec:
 def _protuberances(t: ConfigTable) -> tuple:
     from ..aero.protuberance import KINDS, Protuberance
 
+    d = schema.defaults("aero.protuberance")
     out = []
     for k, p in enumerate(t.tables("protuberance", PROTUBERANCE_KEYS)):
         try:
             out.append(Protuberance(
                 kind=p.string("kind", choices=KINDS), station=p.quantity("station", "length"),
                 outer_diameter=p.quantity("outer_diameter", "length"),
-                inner_diameter=p.quantity("inner_diameter", "length", default=0.0),
-                length=p.quantity("length", "length", default=0.0),
-                height=p.quantity("height", "length", default=0.0),
-                inner_height=p.quantity("inner_height", "length", default=0.0),
-                count=p.integer("count", 1, default=1)))
+                inner_diameter=p.quantity("inner_diameter", "length",
+                                          default=d["inner_diameter"]),
+                length=p.quantity("length", "length", default=d["length"]),
+                height=p.quantity("height", "length", default=d["height"]),
+                inner_height=p.quantity("inner_height", "length", default=d["inner_height"]),
+                count=p.integer("count", 1, default=d["count"])))
         except ConfigError as exc:
             raise ConfigError(f"aero.protuberance[{k}]: {exc}") from None
     return tuple(out)
@@ -495,7 +515,7 @@ def parse_gust(value, path: str) -> Gust:
     t = ConfigTable(value, path, GUST_KEYS)
     return Gust(amplitude=t.quantity("speed", "velocity"), length=t.quantity("length", "length"),
                 start_time=t.quantity("time", "time"),
-                direction=_direction_vector(t, np.radians(270.0)))
+                direction=_direction_vector(t, schema.default_value("wind.gust", "direction")))
 
 
 def _wind_table(path: Path):
@@ -527,13 +547,14 @@ def parse_wind(value, base: Path, launch: Launch) -> WindModel:
     t = ConfigTable(value, "wind", WIND_KEYS)
     kind = t.string("profile", default="constant" if t.has("speed") else "none",
                     choices=("none", "constant", "power-law", "table"))
+    d = schema.defaults("wind")
     prof = WindProfile()
     if kind in ("constant", "power-law"):
         prof = WindProfile(kind, speed=t.quantity("speed", "velocity"),
-                           direction=t.quantity("direction", "angle", default=np.radians(270.0)),
+                           direction=t.quantity("direction", "angle", default=d["direction"]),
                            reference_height=t.quantity("reference_height", "length",
-                                                       default=10.0),
-                           exponent=t.number("exponent", default=1 / 7, minimum=0.0,
+                                                       default=d["reference_height"]),
+                           exponent=t.number("exponent", default=d["exponent"], minimum=0.0,
                                              exclusive=True))
     elif kind == "table":
         h, sp, d = _wind_table(_resolve(base, t.string("table"), "wind.table"))
@@ -550,16 +571,18 @@ def parse_wind(value, base: Path, launch: Launch) -> WindModel:
     if tt is not None:
         tb = ConfigTable(tt, "wind.turbulence", TURBULENCE_KEYS)
         sig = tb.quantities("intensity", "velocity")
-        sc = tb.quantities("scale", "length", default=(533.4,))
+        dt = schema.defaults("wind.turbulence")
+        sc = tb.quantities("scale", "length", default=(dt["scale"],))
         if len(sig) not in (1, 3) or len(sc) not in (1, 3):
             raise ConfigError("wind.turbulence: intensity and scale take one value or three "
                               "(u, v, w)")
         turb = DrydenTurbulence(intensity=tuple(np.broadcast_to(sig, 3)),
                                 scale=tuple(np.broadcast_to(sc, 3)),
                                 axis=tuple(launch.direction()),
-                                seed=tb.integer("seed", 0, default=0),
-                                step=tb.quantity("step", "length", default=None),
-                                max_path=tb.quantity("max_path", "length", default=100_000.0))
+                                seed=tb.integer("seed", 0, default=dt["seed"]),
+                                step=tb.quantity("step", "length", default=dt["step"]),
+                                max_path=tb.quantity("max_path", "length",
+                                                     default=dt["max_path"]))
     return WindModel(profile=prof, gusts=tuple(gusts), turbulence=turb)
 
 
@@ -602,5 +625,5 @@ __all__ = ["AERO_KEYS", "DEFAULT_SHAPES", "AeroSpec", "CASE_TABLES", "CaseSpec",
            "PROTUBERANCE_KEYS", "RECOVERY_KEYS", "SWEEP_KEYS", "SweepDefaults", "TURBULENCE_KEYS",
            "WEATHER_KEYS", "WIND_KEYS", "case_spec", "cylinder_inertia", "load_case_spec",
            "parse_aero", "parse_drop", "parse_flight", "parse_gust", "parse_launch", "parse_loads",
-           "parse_motor", "parse_recovery", "parse_sweep", "parse_weather", "parse_wind",
-           "unknown_table"]
+           "parse_actuators", "parse_motor", "parse_recovery", "parse_sensors", "parse_sweep",
+           "parse_weather", "parse_wind", "unknown_table"]

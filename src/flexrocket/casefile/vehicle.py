@@ -12,6 +12,7 @@ from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
+from .. import schema
 from ..configtable import REQUIRED, ConfigTable, did_you_mean
 from ..errors import ConfigError
 from ..geometry import (
@@ -115,7 +116,7 @@ def parse_boattail(value: Any) -> BoatTail:
 
 def parse_fins(path: str, value: Any) -> FinSet:
     t = VehicleTable(value, path, VEHICLE_KEYS["fins"])
-    kind = t.string("planform", default="trapezoid")
+    kind = t.string("planform", default=schema.default_value("fins", "planform"))
     if kind not in PLANFORMS:
         raise ConfigError(f"{path}.planform: expected one of {', '.join(PLANFORMS)}"
                           f"{did_you_mean(kind, PLANFORMS)}, got {kind!r}")
@@ -143,7 +144,8 @@ def parse_fins(path: str, value: Any) -> FinSet:
         sweep=t.quantity("sweep", "length", default=derived),
         thickness=t.quantity("thickness", "length"),
         position=t.quantity("position", "length"),
-        roll_offset=t.quantity("roll_offset", "angle", default=0.0),
+        roll_offset=t.quantity("roll_offset", "angle",
+                               default=schema.default_value("fins", "roll_offset")),
         material=t.material(),
         planform=kind,
         points=points,
@@ -155,7 +157,7 @@ def parse_point_mass(path: str, value: Any, index: int) -> PointMass:
     name = t.string("name", default=f"mass{index}")
     station = t.quantity("station", "length")
     mass = t.quantity("mass", "mass")
-    raw = t._get("inertia", [0.0, 0.0, 0.0], "")
+    raw = t._get("inertia", list(schema.default_value("point_mass", "inertia")), "")
     if not isinstance(raw, list) or len(raw) != 3:
         raise ConfigError(
             f"{path}.inertia: expected [Ixx, Iyy, Izz] such as "
@@ -163,19 +165,20 @@ def parse_point_mass(path: str, value: Any, index: int) -> PointMass:
         )
     inertia = tuple(parse_quantity(v, "inertia", f"{path}.inertia[{i}]") for i, v in enumerate(raw))
     return _build(PointMass, path, name=name, station=station, mass=mass, inertia=inertia,
-                  off_body=t.boolean("off_body", default=False))
+                  off_body=t.boolean("off_body",
+                                     default=schema.default_value("point_mass", "off_body")))
 
 
 def parse_mesh(value: Any) -> MeshSettings:
     t = VehicleTable(value, "mesh", VEHICLE_KEYS["mesh"])
-    default = MeshSettings()
+    d = schema.defaults("mesh")
     return _build(
         MeshSettings, "mesh",
         body_element_length=t.quantity("body_element_length", "length",
-                                       default=default.body_element_length),
-        fin_chordwise=t.integer("fin_chordwise", 1, default=default.fin_chordwise),
-        fin_spanwise=t.integer("fin_spanwise", 1, default=default.fin_spanwise),
-        fin_mesh=t.string("fin_mesh", default.fin_mesh, FIN_MESHES),
+                                       default=d["body_element_length"]),
+        fin_chordwise=t.integer("fin_chordwise", 1, default=d["fin_chordwise"]),
+        fin_spanwise=t.integer("fin_spanwise", 1, default=d["fin_spanwise"]),
+        fin_mesh=t.string("fin_mesh", d["fin_mesh"], FIN_MESHES),
     )  # fmt: skip
 
 

@@ -7,6 +7,6 @@ __getattr__, __dir__, __all__ = attach(__name__, {
     "plant": ("Plant", "build_plant", "deflect_fins", "flight_point", "held_system",
         "in_vacuo_modes", "powered_trim", "read_outputs", "with_inputs"),
     "plants": ("DEFAULT_OUTPUTS", "ascent_state", "plant_at", "plants_along_ascent"),
-    "signals": ("INPUT_KINDS", "OUTPUT_KINDS", "Signal", "check_location", "check_table",
+    "signals": ("INPUT_KINDS", "OUTPUT_KINDS", "Signal", "check_location", "check_spec",
         "parse_inputs", "parse_outputs", "resolve_location"),
 })

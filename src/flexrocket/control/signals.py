@@ -108,20 +108,19 @@ def check_location(loc: str, where: str) -> None:
                       f"{loc!r}")
 
 
-def check_table(value, where: str, kinds: tuple[str, ...]) -> dict[str, str]:
-    """A case file's ``[sensors]`` or ``[actuators]`` table checked: name → spec strings of
-    known kinds with well-formed locations."""
-    if not isinstance(value, dict):
-        raise ConfigError(f"{where}: expected a table of name = \"spec\", got {value!r}")
-    out = {}
-    for label, spec, w in _entries(value, where):
-        head, loc = _split(spec, w, kinds)
-        if loc is not None:
-            check_location(loc, w)
-        if head.startswith("fin:"):
-            _fin_number(head, 10**9, w)
-        out[label] = spec
-    return out
+def check_spec(spec, where: str, kinds: tuple[str, ...]) -> str:
+    """One signal spec checked without a body (the case file's check): a string of a known
+    kind (``kinds``: `INPUT_KINDS` or `OUTPUT_KINDS`), a location where the kind needs one,
+    well formed; returned as given."""
+    if not isinstance(spec, str):
+        raise ConfigError(f"{where}: expected a signal spec such as 'gyro@station:1.2m', got "
+                          f"{spec!r}")
+    head, loc = _split(spec, where, kinds)
+    if loc is not None:
+        check_location(loc, where)
+    if head.startswith("fin:"):
+        _fin_number(head, 10**9, where)
+    return spec
 
 
 def _split(spec: str, where: str, kinds: tuple[str, ...]) -> tuple[str, str | None]:
@@ -260,5 +259,5 @@ def _unique(sigs: list[Signal], where: str) -> tuple[Signal, ...]:
     return tuple(sigs)
 
 
-__all__ = ["INPUT_KINDS", "OUTPUT_KINDS", "Signal", "check_location", "check_table",
+__all__ = ["INPUT_KINDS", "OUTPUT_KINDS", "Signal", "check_location", "check_spec",
            "parse_inputs", "parse_outputs", "resolve_location"]

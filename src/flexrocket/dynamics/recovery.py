@@ -29,11 +29,15 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from .. import schema
 from ..errors import ConfigError
 
 TRIGGERS = ("apogee", "altitude", "time", "predicate")
 SAMPLING_RATE = 100.0  # Hz: how often a sampled trigger (a predicate, a noisy barometer) is read
 EVENTS = ("liftoff", "burnout", "apogee")  # what a "time" trigger may follow, or a device name
+
+
+_DEFAULT = schema.defaults("recovery")
 
 
 @dataclass(frozen=True)
@@ -46,17 +50,18 @@ class RecoveryDevice:
     a barometer of that standard deviation (white, seeded by ``seed``: σ_h = σ_p/(ρ g)); it
     and a predicate are sampled at `SAMPLING_RATE`, as a flight computer reads them."""
 
+    # the defaults are the case file's [[recovery]] table's (`schema`, their one home)
     name: str
     cd_s: float
-    trigger: str = "apogee"
-    altitude: float = 0.0
-    after: str = "apogee"
-    delay: float = 0.0
-    lag: float = 0.0
-    inflation: float = 0.0
-    kind: str = "parachute"
-    noise: float = 0.0  # Pa: the barometer's standard deviation (an altitude trigger)
-    seed: int = 0
+    trigger: str = _DEFAULT["trigger"]
+    altitude: float = _DEFAULT["altitude"]
+    after: str = _DEFAULT["after"]
+    delay: float = _DEFAULT["delay"]
+    lag: float = _DEFAULT["lag"]
+    inflation: float = _DEFAULT["inflation"]
+    kind: str = _DEFAULT["kind"]
+    noise: float = _DEFAULT["noise"]  # Pa: the barometer's standard deviation (altitude trigger)
+    seed: int = _DEFAULT["seed"]
     predicate: Callable | None = field(default=None, compare=False, repr=False)
 
     def __post_init__(self) -> None:

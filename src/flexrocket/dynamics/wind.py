@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.linalg as sla
 
+from .. import schema
 from ..errors import ConfigError
 from .tables import UniformTable
 
@@ -55,9 +56,10 @@ class WindProfile:
 
     kind: str = "none"
     speed: float = 0.0
-    direction: float = 0.0
-    reference_height: float = 10.0
-    exponent: float = 1.0 / 7.0
+    # the defaults are the case file's [wind] table's (`schema`, their one home)
+    direction: float = schema.default_value("wind", "direction")
+    reference_height: float = schema.default_value("wind", "reference_height")
+    exponent: float = schema.default_value("wind", "exponent")
     heights: np.ndarray | None = None
     speeds: np.ndarray | None = None
     directions: np.ndarray | None = None
@@ -132,11 +134,12 @@ class DrydenTurbulence:
     scale is 533.4 m (1750 ft)."""
 
     intensity: tuple[float, float, float]
-    scale: tuple[float, float, float] = (533.4, 533.4, 533.4)
+    # the defaults are the case file's [wind.turbulence] table's (`schema`, their one home)
+    scale: tuple[float, float, float] = (schema.default_value("wind.turbulence", "scale"),) * 3
     axis: tuple[float, float, float] = (0.0, 0.0, 1.0)
-    seed: int = 0
-    step: float | None = None
-    max_path: float = 100_000.0
+    seed: int = schema.default_value("wind.turbulence", "seed")
+    step: float | None = schema.default_value("wind.turbulence", "step")
+    max_path: float = schema.default_value("wind.turbulence", "max_path")
     _table: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
