@@ -84,3 +84,31 @@ def test_aero_json_keys_and_plot(capsys, tmp_path):
     assert "--mach" in capsys.readouterr().err
     assert main(["aero", EXAMPLE, "--source", "wind-tunnel:x.csv"]) == 2
     assert "wind-tunnel" in capsys.readouterr().err
+
+
+def test_text_reports_come_from_the_result_objects(capsys):
+    # the CLI prints what the results say of themselves (FEModel.text, FlexibleBody.text, …):
+    # the same numbers as the --json keys
+    out = run_json(capsys, "model", EXAMPLE)
+    assert main(["model", EXAMPLE]) == 0
+    text = capsys.readouterr().out
+    assert f"mass       {out['mass_kg']:.4f} kg" in text
+    assert f"DOF        {out['n_dof']}" in text
+    spec = "free-free:bending-y,bending-z+fin-root-clamped:flap"
+    out = run_json(capsys, "modes", EXAMPLE, "-n", "2", "--reduce", spec)
+    assert main(["modes", EXAMPLE, "-n", "2", "--reduce", spec]) == 0
+    text = capsys.readouterr().out
+    assert f"reduced model: {len(out['shapes'])} shapes" in text
+    assert f"{out['reduced_frequencies_hz'][0]:14.4f}" in text
+    assert f"‖P‖ = {out['P_norm']:.4g}" in text
+    assert main(["validate", EXAMPLE]) == 0
+    assert "valid (every table parsed" in capsys.readouterr().out
+
+
+def test_one_point_commands_take_one_thickness(capsys):
+    # stability and linearize read --thickness in sweep's range grammar, holding one value
+    assert main(["stability", EXAMPLE, "--mach", "1.5", "--thickness", "1mm:2mm:3"]) == 2
+    err = capsys.readouterr().err
+    assert "one thickness" in err and "got 3" in err
+    assert main(["linearize", EXAMPLE, "--mach", "1.5", "--thickness", "1mm,2mm"]) == 2
+    assert "one thickness" in capsys.readouterr().err

@@ -34,18 +34,7 @@ def _cmd_model(args) -> dict:
     model = load_model(args.config, args.format, args.units)
     out = model.summary()
     if not args.json:
-        print(f"model      {', '.join(args.config)}")
-        for note in model.metadata.get("notes", []):
-            print(f"note       {note}")
-        print(f"nodes      {out['n_nodes']}")
-        print(f"DOF        {out['n_dof']}")
-        print(f"mass       {out['mass_kg']:.4f} kg")
-        cg = "not defined by the DOF set" if out["cg_m"] is None else f"{out['cg_m']:.4f} m"
-        print(f"CG         {cg} from the nose tip")
-        print("inertia about the CG, B axes [kg·m²] (— where the DOF set does not define it):")
-        for row in out["inertia_cg_kgm2"]:
-            print("   " + "  ".join("           —" if v is None else f"{v:12.5g}" for v in row))
-        print("groups     " + ", ".join(f"{k} ({v} nodes)" for k, v in out["groups"].items()))
+        print(model.text(", ".join(args.config)))
     return out
 
 
@@ -57,13 +46,7 @@ def _reduced(model, args, out: dict) -> None:
     t0 = time.perf_counter()
     body = reduce_model(model, args.reduce, geometric=args.geometric)
     out["reduce_time_s"] = time.perf_counter() - t0
-    out["shapes"] = list(body.shape_labels)
-    out["reduced_frequencies_hz"] = body.frequencies_reduced_hz.tolist()
-    out["full_frequencies_hz"] = body.frequencies_full_hz.tolist()
-    out["P_norm"] = float(np.linalg.norm(body.P))
-    out["H0_norm"] = float(np.linalg.norm(body.H0))
-    out["inertia_method"] = body.inertia_method
-    out["notes"] = list(body.notes)
+    out.update(body.summary())
     if args.save_body:
         body.save(args.save_body)
     if args.plot:
@@ -76,17 +59,7 @@ def _reduced(model, args, out: dict) -> None:
         )
         plot_modes(model, shapes, args.plot, max_modes=body.n_q, frequencies=False)
     if not args.json:
-        print(f"reduced model: {body.n_q} shapes, inertia method {body.inertia_method}")
-        for i, label in enumerate(body.shape_labels):
-            print(f"  shape {i + 1:>2}: {label}")
-        print("free-free frequencies, lowest first [Hz]:")
-        print(f"{'#':>4}  {'full model':>12}  {'reduced model':>14}")
-        for i, fr in enumerate(body.frequencies_reduced_hz):
-            ff = body.frequencies_full_hz[i] if i < body.frequencies_full_hz.size else np.nan
-            print(f"{i + 1:>4}  {ff:12.4f}  {fr:14.4f}")
-        print(f"‖P‖ = {out['P_norm']:.4g}, ‖H0‖ = {out['H0_norm']:.4g}")
-        for note in body.notes:
-            print(f"note: {note}")
+        print(body.text())
 
 
 def _cmd_modes(args) -> dict:
@@ -98,12 +71,7 @@ def _cmd_modes(args) -> dict:
     out = {"modes": modes.table(), "label": modes.label, "solver": modes.solver,
            "solve_time_s": time.perf_counter() - t0}
     if not args.json:
-        print(f"{modes.label} modes of {', '.join(args.config)} ({modes.solver} solve, "
-              f"{model.n_dof} DOF)")
-        print(f"{'mode':>4}  {'f [Hz]':>12}  kind")
-        for m in out["modes"]:
-            fin = "" if m["fin"] is None else f" (fin {m['fin']})"
-            print(f"{m['index']:>4}  {m['frequency_hz']:12.4f}  {m['kind']}{fin}")
+        print(modes.text(", ".join(args.config), model.n_dof))
     if args.vtk:
         from .results.vtk import write_modes_vtu
 
@@ -240,13 +208,25 @@ def _cmd_drop(args) -> dict:
     return _flight_command(args, case, flight, "drop", "drop test")
 
 
+def _one_thickness(text: str, command: str) -> float:
+    """The fin thickness [m] of a one-point command: the range grammar of sweep and flutter
+    (`units.parse_range`), holding a single value."""
+    from .aeroelastic.analysis import thickness_grid
+
+    t = thickness_grid(text, "--thickness")
+    if t.size != 1:
+        raise FlexrocketError(f"{command} --thickness: one thickness (e.g. 2mm) for one point, got "
+                              f"{t.size} ({text!r}); sweep and flutter take a range")
+    return float(t[0])
+
+
 def _cmd_stability(args) -> dict:
     from .case import load_case
     from .units import parse_quantity
 
     case = load_case(args.config)
     if args.thickness is not None:
-        case = case.with_fin_thickness(parse_quantity(args.thickness, "length", "--thickness"))
+        case = case.with_fin_thickness(_one_thickness(args.thickness, args.command))
     if args.mach is None and args.altitude is None:
         raise FlexrocketError("stability: give --mach (the terminal fall at that Mach) or "
                               "--altitude")
@@ -287,7 +267,6 @@ def _cmd_sweep(args) -> dict:
                      executor=given("executor")[0], out_dir=args.out, resume=args.resume,
                      progress=not args.json, check_basis=not args.no_check,
                      time_check=args.time_check)
-    spec = res.spec
     out = res.as_dict()
     if args.out:
         from .results.sweepplot import plot_sweep
@@ -296,29 +275,7 @@ def _cmd_sweep(args) -> dict:
                    title=f"{case.spec.vehicle.name}: σ_d over fin thickness × Mach")
         out["outputs"] = args.out
     if not args.json:
-        print(f"sweep of {len(spec.thickness)} thicknesses × {len(spec.mach)} Mach numbers, "
-              f"models {', '.join(models)} ({res.n_computed} points computed, executor "
-              f"{res.executor})")
-        print(f"{'Mach':>6} " + " ".join(f"{'t_crit ' + m + ' [mm]':>22}" for m in models)
-              + ("   ratio" if len(models) == 2 else ""))
-        ratio = res.ratio()
-        for j, mach in enumerate(spec.mach):
-            cells = []
-            for m in models:
-                v = res.t_crit[m][j]
-                cells.append(f"{'—' if v is None else f'{v * 1e3:.4f}':>22}")
-            r = ratio[j] if ratio else None
-            print(f"{mach:6.3f} " + " ".join(cells) + (f"   {r:.3f}" if r is not None else ""))
-        for c in res.time_check:
-            print(f"time-domain check at {c['thickness_m'] * 1e3:.3g} mm, Mach {c['mach']:.3g}: "
-                  f"weathercock λ = {c['eigen'][0]:.4g} ± {c['eigen'][1]:.4g}i (eigenvalue), "
-                  f"{c['fit'][0]:.4g} ± {c['fit'][1]:.4g}i (fitted to the side-slip response)")
-        for note in res.notes:
-            print(f"note: {note}")
-        for c in res.basis_check:
-            print(f"basis check at {c['thickness_m'] * 1e3:.3g} mm, Mach {c['mach']:.3g}: "
-                  f"σ_d {c['sigma_basis']:.5g} (basis, {c['n_basis']} shapes) against "
-                  f"{c['sigma_fresh']:.5g} (fresh, {c['n_fresh']})")
+        print(res.text())
     return out
 
 
@@ -331,7 +288,7 @@ def _cmd_linearize(args) -> dict:
 
     case = load_case(args.config)
     if args.thickness is not None:
-        case = case.with_fin_thickness(parse_quantity(args.thickness, "length", "--thickness"))
+        case = case.with_fin_thickness(_one_thickness(args.thickness, args.command))
     if (args.mach is None) == (args.time is None):
         raise FlexrocketError("linearize: give --mach (a trim) or --time T1,T2,... (frozen-time "
                               "plants along the ascent), not both")
@@ -371,17 +328,7 @@ def _cmd_linearize(args) -> dict:
                          zip(plants, files or [None] * len(plants), strict=False)]
     if not args.json:
         for p, f in zip(plants, files or [None] * len(plants), strict=False):
-            pt = p.point
-            when = f"t = {p.time:g} s of the ascent" if p.time is not None else pt.kind
-            print(f"plant at {when}: Mach {pt.mach:.4f}, {pt.altitude / 1e3:.3f} km, "
-                  f"{pt.speed:.2f} m/s, γ = {np.degrees(pt.gamma):.2f}°")
-            print(f"  {len(p.states)} states, inputs {', '.join(p.input_names)}")
-            print(f"  outputs {', '.join(p.output_names)}")
-            print(f"  {'Re λ [1/s]':>12} {'f [Hz]':>10} {'ζ':>8}  kind")
-            for e in p.pole_table():
-                if e["imag"] >= 0:
-                    print(f"  {e['real']:12.5g} {e['frequency_hz']:10.4g} "
-                          f"{e['damping_ratio']:8.4f}  {e['kind']}")
+            print(p.text())
             if f:
                 print(f"  written: {f}")
         if args.out and args.bode:
@@ -393,7 +340,7 @@ def _cmd_flutter(args) -> dict:
     from pathlib import Path
 
     from .aeroelastic.analysis import thickness_grid
-    from .aeroelastic.study import FlutterOptions, governing_minimum
+    from .aeroelastic.study import FlutterOptions, governing_minimum, minimum_text
     from .case import load_case
 
     case = load_case(args.config)
@@ -448,35 +395,12 @@ def _cmd_flutter(args) -> dict:
                      d / "flutter.nc")
         out["files"].append(str(d / "flutter.nc"))
     if not args.json:
-        for e in out["fin_sets"]:
-            print(f"fin set {e['fin_set']} ({e['fin']}) at {e['altitude_m']:.0f} m")
-            tn = e["tn4197"]
-            print(f"  TN 4197      flutter {tn['flutter_speed_mps']:8.1f} m/s  "
-                  f"(Mach {tn['flutter_mach']:.3f}, q {tn['flutter_q_pa'] / 1e3:.1f} kPa)")
-            m = e["modal"]
-            if m is not None:
-                if m["flutter_speed_mps"] is None:
-                    print(f"  modal p–k    no flutter up to {m['max_speed_checked_mps']:.0f} m/s")
-                else:
-                    tr = "  [transonic: outside both theories]" if m["transonic"] else ""
-                    print(f"  modal p–k    flutter {m['flutter_speed_mps']:8.1f} m/s  "
-                          f"(Mach {m['flutter_mach']:.3f}, q {m['flutter_q_pa'] / 1e3:.1f} kPa, "
-                          f"{m['flutter_frequency_hz']:.1f} Hz, "
-                          f"{' + '.join(m['coalescing_modes'])}){tr}")
-                div = m["divergence_speed_mps"]
-                print("  divergence   " + ("none in range" if div is None else f"{div:.1f} m/s"))
+        for r in results:
+            print(r.text())
         if out["min_margin"] is not None:
-            b = out["min_margin"]
-            print(f"minimum flutter margin V_f/V = {b['value']:.3f} ({b['method']}, fin set "
-                  f"{b['fin_set']}) at t = {b['time_s']:.2f} s, Mach {b['mach']:.3f}")
+            print(minimum_text(out["min_margin"]))
         if study is not None:
-            print("thickness [mm]  " + "  ".join(f"{1e3 * t:7.2f}" for t in study.thickness))
-            for k in range(study.tn4197.shape[0]):
-                if study.modal is not None:
-                    print(f"set {k + 1} modal     " + "  ".join(f"{v:7.1f}"
-                                                              for v in study.modal[k]))
-                print(f"set {k + 1} TN 4197   " + "  ".join(f"{v:7.1f}"
-                                                          for v in study.tn4197[k]))
+            print(study.text())
         for f in out["files"]:
             print(f"written: {f}")
     return out
@@ -485,7 +409,7 @@ def _cmd_flutter(args) -> dict:
 def _cmd_validate(args) -> dict:
     import warnings
 
-    from .validate import check_case
+    from .validate import check_case, report_text
 
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
@@ -495,14 +419,7 @@ def _cmd_validate(args) -> dict:
     out = {"valid": not problems, "problems": [p.as_dict() for p in problems],
            "warnings": notes}
     if not args.json:
-        for note in notes:
-            print(f"warning: {note}")
-        if problems:
-            print(f"{args.config}: {len(problems)} problem{'s' * (len(problems) > 1)}")
-            for p in problems:
-                print(f"  {p}")
-        else:
-            print(f"{args.config}: valid (every table parsed, the FE model built)")
+        print(report_text(args.config, problems, notes))
     args.exit_code = 2 if problems else 0
     return out
 
@@ -543,19 +460,7 @@ def _cmd_montecarlo(args) -> dict:
                                                Path(args.config).stem))
             out["kml"] = str(kml)
     if not args.json:
-        print(f"{out['n_runs']} runs ({out['n_failed']} failed), seed {out['seed']}")
-        for key in ("apogee_m", "max_speed_mps", "max_q_pa", "descent_rate_mps",
-                    "min_flutter_margin"):
-            st = out.get(key)
-            if st:
-                print(f"  {key}: mean {st['mean']:.4g}, sd {st['std']:.3g}, p01 {st['p01']:.4g},"
-                      f" p99 {st['p99']:.4g}")
-        land = out.get("landing")
-        if land:
-            e = land["ellipses"][0]
-            print(f"  landing: mean {land['mean_xy_m'][0]:.1f}, {land['mean_xy_m'][1]:.1f} m; "
-                  f"1σ ellipse {e['semi_axes_m'][0]:.1f} × {e['semi_axes_m'][1]:.1f} m at "
-                  f"{e['angle_deg']:.0f}°")
+        print(res.text())
         if args.out:
             print(f"written: {out['file']}")
     return out

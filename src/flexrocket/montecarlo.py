@@ -403,6 +403,25 @@ class Dispersion:
                                           for p, q in (("p01", 1), ("p50", 50), ("p99", 99))}
         return out
 
+    def text(self) -> str:
+        """The `flexrocket montecarlo` report: runs, failures and seed, each output's mean,
+        standard deviation and 1st/99th percentiles, the landing's mean and 1σ ellipse."""
+        out = self.summary()
+        lines = [f"{out['n_runs']} runs ({out['n_failed']} failed), seed {out['seed']}"]
+        for key in ("apogee_m", "max_speed_mps", "max_q_pa", "descent_rate_mps",
+                    "min_flutter_margin"):
+            st = out.get(key)
+            if st:
+                lines.append(f"  {key}: mean {st['mean']:.4g}, sd {st['std']:.3g}, p01 "
+                             f"{st['p01']:.4g}, p99 {st['p99']:.4g}")
+        land = out.get("landing")
+        if land:
+            e = land["ellipses"][0]
+            lines.append(f"  landing: mean {land['mean_xy_m'][0]:.1f}, "
+                         f"{land['mean_xy_m'][1]:.1f} m; 1σ ellipse {e['semi_axes_m'][0]:.1f} "
+                         f"× {e['semi_axes_m'][1]:.1f} m at {e['angle_deg']:.0f}°")
+        return "\n".join(lines)
+
     def to_dataset(self):
         import xarray as xr
 

@@ -41,6 +41,18 @@ class Problem:
         return self.message if head.startswith(bare) else f"{self.where}: {self.message}"
 
 
+def report_text(path: str | Path, problems: list[Problem], warnings: list[str] = ()) -> str:
+    """The `flexrocket validate` report of the case file at ``path``: its warnings, then
+    every problem, or that it is valid."""
+    lines = [f"warning: {note}" for note in warnings]
+    if problems:
+        lines.append(f"{path}: {len(problems)} problem{'s' * (len(problems) > 1)}")
+        lines += [f"  {p}" for p in problems]
+    else:
+        lines.append(f"{path}: valid (every table parsed, the FE model built)")
+    return "\n".join(lines)
+
+
 def _strip(msg: str, path: Path) -> str:
     prefix = f"{path}: "
     return msg[len(prefix):] if msg.startswith(prefix) else msg
@@ -162,4 +174,4 @@ def check_case(path: str | Path) -> list[Problem]:
     return [Problem(p.where, _strip(p.message, path)) for p in problems]
 
 
-__all__ = ["Problem", "check_case"]
+__all__ = ["Problem", "check_case", "report_text"]

@@ -17,7 +17,7 @@ __getattr__, __dir__, __all__ = attach(__name__, {
     "pk": ("FlutterPoint", "FlutterSweep", "ModalStructure", "pk_sweep"),
     "strips": ("LiftingStrips", "chord_points", "rigid_strips"),
     "study": ("FlutterOptions", "ThicknessStudy", "fin_models", "flight_margins", "flutter_of_case",
-        "governing_minimum", "thickness_study"),
+        "governing_minimum", "minimum_text", "thickness_study"),
     "tn4197": ("EPSILON", "FinPlanform", "GAMMA_AIR", "K_TN4197", "VARIANTS", "flutter_parameter",
         "tn4197_flutter_q", "tn4197_flutter_speed"),
     "unsteady": ("PISTON_FORMS", "PistonStrips", "TheodorsenStrips", "theodorsen"),

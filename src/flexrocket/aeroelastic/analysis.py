@@ -119,6 +119,30 @@ class FinFlutter:
         out["method"] = "modal" if out["modal"] is not None else "tn4197"
         return out
 
+    def text(self) -> str:
+        """The `flexrocket flutter` lines of this fin set: TN 4197's flutter speed, the modal
+        p–k flutter (speed, Mach, q, frequency, the coalescing modes) and divergence."""
+        e = self.as_dict()
+        tn = e["tn4197"]
+        lines = [f"fin set {e['fin_set']} ({e['fin']}) at {e['altitude_m']:.0f} m",
+                 f"  TN 4197      flutter {tn['flutter_speed_mps']:8.1f} m/s  "
+                 f"(Mach {tn['flutter_mach']:.3f}, q {tn['flutter_q_pa'] / 1e3:.1f} kPa)"]
+        m = e["modal"]
+        if m is not None:
+            if m["flutter_speed_mps"] is None:
+                lines.append(f"  modal p–k    no flutter up to {m['max_speed_checked_mps']:.0f} "
+                             "m/s")
+            else:
+                tr = "  [transonic: outside both theories]" if m["transonic"] else ""
+                lines.append(f"  modal p–k    flutter {m['flutter_speed_mps']:8.1f} m/s  "
+                             f"(Mach {m['flutter_mach']:.3f}, q {m['flutter_q_pa'] / 1e3:.1f} "
+                             f"kPa, {m['flutter_frequency_hz']:.1f} Hz, "
+                             f"{' + '.join(m['coalescing_modes'])}){tr}")
+            div = m["divergence_speed_mps"]
+            lines.append("  divergence   " + ("none in range" if div is None
+                                             else f"{div:.1f} m/s"))
+        return "\n".join(lines)
+
 
 def speed_grid(speed_of_sound: float, v_max: float, n: int = 160) -> np.ndarray:
     """Speeds [m/s] from 2 % of ``v_max`` to ``v_max``, with the transonic band's edges."""

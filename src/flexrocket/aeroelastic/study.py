@@ -92,6 +92,12 @@ def governing_minimum(margins: Sequence[FlightMargins]) -> dict | None:
     return best
 
 
+def minimum_text(best: dict) -> str:
+    """The line that states `governing_minimum`'s margin: V_f/V, method, fin set, when."""
+    return (f"minimum flutter margin V_f/V = {best['value']:.3f} ({best['method']}, fin set "
+            f"{best['fin_set']}) at t = {best['time_s']:.2f} s, Mach {best['mach']:.3f}")
+
+
 @dataclass(frozen=True)
 class ThicknessStudy:
     """Flutter speed [m/s] of each fin set over fin ``thickness`` [m] at ``altitude`` [m]:
@@ -114,6 +120,17 @@ class ThicknessStudy:
             return [None] * self.tn4197.shape[0]
         return [required_thickness(self.thickness, np.nan_to_num(row, nan=np.inf),
                                    self.max_airspeed) for row in arr]
+
+    def text(self) -> str:
+        """The flutter speed [m/s] of each fin set over thickness [mm], a row per method."""
+        lines = ["thickness [mm]  " + "  ".join(f"{1e3 * t:7.2f}" for t in self.thickness)]
+        for k in range(self.tn4197.shape[0]):
+            if self.modal is not None:
+                lines.append(f"set {k + 1} modal     " + "  ".join(f"{v:7.1f}"
+                                                                for v in self.modal[k]))
+            lines.append(f"set {k + 1} TN 4197   " + "  ".join(f"{v:7.1f}"
+                                                            for v in self.tn4197[k]))
+        return "\n".join(lines)
 
     def as_dict(self) -> dict:
         def rows(a):
@@ -156,4 +173,4 @@ def thickness_study(case, thickness: Sequence[float], *, altitude: float = 0.0,
 
 
 __all__ = ["FlutterOptions", "ThicknessStudy", "fin_models", "flight_margins", "flutter_of_case",
-           "governing_minimum", "thickness_study"]
+           "governing_minimum", "minimum_text", "thickness_study"]

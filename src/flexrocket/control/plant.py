@@ -367,6 +367,20 @@ class Plant:
         X = np.linalg.solve(M, np.broadcast_to(self.B[:, j], (f.size, m))[..., None])[..., 0]
         return X @ self.C[i] + self.D[i, j]
 
+    def text(self) -> str:
+        """The `flexrocket linearize` report of this plant: its flight point, its states,
+        inputs and outputs, and its poles (Re λ [1/s], f [Hz], ζ, kind; one of each pair)."""
+        pt = self.point
+        when = f"t = {self.time:g} s of the ascent" if self.time is not None else pt.kind
+        lines = [f"plant at {when}: Mach {pt.mach:.4f}, {pt.altitude / 1e3:.3f} km, "
+                 f"{pt.speed:.2f} m/s, γ = {np.degrees(pt.gamma):.2f}°",
+                 f"  {len(self.states)} states, inputs {', '.join(self.input_names)}",
+                 f"  outputs {', '.join(self.output_names)}",
+                 f"  {'Re λ [1/s]':>12} {'f [Hz]':>10} {'ζ':>8}  kind"]
+        lines += [f"  {e['real']:12.5g} {e['frequency_hz']:10.4g} {e['damping_ratio']:8.4f}  "
+                  f"{e['kind']}" for e in self.pole_table() if e["imag"] >= 0]
+        return "\n".join(lines)
+
     def as_dict(self) -> dict:
         """The CLI's JSON keys: ``states``, ``inputs``, ``outputs``, ``poles`` and the point."""
         return {"states": list(self.states), "inputs": self.input_names,

@@ -84,6 +84,15 @@ class ModalResult:
             )
         ]
 
+    def text(self, name: str, n_dof: int) -> str:
+        """The `flexrocket modes` table of the modes of ``name`` (a model of ``n_dof`` DOF)."""
+        lines = [f"{self.label} modes of {name} ({self.solver} solve, {n_dof} DOF)",
+                 f"{'mode':>4}  {'f [Hz]':>12}  kind"]
+        for m in self.table():
+            fin = "" if m["fin"] is None else f" (fin {m['fin']})"
+            lines.append(f"{m['index']:>4}  {m['frequency_hz']:12.4f}  {m['kind']}{fin}")
+        return "\n".join(lines)
+
 
 def _shift(K: sp.csr_matrix, M: sp.csr_matrix) -> float:
     """A small negative shift scaled to the model's ω² range (unit-system independent)."""

@@ -359,6 +359,23 @@ class FEModel:
             "groups": {k: int(v.size) for k, v in self.groups.items()},
         }
 
+    def text(self, name: str) -> str:
+        """The `flexrocket model` report of the model read from ``name``: size, mass, CG [m from
+        the nose tip], inertia about the CG [kg·m², B axes] and groups."""
+        out = self.summary()
+        lines = [f"model      {name}"]
+        lines += [f"note       {note}" for note in self.metadata.get("notes", [])]
+        cg = "not defined by the DOF set" if out["cg_m"] is None else f"{out['cg_m']:.4f} m"
+        lines += [f"nodes      {out['n_nodes']}", f"DOF        {out['n_dof']}",
+                  f"mass       {out['mass_kg']:.4f} kg", f"CG         {cg} from the nose tip",
+                  "inertia about the CG, B axes [kg·m²] (— where the DOF set does not define "
+                  "it):"]
+        lines += ["   " + "  ".join("           —" if v is None else f"{v:12.5g}" for v in row)
+                  for row in out["inertia_cg_kgm2"]]
+        lines.append("groups     " + ", ".join(f"{k} ({v} nodes)"
+                                               for k, v in out["groups"].items()))
+        return "\n".join(lines)
+
 
 # ---------------------------------------------------------------------------- checks
 def _first_finite(*values: float) -> float:

@@ -234,6 +234,31 @@ class FlexibleBody:
             self.node_index(node_ids)]
         return shapes @ np.asarray(q, dtype=float)
 
+    def summary(self) -> dict:
+        """The reduced body's part of `flexrocket modes --reduce --json` (DESIGN §10): its
+        shapes, the free-free frequencies of the full and the reduced model [Hz], ‖P‖, ‖H₀‖,
+        the inertia method and the reduction's notes."""
+        return {"shapes": list(self.shape_labels),
+                "reduced_frequencies_hz": self.frequencies_reduced_hz.tolist(),
+                "full_frequencies_hz": self.frequencies_full_hz.tolist(),
+                "P_norm": float(np.linalg.norm(self.P)), "H0_norm": float(np.linalg.norm(self.H0)),
+                "inertia_method": self.inertia_method, "notes": list(self.notes)}
+
+    def text(self) -> str:
+        """The `flexrocket modes --reduce` report: the shapes, the full and reduced models'
+        free-free frequencies side by side [Hz], ‖P‖ and ‖H₀‖, the notes."""
+        lines = [f"reduced model: {self.n_q} shapes, inertia method {self.inertia_method}"]
+        lines += [f"  shape {i + 1:>2}: {label}" for i, label in enumerate(self.shape_labels)]
+        lines += ["free-free frequencies, lowest first [Hz]:",
+                  f"{'#':>4}  {'full model':>12}  {'reduced model':>14}"]
+        full = self.frequencies_full_hz
+        for i, fr in enumerate(self.frequencies_reduced_hz):
+            ff = full[i] if i < full.size else np.nan
+            lines.append(f"{i + 1:>4}  {ff:12.4f}  {fr:14.4f}")
+        lines.append(f"‖P‖ = {np.linalg.norm(self.P):.4g}, ‖H0‖ = {np.linalg.norm(self.H0):.4g}")
+        lines += [f"note: {note}" for note in self.notes]
+        return "\n".join(lines)
+
     # ------------------------------------------------------------------ I/O
     _ARRAYS = ("c", "J0", "P", "H0", "Mq", "J1", "J2", "H1", "Kq", "Dq", "node_ids", "coords",
                "node_shapes", "damping_ratios", "frequencies_full_hz", "frequencies_reduced_hz")

@@ -316,6 +316,38 @@ class SweepResult:
                 "altitude_m": clean(self.altitude), "notes": self.notes,
                 "executor": self.executor, "n_computed": self.n_computed}
 
+    def text(self) -> str:
+        """The `flexrocket sweep` report: t_crit [mm] of each model over Mach and their ratio,
+        then the time-domain and basis checks and the notes."""
+        models = tuple(self.sigma)
+        spec = self.spec
+        lines = [f"sweep of {len(spec.thickness)} thicknesses × {len(spec.mach)} Mach numbers, "
+                 f"models {', '.join(models)} ({self.n_computed} points computed, executor "
+                 f"{self.executor})",
+                 f"{'Mach':>6} " + " ".join(f"{'t_crit ' + m + ' [mm]':>22}" for m in models)
+                 + ("   ratio" if len(models) == 2 else "")]
+        ratio = self.ratio()
+        for j, mach in enumerate(spec.mach):
+            cells = []
+            for m in models:
+                v = self.t_crit[m][j]
+                cells.append(f"{'—' if v is None else f'{v * 1e3:.4f}':>22}")
+            r = ratio[j] if ratio else None
+            lines.append(f"{mach:6.3f} " + " ".join(cells)
+                         + (f"   {r:.3f}" if r is not None else ""))
+        for c in self.time_check:
+            lines.append(f"time-domain check at {c['thickness_m'] * 1e3:.3g} mm, Mach "
+                         f"{c['mach']:.3g}: weathercock λ = {c['eigen'][0]:.4g} ± "
+                         f"{c['eigen'][1]:.4g}i (eigenvalue), {c['fit'][0]:.4g} ± "
+                         f"{c['fit'][1]:.4g}i (fitted to the side-slip response)")
+        lines += [f"note: {note}" for note in self.notes]
+        for c in self.basis_check:
+            lines.append(f"basis check at {c['thickness_m'] * 1e3:.3g} mm, Mach "
+                         f"{c['mach']:.3g}: σ_d {c['sigma_basis']:.5g} (basis, "
+                         f"{c['n_basis']} shapes) against {c['sigma_fresh']:.5g} (fresh, "
+                         f"{c['n_fresh']})")
+        return "\n".join(lines)
+
     def ratio(self) -> list:
         """t_crit(detailed)/t_crit(planar) over Mach (None where either is missing)."""
         if not {"detailed", "planar"} <= set(self.t_crit):
