@@ -150,7 +150,7 @@ def _scaled_inertia(body, s: float):
     couplings unchanged."""
     r = np.asarray(body.c, dtype=float) / body.mass
     j_cg = body.J0 - body.mass * (float(r @ r) * np.eye(3) - np.outer(r, r))
-    return replace(body, J0=body.J0 + (s - 1.0) * j_cg)
+    return body.with_inertia(J0=body.J0 + (s - 1.0) * j_cg)
 
 
 def _positive_inputs(inputs: dict, *names: str) -> None:

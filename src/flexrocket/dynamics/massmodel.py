@@ -14,7 +14,7 @@ The propellant's inertia falls with its mass (fixed geometry, falling density).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -47,7 +47,7 @@ class VariableMassBody:
         burnt = 1.0 - float(fraction)
         p = self.propellant
         kw = {k: getattr(self.full, k) - burnt * getattr(p, k) for k in MASS_FIELDS}
-        return replace(self.full, mass=self.full.mass - burnt * p.mass, **kw)
+        return self.full.with_inertia(mass=self.full.mass - burnt * p.mass, **kw)
 
     def first_moment(self, fraction, q) -> np.ndarray:
         """c_total = c + P q [kg·m] (…, 3) with ``fraction`` (…) of the propellant left."""

@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import json
 import os
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -33,17 +33,21 @@ import numpy as np
 from ..atomic import atomic_path
 from ..errors import ModelError
 from ..vecmath import cross3, skew
+from .inertia import InertiaTerms
 
 SPIN_PAIRS = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))
+_INERTIA_ARRAYS = ("c", "J0", "P", "H0", "Mq", "J1", "J2", "H1")
 
 
 @dataclass(frozen=True)
 class FlexibleBody:
     """Reduced-order unrestrained flexible body (all arrays SI, B axes, about the B origin).
 
-    Inertia (see `flexbody.inertia`): ``mass`` [kg], ``c`` (3,) first moment [kg·m], ``J0``
-    (3,3) [kg·m²], ``P`` (3,n), ``H0`` (3,n), ``Mq`` (n,n), ``J1`` (n,3,3), ``J2`` (n,n,3,3),
-    ``H1`` (n,3,n). Elastic: ``Kq`` (n,n) [N/m per unit q], ``Dq`` (n,n) modal damping.
+    Inertia: ``inertia``, the `flexbody.inertia.InertiaTerms` (also read as the body's own
+    ``mass`` [kg], ``c`` (3,) first moment [kg·m], ``J0`` (3,3) [kg·m²], ``P`` (3,n), ``H0``
+    (3,n), ``Mq`` (n,n), ``J1`` (n,3,3), ``J2`` (n,n,3,3), ``H1`` (n,3,n), ``inertia_method``;
+    `with_inertia` changes them). Elastic: ``Kq`` (n,n) [N/m per unit q], ``Dq`` (n,n) modal
+    damping.
     Geometric stiffening (optional): ``Kg_spin`` (6,n,n) per ω_aω_b for the pairs xx, yy, zz,
     xy, xz, yz [per (rad/s)²]; ``Kg_accel`` (3,n,n) per unit frame acceleration a_B [per m/s²].
     Shapes at nodes: ``node_ids`` (N,), ``coords`` (N,3) [m], ``node_shapes`` (N,6,n) —
@@ -51,21 +55,12 @@ class FlexibleBody:
     """
 
     shape_labels: tuple[str, ...]
-    mass: float
-    c: np.ndarray
-    J0: np.ndarray
-    P: np.ndarray
-    H0: np.ndarray
-    Mq: np.ndarray
-    J1: np.ndarray
-    J2: np.ndarray
-    H1: np.ndarray
+    inertia: InertiaTerms
     Kq: np.ndarray
     Dq: np.ndarray
     node_ids: np.ndarray
     coords: np.ndarray
     node_shapes: np.ndarray
-    inertia_method: str
     damping_ratios: np.ndarray
     frequencies_full_hz: np.ndarray = field(default_factory=lambda: np.zeros(0))
     frequencies_reduced_hz: np.ndarray = field(default_factory=lambda: np.zeros(0))
@@ -77,13 +72,18 @@ class FlexibleBody:
 
     def __post_init__(self) -> None:
         n = len(self.shape_labels)
-        for name, shape in (("P", (3, n)), ("H0", (3, n)), ("Mq", (n, n)), ("J1", (n, 3, 3)),
-                            ("J2", (n, n, 3, 3)), ("H1", (n, 3, n)), ("Kq", (n, n)),
-                            ("Dq", (n, n))):
+        checked = {}
+        for name, shape in (("c", (3,)), ("J0", (3, 3)), ("P", (3, n)), ("H0", (3, n)),
+                            ("Mq", (n, n)), ("J1", (n, 3, 3)), ("J2", (n, n, 3, 3)),
+                            ("H1", (n, 3, n)), ("Kq", (n, n)), ("Dq", (n, n))):
             arr = np.asarray(getattr(self, name), dtype=float)
             if arr.shape != shape:
                 raise ModelError(f"FlexibleBody.{name} has shape {arr.shape}, expected {shape}")
-            object.__setattr__(self, name, arr)
+            checked[name] = arr
+        object.__setattr__(self, "Kq", checked.pop("Kq"))
+        object.__setattr__(self, "Dq", checked.pop("Dq"))
+        object.__setattr__(self, "inertia", replace(self.inertia, mass=float(self.inertia.mass),
+                                                    **checked))
         # Precomputed layouts so that one evaluation is a handful of small matrix products.
         # Gyroscopic tensor of the elastic equations, G[k, l, a] = H1[l, a, k] − H1[k, a, l].
         g = self.H1.transpose(2, 0, 1) - self.H1.transpose(0, 2, 1)
@@ -93,6 +93,61 @@ class FlexibleBody:
         self._cache["J1_f"] = self.J1.reshape(n, 9)
         self._cache["H1_f"] = np.ascontiguousarray(self.H1.reshape(n, 3 * n))
         self._cache["J0_f"] = self.J0.reshape(9)
+
+    # ------------------------------------------------------ the inertia terms
+    @property
+    def mass(self) -> float:
+        """Total mass [kg]."""
+        return self.inertia.mass
+
+    @property
+    def c(self) -> np.ndarray:
+        """First moment of mass about the B origin at q = 0, (3,) [kg·m]."""
+        return self.inertia.c
+
+    @property
+    def J0(self) -> np.ndarray:
+        """Inertia tensor about the B origin at q = 0, (3, 3) [kg·m²]."""
+        return self.inertia.J0
+
+    @property
+    def P(self) -> np.ndarray:
+        """Translational coupling of the shapes, (3, n) [kg per unit q]."""
+        return self.inertia.P
+
+    @property
+    def H0(self) -> np.ndarray:
+        """Rotational coupling of the shapes at q = 0, (3, n) [kg·m per unit q]."""
+        return self.inertia.H0
+
+    @property
+    def Mq(self) -> np.ndarray:
+        """Generalized mass of the shapes, (n, n)."""
+        return self.inertia.Mq
+
+    @property
+    def J1(self) -> np.ndarray:
+        """First-order change of J with q, (n, 3, 3)."""
+        return self.inertia.J1
+
+    @property
+    def J2(self) -> np.ndarray:
+        """Second-order change of J with q, (n, n, 3, 3)."""
+        return self.inertia.J2
+
+    @property
+    def H1(self) -> np.ndarray:
+        """First-order change of H with q, (n, 3, n)."""
+        return self.inertia.H1
+
+    @property
+    def inertia_method(self) -> str:
+        """How the q-dependent terms were formed: ``exact`` or ``consistent-nodal-cross``."""
+        return self.inertia.inertia_method
+
+    def with_inertia(self, **changes) -> FlexibleBody:
+        """This body with some inertia terms replaced (``J0=…``: `InertiaTerms`' fields)."""
+        return replace(self, inertia=replace(self.inertia, **changes))
 
     # ----------------------------------------------------------------- sizes
     @property
@@ -293,9 +348,12 @@ class FlexibleBody:
                     arrays[k] = data[k] if k in data else None
         except (OSError, KeyError, ValueError) as exc:
             raise ModelError(f"{path}: cannot read a flexible body ({exc})") from exc
+        inertia = InertiaTerms(mass=float(meta["mass"]),
+                               inertia_method=meta["inertia_method"],
+                               **{k: arrays.pop(k) for k in _INERTIA_ARRAYS})
         return cls(
-            shape_labels=tuple(meta["shape_labels"]), mass=float(meta["mass"]),
-            inertia_method=meta["inertia_method"], notes=tuple(meta["notes"]),
+            shape_labels=tuple(meta["shape_labels"]), inertia=inertia,
+            notes=tuple(meta["notes"]),
             groups={g: np.asarray(v, dtype=np.int64) for g, v in meta["groups"].items()},
             **arrays,
         )

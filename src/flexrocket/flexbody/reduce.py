@@ -290,10 +290,9 @@ def body_from_shapes(
             "(beam/shell model)"
         )
     return FlexibleBody(
-        shape_labels=tuple(labels), mass=terms.mass, c=terms.c, J0=terms.J0, P=terms.P,
-        H0=terms.H0, Mq=Mq, J1=terms.J1, J2=terms.J2, H1=terms.H1, Kq=Kq, Dq=Dq,
+        shape_labels=tuple(labels), inertia=terms, Kq=Kq, Dq=Dq,
         node_ids=model.node_ids.copy(), coords=model.coords.copy(), node_shapes=node_shapes,
-        inertia_method=terms.inertia_method, damping_ratios=np.array(zeta, dtype=float),
+        damping_ratios=np.array(zeta, dtype=float),
         frequencies_full_hz=np.asarray(f_full), frequencies_reduced_hz=np.asarray(f_red),
         Kg_spin=kg_spin, Kg_accel=kg_accel,
         groups={k: np.asarray(v) for k, v in model.groups.items()}, notes=tuple(notes),

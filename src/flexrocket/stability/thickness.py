@@ -63,10 +63,11 @@ class ThicknessBasis:
         wn = np.sqrt(np.maximum(lam, 0.0))
         zeta = np.full(lam.shape, self.damping)
         Dq = Mq @ psi @ np.diag(2 * zeta * wn) @ psi.T @ Mq
-        return replace(self.base, Kq=Kq, Dq=Dq, damping_ratios=zeta,
+        return replace(self.base, inertia=replace(self.base.inertia, **{**kw, "Mq": Mq}),
+                       Kq=Kq, Dq=Dq, damping_ratios=zeta,
                        frequencies_reduced_hz=wn / (2 * np.pi),
                        notes=self.base.notes + (f"fin thickness {t * 1e3:.4g} mm from the "
-                                                "thickness basis",), **{**kw, "Mq": Mq})
+                                                "thickness basis",))
 
 
 def thickness_basis(model, samples, spec: str, *, damping: float = DEFAULT_DAMPING,
