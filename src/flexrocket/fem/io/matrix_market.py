@@ -296,12 +296,6 @@ def _read_mm_careful(path: Path) -> MMFile:
     if sym == "symmetric" and nr != nc:
         raise fail(path, size_line, f"a symmetric matrix must be square, the size line says "
                     f"{nr}×{nc}")
-    if layout == "coordinate" and fld in ("real", "integer", "double"):
-        fast = _fast_coordinate(lines[i + 1:], int(size_tokens[2]), nr, nc, sym)
-        if fast is not None:
-            rows, cols, vals = fast
-            return MMFile(path=path, shape=(nr, nc), rows=rows, cols=cols, values=vals,
-                          layout=layout, field=fld, symmetry=sym, comments=tuple(comments))
     # Body: non-blank, non-comment lines with their 1-based line numbers.
     body = [(k + 1, ln) for k, ln in enumerate(lines[i + 1:], start=i + 1)
             if ln.strip() and not ln.lstrip().startswith("%")]
@@ -371,35 +365,6 @@ def _read_mm_careful(path: Path) -> MMFile:
     return MMFile(path=path, shape=(nr, nc), rows=rows.astype(np.int64),
                   cols=cols.astype(np.int64), values=vals, layout=layout, field=fld,
                   symmetry=sym, comments=tuple(comments))
-
-
-def _fast_coordinate(body: list[str], nnz: int, nr: int, nc: int, sym: str):
-    """Vectorized parse of a clean coordinate body (no comments, three numbers per entry,
-    integral in-range indices, one triangle if symmetric); None sends the file to the careful
-    line-by-line parser, which names the line of any fault."""
-    text = "\n".join(body)
-    if "%" in text:
-        return None
-    with np.errstate(all="ignore"):
-        try:
-            data = np.fromstring(text, sep=" ")  # C parser; stops at the first bad token
-        except ValueError:
-            return None
-    if data.size != 3 * nnz or len([ln for ln in body if ln.strip()]) != nnz:
-        return None
-    ij = data[: 3 * nnz].reshape(nnz, 3)
-    if not np.all(np.isfinite(ij)):
-        return None  # the careful parser names the line
-    idx, jdx = ij[:, 0], ij[:, 1]
-    if (np.any(idx != np.round(idx)) or np.any(jdx != np.round(jdx)) or np.any(idx < 1)
-            or np.any(idx > nr) or np.any(jdx < 1) or np.any(jdx > nc)):
-        return None
-    rows, cols = idx.astype(np.int64) - 1, jdx.astype(np.int64) - 1
-    if sym == "symmetric":
-        if (rows < cols).any() and (rows > cols).any():
-            return None
-        rows, cols = np.maximum(rows, cols), np.minimum(rows, cols)
-    return rows, cols, ij[:, 2].copy()
 
 
 def _ints(tokens: list[str], body, path: Path, what: str) -> np.ndarray:
