@@ -4,7 +4,8 @@ write and read back as Matrix Market (`fem.io`), 20 and then 30 free-free modes 
 factorization of K − σM, `fem.modal.shifted_factorization`), and the reduction to 10 of those
 modes (`flexbody.reduce.reduce_model`, which quotes the full model's frequencies without a
 second solve). Each size runs on the default back end (PARDISO where the ``scale`` extra is
-installed), on SuperLU and on the iterative path (LOBPCG with smoothed aggregation); at the
+installed), on SuperLU, on the iterative path (LOBPCG with smoothed aggregation) and, where
+PETSc is found, on SLEPc's MPI ranks (`fem.slepc`, its peak the largest rank's added); at the
 smaller sizes also SciPy's own shift-invert ``eigsh`` (SuperLU with COLAMD ordering: what
 flexrocket did before), the baseline. The frequencies of every path are compared with the
 first's.
@@ -80,7 +81,10 @@ def one(target: int, solver: str, tmp: str) -> dict:
         f = res.frequencies_hz[res.n_rigid:res.n_rigid + 20]
         out["reduced_hz"] = body.frequencies_reduced_hz.tolist()
     out["frequencies_hz"] = np.asarray(f).tolist()
-    out["peak_gb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e6  # kB on Linux
+    # kB on Linux; the SLEPc path's MPI ranks are children: the largest rank's peak added
+    out["peak_gb"] = (resource.getrusage(resource.RUSAGE_SELF).ru_maxrss + (
+        resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss if solver == "slepc" else 0)
+    ) / 1e6
     return out
 
 
@@ -145,7 +149,7 @@ def run(target: int, solver: str, kind: str = "one") -> dict:
         code = (f"import sys, json; sys.path[:0] = [{str(HERE)!r}]; import bench_scale as b; "
                 f"print(json.dumps(b.{kind}({target}, {solver!r}, {tmp!r})))")
         env_solver = {"FLEXROCKET_SPARSE_SOLVER": solver} if solver in (
-            "pardiso", "superlu", "iterative") else {}
+            "pardiso", "superlu", "iterative", "slepc") else {}
         import os
 
         proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
@@ -157,6 +161,7 @@ def run(target: int, solver: str, kind: str = "one") -> dict:
 
 def main() -> None:
     from flexrocket.fem.linsolve import have_pardiso, have_pyamg
+    from flexrocket.fem.slepc import default_ranks, unavailable_reason
 
     args = [a for a in sys.argv[1:] if not a.startswith("--")]
     top = int(args[0]) if args else 140_000
@@ -183,7 +188,12 @@ def main() -> None:
             print(f"the 30-mode solve grows as DOF^{k:.2f} over the ladder (issue 26 asks ≤ 1.5)")
         return
     paths = (["pardiso"] if have_pardiso() else []) + ["superlu"] + (
-        ["iterative"] if have_pyamg() else [])
+        ["iterative"] if have_pyamg() else []) + (
+        ["slepc"] if unavailable_reason() is None else [])
+    if "slepc" in paths:
+        print(f"slepc: SLEPc/MUMPS on {default_ranks()} MPI ranks (FLEXROCKET_MPI_RANKS)")
+    else:
+        print(f"slepc: not run ({unavailable_reason()})")
     rows = []
     print(f"{'DOF':>9} {'nnz(K)':>8} {'path':>12} {'read':>6} {'20 modes':>9} {'30 modes':>9} "
           f"{'reduce':>7} {'peak GB':>8} {'Δf/f':>8}")

@@ -48,7 +48,8 @@ def test_stability_api_is_the_cli_stability(case, capsys):
 # ---------------------------------------------------------------------- the public surface
 SRC = Path(__file__).resolve().parents[1] / "src" / "flexrocket"
 #: modules whose names the package does not offer: the compiled kernels and their warm-up
-INTERNAL = {"aero": {"kernels"}, "dynamics": {"kernel", "etd_kernel", "warmup"}}
+INTERNAL = {"aero": {"kernels"}, "dynamics": {"kernel", "etd_kernel", "warmup"},
+            "fem": {"slepc_worker"}}  # the last: a script run under MPI (fem.slepc)
 
 
 def _module_names():
@@ -172,3 +173,33 @@ def test_no_module_is_over_a_thousand_lines():
     big = {name: n for name, path in _module_names()
            if (n := len(path.read_text(encoding="utf-8").splitlines())) > 1000}
     assert not big, big
+
+
+def test_the_entry_points_document_every_parameter_numpydoc_style():
+    # the top-level functions and the Case jobs: a Parameters section naming every argument
+    # and a Returns section (numpydoc), so that help() and the API docs say units and types
+    import inspect
+
+    import flexrocket
+    from flexrocket.case import Case
+
+    funcs = [getattr(flexrocket, n) for n in ("load_case", "load_model", "read_model",
+                                              "write_model", "reduce_model", "estimate",
+                                              "load_vehicle")]
+    funcs += [getattr(Case, n) for n in ("modes", "body", "with_fin_thickness", "stability",
+                                         "sweep", "plant", "plants", "flutter",
+                                         "flutter_margins", "flutter_thickness", "fly", "loads",
+                                         "drop")]
+    bad = []
+    for f in funcs:
+        doc = inspect.getdoc(f) or ""
+        if "Parameters\n----------" not in doc or "Returns\n-------" not in doc:
+            bad.append(f"{f.__qualname__}: no Parameters/Returns section")
+            continue
+        params = doc.split("Parameters\n----------", 1)[1].split("Returns\n-------", 1)[0]
+        named = {n.strip() for line in params.splitlines()
+                 if line and not line.startswith(" ")
+                 for n in line.split(":")[0].split(",")}
+        wanted = [p for p in inspect.signature(f).parameters if p not in ("self", "cls")]
+        bad += [f"{f.__qualname__}: {p} not documented" for p in wanted if p not in named]
+    assert not bad, bad

@@ -21,7 +21,7 @@ import scipy.sparse.linalg as spla
 
 from flexrocket.case import load_case
 from flexrocket.errors import ModelError, ParameterError
-from flexrocket.fem import linsolve, modal
+from flexrocket.fem import linsolve, modal, slepc
 from flexrocket.flexbody import static
 from flexrocket.flexbody.reduce import reduce_model
 
@@ -29,7 +29,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
 from scale_models import tet4_block  # noqa: E402
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "sounding_rocket.toml"
-SOLVERS = [s for s in linsolve.SOLVERS if s != "pardiso" or linsolve.have_pardiso()]
+SOLVERS = [s for s in linsolve.SOLVERS if (s != "pardiso" or linsolve.have_pardiso())
+           and (s != "slepc" or slepc.unavailable_reason() is None)]
 needs_pardiso = pytest.mark.skipif(not linsolve.have_pardiso(),
                                    reason="pypardiso (the scale extra) is not installed")
 

@@ -22,8 +22,13 @@ less) or by name:
     factor would not fit. ``auto`` takes it where the factor's estimated memory exceeds what
     is available.
 
-``FLEXROCKET_SPARSE_SOLVER`` (``auto``, ``pardiso``, ``superlu`` or ``iterative``) sets the
-default.
+``slepc``
+    the eigen-solves only: SLEPc's Krylov–Schur with MUMPS on MPI ranks, in a separate
+    ``mpiexec`` (`fem.slepc`: where PETSc is found, how many ranks); a static solve beside it
+    takes the ``auto`` factorization. Never chosen by ``auto``.
+
+``FLEXROCKET_SPARSE_SOLVER`` (``auto``, ``pardiso``, ``superlu``, ``iterative`` or ``slepc``)
+sets the default.
 Factorizations at or above `LARGE_DOF` on SuperLU warn once that PARDISO would be faster.
 
 Before a factorization its memory is estimated (`factor_bytes_estimate`: the factor's
@@ -47,7 +52,7 @@ import scipy.sparse.linalg as spla
 
 from ..errors import ModelError, ParameterError
 
-SOLVERS = ("pardiso", "superlu", "iterative")
+SOLVERS = ("pardiso", "superlu", "iterative", "slepc")
 LARGE_DOF = 50_000  # a SuperLU factorization this large says that PARDISO would be faster
 PARDISO_FROM = 20_000  # DOF from which "auto" takes PARDISO (measured: bench_scale.py)
 _ENV = "FLEXROCKET_SPARSE_SOLVER"
@@ -94,6 +99,10 @@ def resolve_solver(solver: str | None = None, n_dof: int | None = None) -> str:
                          "'flexrocket[scale]', or use solver='superlu'")
     if name == "iterative" and not have_pyamg():
         raise ModelError("the iterative solver needs pyamg: pip install 'flexrocket[scale]'")
+    if name == "slepc":
+        from .slepc import runtime
+
+        runtime()  # a ModelError that says what is missing
     return name
 
 
@@ -145,7 +154,7 @@ def factorize(A: sp.spmatrix, *, solver: str | None = None, what: str = "the mat
     A = sp.csr_matrix(A)
     n = A.shape[0]
     name = resolve_solver(solver, n)
-    if name == "iterative":  # a factorization asked for on the iterative path: the direct one
+    if name in ("iterative", "slepc"):  # a factorization asked for there: the direct one
         name = resolve_solver("auto", n)
     check_memory(A, name, what)
     if name == "superlu":

@@ -23,7 +23,7 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from ..errors import ModelError
+from ..errors import ModelError, ParameterError
 from .linsolve import (
     Factorization,
     amg_preconditioner,
@@ -150,6 +150,12 @@ def solve_eigen(K: sp.spmatrix, M: sp.spmatrix, n: int, *,
     n = min(n, n_dof)
     if is_dense(n_dof, n):
         lam, phi = _dense_eigen(K.toarray(), M.toarray(), n)
+    elif shifted is None and requested_solver(solver) == "slepc":
+        from .slepc import slepc_eigen
+
+        resolve_solver("slepc")  # what is missing, said before the matrices are written
+        lam, phi, _ = slepc_eigen(K, M, n, _shift(sp.csr_matrix(K), sp.csr_matrix(M)),
+                                  progress=n_dof >= PROGRESS_FROM)
     else:
         sigma, factor = shifted or shift_and_factor(K, M, solver=solver)
         v0 = np.random.default_rng(0).standard_normal(n_dof)
@@ -368,6 +374,8 @@ def free_free_modes(model: FEModel, n_elastic: int = 12, *, identify: bool = Tru
     shifted = None
     if path == "iterative":
         lam, phi = iterative_eigen(model, n_want - n_r)
+    elif path == "slepc":
+        lam, phi = solve_eigen(model.K, model.M, n_want, solver="slepc")
     else:
         shifted = None if path == "dense" else shifted_factorization(model, solver=path)
         lam, phi = solve_eigen(model.K, model.M, n_want, shifted=shifted)
@@ -410,7 +418,8 @@ def clamped_modes(
         raise ModelError(f"{label}: every DOF is clamped, nothing is left to vibrate")
     K = model.K[free][:, free]
     M = model.M[free][:, free]
-    shifted = None if is_dense(free.size, n_modes) else shift_and_factor(
+    slepc = requested_solver() == "slepc"
+    shifted = None if is_dense(free.size, n_modes) or slepc else shift_and_factor(
         K, M, what=f"K − σM of the {label} model")
     lam, phi_f = solve_eigen(K, M, n_modes, shifted=shifted)
     if lam[0] < -1e-6 * abs(lam[-1]) or abs(lam[0]) < ZERO_RTOL * abs(lam[-1]):
@@ -420,8 +429,9 @@ def clamped_modes(
         )
     phi = np.zeros((model.n_dof, lam.size))
     phi[free] = phi_f
+    path = "slepc" if slepc and not is_dense(free.size, n_modes) else "dense"
     return _finish(model, lam, phi, 0, label, identify,
-                   "dense" if shifted is None else shifted[1].solver)
+                   path if shifted is None else shifted[1].solver)
 
 
 def fin_root_dofs(model: FEModel, fin: str) -> np.ndarray:
@@ -453,6 +463,36 @@ def fin_root_clamped_modes(
         )
         for fin in fins
     }
+
+
+def compute_modes(model, clamp: str | None, n: int):
+    """Free-free modes, or modes with the named DOF set clamped (``fin-roots``: each fin's
+    root-clamped modes, their spectra merged lowest first)."""
+    if clamp is None:
+        return free_free_modes(model, n)
+    if clamp != "fin-roots":
+        raise ParameterError("clamp", f"unknown DOF set {clamp!r}; expected 'fin-roots'")
+    per_fin = fin_root_clamped_modes(model, n)
+    # The root-clamped fins are uncoupled: merge their spectra, lowest first.
+    entries = [
+        (res.eigenvalues[j], res.shapes[:, j], res.kinds[j], res.fins[j])
+        for res in per_fin.values() for j in range(res.eigenvalues.size)
+    ]
+    entries.sort(key=lambda e: e[0])
+    # Identical fins give equal frequencies to round-off: list each such cluster in fin order.
+    clusters: list[list] = []
+    for e in entries:
+        if clusters and abs(e[0] - clusters[-1][0][0]) <= 1e-7 * abs(e[0]):
+            clusters[-1].append(e)
+        else:
+            clusters.append([e])
+    entries = [e for c in clusters for e in sorted(c, key=lambda e: e[3] or 0)][:n]
+    return ModalResult(
+        eigenvalues=np.array([e[0] for e in entries]),
+        shapes=np.column_stack([e[1] for e in entries]),
+        n_rigid=0, kinds=tuple(e[2] for e in entries), fins=tuple(e[3] for e in entries),
+        label="fin-root clamped", solver=next(iter(per_fin.values())).solver,
+    )
 
 
 def _finish(model, eig, shapes, n_r, label, identify, solver) -> ModalResult:
@@ -495,7 +535,7 @@ def _where_is_motion(model: FEModel, phi: np.ndarray, basis: np.ndarray) -> str:
 
 
 __all__ = ["DENSE_LIMIT", "LOBPCG_MAXITER", "LOBPCG_RTOL", "ModalResult", "PROGRESS_FROM",
-           "ZERO_RTOL", "amg_shifted", "clamped_modes", "fin_root_clamped_modes", "fin_root_dofs",
-           "free_free_modes", "free_free_path", "is_dense", "iterative_eigen", "known_free_free",
-           "shift_and_factor", "shifted_factorization", "shifted_preconditioner", "solve_eigen",
-           "zero_energy_threshold"]
+           "ZERO_RTOL", "amg_shifted", "clamped_modes", "compute_modes", "fin_root_clamped_modes",
+           "fin_root_dofs", "free_free_modes", "free_free_path", "is_dense", "iterative_eigen",
+           "known_free_free", "shift_and_factor", "shifted_factorization",
+           "shifted_preconditioner", "solve_eigen", "zero_energy_threshold"]
