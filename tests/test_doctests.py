@@ -1,6 +1,7 @@
 """The documented examples of the main entry points run as written (`doctest`), from the
 repository root: `flexrocket` (`load_case`), `case` (`Case`), `fem.io` (`read_model`,
-`write_model`), `flexbody.reduce` (`reduce_model`) and `aero.estimator` (`estimate`)."""
+`write_model`), `flexbody.reduce` (`reduce_model`), `aero.estimator` (`estimate`) and
+`casefile.vehicle` (`load_vehicle`)."""
 
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 MODULES = ("flexrocket", "flexrocket.case", "flexrocket.fem.io", "flexrocket.flexbody.reduce",
-           "flexrocket.aero.estimator")
+           "flexrocket.aero.estimator", "flexrocket.casefile.vehicle")
 
 
 @pytest.mark.parametrize("name", MODULES)

@@ -33,38 +33,6 @@ from .casefile.flight import CaseSpec, load_case_spec
 from .errors import ConfigError, FlexrocketError, ParameterError
 
 
-def compute_modes(model, clamp: str | None, n: int):
-    """Free-free modes, or modes with the named DOF set clamped (``fin-roots``: each fin's
-    root-clamped modes, their spectra merged lowest first)."""
-    from .fem.modal import ModalResult, fin_root_clamped_modes, free_free_modes
-
-    if clamp is None:
-        return free_free_modes(model, n)
-    if clamp != "fin-roots":
-        raise ParameterError("clamp", f"unknown DOF set {clamp!r}; expected 'fin-roots'")
-    per_fin = fin_root_clamped_modes(model, n)
-    # The root-clamped fins are uncoupled: merge their spectra, lowest first.
-    entries = [
-        (res.eigenvalues[j], res.shapes[:, j], res.kinds[j], res.fins[j])
-        for res in per_fin.values() for j in range(res.eigenvalues.size)
-    ]
-    entries.sort(key=lambda e: e[0])
-    # Identical fins give equal frequencies to round-off: list each such cluster in fin order.
-    clusters: list[list] = []
-    for e in entries:
-        if clusters and abs(e[0] - clusters[-1][0][0]) <= 1e-7 * abs(e[0]):
-            clusters[-1].append(e)
-        else:
-            clusters.append([e])
-    entries = [e for c in clusters for e in sorted(c, key=lambda e: e[3] or 0)][:n]
-    return ModalResult(
-        eigenvalues=np.array([e[0] for e in entries]),
-        shapes=np.column_stack([e[1] for e in entries]),
-        n_rigid=0, kinds=tuple(e[2] for e in entries), fins=tuple(e[3] for e in entries),
-        label="fin-root clamped", solver=next(iter(per_fin.values())).solver,
-    )
-
-
 class Case:
     """A loaded case file and the jobs on it (module docstring)."""
 
@@ -187,10 +155,41 @@ class Case:
         return model
 
     def modes(self, n: int = 12, clamp: str | None = None):
+        """Natural modes of the case's FE model (`flexrocket modes`).
+
+        Parameters
+        ----------
+        n : int
+            Elastic modes wanted (free-free), or modes per fin (``fin-roots``).
+        clamp : str, optional
+            None for the free-free modes (the six rigid ones first), or ``fin-roots`` for
+            every fin clamped at its root (their spectra merged, lowest first).
+
+        Returns
+        -------
+        fem.modal.ModalResult
+            Eigenvalues ω² [rad²/s²], mass-normalized shapes, identified kinds, the solver.
+        """
+        from .fem.modal import compute_modes
+
         return compute_modes(self.model(), clamp, n)
 
     def body(self, *, rigid: bool = False, shapes: str | None = None):
-        """The reduced `FlexibleBody` (the case's shapes), or the rigid body."""
+        """The reduced unrestrained body of the case's FE model, built once and kept.
+
+        Parameters
+        ----------
+        rigid : bool
+            The rigid body of the model's mass (no elastic shapes) instead.
+        shapes : str, optional
+            A reduction spec (`flexbody.reduce.reduce_model`), default the case's
+            ``flight.shapes``.
+
+        Returns
+        -------
+        flexbody.body.FlexibleBody
+            Inertia terms (B axes, about the nose tip), K_q, D_q, shapes at the nodes.
+        """
         from .flexbody.reduce import reduce_model, rigid_body
 
         key = "rigid" if rigid else (shapes or self.spec.flight.shapes)
@@ -314,9 +313,25 @@ class Case:
         return self._fv[key]
 
     def with_fin_thickness(self, thickness: float) -> Case:
-        """This case with every fin set's plate ``thickness`` [m]: the parametric vehicle (for
+        """This case with every fin set's plate thickness changed: the parametric vehicle (for
         the aerodynamics), and the FE model by a sparse add of its thickness split (no
-        re-mesh); an imported model without a split is an error."""
+        re-mesh).
+
+        Parameters
+        ----------
+        thickness : float
+            The fins' plate thickness [m], > 0.
+
+        Returns
+        -------
+        Case
+            A new case; this one is unchanged.
+
+        Raises
+        ------
+        ConfigError
+            For an imported FE model, which has no thickness split.
+        """
         if not thickness > 0:
             raise ConfigError(f"fin thickness must be > 0 m, got {thickness!r}")
         v = self.spec.vehicle
@@ -338,11 +353,30 @@ class Case:
     def stability(self, *, mach: float | None = None, altitude: float | None = None,
                   model: str = "detailed", rigid: bool = False, planar_dof: str = "torsion",
                   gamma: float | None = None):
-        """Trim (the terminal fall at ``mach``, or at ``altitude``; steady flight at both,
-        flight-path angle ``gamma`` [rad]) and the eigen-analysis of
-        the ``detailed`` model (the reduced flexible body; ``rigid`` without its shapes) or the
-        ``planar`` low-detail one (its fin's ``planar_dof``: ``torsion`` or ``flap``): a
-        `stability.analysis.StabilityResult`."""
+        """Trim and eigen-analysis at one flight condition (`flexrocket stability`).
+
+        Parameters
+        ----------
+        mach : float, optional
+            The terminal fall's Mach number (the altitude where the drop reaches it), or with
+            ``altitude`` the steady flight's.
+        altitude : float, optional
+            Geometric altitude [m] of the condition.
+        model : str
+            ``detailed`` (the reduced flexible body) or ``planar`` (the low-detail model).
+        rigid : bool
+            The detailed model without its elastic shapes.
+        planar_dof : str
+            The planar model's fin freedom: ``torsion`` or ``flap``.
+        gamma : float, optional
+            Flight-path angle [rad] of a steady flight (default: the vertical fall).
+
+        Returns
+        -------
+        stability.analysis.StabilityResult
+            The trim, the eigenvalues [1/s] and the damping measure σ_d (its ``text()`` and
+            ``as_dict()`` are the CLI's).
+        """
         from .stability.analysis import stability_at
 
         return stability_at(self, mach=mach, altitude=altitude, model=model, rigid=rigid,
@@ -352,12 +386,41 @@ class Case:
               altitude: float | None = None, gamma: float | None = None, executor=None,
               out_dir=None, resume: bool = False, progress: bool = False,
               check_basis: bool = True, time_check: int = 0):
-        """σ_d over fin ``thickness`` [m] × ``mach`` (arrays, or ``"A:B:N"`` strings with
-        units; default the case's [sweep]) for ``models`` (``detailed``, ``planar``; default
-        the case's) and the planar fin's ``planar_dof``, t_crit per Mach: a
-        `stability.sweep.SweepResult` (`stability.sweep.run_sweep` for ``check_basis`` and
-        ``time_check``). ``executor``: a `parallel` executor or its spec string
-        (``processes:2``, ``dask-local``)."""
+        """The stability diagram: σ_d over fin thickness × Mach, and t_crit at each Mach
+        (`flexrocket sweep`, the paper's fig. 7).
+
+        Parameters
+        ----------
+        thickness, mach : array_like or str, optional
+            Fin thicknesses [m] and Mach numbers: arrays, or ``"A:B:N"`` / comma lists with
+            units (`units.parse_range`); default the case's ``[sweep]``.
+        models : sequence of str or str, optional
+            ``detailed``, ``planar`` or ``both`` (default the case's).
+        planar_dof : str, optional
+            The planar model's fin freedom, ``torsion`` or ``flap``.
+        altitude, gamma : float, optional
+            A steady flight at ``altitude`` [m] and path angle ``gamma`` [rad] instead of the
+            terminal fall.
+        executor : str or executor, optional
+            ``serial``, ``processes:N``, ``dask-local`` or ``dask://ADDRESS``, or a `parallel`
+            executor.
+        out_dir : path, optional
+            Where the points' log (for ``resume``) and ``sweep.nc`` are written.
+        resume : bool
+            Take the finished points of ``out_dir``'s log.
+        progress : bool
+            A progress bar on standard error.
+        check_basis : bool
+            Check the thickness basis against fresh reductions at a few points.
+        time_check : int
+            Points at which a time-domain drop cross-checks the eigenvalue.
+
+        Returns
+        -------
+        stability.sweep.SweepResult
+            The σ_d grids per model, t_crit [m] per Mach, the checks (``text()``,
+            ``as_dict()``).
+        """
         from .parallel import get_executor
         from .stability.sweep import SweepSpec, run_sweep
         from .units import parse_range
@@ -388,18 +451,54 @@ class Case:
     # ------------------------------------------------------------------ control
     def plant(self, *, mach: float, altitude: float | None = None, gamma: float | None = None,
               powered: bool = False, inputs=None, outputs=None, rigid: bool = False):
-        """The linear plant (A, B, C, D) at a trim — the terminal fall at ``mach``, steady
-        flight at ``mach``, ``altitude`` and ``gamma`` [rad], ``powered`` with the thrust
-        balancing drag and weight — with ``inputs`` and ``outputs`` (spec strings,
-        `control.signals`; default: the case's [actuators] and [sensors]): a
-        `control.plant.Plant`."""
+        """The linear control-design plant (A, B, C, D) at a trim (`flexrocket linearize`).
+
+        Parameters
+        ----------
+        mach : float
+            Mach number of the trim: the terminal fall's, or with ``altitude`` a steady
+            flight's.
+        altitude : float, optional
+            Altitude [m] of a steady flight.
+        gamma : float, optional
+            Its flight-path angle [rad].
+        powered : bool
+            The thrust balancing drag and weight (a powered trim).
+        inputs, outputs : sequence of str or dict, optional
+            Signal specs (`control.signals`: ``tvc``, ``fin:2``, ``gyro@station:0.4m``, …);
+            default the case's ``[actuators]`` and ``[sensors]``.
+        rigid : bool
+            Without the elastic shapes.
+
+        Returns
+        -------
+        control.plant.Plant
+            The state-space matrices with the signals' names and units, its poles.
+        """
         from .control.plants import plant_at
 
         return plant_at(self, mach=mach, altitude=altitude, gamma=gamma, powered=powered,
                         inputs=inputs, outputs=outputs, rigid=rigid)
 
     def plants(self, times, *, inputs=None, outputs=None, rigid: bool = False, flight=None):
-        """Frozen-time plants at ``times`` [s] of the ascent (flown once, or ``flight``)."""
+        """Frozen-time plants along the ascent.
+
+        Parameters
+        ----------
+        times : sequence of float
+            Times [s] after lift-off.
+        inputs, outputs : sequence of str or dict, optional
+            Signal specs, as in `plant`.
+        rigid : bool
+            Without the elastic shapes.
+        flight : results.flight.Flight, optional
+            The ascent to freeze (default: flown here).
+
+        Returns
+        -------
+        list of control.plant.Plant
+            One plant per time, linearized about the flight's state there.
+        """
         from .control.plants import plants_along_ascent
 
         return plants_along_ascent(self, times, inputs=inputs, outputs=outputs, rigid=rigid,
@@ -407,9 +506,23 @@ class Case:
 
     # ------------------------------------------------------------------ flutter
     def flutter(self, *, altitude: float = 0.0, method: str = "both", options=None):
-        """Every fin set's flutter at ``altitude`` [m] — the modal p–k analysis of its FE fin
-        and the TN 4197 estimate (``method``: ``tn4197``, ``modal`` or ``both``): a list of
-        `aeroelastic.analysis.FinFlutter`."""
+        """Every fin set's flutter at one altitude (`flexrocket flutter`).
+
+        Parameters
+        ----------
+        altitude : float
+            Altitude [m] (the standard atmosphere's density and speed of sound there).
+        method : str
+            ``modal`` (p–k on the FE fin's root-clamped modes), ``tn4197`` (NACA TN 4197's
+            estimate) or ``both``.
+        options : aeroelastic.study.FlutterOptions, optional
+            Modes, damping, Mach range, piston-theory form, the transonic treatment.
+
+        Returns
+        -------
+        list of aeroelastic.analysis.FinFlutter
+            Per fin set: the p–k sweep (flutter and divergence speeds [m/s]) and TN 4197's.
+        """
         from .aeroelastic.study import FlutterOptions, flutter_of_case
 
         return flutter_of_case(self, altitude, method=method,
@@ -417,8 +530,24 @@ class Case:
 
     def flutter_margins(self, flight=None, *, method: str = "both", options=None,
                         progress=None):
-        """V_f / V of every fin set along the ascent (flown once, or ``flight``): a list of
-        `aeroelastic.analysis.FlightMargins`."""
+        """The flutter margin V_f / V of every fin set along a flight.
+
+        Parameters
+        ----------
+        flight : results.flight.Flight, optional
+            The flight (default: the case's ascent, flown here).
+        method : str
+            ``modal``, ``tn4197`` or ``both``.
+        options : aeroelastic.study.FlutterOptions, optional
+            As in `flutter`.
+        progress : callable, optional
+            Called once per flight sample done.
+
+        Returns
+        -------
+        list of aeroelastic.analysis.FlightMargins
+            Per fin set: the margin over time per method, its minimum and where.
+        """
         from .aeroelastic.study import FlutterOptions, flight_margins
 
         return flight_margins(self, flight or self.fly(), method=method,
@@ -426,8 +555,29 @@ class Case:
 
     def flutter_thickness(self, thickness, *, altitude: float = 0.0, method: str = "both",
                           max_airspeed: float | None = None, options=None, progress=None):
-        """The flutter speed over fin ``thickness`` [m] at ``altitude`` [m]: an
-        `aeroelastic.study.ThicknessStudy`."""
+        """The fins' flutter speed over their thickness.
+
+        Parameters
+        ----------
+        thickness : sequence of float
+            Fin thicknesses [m].
+        altitude : float
+            Altitude [m].
+        method : str
+            ``modal``, ``tn4197`` or ``both``.
+        max_airspeed : float, optional
+            The flight's largest airspeed [m/s]: the study then gives the thinnest fin that
+            reaches it.
+        options : aeroelastic.study.FlutterOptions, optional
+            As in `flutter`.
+        progress : callable, optional
+            Called once per thickness done.
+
+        Returns
+        -------
+        aeroelastic.study.ThicknessStudy
+            Flutter speeds [m/s] per fin set × thickness, the required thickness.
+        """
         from .aeroelastic.study import FlutterOptions, thickness_study
 
         return thickness_study(self, thickness, altitude=altitude, method=method,
@@ -492,10 +642,29 @@ class Case:
 
     def fly(self, *, rigid: bool = False, options=None, progress: bool = False,
             to_ground: bool | None = None, detail: bool = True):
-        """The ascent from the rail to apogee (or to the ground), and on the case's recovery
-        devices to landing: a `results.flight.Flight`. With ``detail=False`` its dataset
-        leaves out what the summary does not need (the Monte Carlo's runs): the key-node
-        loads (`results.flight.flight_result`) and the descent (in ``Flight.descent``)."""
+        """The powered ascent from the rail to apogee (or to the ground), and on the case's
+        recovery devices to landing (`flexrocket fly`).
+
+        Parameters
+        ----------
+        rigid : bool
+            Fly the rigid body (no elastic shapes).
+        options : dynamics.simulator.SolverOptions, optional
+            Tolerances, steps and output rate (default the case's ``[flight]``).
+        progress : bool
+            A progress bar of simulated time on standard error.
+        to_ground : bool, optional
+            Fly on past apogee (default the case's ``flight.to_ground``).
+        detail : bool
+            False leaves out of the dataset what the summary does not need (the Monte
+            Carlo's runs): the key-node loads and the descent (kept in ``Flight.descent``).
+
+        Returns
+        -------
+        results.flight.Flight
+            The time histories (an xarray Dataset, SI units), the summary (apogee [m], max
+            speed [m/s], max q [Pa], …), the run; ``text()`` is the CLI's report.
+        """
         from .dynamics.scenarios import ascent
         from .dynamics.simulator import Simulator
         from .results.flight import flight_result
@@ -573,9 +742,27 @@ class Case:
 
     def loads(self, flight=None, *, scenario: str = "ascent", stations=None,
               rigid: bool = False):
-        """The structural loads of ``flight`` (or of the case's ascent or drop, flown here)
-        at ``stations`` [m] (default: every section joint and 20 evenly spaced cuts): a
-        `loads.flight.FlightLoads` (force summation, module docstring there)."""
+        """The structural loads along the body and at the fin roots over a flight, by force
+        summation (`flexrocket loads`).
+
+        Parameters
+        ----------
+        flight : results.flight.Flight, optional
+            The flight (default: the case's ``scenario``, flown here).
+        scenario : str
+            ``ascent`` or ``drop``, when no flight is given.
+        stations : sequence of float, optional
+            Cut stations [m aft of the nose tip] (default the case's ``[loads]``, else every
+            section joint and 20 evenly spaced cuts).
+        rigid : bool
+            Fly the rigid body, when no flight is given.
+
+        Returns
+        -------
+        loads.flight.FlightLoads
+            Axial force, shears, bending moments and torque per station over time, their
+            envelopes, the equivalent axial load and the margins on the allowables.
+        """
         from .loads.flight import flight_loads
 
         if flight is None:
@@ -613,14 +800,36 @@ class Case:
 
     def drop(self, *, altitude: float | None = None, gust=None, duration: float | None = None,
              rigid: bool = False, options=None, progress: bool = False):
-        """The drop test (paper §4.2): released at rest, nose down, with the drop's gust.
+        """The drop test (paper §4.2): released at rest, nose down, falling to its terminal
+        speed, then met by the drop's side gust (`flexrocket drop`).
 
-        ``duration`` [s] (or the case's ``drop.duration``) runs that long; without either,
-        the drop runs until the fall is quasi-steady and the gust's response has decayed
+        Without a ``duration`` (here or the case's ``drop.duration``) the drop runs until the
+        fall is quasi-steady and the gust's response has decayed
         (`dynamics.scenarios.drop_settling`), doubling its length from 30 s (or the gust's
         start + 20 s) up to ``flight.max_time``, or until the ground. The summary's
         ``settled`` and ``settling`` say how far it came; ``settling.message`` what it did
-        not reach."""
+        not reach.
+
+        Parameters
+        ----------
+        altitude : float, optional
+            Release height [m above the site] (default the case's ``drop.altitude``).
+        gust : dynamics.wind.Gust, optional
+            The side gust (default the case's ``[drop.gust]``), added to the case's wind.
+        duration : float, optional
+            Length of the run [s].
+        rigid : bool
+            Drop the rigid body.
+        options : dynamics.simulator.SolverOptions, optional
+            As in `fly`.
+        progress : bool
+            A progress bar on standard error.
+
+        Returns
+        -------
+        results.flight.Flight
+            As in `fly`, with ``settled`` and ``settling`` in the summary.
+        """
         from .dynamics.scenarios import drop as drop_plan
         from .dynamics.scenarios import drop_settling
         from .dynamics.simulator import Simulator
@@ -714,10 +923,32 @@ CASE_SUFFIXES = (".toml", ".ork")
 
 
 def load_model(paths, *, format: str | None = None, units: str | None = None):
-    """The detailed FE model of a case file or OpenRocket design (`Case.model`: meshed, or
-    imported, with the motor's masses), or of FE files given directly (``format`` detected
-    from their content unless named; ``units`` their unit system, SI by default). The one
-    way every face loads a model."""
+    """The detailed FE model of a case file or OpenRocket design, or of FE files given directly.
+    The one way every face loads a model.
+
+    Parameters
+    ----------
+    paths : path or sequence of paths
+        One case file (``.toml``) or design (``.ork``): its model (`Case.model`: meshed, or
+        imported through ``[fe_model]``, with the motor's masses). Else FE files (ANSYS,
+        Nastran, Abaqus, Matrix Market, OP4, native: `fem.io.read_model`).
+    format : str, optional
+        The FE files' format (detected from their content when not given).
+    units : str, optional
+        The FE files' unit system, e.g. ``mm-t-s`` (default SI).
+
+    Returns
+    -------
+    fem.model.FEModel
+        M and K (SI, B axes), nodes, DOF table and groups.
+
+    Examples
+    --------
+    >>> from flexrocket import load_model
+    >>> model = load_model("examples/sounding_rocket.toml")
+    >>> model.n_dof
+    2220
+    """
     from .fem.io import read_model
 
     if isinstance(paths, (str, os.PathLike)):
@@ -735,9 +966,26 @@ def load_model(paths, *, format: str | None = None, units: str | None = None):
 
 
 def load_case(path: str | os.PathLike) -> Case:
-    """The `Case` of a case file (vehicle TOML with its flight tables), or of an OpenRocket
-    design (``.ork``)."""
+    """Load a case: a case file (the vehicle's TOML with its flight tables) or an OpenRocket
+    design (``.ork``, converted on the fly).
+
+    Parameters
+    ----------
+    path : path
+        The ``.toml`` case file or ``.ork`` design.
+
+    Returns
+    -------
+    Case
+        The jobs on it (``model``, ``modes``, ``body``, ``fly``, ``drop``, ``stability``,
+        ``sweep``, ``plant``, ``flutter``, ``loads``, …), each built once and kept.
+
+    Raises
+    ------
+    ConfigError
+        Naming the file, the table and the key of a bad input.
+    """
     return Case.load(path)
 
 
-__all__ = ["Case", "case_file", "compute_modes", "load_case", "load_model"]
+__all__ = ["Case", "case_file", "load_case", "load_model"]

@@ -63,7 +63,7 @@ def _reduced(model, args, out: dict) -> None:
 
 
 def _cmd_modes(args) -> dict:
-    from .case import compute_modes
+    from .fem.modal import compute_modes
 
     model = load_model(args.config, args.format, args.units)
     t0 = time.perf_counter()

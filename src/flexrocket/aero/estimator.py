@@ -588,6 +588,9 @@ def estimate(
 
     Parameters
     ----------
+    vehicle
+        the parametric vehicle (`geometry.Vehicle`): its nose, body sections, boat tail and
+        fin sets.
     mach
         strictly increasing Mach numbers ≥ 0 (vectorized; a scalar gives a one-point table).
     alpha

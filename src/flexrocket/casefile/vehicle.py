@@ -239,7 +239,31 @@ def vehicle_from_dict(d: Mapping[str, Any], source: str = "<dict>") -> Vehicle:
 
 
 def load_vehicle(path: str | os.PathLike[str]) -> Vehicle:
-    """Read a vehicle TOML file (see ``examples/sounding_rocket.toml``)."""
+    """Read a vehicle file: the vehicle tables of a case file.
+
+    Parameters
+    ----------
+    path : path
+        A TOML file with ``[vehicle]``, ``[nose]``, ``[[body]]``, ``[[fins]]``, … (see
+        ``examples/sounding_rocket.toml`` and ``docs/case-file.md``).
+
+    Returns
+    -------
+    geometry.Vehicle
+        The parametric vehicle (SI, stations from the nose tip) with its mass properties.
+
+    Raises
+    ------
+    ConfigError
+        Naming the file, the table and the key of a bad input.
+
+    Examples
+    --------
+    >>> from flexrocket import load_vehicle
+    >>> vehicle = load_vehicle("examples/sounding_rocket.toml")
+    >>> vehicle.name, len(vehicle.fins)
+    ('flexrocket-demo-sounding-rocket', 1)
+    """
     path = Path(path)
     try:
         doc = tomllib.loads(path.read_bytes().decode("utf-8-sig"))  # a BOM is accepted

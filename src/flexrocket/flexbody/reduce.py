@@ -152,11 +152,34 @@ def reduce_model(
     tol: float = 1e-6,
     geometric: bool = False,
 ) -> FlexibleBody:
-    """Build the reduced `FlexibleBody` from the shapes named by ``spec`` and/or ``vectors``.
+    """Build the reduced unrestrained `FlexibleBody` of an FE model from chosen shapes.
 
-    ``damping``: modal damping ratio ζ of each reduced mode (one value or one per kept
-    shape). ``geometric``: also compute geometric-stiffness terms (needs element data, i.e. a
-    meshed model).
+    Parameters
+    ----------
+    model : fem.model.FEModel
+        The free-free FE model.
+    spec : str or sequence of str, optional
+        The shapes by name: ``free-free:N`` or ``free-free:bending-y,torsion,…`` (the free
+        model's modes by count or kind), ``fin-root-clamped:flap,torsion`` (each fin's
+        clamped modes), ``static:…`` (inertia-relieved static shapes), joined by ``+``.
+    vectors : ndarray, optional
+        Further shapes (n_dof × k) given directly.
+    vector_labels : sequence of str, optional
+        Their names.
+    damping : float or sequence of float
+        Modal damping ratio ζ of each reduced mode (one value, or one per kept shape).
+    tol : float
+        Shapes whose M-orthogonal remainder is below this share of their norm are dropped as
+        dependent (and said so in the notes).
+    geometric : bool
+        Also the geometric-stiffness terms of spin and thrust (needs element data: a meshed
+        model).
+
+    Returns
+    -------
+    FlexibleBody
+        The inertia terms from M, K and the node coordinates (B axes, about the nose tip),
+        K_q, D_q, the shapes at the nodes, the full and reduced free-free frequencies [Hz].
 
     Examples
     --------

@@ -101,8 +101,33 @@ def read_model(
     paths: str | Path | Sequence[str | Path], *, format: str | None = None,
     units: str | None = None, groups: Mapping[str, object] | None = None,
 ) -> FEModel:
-    """Read an FE model from one or more files (format detected, or named by ``format``),
-    converting ``units`` (e.g. ``"mm-t-s"``) to SI, then apply user ``groups``.
+    """Read an FE model from one or more files, converted to SI.
+
+    Parameters
+    ----------
+    paths : path or sequence of paths
+        The model's files: ANSYS (HBMAT + mapping, ``.full``, ``.cdb``, MMF export), Nastran
+        (DMIG punch or OP4 with the bulk deck), Abaqus (``.mtx`` with the ``.inp``), Matrix
+        Market with its DOF and node tables, OP4, or the native ``.npz``.
+    format : str, optional
+        ``ansys``, ``nastran``, ``abaqus``, ``matrix-market``, ``op4`` or ``native``
+        (detected from the files' content when not given).
+    units : str, optional
+        The files' unit system, e.g. ``mm-t-s`` (default SI).
+    groups : mapping, optional
+        Node groups to add or replace: name → node ranges (``"1-200"``), lists, or
+        ``group:NAME``.
+
+    Returns
+    -------
+    fem.model.FEModel
+        M and K aligned by (node, component), nodal frames rotated to basic, massless DOF
+        condensed; the notes say what was dropped or assumed.
+
+    Raises
+    ------
+    ModelError
+        Naming the file, line and field of a fault; a truncated file is an error.
 
     Examples
     --------
@@ -145,7 +170,23 @@ def read_model(
 
 
 def write_model(model: FEModel, path: str | Path, *, format: str | None = None) -> list[Path]:
-    """Write ``model`` in the family named by ``format`` or by the suffix of ``path``."""
+    """Write an FE model, atomically.
+
+    Parameters
+    ----------
+    model : fem.model.FEModel
+        The model.
+    path : path
+        The output file; its suffix names the format unless ``format`` does (``.npz``
+        native, ``.mtx`` Matrix Market with its CSV tables, ``.op4``, …).
+    format : str, optional
+        The format family, as in `read_model`.
+
+    Returns
+    -------
+    list of Path
+        Every file written (a Matrix Market model is several).
+    """
     path = Path(path)
     family = family_of(format) if format else _SUFFIX.get(path.suffix.lower())
     if family is None:
