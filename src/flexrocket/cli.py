@@ -526,6 +526,12 @@ def _cmd_demo(args) -> dict:
     return run_demo(args.config, args.out)
 
 
+PLANAR_FIN_HELP = ("the planar model's fin (stability.planar.PLANAR_FINS): it twists (torsion, "
+                   "the default) or flaps (flap) on the strip formulas' root spring, or on the "
+                   "FE fin's own root-clamped mode (calibrated = calibrated-torsion, "
+                   "calibrated-flap)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     # Read whole (over 120 lines): the command table: one sub-parser after another.
     p = argparse.ArgumentParser(
@@ -645,8 +651,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="the detailed flexible model (default) or the planar low-detail one")
     st.add_argument("--rigid", action="store_true", help="detailed model without its shapes")
     st.add_argument("--planar-fin", default=schema.default_value("sweep", "planar_fin"),
-                    choices=["torsion", "flap"],
-                    help="the planar model's fin twists (default) or flaps on its root spring")
+                    metavar="FIN", help=PLANAR_FIN_HELP)
     st.add_argument("--json", action="store_true", help="one JSON object on stdout")
     st.set_defaults(func=_cmd_stability)
 
@@ -660,8 +665,7 @@ def build_parser() -> argparse.ArgumentParser:
                          "0.8:3.0:40: the terminal fall must reach the Mach)")
     sw.add_argument("--model", default=None, choices=["both", "detailed", "planar"],
                     help="default: the case's [sweep], else both")
-    sw.add_argument("--planar-fin", default=None, choices=["torsion", "flap"],
-                    help="the planar model's fin twists (default) or flaps on its root spring")
+    sw.add_argument("--planar-fin", default=None, metavar="FIN", help=PLANAR_FIN_HELP)
     sw.add_argument("--executor", default=None,
                     help="serial (default), processes[:N], dask-local[:N] or dask://HOST:PORT")
     sw.add_argument("--out", metavar="DIR", help="write sweep.nc, points.jsonl and the "

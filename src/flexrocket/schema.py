@@ -247,7 +247,9 @@ CASE = {
         "thickness": ("range", "0.5mm:6mm:40", "fin thicknesses, START:STOP:COUNT or a list"),
         "mach": ("range", "0.8:3.0:40", "Mach numbers"),
         "model": ("string", "both", "both, detailed or planar"),
-        "planar_fin": ("string", "torsion", "the planar model's fin DOF: torsion or flap"),
+        "planar_fin": ("string", "torsion", "the planar model's fin DOF: torsion or flap on "
+                       "the strip formulas' spring, or calibrated (calibrated-torsion), "
+                       "calibrated-flap: the FE fin's own root-clamped mode"),
         "executor": ("string", "serial", "serial, processes:N, dask-local or dask://ADDRESS")}),
     "sensors": Table("[sensors]", False, "flexrocket linearize's default outputs: name = spec.",
                      {"NAME": ("string", "none", "gyro@LOC, accel@LOC, alpha, beta, attitude, "

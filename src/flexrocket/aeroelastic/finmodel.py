@@ -69,7 +69,7 @@ def fin_groups_of_sets(model: FEModel, vehicle: Vehicle) -> list[list[str]]:
     return out
 
 
-def _fin_frame(coords: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def fin_frame(coords: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(e_r, e_t): span and normal directions of a fin from its node positions (B axes)."""
     yz = coords[:, 1:].mean(axis=0)
     if np.linalg.norm(yz) < 1e-12:
@@ -79,14 +79,47 @@ def _fin_frame(coords: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return e_r, e_t
 
 
-def _normal_displacement(model: FEModel, nodes: np.ndarray, shapes: np.ndarray,
-                         e_t: np.ndarray) -> np.ndarray:
+def normal_displacement(model: FEModel, nodes: np.ndarray, shapes: np.ndarray,
+                        e_t: np.ndarray) -> np.ndarray:
     """(n_nodes, n_modes) displacement along ``e_t`` of each node in each mode."""
     out = np.zeros((nodes.size, shapes.shape[1]))
     sel = np.nonzero(np.isin(model.dofs[:, 0], nodes) & (model.dofs[:, 1] <= 3))[0]
     rows = np.searchsorted(nodes, model.dofs[sel, 0])  # group node ids are sorted
     np.add.at(out, rows, e_t[model.dofs[sel, 1] - 1][:, None] * shapes[sel])
     return out
+
+
+def planform_displacement(model: FEModel, vehicle: Vehicle, fin_set: int, group: str,
+                          shapes: np.ndarray, station: np.ndarray, radial: np.ndarray
+                          ) -> np.ndarray:
+    """(n_points, n_shapes): the displacement normal to the fin plane of ``group`` (a fin of
+    set ``fin_set``, 0-based) in each of ``shapes`` (n_dof × n_shapes) at planform points
+    (``station`` [m aft of the nose tip], ``radial`` [m from the axis]): C¹ Clough–Tocher
+    interpolation of its nodes' values over the planform, the clamped root line as w = 0,
+    the nearest node outside the nodes' hull (module docstring)."""
+    fs = vehicle.fins[fin_set]
+    nodes = model.groups[group]
+    xyz = model.coords[model.node_rows(nodes)]
+    e_r, e_t = fin_frame(xyz)
+    s_node, r_node = -xyz[:, 0], xyz @ e_r
+    w_node = normal_displacement(model, nodes, shapes, e_t)
+    R = vehicle.fin_root_radius(fin_set)
+    lo, hi = r_node.min() - R, r_node.max() - R
+    if lo < -0.05 * fs.span or hi > 1.05 * fs.span:
+        raise ModelError(f"{group}: its nodes span {lo:.4g}–{hi:.4g} m from the body radius "
+                         f"{R:.4g} m, but fin set {fin_set + 1} has a span of {fs.span:.4g} m: "
+                         "the FE fin and the vehicle file disagree")
+    root_s = np.linspace(fs.position, fs.position + fs.root_chord, 32)
+    pts = np.vstack([np.column_stack([s_node, r_node]),
+                     np.column_stack([root_s, np.full_like(root_s, R)])])
+    vals = np.vstack([w_node, np.zeros((root_s.size, w_node.shape[1]))])
+    scale = np.array([fs.root_chord, fs.span])  # interpolate in planform-normalized axes
+    q_pts = np.column_stack([np.ravel(station), np.ravel(radial)]) / scale
+    w = CloughTocher2DInterpolator(pts / scale, vals)(q_pts)
+    miss = ~np.isfinite(w).all(axis=1)
+    if miss.any():
+        w[miss] = NearestNDInterpolator(pts / scale, vals)(q_pts[miss])
+    return w
 
 
 def _strip_layout(fs: FinSet, root_radius: float, n_strips: int, n_gauss: int):
@@ -119,29 +152,10 @@ def fin_flutter_model(model: FEModel, vehicle: Vehicle, fin_set: int, *, n_modes
     if modes is None:
         modes = clamped_modes(model, ~fin_root_dofs(model, group), n_modes,
                               label=f"{group} root clamped")
-    nodes = model.groups[group]
-    xyz = model.coords[model.node_rows(nodes)]
-    e_r, e_t = _fin_frame(xyz)
-    s_node, r_node = -xyz[:, 0], xyz @ e_r
-    w_node = _normal_displacement(model, nodes, modes.shapes, e_t)
     R = vehicle.fin_root_radius(fin_set)
-    lo, hi = r_node.min() - R, r_node.max() - R
-    if lo < -0.05 * fs.span or hi > 1.05 * fs.span:
-        raise ModelError(f"{group}: its nodes span {lo:.4g}–{hi:.4g} m from the body radius "
-                         f"{R:.4g} m, but fin set {fin_set + 1} has a span of {fs.span:.4g} m: "
-                         "the FE fin and the vehicle file disagree")
-    root_s = np.linspace(fs.position, fs.position + fs.root_chord, 4 * n_gauss)
-    pts = np.vstack([np.column_stack([s_node, r_node]),
-                     np.column_stack([root_s, np.full_like(root_s, R)])])
-    vals = np.vstack([w_node, np.zeros((root_s.size, w_node.shape[1]))])
-    scale = np.array([fs.root_chord, fs.span])  # interpolate in planform-normalized axes
     width, b, xi, wq, st, rad, y = _strip_layout(fs, R, n_strips, n_gauss)
-    q_pts = np.column_stack([st.ravel(), rad.ravel()]) / scale
-    w = CloughTocher2DInterpolator(pts / scale, vals)(q_pts)
-    miss = ~np.isfinite(w).all(axis=1)
-    if miss.any():
-        w[miss] = NearestNDInterpolator(pts / scale, vals)(q_pts[miss])
-    w = w.reshape(*xi.shape, -1)
+    w = planform_displacement(model, vehicle, fin_set, group, modes.shapes, st.ravel(),
+                              rad.ravel()).reshape(*xi.shape, -1)
     # cubic fit along each chord: smooth w and its slope at the Gauss points
     u = xi / b[:, None]
     V = np.stack([u**k for k in range(CHORD_FIT_DEGREE + 1)], axis=-1)  # (n_s, n_g, d+1)
@@ -160,4 +174,5 @@ def fin_flutter_model(model: FEModel, vehicle: Vehicle, fin_set: int, *, n_modes
 
 
 __all__ = ["CHORD_FIT_DEGREE", "FinFlutterModel", "STRUCTURAL_DAMPING", "fin_flutter_model",
-           "fin_groups_of_sets", "tn4197_fin_model"]
+           "fin_frame", "fin_groups_of_sets", "normal_displacement", "planform_displacement",
+           "tn4197_fin_model"]

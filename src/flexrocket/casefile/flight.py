@@ -31,6 +31,7 @@ from ..dynamics.wind import DrydenTurbulence, Gust, WindModel, WindProfile, from
 from ..errors import ConfigError
 from ..geometry import PointMass, Vehicle
 from ..propulsion import ThrustCurve, read_thrust_curve
+from ..stability.planar import PLANAR_FINS
 from .vehicle import VEHICLE_TABLES, load_vehicle
 
 DEFAULT_SHAPES = "free-free:bending-y,bending-z,torsion+fin-root-clamped:flap,torsion"
@@ -126,7 +127,7 @@ class FlightSpec:
 class SweepDefaults:
     """``[sweep]``: the defaults of ``flexrocket sweep`` for this case — ``thickness`` and
     ``mach`` as ``START:STOP:COUNT`` or lists (values may carry units), ``model`` (``both``,
-    ``detailed``, ``planar``), ``planar_fin`` (``torsion``, ``flap``), ``executor``."""
+    ``detailed``, ``planar``), ``planar_fin`` (`stability.planar.PLANAR_FINS`), ``executor``."""
 
     thickness: str
     mach: str
@@ -336,7 +337,7 @@ def parse_sweep(value) -> SweepDefaults:
                          model=t.string("model", default=d["model"],
                                         choices=("both", "detailed", "planar")),
                          planar_fin=t.string("planar_fin", default=d["planar_fin"],
-                                             choices=("torsion", "flap")),
+                                             choices=PLANAR_FINS),
                          executor=t.string("executor", default=d["executor"]))
 
 

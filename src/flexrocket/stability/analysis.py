@@ -10,7 +10,7 @@ import numpy as np
 from ..dynamics.equations import FREE
 from ..errors import ParameterError
 from .linear import analyse
-from .planar import fin_plate, planar_aero, planar_model, planar_modes
+from .planar import planar_aero, planar_fin_kind, planar_model, planar_modes
 from .trim import Trim, steady_trim, terminal_trim
 
 MODELS = ("detailed", "planar")
@@ -62,7 +62,8 @@ def stability_at(case, *, mach: float | None = None, altitude: float | None = No
     """(module docstring) the terminal-fall trim at ``mach`` or ``altitude`` — or, given
     both, steady flight there at the flight-path angle ``gamma`` [rad, default −90°: nose
     down]; ``planar_dof``: the planar model's fin twisting (``torsion``) or flapping
-    (``flap``)."""
+    (``flap``) on the strip formulas' spring, or on the FE fin's own (``calibrated``,
+    ``calibrated-torsion``, ``calibrated-flap``: `fincalibration`)."""
     from ..dynamics.simulator import Simulator, SolverOptions
 
     if model not in MODELS:
@@ -87,15 +88,25 @@ def stability_at(case, *, mach: float | None = None, altitude: float | None = No
                                thickness=thickness, notes=lin.notes)
     mp = case.model().mass_properties()
     aero = planar_aero(sys.vehicle, mp.cg_station, trim.mach)
-    plate = fin_plate(case.vehicle, mp.cg_station, dof=planar_dof)
+    dof, calibrated = planar_fin_kind(planar_dof)
+    calibration = None
+    if calibrated:
+        from .fincalibration import fin_calibration
+
+        calibration = fin_calibration(case.model(), case.vehicle)
+    from .sweep import planar_plate
+
+    plate = planar_plate(case.vehicle, mp.cg_station, planar_dof, calibration)
     pm = planar_model(trim, aero, plate, mp.mass, float(mp.inertia_cg[1, 1]))
     modes = planar_modes(pm)
     rel = [m["real"] for m in modes if not m["neutral"]]
     return StabilityResult(model="planar", trim=trim, modes=modes, sigma_d=float(max(rel)),
                            thickness=thickness,
                            notes=(f"planar low-detail model: rigid body, the pitch-plane fins "
-                                  f"rigid plates on a root {planar_dof} spring",) + trim.notes,
-                           extra={f"fin_{planar_dof}_spring_nm_per_rad": plate.spring,
+                                  f"rigid plates on a root {dof} spring"
+                                  + (" (calibrated on the FE fin's root-clamped "
+                                     f"{dof} mode)" if calibrated else ""),) + trim.notes,
+                           extra={f"fin_{dof}_spring_nm_per_rad": plate.spring,
                                   "elastic_axis_offset_m": aero.xi_fin - plate.xi_ea})
 
 

@@ -51,6 +51,22 @@ from ..geometry import Vehicle
 from .trim import Trim
 
 DOFS = ("torsion", "flap")
+# the planar fin as the options name it: its DOF, its spring and inertia from the strip
+# formulas (module docstring) or ``calibrated`` on the FE fin's own mode (`fincalibration`)
+PLANAR_FINS = ("torsion", "flap", "calibrated", "calibrated-torsion", "calibrated-flap")
+
+
+def planar_fin_kind(name: str) -> tuple[str, bool]:
+    """(DOF, calibrated) of a planar-fin name (`PLANAR_FINS`): ``calibrated`` is the calibrated
+    torsion."""
+    if name not in PLANAR_FINS:
+        from ..errors import ParameterError
+
+        raise ParameterError("planar_dof", f"expected one of {', '.join(PLANAR_FINS)}, got "
+                             f"{name!r}")
+    if name.startswith("calibrated"):
+        return (name.split("-", 1)[1] if "-" in name else "torsion"), True
+    return name, False
 
 
 @dataclass(frozen=True)
@@ -301,5 +317,5 @@ def planar_sigma(model: PlanarModel, neutral_tol: float = 1e-6) -> float:
     return float(lam.real.max())
 
 
-__all__ = ["FinPlate", "PlanarAero", "PlanarModel", "fin_plate", "planar_aero", "planar_model",
-           "planar_modes", "planar_sigma"]
+__all__ = ["DOFS", "FinPlate", "PLANAR_FINS", "PlanarAero", "PlanarModel", "fin_plate",
+           "planar_aero", "planar_fin_kind", "planar_model", "planar_modes", "planar_sigma"]

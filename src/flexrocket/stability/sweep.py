@@ -26,7 +26,14 @@ import numpy as np
 
 from ..errors import ConfigError, ParameterError
 from .analysis import MODELS
-from .planar import DOFS, fin_plate, planar_aero, planar_model, planar_sigma
+from .planar import (
+    PLANAR_FINS,
+    fin_plate,
+    planar_aero,
+    planar_fin_kind,
+    planar_model,
+    planar_sigma,
+)
 
 N_EIG = 12  # eigenvalues kept per point (largest real parts, non-neutral, upper half-plane)
 
@@ -56,9 +63,9 @@ class SweepSpec:
         for mod in self.models:
             if mod not in MODELS:
                 raise ParameterError("models", f"expected detailed, planar or both, got {mod!r}")
-        if self.planar_dof not in DOFS:
-            raise ParameterError("planar_dof", f"expected {' or '.join(DOFS)}, got "
-                                 f"{self.planar_dof!r}")
+        if self.planar_dof not in PLANAR_FINS:
+            raise ParameterError("planar_dof", f"expected one of {', '.join(PLANAR_FINS)}, "
+                                 f"got {self.planar_dof!r}")
         object.__setattr__(self, "thickness", t)
         object.__setattr__(self, "mach", m)
         if self.samples is None:
@@ -84,6 +91,7 @@ class SweepContext:
     mass_no_fins: float = 0.0
     moment_no_fins: float = 0.0
     tables: object = None  # aero.summary.AeroSet for non-estimator sources
+    fin_calibration: object = None  # stability.fincalibration.FinCalibration (calibrated fin)
 
 
 def sweep_context(case, spec: SweepSpec) -> SweepContext:
@@ -106,11 +114,17 @@ def sweep_context(case, spec: SweepSpec) -> SweepContext:
               * fin_set_mass_properties(fs, v.fin_root_radius(k)).cg_station
               for k, fs in enumerate(v.fins))
     tables = None if case.spec.aero.source == "estimator" else case.aero_set
+    calibration = None
+    if "planar" in spec.models and planar_fin_kind(spec.planar_dof)[1]:
+        from .fincalibration import fin_calibration
+
+        calibration = fin_calibration(case.model(), v)
     return SweepContext(vehicle=v, aero=case.spec.aero, key_nodes=keys, basis=basis,
                         models=tuple(spec.models), planar_dof=spec.planar_dof,
                         altitude=spec.altitude, gamma=spec.gamma,
                         mass_no_fins=mp.mass - m_f,
-                        moment_no_fins=mp.mass * mp.cg_station - s_f, tables=tables)
+                        moment_no_fins=mp.mass * mp.cg_station - s_f, tables=tables,
+                        fin_calibration=calibration)
 
 
 def _system_at(ctx: SweepContext, thickness: float):
@@ -159,10 +173,33 @@ def _mass_props(body) -> tuple[float, float, float]:
     return m, -c[0], float(J[1, 1])
 
 
+def _planar_note(planar_dof: str) -> str:
+    dof, calibrated = planar_fin_kind(planar_dof)
+    return (f"planar model: the fin's {dof} on its root spring, "
+            + ("calibrated on the FE fin's root-clamped mode" if calibrated
+               else "the strip formulas' (St-Venant torsion or the plate's bending)"))
+
+
+def planar_plate(vehicle, cg_station: float, planar_dof: str, calibration=None):
+    """The planar model's `FinPlate` named by ``planar_dof`` (`planar.PLANAR_FINS`): the strip
+    formulas', or with ``calibrated`` the FE fin's own (`fincalibration`, from
+    ``calibration``), at the vehicle's fin thickness."""
+    dof, calibrated = planar_fin_kind(planar_dof)
+    if not calibrated:
+        return fin_plate(vehicle, cg_station, dof=dof)
+    if calibration is None:
+        raise ConfigError("the calibrated planar fin needs the FE fin (a FinCalibration)")
+    from .fincalibration import calibrated_plate
+
+    return calibrated_plate(calibration, vehicle, cg_station, dof=dof)
+
+
 def point(sys, vt, mach: float, models, sim=None, planar_dof: str = "torsion",
-          altitude: float | None = None, gamma: float = -np.pi / 2) -> dict:
+          altitude: float | None = None, gamma: float = -np.pi / 2,
+          calibration=None) -> dict:
     """σ_d and the leading eigenvalues of each model at one Mach (the terminal-fall trim,
-    or steady flight at ``altitude`` and ``gamma``)."""
+    or steady flight at ``altitude`` and ``gamma``); ``calibration``: the FE fin of a
+    calibrated planar fin."""
     from ..dynamics.equations import FREE
     from ..dynamics.simulator import Simulator, SolverOptions
     from .linear import analyse
@@ -195,7 +232,7 @@ def point(sys, vt, mach: float, models, sim=None, planar_dof: str = "torsion",
     if "planar" in models:
         mass, cg, iyy = _mass_props(sys.mass.full)
         aero = planar_aero(sys.vehicle, cg, trim.mach)
-        plate = fin_plate(vt, cg, dof=planar_dof)
+        plate = planar_plate(vt, cg, planar_dof, calibration)
         pm = planar_model(trim, aero, plate, mass, iyy)
         from .planar import planar_modes
 
@@ -215,7 +252,8 @@ def row_task(args) -> list[dict]:
     sim = Simulator(sys, SolverOptions())
     out = []
     for j, mach in machs:
-        p = point(sys, vt, mach, ctx.models, sim, ctx.planar_dof, ctx.altitude, ctx.gamma)
+        p = point(sys, vt, mach, ctx.models, sim, ctx.planar_dof, ctx.altitude, ctx.gamma,
+                  ctx.fin_calibration)
         p.update({"i": int(i), "j": int(j), "thickness_m": float(thickness)})
         out.append(p)
     return out
@@ -224,7 +262,7 @@ def row_task(args) -> list[dict]:
 def sigma_at(ctx: SweepContext, model: str, thickness: float, mach: float) -> float:
     sys, vt = _system_at(ctx, thickness)
     p = point(sys, vt, mach, (model,), planar_dof=ctx.planar_dof, altitude=ctx.altitude,
-              gamma=ctx.gamma)
+              gamma=ctx.gamma, calibration=ctx.fin_calibration)
     s = p[model]["sigma_d"]
     return float("nan") if s is None else float(s)
 
@@ -510,7 +548,7 @@ def run_sweep(case, spec: SweepSpec, *, executor=None, out_dir=None, resume: boo
         "(quasi-steady: the deceleration held frozen), the atmosphere frozen there")
     res.notes = [trim_note, "σ_d: max Re(λ) over the non-neutral modes",
                  "t_crit: the thickest crossing of σ_d = 0 (root finding in thickness)",
-                 f"planar model: the fin {spec.planar_dof} on its root spring"]
+                 _planar_note(spec.planar_dof)]
     failed = {}
     for (_, j), rec in sorted(done.items()):
         if rec.get("error"):
