@@ -313,6 +313,10 @@ class Simulator:
         rates = [np.full((1, y0.size), np.nan)]
         events: dict[str, float] = {}
         t, y = float(t0), np.array(y0, dtype=float)
+        for i, tg in enumerate(gust_t):  # a gust met at (or before) the start begins with it
+            if tg <= t + 1e-9 * max(1.0, abs(t)) and np.isnan(self.gusts[i, 2]):
+                self.gusts[i, 2] = y[self.layout.s]
+                events.setdefault("gust", t)
         reason, message = "end time", ""
         settings = Settings(rtol=opts.rtol, atol=self.atol,
                             max_step=np.inf if opts.max_step is None else opts.max_step)

@@ -5,7 +5,9 @@ linearization holds it) from a small side-slip disturbance; the poles of the sid
 response are fitted by the matrix pencil method (Hua & Sarkar, IEEE Trans. ASSP 38 (5), 1990:
 the pencil of two shifted Hankel matrices of the samples, rank-truncated by SVD), after the
 fastest (elastic) transients, and the oscillatory one is compared with the weathercock
-eigenvalue of the linearization.
+eigenvalue of the linearization. `gust_response_check` is the paper's drop test at a point of
+the stability diagram: a side gust, and the growth or decay of the least-damped elastic mode
+fitted from the response, beside its eigenvalue.
 """
 
 from __future__ import annotations
@@ -20,11 +22,13 @@ from ..dynamics.tables import UniformTable
 
 def matrix_pencil(t: np.ndarray, y: np.ndarray, order: int = 2) -> np.ndarray:
     """Continuous-time poles [1/s] of the ``order`` dominant damped exponentials in the
-    uniformly sampled signal ``y(t)`` (module docstring)."""
-    t, y = np.asarray(t, dtype=float), np.asarray(y, dtype=float)
+    uniformly sampled signal ``y(t)`` (module docstring); ``y`` (channels × samples) fits
+    poles common to several signals, their Hankel matrices stacked (the multi-channel pencil,
+    as in Sarkar & Pereira, IEEE Antennas Propag. Mag. 37 (1), 1995)."""
+    t, y = np.asarray(t, dtype=float), np.atleast_2d(np.asarray(y, dtype=float))
     dt = t[1] - t[0]
-    L = y.size // 3  # the pencil parameter: N/3 is near-optimal for noise (Hua & Sarkar §IV)
-    Y = np.lib.stride_tricks.sliding_window_view(y, L + 1)
+    L = y.shape[1] // 3  # the pencil parameter: N/3 is near-optimal for noise (Hua & Sarkar §IV)
+    Y = np.vstack([np.lib.stride_tricks.sliding_window_view(row, L + 1) for row in y])
     _, _, Vh = np.linalg.svd(Y, full_matrices=False)
     V = Vh[:order].T
     z = np.linalg.eigvals(np.linalg.pinv(V[:-1]) @ V[1:])
@@ -69,4 +73,59 @@ def time_domain_check(sys, trim, *, duration: float = 6.0, settle: float = 0.5,
             "imag_relative_difference": float((p.imag - wc["imag"]) / wc["imag"])}
 
 
-__all__ = ["frozen_atmosphere", "matrix_pencil", "time_domain_check"]
+def gust_response_check(sys, trim, *, gust_speed: float | None = None, growth: float = 4.0,
+                        max_window: float = 1.5, order: int = 16) -> dict:
+    """The paper's drop test at one point of the diagram, against the eigenvalue.
+
+    The detailed ``sys`` at ``trim`` (the atmosphere frozen there) is met by a small 1-cosine
+    side gust of ``gust_speed`` [m/s] (default 1 m/s, and e^−``growth`` of that for a growing
+    mode, so that the response stays linear) that lasts half a period of the least-damped
+    oscillatory elastic mode (so that it excites that mode), and is flown by the nonlinear
+    simulator. The mode's growth or decay is read from the response as the paper reads a
+    drop's: ``fit``, the pole nearest the eigenvalue among ``order`` fitted to all the
+    elastic coordinates by the multi-channel matrix pencil (a modal filter, the response
+    projected on the mode's left eigenvector, is not used: the fins' modes come in
+    near-degenerate sets, whose eigenvectors are ill-conditioned). The window after the gust
+    lasts at most ``max_window`` [s], and only until the mode has grown or decayed by
+    e^``growth``, eight periods at least.
+
+    Returns a dict: the mode's ``kind``, ``eigen`` and ``fit`` ([real, imag] [1/s]), the
+    trim's ``mach`` and ``altitude_m``, ``window_s``.
+    """
+    from ..dynamics.equations import FREE
+    from ..dynamics.simulator import Segment, Simulator, SolverOptions
+    from ..dynamics.wind import Gust, WindModel
+    from .linear import analyse
+
+    frozen = frozen_atmosphere(sys, trim)
+    lin = analyse(frozen, trim, Simulator(frozen, SolverOptions()).f(FREE))
+    oscillatory = [m for m in lin.modes() if m["imag"] > 1.0 and m["kind"] not in
+                   ("weathercock", "path", "axial")]
+    if not oscillatory:
+        raise ValueError("no oscillatory elastic mode to check")
+    mode = oscillatory[0]  # the least damped (modes() is sorted by the real part)
+    lam = complex(mode["real"], mode["imag"])
+    f = lam.imag / (2 * np.pi)
+    if gust_speed is None:
+        gust_speed = float(np.exp(-growth)) if lam.real > 0 else 1.0
+    # across the fall (horizontal, the fall vertical), from the south-west: the gust excites
+    # the modes of both lateral planes; it lasts half a period of the mode
+    gust = Gust(amplitude=gust_speed, length=trim.speed / (2.0 * f), start_time=0.0,
+                direction=(1.0, 1.0, 0.0))
+    gusty = replace(frozen, wind=WindModel(gusts=(gust,)))
+    start = 3.0 / (2.0 * f) + 0.02  # the gust passed, the fastest transients gone
+    window = min(max_window, growth / abs(lam.real)) if lam.real != 0 else max_window
+    window = max(window, 8.0 / f)
+    sim = Simulator(gusty, SolverOptions(output_rate=40.0 * f, rtol=1e-8, max_step=0.25 / f))
+    run = sim.run(trim.y.copy(), 0.0, [Segment(FREE, (), t_end=start + window)])
+    keep = run.times >= start
+    q = run.states[keep][:, frozen.layout.q].T
+    q = q / np.maximum(np.abs(q).max(axis=1, keepdims=True), 1e-300)
+    poles = matrix_pencil(run.times[keep], q, order=min(order, q.shape[1] // 4))
+    p = poles[np.argmin(np.abs(poles - lam))]
+    return {"mach": float(trim.mach), "altitude_m": float(trim.altitude), "kind": mode["kind"],
+            "eigen": [lam.real, lam.imag], "fit": [float(p.real), float(p.imag)],
+            "window_s": float(window)}
+
+
+__all__ = ["frozen_atmosphere", "gust_response_check", "matrix_pencil", "time_domain_check"]
