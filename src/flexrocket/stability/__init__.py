@@ -5,14 +5,17 @@ from ..lazy import attach
 
 __getattr__, __dir__, __all__ = attach(__name__, {
     "analysis": ("MODELS", "StabilityResult", "stability_at"),
+    "fincalibration": ("FinCalibration", "N_CHORD", "N_MODES", "calibrated_plate",
+        "fin_calibration", "fin_modes", "planar_plate"),
     "linear": ("Linearization", "NEUTRAL_TOL", "analyse", "angle_of_attack", "jacobian",
         "state_map"),
-    "planar": ("FinPlate", "PlanarAero", "PlanarModel", "fin_plate", "planar_aero", "planar_model",
-        "planar_modes", "planar_sigma"),
+    "planar": ("DOFS", "FinPlate", "PLANAR_FINS", "PlanarAero", "PlanarModel", "fin_plate",
+        "planar_aero", "planar_fin_kind", "planar_model", "planar_modes", "planar_sigma"),
     "sweep": ("SweepResult", "SweepSpec", "neutral_thickness", "point", "row_task", "run_sweep",
         "sweep_context", "write_sweep"),
     "thickness": ("ThicknessBasis", "thickness_basis"),
-    "timedomain": ("frozen_atmosphere", "matrix_pencil", "time_domain_check"),
+    "timedomain": ("frozen_atmosphere", "gust_response_check", "matrix_pencil",
+        "time_domain_check"),
     "trim": ("Trim", "axial_area", "axial_force", "mach_range", "steady_trim", "terminal_altitude",
         "terminal_mach", "terminal_speed", "terminal_trim"),
 })

@@ -94,7 +94,7 @@ def stability_at(case, *, mach: float | None = None, altitude: float | None = No
         from .fincalibration import fin_calibration
 
         calibration = fin_calibration(case.model(), case.vehicle)
-    from .sweep import planar_plate
+    from .fincalibration import planar_plate
 
     plate = planar_plate(case.vehicle, mp.cg_station, planar_dof, calibration)
     pm = planar_model(trim, aero, plate, mp.mass, float(mp.inertia_cg[1, 1]))

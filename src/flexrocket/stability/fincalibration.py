@@ -34,7 +34,7 @@ import scipy.sparse as sp
 
 from ..errors import ConfigError, ModelError
 from ..geometry import Vehicle
-from .planar import DOFS, FinPlate, fin_plate
+from .planar import DOFS, FinPlate, fin_plate, planar_fin_kind
 
 N_MODES = 6  # root-clamped fin modes searched for the flap and the torsion
 N_CHORD = 21  # points along the MAC where the mode's displacement is read
@@ -182,5 +182,17 @@ def calibrated_plate(calib: FinCalibration, vehicle: Vehicle, cg_station: float,
                     xi_ea=float(xi_ea), span_ref=calib.y_mac)
 
 
+def planar_plate(vehicle, cg_station: float, planar_dof: str, calibration=None):
+    """The planar model's `FinPlate` named by ``planar_dof`` (`planar.PLANAR_FINS`): the strip
+    formulas', or with ``calibrated`` the FE fin's own (`fincalibration`, from
+    ``calibration``), at the vehicle's fin thickness."""
+    dof, calibrated = planar_fin_kind(planar_dof)
+    if not calibrated:
+        return fin_plate(vehicle, cg_station, dof=dof)
+    if calibration is None:
+        raise ConfigError("the calibrated planar fin needs the FE fin (a FinCalibration)")
+    return calibrated_plate(calibration, vehicle, cg_station, dof=dof)
+
+
 __all__ = ["FinCalibration", "N_CHORD", "N_MODES", "calibrated_plate", "fin_calibration",
-           "fin_modes"]
+           "fin_modes", "planar_plate"]

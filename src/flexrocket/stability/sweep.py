@@ -26,14 +26,8 @@ import numpy as np
 
 from ..errors import ConfigError, ParameterError
 from .analysis import MODELS
-from .planar import (
-    PLANAR_FINS,
-    fin_plate,
-    planar_aero,
-    planar_fin_kind,
-    planar_model,
-    planar_sigma,
-)
+from .fincalibration import planar_plate
+from .planar import PLANAR_FINS, planar_aero, planar_fin_kind, planar_model, planar_sigma
 
 N_EIG = 12  # eigenvalues kept per point (largest real parts, non-neutral, upper half-plane)
 
@@ -178,20 +172,6 @@ def _planar_note(planar_dof: str) -> str:
     return (f"planar model: the fin's {dof} on its root spring, "
             + ("calibrated on the FE fin's root-clamped mode" if calibrated
                else "the strip formulas' (St-Venant torsion or the plate's bending)"))
-
-
-def planar_plate(vehicle, cg_station: float, planar_dof: str, calibration=None):
-    """The planar model's `FinPlate` named by ``planar_dof`` (`planar.PLANAR_FINS`): the strip
-    formulas', or with ``calibrated`` the FE fin's own (`fincalibration`, from
-    ``calibration``), at the vehicle's fin thickness."""
-    dof, calibrated = planar_fin_kind(planar_dof)
-    if not calibrated:
-        return fin_plate(vehicle, cg_station, dof=dof)
-    if calibration is None:
-        raise ConfigError("the calibrated planar fin needs the FE fin (a FinCalibration)")
-    from .fincalibration import calibrated_plate
-
-    return calibrated_plate(calibration, vehicle, cg_station, dof=dof)
 
 
 def point(sys, vt, mach: float, models, sim=None, planar_dof: str = "torsion",
