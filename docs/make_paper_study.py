@@ -7,10 +7,12 @@ Run from the repository root (a few minutes on 2 cores)::
 
 ``--write-family`` (re)writes the family's case files in ``examples/family/`` first. Then, for
 the example and each member: the free-free first bending and the root-clamped fin frequencies;
-the sweep of σ_d over fin thickness × Mach for the detailed model and the planar model with its
-fin calibrated on the FE fin (``--planar-fin calibrated``), and for the planar model with the
-strip formulas' spring; t_crit of each and the ratios; the mode that goes unstable just below
-each t_crit (its kind and frequency); and the drop test at points beside t_crit
+the sweep of σ_d over fin thickness × Mach for the detailed model (its shapes reduced afresh at
+each thickness, ``--basis fresh``: the model ``stability`` analyses) and the planar model with
+its fin calibrated on the FE fin (``--planar-fin calibrated``), for the planar model with the
+strip formulas' spring, and for the detailed model on the sweep's fast union basis; t_crit of
+each and the ratios; the mode that goes unstable just below each t_crit (its kind and
+frequency); and the drop test at points beside t_crit
 (`stability.timedomain.gust_response_check`). Writes ``docs/paper_study.json`` and
 ``docs/paper_family.png`` and prints the tables the page quotes.
 """
@@ -33,15 +35,14 @@ D = 0.152  # the family's diameter [m], the example's
 
 # (file stem, L/D, wall [mm], what the member stands for)
 FAMILY = (
-    ("ld10", 10, 2.5, "short and stiff: the body's first bending well above the fins' flutter "
-     "frequency (the fins flutter as if clamped to a rigid body)"),
-    ("ld15", 15, 2.0, "the body's first bending near the fins' flutter frequency: where the "
-     "body and the fins can couple most"),
-    ("ld25", 25, 1.5, "longer, thinner walls: the first bending well below the fins' flutter"),
-    ("ld30", 30, 1.5, "a SPHADS-class slender airframe: the first bending a third of the "
-                      "flutter frequency"),
-    ("ld40", 40, 1.2, "very slender and light: the first bending near 15 Hz, below the "
-                      "weathercock's harmonics of the fins' flutter"),
+    ("ld10", 10, 2.5, "short and stiff: the body's first bending above the fins' flutter "
+     "frequency, and a static margin that runs out at Mach 2.5-3"),
+    ("ld15", 15, 2.0, "the body's first bending near the fins' flutter frequency (0.8 of it)"),
+    ("ld25", 25, 1.5, "longer, thinner walls: the first bending a third of the fins' flutter "
+     "frequency"),
+    ("ld30", 30, 1.5, "slender: the first bending a quarter of the fins' flutter frequency"),
+    ("ld40", 40, 1.2, "very slender and light: the first bending at 15 Hz, a sixth of the "
+     "fins' flutter frequency"),
 )
 
 
@@ -58,7 +59,10 @@ def member_toml(stem: str, ld: float, wall_mm: float, about: str) -> str:
               ("motor-case", 2.32, 8.0, (0.039, 0.98, 0.98)),
               ("propellant", 2.32, 17.0, (0.047, 1.74, 1.74)),
               ("nozzle-aft-closure", 2.93, 2.0, (0.004, 0.004, 0.004)))
-    out = [f"""# The paper-study family, L/D = {ld:g}: {about}.
+    import textwrap
+
+    head = textwrap.wrap(f"The paper-study family, L/D = {ld:g}: {about}.", 94)
+    out = ["\n".join(f"# {line}" for line in head) + f"""
 #
 # docs/paper-study.md (issue #31) runs the paper's stability study on this family: the
 # example's fins (four 0.30 / 0.12 m trapezoids, 0.15 m span, 45 deg leading-edge sweep,
@@ -172,13 +176,16 @@ def study(path: Path, executor: str) -> dict:
            "fin_flap_hz": float(fin.frequencies_hz[fin.kinds.index("fin-flap")]),
            "fin_torsion_hz": float(fin.frequencies_hz[fin.kinds.index("fin-torsion")]),
            "mach": list(MACH)}
+    # the detailed model as `stability` analyses it: the case's shapes at each thickness
     both = case.sweep(THICKNESS, list(MACH), models=("detailed", "planar"),
                       planar_dof="calibrated", executor=executor, progress=True,
-                      check_basis=False)
+                      check_basis=False, basis="fresh")
+    union = case.sweep(THICKNESS, list(MACH), models=("detailed",), executor=executor,
+                       progress=True, check_basis=False, basis="union")
     strip = case.sweep(THICKNESS, list(MACH), models=("planar",), planar_dof="torsion",
                        executor=executor, progress=True, check_basis=False)
     tc = {"detailed": both.t_crit["detailed"], "calibrated": both.t_crit["planar"],
-          "strip": strip.t_crit["planar"]}
+          "strip": strip.t_crit["planar"], "detailed_union": union.t_crit["detailed"]}
     out["t_crit_m"] = tc
     out["ratio_calibrated"] = [None if a is None or b is None else a / b
                                for a, b in zip(tc["detailed"], tc["calibrated"], strict=True)]

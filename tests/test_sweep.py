@@ -184,3 +184,17 @@ def test_a_steady_sweep_at_the_terminal_altitude_is_the_terminal_sweep(example_c
     for m in SPEC.models:
         assert res.sigma[m][0, 0] == pytest.approx(serial.sigma[m][i, j], rel=1e-6)
     assert res.notes[0].startswith("trim: steady flight at")
+
+
+def test_a_fresh_sweep_is_the_one_point_analysis(example_case):
+    # --basis fresh: the case's shapes reduced at each thickness, so every grid point is what
+    # `flexrocket stability` gives there (the union basis, a richer Ritz model, is not)
+    spec = SweepSpec(thickness=np.array([1.2e-3, 1.5e-3]), mach=np.array([2.5]), basis="fresh",
+                     models=("detailed",))
+    res = run_sweep(example_case, spec, check_basis=False)
+    for i, t in enumerate(spec.thickness):
+        one = example_case.with_fin_thickness(t).stability(mach=2.5)
+        assert res.sigma["detailed"][i, 0] == pytest.approx(one.sigma_d, rel=1e-6, abs=1e-9)
+    assert 1.2e-3 < res.t_crit["detailed"][0] < 1.5e-3
+    with pytest.raises(ConfigError, match="basis: expected one of union, fresh"):
+        SweepSpec(thickness=spec.thickness, mach=spec.mach, basis="exact")

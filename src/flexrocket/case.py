@@ -385,7 +385,7 @@ class Case:
     def sweep(self, thickness=None, mach=None, *, models=None, planar_dof: str | None = None,
               altitude: float | None = None, gamma: float | None = None, executor=None,
               out_dir=None, resume: bool = False, progress: bool = False,
-              check_basis: bool = True, time_check: int = 0):
+              check_basis: bool = True, time_check: int = 0, basis: str | None = None):
         """The stability diagram: σ_d over fin thickness × Mach, and t_crit at each Mach
         (`flexrocket sweep`, the paper's fig. 7).
 
@@ -414,6 +414,10 @@ class Case:
             Check the thickness basis against fresh reductions at a few points.
         time_check : int
             Points at which a time-domain drop cross-checks the eigenvalue.
+        basis : str, optional
+            The detailed body over thickness: ``union`` (one Ritz basis of the shapes at three
+            sample thicknesses, fast) or ``fresh`` (the case's shapes reduced afresh at each
+            thickness, exact); default the case's ``sweep.basis``.
 
         Returns
         -------
@@ -440,7 +444,8 @@ class Case:
         spec = SweepSpec(thickness=grid(thickness, d.thickness, "sweep thickness", "length"),
                          mach=grid(mach, d.mach, "sweep mach", "dimensionless"),
                          models=tuple(model), planar_dof=planar_dof or d.planar_fin,
-                         altitude=altitude, gamma=-np.pi / 2 if gamma is None else gamma)
+                         altitude=altitude, gamma=-np.pi / 2 if gamma is None else gamma,
+                         basis=basis or d.basis)
         kw = dict(out_dir=out_dir, resume=resume, progress=progress, check_basis=check_basis,
                   time_check=time_check)
         if executor is None or isinstance(executor, str):

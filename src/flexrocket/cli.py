@@ -266,7 +266,7 @@ def _cmd_sweep(args) -> dict:
                      planar_dof=planar_fin, altitude=args.altitude, gamma=gamma,
                      executor=given("executor")[0], out_dir=args.out, resume=args.resume,
                      progress=not args.json, check_basis=not args.no_check,
-                     time_check=args.time_check)
+                     time_check=args.time_check, basis=given("basis")[0])
     out = res.as_dict()
     if args.out:
         from .results.sweepplot import plot_sweep
@@ -679,6 +679,10 @@ def build_parser() -> argparse.ArgumentParser:
                          "terminal fall at each Mach")
     sw.add_argument("--gamma", default=None,
                     help="with --altitude: the flight-path angle (default -90deg, nose down)")
+    sw.add_argument("--basis", default=None, choices=["union", "fresh"],
+                    help="the detailed body over thickness: one Ritz basis of the shapes at "
+                         "three thicknesses (union, the default: fast) or the case's shapes "
+                         "reduced afresh at each (fresh: the model stability analyses)")
     sw.add_argument("--time-check", type=int, default=0, metavar="N",
                     help="check the detailed model's weathercock eigenvalue against a "
                          "time-domain fit at N Mach numbers (thickest fin)")
@@ -859,7 +863,7 @@ def main(argv: list[str] | None = None) -> int:
 OPTION_OF_PARAMETER = {
     "thickness": "--thickness", "mach": "--mach", "altitude": "--altitude", "gamma": "--gamma",
     "model": "--model", "models": "--model", "planar_dof": "--planar-fin",
-    "executor": "--executor", "format": "--format", "inputs": "--inputs",
+    "executor": "--executor", "basis": "--basis", "format": "--format", "inputs": "--inputs",
     "outputs": "--outputs", "method": "--method", "clamp": "--clamp", "duration": "--duration",
     "until": "--until", "resume": "--resume", "stations": "--stations", "scenario": "--scenario",
 }

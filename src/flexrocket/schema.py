@@ -250,7 +250,11 @@ CASE = {
         "planar_fin": ("string", "torsion", "the planar model's fin DOF: torsion or flap on "
                        "the strip formulas' spring, or calibrated (calibrated-torsion), "
                        "calibrated-flap: the FE fin's own root-clamped mode"),
-        "executor": ("string", "serial", "serial, processes:N, dask-local or dask://ADDRESS")}),
+        "executor": ("string", "serial", "serial, processes:N, dask-local or dask://ADDRESS"),
+        "basis": ("string", "union", "the detailed body over thickness: union (one Ritz "
+                  "basis of the shapes at three sample thicknesses: a few sums a point) or "
+                  "fresh (the case's shapes reduced afresh at each thickness: the model "
+                  "flexrocket stability analyses)")}),
     "sensors": Table("[sensors]", False, "flexrocket linearize's default outputs: name = spec.",
                      {"NAME": ("string", "none", "gyro@LOC, accel@LOC, alpha, beta, attitude, "
                                "fin_tip, state:LABEL; LOC = node:ID, station:VALUE, cg, "

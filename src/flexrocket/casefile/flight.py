@@ -127,13 +127,15 @@ class FlightSpec:
 class SweepDefaults:
     """``[sweep]``: the defaults of ``flexrocket sweep`` for this case — ``thickness`` and
     ``mach`` as ``START:STOP:COUNT`` or lists (values may carry units), ``model`` (``both``,
-    ``detailed``, ``planar``), ``planar_fin`` (`stability.planar.PLANAR_FINS`), ``executor``."""
+    ``detailed``, ``planar``), ``planar_fin`` (`stability.planar.PLANAR_FINS`), ``executor``,
+    ``basis`` (`stability.thickness.BASES`)."""
 
     thickness: str
     mach: str
     model: str
     planar_fin: str
     executor: str
+    basis: str
 
 
 @dataclass(frozen=True)
@@ -338,7 +340,8 @@ def parse_sweep(value) -> SweepDefaults:
                                         choices=("both", "detailed", "planar")),
                          planar_fin=t.string("planar_fin", default=d["planar_fin"],
                                              choices=PLANAR_FINS),
-                         executor=t.string("executor", default=d["executor"]))
+                         executor=t.string("executor", default=d["executor"]),
+                         basis=t.string("basis", default=d["basis"], choices=("union", "fresh")))
 
 
 def _resolve(base: Path, value: str, where: str) -> Path:

@@ -13,7 +13,7 @@ __getattr__, __dir__, __all__ = attach(__name__, {
         "planar_aero", "planar_fin_kind", "planar_model", "planar_modes", "planar_sigma"),
     "sweep": ("SweepResult", "SweepSpec", "neutral_thickness", "point", "row_task", "run_sweep",
         "sweep_context", "write_sweep"),
-    "thickness": ("ThicknessBasis", "thickness_basis"),
+    "thickness": ("BASES", "FreshReductions", "ThicknessBasis", "thickness_basis"),
     "timedomain": ("frozen_atmosphere", "gust_response_check", "matrix_pencil",
         "time_domain_check"),
     "trim": ("Trim", "axial_area", "axial_force", "mach_range", "steady_trim", "terminal_altitude",

@@ -28,6 +28,7 @@ from ..errors import ConfigError, ParameterError
 from .analysis import MODELS
 from .fincalibration import planar_plate
 from .planar import PLANAR_FINS, planar_aero, planar_fin_kind, planar_model, planar_sigma
+from .thickness import BASES
 
 N_EIG = 12  # eigenvalues kept per point (largest real parts, non-neutral, upper half-plane)
 
@@ -46,6 +47,7 @@ class SweepSpec:
     planar_dof: str = "torsion"
     altitude: float | None = None
     gamma: float = -np.pi / 2
+    basis: str = "union"  # the detailed body over thickness: `thickness.BASES`
 
     def __post_init__(self) -> None:
         t = np.asarray(self.thickness, dtype=float).ravel()
@@ -57,6 +59,9 @@ class SweepSpec:
         for mod in self.models:
             if mod not in MODELS:
                 raise ParameterError("models", f"expected detailed, planar or both, got {mod!r}")
+        if self.basis not in BASES:
+            raise ParameterError("basis", f"expected one of {', '.join(BASES)}, got "
+                                 f"{self.basis!r}")
         if self.planar_dof not in PLANAR_FINS:
             raise ParameterError("planar_dof", f"expected one of {', '.join(PLANAR_FINS)}, "
                                  f"got {self.planar_dof!r}")
@@ -89,15 +94,19 @@ class SweepContext:
 
 
 def sweep_context(case, spec: SweepSpec) -> SweepContext:
-    from .thickness import thickness_basis
+    from .thickness import FreshReductions, thickness_basis
 
     fe = case.fe_config or {}
     keys = dict(fe.get("key_nodes", {}))
     keys.update(case.spec.aero.key_nodes)
-    basis = thickness_basis(case.model(), spec.samples, case.spec.flight.shapes,
-                            damping=case.spec.flight.damping) if "detailed" in spec.models \
-        else thickness_basis(case.model(), spec.samples[:1], case.spec.flight.shapes,
-                             damping=case.spec.flight.damping)
+    if spec.basis == "fresh":
+        basis = FreshReductions(case.model(), case.spec.flight.shapes,
+                                damping=case.spec.flight.damping, samples=spec.samples)
+    else:
+        basis = thickness_basis(case.model(), spec.samples, case.spec.flight.shapes,
+                                damping=case.spec.flight.damping) if "detailed" in spec.models \
+            else thickness_basis(case.model(), spec.samples[:1], case.spec.flight.shapes,
+                                 damping=case.spec.flight.damping)
     from ..geometry import fin_set_mass_properties, mass_properties
 
     v = case.vehicle
@@ -411,7 +420,9 @@ def _grid_key(spec: SweepSpec) -> dict:
     return {"thickness": [round(float(x), 12) for x in spec.thickness],
             "mach": [round(float(x), 12) for x in spec.mach], "models": list(spec.models),
             "planar_dof": spec.planar_dof, "altitude": spec.altitude,
-            "gamma": round(float(spec.gamma), 12)}
+            "gamma": round(float(spec.gamma), 12),
+            # a fresh sweep's log says so (the union's logs, from before, say nothing)
+            **({"basis": spec.basis} if spec.basis != "union" else {})}
 
 
 def _append(fd: int, rec: dict) -> None:
@@ -515,7 +526,7 @@ def run_sweep(case, spec: SweepSpec, *, executor=None, out_dir=None, resume: boo
                 bar.update()
         if bar is not None:
             bar.close()
-    if check_basis and "detailed" in spec.models:
+    if check_basis and "detailed" in spec.models and spec.basis == "union":
         res.basis_check = check_against_fresh(case, ctx, spec)
     if time_check and "detailed" in spec.models:
         pick = np.unique(np.linspace(0, spec.mach.size - 1, int(time_check)).round().astype(int))
@@ -630,7 +641,7 @@ def write_sweep(res: SweepResult, path) -> None:
         attrs={"title": "flexrocket stability sweep", "notes": "; ".join(res.notes),
                "basis_check": json.dumps(res.basis_check),
                "time_check": json.dumps(res.time_check), "executor": res.executor,
-               "planar_dof": sp.planar_dof,
+               "planar_dof": sp.planar_dof, "basis": sp.basis,
                "trim": "terminal" if sp.altitude is None else "steady",
                "trim_altitude_m": np.nan if sp.altitude is None else sp.altitude,
                "trim_gamma_deg": float(np.degrees(sp.gamma))},

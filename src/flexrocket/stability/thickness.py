@@ -13,11 +13,18 @@ and a thickness costs these sums and one small eigen-solve for the modal damping
 are fixed, so the key-node shape rows, and the aerodynamic components built on them, do not
 change. The sweep checks σ_d from this basis against fresh reductions at a few thicknesses and
 reports the difference.
+
+The union basis is a richer Ritz model than the case's own shapes at any one thickness (17
+shapes against 11 on the example), and near a neutral curve the extra freedom can matter: on a
+short, stiff vehicle at Mach 2.5 it finds the fins' static loss of effectiveness that the
+11-shape model does not. `FreshReductions` is the exact alternative (``flexrocket sweep
+--basis fresh``): the case's shapes reduced afresh at every thickness, the model that
+``flexrocket stability`` analyses at one point, for a reduction per thickness.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import scipy.linalg as sla
@@ -100,4 +107,40 @@ def thickness_basis(model, samples, spec: str, *, damping: float = DEFAULT_DAMPI
     return ThicknessBasis(base=base, terms=terms, Kq=Kq, samples=samples, damping=damping)
 
 
-__all__ = ["ThicknessBasis", "thickness_basis"]
+@dataclass(frozen=True)
+class FreshReductions:
+    """The detailed body at each fin thickness reduced afresh on the shapes ``spec`` of the
+    meshed ``model`` (module docstring): the same interface as `ThicknessBasis` (``body``,
+    ``n_q``), each thickness reduced once and kept."""
+
+    model: object  # fem.model.FEModel with a thickness split
+    spec: str
+    damping: float = DEFAULT_DAMPING
+    samples: tuple[float, ...] = ()
+    _bodies: dict = field(default_factory=dict, compare=False, repr=False)
+
+    def __post_init__(self) -> None:
+        if self.model.thickness_split is None:
+            raise ConfigError("the FE model has no fin-thickness split (only meshed models "
+                              "do): a thickness sweep needs one")
+
+    @property
+    def n_q(self) -> int:
+        t = self.samples[0] if self.samples else self.model.thickness_split.parts[0].thickness
+        return self.body(t).n_q
+
+    def body(self, thickness: float) -> FlexibleBody:
+        """The body reduced at fin ``thickness`` [m]."""
+        t = float(thickness)
+        if not t > 0:
+            raise ConfigError(f"fin thickness must be > 0 m, got {t}")
+        if t not in self._bodies:
+            self._bodies[t] = reduce_model(self.model.with_fin_thickness(t), self.spec,
+                                           damping=self.damping)
+        return self._bodies[t]
+
+
+BASES = ("union", "fresh")
+
+
+__all__ = ["BASES", "FreshReductions", "ThicknessBasis", "thickness_basis"]
