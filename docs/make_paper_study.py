@@ -159,11 +159,7 @@ def _below(res, model: str, j: int, t_crit: float | None) -> dict | None:
 
 def study(path: Path, executor: str) -> dict:
     from flexrocket import load_case
-    from flexrocket.dynamics.equations import FREE
-    from flexrocket.dynamics.simulator import Simulator, SolverOptions
     from flexrocket.fem.modal import fin_root_clamped_modes
-    from flexrocket.stability.timedomain import gust_response_check
-    from flexrocket.stability.trim import terminal_trim
 
     case = load_case(path)
     modes = case.modes(4)
@@ -195,9 +191,20 @@ def study(path: Path, executor: str) -> dict:
         "detailed": [_below(both, "detailed", j, t) for j, t in enumerate(tc["detailed"])],
         "calibrated": [_below(both, "planar", j, t) for j, t in enumerate(tc["calibrated"])],
         "strip": [_below(strip, "planar", j, t) for j, t in enumerate(tc["strip"])]}
+    out["drop_tests"] = drop_tests(case, tc["detailed"])
+    return out
+
+
+def drop_tests(case, t_crit: list) -> list[dict]:
+    """The drop test at 0.9 and 1.1 × the detailed t_crit at the `CHECK_MACH` numbers."""
+    from flexrocket.dynamics.equations import FREE
+    from flexrocket.dynamics.simulator import Simulator, SolverOptions
+    from flexrocket.stability.timedomain import gust_response_check
+    from flexrocket.stability.trim import terminal_trim
+
     checks = []
     for mach in CHECK_MACH:
-        t0 = tc["detailed"][MACH.index(mach)]
+        t0 = t_crit[MACH.index(mach)]
         if t0 is None:
             continue
         for factor in (0.9, 1.1):
@@ -206,8 +213,7 @@ def study(path: Path, executor: str) -> dict:
                                  f_free=Simulator(sys, SolverOptions()).f(FREE))
             r = gust_response_check(sys, trim)
             checks.append({"thickness_m": factor * t0, **r})
-    out["drop_tests"] = checks
-    return out
+    return checks
 
 
 def plot(results: list[dict], target: Path) -> None:
@@ -250,9 +256,22 @@ def main() -> int:
     p.add_argument("--write-family", action="store_true")
     p.add_argument("--executor", default="processes:2")
     p.add_argument("--only", nargs="*", help="case stems to run (default all)")
+    p.add_argument("--drop-tests-only", action="store_true",
+                   help="redo only the drop tests, at the t_crit of docs/paper_study.json")
     args = p.parse_args()
     if args.write_family:
         write_family()
+    if args.drop_tests_only:
+        from flexrocket import load_case
+        from flexrocket.atomic import write_text_atomic
+
+        path = ROOT / "docs" / "paper_study.json"
+        results = json.loads(path.read_text(encoding="utf-8"))
+        for r in results:
+            print(f"== {r['case']}", file=sys.stderr)
+            r["drop_tests"] = drop_tests(load_case(ROOT / r["case"]), r["t_crit_m"]["detailed"])
+        write_text_atomic(path, json.dumps(results, indent=1))
+        return 0
     cases = [ROOT / "examples" / "sounding_rocket.toml"] + [
         FAMILY_DIR / f"{stem}.toml" for stem, *_ in FAMILY]
     if args.only:

@@ -43,15 +43,20 @@ def test_a_gust_met_at_the_start_is_felt(example_case):
 @pytest.mark.parametrize("thickness, mach, rtol", [
     (0.00138, 1.0, 1e-3),   # above t_crit: the body's bending, the least damped, decays
     (0.0012, 2.0, 2e-2),    # below: the fins' flap flutters
-    (0.0013, 1.0, 0.1),     # below, growing slower: a near-degenerate fin mode beside it
+    (0.0013, 1.0, 2e-2),    # below, growing slower: near-degenerate fin modes beside it
+    (0.00113, 2.5, 2e-2),   # ... which a window of e^4 growth could not separate (37 %)
 ])
 def test_the_drop_test_reads_the_eigenvalue(example_case, thickness, mach, rtol, validation):
     sys, trim = _trim(example_case, thickness, mach)
     r = gust_response_check(sys, trim)
-    eig, fit = r["eigen"], r["fit"]
+    eig, fit, near = r["eigen"], r["fit"], r["nearest"]
     assert fit[1] == pytest.approx(eig[1], rel=2e-3)  # the frequency
-    assert fit[0] == pytest.approx(eig[0], rel=rtol)  # the growth or decay rate σ
     assert np.sign(fit[0]) == np.sign(eig[0])
-    validation(f"drop-test σ of the least-damped mode ({r['kind']}, {thickness * 1e3:g} mm, "
-               f"Mach {mach:g})", "the linearization's eigenvalue", abs(fit[0] / eig[0] - 1),
+    # the rate σ of the mode the gust excites: the least-damped, or a sibling of its
+    # near-degenerate set of fin-flap modes (at 1.3 mm, Mach 1: 25.4, 23.9, 23.9, 20.4 1/s at
+    # 93.4 Hz), within 10 % of the least-damped's
+    assert fit[0] == pytest.approx(near[0], rel=rtol)
+    assert fit[0] == pytest.approx(eig[0], rel=max(rtol, 0.1))
+    validation(f"drop-test σ of the excited mode ({r['kind']} set, {thickness * 1e3:g} mm, "
+               f"Mach {mach:g})", "the linearization's eigenvalue", abs(fit[0] / near[0] - 1),
                f"{rtol:g}")

@@ -73,24 +73,28 @@ def time_domain_check(sys, trim, *, duration: float = 6.0, settle: float = 0.5,
             "imag_relative_difference": float((p.imag - wc["imag"]) / wc["imag"])}
 
 
-def gust_response_check(sys, trim, *, gust_speed: float | None = None, growth: float = 4.0,
-                        max_window: float = 1.5, order: int = 16) -> dict:
+def gust_response_check(sys, trim, *, gust_speed: float | None = None, growth: float = 12.0,
+                        decay: float = 4.0, max_window: float = 1.5, order: int = 16) -> dict:
     """The paper's drop test at one point of the diagram, against the eigenvalue.
 
     The detailed ``sys`` at ``trim`` (the atmosphere frozen there) is met by a small 1-cosine
     side gust of ``gust_speed`` [m/s] (default 1 m/s, and e^−``growth`` of that for a growing
-    mode, so that the response stays linear) that lasts half a period of the least-damped
-    oscillatory elastic mode (so that it excites that mode), and is flown by the nonlinear
-    simulator. The mode's growth or decay is read from the response as the paper reads a
+    mode, so that the response stays linear while it grows) that lasts half a period of the
+    least-damped oscillatory elastic mode (so that it excites that mode), and is flown by the
+    nonlinear simulator. The mode's growth or decay is read from the response as the paper reads a
     drop's: ``fit``, the pole nearest the eigenvalue among ``order`` fitted to all the
     elastic coordinates by the multi-channel matrix pencil (a modal filter, the response
     projected on the mode's left eigenvector, is not used: the fins' modes come in
     near-degenerate sets, whose eigenvectors are ill-conditioned). The window after the gust
-    lasts at most ``max_window`` [s], and only until the mode has grown or decayed by
-    e^``growth``, eight periods at least.
+    lasts at most ``max_window`` [s], and only until the mode has grown by e^``growth`` — long
+    enough for the fastest of the fins' near-degenerate flap modes to outgrow the others: with
+    e^4 the pencil reads a blend, 30-90 % of the fastest rate; with e^12, 1 % — or decayed by
+    e^``decay`` (before the other modes' residue masks it), eight periods at least.
 
     Returns a dict: the mode's ``kind``, ``eigen`` and ``fit`` ([real, imag] [1/s]), the
-    trim's ``mach`` and ``altitude_m``, ``window_s``.
+    eigenvalue ``nearest`` the fit (the fins' flap modes come in near-degenerate sets: the
+    gust may excite a sibling of the least-damped one most), the trim's ``mach`` and
+    ``altitude_m``, ``window_s``.
     """
     from ..dynamics.equations import FREE
     from ..dynamics.simulator import Segment, Simulator, SolverOptions
@@ -114,7 +118,8 @@ def gust_response_check(sys, trim, *, gust_speed: float | None = None, growth: f
                 direction=(1.0, 1.0, 0.0))
     gusty = replace(frozen, wind=WindModel(gusts=(gust,)))
     start = 3.0 / (2.0 * f) + 0.02  # the gust passed, the fastest transients gone
-    window = min(max_window, growth / abs(lam.real)) if lam.real != 0 else max_window
+    span = growth if lam.real > 0 else decay
+    window = min(max_window, span / abs(lam.real)) if lam.real != 0 else max_window
     window = max(window, 8.0 / f)
     sim = Simulator(gusty, SolverOptions(output_rate=40.0 * f, rtol=1e-8, max_step=0.25 / f))
     run = sim.run(trim.y.copy(), 0.0, [Segment(FREE, (), t_end=start + window)])
@@ -123,9 +128,12 @@ def gust_response_check(sys, trim, *, gust_speed: float | None = None, growth: f
     q = q / np.maximum(np.abs(q).max(axis=1, keepdims=True), 1e-300)
     poles = matrix_pencil(run.times[keep], q, order=min(order, q.shape[1] // 4))
     p = poles[np.argmin(np.abs(poles - lam))]
+    # the eigenvalue the fitted pole is nearest: the fins' flap modes come in sets a few 1/s
+    # apart at one frequency, and the gust excites some of the set more than others
+    near = lin.eigenvalues[np.argmin(np.abs(lin.eigenvalues - p))]
     return {"mach": float(trim.mach), "altitude_m": float(trim.altitude), "kind": mode["kind"],
             "eigen": [lam.real, lam.imag], "fit": [float(p.real), float(p.imag)],
-            "window_s": float(window)}
+            "nearest": [float(near.real), float(abs(near.imag))], "window_s": float(window)}
 
 
 __all__ = ["frozen_atmosphere", "gust_response_check", "matrix_pencil", "time_domain_check"]
