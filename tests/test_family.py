@@ -37,3 +37,17 @@ def test_first_bending_falls_with_slenderness_past_the_fins():
     # the fins' flutter near t_crit (1.2-1.6 mm) is at 83-106 Hz (docs/paper-study.md): the
     # stiffest airframe bends above it, the most slender at a sixth of it
     assert bending[0] > 120.0 and bending[-1] < 20.0
+
+
+def test_the_union_basis_check_flags_where_it_is_not_the_cases_model():
+    # on the short airframe at Mach 2.5 the sweep's union basis (17 shapes) finds the fins'
+    # loss of static margin at 2.7 mm that the case's 11 shapes do not (docs/paper-study.md):
+    # the check beside the thickest t_crit says so, and points to --basis fresh
+    case = load_case(FAMILY / "ld10.toml")
+    res = case.sweep("1mm:4mm:16", [2.5], models=("detailed",))
+    assert res.t_crit["detailed"][0] > 2.5e-3
+    flagged = [n for n in res.notes if "disagree on stability" in n]
+    assert flagged and "--basis fresh" in flagged[0]
+    fresh = case.sweep("1mm:4mm:16", [2.5], models=("detailed",), basis="fresh")
+    assert fresh.t_crit["detailed"][0] < 2.5e-3  # the case's own model: 2.40 mm
+    assert not [n for n in fresh.notes if "disagree" in n]

@@ -527,7 +527,7 @@ def run_sweep(case, spec: SweepSpec, *, executor=None, out_dir=None, resume: boo
         if bar is not None:
             bar.close()
     if check_basis and "detailed" in spec.models and spec.basis == "union":
-        res.basis_check = check_against_fresh(case, ctx, spec)
+        res.basis_check = check_against_fresh(case, ctx, spec, t_crit=res.t_crit["detailed"])
     if time_check and "detailed" in spec.models:
         pick = np.unique(np.linspace(0, spec.mach.size - 1, int(time_check)).round().astype(int))
         items = [(ctx, float(spec.thickness[-1]), float(spec.mach[j])) for j in pick]
@@ -540,6 +540,14 @@ def run_sweep(case, spec: SweepSpec, *, executor=None, out_dir=None, resume: boo
     res.notes = [trim_note, "σ_d: max Re(λ) over the non-neutral modes",
                  "t_crit: the thickest crossing of σ_d = 0 (root finding in thickness)",
                  _planar_note(spec.planar_dof)]
+    for c in res.basis_check:
+        sb, sf = c["sigma_basis"], c["sigma_fresh"]
+        if sb is not None and sf is not None and (sb > 0) != (sf > 0):
+            res.notes.append(
+                f"the union basis and a fresh reduction disagree on stability at "
+                f"{c['thickness_m'] * 1e3:.4g} mm, Mach {c['mach']:.4g} (σ_d {sb:.4g} against "
+                f"{sf:.4g} 1/s): the basis is a richer model than the case's shapes there; "
+                "--basis fresh sweeps the case's own model")
     failed = {}
     for (_, j), rec in sorted(done.items()):
         if rec.get("error"):
@@ -572,18 +580,25 @@ def _assemble(spec: SweepSpec, done: dict) -> SweepResult:
     return SweepResult(spec=spec, sigma=sigma, kinds=kinds, altitude=alt, qbar=qbar, eigen=eig)
 
 
-def check_against_fresh(case, ctx, spec: SweepSpec, n: int = 3) -> list[dict]:
-    """σ_d of the basis against a fresh reduction at ``n`` thicknesses (the middle Mach)."""
+def check_against_fresh(case, ctx, spec: SweepSpec, n: int = 3,
+                        t_crit: list | None = None) -> list[dict]:
+    """σ_d of the basis against a fresh reduction at ``n`` thicknesses (the middle Mach), and,
+    given the detailed ``t_crit`` over Mach, on either side of the thickest one (where the
+    union basis's extra freedom moves the boundary most, `thickness` module docstring)."""
     from ..dynamics.equations import FlightSystem
     from ..dynamics.massmodel import VariableMassBody
     from ..flexbody.reduce import reduce_model
     from ..vehicle import build_flight_vehicle
 
-    mach = float(spec.mach[len(spec.mach) // 2])
+    mid = float(spec.mach[len(spec.mach) // 2])
     out = []
     idx = np.unique(np.linspace(0, spec.thickness.size - 1, n).round().astype(int))
-    for k in idx:
-        t = float(spec.thickness[k])
+    points = [(float(spec.thickness[k]), mid) for k in idx]
+    found = [(t, float(m)) for t, m in zip(t_crit or [], spec.mach, strict=False) if t]
+    if found:
+        t_c, m_c = max(found)
+        points += [(f * t_c, m_c) for f in (0.9, 1.1)]
+    for t, mach in points:
         sys_b, vt = _system_at(ctx, t)
         pb = point(sys_b, vt, mach, ("detailed",))
         fresh = reduce_model(case.model().with_fin_thickness(t), case.spec.flight.shapes,
