@@ -540,14 +540,7 @@ def run_sweep(case, spec: SweepSpec, *, executor=None, out_dir=None, resume: boo
     res.notes = [trim_note, "σ_d: max Re(λ) over the non-neutral modes",
                  "t_crit: the thickest crossing of σ_d = 0 (root finding in thickness)",
                  _planar_note(spec.planar_dof)]
-    for c in res.basis_check:
-        sb, sf = c["sigma_basis"], c["sigma_fresh"]
-        if sb is not None and sf is not None and (sb > 0) != (sf > 0):
-            res.notes.append(
-                f"the union basis and a fresh reduction disagree on stability at "
-                f"{c['thickness_m'] * 1e3:.4g} mm, Mach {c['mach']:.4g} (σ_d {sb:.4g} against "
-                f"{sf:.4g} 1/s): the basis is a richer model than the case's shapes there; "
-                "--basis fresh sweeps the case's own model")
+    res.notes += _basis_disagreements(res.basis_check)
     failed = {}
     for (_, j), rec in sorted(done.items()):
         if rec.get("error"):
@@ -578,6 +571,20 @@ def _assemble(spec: SweepSpec, done: dict) -> SweepResult:
                 for k, (re_, im_, _) in enumerate(r.get("eigenvalues", [])[:N_EIG]):
                     eig[m][i, j, k] = complex(re_, im_)
     return SweepResult(spec=spec, sigma=sigma, kinds=kinds, altitude=alt, qbar=qbar, eigen=eig)
+
+
+def _basis_disagreements(checks: list[dict]) -> list[str]:
+    """A note for each check where the union basis and the fresh reduction disagree on the sign
+    of σ_d."""
+    out = []
+    for c in checks:
+        sb, sf = c["sigma_basis"], c["sigma_fresh"]
+        if sb is not None and sf is not None and (sb > 0) != (sf > 0):
+            out.append(f"the union basis and a fresh reduction disagree on stability at "
+                       f"{c['thickness_m'] * 1e3:.4g} mm, Mach {c['mach']:.4g} (σ_d {sb:.4g} "
+                       f"against {sf:.4g} 1/s): the basis is a richer model than the case's "
+                       "shapes there; --basis fresh sweeps the case's own model")
+    return out
 
 
 def check_against_fresh(case, ctx, spec: SweepSpec, n: int = 3,
