@@ -39,6 +39,11 @@ SPIN_PAIRS = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))
 _INERTIA_ARRAYS = ("c", "J0", "P", "H0", "Mq", "J1", "J2", "H1")
 
 
+def _inertia_term(name: str, doc: str) -> property:
+    """A read-only attribute of `FlexibleBody` that is its `InertiaTerms`' own ``name``."""
+    return property(lambda self: getattr(self.inertia, name), doc=doc)
+
+
 @dataclass(frozen=True)
 class FlexibleBody:
     """Reduced-order unrestrained flexible body (all arrays SI, B axes, about the B origin).
@@ -95,55 +100,18 @@ class FlexibleBody:
         self._cache["J0_f"] = self.J0.reshape(9)
 
     # ------------------------------------------------------ the inertia terms
-    @property
-    def mass(self) -> float:
-        """Total mass [kg]."""
-        return self.inertia.mass
-
-    @property
-    def c(self) -> np.ndarray:
-        """First moment of mass about the B origin at q = 0, (3,) [kg·m]."""
-        return self.inertia.c
-
-    @property
-    def J0(self) -> np.ndarray:
-        """Inertia tensor about the B origin at q = 0, (3, 3) [kg·m²]."""
-        return self.inertia.J0
-
-    @property
-    def P(self) -> np.ndarray:
-        """Translational coupling of the shapes, (3, n) [kg per unit q]."""
-        return self.inertia.P
-
-    @property
-    def H0(self) -> np.ndarray:
-        """Rotational coupling of the shapes at q = 0, (3, n) [kg·m per unit q]."""
-        return self.inertia.H0
-
-    @property
-    def Mq(self) -> np.ndarray:
-        """Generalized mass of the shapes, (n, n)."""
-        return self.inertia.Mq
-
-    @property
-    def J1(self) -> np.ndarray:
-        """First-order change of J with q, (n, 3, 3)."""
-        return self.inertia.J1
-
-    @property
-    def J2(self) -> np.ndarray:
-        """Second-order change of J with q, (n, n, 3, 3)."""
-        return self.inertia.J2
-
-    @property
-    def H1(self) -> np.ndarray:
-        """First-order change of H with q, (n, 3, n)."""
-        return self.inertia.H1
-
-    @property
-    def inertia_method(self) -> str:
-        """How the q-dependent terms were formed: ``exact`` or ``consistent-nodal-cross``."""
-        return self.inertia.inertia_method
+    mass = _inertia_term("mass", "Total mass [kg].")
+    c = _inertia_term("c", "First moment of mass about the B origin at q = 0, (3,) [kg·m].")
+    J0 = _inertia_term("J0", "Inertia tensor about the B origin at q = 0, (3, 3) [kg·m²].")
+    P = _inertia_term("P", "Translational coupling of the shapes, (3, n) [kg per unit q].")
+    H0 = _inertia_term("H0", "Rotational coupling of the shapes at q = 0, (3, n) [kg·m per "
+                       "unit q].")
+    Mq = _inertia_term("Mq", "Generalized mass of the shapes, (n, n).")
+    J1 = _inertia_term("J1", "First-order change of J with q, (n, 3, 3).")
+    J2 = _inertia_term("J2", "Second-order change of J with q, (n, n, 3, 3).")
+    H1 = _inertia_term("H1", "First-order change of H with q, (n, 3, n).")
+    inertia_method = _inertia_term("inertia_method", "How the q-dependent terms were formed: "
+                                   "``exact`` or ``consistent-nodal-cross``.")
 
     def with_inertia(self, **changes) -> FlexibleBody:
         """This body with some inertia terms replaced (``J0=…``: `InertiaTerms`' fields)."""

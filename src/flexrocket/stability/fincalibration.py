@@ -27,7 +27,7 @@ split, gives the fin at its own thickness only.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse as sp
@@ -48,8 +48,9 @@ class FinCalibration:
     times the rigid rotation about x̂ × normal through the B origin (``m_r``: (3, n)), the
     operator ``w_mac`` (2, n) giving a shape's (displacement at the MAC's mid-chord [m], twist
     dw/dξ there [rad]) from its values on those DOF, the MAC's spanwise station ``y_mac`` [m
-    from the root] and mid-chord station ``mid_mac`` [m from the nose tip]; ``thickness`` the
-    model's own [m] and ``split`` whether other thicknesses can be taken."""
+    from the root], its chord ``c_mac`` [m] and mid-chord station ``mid_mac`` [m from the nose
+    tip]; ``thickness`` the model's own [m] and ``split`` whether other thicknesses can be
+    taken. The fin's modes are solved once per thickness and kept (`fin_modes`)."""
 
     group: str
     set_index: int
@@ -59,9 +60,11 @@ class FinCalibration:
     m_r: np.ndarray
     w_mac: np.ndarray
     y_mac: float
+    c_mac: float
     mid_mac: float
     thickness: float
     split: bool
+    _modes: dict = field(default_factory=dict, compare=False, repr=False)
 
     def matrices(self, thickness: float) -> tuple[np.ndarray, np.ndarray, np.ndarray,
                                                   np.ndarray]:
@@ -132,18 +135,22 @@ def fin_calibration(model, vehicle: Vehicle, set_index: int = 0) -> FinCalibrati
     V = np.column_stack([np.ones(N_CHORD), mid - station])
     fit = np.linalg.pinv(V) @ w  # (2, n): (w_mid, b) per unit DOF value
     return FinCalibration(group=group, set_index=set_index, K=K, M=M, m_t=m_t, m_r=m_r,
-                          w_mac=fit, y_mac=float(y_mac), mid_mac=float(mid),
+                          w_mac=fit, y_mac=float(y_mac), c_mac=float(c_mac), mid_mac=float(mid),
                           thickness=thickness, split=split is not None)
 
 
 def fin_modes(calib: FinCalibration, thickness: float, n: int = N_MODES):
     """(ω² [rad²/s²], mass-normalized shapes (n_dof_fin × n), their (w_mid, twist) at the
-    MAC (2 × n)) of the root-clamped fin at ``thickness`` [m], lowest first."""
+    MAC (2 × n)) of the root-clamped fin at ``thickness`` [m], lowest first: solved once per
+    thickness (a sweep's row asks again at every Mach)."""
     from ..fem.modal import solve_eigen
 
-    K, M, _, _ = calib.matrices(thickness)
-    lam, phi = solve_eigen(sp.csr_matrix(K), sp.csr_matrix(M), min(n, K.shape[0]))
-    return lam, phi, calib.w_mac @ phi
+    key = (float(thickness), int(n))
+    if key not in calib._modes:
+        K, M, _, _ = calib.matrices(thickness)
+        lam, phi = solve_eigen(sp.csr_matrix(K), sp.csr_matrix(M), min(n, K.shape[0]))
+        calib._modes[key] = (lam, phi, calib.w_mac @ phi)
+    return calib._modes[key]
 
 
 def calibrated_plate(calib: FinCalibration, vehicle: Vehicle, cg_station: float,
@@ -159,10 +166,8 @@ def calibrated_plate(calib: FinCalibration, vehicle: Vehicle, cg_station: float,
     t = fs.thickness if thickness is None else float(thickness)
     strip = fin_plate(vehicle, cg_station, t, calib.set_index, dof=dof)  # count, mass, span_ref
     lam, phi, at_mac = fin_modes(calib, t)
-    lam_ratio = fs.tip_chord / fs.root_chord
-    c_mac = 2 / 3 * fs.root_chord * (1 + lam_ratio + lam_ratio**2) / (1 + lam_ratio)
     w_mid, twist = at_mac
-    twisting = np.abs(twist) * 0.5 * c_mac > np.abs(w_mid)
+    twisting = np.abs(twist) * 0.5 * calib.c_mac > np.abs(w_mid)
     pick = np.flatnonzero(twisting if dof == "torsion" else ~twisting)
     if pick.size == 0:
         raise ModelError(f"{calib.group}: none of its {lam.size} lowest root-clamped modes is a "
