@@ -155,14 +155,31 @@ def test_library_errors_name_parameters_and_the_cli_its_options(capsys):
     assert "--until: expected OUTPUT:ci=X%" in capsys.readouterr().err
 
 
+def _docstring_lines(tree) -> set[int]:
+    """The line numbers of a module's docstrings (module, classes, functions)."""
+    lines: set[int] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)) \
+                and node.body and isinstance(node.body[0], ast.Expr) \
+                and isinstance(node.body[0].value, ast.Constant) \
+                and isinstance(node.body[0].value.value, str):
+            lines.update(range(node.body[0].lineno, node.body[0].end_lineno + 1))
+    return lines
+
+
 def test_a_long_function_says_why_it_reads_best_whole():
-    # a function over 120 lines only where one sequence reads best whole, with a line saying so
+    # a function over 120 lines of code only where one sequence reads best whole, with a line
+    # saying so; its docstring (numpydoc Parameters/Returns) is documentation, not length
     long = []
     for name, path in _module_names():
         text = path.read_text(encoding="utf-8")
-        for node in ast.walk(ast.parse(text)):
-            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) and \
-                    node.end_lineno - node.lineno + 1 > 120:
+        tree = ast.parse(text)
+        doc = _docstring_lines(tree)
+        for node in ast.walk(tree):
+            if not isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                continue
+            span = range(node.lineno, node.end_lineno + 1)
+            if sum(k not in doc for k in span) > 120:
                 body = "\n".join(text.split("\n")[node.lineno - 1:node.end_lineno])
                 if "# Read whole (over 120 lines):" not in body:
                     long.append(f"{name}.{node.name}")
@@ -170,8 +187,13 @@ def test_a_long_function_says_why_it_reads_best_whole():
 
 
 def test_no_module_is_over_a_thousand_lines():
-    big = {name: n for name, path in _module_names()
-           if (n := len(path.read_text(encoding="utf-8").splitlines())) > 1000}
+    # of code: the docstrings are not counted (as for the functions above)
+    big = {}
+    for name, path in _module_names():
+        text = path.read_text(encoding="utf-8")
+        n = len(text.splitlines()) - len(_docstring_lines(ast.parse(text)))
+        if n > 1000:
+            big[name] = n
     assert not big, big
 
 

@@ -21,6 +21,24 @@ def atomic_path(path: str | os.PathLike, suffix: str | None = None) -> Iterator[
 
     ``suffix`` (default: that of ``path``) lets writers that append an extension themselves
     (numpy's ``savez``) or that pick a format from it (matplotlib) see the right one.
+
+    The target's folder is created if missing and stale temporaries of dead writers are removed
+    first (`remove_stale`). On leaving the block normally the temporary file gets the existing
+    file's mode (or 0666 less the umask) and is renamed onto ``path``; on an exception it is
+    removed and ``path`` is left untouched.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file to write.
+    suffix : str, optional
+        The temporary file's suffix, with its dot (``".npz"``); None for ``path``'s.
+
+    Yields
+    ------
+    pathlib.Path
+        The temporary file ``.NAME.PID.XXXX<suffix>`` in ``path``'s folder (created empty) for
+        the caller to write.
     """
     target = Path(path)
     target.parent.mkdir(parents=True, exist_ok=True)
@@ -61,7 +79,18 @@ def _alive(pid: int) -> bool:
 
 def remove_stale(target: str | os.PathLike) -> list[Path]:
     """Remove the temporary files of writes to ``target`` whose process is gone (killed
-    mid-write); returns what was removed."""
+    mid-write); returns what was removed.
+
+    Parameters
+    ----------
+    target : str or os.PathLike
+        The target file whose ``.NAME.PID.*`` temporaries are looked for in its folder.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files removed (those of this process and of live processes are kept).
+    """
     target = Path(target)
     removed = []
     for p in target.parent.glob(f".{target.name}.*"):
@@ -77,7 +106,15 @@ def remove_stale(target: str | os.PathLike) -> list[Path]:
 
 
 def write_text_atomic(path: str | os.PathLike, text: str) -> None:
-    """Write ``text`` (UTF-8) to ``path`` atomically."""
+    """Write ``text`` (UTF-8) to ``path`` atomically.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file to write (its folder created if missing).
+    text : str
+        The whole content.
+    """
     with atomic_path(path) as tmp:
         tmp.write_text(text, encoding="utf-8")
 

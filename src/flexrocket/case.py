@@ -53,7 +53,28 @@ class Case:
         when ``aero`` (and no ``aero_transform``, a map applied to each table set it builds);
         the atmosphere when the weather is the same. ``body_transform``: a map applied to each
         reduced body (`body`) of the new case — this case's when ``structure`` — its flight
-        vehicles built on them."""
+        vehicles built on them.
+
+        Parameters
+        ----------
+        spec : casefile.flight.CaseSpec
+            The new case's inputs.
+        structure : bool
+            Share this case's FE model, vehicle and reduced bodies (built here first).
+        aero : bool
+            With ``structure``, also share the aerodynamic tables (and, without a
+            ``body_transform``, the flight vehicles).
+        aero_transform : callable, optional
+            AeroSet → AeroSet, applied to every table set the new case builds (no sharing of
+            tables then).
+        body_transform : callable, optional
+            FlexibleBody → FlexibleBody, applied to each reduced body of the new case.
+
+        Returns
+        -------
+        Case
+            The new case; this one is unchanged (apart from what it builds to share).
+        """
         new = Case(spec, aero_transform=aero_transform)
         new._body_transform = body_transform
         if spec.weather is self.spec.weather:
@@ -76,7 +97,19 @@ class Case:
     @classmethod
     def load(cls, path: str | os.PathLike) -> Case:
         """A case file, or an OpenRocket design (``.ork``, converted on the fly:
-        `openrocket.convert`)."""
+        `openrocket.convert`).
+
+        Parameters
+        ----------
+        path : str or path
+            The ``.toml`` case file or ``.ork`` design.
+
+        Returns
+        -------
+        Case
+            The loaded case; implausible values (`geometry.plausibility_warnings`) are warned
+            about as `UserWarning`.
+        """
         import warnings
 
         from .geometry import plausibility_warnings
@@ -122,7 +155,13 @@ class Case:
 
     def model(self):
         """The detailed FE model: meshed, or imported with the motor's masses attached to the
-        body nodes (`fem.masses`)."""
+        body nodes (`fem.masses`).
+
+        Returns
+        -------
+        fem.model.FEModel
+            M and K (SI, B axes), nodes, DOF table and groups; built once and kept.
+        """
         return self._model
 
     @cached_property
@@ -206,7 +245,13 @@ class Case:
 
     def propellant_mass_matrix(self):
         """The propellant's mass matrix on the FE model (sparse, n_dof²), or None without a
-        motor: its point mass on the body nodes (`fem.masses.point_mass_matrix`)."""
+        motor: its point mass on the body nodes (`fem.masses.point_mass_matrix`).
+
+        Returns
+        -------
+        scipy.sparse matrix or None
+            (n_dof, n_dof) [kg, kg·m²] on the FE model's DOF; kept with the bodies.
+        """
         from .fem.masses import point_mass_matrix
 
         m = self.spec.motor
@@ -225,7 +270,19 @@ class Case:
         return self._bodies[key]
 
     def propellant_terms(self, body):
-        """The propellant's reduced inertia with ``body``'s shapes (None without a motor)."""
+        """The propellant's reduced inertia with ``body``'s shapes (None without a motor).
+
+        Parameters
+        ----------
+        body : flexbody.body.FlexibleBody
+            A reduced body of this case's FE model.
+
+        Returns
+        -------
+        flexbody.inertia.InertiaTerms or None
+            The propellant's mass [kg], c [kg·m], J₀ [kg·m²] about the B origin, P, … on the
+            body's shapes; None without a motor.
+        """
         from .flexbody.inertia import inertia_terms
         from .flexbody.reduce import shape_matrix
 
@@ -246,7 +303,25 @@ class Case:
         the flight's Mach grid (from rest to the case's ``mach_max``, or ``mach_max``), with
         the case's drag table (power off, or on) in place of the source's axial force
         (`vehicle.with_drag_tables`). One grid and one drag for every face: the flight, the
-        stability, ``flexrocket aero`` and the API."""
+        stability, ``flexrocket aero`` and the API.
+
+        Parameters
+        ----------
+        source : str, optional
+            ``estimator``, ``datcom:PATH`` or ``csv:PATH`` (default the case's
+            ``aero.source``).
+        mach_max : float, optional
+            Extend the estimator's Mach grid to at least this Mach number (never below the
+            case's ``mach_max``).
+        power_on : bool
+            The drag table's power-on axial force (``ca_on``, when it has one).
+
+        Returns
+        -------
+        aero.summary.AeroSet
+            The body, per-fin-set and whole-vehicle tables; built once per (source, grid top,
+            power) and kept.
+        """
         from .aero.summary import aero_tables
         from .vehicle import with_drag_tables
 
@@ -275,12 +350,33 @@ class Case:
         return aero
 
     def aero(self):
+        """The aerodynamic tables flown (`aero_set`).
+
+        Returns
+        -------
+        aero.summary.AeroSet
+            `aero_tables` power off, which must include a body-alone table.
+        """
         return self.aero_set
 
     def aero_summary(self, mach, *, source: str | None = None) -> dict:
         """The ``flexrocket aero --json`` object at ``mach`` (`aero.summary.aero_summary`) of
         the tables flown (`aero_tables`): the vehicle with the motor's masses (its CG), the
-        case's source and drag table."""
+        case's source and drag table.
+
+        Parameters
+        ----------
+        mach : float or array_like
+            Mach number(s) of the summary.
+        source : str, optional
+            The aero source (default the case's).
+
+        Returns
+        -------
+        dict
+            The JSON-like summary: C_Nα [1/rad], centre of pressure [m], C_A per component
+            and in total, the CG [m] and the static margin [calibres] per Mach.
+        """
         from .aero.summary import aero_summary
 
         mach = np.atleast_1d(np.asarray(mach, dtype=float))
@@ -290,7 +386,21 @@ class Case:
     def flight_vehicle(self, *, rigid: bool = False, power_on: bool = False):
         """The `FlightVehicle`: the body and fin components of `aero_tables` (the case's drag
         table, power off or on, in place of the source's axial force) on key nodes of the
-        reduced body."""
+        reduced body.
+
+        Parameters
+        ----------
+        rigid : bool
+            On the rigid body (no elastic shapes).
+        power_on : bool
+            With the drag table's power-on axial force.
+
+        Returns
+        -------
+        vehicle.FlightVehicle
+            Built once per (rigid, power) and kept; the key nodes the case's (``key_nodes``)
+            or chosen automatically.
+        """
         from .vehicle import build_flight_vehicle, with_out_of_range
 
         key = (rigid, power_on, None if rigid else self.spec.flight.shapes)  # on its body
@@ -346,7 +456,18 @@ class Case:
         return other
 
     def drop_system(self, *, rigid: bool = False):
-        """The unpowered `FlightSystem` of the drop test and of the stability trims."""
+        """The unpowered `FlightSystem` of the drop test and of the stability trims.
+
+        Parameters
+        ----------
+        rigid : bool
+            On the rigid body.
+
+        Returns
+        -------
+        dynamics.equations.FlightSystem
+            `flight_system` without rail, thrust or power-on aerodynamics.
+        """
         sys = self.flight_system(rigid=rigid, rail=False)
         return replace(sys, thrust=None, vehicle_on=None)
 
@@ -591,7 +712,23 @@ class Case:
 
     # ------------------------------------------------------------------ flight
     def flight_system(self, *, rigid: bool = False, wind=None, rail: bool = True):
-        """The `FlightSystem` of an ascent (with the rail) or a drop (``rail=False``)."""
+        """The `FlightSystem` of an ascent (with the rail) or a drop (``rail=False``).
+
+        Parameters
+        ----------
+        rigid : bool
+            On the rigid body.
+        wind : dynamics.wind.WindModel, optional
+            The wind (default the case's).
+        rail : bool
+            Include the launch rail.
+
+        Returns
+        -------
+        dynamics.equations.FlightSystem
+            The flight vehicle, variable mass body, atmosphere, wind, site altitude [m], the
+            motor's thrust at the body node nearest the nozzle (with a motor), the rail.
+        """
         from .dynamics.environment import standard_atmosphere_table
         from .dynamics.equations import FlightSystem, Thrust, thrust_line
         from .dynamics.massmodel import VariableMassBody
@@ -637,6 +774,19 @@ class Case:
                             vehicle_on=vehicle_on)
 
     def solver_options(self, **overrides):
+        """The integrator's options from the case's ``[flight]`` table.
+
+        Parameters
+        ----------
+        **overrides
+            `dynamics.simulator.SolverOptions` fields replacing the case's (``rtol``,
+            ``max_step`` [s], ``output_rate`` [Hz], ``max_time`` [s], or any other field).
+
+        Returns
+        -------
+        dynamics.simulator.SolverOptions
+            The options.
+        """
         from .dynamics.simulator import SolverOptions
 
         f = self.spec.flight
@@ -693,7 +843,19 @@ class Case:
     def descend(self, flight):
         """The descent on the case's ``[[recovery]]`` devices from the end of ``flight`` (its
         apogee) to the ground (`dynamics.recovery`): the burnt-out vehicle a point mass, its
-        own axial drag (the flight's C_A, at zero α) until the first device opens."""
+        own axial drag (the flight's C_A, at zero α) until the first device opens.
+
+        Parameters
+        ----------
+        flight : results.flight.Flight
+            The ascent (its last sample the start of the descent).
+
+        Returns
+        -------
+        dynamics.recovery.Descent
+            The descent's trajectory over its own time [s] (position and velocity in I [m,
+            m/s]), the devices' drag area [m²], opening times and shocks, the landing.
+        """
         from .dynamics.environment import standard_atmosphere_table
         from .dynamics.recovery import descend
 
@@ -738,7 +900,13 @@ class Case:
 
     def load_stations(self) -> np.ndarray:
         """The case's ``[loads] stations`` [m] (`casefile.parse_loads`), else every body
-        section joint and 20 evenly spaced cuts (`loads.flight.default_stations`)."""
+        section joint and 20 evenly spaced cuts (`loads.flight.default_stations`).
+
+        Returns
+        -------
+        ndarray
+            Cut stations [m aft of the nose tip].
+        """
         from .casefile.flight import parse_loads
         from .loads.flight import default_stations
 
@@ -905,7 +1073,23 @@ def _run_with_progress(sim, y0, plan, progress: bool, label: str):
 
 def case_file(path: str | os.PathLike) -> Path:
     """``path`` itself, or for an OpenRocket ``.ork`` the case converted from it (written once
-    per design content under the temporary folder, with its thrust and drag files)."""
+    per design content under the temporary folder, with its thrust and drag files).
+
+    Parameters
+    ----------
+    path : str or path
+        A case file or an OpenRocket design (``.ork``, by its suffix).
+
+    Returns
+    -------
+    pathlib.Path
+        ``path`` itself, or the converted case file (``flexrocket-ork-<digest>/<stem>.toml``).
+
+    Raises
+    ------
+    ConfigError
+        When the design cannot be read.
+    """
     path = Path(path)
     if path.suffix.lower() != ".ork":
         return path

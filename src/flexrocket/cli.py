@@ -533,6 +533,16 @@ PLANAR_FIN_HELP = ("the planar model's fin (stability.planar.PLANAR_FINS): it tw
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The ``flexrocket`` argument parser: the global ``-v``/``--verbose`` and one sub-parser
+    per subcommand (model, convert, modes, aero, fly, drop, stability, sweep, linearize,
+    flutter, validate, montecarlo, loads, import-ork, report, demo).
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The parser; a parsed namespace has ``command``, ``verbose``, the subcommand's options
+        and ``func``, the handler that takes the namespace and returns the JSON-ready result.
+    """
     # Read whole (over 120 lines): the command table: one sub-parser after another.
     p = argparse.ArgumentParser(
         prog="flexrocket", description="Flight and aeroelastic stability of flexible rockets."
@@ -826,7 +836,29 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     """Run a subcommand. Exit codes: 0 success, 1 a run that failed (an integration that could
-    not finish, an internal error), 2 bad input (a case, FE file or argument at fault)."""
+    not finish, an internal error), 2 bad input (a case, FE file or argument at fault).
+
+    Errors are reported in one line on standard error (an internal error's traceback is raised
+    instead with ``-v``); with ``--json`` the result is one JSON object on standard output.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments after the program name (``["fly", "case.toml", "--json"]``); None for
+        ``sys.argv[1:]``.
+
+    Returns
+    -------
+    int
+        The exit code: 0 success (``validate``: the file is valid), 1 a `RunError` or an
+        internal error, 2 a `FlexrocketError` on bad input (``validate``: problems found), 130
+        interrupted (Ctrl-C).
+
+    Raises
+    ------
+    SystemExit
+        From argparse: code 2 for unparsable arguments (or ``-n`` below 1), 0 after ``--help``.
+    """
     import logging
 
     from .errors import RunError

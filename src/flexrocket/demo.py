@@ -34,7 +34,33 @@ DEMO_SWEEP = (12, 8)  # the demo's coarse stability sweep: thicknesses × Mach n
 
 
 def run_demo(config: str | None, out_dir: str | Path) -> dict:
-    """Run the demo job on ``config`` (a case file) and write results to ``out_dir``."""
+    """Run the demo job on ``config`` (a case file) and write results to ``out_dir``.
+
+    The steps show as a progress bar on standard error; the files written are those of the
+    module docstring.
+
+    Parameters
+    ----------
+    config : str, optional
+        Path of the case's TOML file; None (or empty) for `DEFAULT_CONFIG`, relative to the
+        working directory.
+    out_dir : str or pathlib.Path
+        Output folder, created if missing.
+
+    Returns
+    -------
+    dict
+        The JSON summary: ``model`` (the FE model's summary), ``free_free`` and
+        ``fin_root_clamped`` (mode tables), ``reduced_frequencies_hz`` [Hz], ``aero``,
+        ``flights`` (summary per ``flexible``/``rigid`` ascent), ``drop``, and ``sweep``,
+        ``control``, ``flutter``, ``montecarlo``, ``loads`` (each None when that step was
+        skipped).
+
+    Raises
+    ------
+    FlexrocketError
+        If the case file does not exist (and as the steps raise).
+    """
     from .aero.summary import aero_summary
     from .case import load_case
     from .fem.io.native import save_npz
@@ -143,7 +169,24 @@ DEMO_PLANT = (0.6, 2000.0)  # the demo's TVC plant: a powered vertical climb at 
 
 def demo_control(case, out: Path) -> dict | None:
     """The TVC plant of a powered vertical climb (`tvc_plant.mat`) and its Bode plot
-    (`bode.png`), for a case with a motor and bending shapes; None otherwise."""
+    (`bode.png`), for a case with a motor and bending shapes; None otherwise.
+
+    The plant is taken at `DEMO_PLANT` (Mach 0.6, 2000 m).
+
+    Parameters
+    ----------
+    case : case.Case
+        The loaded case.
+    out : pathlib.Path
+        Output folder (existing).
+
+    Returns
+    -------
+    dict or None
+        ``plant`` (the flexible vehicle's TVC → gyro and accelerometer plant), ``stations``
+        (the forward and aft sensor stations [m aft of the nose tip]) and ``antinode`` (the
+        first bending antinode's station [m]); None without a motor or a bending shape.
+    """
     from .control.export import write_plant
     from .control.plants import bode_study
     from .results.controlplot import plot_bode
@@ -161,7 +204,27 @@ def demo_control(case, out: Path) -> dict | None:
 
 def demo_vtk(case, out: Path, modes, flight, drop) -> list[str] | None:
     """ParaView files under ``out/vtk/`` (the free-free modes, the ascent and the drop as time
-    series) when meshio (the ``vtk`` extra) is installed; None otherwise."""
+    series) when meshio (the ``vtk`` extra) is installed; None otherwise.
+
+    Parameters
+    ----------
+    case : case.Case
+        The loaded case.
+    out : pathlib.Path
+        Output folder.
+    modes : fem.modal.ModalResult
+        The free-free modes to write.
+    flight : results.flight.Flight or None
+        The ascent, or None to leave it out.
+    drop : results.flight.Flight or None
+        The drop test, or None to leave it out.
+
+    Returns
+    -------
+    list of str or None
+        The files written (``.vtu`` for the modes, ``.pvd`` per time series), relative to
+        ``out``; None without meshio.
+    """
     try:
         import meshio  # noqa: F401
     except ImportError:
@@ -179,7 +242,25 @@ def demo_vtk(case, out: Path, modes, flight, drop) -> list[str] | None:
 
 def demo_loads(case, out: Path, flight, drop) -> dict | None:
     """The structural loads of the ascent (``loads.nc``, ``loads.png``) and the drop's
-    envelope: `case.Case.loads` (force summation); None without a flight."""
+    envelope: `case.Case.loads` (force summation); None without a flight.
+
+    Parameters
+    ----------
+    case : case.Case
+        The loaded case.
+    out : pathlib.Path
+        Output folder.
+    flight : results.flight.Flight or None
+        The ascent; None skips the step.
+    drop : results.flight.Flight or None
+        The drop test, whose loads are summarized (not written) when given.
+
+    Returns
+    -------
+    dict or None
+        ``summary`` (the ascent loads' summary) and ``drop`` (the drop's, or None); None
+        without a flight.
+    """
     from .netcdf import write_netcdf
     from .results.loadsplot import plot_loads
 
@@ -198,7 +279,24 @@ DEMO_RUNS = 40  # the demo's Monte Carlo: flexible flights of the case's [disper
 def demo_dispersion(case, out: Path, n: int = DEMO_RUNS) -> dict | None:
     """``n`` flexible flights with the case's ``[dispersion]`` inputs (`montecarlo`), to
     landing with its recovery devices: ``montecarlo.nc``, ``montecarlo.png`` and, at a site
-    with a latitude and longitude, ``landing.kml``; None for a case without the table."""
+    with a latitude and longitude, ``landing.kml``; None for a case without the table.
+
+    Parameters
+    ----------
+    case : case.Case
+        The loaded case.
+    out : pathlib.Path
+        Output folder.
+    n : int
+        Number of flights (default `DEMO_RUNS`).
+
+    Returns
+    -------
+    dict or None
+        ``result`` (the `montecarlo.Dispersion`), ``summary`` (its summary dict) and ``inputs``
+        (each dispersed input's [min, max] over the runs); None without a ``[dispersion]``
+        table or without a motor.
+    """
     from .montecarlo import landing_kml, montecarlo
     from .netcdf import write_netcdf
     from .results.dispersionplot import plot_dispersion
@@ -226,7 +324,30 @@ def demo_flutter(case, out: Path, flight, sweep) -> dict | None:
     """Fin flutter of every fin set: the V–g–f at sea level (`flutter_vg_set*.png`), the
     margins along the ascent (`flutter_margins.png`), the flutter speed over the sweep's
     thickness range beside its t_crit (`flutter_thickness.png`), and `flutter.nc`; None for a
-    vehicle without fins."""
+    vehicle without fins.
+
+    Also None (with a warning) when a fin set has span stations with several chord pieces.
+    Without a sweep the thickness study spans 0.5 to 1.5 times the first fin set's thickness.
+
+    Parameters
+    ----------
+    case : case.Case
+        The loaded case.
+    out : pathlib.Path
+        Output folder.
+    flight : results.flight.Flight or None
+        The ascent, for the margins and the largest airspeed; None leaves them out.
+    sweep : stability.sweep.SweepResult or None
+        The stability sweep, for its thickness range and t_crit; None if not run.
+
+    Returns
+    -------
+    dict or None
+        ``results`` (list of aeroelastic.analysis.FinFlutter), ``margins`` (list of
+        FlightMargins or None), ``study`` (ThicknessStudy or None), ``min_margin`` (the
+        governing minimum or None), ``t_crit`` (the sweep's, or None) and ``json`` (the
+        JSON-ready part).
+    """
     from .aeroelastic.study import governing_minimum
     from .netcdf import write_netcdf
     from .results.flutterdata import flutter_dataset
@@ -265,7 +386,23 @@ def demo_flutter(case, out: Path, flight, sweep) -> dict | None:
 
 
 def coarse_sweep_spec(case, n_thickness: int = DEMO_SWEEP[0], n_mach: int = DEMO_SWEEP[1]):
-    """The demo's sweep: the case's [sweep] ranges at ``n_thickness`` × ``n_mach`` points."""
+    """The demo's sweep: the case's [sweep] ranges at ``n_thickness`` × ``n_mach`` points.
+
+    Parameters
+    ----------
+    case : case.Case
+        The loaded case (its ``[sweep]`` table).
+    n_thickness : int
+        Evenly spaced fin thicknesses from the range's smallest to largest value.
+    n_mach : int
+        Evenly spaced Mach numbers likewise.
+
+    Returns
+    -------
+    stability.sweep.SweepSpec
+        Thickness [m] and Mach grids, the models (``detailed`` and ``planar`` for ``both``), the
+        planar model's fin DOF.
+    """
     from .stability.sweep import SweepSpec
     from .units import parse_range
 

@@ -31,6 +31,19 @@ class Distribution:
     params: tuple[float, ...]
 
     def draw(self, rng: np.random.Generator) -> float:
+        """One value drawn from the distribution.
+
+        Parameters
+        ----------
+        rng : numpy.random.Generator
+            The run's generator (advanced by the draw).
+
+        Returns
+        -------
+        float
+            The value in SI units: normal (mean, sd), uniform on [low, high), triangular (low, mode,
+            high), or one of the ``choice`` values with equal probability.
+        """
         p = self.params
         if self.kind == "normal":
             return float(rng.normal(p[0], p[1]))
@@ -42,7 +55,28 @@ class Distribution:
 
 
 def parse_dispersion(value) -> tuple[int, tuple[Distribution, ...]]:
-    """The ``[dispersion]`` table: its ``seed`` and its distributions (module docstring)."""
+    """The ``[dispersion]`` table: its ``seed`` and its distributions (module docstring).
+
+    Parameters
+    ----------
+    value : dict
+        The table as parsed from TOML: ``seed`` and input name → a one-key table
+        ``{normal = [mean, sd]}``, ``{uniform = [low, high]}``, ``{triangular = [low, mode,
+        high]}`` or ``{choice = [...]}``, each value a quantity of the input's kind (`INPUTS`).
+
+    Returns
+    -------
+    seed : int
+        The runs' seed (default the schema's, 0).
+    dists : tuple of Distribution
+        One per input given, in `INPUTS` order, parameters in SI units.
+
+    Raises
+    ------
+    ConfigError
+        For an unknown key, an unknown distribution, a wrong count of values or a value of the
+        wrong kind, a negative sd, or low ≥ high of a uniform.
+    """
     t = ConfigTable(value, "dispersion", ("seed", *INPUTS))
     seed = t.integer("seed", 0, default=schema.default_value("dispersion", "seed"))
     out = []
@@ -73,7 +107,22 @@ def parse_dispersion(value) -> tuple[int, tuple[Distribution, ...]]:
 
 
 def draw(dists: tuple[Distribution, ...], seed: int, index: int) -> dict[str, float]:
-    """Run ``index``'s inputs (module docstring: its own generator)."""
+    """Run ``index``'s inputs (module docstring: its own generator).
+
+    Parameters
+    ----------
+    dists : tuple of Distribution
+        The distributions (`parse_dispersion`), drawn in this order.
+    seed : int
+        The runs' seed.
+    index : int
+        The run's number k; the generator is ``numpy.random.default_rng([seed, k])``.
+
+    Returns
+    -------
+    dict of str to float
+        Input name → drawn value [SI].
+    """
     rng = np.random.default_rng([seed, index])
     return {d.name: d.draw(rng) for d in dists}
 

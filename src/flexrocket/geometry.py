@@ -219,6 +219,18 @@ class NoseCone:
         * tangent ogive: ``ρ = (R² + L²) / (2R)``, ``y = sqrt(ρ² - (L - x)²) + R - ρ``
         * elliptical: ``y = R sqrt(1 - (1 - x/L)²)``
         * Haack: ``θ = arccos(1 - 2x/L)``, ``y = R/√π · sqrt(θ - sin(2θ)/2 + C sin³θ)``
+
+        Parameters
+        ----------
+        s : float or array_like
+            Stations [m aft of the nose tip]; values beyond the ends by more than round-off
+            raise `ValueError`.
+
+        Returns
+        -------
+        float or ndarray
+            The outer radius [m] (a float for a scalar ``s``, else an array of its shape),
+            within ``[0, base_radius]``.
         """
         arr, scalar = _as_array(s)
         x = _clip_stations(arr, 0.0, self.length, "nose cone")
@@ -378,7 +390,14 @@ class FinSet:
         _check_material(self)
 
     def shape(self) -> Planform:
-        """The exact planform (`planform.Planform`)."""
+        """The exact planform (`planform.Planform`).
+
+        Returns
+        -------
+        planform.Planform
+            ``trapezoid``, ``elliptical`` or ``free-form`` with this set's root chord and span
+            [m] (and tip chord and sweep, or points).
+        """
         if self.planform == "free-form":
             return Planform("free-form", self.root_chord, self.span, points=self.points)
         if self.planform == "elliptical":
@@ -386,26 +405,63 @@ class FinSet:
         return Planform("trapezoid", self.root_chord, self.span, self.tip_chord, self.sweep)
 
     def roll_angles(self) -> np.ndarray:
-        """Roll angle φ_i [rad] of each fin, shape ``(count,)``."""
+        """Roll angle φ_i [rad] of each fin, shape ``(count,)``.
+
+        Returns
+        -------
+        ndarray
+            ``φ_0 + 2π i / count`` for i = 0 … count − 1 [rad], from +y about x.
+        """
         return self.roll_offset + 2.0 * np.pi * np.arange(self.count) / self.count
 
     def span_directions(self) -> np.ndarray:
-        """Unit span direction ``e_r = (0, cos φ, sin φ)`` of each fin, shape ``(count, 3)``."""
+        """Unit span direction ``e_r = (0, cos φ, sin φ)`` of each fin, shape ``(count, 3)``.
+
+        Returns
+        -------
+        ndarray
+            One unit vector per fin (rows), in B.
+        """
         phi = self.roll_angles()
         return np.stack([np.zeros_like(phi), np.cos(phi), np.sin(phi)], axis=1)
 
     def thickness_directions(self) -> np.ndarray:
-        """Unit plate normal ``e_t = e_x × e_r = (0, -sin φ, cos φ)``, shape ``(count, 3)``."""
+        """Unit plate normal ``e_t = e_x × e_r = (0, -sin φ, cos φ)``, shape ``(count, 3)``.
+
+        Returns
+        -------
+        ndarray
+            One unit vector per fin (rows), in B.
+        """
         phi = self.roll_angles()
         return np.stack([np.zeros_like(phi), -np.sin(phi), np.cos(phi)], axis=1)
 
     def planform_area(self) -> float:
         """Planform area of one fin [m²] (the exact planform's; the equivalent trapezoid has the
-        same)."""
+        same).
+
+        Returns
+        -------
+        float
+            ``(root_chord + tip_chord) · span / 2`` [m²], from the (equivalent) trapezoid's tip
+            chord.
+        """
         return 0.5 * (self.root_chord + self.tip_chord) * self.span
 
     def planform_outline(self, body_radius: float) -> np.ndarray:
-        """The exact outline of one fin in (station, radial) coordinates, shape ``(k, 2)``."""
+        """The exact outline of one fin in (station, radial) coordinates, shape ``(k, 2)``.
+
+        Parameters
+        ----------
+        body_radius : float
+            The radius of the fin root [m].
+
+        Returns
+        -------
+        ndarray
+            Points (station [m aft of the nose tip], radius [m]): the leading edge root to
+            tip, then the trailing edge tip to root (`planform.Planform.outline`).
+        """
         o = self.shape().outline()
         return np.column_stack([self.position + o[:, 0], float(body_radius) + o[:, 1]])
 
@@ -419,6 +475,16 @@ class FinSet:
 
         Order: root leading edge, tip leading edge, tip trailing edge, root trailing edge, with
         the root at radius ``body_radius``.
+
+        Parameters
+        ----------
+        body_radius : float
+            The radius of the fin root [m].
+
+        Returns
+        -------
+        ndarray
+            The (equivalent) trapezoid's corners (station [m aft of the nose tip], radius [m]).
         """
         p, r = self.position, float(body_radius)
         return np.array(
@@ -531,13 +597,36 @@ class Segment:
         return self.s1 - self.s0
 
     def outer_radius(self, s: Any) -> np.ndarray | float:
-        """Outer radius [m] at stations ``s0 <= s <= s1`` (vectorized)."""
+        """Outer radius [m] at stations ``s0 <= s <= s1`` (vectorized).
+
+        Parameters
+        ----------
+        s : float or array_like
+            Absolute stations [m aft of the nose tip]; values beyond the segment's ends by more
+            than round-off raise `ValueError`.
+
+        Returns
+        -------
+        float or ndarray
+            The outer radius [m], a float for a scalar ``s``.
+        """
         arr, scalar = _as_array(s)
         arr = _clip_stations(arr, self.s0, self.s1, f"{self.kind} segment {self.name!r}")
         return _ret(np.asarray(self.radius_fn(arr), dtype=float), scalar)
 
     def inner_radius(self, s: Any) -> np.ndarray | float:
-        """Inner radius ``max(r_o - t, 0)`` [m] (vectorized)."""
+        """Inner radius ``max(r_o - t, 0)`` [m] (vectorized).
+
+        Parameters
+        ----------
+        s : float or array_like
+            Absolute stations [m aft of the nose tip], within ``[s0, s1]``.
+
+        Returns
+        -------
+        float or ndarray
+            The inner radius [m] (0 where the wall is solid), a float for a scalar ``s``.
+        """
         arr, scalar = _as_array(s)
         ro = np.asarray(self.outer_radius(arr), dtype=float)
         return _ret(np.maximum(ro - self.wall_thickness, 0.0), scalar)
@@ -629,7 +718,14 @@ class Vehicle:
         return math.pi * self.reference_diameter**2 / 4.0
 
     def segments(self) -> tuple[Segment, ...]:
-        """The axisymmetric shell, nose to tail: nose, each body section, boat tail."""
+        """The axisymmetric shell, nose to tail: nose, each body section, boat tail.
+
+        Returns
+        -------
+        tuple of Segment
+            Kinds ``nose``, ``body`` (a tube) or ``transition`` (a conical section), and
+            ``boattail``, on consecutive stations [m].
+        """
         b = self._boundaries()
         segs = [
             Segment("nose", "nose", b[0], b[1], self.nose.wall_thickness, self.nose.material,
@@ -653,7 +749,19 @@ class Vehicle:
 
     def outer_radius(self, s: Any) -> np.ndarray | float:
         """Outer radius of the body of revolution [m] at stations ``0 <= s <= length``
-        (vectorized). At a diameter step between segments the aft segment's radius is used."""
+        (vectorized). At a diameter step between segments the aft segment's radius is used.
+
+        Parameters
+        ----------
+        s : float or array_like
+            Stations [m aft of the nose tip]; values beyond the ends by more than round-off
+            raise `ValueError`.
+
+        Returns
+        -------
+        float or ndarray
+            The outer radius [m], a float for a scalar ``s``.
+        """
         arr, scalar = _as_array(s)
         arr = _clip_stations(arr, 0.0, self.length, "vehicle")
         segs = self.segments()
@@ -666,22 +774,67 @@ class Vehicle:
         return _ret(out, scalar)
 
     def body_radius_at(self, station: float) -> float:
-        """Outer radius [m] at one station (scalar form of :meth:`outer_radius`)."""
+        """Outer radius [m] at one station (scalar form of :meth:`outer_radius`).
+
+        Parameters
+        ----------
+        station : float
+            The station [m aft of the nose tip].
+
+        Returns
+        -------
+        float
+            The outer radius [m].
+        """
         return float(self.outer_radius(float(station)))
 
     def fin_root_radius(self, index: int) -> float:
         """Radius [m] at which the root of fin set ``index`` is placed: the body radius at the
-        root mid-chord station."""
+        root mid-chord station.
+
+        Parameters
+        ----------
+        index : int
+            The fin set's index in ``fins`` (from 0).
+
+        Returns
+        -------
+        float
+            The root radius [m].
+        """
         fin = self.fins[index]
         return self.body_radius_at(fin.position + 0.5 * fin.root_chord)
 
     def fin_planform(self, index: int) -> np.ndarray:
-        """(station, radial) corners of one fin of set ``index``, shape ``(4, 2)``."""
+        """(station, radial) corners of one fin of set ``index``, shape ``(4, 2)``.
+
+        Parameters
+        ----------
+        index : int
+            The fin set's index in ``fins`` (from 0).
+
+        Returns
+        -------
+        ndarray
+            `FinSet.planform_corners` at the set's root radius: (station [m aft of the nose
+            tip], radius [m]).
+        """
         return self.fins[index].planform_corners(self.fin_root_radius(index))
 
     def fin_corners_b(self, index: int) -> np.ndarray:
         """Mid-plane corners of every fin of set ``index`` in B, shape ``(count, 4, 3)``, in the
-        order of :meth:`FinSet.planform_corners`."""
+        order of :meth:`FinSet.planform_corners`.
+
+        Parameters
+        ----------
+        index : int
+            The fin set's index in ``fins`` (from 0).
+
+        Returns
+        -------
+        ndarray
+            Positions [m] in B (x = −station), one (4, 3) block per fin of the set.
+        """
         fin = self.fins[index]
         sr = self.fin_planform(index)
         er = fin.span_directions()
@@ -714,7 +867,24 @@ def _shift_term(mass: float, d: np.ndarray) -> np.ndarray:
 
 
 def combine_mass_properties(parts: Iterable[MassProperties]) -> MassProperties:
-    """Sum of rigid parts: total mass, combined CG and inertia about the combined CG."""
+    """Sum of rigid parts: total mass, combined CG and inertia about the combined CG.
+
+    Parameters
+    ----------
+    parts : iterable of MassProperties
+        The parts (each about its own CG, B axes).
+
+    Returns
+    -------
+    MassProperties
+        Mass [kg], CG station [m] and lateral offset (y, z) [m], inertia about the combined CG
+        [kg·m²] (parallel-axis shifts, symmetrized).
+
+    Raises
+    ------
+    ValueError
+        When the total mass is not positive.
+    """
     parts = list(parts)
     mass = sum(p.mass for p in parts)
     if mass <= 0.0:
@@ -734,6 +904,17 @@ def segment_mass_properties(segment: Segment) -> MassProperties:
     With ``u = s - s_mid`` (per unit length): ``dm = ρπ(r_o² - r_i²)``,
     ``dI_xx = ρπ(r_o⁴ - r_i⁴)/2``, and the transverse inertia of the slice about its own
     diameter ``ρπ(r_o⁴ - r_i⁴)/4``.
+
+    Parameters
+    ----------
+    segment : Segment
+        The shell piece (its radius function, wall thickness [m] and material density).
+
+    Returns
+    -------
+    MassProperties
+        Mass [kg], CG station [m], the diagonal inertia (I_xx, I_t, I_t) about the CG
+        [kg·m²]; no lateral offset.
     """
     s0, s1, t = segment.s0, segment.s1, segment.wall_thickness
     rho = segment.material.rho
@@ -794,8 +975,22 @@ def _polygon_moments(pts: np.ndarray) -> tuple[float, float, float, float, float
 
 def fin_set_mass_properties(fins: FinSet, root_radius: float) -> MassProperties:
     """Mass properties of a fin set: flat plates of thickness ``t`` whose mid-plane is the
-    trapezoidal planform with its root at ``root_radius``, using the closed-form polygon area
-    moments plus the ``t²/12`` through-thickness term."""
+    planform (its exact outline, `FinSet.planform_outline`) with its root at ``root_radius``,
+    using the closed-form polygon area moments plus the ``t²/12`` through-thickness term.
+
+    Parameters
+    ----------
+    fins : FinSet
+        The fin set (its planform, thickness [m], count, roll angles and material).
+    root_radius : float
+        The radius of the fin roots [m].
+
+    Returns
+    -------
+    MassProperties
+        Of all ``count`` fins together: mass [kg], CG station [m] and lateral offset [m]
+        (zero for a symmetric set of two or more), inertia about that CG in B [kg·m²].
+    """
     corners = fins.planform_outline(root_radius)
     area, sc, rc, css, crr, csr = _polygon_moments(corners)
     t, rho = fins.thickness, fins.material.rho
@@ -814,7 +1009,18 @@ def fin_set_mass_properties(fins: FinSet, root_radius: float) -> MassProperties:
 
 
 def point_mass_properties(pm: PointMass) -> MassProperties:
-    """Mass properties of a point mass on the axis with its own principal inertia."""
+    """Mass properties of a point mass on the axis with its own principal inertia.
+
+    Parameters
+    ----------
+    pm : PointMass
+        The point mass.
+
+    Returns
+    -------
+    MassProperties
+        Its mass [kg], station [m] and ``diag(Ixx, Iyy, Izz)`` [kg·m²].
+    """
     return MassProperties(pm.mass, pm.station, np.diag(np.asarray(pm.inertia, dtype=float)))
 
 
@@ -865,7 +1071,18 @@ def plausibility_warnings(vehicle: Vehicle) -> list[str]:
 
 def mass_breakdown(vehicle: Vehicle) -> dict[str, MassProperties]:
     """Mass properties of each part: ``"nose"``, ``"body:<name>"``, ``"boattail"``,
-    ``"fins[k]"``, ``"point_mass:<name>"`` (repeated names get a ``#n`` suffix)."""
+    ``"fins[k]"``, ``"point_mass:<name>"`` (repeated names get a ``#n`` suffix).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The parametric vehicle.
+
+    Returns
+    -------
+    dict of str to MassProperties
+        Each part about its own CG, nose to tail, then the fin sets and the point masses.
+    """
     out: dict[str, MassProperties] = {}
 
     def put(key: str, mp: MassProperties) -> None:
@@ -888,5 +1105,17 @@ def mass_breakdown(vehicle: Vehicle) -> dict[str, MassProperties]:
 def mass_properties(vehicle: Vehicle) -> MassProperties:
     """Mass, CG station and inertia tensor about the CG (B axes) of the whole vehicle, from an
     independent integration of the geometry (shells of revolution, flat-plate fins, point
-    masses)."""
+    masses).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The parametric vehicle.
+
+    Returns
+    -------
+    MassProperties
+        Mass [kg], CG station [m aft of the nose tip] and lateral offset [m], inertia tensor
+        about the CG [kg·m²] (3 × 3).
+    """
     return combine_mass_properties(mass_breakdown(vehicle).values())

@@ -30,13 +30,36 @@ _prepared = False
 
 
 def jit_disabled(environ: Mapping[str, str]) -> bool:
-    """Whether ``FLEXROCKET_NO_JIT`` in ``environ`` asks for the NumPy paths."""
+    """Whether ``FLEXROCKET_NO_JIT`` in ``environ`` asks for the NumPy paths.
+
+    Parameters
+    ----------
+    environ : mapping of str to str
+        The environment to read, usually ``os.environ``.
+
+    Returns
+    -------
+    bool
+        True when the variable is set to anything but empty, ``0``, ``false`` or ``no`` (case
+        and surrounding blanks ignored).
+    """
     return environ.get("FLEXROCKET_NO_JIT", "").strip().lower() not in ("", "0", "false", "no")
 
 
 def njit(fn):
     """``numba.njit`` (cached, strict IEEE, numpy's division semantics); identity without
-    numba."""
+    numba.
+
+    Parameters
+    ----------
+    fn : callable
+        The kernel function to compile.
+
+    Returns
+    -------
+    callable
+        The numba dispatcher (compiled lazily on first call), or ``fn`` itself without numba.
+    """
     if numba is None:
         return fn
     return numba.njit(cache=True, fastmath=False, error_model="numpy")(fn)
@@ -51,7 +74,18 @@ def njit_inlined(fn):
     `etd_kernel._f`, `_reuse` and `_diag_real` takes the ascent's first compilation from
     69–79 s to 53–54 s here (`benchmarks/bench_demo.py`), with the same machine code speed;
     inlining functions called from several places (`environment_state`, `inertia_terms`,
-    `external_loads`) makes it longer instead (their bodies are then compiled once per call)."""
+    `external_loads`) makes it longer instead (their bodies are then compiled once per call).
+
+    Parameters
+    ----------
+    fn : callable
+        The kernel function to compile.
+
+    Returns
+    -------
+    callable
+        The numba dispatcher with ``inline="always"``, or ``fn`` itself without numba.
+    """
     if numba is None:
         return fn
     return numba.njit(cache=True, fastmath=False, error_model="numpy", inline="always")(fn)
@@ -60,7 +94,21 @@ def njit_inlined(fn):
 def refresh_kernel_cache(root: Path | None = None) -> bool:
     """Remove every kernel module's numba cache files when any kernel source changed since
     they were written (one stamp over all of them); True when it removed them. Errors (a
-    read-only installation) leave the cache alone: numba then compiles in memory."""
+    read-only installation) leave the cache alone: numba then compiles in memory.
+
+    Parameters
+    ----------
+    root : pathlib.Path, optional
+        The package root that `KERNEL_SOURCES` are relative to; None for this installed
+        package's directory.
+
+    Returns
+    -------
+    bool
+        True when the sources' SHA-256 stamp (``aero/__pycache__/kernel-sources.sha256``) was
+        missing or stale, so the cache files were removed and the stamp rewritten; False when
+        it was current or on an OSError.
+    """
     root = root or Path(__file__).resolve().parent
     try:
         digest = hashlib.sha256()

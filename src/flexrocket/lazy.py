@@ -21,7 +21,31 @@ def attach(package: str, exports: Mapping[str, tuple[str, ...]]
            ) -> tuple[Callable[[str], object], Callable[[], list[str]], list[str]]:
     """(``__getattr__``, ``__dir__``, ``__all__``) of ``package`` (its ``__name__``) whose
     public names live in its submodules: ``exports`` maps a submodule's name (relative) to
-    the names it offers."""
+    the names it offers.
+
+    Parameters
+    ----------
+    package : str
+        The package's ``__name__`` (``"flexrocket.aero"``).
+    exports : mapping of str to tuple of str
+        Submodule name relative to the package (``"estimator"``, ``"fem.io"``) → the public
+        names it offers.
+
+    Returns
+    -------
+    __getattr__ : callable
+        ``name → object``: imports the name's submodule on first use and sets the name on the
+        package; an unlisted name is tried as a submodule, else AttributeError.
+    __dir__ : callable
+        ``() → list of str``: the exported names and the package's own attributes, sorted.
+    __all__ : list of str
+        The exported names, sorted.
+
+    Raises
+    ------
+    ValueError
+        If two submodules export the same name.
+    """
     where: dict[str, str] = {}
     for module, names in exports.items():
         for name in names:

@@ -131,12 +131,37 @@ _INDEX: dict[str, str] = {_normalize(alias): key for alias, key in _ALIASES.item
 
 
 def known_materials() -> list[str]:
-    """Canonical names of the library materials."""
+    """Canonical names of the library materials.
+
+    Returns
+    -------
+    list of str
+        The keys of `LIBRARY`, in its order (aliases not included).
+    """
     return list(LIBRARY)
 
 
 def get_material(name: str, field: str = "material") -> Material:
-    """Library material by name (case, spacing and hyphen insensitive; aliases accepted)."""
+    """Library material by name (case, spacing and hyphen insensitive; aliases accepted).
+
+    Parameters
+    ----------
+    name : str
+        A canonical name or alias (``"aluminium-6061-t6"``, ``"al6061"``, ``"G10"``, ``"cfrp"``);
+        blanks, hyphens, underscores, slashes and dots are ignored.
+    field : str
+        Dotted path of the value in the configuration, used in the error message.
+
+    Returns
+    -------
+    Material
+        The library entry (E [Pa], ν, ρ [kg/m³], compressive strength [Pa] or None).
+
+    Raises
+    ------
+    ConfigError
+        If the name matches no library material.
+    """
     key = _INDEX.get(_normalize(name))
     if key is None:
         raise ConfigError(
@@ -158,6 +183,24 @@ def material_from_config(value: object, field: str) -> Material:
     A table has keys ``E``, ``nu``, ``rho`` (required, with units allowed), ``name``
     (optional, default ``"custom"``) and ``compressive_strength`` (optional, a stress). A
     :class:`Material` instance is returned unchanged.
+
+    Parameters
+    ----------
+    value : str, dict or Material
+        The configuration value: a library name (`get_material`), a table, or a Material.
+    field : str
+        Dotted path of the value in the configuration, used in error messages.
+
+    Returns
+    -------
+    Material
+        E [Pa], ν [–], ρ [kg/m³] and compressive strength [Pa] (None when not given), in SI.
+
+    Raises
+    ------
+    ConfigError
+        For an unknown name, a value of another type, an unknown or missing key, a value of the
+        wrong kind, or one out of range (E, ρ, strength > 0; 0 ≤ ν < 0.5).
     """
     if isinstance(value, Material):
         return value

@@ -72,7 +72,20 @@ def _plain(attrs) -> dict:
 
 def write_netcdf(ds, path) -> None:
     """Write the xarray Dataset ``ds`` to ``path`` atomically, as netCDF-3 (module
-    docstring)."""
+    docstring).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        The dataset; it is copied, not changed.
+    path : str or os.PathLike
+        The file to write (its folder created if missing, an existing file replaced).
+
+    Raises
+    ------
+    FlexrocketError
+        If an integer variable holds values beyond 32 bits.
+    """
     with atomic_path(path) as tmp:
         _prepared(ds).to_netcdf(tmp, engine="scipy", format="NETCDF3_64BIT")
 
@@ -80,7 +93,21 @@ def write_netcdf(ds, path) -> None:
 def read_netcdf(path, *, engine: str | None = None):
     """The Dataset a `write_netcdf` file holds, its empty variables restored (loaded into
     memory, the file closed); ``engine`` as in `xarray.open_dataset` (default: xarray's
-    choice)."""
+    choice).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The netCDF file.
+    engine : str, optional
+        The xarray backend (``"scipy"``, ``"netcdf4"``, …); None for xarray's choice.
+
+    Returns
+    -------
+    xarray.Dataset
+        The data in memory, without the ``flexrocket_empty_variables`` attribute; the
+        variables it described back as empty arrays (coordinates as coordinates).
+    """
     import xarray as xr
 
     with xr.open_dataset(path, engine=engine) as f:

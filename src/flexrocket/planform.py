@@ -141,7 +141,20 @@ class Planform:
         return np.asarray(self.points, dtype=float)
 
     def leading_edge(self, eta) -> np.ndarray:
-        """x_LE(η) aft of the root leading edge [m]."""
+        """x_LE(η) aft of the root leading edge [m].
+
+        For a free-form outline with several chord pieces at a station, the foremost one's.
+
+        Parameters
+        ----------
+        eta : float or array_like
+            Span stations η = y / s, clipped to [0, 1].
+
+        Returns
+        -------
+        ndarray
+            x_LE [m], shaped as ``eta``.
+        """
         e = np.clip(np.asarray(eta, dtype=float), 0.0, 1.0)
         if self.kind == "trapezoid":
             return self.sweep * e
@@ -150,7 +163,18 @@ class Planform:
         return self._edges(e)[0]
 
     def chord(self, eta) -> np.ndarray:
-        """c(η) [m]: the summed length of the station's chord pieces."""
+        """c(η) [m]: the summed length of the station's chord pieces.
+
+        Parameters
+        ----------
+        eta : float or array_like
+            Span stations η = y / s, clipped to [0, 1].
+
+        Returns
+        -------
+        ndarray
+            c [m], shaped as ``eta`` (0 where a free-form span line misses the outline).
+        """
         e = np.clip(np.asarray(eta, dtype=float), 0.0, 1.0)
         if self.kind == "trapezoid":
             return self.root_chord + (self.tip_chord - self.root_chord) * e
@@ -178,7 +202,21 @@ class Planform:
 
     def outline(self, n: int = 2000) -> np.ndarray:
         """The outline (k, 2) of (x aft of the root LE, y): leading edge root to tip, then the
-        trailing edge tip to root."""
+        trailing edge tip to root.
+
+        A free-form outline is its own points, in their given order, shifted to the root LE.
+
+        Parameters
+        ----------
+        n : int
+            Points along the elliptical outline (unused by the other kinds: a trapezoid gives its 4
+            corners).
+
+        Returns
+        -------
+        ndarray
+            (k, 2) outline points (x, y) [m].
+        """
         if self.kind == "free-form":
             p = self._pts().copy()
             p[:, 0] -= p[np.abs(p[:, 1]) <= 1e-12, 0].min()
@@ -192,7 +230,19 @@ class Planform:
 
     # -- integrals ---------------------------------------------------------------------------
     def integrals(self, root_radius: float) -> SpanIntegrals:
-        """The span integrals (module docstring) at root radius ``root_radius`` [m]."""
+        """The span integrals (module docstring) at root radius ``root_radius`` [m].
+
+        Parameters
+        ----------
+        root_radius : float
+            Radius r of the fin root from the body axis [m] (only the roll integral uses it).
+
+        Returns
+        -------
+        SpanIntegrals
+            Area [m²], MAC, its leading edge and span station [m], roll integral ∫c (r + y)² dy
+            [m⁴], centroid x [m], all in the planform's coordinates.
+        """
         r, s, cr = float(root_radius), self.span, self.root_chord
         if self.kind == "elliptical":
             area = math.pi * cr * s / 4
@@ -222,7 +272,18 @@ class Planform:
                              float(w @ (c * (r + y) ** 2)), float(w @ moment) / area)
 
     def equivalent_trapezoid(self) -> tuple[float, float]:
-        """(tip chord, sweep) of the trapezoid with this root chord, span, area and centroid."""
+        """(tip chord, sweep) of the trapezoid with this root chord, span, area and centroid.
+
+        The tip chord is clipped at 0 (then the area is not matched) for an outline of less area
+        than the triangle on its root chord.
+
+        Returns
+        -------
+        tip_chord : float
+            Tip chord c_t [m].
+        sweep : float
+            Tip leading edge x_t aft of the root leading edge [m] (a length, not an angle).
+        """
         if self.kind == "trapezoid":
             return self.tip_chord, self.sweep
         g = self.integrals(0.0)
@@ -233,7 +294,26 @@ class Planform:
 
 
 def free_form(points) -> Planform:
-    """A free-form planform from its (x, y) points: root chord and span from the outline."""
+    """A free-form planform from its (x, y) points: root chord and span from the outline.
+
+    Parameters
+    ----------
+    points : array_like
+        (n, 2) outline vertices (x aft, y along the span) [m], n ≥ 3, y ≥ 0, at least two of
+        them on the root y = 0; a simple polygon.
+
+    Returns
+    -------
+    Planform
+        Kind ``free-form``, root chord the extent of the root points [m], span the largest y
+        [m], the points as given.
+
+    Raises
+    ------
+    ConfigError
+        If the points are too few, not finite, below the root, without a root chord, or the
+        outline crosses itself.
+    """
     p = _check_points(points, "fin points")
     root = p[np.abs(p[:, 1]) <= 1e-12, 0]
     cr = float(root.max() - root.min())

@@ -108,7 +108,18 @@ class ThrustCurve:
         return np.interp(t, self.time, self.thrust, left=0.0, right=0.0)
 
     def impulse(self, t) -> np.ndarray:
-        """Burned impulse I(t) [N·s], exact on the piecewise-linear curve."""
+        """Burned impulse I(t) [N·s], exact on the piecewise-linear curve.
+
+        Parameters
+        ----------
+        t : float or array_like
+            Time(s) since ignition [s]; clipped to [0, burn time].
+
+        Returns
+        -------
+        ndarray
+            I(t) [N·s], shaped as ``t``: 0 at ignition, I_tot from burnout on.
+        """
         t = np.clip(np.asarray(t, dtype=float), 0.0, self.time[-1])
         k = np.clip(np.searchsorted(self.time, t, side="right") - 1, 0, self.time.size - 2)
         t0, f0 = self.time[k], self.thrust[k]
@@ -117,10 +128,30 @@ class ThrustCurve:
         return self.cumulative_impulse[k] + f0 * dt + 0.5 * slope * dt * dt
 
     def burned_fraction(self, t) -> np.ndarray:
-        """I(t)/I_tot, from 0 at ignition to 1 at burnout."""
+        """I(t)/I_tot, from 0 at ignition to 1 at burnout.
+
+        Parameters
+        ----------
+        t : float or array_like
+            Time(s) since ignition [s].
+
+        Returns
+        -------
+        ndarray
+            The burned share of the total impulse (dimensionless), shaped as ``t``.
+        """
         return self.impulse(t) / self.total_impulse
 
     def summary(self) -> dict:
+        """The curve's figures as a JSON-ready dict.
+
+        Returns
+        -------
+        dict
+            ``designation``, ``manufacturer``, ``source`` (str); ``total_impulse_ns`` [N·s],
+            ``burn_time_s`` [s], ``average_thrust_n``, ``max_thrust_n`` [N]; ``propellant_mass_kg``,
+            ``loaded_mass_kg`` [kg] or None when the source does not say.
+        """
         return {"designation": self.designation, "manufacturer": self.manufacturer,
                 "total_impulse_ns": self.total_impulse, "burn_time_s": self.burn_time,
                 "average_thrust_n": self.average_thrust, "max_thrust_n": self.max_thrust,
@@ -135,7 +166,27 @@ def _num(x: float) -> float | None:
 def read_eng(path: str | os.PathLike) -> ThrustCurve:
     """A RASP ``.eng`` file: ``;`` comments, one header line ``NAME DIAMETER_mm LENGTH_mm
     DELAYS PROPELLANT_kg LOADED_kg MANUFACTURER``, then ``time thrust`` pairs. Only the first
-    motor of a multi-motor file is read. Every fault names the file and line."""
+    motor of a multi-motor file is read. Every fault names the file and line.
+
+    A file whose first non-comment line holds two values (no header) is read as a plain table
+    by `read_thrust_csv`.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The motor file.
+
+    Returns
+    -------
+    ThrustCurve
+        The curve with the header's designation, manufacturer, delays, diameter and length
+        (converted from mm to [m]), propellant and loaded masses [kg].
+
+    Raises
+    ------
+    ConfigError
+        If the file cannot be read, or its header or data are malformed or out of range.
+    """
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8-sig", errors="replace")
@@ -207,7 +258,23 @@ def read_thrust_csv(path: str | os.PathLike) -> ThrustCurve:
     """A thrust table: two columns, time [s] and thrust [N], separated by commas, semicolons,
     tabs or blanks, an optional header line (``#`` and ``;`` comments allowed, a UTF-8 byte
     order mark too, as spreadsheets write). It gives no masses: the case's ``[motor]`` then
-    names them. Every fault names the file and line."""
+    names them. Every fault names the file and line.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The table file.
+
+    Returns
+    -------
+    ThrustCurve
+        The curve, with the source set and the names, sizes and masses left empty / NaN.
+
+    Raises
+    ------
+    ConfigError
+        If the file cannot be read or a row is malformed or out of order.
+    """
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8-sig", errors="replace")
@@ -239,7 +306,18 @@ def read_thrust_csv(path: str | os.PathLike) -> ThrustCurve:
 
 
 def read_thrust_curve(path: str | os.PathLike) -> ThrustCurve:
-    """``.eng`` → `read_eng`, anything else → `read_thrust_csv`."""
+    """``.eng`` → `read_eng`, anything else → `read_thrust_csv`.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The motor file; chosen by its suffix (case-insensitive).
+
+    Returns
+    -------
+    ThrustCurve
+        The curve read.
+    """
     return read_eng(path) if Path(path).suffix.lower() == ".eng" else read_thrust_csv(path)
 
 
@@ -288,14 +366,48 @@ class Motor:
             raise ConfigError(f"motor: propellant mass must be > 0 kg, got {self.propellant_mass}")
 
     def thrust(self, t) -> np.ndarray:
+        """Thrust magnitude [N] at time(s) ``t``, the thrust curve's value.
+
+        Parameters
+        ----------
+        t : float or array_like
+            Time(s) since ignition [s].
+
+        Returns
+        -------
+        ndarray
+            F(t) [N], shaped as ``t``; zero before ignition and after burnout.
+        """
         return self.curve(t)
 
     def propellant_fraction(self, t) -> np.ndarray:
-        """Remaining propellant m_p(t)/m_p0 = 1 − I(t)/I_tot."""
+        """Remaining propellant m_p(t)/m_p0 = 1 − I(t)/I_tot.
+
+        Parameters
+        ----------
+        t : float or array_like
+            Time(s) since ignition [s].
+
+        Returns
+        -------
+        ndarray
+            The remaining share of the propellant mass (dimensionless, 1 to 0), shaped as ``t``.
+        """
         return 1.0 - self.curve.burned_fraction(t)
 
     def mass_flow(self, t) -> np.ndarray:
-        """Propellant mass leaving the vehicle per second, −ṁ_p = m_p0 F(t)/I_tot ≥ 0 [kg/s]."""
+        """Propellant mass leaving the vehicle per second, −ṁ_p = m_p0 F(t)/I_tot ≥ 0 [kg/s].
+
+        Parameters
+        ----------
+        t : float or array_like
+            Time(s) since ignition [s].
+
+        Returns
+        -------
+        ndarray
+            −ṁ_p [kg/s], shaped as ``t``.
+        """
         return self.propellant_mass * self.curve(t) / self.curve.total_impulse
 
     @property

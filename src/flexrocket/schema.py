@@ -301,7 +301,23 @@ SUBTABLES = {
 
 def table_spec(table: str) -> Table:
     """The schema's `Table` named ``table``: a case or vehicle table, or a sub-table such as
-    ``wind.gust``."""
+    ``wind.gust``.
+
+    Parameters
+    ----------
+    table : str
+        The table's name without brackets (``motor``, ``fins``, ``wind.gust``).
+
+    Returns
+    -------
+    Table
+        Its header, whether it is an array of tables, its description and keys.
+
+    Raises
+    ------
+    KeyError
+        If the schema has no such table.
+    """
     for tables in (CASE, VEHICLE, SUBTABLES):
         if table in tables:
             return tables[table]
@@ -311,7 +327,25 @@ def table_spec(table: str) -> Table:
 def quantity_kind(table: str, key: str) -> str:
     """The `units` quantity kind a key's values are read in: its kind itself, or the kind of
     a ``list of 3 angles`` or ``distribution of velocities``; ``dimensionless`` for a plain
-    ``distribution``, ``number`` or ``list of 3 numbers``."""
+    ``distribution``, ``number`` or ``list of 3 numbers``.
+
+    Parameters
+    ----------
+    table : str
+        The table's name (as `table_spec`).
+    key : str
+        The key in it.
+
+    Returns
+    -------
+    str
+        A key of `units.KINDS` (``length``, ``angle``, …, ``dimensionless``).
+
+    Raises
+    ------
+    KeyError
+        If the table or the key is not in the schema.
+    """
     kind = table_spec(table).keys[key][0]
     word = kind.split()[-1]
     for plural, singular in (("ies", "y"), ("ses", "s"), ("s", "")):
@@ -324,7 +358,28 @@ def default_value(table: str, key: str) -> object:
     place it is written: ``none`` → None; a quantity kind's default (``"6 m"``, ``"84 deg"``)
     in SI; a number, an integer, a boolean (``true``/``false``); a list of quantities
     (``"[0, 0]"`` for ``list of 2 angles``) as a tuple; a string kind's text. A default that
-    only says what is taken (``"the nozzle"``) is a ValueError: the parser computes it."""
+    only says what is taken (``"the nozzle"``) is a ValueError: the parser computes it.
+
+    Parameters
+    ----------
+    table : str
+        The table's name (as `table_spec`).
+    key : str
+        The key in it.
+
+    Returns
+    -------
+    object
+        None, a float in SI units (quantities, numbers), an int, a bool, a tuple, or a str
+        (strings and ranges, as written).
+
+    Raises
+    ------
+    ValueError
+        If the key is required or its default is computed by the parser.
+    KeyError
+        If the table or the key is not in the schema.
+    """
     spec = table_spec(table).keys[key]
     kind, text = spec[0], spec[1]
     where = f"schema [{table}] {key}"
@@ -350,7 +405,19 @@ def default_value(table: str, key: str) -> object:
 
 
 def defaults(table: str) -> dict[str, object]:
-    """Every key of ``table`` whose default is a value (`default_value`), with that value."""
+    """Every key of ``table`` whose default is a value (`default_value`), with that value.
+
+    Parameters
+    ----------
+    table : str
+        The table's name (as `table_spec`).
+
+    Returns
+    -------
+    dict of str to object
+        Key → default value, in the schema's order; required keys and parser-computed defaults
+        left out.
+    """
     out = {}
     for key in table_spec(table).keys:
         try:
@@ -361,12 +428,30 @@ def defaults(table: str) -> dict[str, object]:
 
 
 def keys(table: str) -> tuple[str, ...]:
-    """The keys of ``table``, in the schema's order (the parsers' allowed keys)."""
+    """The keys of ``table``, in the schema's order (the parsers' allowed keys).
+
+    Parameters
+    ----------
+    table : str
+        The table's name (as `table_spec`).
+
+    Returns
+    -------
+    tuple of str
+        The key names.
+    """
     return tuple(table_spec(table).keys)
 
 
 def markdown() -> str:
-    """The case-file reference as Markdown (``docs/case-file.md``)."""
+    """The case-file reference as Markdown (``docs/case-file.md``).
+
+    Returns
+    -------
+    str
+        The page: one section per vehicle, case and sub-table, one table of key, kind, default
+        and meaning each (no trailing newline).
+    """
     lines = ["# Case-file reference", "",
              "Generated from `src/flexrocket/schema.py` by `python -m flexrocket.schema`; "
              "`tests/test_schema.py` keeps both true to the loader. Do not edit by hand.", "",

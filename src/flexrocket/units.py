@@ -273,6 +273,18 @@ def parse_unit(text: str) -> tuple[float, Dims]:
 
     An empty expression is dimensionless with factor 1. Raises ``ValueError`` on a syntax error
     or an unknown unit name.
+
+    Parameters
+    ----------
+    text : str
+        The unit expression (module docstring's grammar), without a number.
+
+    Returns
+    -------
+    factor : float
+        The SI value of one of the unit (``"mm"`` → 0.001).
+    dims : Dims
+        Its exponents of (m, kg, s, rad); ints where integral, else floats.
     """
     factor, dims = _parse_unit_exact(text)
     return float(factor), dims
@@ -280,7 +292,28 @@ def parse_unit(text: str) -> tuple[float, Dims]:
 
 def parse_dimensions(value: str) -> tuple[float, Dims, bool]:
     """Split a quantity string ``"<number> <unit>"`` into its SI value, dims and whether a unit
-    was given at all."""
+    was given at all.
+
+    Parameters
+    ----------
+    value : str
+        A number, optionally followed by a unit expression (``"3 mm"``, ``"12deg"``, ``"0.5"``).
+
+    Returns
+    -------
+    si : float
+        The value in SI units (``inf`` when it overflows).
+    dims : Dims
+        The unit's exponents of (m, kg, s, rad); all zero without a unit.
+    has_unit : bool
+        Whether anything but blanks follows the number.
+
+    Raises
+    ------
+    ValueError
+        If the string does not start with a number, or the unit has a syntax error or an
+        unknown name.
+    """
     m = _NUMBER_RE.match(value)
     if m is None:
         raise ValueError("does not start with a number")
@@ -316,22 +349,29 @@ def parse_quantity(value: object, kind: str, field: str) -> float:
 
     Parameters
     ----------
-    value
+    value : int, float or str
         A number (``int`` or ``float``, taken as SI) or a string ``"<number> [unit]"``. A string
         without a unit is also taken as SI (for ``kind="angle"``: radians).
-    kind
+    kind : str
         One of the keys of :data:`KINDS`: ``"length"``, ``"mass"``, ``"angle"``, ``"pressure"``
         (also ``"modulus"``, ``"stress"``), ``"density"``, ``"inertia"`` (kg·m²),
         ``"dimensionless"``, ``"time"``, ``"force"``, ``"area"``, ``"volume"``, ``"velocity"``,
         ``"acceleration"``, ``"angular_rate"``, ``"frequency"``.
-    field
+    field : str
         Dotted path of the value in the configuration, used in error messages.
+
+    Returns
+    -------
+    float
+        The finite value in SI units (m, kg, s, rad, Pa, N, …).
 
     Raises
     ------
     ConfigError
         ``"<field>: expected a length such as '3 mm', got '3 kg' (a mass)"`` and similar, for a
         wrong type, a syntax error, an unknown unit, wrong dimensions or a non-finite value.
+    ValueError
+        If ``kind`` is not a key of `KINDS` (a programming error, not a ConfigError).
     """
     try:
         accepted, example, noun = KINDS[kind]
@@ -358,6 +398,26 @@ def parse_integer(value: object, field: str, minimum: int | None = None) -> int:
     """Check that a configuration value is an integer (optionally ``>= minimum``).
 
     A float with an integral value (``4.0``) is accepted; ``True``/``False`` are not.
+
+    Parameters
+    ----------
+    value : int or float
+        The configuration value.
+    field : str
+        Dotted path of the value in the configuration, used in error messages.
+    minimum : int, optional
+        The least value allowed; None for no bound.
+
+    Returns
+    -------
+    int
+        The value as an int.
+
+    Raises
+    ------
+    ConfigError
+        If the value is not an integer (a bool, a string, a fractional or non-finite float) or
+        is below ``minimum``.
     """
     bound = "" if minimum is None else f" >= {minimum}"
     if isinstance(value, bool) or not isinstance(value, int | float):

@@ -32,6 +32,13 @@ class Problem:
     message: str
 
     def as_dict(self) -> dict:
+        """The problem as a JSON-ready dict.
+
+        Returns
+        -------
+        dict
+            ``{"where": key path, "message": the loader's message}`` (both str).
+        """
         return {"where": self.where, "message": self.message}
 
     def __str__(self) -> str:
@@ -43,7 +50,22 @@ class Problem:
 
 def report_text(path: str | Path, problems: list[Problem], warnings: list[str] = ()) -> str:
     """The `flexrocket validate` report of the case file at ``path``: its warnings, then
-    every problem, or that it is valid."""
+    every problem, or that it is valid.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The case file, as named in the report.
+    problems : list of Problem
+        The problems found (`check_case`); empty for a valid file.
+    warnings : list of str
+        Notes shown first, one ``warning:`` line each.
+
+    Returns
+    -------
+    str
+        The report lines joined by newlines (no trailing newline).
+    """
     lines = [f"warning: {note}" for note in warnings]
     if problems:
         lines.append(f"{path}: {len(problems)} problem{'s' * (len(problems) > 1)}")
@@ -69,7 +91,23 @@ def _check(problems: list[Problem], where: str, fn: Callable, *args):
 
 
 def check_case(path: str | Path) -> list[Problem]:
-    """Every problem of the case file at ``path`` (an empty list: it loads and builds)."""
+    """Every problem of the case file at ``path`` (an empty list: it loads and builds).
+
+    An OpenRocket ``.ork`` design is checked through the case made from it. The motor, aero and
+    FE-model tables are checked only when the vehicle assembles without a problem, and the whole
+    case and its FE model only when no table has one.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The case's TOML file (or an ``.ork`` design).
+
+    Returns
+    -------
+    list of Problem
+        One per table (or array element) at fault, in check order, messages without the file's
+        ``PATH:`` prefix; a single problem when the file cannot be read or is not valid TOML.
+    """
     path = Path(path)
     if path.suffix.lower() == ".ork":  # an OpenRocket design: check the case made from it
         from .case import case_file

@@ -138,7 +138,30 @@ class FlightVehicle:
 
         Inputs may carry a leading batch axis: v, ω (..., 3), q, q̇ (..., n). Returns arrays
         (..., k, 3). ``rigid_root``: the motion the fins' root sections carry rigidly to their
-        key nodes instead (module docstring; the key node's own for the others)."""
+        key nodes instead (module docstring; the key node's own for the others).
+
+        Parameters
+        ----------
+        v : array_like
+            Velocity of the B origin [m/s] in B, (..., 3).
+        omega : array_like
+            Angular velocity ω [rad/s] in B, (..., 3).
+        q, qdot : array_like
+            Elastic coordinates and their rates, (..., n).
+        rigid_root : bool
+            The root sections' rigid motion at the key nodes instead of the key nodes' own.
+
+        Returns
+        -------
+        pos : ndarray
+            Deformed key-node positions x_k + u_k [m], (..., k, 3).
+        vel : ndarray
+            Their velocities [m/s] (rigid motion plus elastic rate), (..., k, 3).
+        theta : ndarray
+            Their elastic rotations [rad], (..., k, 3).
+        omega_k : ndarray
+            Their angular velocities ω + θ̇ [rad/s], (..., k, 3).
+        """
         k = len(self.key_nodes)
         lead = np.shape(q)[:-1]
         S = self._R6T if rigid_root else self._S6T
@@ -154,7 +177,32 @@ class FlightVehicle:
         positions [m], B axes: (F, M, pos), each (..., k, 3).
 
         v [m/s], ω [rad/s], wind_b [m/s] (..., 3) in B; q, q̇ (..., n); density [kg/m³] and
-        speed_of_sound [m/s] broadcast over the leading axes."""
+        speed_of_sound [m/s] broadcast over the leading axes.
+
+        Parameters
+        ----------
+        v : array_like
+            Velocity of the B origin [m/s] in B, (..., 3).
+        omega : array_like
+            Angular velocity ω [rad/s] in B, (..., 3).
+        q, qdot : array_like
+            Elastic coordinates and their rates, (..., n).
+        wind_b : array_like
+            Wind velocity [m/s] in B, (..., 3).
+        density : float or array_like
+            Air density ρ [kg/m³].
+        speed_of_sound : float or array_like
+            Speed of sound a [m/s].
+
+        Returns
+        -------
+        F : ndarray
+            Force on each component [N], (..., k, 3).
+        M : ndarray
+            Moment on each component at its key node [N·m], (..., k, 3).
+        pos : ndarray
+            Deformed key-node positions [m], (..., k, 3).
+        """
         if _kernels.ENABLED:
             state = _kernel_state(v, omega, q, qdot, wind_b, density, speed_of_sound)
             if state is not None:
@@ -165,7 +213,16 @@ class FlightVehicle:
         return self.aero_loads_numpy(v, omega, q, qdot, wind_b, density, speed_of_sound)
 
     def kernel_status(self, flag: float, value: float) -> None:
-        """Raise or warn, as the numpy path does, for a kernel's out-of-range flag."""
+        """Raise or warn, as the numpy path does, for a kernel's out-of-range flag.
+
+        Parameters
+        ----------
+        flag : float
+            The kernel's status flag (`aero.kernels`: ``BAD_MACH``, ``BAD_ALPHA``; any other
+            does nothing).
+        value : float
+            The offending Mach number or angle of attack [rad].
+        """
         if flag == _kernels.BAD_MACH:
             self.components.out_of_range(value, stacklevel=3)
         elif flag == _kernels.BAD_ALPHA:
@@ -173,7 +230,32 @@ class FlightVehicle:
             self.components.alpha_out_of_range(nl, value, stacklevel=3)
 
     def aero_loads_numpy(self, v, omega, q, qdot, wind_b, density, speed_of_sound):
-        """`aero_loads` vectorized with numpy over any leading batch axes (the reference)."""
+        """`aero_loads` vectorized with numpy over any leading batch axes (the reference).
+
+        Parameters
+        ----------
+        v : array_like
+            Velocity of the B origin [m/s] in B, (..., 3).
+        omega : array_like
+            Angular velocity ω [rad/s] in B, (..., 3).
+        q, qdot : array_like
+            Elastic coordinates and their rates, (..., n).
+        wind_b : array_like
+            Wind velocity [m/s] in B, (..., 3).
+        density : float or array_like
+            Air density ρ [kg/m³], broadcast over the leading axes.
+        speed_of_sound : float or array_like
+            Speed of sound a [m/s], broadcast over the leading axes.
+
+        Returns
+        -------
+        F : ndarray
+            Force on each component [N], (..., k, 3), B axes.
+        M : ndarray
+            Moment on each component at its key node [N·m], (..., k, 3).
+        pos : ndarray
+            Deformed key-node positions [m], (..., k, 3).
+        """
         pos, vel, theta, om = self.key_node_motion(v, omega, q, qdot)
         wind = np.asarray(wind_b, dtype=float)[..., None, :]
         v_air = wind - vel
@@ -201,7 +283,32 @@ class FlightVehicle:
     def generalized_aero_forces(self, v, omega, q, qdot, wind_b, density, speed_of_sound):
         """(F [N] (..., 3), G [N·m] (..., 3), f (..., n)) of the aerodynamic loads, B axes,
         G about the B origin; arguments as for `aero_loads`. One state runs compiled when
-        numba is available (see the module docstring), identical to the numpy path."""
+        numba is available (see the module docstring), identical to the numpy path.
+
+        Parameters
+        ----------
+        v : array_like
+            Velocity of the B origin [m/s] in B, (..., 3).
+        omega : array_like
+            Angular velocity ω [rad/s] in B, (..., 3).
+        q, qdot : array_like
+            Elastic coordinates and their rates, (..., n).
+        wind_b : array_like
+            Wind velocity [m/s] in B, (..., 3).
+        density : float or array_like
+            Air density ρ [kg/m³].
+        speed_of_sound : float or array_like
+            Speed of sound a [m/s].
+
+        Returns
+        -------
+        F : ndarray
+            Total aerodynamic force [N], (..., 3).
+        G : ndarray
+            Total moment about the B origin [N·m], (..., 3).
+        f : ndarray
+            Generalized elastic forces Σ Φ_kᵀ [F_k; M_k], (..., n).
+        """
         if _kernels.ENABLED:
             state = _kernel_state(v, omega, q, qdot, wind_b, density, speed_of_sound)
             if state is not None:
@@ -222,7 +329,24 @@ class FlightVehicle:
         return F, G, f
 
     def gravity_forces(self, q, gravity_b):
-        """(F, G, f) of gravity g_B [m/s², B axes]: m g, c_total × g, Pᵀ g."""
+        """(F, G, f) of gravity g_B [m/s², B axes]: m g, c_total × g, Pᵀ g.
+
+        Parameters
+        ----------
+        q : array_like
+            Elastic coordinates (n,) (the first moment c_total = c + P q).
+        gravity_b : array_like
+            Gravity's acceleration g_B [m/s²] in B, (3,).
+
+        Returns
+        -------
+        F : ndarray
+            Weight m g_B [N], (3,).
+        G : ndarray
+            Its moment about the B origin [N·m], (3,).
+        f : ndarray
+            Generalized elastic forces Pᵀ g_B, (n,).
+        """
         g = np.asarray(gravity_b, dtype=float)
         b = self.body
         ct = b.c + np.asarray(q) @ b.P.T
@@ -246,7 +370,43 @@ def build_flight_vehicle(
     ``fin_tables``: one single-panel table per fin set. ``key_nodes``: component name →
     node id to override the automatic choice (names ``body``, ``fin-1`` …, and the fins'
     root nodes ``fin-1-root`` …). ``root_nodes=False`` leaves the fins without root nodes
-    (every fin motion then carries the angle-of-attack factors)."""
+    (every fin motion then carries the angle-of-attack factors).
+
+    The automatic key nodes: the body node nearest the body's centre of pressure, each fin's
+    node nearest its panel's (both at the tables' first Mach).
+
+    Parameters
+    ----------
+    body : flexbody.body.FlexibleBody
+        The reduced structure.
+    vehicle : geometry.Vehicle
+        The parametric vehicle (fin positions, roll angles, root radii).
+    body_table : aero.table.AeroTable
+        The body-alone table (its ``cp`` [m aft of the nose tip] places the key node).
+    fin_tables : sequence of aero.table.AeroTable
+        One single-panel table per fin set.
+    key_nodes : mapping of str to int, optional
+        Component name → node id overriding the automatic choice.
+    reference_area : float, optional
+        Reference area [m²] (default the body table's).
+    reference_length : float, optional
+        Reference length [m] (default the body table's).
+    root_nodes : bool
+        Choose each fin's root node (the body node nearest its root mid-chord) when
+        ``key_nodes`` names none; False leaves those fins without one.
+
+    Returns
+    -------
+    FlightVehicle
+        The body component then one component per fin (``fin-1`` …, in fin order) on their
+        key nodes.
+
+    Raises
+    ------
+    ConfigError
+        For a count of fin tables other than the fin sets', a fin without its group and no
+        key node given, or key nodes naming unknown components.
+    """
     key_nodes = dict(key_nodes or {})
     s_ref = reference_area or body_table.reference_area
     l_ref = reference_length or body_table.reference_length
@@ -307,7 +467,31 @@ def drag_applied(table: AeroTable, drag: AeroTable, *, kind: str,
     C_A becomes the drag table's (``ca``, or ``ca_on`` with ``power_on`` when it has one,
     scaled to ``table``'s reference area), a ``fin`` table's zero, so that the vehicle's C_A
     at α = 0 is the drag table's. The table is restricted to the Mach range it shares with
-    the drag table."""
+    the drag table.
+
+    Parameters
+    ----------
+    table : aero.table.AeroTable
+        The component's (or whole vehicle's) table.
+    drag : aero.table.AeroTable
+        The case's drag table (``ca``, optionally ``ca_on``).
+    kind : str
+        ``body`` for a table that takes the drag (the body, the whole vehicle); any other
+        (``fin``) gets C_A = 0.
+    power_on : bool
+        Use the drag table's ``ca_on`` (when it has one).
+
+    Returns
+    -------
+    aero.table.AeroTable
+        The table on the union of both Mach grids inside their common range, its other
+        coefficients interpolated there.
+
+    Raises
+    ------
+    ConfigError
+        When the Mach ranges do not overlap.
+    """
     key = "ca_on" if power_on and drag.has("ca_on") else "ca"
     t = table
     lo, hi = max(t.mach[0], drag.mach[0]), min(t.mach[-1], drag.mach[-1])
@@ -332,7 +516,22 @@ def drag_applied(table: AeroTable, drag: AeroTable, *, kind: str,
 
 def with_drag_tables(aero, drag: AeroTable, *, power_on: bool = False):
     """An `aero.summary.AeroSet` with the drag table's axial force (`drag_applied`): on the
-    body and the whole vehicle, none on the fins."""
+    body and the whole vehicle, none on the fins.
+
+    Parameters
+    ----------
+    aero : aero.summary.AeroSet
+        The aerodynamic tables (body, fins, total).
+    drag : aero.table.AeroTable
+        The case's drag table.
+    power_on : bool
+        Use its ``ca_on`` (when it has one).
+
+    Returns
+    -------
+    aero.summary.AeroSet
+        A copy with the drag applied and a note saying so.
+    """
     body = None if aero.body is None else drag_applied(aero.body, drag, kind="body",
                                                        power_on=power_on)
     fins = tuple(drag_applied(f, drag, kind="fin", power_on=power_on) for f in aero.fins)
@@ -343,7 +542,22 @@ def with_drag_tables(aero, drag: AeroTable, *, power_on: bool = False):
 
 
 def with_drag(fv: FlightVehicle, drag: AeroTable, *, power_on: bool = False) -> FlightVehicle:
-    """``fv`` with the axial force of a drag table on its components (`drag_applied`)."""
+    """``fv`` with the axial force of a drag table on its components (`drag_applied`).
+
+    Parameters
+    ----------
+    fv : FlightVehicle
+        The flight vehicle.
+    drag : aero.table.AeroTable
+        The drag table.
+    power_on : bool
+        Use its ``ca_on`` (when it has one).
+
+    Returns
+    -------
+    FlightVehicle
+        A new vehicle on the same body and key nodes.
+    """
     comps = tuple(replace(c, table=drag_applied(c.table, drag, kind=c.kind, power_on=power_on))
                   for c in fv.components.components)
     cs = fv.components
@@ -353,7 +567,21 @@ def with_drag(fv: FlightVehicle, drag: AeroTable, *, power_on: bool = False) -> 
 
 
 def with_out_of_range(fv: FlightVehicle, policy: str) -> FlightVehicle:
-    """``fv`` with every component table's out-of-range policy set (``error``/``clamp``)."""
+    """``fv`` with every component table's out-of-range policy set (``error``/``clamp``).
+
+    Parameters
+    ----------
+    fv : FlightVehicle
+        The flight vehicle.
+    policy : str
+        ``error`` (raise outside a table's Mach or α range) or ``clamp`` (clamp with a
+        warning).
+
+    Returns
+    -------
+    FlightVehicle
+        A new vehicle on the same body and key nodes.
+    """
     comps = tuple(replace(c, table=replace(c.table, out_of_range=policy))
                   for c in fv.components.components)
     cs = fv.components
@@ -396,7 +624,21 @@ def _normal_relative(body: FlexibleBody, r: int, r_root: int, normal: np.ndarray
 
 def structural_probes(body: FlexibleBody, vehicle: Vehicle) -> StructuralProbes:
     """The `StructuralProbes` of ``body`` (groups ``body``, ``fin-1`` …) for ``vehicle``'s
-    fin geometry."""
+    fin geometry.
+
+    Parameters
+    ----------
+    body : flexbody.body.FlexibleBody
+        The reduced structure (its node shapes and groups).
+    vehicle : geometry.Vehicle
+        The parametric vehicle whose fin corners place the tip probes.
+
+    Returns
+    -------
+    StructuralProbes
+        Rows on q: fin-tip deflections [m] and twists [rad] (n_fin, n), the nose tip's
+        lateral displacement (2, n) [m]; the tip and root node ids.
+    """
     n = body.n_q
     groups = body.groups
     rows_b = body.node_index(groups.get("body", body.node_ids))

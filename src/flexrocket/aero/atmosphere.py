@@ -201,7 +201,18 @@ class AtmosphereState:
 # Shared helpers
 # --------------------------------------------------------------------------------------------
 def gravity(altitude) -> np.ndarray:
-    """Acceleration of gravity g0·(r0/(r0 + z))² [m/s²] at geometric altitude ``z`` [m]."""
+    """Acceleration of gravity g0·(r0/(r0 + z))² [m/s²] at geometric altitude ``z`` [m].
+
+    Parameters
+    ----------
+    altitude : float or array_like
+        Geometric altitude z [m], any shape; not range-checked.
+
+    Returns
+    -------
+    ndarray
+        g [m/s²] with the shape of ``altitude`` (0-d for a scalar).
+    """
     z = np.asarray(altitude, dtype=float)
     return G0 * (R0 / (R0 + z)) ** 2
 
@@ -609,29 +620,106 @@ class StandardAtmosphere1976:
         return standard_atmosphere(altitude, out_of_range=self.out_of_range)
 
     def temperature(self, altitude) -> np.ndarray:
-        """Kinetic temperature [K]."""
+        """Kinetic temperature [K].
+
+        Parameters
+        ----------
+        altitude : float or array_like
+            Geometric altitude z [m], any shape, in [−5 km, 1000 km] (else per ``out_of_range``).
+
+        Returns
+        -------
+        ndarray
+            Kinetic temperature T [K] with the shape of ``altitude``.
+        """
         return self(altitude).temperature
 
     def pressure(self, altitude) -> np.ndarray:
-        """Static pressure [Pa]."""
+        """Static pressure [Pa].
+
+        Parameters
+        ----------
+        altitude : float or array_like
+            Geometric altitude z [m], any shape, in [−5 km, 1000 km] (else per ``out_of_range``).
+
+        Returns
+        -------
+        ndarray
+            Static pressure p [Pa] with the shape of ``altitude``.
+        """
         return self(altitude).pressure
 
     def density(self, altitude) -> np.ndarray:
-        """Density [kg/m³]."""
+        """Density [kg/m³].
+
+        Parameters
+        ----------
+        altitude : float or array_like
+            Geometric altitude z [m], any shape, in [−5 km, 1000 km] (else per ``out_of_range``).
+
+        Returns
+        -------
+        ndarray
+            Mass density ρ [kg/m³] with the shape of ``altitude``.
+        """
         return self(altitude).density
 
     def speed_of_sound(self, altitude) -> np.ndarray:
-        """Speed of sound [m/s] (nominal above 86 km)."""
+        """Speed of sound [m/s] (nominal above 86 km).
+
+        Parameters
+        ----------
+        altitude : float or array_like
+            Geometric altitude z [m], any shape, in [−5 km, 1000 km] (else per ``out_of_range``).
+
+        Returns
+        -------
+        ndarray
+            Speed of sound a [m/s] with the shape of ``altitude``.
+        """
         return self(altitude).speed_of_sound
 
     def dynamic_viscosity(self, altitude) -> np.ndarray:
-        """Dynamic viscosity [Pa·s] (nominal above 86 km)."""
+        """Dynamic viscosity [Pa·s] (nominal above 86 km).
+
+        Parameters
+        ----------
+        altitude : float or array_like
+            Geometric altitude z [m], any shape, in [−5 km, 1000 km] (else per ``out_of_range``).
+
+        Returns
+        -------
+        ndarray
+            Dynamic viscosity μ [Pa·s] (Sutherland's law) with the shape of ``altitude``.
+        """
         return self(altitude).dynamic_viscosity
 
     def kinematic_viscosity(self, altitude) -> np.ndarray:
-        """Kinematic viscosity [m²/s] (nominal above 86 km)."""
+        """Kinematic viscosity [m²/s] (nominal above 86 km).
+
+        Parameters
+        ----------
+        altitude : float or array_like
+            Geometric altitude z [m], any shape, in [−5 km, 1000 km] (else per ``out_of_range``).
+
+        Returns
+        -------
+        ndarray
+            Kinematic viscosity ν = μ/ρ [m²/s] with the shape of ``altitude``.
+        """
         return self(altitude).kinematic_viscosity
 
     def gravity(self, altitude) -> np.ndarray:
-        """Acceleration of gravity [m/s²]."""
+        """Acceleration of gravity [m/s²].
+
+        Parameters
+        ----------
+        altitude : float or array_like
+            Geometric altitude z [m], any shape, in [−5 km, 1000 km] (else per ``out_of_range``).
+
+        Returns
+        -------
+        ndarray
+            Acceleration of gravity g [m/s²] with the shape of ``altitude``.
+        """
         return self(altitude).gravity

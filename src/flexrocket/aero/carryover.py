@@ -166,12 +166,38 @@ def supersonic_carryover(
 ) -> Carryover:
     """Lift carried onto the body by ONE trapezoidal panel at supersonic Mach numbers.
 
-    Lengths in m: ``span`` exposed semi-span from the root, ``root_chord``, ``tip_chord``,
-    ``sweep`` the axial distance from the root to the tip leading edge, ``body_radius`` a, and
-    ``body_length_aft`` the body's length from the panel's root leading edge to its aft end
-    (only the body alongside the root chord is counted; less when the fin overhangs the
-    base). ``mach`` > 1 (array).
-    ``reference_area`` [m²] of the returned slope. See the module docstring for the method.
+    See the module docstring for the method.
+
+    Parameters
+    ----------
+    span : float
+        Exposed semi-span of the panel from the root [m].
+    root_chord, tip_chord : float
+        Root and tip chords [m].
+    sweep : float
+        Axial distance from the root leading edge to the tip leading edge [m].
+    body_radius : float
+        Body radius a [m].
+    body_length_aft : float
+        The body's length from the panel's root leading edge to its aft end [m]; only the body
+        alongside the root chord is counted (less when the fin overhangs the base).
+    mach : float or array_like
+        Mach number(s), every one > 1.
+    reference_area : float
+        Reference area of the returned slope [m²].
+    nodes : int
+        Gauss–Legendre points on each spanwise piece between kinks.
+
+    Returns
+    -------
+    Carryover
+        ``lift_slope`` [1/rad] on ``reference_area`` and ``cp`` [m] aft of the root leading edge
+        (0 where the carried lift is not positive), arrays of shape ``(n_mach,)``.
+
+    Raises
+    ------
+    ValueError
+        If any Mach number is ≤ 1.
     """
     m = np.atleast_1d(np.asarray(mach, dtype=float))
     if np.any(m <= 1.0):

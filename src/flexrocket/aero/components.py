@@ -166,14 +166,41 @@ class ComponentSet:
 
     def out_of_range(self, mach: float, stacklevel: int = 2) -> None:
         """Raise `OutOfRangeError` (policy "error") or warn and go on clamped (policy "clamp")
-        for a Mach number outside the tables' common range; ``stacklevel`` as the caller would
-        pass it to `warnings.warn`."""
+        for a Mach number outside the tables' common range.
+
+        Parameters
+        ----------
+        mach : float
+            The offending Mach number (for the message).
+        stacklevel : int
+            As the caller would pass it to `warnings.warn`.
+
+        Raises
+        ------
+        OutOfRangeError
+            Under the "error" policy.
+        """
         lo, hi = self.resampled["range"]
         self._out_of_range(f"aero components: Mach {mach:.4g} outside the tables' common "
                            f"range [{lo:.4g}, {hi:.4g}]", stacklevel + 1)
 
     def alpha_out_of_range(self, nl: NonlinearBody, alpha: float, stacklevel: int = 2) -> None:
-        """As `out_of_range`, for a body angle of attack [rad] beyond its nonlinear table."""
+        """As `out_of_range`, for a body angle of attack [rad] beyond its nonlinear table.
+
+        Parameters
+        ----------
+        nl : NonlinearBody
+            The nonlinear body table that was exceeded.
+        alpha : float
+            The offending total angle of attack [rad].
+        stacklevel : int
+            As the caller would pass it to `warnings.warn`.
+
+        Raises
+        ------
+        OutOfRangeError
+            Under the "error" policy.
+        """
         self._out_of_range(f"aero component {self.components[nl.component].name!r}: angle of "
                            f"attack {np.degrees(alpha):.4g}° beyond its table's last α "
                            f"{np.degrees(nl.alpha_max):.4g}° ({nl.source})", stacklevel + 1)
@@ -198,8 +225,20 @@ class ComponentSet:
         return a[comp_idx, i0] * (1 - w) + a[comp_idx, i0 + 1] * w
 
     def deflection_ratio(self, mach: np.ndarray) -> np.ndarray:
-        """(..., n_comp): each component's deflection ratio at ``mach`` (..., n_comp), on the
-        coefficients' grid (1 for the body)."""
+        """Each component's deflection ratio at ``mach`` on the coefficients' grid (1: body).
+
+        Mach numbers outside the common range are clamped quietly (`loads` reports them).
+
+        Parameters
+        ----------
+        mach : ndarray
+            Mach number per component, shape ``(..., n_comp)``.
+
+        Returns
+        -------
+        ndarray
+            Deflection ratio (dimensionless), shape ``(..., n_comp)``.
+        """
         g = self.resampled
         lo, hi = g["range"]  # clamped quietly: `loads` reports a Mach out of range
         x = (np.clip(np.asarray(mach, dtype=float), lo, hi) - g["mach0"]) / g["step"]
@@ -213,13 +252,35 @@ class ComponentSet:
               v_flow: np.ndarray | None = None):
         """Force and moment on each component at its key node, B axes.
 
-        ``v_air`` (..., n_comp, 3): air velocity relative to each key node [m/s];
-        ``omega`` (..., n_comp, 3): angular velocity of each key node [rad/s];
-        ``density`` [kg/m³] and ``speed_of_sound`` [m/s] broadcast over the leading axes;
-        ``axis``/``normal`` (..., n_comp, 3): the deformed component axes (default: the
-        undeformed ones); ``v_flow`` (..., n_comp, 3): the air velocity whose direction sets
-        the angles, when it differs from ``v_air``, which sets Mach and q̄ (a fin's flow
-        kinematics split at its root: `vehicle`). Returns (F, M), each (..., n_comp, 3).
+        Parameters
+        ----------
+        v_air : ndarray
+            Air velocity relative to each key node, B axes [m/s], shape ``(..., n_comp, 3)``; it
+            sets Mach and q̄ (and the angles too unless ``v_flow`` is given).
+        omega : ndarray
+            Angular velocity of each key node, B axes [rad/s], shape ``(..., n_comp, 3)``.
+        density : float or ndarray
+            Air density ρ [kg/m³], broadcast over the leading axes ``(...)``.
+        speed_of_sound : float or ndarray
+            Speed of sound a [m/s], broadcast over the leading axes ``(...)``.
+        axis, normal : ndarray, optional
+            The deformed component axes and fin normals in B, shape ``(..., n_comp, 3)``; None: the
+            undeformed ones.
+        v_flow : ndarray, optional
+            The air velocity [m/s] whose direction sets the angles, shape ``(..., n_comp, 3)``, when
+            it differs from ``v_air`` (a fin's flow kinematics split at its root: `vehicle`).
+
+        Returns
+        -------
+        F : ndarray
+            Force on each component [N], B axes, shape ``(..., n_comp, 3)``.
+        M : ndarray
+            Moment on each component about its key node [N m], B axes, shape ``(..., n_comp, 3)``.
+
+        Raises
+        ------
+        OutOfRangeError
+            A Mach number (or a nonlinear body's α) outside the tables under the "error" policy.
         """
         g = self.resampled
         v_air = np.asarray(v_air, dtype=float)
@@ -361,12 +422,34 @@ def _nonlinear_body(index: int, comp: AeroComponent, lo: float, hi: float,
 
 
 def fin_normal(roll_angle: float) -> np.ndarray:
-    """Thickness (normal) direction of a fin at roll angle φ: (0, −sin φ, cos φ)."""
+    """Thickness (normal) direction of a fin at roll angle φ: (0, −sin φ, cos φ).
+
+    Parameters
+    ----------
+    roll_angle : float
+        Roll angle φ of the fin about the body x axis [rad].
+
+    Returns
+    -------
+    ndarray
+        Unit normal in B axes, shape ``(3,)``.
+    """
     return np.array([0.0, -np.sin(roll_angle), np.cos(roll_angle)])
 
 
 def fin_span_direction(roll_angle: float) -> np.ndarray:
-    """Span direction of a fin at roll angle φ: (0, cos φ, sin φ)."""
+    """Span direction of a fin at roll angle φ: (0, cos φ, sin φ).
+
+    Parameters
+    ----------
+    roll_angle : float
+        Roll angle φ of the fin about the body x axis [rad].
+
+    Returns
+    -------
+    ndarray
+        Unit span direction in B axes, shape ``(3,)``.
+    """
     return np.array([0.0, np.cos(roll_angle), np.sin(roll_angle)])
 
 

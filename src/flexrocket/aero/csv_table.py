@@ -146,19 +146,27 @@ def read_csv_table(path: str | os.PathLike, *, name: str | None = None,
 
     Parameters
     ----------
-    name
-        table name; default the ``# name:`` comment, else the file stem.
-    reference_area, reference_length, moment_reference
+    path : str or os.PathLike
+        The CSV file (UTF-8, a BOM allowed).
+    name : str, optional
+        Table name; None: the ``# name:`` comment, else the file stem.
+    reference_area, reference_length, moment_reference : float or str, optional
         S_ref [m²], l_ref [m], moment reference station [m from the nose tip]: numbers (SI) or
-        strings with units (``"182 cm^2"``); None takes the ``# key: value`` comment.
-        ``moment_reference=None`` with no comment means 0.
-    units
-        column → unit for columns whose header gives none (``{"alpha": "deg"}``).
-    out_of_range
-        the table's policy, ``"error"`` or ``"clamp"``.
-    extra
-        columns that are not AeroTable names: ``"error"``, ``"ignore"`` or ``"keep"`` (stored
+        strings with units (``"182 cm^2"``); None takes the ``# key: value`` comment (required
+        for the area and length). ``moment_reference=None`` with no comment means 0.
+    units : mapping of str to str, optional
+        Column → unit for columns whose header gives none (``{"alpha": "deg"}``).
+    out_of_range : str
+        The table's policy, ``"error"`` or ``"clamp"``.
+    extra : str
+        Columns that are not AeroTable names: ``"error"``, ``"ignore"`` or ``"keep"`` (stored
         under the lower-case header name, as dimensionless values).
+
+    Returns
+    -------
+    AeroTable
+        The coefficients in SI (lengths [m], derivatives per rad, α [rad]); in a long file with
+        two or more α values those that vary with α are 2-D over (Mach, α), the others 1-D.
 
     Raises
     ------
@@ -330,6 +338,13 @@ def write_csv_table(table: AeroTable, path: str | os.PathLike) -> None:
     A table with an α axis is written long (one row per Mach and α, 1-D coefficients repeated);
     otherwise wide. Name, source and reference quantities go into ``#`` comments, so that
     ``read_csv_table(path)`` gives the table back.
+
+    Parameters
+    ----------
+    table : AeroTable
+        The table to write.
+    path : str or os.PathLike
+        The destination file (replaced atomically).
     """
     names = list(table.coefficients)
     out = [

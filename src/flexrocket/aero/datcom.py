@@ -133,10 +133,39 @@ class DatcomCase:
         object.__setattr__(self, "alpha_deg", np.asarray(self.alpha_deg, dtype=float))
 
     def has(self, name: str) -> bool:
+        """Whether the case has static or dynamic column ``name``.
+
+        Parameters
+        ----------
+        name : str
+            DATCOM column name (``"CNA"``, ``"CMQ"``, …), any case.
+
+        Returns
+        -------
+        bool
+            True if ``name`` is in `static` or `dynamic`.
+        """
         return name.upper() in self.static or name.upper() in self.dynamic
 
     def coefficient(self, name: str) -> np.ndarray:
-        """Static or dynamic column ``name`` (DATCOM spelling, any case)."""
+        """Static or dynamic column ``name`` (DATCOM spelling, any case).
+
+        Parameters
+        ----------
+        name : str
+            DATCOM column name (``"CN"``, ``"CMQ"``, …), any case.
+
+        Returns
+        -------
+        ndarray
+            The values as printed (file units, DATCOM derivative unit), shape ``(n_m, n_a)`` (or
+            ``(n_m,)`` for some dynamic columns); missing values NaN.
+
+        Raises
+        ------
+        KeyError
+            If the case has no such column.
+        """
         key = name.upper()
         if key in self.static:
             return self.static[key]
@@ -159,7 +188,25 @@ class DatcomOutput:
 
     def case(self, name: str, number: int | None = None) -> DatcomCase:
         """Configuration ``name`` (``"body-fin-1"``, …) of DATCOM case ``number`` (needed only
-        when the file holds several cases with that configuration)."""
+        when the file holds several cases with that configuration).
+
+        Parameters
+        ----------
+        name : str
+            Configuration name (``"body"``, ``"body-fin-1"``, ``"total"``, …), any case.
+        number : int, optional
+            DATCOM case number; None: any case (then the configuration must be in only one).
+
+        Returns
+        -------
+        DatcomCase
+            The one matching configuration.
+
+        Raises
+        ------
+        ConfigError
+            If no case, or more than one, matches.
+        """
         key = name.strip().lower()
         found = [c for c in self.cases
                  if c.configuration == key and (number is None or c.number == number)]
@@ -179,7 +226,18 @@ class DatcomOutput:
 
 
 def datcom_float(text: str) -> float:
-    """Fortran number (``4.``, ``.5``, ``0.7E6``, ``1.0D+01``); missing markers → NaN."""
+    """Fortran number (``4.``, ``.5``, ``0.7E6``, ``1.0D+01``); missing markers → NaN.
+
+    Parameters
+    ----------
+    text : str
+        One printed number.
+
+    Returns
+    -------
+    float
+        Its value; NaN for a blank, ``*…`` overflow, ``NDM``, ``NA`` or ``N/A``.
+    """
     t = text.strip()
     if not t or t.startswith("*") or t.upper() in _MISSING:
         return math.nan
@@ -191,6 +249,23 @@ def _is_number(text: str) -> bool:
 
 
 def listing_lines(path: Path) -> list[str]:
+    """The lines of a DATCOM text file (UTF-8, undecodable bytes replaced).
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The file.
+
+    Returns
+    -------
+    list of str
+        Its lines, without line ends.
+
+    Raises
+    ------
+    ConfigError
+        If the file cannot be read.
+    """
     try:
         text = path.read_text(encoding="utf-8-sig", errors="replace")
     except OSError as exc:
@@ -215,6 +290,18 @@ def _config_name(title: str) -> str:
 
 
 def column_name(token: str) -> str:
+    """Normalized name of a table-header token: unquoted, upper case, ``X-C.P.`` → ``XCP``.
+
+    Parameters
+    ----------
+    token : str
+        One header token as printed.
+
+    Returns
+    -------
+    str
+        The column name.
+    """
     t = token.strip().strip("'\"").upper()
     if t.replace(".", "").replace("-", "") == "XCP":
         return "XCP"
@@ -826,6 +913,18 @@ def read_for006(path: str | Path, *, require_end: bool = True) -> DatcomOutput:
     CMA CYB CLNB CLLB, CNQ CMQ CAQ CNAD CMAD, CYR CLNR CLLR CYP CLNP CLLP, …), at each Mach
     number, across page breaks. Reference quantities come from the echoed $REFQ (more digits
     than the printed ones), Mach and α values from the echoed $FLTCON when printed rounded.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The listing file.
+    require_end : bool
+        Require "END OF JOB" in the last five lines (reject a truncated listing).
+
+    Returns
+    -------
+    DatcomOutput
+        Every configuration of every case, as printed (file units, DATCOM names).
 
     Raises
     ------

@@ -49,29 +49,38 @@ def to_aero_table(case: DatcomCase, *, nose_station: float | None = None,
 
     Parameters
     ----------
-    case
-        from :func:`read_for006`, :func:`read_for042` or :func:`case_from_for004`.
-    nose_station
-        station of the nose tip in the DATCOM axes, in the file's length unit; default the
+    case : DatcomCase
+        From :func:`read_for006`, :func:`read_for042` or :func:`case_from_for004`.
+    nose_station : float, optional
+        Station of the nose tip in the DATCOM axes, in the file's length unit; None: the
         case's ``X0`` ($AXIBOD, 0 when not given).
-    out_of_range
-        the table's policy, ``"error"`` or ``"clamp"``.
-    alpha_axis
-        give ``cn``, ``cm``, ``ca`` over (Mach, α) (when the case has ≥ 2 α values); otherwise
+    out_of_range : str
+        The table's policy, ``"error"`` or ``"clamp"``.
+    alpha_axis : bool
+        Give ``cn``, ``cm``, ``ca`` over (Mach, α) (when the case has ≥ 2 α values); otherwise
         a Mach-only table with ``ca`` at α = 0.
-    missing
-        what to do with NaN (``*****``, ``NDM``…) among the values used: ``"error"``;
-        ``"drop_alpha"``: drop the α columns where ``cn``/``cm``/``ca`` have a NaN;
-        ``"drop_coefficient"``: leave out every coefficient with a NaN.
-    name
-        table name, default the configuration name.
+    missing : str
+        What to do with NaN (``*****``, ``NDM``…) among the values used: ``"error"``;
+        ``"drop_alpha"``: drop the α columns where ``cn``/``cm``/``ca`` have a NaN (with a
+        warning); ``"drop_coefficient"``: leave out every coefficient with a NaN.
+    name : str, optional
+        Table name; None: the configuration name.
 
-    Returns a table with (all per radian, lengths in m, stations from the nose tip):
-    ``cn_alpha``, ``cm_alpha`` (CNA, CMA at α = 0, or the slope of CN, CM when the listing has
-    no derivative table), ``cp`` = (XCG − X0) − (CMα/CNα)·LREF, ``ca`` (α = 0 or 2-D), ``cn``,
-    ``cm`` (2-D), and when present ``cnq``, ``cmq``, ``cn_alphadot``, ``cm_alphadot`` (CNQ,
-    CMQ, CNAD, CMAD at α = 0) and ``clp`` (CLLP at α = 0, rescaled by (LATREF/LREF)² to the
-    table's single reference length). Moments are about ``moment_reference`` = XCG − X0.
+    Returns
+    -------
+    AeroTable
+        All per radian, lengths in m, stations from the nose tip: ``cn_alpha``, ``cm_alpha``
+        (CNA, CMA at α = 0, or the slope of CN, CM when the listing has no derivative table),
+        ``cp`` = (XCG − X0) − (CMα/CNα)·LREF, ``ca`` (α = 0 or 2-D), ``cn``, ``cm`` (2-D), and
+        when present ``cnq``, ``cmq``, ``cn_alphadot``, ``cm_alphadot`` (CNQ, CMQ, CNAD, CMAD at
+        α = 0) and ``clp`` (CLLP at α = 0, rescaled by (LATREF/LREF)² to the table's single
+        reference length). Moments are about ``moment_reference`` = XCG − X0.
+
+    Raises
+    ------
+    ConfigError
+        No reference quantities or static coefficients, an unknown length unit, α = 0 outside
+        the α range, or (``missing="error"``) a missing value among those used.
     """
     # Read whole (over 120 lines): the DATCOM case's columns mapped to the table's, one
     # coefficient after another.
@@ -179,9 +188,31 @@ def vehicle_from_case(case: DatcomCase, *, material=None, wall_thickness: float 
     tip CHORD, exposed span from SSPAN, leading-edge SWEEP, root leading edge XLE, thickness
     2·ZUPPER × the mean aerodynamic chord, roll PHIF of the first panel).
 
-    The structure (``material``, default aluminium 6061-T6, and ``wall_thickness`` [m]) is not
-    in a DATCOM input; give it when the vehicle is meshed. Other body forms (afterbodies,
-    boat tails, several fin sets, non-trapezoidal panels) raise a ConfigError naming the input.
+    The structure (``material`` and ``wall_thickness``) is not in a DATCOM input; give it when
+    the vehicle is meshed. Other body forms (afterbodies, boat tails, several fin sets,
+    non-trapezoidal panels) raise a ConfigError naming the input.
+
+    Parameters
+    ----------
+    case : DatcomCase
+        A case read with its input echo (``case.inputs``).
+    material : materials.Material, optional
+        Material of the nose, body and fins; None: aluminium 6061-T6.
+    wall_thickness : float
+        Wall thickness of the nose and body [m].
+    name : str, optional
+        Vehicle name; None: ``"datcom-<configuration>"``.
+
+    Returns
+    -------
+    geometry.Vehicle
+        The nose, one body section and one fin set, lengths converted to m and angles to rad
+        (fin thickness 2 % of the mean aerodynamic chord when ZUPPER is not given).
+
+    Raises
+    ------
+    ConfigError
+        Missing namelists or variables, or an unsupported body form.
     """
 
     from ..geometry import BodySection, FinSet, NoseCone, Vehicle

@@ -38,20 +38,35 @@ _CONTENTS = re.compile(r"CONTENTS\s*OF\s+(\w+)\s*,\s*(\d+)\s*,\s*FROM\s*(\d+)\s*
 def read_for004(path: str | Path, *, decode: bool = True, db1_unit: str = "RAD") -> dict:
     """Read a Missile DATCOM ``for004.dat`` (output of ``WRITE FLC/SB1/DB1`` cards).
 
-    Returns a dict with
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The data file.
+    decode : bool
+        Also decode the FLC, SB1 and DB1 blocks (needs FLC and SB1 blocks, one repetition per
+        Mach number).
+    db1_unit : str
+        The derivative unit DB1 is stored in, ``"RAD"`` or ``"DEG"`` (converted to per radian).
 
-    ``blocks``
-        list (one entry per repetition, DATCOM writes one per Mach number) of dicts
-        ``{"FLC": array, "SB1": array, "DB1": array, …}`` of the raw values.
-    and, when ``decode`` is true (needs FLC and SB1 blocks, one repetition per Mach):
-    ``nalpha``, ``alpha_deg`` (n_a,), ``beta``, ``phi``, ``nmach``, ``mach`` (n_m,),
-    ``altitude``, ``reynolds``, ``velocity``, ``temperature``, ``pressure`` (n_m,) (FLC slots
-    [0], [1:21], [21], [22], [23], [24:44], [44:64], [64:84], [84:104], [104:124], [124:144]);
-    ``static``: CN CM CA CY CLN CLL CNA CMA CYB CLNB CLLB → (n_m, n_a) from the 20-slot arrays of
-    SB1 (the five derivatives converted from SB1's per degree to per radian); ``dynamic``:
-    CNQ CMQ CAQ CYQ CLNQ CLLQ CNR CMR CAR CYR CLNR CLLR CNP CMP CAP CYP CLNP CLLP CNAD CMAD →
-    (n_m, n_a) from DB1 (``db1_unit``: the unit DB1 is stored in, converted to per radian);
-    ``source``.
+    Returns
+    -------
+    dict
+        ``blocks``: list (one entry per repetition, DATCOM writes one per Mach number) of dicts
+        ``{"FLC": array, "SB1": array, "DB1": array, …}`` of the raw values; ``source``: the
+        path as str; and, when ``decode`` is true:
+        ``nalpha``, ``alpha_deg`` (n_a,), ``beta``, ``phi``, ``nmach``, ``mach`` (n_m,),
+        ``altitude``, ``reynolds``, ``velocity``, ``temperature``, ``pressure`` (n_m,) (FLC slots
+        [0], [1:21], [21], [22], [23], [24:44], [44:64], [64:84], [84:104], [104:124], [124:144],
+        in DATCOM's units); ``static``: CN CM CA CY CLN CLL CNA CMA CYB CLNB CLLB → (n_m, n_a)
+        from the 20-slot arrays of SB1 (the five derivatives converted from SB1's per degree to
+        per radian); ``dynamic``: CNQ CMQ CAQ CYQ CLNQ CLLQ CNR CMR CAR CYR CLNR CLLR CNP CMP CAP
+        CYP CLNP CLLP CNAD CMAD → (n_m, n_a) from DB1, per radian (empty without complete DB1
+        blocks).
+
+    Raises
+    ------
+    ConfigError
+        A file that is not a for004 file, a truncated block, or undecodable FLC/SB1 blocks.
     """
     path = Path(path)
     lines = listing_lines(path)
@@ -151,7 +166,32 @@ def case_from_for004(data: Mapping, *, sref: float, lref: float, xcg: float,
                      latref: float | None = None, length_unit: str = "FT",
                      nose_station: float = 0.0, configuration: str = "total") -> DatcomCase:
     """A :class:`DatcomCase` from decoded :func:`read_for004` data (for004 has no reference
-    quantities: give them in ``length_unit``, as in $REFQ)."""
+    quantities: give them in ``length_unit``, as in $REFQ).
+
+    Parameters
+    ----------
+    data : mapping
+        The decoded :func:`read_for004` result (``decode=True``).
+    sref : float
+        Reference area, in ``length_unit`` squared.
+    lref : float
+        Pitch reference length, in ``length_unit``.
+    xcg : float
+        Moment centre station, in ``length_unit``.
+    latref : float, optional
+        Roll/yaw reference length, in ``length_unit``; None: ``lref``.
+    length_unit : str
+        Length unit of the references (``"FT"``, ``"IN"``, ``"M"``, ``"CM"`` or a spelled-out word).
+    nose_station : float
+        Station of the nose tip ``X0``, in ``length_unit``.
+    configuration : str
+        Name given to the configuration.
+
+    Returns
+    -------
+    DatcomCase
+        The case with α sorted increasing and derivatives per radian (``units[1] == "RAD"``).
+    """
     if "static" not in data:
         raise ConfigError("case_from_for004: give the decoded read_for004(...) result")
     unit = UNIT_WORDS.get(length_unit.upper())
@@ -198,6 +238,22 @@ def read_for042(path: str | Path, *, length_unit: str = "FT", deriv_unit: str | 
     cells are NaN. Rows are grouped by the ``CASE`` column (all one case without it). The
     derivative unit comes from the ``RAD?`` column when present, else ``deriv_unit`` (DATCOM's
     default ``"DEG"`` when None); lengths (SREF, LREF, LATREF, XCG/XMRP) are in ``length_unit``.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The CSV file.
+    length_unit : str
+        Length unit of SREF, LREF, LATREF and XCG/XMRP (``"FT"``, ``"IN"``, ``"M"``, ``"CM"``).
+    deriv_unit : str, optional
+        Derivative unit ``"RAD"`` or ``"DEG"`` when there is no ``RAD?`` column; None: ``"DEG"``.
+    configuration : str
+        Name given to every case's configuration (stored in lower case).
+
+    Returns
+    -------
+    DatcomOutput
+        One `DatcomCase` per ``CASE`` value, values as written (file units, DATCOM names).
     """
     path = Path(path)
     unit = UNIT_WORDS.get(length_unit.upper())

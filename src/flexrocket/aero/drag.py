@@ -15,13 +15,35 @@ from .atmosphere import GAMMA
 
 
 def base_drag_coefficient(mach: Any) -> np.ndarray:
-    """Base drag on the base area: 0.12 + 0.13 M² (M ≤ 1), 0.25/M (M > 1) (TD eq. 3.94)."""
+    """Base drag on the base area: 0.12 + 0.13 M² (M ≤ 1), 0.25/M (M > 1) (TD eq. 3.94).
+
+    Parameters
+    ----------
+    mach : float or array_like
+        Mach number(s).
+
+    Returns
+    -------
+    ndarray
+        Base drag coefficient on the base area, the shape of ``mach``.
+    """
     m = np.asarray(mach, dtype=float)
     return np.where(m <= 1.0, 0.12 + 0.13 * m * m, 0.25 / np.maximum(m, 1.0))
 
 
 def stagnation_drag_coefficient(mach: Any) -> np.ndarray:
-    """Blunt-face drag 0.85 q_stag/q on the frontal area (TD eqs. B.1–B.2)."""
+    """Blunt-face drag 0.85 q_stag/q on the frontal area (TD eqs. B.1–B.2).
+
+    Parameters
+    ----------
+    mach : float or array_like
+        Mach number(s).
+
+    Returns
+    -------
+    ndarray
+        Stagnation-pressure drag coefficient on the frontal area, the shape of ``mach``.
+    """
     m = np.asarray(mach, dtype=float)
     ms = np.maximum(m, 1.0)
     sub = 1.0 + m * m / 4.0 + m**4 / 40.0
@@ -30,7 +52,18 @@ def stagnation_drag_coefficient(mach: Any) -> np.ndarray:
 
 
 def rounded_leading_edge_drag(mach: Any) -> np.ndarray:
-    """Rounded fin leading edge normal to the flow, on its frontal area (TD eq. 3.89)."""
+    """Rounded fin leading edge normal to the flow, on its frontal area (TD eq. 3.89).
+
+    Parameters
+    ----------
+    mach : float or array_like
+        Mach number(s).
+
+    Returns
+    -------
+    ndarray
+        Drag coefficient on the leading edge's frontal area, the shape of ``mach``.
+    """
     m = np.asarray(mach, dtype=float)
     ml = np.minimum(m, 0.9)
     mh = np.maximum(m, 1.0)
@@ -47,6 +80,27 @@ def skin_friction_coefficient(reynolds: Any, mach: Any, roughness: float | None 
     × (1 + 0.15 M²)^−0.58 above M 1.1, linear in M between (as OR). With ``roughness`` ε [m]
     and the reference ``length`` L, C_f is at least 0.032 (ε/L)^0.2 × (1 − 0.1 M²) or
     × 1/(1 + 0.18 M²) (blended the same way).
+
+    Parameters
+    ----------
+    reynolds : float or array_like
+        Reynolds number V L/ν on the reference length.
+    mach : float or array_like
+        Mach number(s), broadcast with ``reynolds``.
+    roughness : float, optional
+        Equivalent sand roughness ε [m]; None or 0: smooth.
+    length : float, optional
+        Reference length L [m] of the roughness limit; needed with a positive ``roughness``.
+
+    Returns
+    -------
+    ndarray
+        C_f on the wetted area, the broadcast shape of ``reynolds`` and ``mach``.
+
+    Raises
+    ------
+    ValueError
+        A positive ``roughness`` without a positive ``length``.
     """
     re = np.asarray(reynolds, dtype=float)
     m = np.asarray(mach, dtype=float)
@@ -92,7 +146,28 @@ def _subsonic_extension(m: np.ndarray, m_min: float, value: float, slope: float,
 
 
 def cone_pressure_drag(m: np.ndarray, sin_e: float, mul: float, cd0: float) -> np.ndarray:
-    """Conical/ogive nose pressure drag on the base area (TD App. B.2, eqs. B.4–B.6, 3.86–3.87)."""
+    """Conical/ogive nose pressure drag on the base area (TD App. B.2, eqs. B.4–B.6, 3.86–3.87).
+
+    ``mul`` × (sin ε at M 1, a cubic bridge, 2.1 sin²ε + 0.5 sin ε/√(M² − 1) from M 1.3); below
+    M 1, a M^b + ``cd0`` fitted to that value and slope at M 1 (TD eq. 3.87).
+
+    Parameters
+    ----------
+    m : ndarray
+        Mach number(s).
+    sin_e : float
+        Sine of the half-apex angle ε of the (equivalent) cone.
+    mul : float
+        Factor on the transonic and supersonic value (1 for a cone; the ogive's shape factor).
+    cd0 : float
+        The subsonic fit's value at M = 0 (where the fit is ill-posed the subsonic value is
+        held constant instead).
+
+    Returns
+    -------
+    ndarray
+        Pressure drag coefficient on the base area, the shape of ``m``.
+    """
     v1 = sin_e
     d1 = 4.0 / (GAMMA + 1.0) * (1.0 - 0.5 * v1)
     v2 = 2.1 * sin_e**2 + 0.5 * sin_e / math.sqrt(1.3**2 - 1.0)
@@ -109,7 +184,24 @@ def cone_pressure_drag(m: np.ndarray, sin_e: float, mul: float, cd0: float) -> n
 
 
 def nose_pressure_drag(nose: NoseCone, mach: Any) -> np.ndarray:
-    """Pressure (wave) drag of the nose on its base area (TD §3.4.3 and Appendix B)."""
+    """Pressure (wave) drag of the nose on its base area (TD §3.4.3 and Appendix B).
+
+    Conical and tangent-ogive noses from the cone of equal length and base diameter
+    (`cone_pressure_drag`); elliptical and Haack/von Kármán noses from Stoney's fineness-3 data
+    scaled to the nose's fineness.
+
+    Parameters
+    ----------
+    nose : geometry.NoseCone
+        The nose (its shape, length, base radius and Haack C).
+    mach : float or array_like
+        Mach number(s).
+
+    Returns
+    -------
+    ndarray
+        Pressure drag coefficient on the nose's base area, the shape of ``mach``.
+    """
     m = np.asarray(mach, dtype=float)
     f = nose.length / (2.0 * nose.base_radius)
     sin_e = 1.0 / math.sqrt(1.0 + 4.0 * f * f)  # half-apex angle of the cone of equal L and d

@@ -218,6 +218,26 @@ def fin_geometry(fin: FinSet, root_radius: float, divisions: int | None = None) 
     there): chords at y_i = i s/(n − 1), MAC = Σc²/Σc, MAC LE = Σx_LE c/Σc, y_MAC = Σy c/Σc,
     roll sum Σc (r + y)² Δy, each a rectangle rule. OpenRocket's unit-test value of the Estes
     Alpha III fin cp (0.0193484 m) is this 48-strip sum; the closed form gives 0.019375 m.
+
+    Parameters
+    ----------
+    fin : geometry.FinSet
+        The fin set (its planform, span, chords, sweep and thickness [m]).
+    root_radius : float
+        Body radius at the fin root r_t [m].
+    divisions : int, optional
+        None: the closed forms; n ≥ 2: OpenRocket's n-strip sums. Trapezoids only: other
+        planforms always use their exact integrals.
+
+    Returns
+    -------
+    FinGeometry
+        The panel's planform quantities [m, m², dimensionless aspect ratio 2s²/A_fin].
+
+    Raises
+    ------
+    ValueError
+        ``divisions`` < 2.
     """
     s, cr, ct, xt = fin.span, fin.root_chord, fin.tip_chord, fin.sweep
     r = float(root_radius)
@@ -314,7 +334,19 @@ def _profile(nose: NoseCone, n: int = 4001) -> tuple[np.ndarray, np.ndarray]:
 
 def nose_properties(nose: NoseCone) -> NoseProperties:
     """Volume (closed form), volume centroid, cp = L − V/A_base (TD eq. 3.28), planform area and
-    centroid, wetted area (frustum sum on a 4001-point profile) of ``nose``."""
+    centroid, wetted area (frustum sum on a 4001-point profile) of ``nose``.
+
+    Parameters
+    ----------
+    nose : geometry.NoseCone
+        The nose; its tip at station 0.
+
+    Returns
+    -------
+    NoseProperties
+        Volume [m³], volume centroid, cp and planform centroid [m aft of the tip], planform
+        area and wetted area [m²], fineness L/d.
+    """
     L, R = nose.length, nose.base_radius
     vol = _nose_volume(nose)
     x, r = _profile(nose)
@@ -368,7 +400,22 @@ def _sup_cna(g: FinGeometry, m: np.ndarray, a_ref: float) -> tuple[np.ndarray, n
 def fin_cn_alpha(g: FinGeometry, mach: Any, reference_area: float) -> np.ndarray:
     """Normal-force slope [1/rad] of ONE isolated panel (no interference), on ``reference_area``,
     per unit of the panel's own angle of attack: TD eq. 3.40 for M ≤ 0.9, Ackeret with tip loss
-    for M ≥ 1.2, cubic Hermite in Mach between (C¹)."""
+    for M ≥ 1.2, cubic Hermite in Mach between (C¹).
+
+    Parameters
+    ----------
+    g : FinGeometry
+        The panel's planform (`fin_geometry`).
+    mach : float or array_like
+        Mach number(s) ≥ 0.
+    reference_area : float
+        Reference area of the coefficient [m²].
+
+    Returns
+    -------
+    ndarray
+        (C_Nα)_1 [1/rad], the shape of ``mach``.
+    """
     m = np.asarray(mach, dtype=float)
     lo, hi = MACH_BLEND
     fs, _ = _sub_cna(g, np.minimum(m, lo), reference_area)
@@ -410,7 +457,27 @@ def body_carryover(g: FinGeometry, body_length_aft: float, mach: Any,
     slender-body theory's (1 + τ)², i.e. K_B(W) ≤ τ(1 + τ): planar theory exceeds it only
     outside its validity (panels of tiny span near Mach 1, both tips reaching the body).
     ``body_length_aft``: body length from the root leading edge to the aft end [m]. Where the
-    slope is zero (M ≤ 0.9) the returned cp is 0 and unused."""
+    slope is zero (M ≤ 0.9) the returned cp is 0 and unused.
+
+    Parameters
+    ----------
+    g : FinGeometry
+        The panel's planform (`fin_geometry`), its root at ``g.root_radius``.
+    body_length_aft : float
+        Body length from the root leading edge to the aft end [m].
+    mach : float or array_like
+        Mach number(s) ≥ 0.
+    reference_area : float
+        Reference area of the slope [m²].
+
+    Returns
+    -------
+    slope : ndarray
+        Carried-over lift slope K_B(W)·(C_Nα)_1 [1/rad] on ``reference_area``, the shape of
+        ``mach``.
+    cp : ndarray
+        Its centre of pressure [m aft of the root leading edge] (0 where the slope is zero).
+    """
     m = np.asarray(mach, dtype=float)
     lo, hi = MACH_BLEND
 
@@ -454,7 +521,20 @@ def fin_cp_fraction(aspect_ratio: float, mach: Any) -> np.ndarray:
     """Fin cp as a fraction of the MAC from its leading edge (TD eqs. 3.35–3.36): 0.25 for
     M ≤ 0.5, Fleeman's (ARβ − 0.67)/(2ARβ − 1) for M ≥ 2 (ARβ floored at 1), and between them the
     quintic with p(0.5) = 0.25, p'(0.5) = 0, p, p' matching at 2 and p'' = p''' = 0 at 2.
-    ``aspect_ratio`` is 2 s²/A_fin."""
+    ``aspect_ratio`` is 2 s²/A_fin.
+
+    Parameters
+    ----------
+    aspect_ratio : float
+        The two-panel aspect ratio 2 s²/A_fin.
+    mach : float or array_like
+        Mach number(s) ≥ 0.
+
+    Returns
+    -------
+    ndarray
+        The cp's distance from the MAC leading edge over the MAC length, the shape of ``mach``.
+    """
     m = np.asarray(mach, dtype=float)
     m0, m1 = CP_MACH
     f1, d1 = _fleeman(aspect_ratio, np.array(m1))
@@ -469,7 +549,18 @@ def fin_cp_fraction(aspect_ratio: float, mach: Any) -> np.ndarray:
 
 
 def fin_interference_factor(n_total: int) -> float:
-    """Fin–fin interference multiplier for ``n_total`` parallel fins (TD eq. 3.54)."""
+    """Fin–fin interference multiplier for ``n_total`` parallel fins (TD eq. 3.54).
+
+    Parameters
+    ----------
+    n_total : int
+        Number of fins at the same axial station (all sets overlapping the panel's root).
+
+    Returns
+    -------
+    float
+        1 for up to 4 fins, then 0.948, 0.913, 0.854, 0.81 for 5–8 and 0.75 beyond.
+    """
     table = {5: 0.948, 6: 0.913, 7: 0.854, 8: 0.81}
     return 1.0 if n_total <= 4 else table.get(n_total, 0.75)
 
@@ -503,7 +594,20 @@ class EstimatedAero:
 
     def static_margin(self, cg_station: float, mach: Any = None) -> np.ndarray:
         """Static margin (x_cp − x_cg)/d_ref [calibres] at ``mach`` (default: the table's Mach
-        numbers); positive is stable."""
+        numbers); positive is stable.
+
+        Parameters
+        ----------
+        cg_station : float
+            CG station [m aft of the nose tip].
+        mach : float or array_like, optional
+            Mach number(s); None: the table's own.
+
+        Returns
+        -------
+        ndarray
+            Static margin [calibres of d_ref = ``total.reference_length``], the shape of ``mach``.
+        """
         m = self.total.mach if mach is None else mach
         return (np.asarray(self.total("cp", m)) - float(cg_station)) / self.total.reference_length
 

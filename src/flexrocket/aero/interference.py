@@ -36,7 +36,25 @@ __all__ = ["K_body_wing", "K_wing_body", "deflection_ratio", "k_body_wing", "k_w
 
 
 def tau_of(body_radius: float, span: float) -> float:
-    """τ = a / (a + s) of an exposed panel of span ``s`` on a body of radius ``a`` [m]."""
+    """τ = a / (a + s) of an exposed panel of span ``s`` on a body of radius ``a`` [m].
+
+    Parameters
+    ----------
+    body_radius : float
+        Body radius a [m], > 0.
+    span : float
+        Exposed panel span s from the root [m], > 0.
+
+    Returns
+    -------
+    float
+        τ = a/s_m, the body radius over the semispan from the body axis.
+
+    Raises
+    ------
+    ConfigError
+        A radius or span not > 0.
+    """
     if not (body_radius > 0 and span > 0):
         raise ConfigError(f"interference factors need a body radius and a fin span > 0 m, got "
                           f"{body_radius} and {span}")
@@ -51,7 +69,23 @@ def _tau(tau: Any) -> np.ndarray:
 
 
 def K_wing_body(tau: Any) -> np.ndarray:
-    """K_W(B) (TR-1307 eq. 11), the panels' lift at α in the presence of the body."""
+    """K_W(B) (TR-1307 eq. 11), the panels' lift at α in the presence of the body.
+
+    Parameters
+    ----------
+    tau : float or array_like
+        τ = a/s_m, 0 < τ < 1.
+
+    Returns
+    -------
+    ndarray
+        K_W(B), the shape of ``tau``.
+
+    Raises
+    ------
+    ConfigError
+        τ outside (0, 1).
+    """
     t = _tau(tau)
     p = 1.0 / t - t
     braces = (1.0 + t**4) * (0.5 * np.arctan(0.5 * p) + np.pi / 4.0) \
@@ -60,7 +94,23 @@ def K_wing_body(tau: Any) -> np.ndarray:
 
 
 def K_body_wing(tau: Any) -> np.ndarray:
-    """K_B(W) = (1 + τ)² − K_W(B) (TR-1307 eq. 13), the lift carried onto the body at α."""
+    """K_B(W) = (1 + τ)² − K_W(B) (TR-1307 eq. 13), the lift carried onto the body at α.
+
+    Parameters
+    ----------
+    tau : float or array_like
+        τ = a/s_m, 0 < τ < 1.
+
+    Returns
+    -------
+    ndarray
+        K_B(W), the shape of ``tau``.
+
+    Raises
+    ------
+    ConfigError
+        τ outside (0, 1).
+    """
     t = _tau(tau)
     return (1.0 + t) ** 2 - K_wing_body(t)
 
@@ -68,7 +118,23 @@ def K_body_wing(tau: Any) -> np.ndarray:
 def k_wing_body(tau: Any) -> np.ndarray:
     """k_W(B) (TR-1307 eq. 21, written with T = 1/τ), the deflected panels' own lift. The
     1/(T − 1)² terms cancel as τ → 1; in float64 the result is good to about 1e-8 for
-    τ ≤ 0.999."""
+    τ ≤ 0.999.
+
+    Parameters
+    ----------
+    tau : float or array_like
+        τ = a/s_m, 0 < τ < 1.
+
+    Returns
+    -------
+    ndarray
+        k_W(B), the shape of ``tau``.
+
+    Raises
+    ------
+    ConfigError
+        τ outside (0, 1).
+    """
     t = _tau(tau)
     T = 1.0 / t
     s = np.arcsin((T**2 - 1.0) / (T**2 + 1.0))
@@ -81,13 +147,47 @@ def k_wing_body(tau: Any) -> np.ndarray:
 
 def k_body_wing(tau: Any) -> np.ndarray:
     """k_B(W) = K_W(B) − k_W(B) (reciprocity, TR-1307 eq. 22): the body's lift due to the
-    deflected panels."""
+    deflected panels.
+
+    Parameters
+    ----------
+    tau : float or array_like
+        τ = a/s_m, 0 < τ < 1.
+
+    Returns
+    -------
+    ndarray
+        k_B(W), the shape of ``tau``.
+
+    Raises
+    ------
+    ConfigError
+        τ outside (0, 1).
+    """
     t = _tau(tau)
     return K_wing_body(t) - k_wing_body(t)
 
 
 def deflection_ratio(deflection_sum: Any, alpha_sum: Any) -> np.ndarray:
-    """r = (k_W(B) + k_B(W)) / (K_W(B) + K_B(W)) (module docstring), checked positive."""
+    """r = (k_W(B) + k_B(W)) / (K_W(B) + K_B(W)) (module docstring), checked positive.
+
+    Parameters
+    ----------
+    deflection_sum : float or array_like
+        k_W(B) + k_B(W) (or that times a lift slope), > 0.
+    alpha_sum : float or array_like
+        K_W(B) + K_B(W) (or that times the same slope), > 0; broadcast with ``deflection_sum``.
+
+    Returns
+    -------
+    ndarray
+        The ratio r, the broadcast shape.
+
+    Raises
+    ------
+    ConfigError
+        A sum that is not finite and > 0.
+    """
     kk, kk_a = np.asarray(deflection_sum, dtype=float), np.asarray(alpha_sum, dtype=float)
     if np.any(~np.isfinite(kk) | ~np.isfinite(kk_a) | (kk_a <= 0) | (kk <= 0)):
         raise ConfigError("interference factors must be finite and > 0 for the deflection "

@@ -46,18 +46,40 @@ def pack(grid: dict, key_position: np.ndarray, key_shapes: np.ndarray, reference
     """The static kernel arguments ``(shapes, geom, table, par, nl_table, nl_par)`` of a
     vehicle.
 
-    ``grid``: `ComponentSet.resampled`; ``key_position`` (k, 3): undeformed key-node positions in
-    B [m]; ``key_shapes`` (k, 12, n): the key nodes' shape rows (translations [m], rotations
-    [rad] per unit q), then those of the root sections' motion carried rigidly to them
-    (`vehicle`); ``has_root`` (k,): 1 where a component's flow splits at its root. Returns
-    contiguous float64 arrays: ``shapes`` (k, 12, n); ``geom`` (k, GEOM_WIDTH): axis, normal,
-    key position, the table key x [m], cp offset [m], is-body, nonlinear index, has-root;
-    ``table`` (k, n_grid, 2 N_COEF): the packed coefficients and their forward differences; ``par``:
-    first grid Mach, Mach step, grid size, Mach range lo, hi, reference area [m²] and length
-    [m], has-residual-damping; ``nl_table`` (n_nl, n_mach, n_α, 2) the nonlinear bodies'
-    secant-slope and secant × cp grids (`ComponentSet`'s `NonlinearBody`, zero-padded; one
-    zero placeholder when there is none) and ``nl_par`` (n_nl, NL_WIDTH) their grid
-    parameters."""
+    Parameters
+    ----------
+    grid : dict
+        `ComponentSet.resampled` of the vehicle's components.
+    key_position : ndarray
+        Undeformed key-node positions in B [m], shape ``(k, 3)``.
+    key_shapes : ndarray
+        The key nodes' shape rows, shape ``(k, 12, n)``: translations [m] and rotations [rad] per
+        unit q, then those of the root sections' motion carried rigidly to them (`vehicle`).
+    reference_area : float
+        Reference area [m²].
+    reference_length : float
+        Reference length [m].
+    has_root : ndarray, optional
+        Shape ``(k,)``: 1 where a component's flow splits at its root; None: nowhere.
+
+    Returns
+    -------
+    shapes : ndarray
+        ``key_shapes`` as contiguous float64, ``(k, 12, n)``.
+    geom : ndarray
+        ``(k, GEOM_WIDTH)``: axis, normal, key position, the table key x [m], cp offset [m],
+        is-body, nonlinear index, has-root.
+    table : ndarray
+        ``(k, n_grid, 2 N_COEF)``: the packed coefficients and their forward differences.
+    par : ndarray
+        ``(8,)``: first grid Mach, Mach step, grid size, Mach range lo, hi, reference area [m²]
+        and length [m], has-residual-damping.
+    nl_table : ndarray
+        ``(n_nl, n_mach, n_α, 2)``: the nonlinear bodies' secant-slope and secant × cp grids
+        (`ComponentSet`'s `NonlinearBody`, zero-padded; one zero placeholder when there is none).
+    nl_par : ndarray
+        ``(n_nl, NL_WIDTH)``: their grid parameters.
+    """
     prepare_kernel_cache()  # before the first kernel is dispatched (`jit`)
     k = key_shapes.shape[0]
     geom = np.zeros((k, GEOM_WIDTH))
@@ -264,11 +286,34 @@ def fill_loads(v, omega, q, qdot, wind, rho, a, shapes, geom, table, par, nl_tab
 @njit
 def component_loads(v, omega, q, qdot, wind, rho, a, shapes, geom, table, par, nl_table,
                     nl_par):
-    """Loads of one state: (out (3, k, 3) = F [N], M [N·m], deformed key-node positions [m],
-    all B axes; status (2,) = flag, first out-of-range Mach).
+    """Loads of one state, B axes.
 
-    v, ω (3,) [m/s, rad/s] and wind (3,) [m/s] in B; q, q̇ (n,); ρ [kg/m³]; a [m/s]; the
-    static arrays from `pack`."""
+    Parameters
+    ----------
+    v : ndarray
+        Velocity of the B origin [m/s], in B, shape ``(3,)``.
+    omega : ndarray
+        Angular velocity ω of B [rad/s], in B, shape ``(3,)``.
+    q, qdot : ndarray
+        Modal coordinates and their rates, shape ``(n,)``.
+    wind : ndarray
+        Wind velocity [m/s], in B, shape ``(3,)``.
+    rho : float
+        Air density ρ [kg/m³].
+    a : float
+        Speed of sound [m/s].
+    shapes, geom, table, par, nl_table, nl_par : ndarray
+        The static arrays from `pack`.
+
+    Returns
+    -------
+    out : ndarray
+        ``(3, k, 3)``: F [N], M [N·m] at the key nodes and the deformed key-node positions [m],
+        all B axes (not filled when the status is BAD_SHAPE).
+    status : ndarray
+        ``(2,)``: flag (OK, BAD_MACH, BAD_SHAPE or BAD_ALPHA), then the first out-of-range Mach
+        or α [rad].
+    """
     out = np.empty((3, shapes.shape[0], 3))
     flag, bad = fill_loads(v, omega, q, qdot, wind, rho, a, shapes, geom, table, par,
                             nl_table, nl_par, out)
@@ -309,11 +354,22 @@ def resultants(loads, shapes, F, G, f):
 @njit
 def generalized_forces(v, omega, q, qdot, wind, rho, a, shapes, geom, table, par, nl_table,
                        nl_par):
-    """Generalized aerodynamic forces of one state, one fresh array (6 + n + 2,):
-    F [N] (3), G [N·m] about the B origin (3), f (n), then the status (flag, bad Mach).
+    """Generalized aerodynamic forces of one state.
 
-    F = Σ F_k, G = Σ pos_k × F_k + M_k, f = Σ Φ_kᵀ [F_k; M_k]; arguments as for
-    `component_loads`."""
+    F = Σ F_k, G = Σ pos_k × F_k + M_k, f = Σ Φ_kᵀ [F_k; M_k].
+
+    Parameters
+    ----------
+    v, omega, q, qdot, wind, rho, a, shapes, geom, table, par, nl_table, nl_par
+        As for `component_loads`.
+
+    Returns
+    -------
+    ndarray
+        One fresh array ``(6 + n + 2,)``: F [N] (3), G [N·m] about the B origin (3), f (n),
+        then the status (flag, first out-of-range Mach or α [rad]); zeros but the status when
+        the flag is BAD_SHAPE.
+    """
     k, _, n = shapes.shape
     loads = np.empty((3, k, 3))
     out = np.zeros(6 + n + N_STATUS)

@@ -138,11 +138,35 @@ def protuberance_drag(parts, mach: np.ndarray, stag: np.ndarray, base: np.ndarra
                       reference_area: float, roughness: float | None = None, *,
                       skin_friction: np.ndarray | None = None,
                       body_radius=None) -> np.ndarray:
-    """Their summed drag coefficient over ``mach`` on ``reference_area`` [m²] (module
-    docstring); ``stag`` and ``base`` are the stagnation and base drag coefficients at those
-    Mach numbers, ``roughness`` [m] the surface's (for a lug's bore; default smooth). Tube fins
-    also need ``skin_friction`` (the body's C_f over ``mach``) and ``body_radius`` (station →
-    radius [m])."""
+    """Their summed drag coefficient over ``mach`` on ``reference_area`` (module docstring).
+
+    Parameters
+    ----------
+    parts : iterable of Protuberance
+        The launch lugs, rail buttons and tube-fin sets.
+    mach : ndarray
+        Mach numbers.
+    stag, base : ndarray
+        Stagnation and base drag coefficients at those Mach numbers (`aero.drag`).
+    speed_of_sound : float
+        a [m/s].
+    kinematic_viscosity : float
+        ν [m²/s].
+    reference_area : float
+        Reference area of the coefficient [m²].
+    roughness : float, optional
+        Surface roughness ε [m] (for a lug's bore); None: smooth.
+    skin_friction : ndarray, optional
+        The body's C_f over ``mach``; needed with tube fins.
+    body_radius : callable, optional
+        Station [m] → body radius [m]; needed with tube fins.
+
+    Returns
+    -------
+    ndarray
+        C_D on ``reference_area``, summed over the parts and their ``count``, the shape of
+        ``mach``.
+    """
     speed = np.asarray(mach, dtype=float) * speed_of_sound
     eps = 0.0 if roughness is None else float(roughness)
     total = np.zeros_like(speed)
@@ -161,9 +185,27 @@ def protuberance_drag(parts, mach: np.ndarray, stag: np.ndarray, base: np.ndarra
 
 def tube_fin_lift(parts, mach: np.ndarray, reference_area: float, cp_fraction
                   ) -> tuple[np.ndarray, np.ndarray]:
-    """(C_Nα [1/rad], C_Nα × cp station [m/rad]) over ``mach`` of the tube-fin sets among
-    ``parts`` on ``reference_area`` (module docstring); ``cp_fraction(aspect_ratio, mach)``
-    gives the cp as a fraction of the length."""
+    """Normal-force slope and its moment of the tube-fin sets among ``parts`` (module docstring).
+
+    Parameters
+    ----------
+    parts : iterable of Protuberance
+        The protuberances; only the ``"tube-fins"`` ones count.
+    mach : ndarray
+        Mach numbers.
+    reference_area : float
+        Reference area of the coefficients [m²].
+    cp_fraction : callable
+        ``cp_fraction(aspect_ratio, mach)``: the cp as a fraction of the tube length from its
+        fore end (`estimator.fin_cp_fraction`).
+
+    Returns
+    -------
+    cn_alpha : ndarray
+        C_Nα [1/rad] over ``mach``, summed over the sets and their tubes.
+    moment : ndarray
+        Σ C_Nα × cp station [m/rad] (stations from the nose tip), over ``mach``.
+    """
     m = np.asarray(mach, dtype=float)
     cna, moment = np.zeros_like(m), np.zeros_like(m)
     for p in parts:
@@ -182,7 +224,26 @@ def tube_fin_lift(parts, mach: np.ndarray, reference_area: float, cp_fraction
 def tube_fin_moment2(parts, mach: np.ndarray, reference_area: float, x_m: float, cp_fraction
                      ) -> np.ndarray:
     """Σ C_Nα (cp − x_m)² [m²/rad] of the tube fins over ``mach``: their share of the pitch
-    damping, −2 Σ C_Nα ((cp − x_m)/d)², as a fin's (`estimator`)."""
+    damping, −2 Σ C_Nα ((cp − x_m)/d)², as a fin's (`estimator`).
+
+    Parameters
+    ----------
+    parts : iterable of Protuberance
+        The protuberances; only the ``"tube-fins"`` ones count.
+    mach : ndarray
+        Mach numbers.
+    reference_area : float
+        Reference area of the coefficients [m²].
+    x_m : float
+        Moment reference station [m from the nose tip].
+    cp_fraction : callable
+        As for `tube_fin_lift`.
+
+    Returns
+    -------
+    ndarray
+        Σ C_Nα (cp − x_m)² [m²/rad] over ``mach``.
+    """
     m = np.asarray(mach, dtype=float)
     out = np.zeros_like(m)
     for p in parts:

@@ -234,8 +234,32 @@ def aero_set_from_datcom(output, vehicle=None, *, source: str | None = None,
     """:class:`AeroSet` of one case of a read DATCOM output (:class:`~flexrocket.aero.datcom.
     DatcomOutput`), as ``aero_tables(vehicle, "datcom:PATH")`` builds it (see the module
     docstring: total from the body-fin configuration, body from the body-alone block, fin
-    panels from their difference). ``number``: the DATCOM case, needed when the output holds
-    several."""
+    panels from their difference).
+
+    Parameters
+    ----------
+    output : aero.datcom.DatcomOutput
+        The read listing (`read_for006`).
+    vehicle : geometry.Vehicle, optional
+        The vehicle, for its fin sets (their number, fin counts and roll angles); None: from
+        the listing's configurations and NPANEL/PHIF.
+    source : str, optional
+        The source string for messages and `AeroSet.source`; None: ``"datcom:<path>"``.
+    number : int, optional
+        The DATCOM case; None: the only one (an error when the output holds several).
+
+    Returns
+    -------
+    AeroSet
+        ``total`` (with its (Mach, α) ``cn``, ``cm``, ``ca``), ``body`` and one-panel ``fins``
+        when the listing allows (else None and empty, said in ``notes``); SI.
+
+    Raises
+    ------
+    ConfigError
+        No such case, no static coefficients for the vehicle's configuration, more fin sets
+        in the listing than in the vehicle, fin counts that disagree.
+    """
     from .datcom_convert import to_aero_table
 
     path = output.path
@@ -413,20 +437,33 @@ def aero_tables(vehicle, source: str = "estimator", mach=None, alpha=None, *,
 
     Parameters
     ----------
-    vehicle
-        the :class:`~flexrocket.geometry.Vehicle`; may be None for ``datcom:`` (fin counts then
+    vehicle : geometry.Vehicle or None
+        The :class:`~flexrocket.geometry.Vehicle`; may be None for ``datcom:`` (fin counts then
         come from the listing's NPANEL/PHIF) and for ``csv:`` with a whole-vehicle table.
-    source
+    source : str
         ``"estimator"``, ``"datcom:PATH"`` (``"datcom:PATH@N"``: case N) or
         ``"csv:PATH[,PATH…]"``.
-    mach
-        the estimator's Mach numbers (strictly increasing; default :data:`DEFAULT_MACH`). For
+    mach : array_like, optional
+        The estimator's Mach numbers (strictly increasing; None: :data:`DEFAULT_MACH`). For
         the file sources the tables keep the file's Mach numbers; ``mach`` is only checked to
         lie within them.
-    alpha
-        estimator only: strictly increasing angles of attack [rad] for C_N, C_m over (Mach, α)
+    alpha : array_like, optional
+        Estimator only: strictly increasing angles of attack [rad] for C_N, C_m over (Mach, α)
         of the body and the total (the body component then uses them at large α). The file
         sources keep their own α axis; giving ``alpha`` with them is an error.
+    fin_profile : str
+        Estimator only (ignored by the file sources): the fins' edge profile, ``"rounded"``,
+        ``"square"``, ``"airfoil"`` or ``"wedge"``.
+    roughness : float, optional
+        Estimator only: surface roughness height [m] for the skin friction; None: smooth.
+    protuberances : tuple of protuberance.Protuberance
+        Estimator only: launch lugs, rail buttons and tube fins added to the body.
+
+    Returns
+    -------
+    AeroSet
+        The body, one-panel fin and whole-vehicle tables the source gives, and notes on what
+        it does not.
 
     Raises
     ------
@@ -488,26 +525,37 @@ def _entry(table: AeroTable, mach: np.ndarray) -> dict[str, list]:
 def aero_summary(vehicle, aero: AeroSet, mach=None, *, cg_station: float | None = None) -> dict:
     """The ``flexrocket aero --json`` object (DESIGN §10; SI, plain floats and lists).
 
-    Keys: ``mach`` (list); ``components``: name → {``cn_alpha_per_rad``, ``cp_m`` (station from
-    the nose tip), ``ca``}, lists over Mach, with ``body`` and ``fin-1``, ``fin-2``, … — one
-    entry per fin, numbered across the fin sets as :func:`~flexrocket.vehicle.build_flight_vehicle`
-    names them, each with its set's single-panel values (identical within a set); empty when
-    the source has no components; ``total``: {``cn_alpha_per_rad``, ``cp_m``, ``ca``} (C_A at
-    α = 0, power off); ``static_margin_cal``: (cp − cg)/d_ref over Mach, positive stable;
-    ``reference_area_m2``, ``reference_length_m`` (of the tables), ``reference_diameter_m``
-    (the calibre d_ref: the vehicle's reference diameter), ``cg_m``, ``source``, ``vehicle``
-    (name), ``notes`` (list of strings). A coefficient the tables lack (e.g. no C_A in a CSV)
-    is a list of nulls.
-
     Parameters
     ----------
-    vehicle
-        the vehicle: its CG (:func:`flexrocket.geometry.mass_properties`), reference diameter
+    vehicle : geometry.Vehicle
+        The vehicle: its CG (:func:`flexrocket.geometry.mass_properties`), reference diameter
         and fin counts.
-    mach
-        Mach numbers to report (default: the total table's own).
-    cg_station
-        overrides the CG station [m from the nose tip] (e.g. DATCOM's XCG, or a burnout CG).
+    aero : AeroSet
+        The tables to report (`aero_tables`).
+    mach : array_like, optional
+        Mach numbers to report; None: the total table's own.
+    cg_station : float, optional
+        Overrides the CG station [m from the nose tip] (e.g. DATCOM's XCG, or a burnout CG).
+
+    Returns
+    -------
+    dict
+        Keys: ``mach`` (list); ``components``: name → {``cn_alpha_per_rad``, ``cp_m`` (station
+        from the nose tip), ``ca``}, lists over Mach, with ``body`` and ``fin-1``, ``fin-2``, … —
+        one entry per fin, numbered across the fin sets as
+        :func:`~flexrocket.vehicle.build_flight_vehicle` names them, each with its set's
+        single-panel values (identical within a set); empty when the source has no components;
+        ``total``: {``cn_alpha_per_rad``, ``cp_m``, ``ca``} (C_A at α = 0, power off);
+        ``static_margin_cal``: (cp − cg)/d_ref over Mach, positive stable;
+        ``reference_area_m2``, ``reference_length_m`` (of the tables), ``reference_diameter_m``
+        (the calibre d_ref: the vehicle's reference diameter), ``cg_m``, ``source``, ``vehicle``
+        (name), ``notes`` (list of strings). A coefficient the tables lack (e.g. no C_A in a
+        CSV) is a list of nulls.
+
+    Raises
+    ------
+    ConfigError
+        No vehicle, or fin tables that do not match its fin sets.
     """
     from ..geometry import mass_properties
 
@@ -553,7 +601,18 @@ def _fmt(v, spec: str) -> str:
 def format_summary(summary: Mapping[str, Any]) -> str:
     """A readable table of :func:`aero_summary`'s object: the whole vehicle (C_Nα, cp, C_A,
     static margin) per Mach, then each component; fins of one set with identical values are
-    listed once (``fin-1…fin-4, each``)."""
+    listed once (``fin-1…fin-4, each``).
+
+    Parameters
+    ----------
+    summary : mapping
+        The object of :func:`aero_summary` (or its JSON read back).
+
+    Returns
+    -------
+    str
+        The table, lines joined by newlines (no final newline).
+    """
     mach = summary["mach"]
     lines = [
         f"aerodynamics of {summary.get('vehicle', 'the vehicle')} from {summary['source']}",

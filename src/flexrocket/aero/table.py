@@ -109,6 +109,18 @@ class AeroTable:
         object.__setattr__(self, "coefficients", coefs)
 
     def has(self, name: str) -> bool:
+        """Whether the table has coefficient ``name``.
+
+        Parameters
+        ----------
+        name : str
+            Coefficient name (``"cn_alpha"``, ``"cmq"``, …; exact spelling).
+
+        Returns
+        -------
+        bool
+            True if ``name`` is in `coefficients`.
+        """
         return name in self.coefficients
 
     def _check(self, x: np.ndarray, grid: np.ndarray, what: str) -> np.ndarray:

@@ -65,6 +65,25 @@ class MatchedFlow:
 
 def matched_flow(fin: FinFlutterModel, altitude: float, *, piston: str = "lighthill",
                  transonic: str = "strip") -> MatchedFlow:
+    """The matched flow model Q(ω, V) of ``fin`` at ``altitude`` (module docstring).
+
+    Parameters
+    ----------
+    fin : finmodel.FinFlutterModel
+        A modal fin model (with its ``strips``).
+    altitude : float
+        Geometric altitude [m] of the US 1976 atmosphere that gives ρ and a.
+    piston : str
+        Piston-theory form above Mach 1.2, ``"lighthill"`` or ``"van-dyke"`` (`unsteady`).
+    transonic : str
+        Model in the transonic band, ``"strip"`` or ``"blend"``.
+
+    Returns
+    -------
+    MatchedFlow
+        Strip theory, piston theory and the atmosphere's density [kg/m³] and speed of sound
+        [m/s]; ``flow(ω [rad/s], V [m/s])`` gives Q, (n × n) complex.
+    """
     atm = standard_atmosphere(float(altitude))
     return MatchedFlow(TheodorsenStrips(fin.strips), PistonStrips(fin.strips, piston),
                        float(atm.density), float(atm.speed_of_sound), transonic)
@@ -92,7 +111,16 @@ class FinFlutter:
         return min(cands) if cands else None
 
     def as_dict(self) -> dict:
-        """The ``flutter --json`` entry of this fin set (DESIGN §10 keys)."""
+        """The ``flutter --json`` entry of this fin set (DESIGN §10 keys).
+
+        Returns
+        -------
+        dict
+            ``fin_set``, ``fin``, ``altitude_m``, ``tn4197`` and ``modal`` (None for TN 4197 only)
+            sub-dicts, the primary method's ``flutter_speed_mps``, ``flutter_q_pa``,
+            ``flutter_frequency_hz``, ``divergence_speed_mps`` (SI; None where absent) and
+            ``method``.
+        """
         rho, a = self.density, self.speed_of_sound
         tn = {"flutter_speed_mps": self.tn4197_speed,
               "flutter_q_pa": 0.5 * rho * self.tn4197_speed**2,
@@ -121,7 +149,13 @@ class FinFlutter:
 
     def text(self) -> str:
         """The `flexrocket flutter` lines of this fin set: TN 4197's flutter speed, the modal
-        p–k flutter (speed, Mach, q, frequency, the coalescing modes) and divergence."""
+        p–k flutter (speed, Mach, q, frequency, the coalescing modes) and divergence.
+
+        Returns
+        -------
+        str
+            Newline-joined lines, no final newline.
+        """
         e = self.as_dict()
         tn = e["tn4197"]
         lines = [f"fin set {e['fin_set']} ({e['fin']}) at {e['altitude_m']:.0f} m",
@@ -145,7 +179,22 @@ class FinFlutter:
 
 
 def speed_grid(speed_of_sound: float, v_max: float, n: int = 160) -> np.ndarray:
-    """Speeds [m/s] from 2 % of ``v_max`` to ``v_max``, with the transonic band's edges."""
+    """Speeds [m/s] from 2 % of ``v_max`` to ``v_max``, with the transonic band's edges.
+
+    Parameters
+    ----------
+    speed_of_sound : float
+        a [m/s], which places the transonic band's edges (Mach 0.8 and 1.2).
+    v_max : float
+        Highest speed [m/s].
+    n : int
+        Number of evenly spaced speeds before the band edges are added.
+
+    Returns
+    -------
+    ndarray
+        Ascending speeds [m/s], ``n`` to ``n + 2`` of them.
+    """
     v = np.linspace(0.02 * v_max, v_max, n)
     edges = [speed_of_sound * m for m in TRANSONIC]
     return np.unique(np.concatenate([v, [e for e in edges if v[0] < e < v[-1]]]))
@@ -154,7 +203,31 @@ def speed_grid(speed_of_sound: float, v_max: float, n: int = 160) -> np.ndarray:
 def flutter_at_altitude(fin: FinFlutterModel, altitude: float, *, method: str = "both",
                         max_mach: float = 6.0, n_speeds: int = 160, piston: str = "lighthill",
                         transonic: str = "strip") -> FinFlutter:
-    """Fin set ``fin`` at ``altitude`` [m] over speeds up to ``max_mach``."""
+    """Fin set ``fin`` at ``altitude`` [m] over speeds up to ``max_mach``.
+
+    Parameters
+    ----------
+    fin : finmodel.FinFlutterModel
+        The fin set's model (a TN 4197-only model suffices for ``method="tn4197"``).
+    altitude : float
+        Geometric altitude [m] (US 1976 atmosphere).
+    method : str
+        ``"tn4197"``, ``"modal"`` (the p–k sweep) or ``"both"``; TN 4197 is always evaluated.
+    max_mach : float
+        Highest Mach number of the modal speed sweep.
+    n_speeds : int
+        Number of speeds of the sweep (`speed_grid`).
+    piston : str
+        Piston-theory form, ``"lighthill"`` or ``"van-dyke"``.
+    transonic : str
+        Transonic model, ``"strip"`` or ``"blend"``.
+
+    Returns
+    -------
+    FinFlutter
+        The p–k sweep (None for ``method="tn4197"``), the TN 4197 flutter speed [m/s] and the
+        density [kg/m³] and speed of sound [m/s] used.
+    """
     if method not in METHODS:
         raise ConfigError(f"flutter method: expected one of {METHODS}, got {method!r}")
     atm = standard_atmosphere(float(altitude))
@@ -188,10 +261,34 @@ class FlightMargins:
         return 0.5 * self.density * self.airspeed**2
 
     def flutter_q(self, method: str) -> np.ndarray:
+        """Flutter dynamic pressure q_f = ½ρV_f² [Pa] of ``method`` along the flight.
+
+        Parameters
+        ----------
+        method : str
+            ``"tn4197"`` or ``"modal"``, a key of `flutter_speed`.
+
+        Returns
+        -------
+        ndarray
+            q_f [Pa] per time (inf where the modal analysis found no instability).
+        """
         return 0.5 * self.density * self.flutter_speed[method] ** 2
 
     def minimum(self, method: str) -> dict:
-        """The lowest margin: value, time [s], Mach, altitude [m], q and q_f [Pa] there."""
+        """The lowest margin: value, time [s], Mach, altitude [m], q and q_f [Pa] there.
+
+        Parameters
+        ----------
+        method : str
+            ``"tn4197"`` or ``"modal"``, a key of `margins`.
+
+        Returns
+        -------
+        dict
+            ``value`` (V_f/V), ``time_s``, ``mach``, ``altitude_m``, ``q_pa``, ``flutter_q_pa`` at
+            the lowest margin; all None when no margin is finite.
+        """
         m = self.margins[method]
         if not np.any(np.isfinite(m)):
             return {"value": None, "time_s": None, "mach": None, "altitude_m": None,
@@ -210,7 +307,42 @@ def margins_along_flight(fin: FinFlutterModel, time, altitude, airspeed, *, meth
     """V_f(h(t)) / V(t) along a flight (arrays over time; altitude [m], airspeed [m/s]).
 
     TN 4197 is evaluated at every time; the modal flutter speed at ``n_levels`` altitudes over
-    the flight's range (a matched sweep each), interpolated linearly in altitude."""
+    the flight's range (a matched sweep each), interpolated linearly in altitude.
+
+    Parameters
+    ----------
+    fin : finmodel.FinFlutterModel
+        The fin set's model.
+    time : array_like
+        Times [s], shape ``(n_t,)``.
+    altitude : array_like
+        Geometric altitude [m] at those times; TN 4197 takes the atmosphere clipped to
+        [−5 km, 86 km].
+    airspeed : array_like
+        Airspeed V [m/s] at those times.
+    method : str
+        ``"tn4197"``, ``"modal"`` or ``"both"``.
+    n_levels : int
+        Altitudes of the modal analysis, evenly spaced over the flight's range (one when the
+        range is under 1 m).
+    min_speed : float
+        Airspeed [m/s] below which the margin is NaN.
+    max_mach : float
+        Highest Mach number of each modal speed sweep.
+    piston : str
+        Piston-theory form, ``"lighthill"`` or ``"van-dyke"``.
+    transonic : str
+        Transonic model, ``"strip"`` or ``"blend"``.
+    progress : callable, optional
+        Called with no argument after each modal altitude.
+
+    Returns
+    -------
+    FlightMargins
+        Per method the margins V_f/V and flutter speeds V_f [m/s] over time (modal: interpolated
+        between the levels, inf next to a level with no instability up to ``max_mach``), with
+        the times, altitudes, airspeeds, Mach numbers and densities [kg/m³].
+    """
     t = np.asarray(time, dtype=float)
     h = np.asarray(altitude, dtype=float)
     v = np.asarray(airspeed, dtype=float)
@@ -239,7 +371,25 @@ def margins_along_flight(fin: FinFlutterModel, time, altitude, airspeed, *, meth
 
 def thickness_grid(spec: str, what: str = "thickness") -> np.ndarray:
     """Fin thicknesses [m] from ``"T1:T2:N"`` or a comma list, lengths with units or in m
-    (`units.parse_range`, the sweep's grammar); positive and increasing."""
+    (`units.parse_range`, the sweep's grammar); positive and increasing.
+
+    Parameters
+    ----------
+    spec : str
+        ``"T1:T2:N"`` (N values from T1 to T2) or a comma list, e.g. ``"1mm:6mm:11"``.
+    what : str
+        Name of the value in error messages.
+
+    Returns
+    -------
+    ndarray
+        Thicknesses [m], positive and strictly increasing.
+
+    Raises
+    ------
+    ConfigError
+        An unreadable spec (`ParameterError` for values that are not positive and increasing).
+    """
     from ..errors import ParameterError
     from ..units import parse_range
 
@@ -253,8 +403,23 @@ def required_thickness(thickness: Sequence[float], flutter_speed: Sequence[float
                        speed: float) -> float | None:
     """The thinnest fin [m] whose flutter speed reaches ``speed`` [m/s]: linear between the
     samples that bracket it, the first sample with no instability (inf) when the crossing
-    lies before it (the sweep cannot place it closer); None when no sample reaches it, the
-    first sample when all do."""
+    lies before it (the sweep cannot place it closer).
+
+    Parameters
+    ----------
+    thickness : sequence of float
+        Fin thicknesses [m], increasing.
+    flutter_speed : sequence of float
+        Flutter speed [m/s] at each thickness (inf: no instability found).
+    speed : float
+        The speed to reach [m/s].
+
+    Returns
+    -------
+    float or None
+        The thickness [m]; the first sample when it already reaches ``speed``; None when no
+        sample does.
+    """
     t = np.asarray(thickness, dtype=float)
     vf = np.asarray(flutter_speed, dtype=float)
     ok = vf >= speed

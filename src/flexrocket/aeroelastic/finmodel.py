@@ -46,7 +46,21 @@ class FinFlutterModel:
 
 def tn4197_fin_model(vehicle: Vehicle, fin_set: int) -> FinFlutterModel:
     """Fin set ``fin_set`` (0-based) for the TN 4197 estimate alone: its equivalent trapezoid
-    and shear modulus, no FE modes."""
+    and shear modulus, no FE modes.
+
+    Parameters
+    ----------
+    vehicle : geometry.Vehicle
+        The vehicle.
+    fin_set : int
+        Index of the fin set, 0-based.
+
+    Returns
+    -------
+    FinFlutterModel
+        ``structure`` and ``strips`` None, no frequencies; ``fin_set`` 1-based and ``group`` the
+        set's first fin as meshed (``"fin-<n>"``).
+    """
     fs = vehicle.fins[fin_set]
     first = 1 + sum(f.count for f in vehicle.fins[:fin_set])  # its first fin, as meshed
     return FinFlutterModel(
@@ -56,7 +70,25 @@ def tn4197_fin_model(vehicle: Vehicle, fin_set: int) -> FinFlutterModel:
 
 
 def fin_groups_of_sets(model: FEModel, vehicle: Vehicle) -> list[list[str]]:
-    """The fin groups of each fin set, in order: set 1 owns the first ``count`` groups."""
+    """The fin groups of each fin set, in order: set 1 owns the first ``count`` groups.
+
+    Parameters
+    ----------
+    model : fem.model.FEModel
+        The FE model, its fin groups in vehicle order.
+    vehicle : geometry.Vehicle
+        The vehicle whose fin sets the groups belong to.
+
+    Returns
+    -------
+    list of list of str
+        The group names of each fin set.
+
+    Raises
+    ------
+    ModelError
+        If the number of fin groups differs from the vehicle's number of fins.
+    """
     groups = model.fin_groups
     need = sum(fs.count for fs in vehicle.fins)
     if len(groups) != need:
@@ -70,7 +102,25 @@ def fin_groups_of_sets(model: FEModel, vehicle: Vehicle) -> list[list[str]]:
 
 
 def fin_frame(coords: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(e_r, e_t): span and normal directions of a fin from its node positions (B axes)."""
+    """(e_r, e_t): span and normal directions of a fin from its node positions (B axes).
+
+    Parameters
+    ----------
+    coords : ndarray
+        The fin's node positions in B [m], shape ``(n_nodes, 3)``.
+
+    Returns
+    -------
+    e_r : ndarray
+        Unit span direction (radial, in the y–z plane), shape ``(3,)``.
+    e_t : ndarray
+        Unit normal x × e_r, shape ``(3,)``.
+
+    Raises
+    ------
+    ModelError
+        If the nodes are centred on the body axis.
+    """
     yz = coords[:, 1:].mean(axis=0)
     if np.linalg.norm(yz) < 1e-12:
         raise ModelError("fin nodes are centred on the body axis: cannot find the span direction")
@@ -81,7 +131,25 @@ def fin_frame(coords: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def normal_displacement(model: FEModel, nodes: np.ndarray, shapes: np.ndarray,
                         e_t: np.ndarray) -> np.ndarray:
-    """(n_nodes, n_modes) displacement along ``e_t`` of each node in each mode."""
+    """(n_nodes, n_modes) displacement along ``e_t`` of each node in each mode.
+
+    Parameters
+    ----------
+    model : fem.model.FEModel
+        The FE model (its DOF table).
+    nodes : ndarray
+        Node ids, sorted ascending (a group's), shape ``(n_nodes,)``.
+    shapes : ndarray
+        Mode shapes over the model's DOFs, shape ``(n_dof, n_modes)``.
+    e_t : ndarray
+        The direction, B axes, shape ``(3,)``.
+
+    Returns
+    -------
+    ndarray
+        Translation along ``e_t`` of each node in each mode (the shapes' units, [m] per unit
+        modal coordinate), shape ``(n_nodes, n_modes)``.
+    """
     out = np.zeros((nodes.size, shapes.shape[1]))
     sel = np.nonzero(np.isin(model.dofs[:, 0], nodes) & (model.dofs[:, 1] <= 3))[0]
     rows = np.searchsorted(nodes, model.dofs[sel, 0])  # group node ids are sorted
@@ -96,7 +164,35 @@ def planform_displacement(model: FEModel, vehicle: Vehicle, fin_set: int, group:
     set ``fin_set``, 0-based) in each of ``shapes`` (n_dof × n_shapes) at planform points
     (``station`` [m aft of the nose tip], ``radial`` [m from the axis]): C¹ Clough–Tocher
     interpolation of its nodes' values over the planform, the clamped root line as w = 0,
-    the nearest node outside the nodes' hull (module docstring)."""
+    the nearest node outside the nodes' hull (module docstring).
+
+    Parameters
+    ----------
+    model : fem.model.FEModel
+        The FE model.
+    vehicle : geometry.Vehicle
+        The vehicle (the fin set's planform and root radius).
+    fin_set : int
+        Index of the fin set, 0-based.
+    group : str
+        The fin's node group.
+    shapes : ndarray
+        Shapes over the model's DOFs, shape ``(n_dof, n_shapes)``.
+    station : ndarray
+        Stations of the points [m aft of the nose tip], any shape (raveled).
+    radial : ndarray
+        Radial distances of the points from the body axis [m], as ``station``.
+
+    Returns
+    -------
+    ndarray
+        Normal displacement w along the fin normal e_t, shape ``(n_points, n_shapes)``.
+
+    Raises
+    ------
+    ModelError
+        If the fin's nodes do not lie on the vehicle's planform (span off by more than 5 %).
+    """
     fs = vehicle.fins[fin_set]
     nodes = model.groups[group]
     xyz = model.coords[model.node_rows(nodes)]
@@ -140,7 +236,42 @@ def fin_flutter_model(model: FEModel, vehicle: Vehicle, fin_set: int, *, n_modes
                       damping_ratio: float = STRUCTURAL_DAMPING,
                       modes: ModalResult | None = None, group: str | None = None
                       ) -> FinFlutterModel:
-    """The flutter model of fin set ``fin_set`` (0-based) from its first fin (or ``group``)."""
+    """The flutter model of fin set ``fin_set`` (0-based) from its first fin (or ``group``).
+
+    Parameters
+    ----------
+    model : fem.model.FEModel
+        The vehicle's FE model.
+    vehicle : geometry.Vehicle
+        The vehicle (planform, root radius, material).
+    fin_set : int
+        Index of the fin set, 0-based.
+    n_modes : int
+        Root-clamped modes to compute (ignored when ``modes`` is given).
+    n_strips : int
+        Strips of equal width from root to tip.
+    n_gauss : int
+        Gauss points along each strip's chord.
+    damping_ratio : float
+        Structural damping ratio ζ_s of every mode.
+    modes : fem.modal.ModalResult, optional
+        The fin's modes over the model's DOFs; None: the root-clamped modes of ``group``.
+    group : str, optional
+        The fin's node group; None: the set's first fin.
+
+    Returns
+    -------
+    FinFlutterModel
+        The fin's `ModalStructure` (mass-normalized: M = I, K = diag ω², C = diag 2ζω), its
+        `LiftingStrips`, TN 4197 planform, shear modulus [Pa] and frequencies [Hz].
+
+    Raises
+    ------
+    ConfigError
+        A free-form outline with several chord pieces at one span station.
+    ModelError
+        FE fin groups that do not match the vehicle's fin sets or planform.
+    """
     fs = vehicle.fins[fin_set]
     if not fs.shape().single_chord:
         raise ConfigError(

@@ -49,7 +49,22 @@ class ModalStructure:
 
     @classmethod
     def from_modes(cls, omega: np.ndarray, names: Sequence[str], damping_ratio: float = 0.0):
-        """Mass-normalized modes of circular frequencies ``omega`` [rad/s] with modal damping."""
+        """Mass-normalized modes of circular frequencies ``omega`` [rad/s] with modal damping.
+
+        Parameters
+        ----------
+        omega : ndarray
+            Circular frequencies ω [rad/s] of the modes, shape ``(n,)``.
+        names : sequence of str
+            The modes' names, ``n`` of them.
+        damping_ratio : float
+            Modal damping ratio ζ of every mode.
+
+        Returns
+        -------
+        ModalStructure
+            M = I, K = diag ω², C = diag 2ζω.
+        """
         w = np.asarray(omega, dtype=float)
         return cls(np.eye(w.size), np.diag(w**2), np.diag(2.0 * damping_ratio * w), tuple(names))
 
@@ -58,7 +73,13 @@ class ModalStructure:
         return len(self.names)
 
     def in_vacuo(self) -> np.ndarray:
-        """Undamped natural circular frequencies [rad/s], ascending."""
+        """Undamped natural circular frequencies [rad/s], ascending.
+
+        Returns
+        -------
+        ndarray
+            √|eigenvalues of M⁻¹K| [rad/s], shape ``(n,)``.
+        """
         lam = np.linalg.eigvals(np.linalg.solve(self.mass, self.stiffness))
         return np.sqrt(np.sort(np.abs(lam.real)))
 
@@ -165,7 +186,38 @@ def pk_sweep(structure: ModalStructure, flow: Flow, speeds: Sequence[float], *,
              tol: float = 1e-7) -> FlutterSweep:
     """p–k solution of every branch at ``speeds`` [m/s] (ascending, > 0), the flutter point
     (refined) and the divergence speed. ``flow(ω, V)`` gives Q; ``steady(V)`` the steady
-    aerodynamic stiffness (default: the real part of Q at ω → 0)."""
+    aerodynamic stiffness (default: the real part of Q at ω → 0).
+
+    Parameters
+    ----------
+    structure : ModalStructure
+        Modal mass, stiffness and damping.
+    flow : callable
+        ``flow(ω [rad/s], V [m/s])`` → Q, (n × n) complex generalized aerodynamic forces of
+        harmonic motion (e.g. `analysis.MatchedFlow`).
+    speeds : sequence of float
+        Airspeeds [m/s], at least two, ascending, > 0.
+    density : float
+        Air density [kg/m³], for the flutter point's dynamic pressure.
+    speed_of_sound : float
+        a [m/s], for the flutter point's Mach number (inf: Mach 0).
+    steady : callable, optional
+        ``steady(V)`` → the (n × n) real steady aerodynamic stiffness for the divergence test;
+        None: ``flow(0, V).real``.
+    tol : float
+        Relative convergence tolerance on ω of each p–k iteration.
+
+    Returns
+    -------
+    FlutterSweep
+        The eigenvalues p [1/s] and vectors of every branch at each speed, the refined first
+        flutter point (None if none) and the divergence speed [m/s] (None if none).
+
+    Raises
+    ------
+    ConfigError
+        Fewer than two speeds, or speeds not ascending and > 0.
+    """
     V = np.asarray(speeds, dtype=float)
     if V.ndim != 1 or V.size < 2 or np.any(V <= 0) or np.any(np.diff(V) <= 0):
         raise ConfigError("flutter speeds: expected at least two ascending speeds > 0 m/s")

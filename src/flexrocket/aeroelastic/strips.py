@@ -63,7 +63,15 @@ class LiftingStrips:
 
     def rigid_chord(self) -> tuple[np.ndarray, np.ndarray]:
         """(h, α), each (n_s, n): the L2 fit of w ≈ −h − ξ α over each chord (module
-        docstring); exact for a chordwise-rigid mode."""
+        docstring); exact for a chordwise-rigid mode.
+
+        Returns
+        -------
+        h : ndarray
+            Plunge at midchord (down +) [m per unit modal coordinate], shape ``(n_s, n)``.
+        alpha : ndarray
+            Pitch (nose up +) [rad per unit modal coordinate], shape ``(n_s, n)``.
+        """
         wq = self.weight[:, :, None]
         xi = self.xi[:, :, None]
         m0 = wq.sum(axis=1)
@@ -76,7 +84,22 @@ class LiftingStrips:
 
 
 def chord_points(semichord: np.ndarray, n_gauss: int = 8) -> tuple[np.ndarray, np.ndarray]:
-    """Gauss–Legendre offsets ξ and weights over each chord [−b, b], each (n_s, n_g)."""
+    """Gauss–Legendre offsets ξ and weights over each chord [−b, b], each (n_s, n_g).
+
+    Parameters
+    ----------
+    semichord : ndarray
+        Semichords b [m], shape ``(n_s,)``.
+    n_gauss : int
+        Gauss points per chord.
+
+    Returns
+    -------
+    xi : ndarray
+        Offsets from midchord (aft +) [m], shape ``(n_s, n_gauss)``.
+    weight : ndarray
+        Quadrature weights [m] (summing to 2b on each chord), shape ``(n_s, n_gauss)``.
+    """
     x, wt = leggauss(n_gauss)
     b = np.asarray(semichord, dtype=float)[:, None]
     return b * x[None, :], b * wt[None, :]
@@ -85,7 +108,28 @@ def chord_points(semichord: np.ndarray, n_gauss: int = 8) -> tuple[np.ndarray, n
 def rigid_strips(width, semichord, h, alpha, *, n_gauss: int = 4,
                  span_station=None) -> LiftingStrips:
     """Strips whose modes are chordwise rigid: ``h`` (down +) and ``alpha`` (nose up +) at
-    midchord, each (n_s, n). For a typical section, one strip of unit width."""
+    midchord, each (n_s, n). For a typical section, one strip of unit width.
+
+    Parameters
+    ----------
+    width : array_like
+        Strip widths Δy [m], shape ``(n_s,)`` (a scalar for one strip).
+    semichord : array_like
+        Semichords b [m], shape ``(n_s,)``.
+    h : array_like
+        Plunge at midchord (down +) [m per unit modal coordinate], shape ``(n_s, n)``.
+    alpha : array_like
+        Pitch at midchord (nose up +) [rad per unit modal coordinate], shape ``(n_s, n)``.
+    n_gauss : int
+        Gauss points per chord.
+    span_station : array_like, optional
+        Span coordinate of each strip's centre [m]; None: the cumulative widths' midpoints.
+
+    Returns
+    -------
+    LiftingStrips
+        w = −h − ξα and ∂w/∂ξ = −α at the Gauss points.
+    """
     width = np.atleast_1d(np.asarray(width, dtype=float))
     b = np.atleast_1d(np.asarray(semichord, dtype=float))
     h = np.atleast_2d(np.asarray(h, dtype=float))

@@ -47,7 +47,27 @@ class FlutterOptions:
 def fin_models(case, options: FlutterOptions = FlutterOptions(), method: str = "both"
                ) -> list[FinFlutterModel]:
     """One flutter model per fin set (its first fin); for ``method="tn4197"`` the planforms
-    and materials only (no FE modes, so any outline)."""
+    and materials only (no FE modes, so any outline).
+
+    Parameters
+    ----------
+    case : Case
+        The case (``vehicle``, ``model()``, ``path``).
+    options : FlutterOptions
+        Modes, strips and damping of the modal models.
+    method : str
+        ``"tn4197"`` (no FE model needed), ``"modal"`` or ``"both"``.
+
+    Returns
+    -------
+    list of finmodel.FinFlutterModel
+        One per fin set, in order.
+
+    Raises
+    ------
+    ConfigError
+        If the vehicle has no fins.
+    """
     vehicle = case.vehicle
     if not vehicle.fins:
         raise ConfigError(f"{case.path}: the vehicle has no fins")
@@ -61,7 +81,24 @@ def fin_models(case, options: FlutterOptions = FlutterOptions(), method: str = "
 
 def flutter_of_case(case, altitude: float = 0.0, *, method: str = "both",
                     options: FlutterOptions = FlutterOptions()) -> list[FinFlutter]:
-    """Every fin set at ``altitude`` [m]."""
+    """Every fin set at ``altitude`` [m].
+
+    Parameters
+    ----------
+    case : Case
+        The case.
+    altitude : float
+        Geometric altitude [m] (US 1976 atmosphere).
+    method : str
+        ``"tn4197"``, ``"modal"`` or ``"both"``.
+    options : FlutterOptions
+        The modal analysis settings.
+
+    Returns
+    -------
+    list of analysis.FinFlutter
+        One per fin set, in order.
+    """
     return [flutter_at_altitude(fm, altitude, method=method, max_mach=options.max_mach,
                                 piston=options.piston, transonic=options.transonic)
             for fm in fin_models(case, options, method)]
@@ -70,7 +107,26 @@ def flutter_of_case(case, altitude: float = 0.0, *, method: str = "both",
 def flight_margins(case, flight, *, method: str = "both",
                    options: FlutterOptions = FlutterOptions(), progress: Callable | None = None
                    ) -> list[FlightMargins]:
-    """V_f / V of every fin set along ``flight`` (a `results.flight.Flight`)."""
+    """V_f / V of every fin set along ``flight`` (a `results.flight.Flight`).
+
+    Parameters
+    ----------
+    case : Case
+        The case.
+    flight : results.flight.Flight
+        The flight; its dataset's ``time`` [s], ``altitude_m`` and ``airspeed_mps`` are used.
+    method : str
+        ``"tn4197"``, ``"modal"`` or ``"both"``.
+    options : FlutterOptions
+        The modal analysis settings.
+    progress : callable, optional
+        Called with no argument after each modal altitude of each fin set.
+
+    Returns
+    -------
+    list of analysis.FlightMargins
+        One per fin set, in order.
+    """
     ds = flight.dataset
     t = np.asarray(ds["time"])
     h = np.asarray(ds["altitude_m"])
@@ -82,7 +138,19 @@ def flight_margins(case, flight, *, method: str = "both",
 
 
 def governing_minimum(margins: Sequence[FlightMargins]) -> dict | None:
-    """The lowest margin over fin sets and methods, with its method and fin set."""
+    """The lowest margin over fin sets and methods, with its method and fin set.
+
+    Parameters
+    ----------
+    margins : sequence of analysis.FlightMargins
+        The fin sets' margins (`flight_margins`).
+
+    Returns
+    -------
+    dict or None
+        `FlightMargins.minimum`'s keys plus ``method`` and ``fin_set`` (1-based); None when no
+        margin is finite.
+    """
     best = None
     for fm in margins:
         for method in fm.margins:
@@ -93,7 +161,18 @@ def governing_minimum(margins: Sequence[FlightMargins]) -> dict | None:
 
 
 def minimum_text(best: dict) -> str:
-    """The line that states `governing_minimum`'s margin: V_f/V, method, fin set, when."""
+    """The line that states `governing_minimum`'s margin: V_f/V, method, fin set, when.
+
+    Parameters
+    ----------
+    best : dict
+        `governing_minimum`'s result (not None).
+
+    Returns
+    -------
+    str
+        One line, e.g. ``minimum flutter margin V_f/V = 1.234 (modal, fin set 1) at t = …``.
+    """
     return (f"minimum flutter margin V_f/V = {best['value']:.3f} ({best['method']}, fin set "
             f"{best['fin_set']}) at t = {best['time_s']:.2f} s, Mach {best['mach']:.3f}")
 
@@ -114,7 +193,19 @@ class ThicknessStudy:
     speed_checked: float | None = None
 
     def required(self, method: str) -> list[float | None]:
-        """Per fin set: the thinnest fin whose flutter speed reaches the flight's max airspeed."""
+        """Per fin set: the thinnest fin whose flutter speed reaches the flight's max airspeed.
+
+        Parameters
+        ----------
+        method : str
+            ``"modal"``; anything else means TN 4197.
+
+        Returns
+        -------
+        list of float or None
+            Per fin set the thickness [m] (`analysis.required_thickness`); all None without a
+            flight's maximum airspeed or without the modal results.
+        """
         arr = self.modal if method == "modal" else self.tn4197
         if self.max_airspeed is None or arr is None:
             return [None] * self.tn4197.shape[0]
@@ -122,7 +213,14 @@ class ThicknessStudy:
                                    self.max_airspeed) for row in arr]
 
     def text(self) -> str:
-        """The flutter speed [m/s] of each fin set over thickness [mm], a row per method."""
+        """The flutter speed [m/s] of each fin set over thickness [mm], a row per method.
+
+        Returns
+        -------
+        str
+            A header row of thicknesses [mm], then a row of flutter speeds [m/s] per fin set and
+            method, newline-joined.
+        """
         lines = ["thickness [mm]  " + "  ".join(f"{1e3 * t:7.2f}" for t in self.thickness)]
         for k in range(self.tn4197.shape[0]):
             if self.modal is not None:
@@ -133,6 +231,16 @@ class ThicknessStudy:
         return "\n".join(lines)
 
     def as_dict(self) -> dict:
+        """The JSON object of the study (SI; None for NaN).
+
+        Returns
+        -------
+        dict
+            ``thickness_m``, ``altitude_m``, ``modal_flutter_speed_mps`` and
+            ``tn4197_flutter_speed_mps`` (fin set × thickness lists; modal None without it),
+            ``max_airspeed_mps``, ``modal_speed_checked_mps`` and ``required_thickness_m``
+            (``{"modal": [...], "tn4197": [...]}``, per fin set).
+        """
         def rows(a):
             return None if a is None else [[None if not np.isfinite(x) else float(x)
                                             for x in r] for r in a]
@@ -150,7 +258,31 @@ def thickness_study(case, thickness: Sequence[float], *, altitude: float = 0.0,
                     options: FlutterOptions = FlutterOptions(),
                     progress: Callable | None = None) -> ThicknessStudy:
     """The flutter speed over fin ``thickness`` [m] (every fin set at that thickness), from
-    the FE model's thickness split (no re-mesh)."""
+    the FE model's thickness split (no re-mesh).
+
+    Parameters
+    ----------
+    case : Case
+        The case (``with_fin_thickness``, ``vehicle``, ``model()``).
+    thickness : sequence of float
+        Fin thicknesses [m].
+    altitude : float
+        Geometric altitude [m] (US 1976 atmosphere).
+    method : str
+        ``"tn4197"``, ``"modal"`` or ``"both"``.
+    max_airspeed : float, optional
+        The flight's maximum airspeed [m/s], for the required thickness; None: not known.
+    options : FlutterOptions
+        The modal analysis settings.
+    progress : callable, optional
+        Called with no argument after each thickness.
+
+    Returns
+    -------
+    ThicknessStudy
+        Flutter speeds [m/s] per fin set and thickness (modal: the lowest of flutter and
+        divergence, NaN for none) and the modal flutter frequencies [Hz].
+    """
     t = np.asarray(thickness, dtype=float)
     n_sets = len(case.vehicle.fins)
     modal = None if method == "tn4197" else np.full((n_sets, t.size), np.nan)

@@ -81,7 +81,25 @@ class FinPlanform:
 
 
 def flutter_parameter(fin: FinPlanform, *, variant: str = "tn4197") -> float:
-    """The boundary's geometric factor D with V_f = a · sqrt(G / (D · p)) (dimensionless)."""
+    """The boundary's geometric factor D with V_f = a · sqrt(G / (D · p)) (dimensionless).
+
+    Parameters
+    ----------
+    fin : FinPlanform
+        The trapezoidal fin.
+    variant : str
+        ``"tn4197"`` (TN 4197's own) or ``"apogee"`` (half of it; module docstring).
+
+    Returns
+    -------
+    float
+        D = K A³/((t/c)³ (A + 2)) · (λ + 1)/2 (halved for ``"apogee"``).
+
+    Raises
+    ------
+    ConfigError
+        An unknown variant.
+    """
     if variant not in VARIANTS:
         raise ConfigError(f"TN 4197 variant: expected one of {VARIANTS}, got {variant!r}")
     A, lam, tc = fin.aspect_ratio, fin.taper_ratio, fin.thickness_ratio
@@ -92,7 +110,31 @@ def flutter_parameter(fin: FinPlanform, *, variant: str = "tn4197") -> float:
 def tn4197_flutter_speed(fin: FinPlanform, shear_modulus: float, pressure, speed_of_sound, *,
                          variant: str = "tn4197"):
     """Flutter speed V_f [m/s] of ``fin`` at static ``pressure`` [Pa] and ``speed_of_sound``
-    [m/s] (scalars or arrays) for a material of ``shear_modulus`` [Pa]."""
+    [m/s] (scalars or arrays) for a material of ``shear_modulus`` [Pa].
+
+    Parameters
+    ----------
+    fin : FinPlanform
+        The trapezoidal fin.
+    shear_modulus : float
+        Effective shear modulus G_E of the fin material [Pa], > 0.
+    pressure : float or array_like
+        Static pressure p [Pa], > 0.
+    speed_of_sound : float or array_like
+        a [m/s], > 0; broadcast with ``pressure``.
+    variant : str
+        ``"tn4197"`` or ``"apogee"`` (`flutter_parameter`).
+
+    Returns
+    -------
+    float or ndarray
+        V_f [m/s]: a float for scalar inputs, else an array of the broadcast shape.
+
+    Raises
+    ------
+    ConfigError
+        A shear modulus, pressure or speed of sound that is not finite and > 0.
+    """
     if not (math.isfinite(shear_modulus) and shear_modulus > 0):
         raise ConfigError(f"fin shear modulus: expected > 0 Pa, got {shear_modulus!r}")
     p = np.asarray(pressure, dtype=float)
@@ -105,7 +147,28 @@ def tn4197_flutter_speed(fin: FinPlanform, shear_modulus: float, pressure, speed
 
 def tn4197_flutter_q(fin: FinPlanform, shear_modulus: float, pressure, speed_of_sound, density,
                      *, variant: str = "tn4197"):
-    """Dynamic pressure ½ρV_f² [Pa] at the TN 4197 flutter speed."""
+    """Dynamic pressure ½ρV_f² [Pa] at the TN 4197 flutter speed.
+
+    Parameters
+    ----------
+    fin : FinPlanform
+        The trapezoidal fin.
+    shear_modulus : float
+        Effective shear modulus G_E [Pa].
+    pressure : float or array_like
+        Static pressure p [Pa].
+    speed_of_sound : float or array_like
+        a [m/s].
+    density : float or array_like
+        Air density ρ [kg/m³], broadcast with the others.
+    variant : str
+        ``"tn4197"`` or ``"apogee"``.
+
+    Returns
+    -------
+    float or ndarray
+        q_f [Pa], the broadcast shape.
+    """
     v = tn4197_flutter_speed(fin, shear_modulus, pressure, speed_of_sound, variant=variant)
     return 0.5 * np.asarray(density, dtype=float) * np.asarray(v) ** 2
 

@@ -42,7 +42,18 @@ PISTON_FORMS = ("lighthill", "van-dyke")
 
 
 def theodorsen(k) -> np.ndarray:
-    """Theodorsen's function C(k) for reduced frequencies k ≥ 0 (C(0) = 1)."""
+    """Theodorsen's function C(k) for reduced frequencies k ≥ 0 (C(0) = 1).
+
+    Parameters
+    ----------
+    k : float or array_like
+        Reduced frequency k = ωb/V ≥ 0.
+
+    Returns
+    -------
+    ndarray
+        C(k), complex, the shape of ``k``.
+    """
     k = np.asarray(k, dtype=float)
     out = np.ones(k.shape, dtype=complex)
     pos = k > 0
@@ -67,7 +78,31 @@ class TheodorsenStrips:
         object.__setattr__(self, "alpha", a)
 
     def gaf(self, omega: float, speed: float, density: float, mach: float = 0.0) -> np.ndarray:
-        """Q(ω) [N per unit modal coordinate], (n × n) complex, at airspeed ``speed`` [m/s]."""
+        """Q(ω), the generalized aerodynamic forces of harmonic motion per unit modal coordinate,
+        at airspeed ``speed``.
+
+        Parameters
+        ----------
+        omega : float
+            Circular frequency ω [rad/s] (0: the steady forces).
+        speed : float
+            Airspeed V [m/s], > 0.
+        density : float
+            Air density ρ [kg/m³].
+        mach : float
+            Mach number < 1 of the Prandtl–Glauert factor.
+
+        Returns
+        -------
+        ndarray
+            Q, (n × n) complex: Q_ij the generalized force on mode i per unit amplitude of
+            mode j (units from the strips' mode samples).
+
+        Raises
+        ------
+        ConfigError
+            If ``mach`` ≥ 1.
+        """
         if mach >= 1.0:
             raise ConfigError(f"strip theory is subsonic; got Mach {mach:.3f}")
         b, dy, V, rho = self.strips.semichord, self.strips.width, speed, density
@@ -105,7 +140,25 @@ class PistonStrips:
         object.__setattr__(self, "A_disp", np.einsum("sg,sgi,sgj->ij", wq, st.w, st.w))
 
     def coefficients(self, mach: float) -> tuple[float, float]:
-        """(β, c_d) of the chosen form at ``mach``."""
+        """(β, c_d) of the chosen form at ``mach``.
+
+        Parameters
+        ----------
+        mach : float
+            Mach number: > 0 for Lighthill's form, > 1 for Van Dyke's.
+
+        Returns
+        -------
+        beta : float
+            β: M (Lighthill) or √(M² − 1) (Van Dyke).
+        c_d : float
+            The damping-term factor: 1 (Lighthill) or (M² − 2)/(M² − 1) (Van Dyke).
+
+        Raises
+        ------
+        ConfigError
+            A Mach number outside the form's range.
+        """
         if self.form == "lighthill":
             if mach <= 0:
                 raise ConfigError(f"piston theory needs Mach > 0, got {mach}")
@@ -116,7 +169,25 @@ class PistonStrips:
         return np.sqrt(m2 - 1.0), (m2 - 2.0) / (m2 - 1.0)
 
     def gaf(self, omega: float, speed: float, density: float, mach: float) -> np.ndarray:
-        """Q(ω), (n × n) complex (module docstring)."""
+        """Q(ω), (n × n) complex (module docstring).
+
+        Parameters
+        ----------
+        omega : float
+            Circular frequency ω [rad/s] (0: the steady forces).
+        speed : float
+            Airspeed V [m/s], > 0.
+        density : float
+            Air density ρ [kg/m³].
+        mach : float
+            Mach number (`coefficients`).
+
+        Returns
+        -------
+        ndarray
+            Q, (n × n) complex: Q_ij the generalized force on mode i per unit amplitude of
+            mode j (units from the strips' mode samples).
+        """
         beta, cd = self.coefficients(mach)
         q = 0.5 * density * speed**2
         return -(4.0 * q / beta) * (self.A_slope + (1j * omega * cd / speed) * self.A_disp)

@@ -28,7 +28,26 @@ FE_MODEL_KEYS = ("files", "format", "units", "groups", "key_nodes")
 
 
 def fe_model_config(vehicle, base_dir: Path) -> dict | None:
-    """The validated ``[fe_model]`` table of a vehicle (paths made absolute), or None."""
+    """The validated ``[fe_model]`` table of a vehicle (paths made absolute), or None.
+
+    Parameters
+    ----------
+    vehicle : geometry.Vehicle
+        The vehicle, whose ``extra`` holds the file's non-vehicle tables.
+    base_dir : pathlib.Path
+        The directory relative ``files`` are taken from (the TOML file's).
+
+    Returns
+    -------
+    dict or None
+        A copy of the table with ``files`` as absolute path strings; None without an
+        ``[fe_model]`` table.
+
+    Raises
+    ------
+    ConfigError
+        An unknown key, no ``files``, or a key of the wrong type.
+    """
     value = vehicle.extra.get("fe_model")
     if value is None:
         return None

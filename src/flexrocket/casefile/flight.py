@@ -74,7 +74,15 @@ class MotorSpec:
     notes: tuple[str, ...] = ()  # what the parser assumed or took from the file
 
     def added_point_masses(self) -> tuple[PointMass, ...]:
-        """The point masses the motor adds to the vehicle (none when it names its own)."""
+        """The point masses the motor adds to the vehicle (none when it names its own).
+
+        Returns
+        -------
+        tuple of geometry.PointMass
+            ``motor-case`` (when its mass is > 0) and ``motor-propellant``, each with its
+            station [m], mass [kg] and inertia [kg·m²], ``off_body`` allowed; () when the
+            motor names the vehicle's point masses.
+        """
         if self.point_masses:
             return ()
         # off_body: a motor may overhang its mount (motor.position is checked for that)
@@ -162,7 +170,23 @@ class CaseSpec:
 
 
 def load_case_spec(path: str | os.PathLike) -> CaseSpec:
-    """Read a case file (module docstring); errors name the file and the key path."""
+    """Read a case file (module docstring); errors name the file and the key path.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The case TOML file: the vehicle tables and the flight tables.
+
+    Returns
+    -------
+    CaseSpec
+        The vehicle and its parsed flight tables (SI).
+
+    Raises
+    ------
+    ConfigError
+        A bad file, table or key, the message starting with the file's path.
+    """
     path = Path(path)
     vehicle = load_vehicle(path)
     try:
@@ -174,7 +198,18 @@ def load_case_spec(path: str | os.PathLike) -> CaseSpec:
 def unknown_table(key: str) -> str | None:
     """What is wrong with a top-level table ``[key]`` of a case file: None for a vehicle or
     case table, else the message naming the closest table and listing them all (the one
-    check, `case_spec`'s and `validate`'s)."""
+    check, `case_spec`'s and `validate`'s).
+
+    Parameters
+    ----------
+    key : str
+        The top-level table's name.
+
+    Returns
+    -------
+    str or None
+        The error message, or None for a known table.
+    """
     tables = (*VEHICLE_TABLES, *CASE_TABLES)
     if key in tables:
         return None
@@ -183,6 +218,27 @@ def unknown_table(key: str) -> str | None:
 
 
 def case_spec(path: Path, vehicle: Vehicle) -> CaseSpec:
+    """Parse the flight tables of a case file whose vehicle is already read.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The case file: relative file names in its tables are taken from its directory.
+    vehicle : geometry.Vehicle
+        Its vehicle; the flight tables are its ``extra`` tables.
+
+    Returns
+    -------
+    CaseSpec
+        The vehicle and its parsed tables (defaults from `schema` where absent; a
+        ``[weather]`` sounding replaces the wind profile).
+
+    Raises
+    ------
+    ConfigError
+        An unknown table, a bad key, or both ``[weather]`` and a ``[wind]`` profile (the
+        message without the file's path: `load_case_spec` adds it).
+    """
     extra = dict(vehicle.extra)
     for key in extra:
         problem = unknown_table(key)
@@ -222,22 +278,72 @@ def _signal_table(value, table: str, kinds: tuple[str, ...]) -> dict[str, str]:
 
 def parse_sensors(value) -> dict[str, str]:
     """The ``[sensors]`` table: name → output spec (``gyro@LOC``, ``accel@LOC``, ``alpha``, …:
-    `control.signals`), each checked; `flexrocket linearize`'s default outputs."""
+    `control.signals`), each checked; `flexrocket linearize`'s default outputs.
+
+    Parameters
+    ----------
+    value : object
+        The parsed ``[sensors]`` table.
+
+    Returns
+    -------
+    dict of str to str
+        Sensor name → its output spec, as given.
+
+    Raises
+    ------
+    ConfigError
+        Not a table, or a spec of an unknown kind or badly formed.
+    """
     return _signal_table(value, "sensors", OUTPUT_KINDS)
 
 
 def parse_actuators(value) -> dict[str, str]:
     """The ``[actuators]`` table: name → input spec (``tvc``, ``wind``, ``force@LOC``,
-    ``fin:K``, …: `control.signals`), each checked; `flexrocket linearize`'s default inputs."""
+    ``fin:K``, …: `control.signals`), each checked; `flexrocket linearize`'s default inputs.
+
+    Parameters
+    ----------
+    value : object
+        The parsed ``[actuators]`` table.
+
+    Returns
+    -------
+    dict of str to str
+        Actuator name → its input spec, as given.
+
+    Raises
+    ------
+    ConfigError
+        Not a table, or a spec of an unknown kind or badly formed.
+    """
     return _signal_table(value, "actuators", INPUT_KINDS)
 
 
 def parse_weather(value, base: Path):
     """The ``[weather]`` table: ``file`` (an ERA5 pressure-level netCDF, a University of
     Wyoming sounding, or a sounding CSV), ``format`` (era5, wyoming or csv, default from the
-    suffix: .nc, .txt, else csv), and for a reanalysis file the site's
+    suffix: .nc or .nc4, .txt or .html, else csv), and for a reanalysis file the site's
     ``latitude`` and ``longitude`` [deg], the ``time`` (ISO 8601) and, for an ensemble file,
-    the ``member`` (default 0)."""
+    the ``member`` (default 0).
+
+    Parameters
+    ----------
+    value : object
+        The parsed ``[weather]`` table.
+    base : pathlib.Path
+        The directory a relative ``file`` is taken from.
+
+    Returns
+    -------
+    dynamics.weather.Sounding
+        The sounding read from the file (at the site and time, for ERA5).
+
+    Raises
+    ------
+    ConfigError
+        A bad key, a missing file or a time that is not ISO 8601.
+    """
     from ..dynamics.weather import read_era5, read_sounding_csv, read_wyoming
 
     t = ConfigTable(value, "weather", WEATHER_KEYS)
@@ -264,7 +370,24 @@ def parse_weather(value, base: Path):
 
 def parse_loads(value) -> np.ndarray | None:
     """The ``[loads]`` table's ``stations`` [m]: a list of lengths or ``START:STOP:COUNT``
-    (`units.parse_range`); None when not given."""
+    (`units.parse_range`); None when not given.
+
+    Parameters
+    ----------
+    value : object
+        The parsed ``[loads]`` table.
+
+    Returns
+    -------
+    ndarray or None
+        (k,) the cut stations [m aft of the nose tip], as given (not sorted or checked
+        against the body); None without ``stations``.
+
+    Raises
+    ------
+    ConfigError
+        An unknown key, or ``stations`` neither a non-empty list of lengths nor a range.
+    """
     from ..units import parse_quantity, parse_range
 
     t = ConfigTable(value, "loads", ("stations",))
@@ -282,7 +405,24 @@ def parse_loads(value) -> np.ndarray | None:
 
 def parse_recovery(value) -> tuple:
     """The ``[[recovery]]`` devices (`dynamics.recovery.RecoveryDevice`): each with its drag
-    area as ``cd_s``, or ``cd`` and ``diameter`` (a canopy, π d²/4) or ``area``."""
+    area as ``cd_s``, or ``cd`` and ``diameter`` (a canopy, π d²/4) or ``area``.
+
+    Parameters
+    ----------
+    value : object
+        The parsed ``[[recovery]]`` array of tables (one table is one device).
+
+    Returns
+    -------
+    tuple of dynamics.recovery.RecoveryDevice
+        The devices in the file's order (drag area C_D S [m²], trigger, delays [s], …).
+
+    Raises
+    ------
+    ConfigError
+        A bad key, or not exactly one of ``cd_s``, ``diameter``, ``area``, naming
+        ``recovery[k]``.
+    """
     from ..dynamics.recovery import TRIGGERS, RecoveryDevice
 
     if isinstance(value, dict):
@@ -321,6 +461,24 @@ def parse_recovery(value) -> tuple:
 
 
 def parse_sweep(value) -> SweepDefaults:
+    """The ``[sweep]`` table: ``flexrocket sweep``'s defaults for the case.
+
+    Parameters
+    ----------
+    value : object
+        The parsed ``[sweep]`` table.
+
+    Returns
+    -------
+    SweepDefaults
+        ``thickness`` and ``mach`` as range strings (a list joined with commas, units kept
+        for `units.parse_range`), and the model, planar fin, executor and basis.
+
+    Raises
+    ------
+    ConfigError
+        An unknown key, a bad range or a choice not allowed.
+    """
     t = ConfigTable(value, "sweep", SWEEP_KEYS)
     d = schema.defaults("sweep")
 
@@ -354,7 +512,24 @@ def _resolve(base: Path, value: str, where: str) -> Path:
 
 def cylinder_inertia(mass: float, radius: float, length: float, *, shell: bool = False
                      ) -> tuple[float, float, float]:
-    """(Ixx, Iyy, Izz) of a solid (or thin-walled) cylinder along x about its own CG."""
+    """(Ixx, Iyy, Izz) of a solid (or thin-walled) cylinder along x about its own CG.
+
+    Parameters
+    ----------
+    mass : float
+        Its mass [kg].
+    radius : float
+        Its (outer, or the shell's) radius [m].
+    length : float
+        Its length along x [m].
+    shell : bool
+        A thin-walled tube (I_xx = m r²) rather than a solid cylinder (I_xx = m r²/2).
+
+    Returns
+    -------
+    tuple of float
+        (Ixx, Iyy, Izz) [kg·m²], Iyy = Izz.
+    """
     if shell:
         ixx = mass * radius**2
         iyy = mass * (radius**2 / 2 + length**2 / 12)
@@ -365,6 +540,32 @@ def cylinder_inertia(mass: float, radius: float, length: float, *, shell: bool =
 
 
 def parse_motor(value, vehicle: Vehicle, base: Path) -> MotorSpec:
+    """The ``[motor]`` table: the thrust curve (``file`` or ``thrust``), the nozzle station
+    ``position`` (default the vehicle's aft end), and the case and propellant either from two
+    named vehicle point masses (``point_masses``) or as cylinders (the case a thin tube, the
+    propellant solid) centred half the motor's length ahead of the nozzle.
+
+    Parameters
+    ----------
+    value : object
+        The parsed ``[motor]`` table.
+    vehicle : geometry.Vehicle
+        The vehicle: its length and point masses.
+    base : pathlib.Path
+        The directory a relative motor file is taken from.
+
+    Returns
+    -------
+    MotorSpec
+        The curve, stations [m], masses [kg], inertias [kg·m²], misalignment [rad], offset
+        [m] and jet damping, with notes on what was assumed.
+
+    Raises
+    ------
+    ConfigError
+        A bad key, a quantity the motor file lacks, a propellant heavier than the loaded
+        motor, or a nozzle outside the vehicle (beyond the overhang of one motor length).
+    """
     t = ConfigTable(value, "motor", MOTOR_KEYS)
     if t.has("file") and t.has("thrust"):
         raise ConfigError("motor: give 'file' or 'thrust', not both")
@@ -433,6 +634,24 @@ def parse_motor(value, vehicle: Vehicle, base: Path) -> MotorSpec:
 
 
 def parse_launch(value) -> Launch:
+    """The ``[launch]`` table.
+
+    Parameters
+    ----------
+    value : object
+        The parsed ``[launch]`` table.
+
+    Returns
+    -------
+    dynamics.scenarios.Launch
+        Rail length [m], guide stations (sorted, forward first) [m] or None, elevation and
+        azimuth [rad], site altitude [m], latitude and longitude [deg].
+
+    Raises
+    ------
+    ConfigError
+        A bad key or value.
+    """
     t = ConfigTable(value, "launch", LAUNCH_KEYS)
     guides = t.quantities("guides", "length", 2, default=None)
     if guides is not None:
@@ -449,6 +668,29 @@ def parse_launch(value) -> Launch:
 
 
 def parse_aero(value, vehicle: Vehicle, base: Path) -> AeroSpec:
+    """The ``[aero]`` table, with its ``drag`` CSV table and ``[[aero.protuberance]]``.
+
+    Parameters
+    ----------
+    value : object
+        The parsed ``[aero]`` table.
+    vehicle : geometry.Vehicle
+        The vehicle: the drag table's reference area and length.
+    base : pathlib.Path
+        The directory a relative ``drag`` file is taken from.
+
+    Returns
+    -------
+    AeroSpec
+        The source, the drag table (C_A over Mach) or None, the Mach limit, key nodes, fin
+        options, roughness [m] or None and the protuberances.
+
+    Raises
+    ------
+    ConfigError
+        A bad key, a drag file without C_A or with C_A over α, a roughness outside
+        [0, 10 mm), or a bad protuberance.
+    """
     from ..aero.csv_table import read_csv_table
 
     t = ConfigTable(value, "aero", AERO_KEYS)
@@ -516,6 +758,26 @@ def _direction_vector(t: ConfigTable, default_from: float) -> tuple[float, float
 
 
 def parse_gust(value, path: str) -> Gust:
+    """A gust table (``[[wind.gust]]``, ``[drop.gust]``).
+
+    Parameters
+    ----------
+    value : object
+        The parsed table.
+    path : str
+        Its path in error messages (``wind.gust[0]``).
+
+    Returns
+    -------
+    dynamics.wind.Gust
+        Peak speed [m/s], length [m], start time [s], direction (a unit vector in I: the
+        ``vector`` given, or the one blowing from ``direction``).
+
+    Raises
+    ------
+    ConfigError
+        A bad or missing key, or both ``direction`` and ``vector``.
+    """
     t = ConfigTable(value, path, GUST_KEYS)
     return Gust(amplitude=t.quantity("speed", "velocity"), length=t.quantity("length", "length"),
                 start_time=t.quantity("time", "time"),
@@ -548,6 +810,29 @@ def _wind_table(path: Path):
 
 
 def parse_wind(value, base: Path, launch: Launch) -> WindModel:
+    """The ``[wind]`` table: the profile (none, constant, power-law or a CSV table), the
+    ``[[wind.gust]]`` gusts and the ``[wind.turbulence]``.
+
+    Parameters
+    ----------
+    value : object
+        The parsed ``[wind]`` table.
+    base : pathlib.Path
+        The directory a relative ``table`` file is taken from.
+    launch : dynamics.scenarios.Launch
+        The launch: the turbulence's axis is the rail's direction.
+
+    Returns
+    -------
+    dynamics.wind.WindModel
+        The profile, the gusts and the Dryden turbulence (or None).
+
+    Raises
+    ------
+    ConfigError
+        A bad key, a bad wind table file, or turbulence intensities or scales not one or
+        three values.
+    """
     t = ConfigTable(value, "wind", WIND_KEYS)
     kind = t.string("profile", default="constant" if t.has("speed") else "none",
                     choices=("none", "constant", "power-law", "table"))
@@ -591,6 +876,24 @@ def parse_wind(value, base: Path, launch: Launch) -> WindModel:
 
 
 def parse_drop(value) -> DropSpec:
+    """The ``[drop]`` table.
+
+    Parameters
+    ----------
+    value : object
+        The parsed ``[drop]`` table.
+
+    Returns
+    -------
+    DropSpec
+        Release altitude [m], pitch and heading [rad], duration [s] (None: until settled)
+        and the gust (or None).
+
+    Raises
+    ------
+    ConfigError
+        A bad key, or an altitude or duration not > 0.
+    """
     t = ConfigTable(value, "drop", DROP_KEYS)
     gust = parse_gust(t.table("gust"), "drop.gust") if t.table("gust") is not None else None
     d = schema.defaults("drop")
@@ -604,6 +907,24 @@ def parse_drop(value) -> DropSpec:
 
 
 def parse_flight(value) -> FlightSpec:
+    """The ``[flight]`` table: the simulator's settings.
+
+    Parameters
+    ----------
+    value : object
+        The parsed ``[flight]`` table.
+
+    Returns
+    -------
+    FlightSpec
+        ``rtol``, ``max_step`` [s], ``output_rate`` [Hz], ``max_time`` [s], ``to_ground``,
+        the reduction ``shapes`` (default `DEFAULT_SHAPES`) and modal ``damping``.
+
+    Raises
+    ------
+    ConfigError
+        A bad key, ``rtol`` outside (1e-14, 0.1), or a step, rate or time not > 0.
+    """
     t = ConfigTable(value, "flight", FLIGHT_KEYS)
     d = schema.defaults("flight")
     spec = FlightSpec(rtol=t.number("rtol", default=d["rtol"], minimum=0.0, exclusive=True),

@@ -53,6 +53,18 @@ class VehicleTable(ConfigTable):
     """A vehicle table being read (`configtable.ConfigTable`), with materials."""
 
     def material(self, key: str = "material") -> Material:
+        """A required material: a library name or a table (`materials.material_from_config`).
+
+        Parameters
+        ----------
+        key : str
+            The key.
+
+        Returns
+        -------
+        materials.Material
+            The material (E [Pa], ν, ρ [kg/m³], compressive strength [Pa] or None).
+        """
         value = self._get(key, REQUIRED, "a material name such as 'aluminium-6061-t6' or a table")
         return material_from_config(value, f"{self.path}.{key}")
 
@@ -65,7 +77,25 @@ def _build(cls: Callable[..., Any], path: str, **kwargs: Any) -> Any:
 
 
 def as_list(value: Any, key: str) -> list[tuple[str, Any]]:
-    """``[key]`` (one table) or ``[[key]]`` (array of tables) → list of (path, table)."""
+    """``[key]`` (one table) or ``[[key]]`` (array of tables) → list of (path, table).
+
+    Parameters
+    ----------
+    value : object
+        The parsed TOML value: a table (dict) or an array of tables (list).
+    key : str
+        The table's name, for the paths and the error message.
+
+    Returns
+    -------
+    list of tuple
+        (path ``key[i]``, table) for each table, in order; a single table is ``key[0]``.
+
+    Raises
+    ------
+    ConfigError
+        ``value`` is neither a dict nor a list.
+    """
     if isinstance(value, dict):
         return [(f"{key}[0]", value)]
     if isinstance(value, list):
@@ -74,6 +104,26 @@ def as_list(value: Any, key: str) -> list[tuple[str, Any]]:
 
 
 def parse_nose(value: Any, first_radius: float | None) -> NoseCone:
+    """The ``[nose]`` table.
+
+    Parameters
+    ----------
+    value : object
+        The parsed ``[nose]`` table.
+    first_radius : float or None
+        The first body section's outer radius [m]: the nose's ``base_radius`` when the table
+        gives none (None: the key is then required).
+
+    Returns
+    -------
+    geometry.NoseCone
+        The nose cone (SI).
+
+    Raises
+    ------
+    ConfigError
+        A bad or missing key, naming ``nose.<key>``.
+    """
     t = VehicleTable(value, "nose", VEHICLE_KEYS["nose"])
     shape = t.string("shape")
     length = t.quantity("length", "length")
@@ -90,6 +140,27 @@ def parse_nose(value: Any, first_radius: float | None) -> NoseCone:
 
 
 def parse_body(path: str, value: Any, index: int) -> BodySection:
+    """One ``[[body]]`` table.
+
+    Parameters
+    ----------
+    path : str
+        The table's path in error messages (``body[1]``).
+    value : object
+        The parsed table.
+    index : int
+        Its index: the default name is ``body<index>``.
+
+    Returns
+    -------
+    geometry.BodySection
+        The section (SI; ``allowable_axial`` [N] or None).
+
+    Raises
+    ------
+    ConfigError
+        A bad or missing key, naming ``<path>.<key>``.
+    """
     t = VehicleTable(value, path, VEHICLE_KEYS["body"])
     return _build(
         BodySection, path,
@@ -104,6 +175,23 @@ def parse_body(path: str, value: Any, index: int) -> BodySection:
 
 
 def parse_boattail(value: Any) -> BoatTail:
+    """The ``[boattail]`` table.
+
+    Parameters
+    ----------
+    value : object
+        The parsed table.
+
+    Returns
+    -------
+    geometry.BoatTail
+        The boat tail (SI).
+
+    Raises
+    ------
+    ConfigError
+        A bad or missing key, naming ``boattail.<key>``.
+    """
     t = VehicleTable(value, "boattail", VEHICLE_KEYS["boattail"])
     return _build(
         BoatTail, "boattail",
@@ -115,6 +203,27 @@ def parse_boattail(value: Any) -> BoatTail:
 
 
 def parse_fins(path: str, value: Any) -> FinSet:
+    """One ``[[fins]]`` table (a fin set): trapezoid, free-form (``points``) or another
+    planform of `planform.PLANFORMS`.
+
+    Parameters
+    ----------
+    path : str
+        The table's path in error messages (``fins[0]``).
+    value : object
+        The parsed table.
+
+    Returns
+    -------
+    geometry.FinSet
+        The fin set (SI: lengths [m], ``roll_offset`` [rad]).
+
+    Raises
+    ------
+    ConfigError
+        A bad or missing key, an unknown planform, or ``points`` on a planform other than
+        free-form.
+    """
     t = VehicleTable(value, path, VEHICLE_KEYS["fins"])
     kind = t.string("planform", default=schema.default_value("fins", "planform"))
     if kind not in PLANFORMS:
@@ -153,6 +262,27 @@ def parse_fins(path: str, value: Any) -> FinSet:
 
 
 def parse_point_mass(path: str, value: Any, index: int) -> PointMass:
+    """One ``[[point_mass]]`` table.
+
+    Parameters
+    ----------
+    path : str
+        The table's path in error messages (``point_mass[0]``).
+    value : object
+        The parsed table.
+    index : int
+        Its index: the default name is ``mass<index>``.
+
+    Returns
+    -------
+    geometry.PointMass
+        The point mass (station [m], mass [kg], inertia (Ixx, Iyy, Izz) [kg·m²]).
+
+    Raises
+    ------
+    ConfigError
+        A bad or missing key, or an ``inertia`` that is not three values.
+    """
     t = VehicleTable(value, path, VEHICLE_KEYS["point_mass"])
     name = t.string("name", default=f"mass{index}")
     station = t.quantity("station", "length")
@@ -170,6 +300,23 @@ def parse_point_mass(path: str, value: Any, index: int) -> PointMass:
 
 
 def parse_mesh(value: Any) -> MeshSettings:
+    """The ``[mesh]`` table, the schema's defaults for the keys it leaves out.
+
+    Parameters
+    ----------
+    value : object
+        The parsed table (``{}`` for all defaults).
+
+    Returns
+    -------
+    geometry.MeshSettings
+        Body element length [m], fin divisions and fin mesh kind.
+
+    Raises
+    ------
+    ConfigError
+        A bad key, naming ``mesh.<key>``.
+    """
     t = VehicleTable(value, "mesh", VEHICLE_KEYS["mesh"])
     d = schema.defaults("mesh")
     return _build(
@@ -183,6 +330,18 @@ def parse_mesh(value: Any) -> MeshSettings:
 
 
 def is_table_like(value: Any) -> bool:
+    """Whether a top-level TOML value is a table or a non-empty array of tables.
+
+    Parameters
+    ----------
+    value : object
+        The parsed value.
+
+    Returns
+    -------
+    bool
+        True for a dict or a non-empty list of dicts.
+    """
     return isinstance(value, dict) or (
         isinstance(value, list) and bool(value) and all(isinstance(v, dict) for v in value)
     )
@@ -231,6 +390,25 @@ def vehicle_from_dict(d: Mapping[str, Any], source: str = "<dict>") -> Vehicle:
 
     Every error is a :class:`ConfigError` whose message starts with ``source`` and names the
     field path (``body[1].wall_thickness``, ``fins[0].span``, ...).
+
+    Parameters
+    ----------
+    d : mapping
+        The parsed TOML document: ``[vehicle]``, ``[nose]`` and ``[[body]]`` required,
+        ``[boattail]``, ``[[fins]]``, ``[[point_mass]]``, ``[mesh]`` optional; other top-level
+        tables are kept in the vehicle's ``extra``.
+    source : str
+        The prefix of error messages (the file name).
+
+    Returns
+    -------
+    geometry.Vehicle
+        The parametric vehicle (SI, stations from the nose tip).
+
+    Raises
+    ------
+    ConfigError
+        A missing or bad table or key, an unknown top-level key or a misspelt vehicle table.
     """
     try:
         return _vehicle_from_dict(dict(d) if isinstance(d, Mapping) else d)

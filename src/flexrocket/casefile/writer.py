@@ -45,7 +45,20 @@ def _fin_to_dict(f: FinSet) -> dict[str, Any]:
 
 def vehicle_to_dict(vehicle: Vehicle) -> dict[str, Any]:
     """The configuration dict of a vehicle, SI floats throughout;
-    ``vehicle_from_dict(vehicle_to_dict(v)) == v``."""
+    ``vehicle_from_dict(vehicle_to_dict(v)) == v``.
+
+    Parameters
+    ----------
+    vehicle : geometry.Vehicle
+        The vehicle.
+
+    Returns
+    -------
+    dict
+        Its tables (``vehicle``, ``nose``, ``body``, ``boattail``, ``fins``, ``point_mass``,
+        ``mesh``; keys left out where they equal the parser's defaults), then the vehicle's
+        ``extra`` tables as they are; library materials by name, others as tables.
+    """
     n = vehicle.nose
     nose: dict[str, Any] = {
         "shape": n.shape,
@@ -175,7 +188,26 @@ def _toml_table(table: Mapping[str, Any], prefix: list[str], comments: bool, out
 
 
 def dumps_toml(doc: Mapping[str, Any], comment_keys: Iterable[str] = ()) -> str:
-    """Serialize a dict as TOML. Tables listed in ``comment_keys`` get unit comments."""
+    """Serialize a dict as TOML. Tables listed in ``comment_keys`` get unit comments.
+
+    Parameters
+    ----------
+    doc : mapping
+        The document: top-level scalars first, then tables (dicts) and arrays of tables
+        (lists of dicts), nested as deep as needed.
+    comment_keys : iterable of str
+        The top-level tables whose known keys get a unit comment (``# m``, ``# kg``, …).
+
+    Returns
+    -------
+    str
+        The TOML text, ending with a newline.
+
+    Raises
+    ------
+    TypeError
+        A value TOML cannot hold (not a bool, number, string, date/time, list or dict).
+    """
     commented = set(comment_keys)
     out: list[str] = []
     scalars = {k: v for k, v in doc.items() if not is_table_like(v)}
@@ -189,7 +221,15 @@ def dumps_toml(doc: Mapping[str, Any], comment_keys: Iterable[str] = ()) -> str:
 
 def save_vehicle(vehicle: Vehicle, path: str | os.PathLike[str]) -> None:
     """Write the vehicle as TOML (SI floats written with ``repr``, so a load of the file equals
-    ``vehicle``). The file is replaced atomically (temporary file + ``os.replace``)."""
+    ``vehicle``). The file is replaced atomically (temporary file + ``os.replace``).
+
+    Parameters
+    ----------
+    vehicle : geometry.Vehicle
+        The vehicle (`vehicle_to_dict`), its ``extra`` tables included.
+    path : str or os.PathLike
+        The file written; an existing file keeps its permissions.
+    """
     path = Path(path)
     header = (
         f"# flexrocket vehicle {vehicle.name!r}, written by "

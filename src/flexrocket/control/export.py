@@ -22,7 +22,21 @@ FORMATS = ("mat", "npz", "nc")
 
 
 def plant_arrays(plant: Plant) -> dict:
-    """The plant as named arrays (what every file format holds)."""
+    """The plant as named arrays (what every file format holds).
+
+    Parameters
+    ----------
+    plant : control.plant.Plant
+        The plant.
+
+    Returns
+    -------
+    dict of str to ndarray
+        ``A``, ``B``, ``C``, ``D``, the names and units of the states, inputs and outputs,
+        the complex ``poles`` and ``pole_kinds``, the shapes with ``shape_frequencies_hz``
+        and ``shape_damping_ratios``, the point (``point_kind``, ``mach``, ``altitude_m``,
+        ``speed_mps``, ``gamma_deg``, ``time_s``: NaN at a trim) and the ``notes``.
+    """
     p = plant.point
     return {
         "A": plant.A, "B": plant.B, "C": plant.C, "D": plant.D,
@@ -45,7 +59,23 @@ def plant_arrays(plant: Plant) -> dict:
 
 def write_plant(plant: Plant, path, fmt: str | None = None) -> Path:
     """Write ``plant`` to ``path`` as ``fmt`` (``mat``, ``npz`` or ``nc``; default: from the
-    suffix). Returns the path."""
+    suffix). Returns the path.
+
+    Parameters
+    ----------
+    plant : control.plant.Plant
+        The plant.
+    path : str or path
+        The file written (atomically).
+    fmt : str, optional
+        ``mat`` (MATLAB, strings as cell arrays), ``npz`` or ``nc`` (netCDF-3); default the
+        suffix of ``path``.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+    """
     path = Path(path)
     fmt = fmt or path.suffix.lstrip(".")
     if fmt not in FORMATS:
@@ -69,7 +99,20 @@ def write_plant(plant: Plant, path, fmt: str | None = None) -> Path:
 
 def to_dataset(plant: Plant):
     """The plant as an xarray `Dataset` (dims ``state``, ``state_from``, ``input``,
-    ``output``, ``pole``, ``shape``)."""
+    ``output``, ``pole``, ``shape``).
+
+    Parameters
+    ----------
+    plant : control.plant.Plant
+        The plant.
+
+    Returns
+    -------
+    xarray.Dataset
+        A, B, C, D, the poles' real and imaginary parts [1/s] and kinds, the shapes'
+        frequencies [Hz] and damping ratios, the signals' units; the point in the attributes
+        (γ in degrees).
+    """
     import xarray as xr
 
     a = plant_arrays(plant)
@@ -96,7 +139,18 @@ def to_dataset(plant: Plant):
 def to_control(plant: Plant):
     """A python-control ``StateSpace`` with the named states, inputs and outputs (the
     optional extra ``control``: ``pip install 'flexrocket[control]'``); a '.' in a name, which
-    python-control does not allow, becomes 'p' (``station:0p3m``)."""
+    python-control does not allow, becomes 'p' (``station:0p3m``).
+
+    Parameters
+    ----------
+    plant : control.plant.Plant
+        The plant.
+
+    Returns
+    -------
+    control.StateSpace
+        The continuous state-space system (SI units, angles in rad).
+    """
     try:
         import control
     except ImportError:

@@ -53,7 +53,20 @@ HOLD_HORIZON = 1.0e6  # [s] the held motor's "burn time": longer than any run
 def held_system(sys: FlightSystem, t: float) -> FlightSystem:
     """``sys`` made time-invariant at time ``t`` [s]: the thrust and mass flow held at their
     values at ``t`` (a constant-thrust motor), the propellant left frozen into a body of
-    constant mass, the aerodynamics of that moment (power on or off), no rail."""
+    constant mass, the aerodynamics of that moment (power on or off), no rail.
+
+    Parameters
+    ----------
+    sys : dynamics.equations.FlightSystem
+        The flight system of the ascent.
+    t : float
+        The time [s] whose thrust, mass flow and propellant are held.
+
+    Returns
+    -------
+    dynamics.equations.FlightSystem
+        The held system: no thrust when the motor gives none at ``t``, no rail, no extra loads.
+    """
     frac = sys.propellant_fraction(t)
     mass = VariableMassBody(sys.mass.at(frac))
     fv = sys.aero_vehicle(t)
@@ -79,7 +92,25 @@ def flight_point(sys: FlightSystem, y: np.ndarray, *, time: float | None = None,
                  notes: tuple[str, ...] = ()) -> Trim:
     """The flight point of a state ``y`` of the (held) system ``sys``: a `Trim` of kind
     ``flight`` with the CG's air speed, Mach, altitude [m above sea level] and flight-path
-    angle (of the air-relative velocity)."""
+    angle (of the air-relative velocity).
+
+    Parameters
+    ----------
+    sys : dynamics.equations.FlightSystem
+        The (held, time-invariant) system.
+    y : ndarray
+        Its full state (``sys.layout``: R, Q, v_B, ω_B, q, q̇, s).
+    time : float, optional
+        The ascent's time [s] of the state, for the notes (None: not a frozen-time point).
+    notes : tuple of str
+        Further notes appended to the point's.
+
+    Returns
+    -------
+    stability.trim.Trim
+        Kind ``flight``: Mach, altitude [m above sea level], air speed [m/s], γ [rad], a copy
+        of ``y``, ρ [kg/m³] and a [m/s] there, the axial drag [N] and the weight [N].
+    """
     lay = sys.layout
     R, Qt, v, w, q, qd, s = lay.split(y)
     body = sys.mass.at(sys.propellant_fraction(0.0))
@@ -106,7 +137,33 @@ def powered_trim(sys: FlightSystem, *, mach: float, altitude: float, gamma: floa
     """Steady flight at ``mach``, ``altitude`` [m above sea level] and flight-path angle
     ``gamma`` [rad] with the thrust set to drag + W sin γ (α = 0): the held system (at the
     propellant left at ``time`` [s]) and its trim. A true equilibrium only in a vertical
-    climb; otherwise gravity's turning of the path is held frozen (quasi-steady)."""
+    climb; otherwise gravity's turning of the path is held frozen (quasi-steady).
+
+    Parameters
+    ----------
+    sys : dynamics.equations.FlightSystem
+        The flight system of the ascent (it needs thrust).
+    mach : float
+        Mach number of the steady flight.
+    altitude : float
+        Altitude [m above sea level].
+    gamma : float
+        Flight-path angle [rad].
+    heading : float
+        Heading of the path [rad from north].
+    time : float
+        Time [s] of the burn whose propellant, mass flow and aerodynamics are held.
+    f_free : callable, optional
+        The free-flight right-hand side ẏ = f(t, y) for the trim's quasi-static deflection
+        (`stability.trim.steady_trim`; None: the numpy reference of each iterate).
+
+    Returns
+    -------
+    held : dynamics.equations.FlightSystem
+        The held system with the thrust [N] that holds the speed.
+    trim : stability.trim.Trim
+        Its trim, kind ``powered``, the thrust in the notes.
+    """
     if sys.thrust is None:
         raise ConfigError("a powered trim needs thrust: the case has no [motor]")
     held = held_system(sys, time)
@@ -165,7 +222,20 @@ def _rotate_yz(line: np.ndarray, pitch: float, yaw: float) -> np.ndarray:
 def deflect_fins(fv, deflections: dict[int, float]):
     """The `FlightVehicle` with fin k's panel (k from 0, in fin order) turned by
     ``deflections[k]`` [rad] about its span direction s = n × axis through its key node:
-    n' = n cos δ + axis sin δ, axis' = axis cos δ − n sin δ."""
+    n' = n cos δ + axis sin δ, axis' = axis cos δ − n sin δ.
+
+    Parameters
+    ----------
+    fv : vehicle.FlightVehicle
+        The flight vehicle.
+    deflections : dict of int to float
+        Fin index (from 0) → deflection [rad].
+
+    Returns
+    -------
+    vehicle.FlightVehicle
+        A copy with those fin components turned; the structure is unchanged.
+    """
     comps = list(fv.components.components)
     fins = [i for i, c in enumerate(comps) if c.kind == "fin"]
     for k, d in deflections.items():
@@ -181,7 +251,25 @@ def deflect_fins(fv, deflections: dict[int, float]):
 def with_inputs(sys: FlightSystem, inputs: tuple[Signal, ...], u: np.ndarray,
                 C0: np.ndarray) -> FlightSystem:
     """``sys`` with the inputs ``u`` applied (module docstring); ``C0``: the trim attitude
-    (B → I), whose axes the wind inputs are given in."""
+    (B → I), whose axes the wind inputs are given in.
+
+    Parameters
+    ----------
+    sys : dynamics.equations.FlightSystem
+        The time-invariant system.
+    inputs : tuple of Signal
+        The input signals (`control.signals.parse_inputs`).
+    u : ndarray
+        Their values (n_inputs,), in the signals' units ([rad], [m/s], [N], [N·m]).
+    C0 : ndarray
+        The trim attitude's rotation matrix (3, 3), B → I.
+
+    Returns
+    -------
+    dynamics.equations.FlightSystem
+        ``sys`` itself when ``u`` is zero, else a copy with the thrust line, wind, node loads
+        and fin panels changed.
+    """
     u = np.asarray(u, dtype=float)
     if not np.any(u):
         return sys
@@ -237,7 +325,26 @@ def input_scales(inputs: tuple[Signal, ...], sys: FlightSystem, trim: Trim) -> n
 def read_outputs(sys: FlightSystem, outputs: tuple[Signal, ...], x: np.ndarray, y: np.ndarray,
                  fin_tips: np.ndarray | None) -> np.ndarray:
     """h: the outputs at the minimal state ``x`` (full state ``y``) of ``sys`` (module
-    docstring of `control.signals` for what each measures)."""
+    docstring of `control.signals` for what each measures).
+
+    Parameters
+    ----------
+    sys : dynamics.equations.FlightSystem
+        The time-invariant system (with any inputs applied).
+    outputs : tuple of Signal
+        The output signals (`control.signals.parse_outputs`).
+    x : ndarray
+        The minimal state (9 + 2n,) (`stability.linear.state_map`).
+    y : ndarray
+        The same state in the full flight layout (R, Q, v_B, ω_B, q, q̇, s).
+    fin_tips : ndarray or None
+        The fin-tip deflection rows (n_fin, n), needed only for ``fin_tip`` outputs.
+
+    Returns
+    -------
+    ndarray
+        The outputs (n_outputs,), each in its signal's unit.
+    """
     lay = sys.layout
     R, Qt, v, w, q, qd, s = lay.split(y)
     body = sys.mass.at(sys.propellant_fraction(0.0))
@@ -336,7 +443,15 @@ class Plant:
 
     def pole_table(self) -> list[dict]:
         """Every pole (each of a conjugate pair): ``real``, ``imag`` [1/s], ``frequency_hz``,
-        ``damping_ratio``, ``kind``; slowest-decaying first."""
+        ``damping_ratio``, ``kind``; slowest-decaying first.
+
+        Returns
+        -------
+        list of dict
+            One per eigenvalue of A: ``real``, ``imag`` [1/s], ``frequency_hz`` (|Im λ|/2π
+            [Hz]), ``damping_ratio`` (−Re λ/|λ|, 0 for λ = 0), ``kind``; sorted by decreasing
+            real part.
+        """
         lin = self.linearization
         out = []
         for lam, kind in zip(lin.eigenvalues, lin.kinds, strict=True):
@@ -348,6 +463,20 @@ class Plant:
         return sorted(out, key=lambda d: (-d["real"], -d["imag"]))
 
     def index(self, name: str, which: str) -> int:
+        """The position of a signal among the plant's inputs or outputs.
+
+        Parameters
+        ----------
+        name : str
+            The signal's name.
+        which : str
+            ``output`` for the outputs; anything else means the inputs.
+
+        Returns
+        -------
+        int
+            Its row of C and D (an output) or column of B and D (an input).
+        """
         names = self.output_names if which == "output" else self.input_names
         if name not in names:
             from ..configtable import did_you_mean
@@ -357,7 +486,22 @@ class Plant:
         return names.index(name)
 
     def frequency_response(self, output: str, input: str, frequency_hz) -> np.ndarray:
-        """G(jω) = C (jωI − A)⁻¹ B + D of ``output`` over ``input`` at ``frequency_hz``."""
+        """G(jω) = C (jωI − A)⁻¹ B + D of ``output`` over ``input`` at ``frequency_hz``.
+
+        Parameters
+        ----------
+        output : str
+            The output's name.
+        input : str
+            The input's name.
+        frequency_hz : float or array_like
+            Frequencies f [Hz] (ω = 2πf).
+
+        Returns
+        -------
+        ndarray
+            The complex response (n_freq,), in the output's unit per the input's.
+        """
         i, j = self.index(output, "output"), self.index(input, "input")
         f = np.atleast_1d(np.asarray(frequency_hz, dtype=float))
         m = self.A.shape[0]
@@ -369,7 +513,13 @@ class Plant:
 
     def text(self) -> str:
         """The `flexrocket linearize` report of this plant: its flight point, its states,
-        inputs and outputs, and its poles (Re λ [1/s], f [Hz], ζ, kind; one of each pair)."""
+        inputs and outputs, and its poles (Re λ [1/s], f [Hz], ζ, kind; one of each pair).
+
+        Returns
+        -------
+        str
+            The report's lines.
+        """
         pt = self.point
         when = f"t = {self.time:g} s of the ascent" if self.time is not None else pt.kind
         lines = [f"plant at {when}: Mach {pt.mach:.4f}, {pt.altitude / 1e3:.3f} km, "
@@ -382,7 +532,15 @@ class Plant:
         return "\n".join(lines)
 
     def as_dict(self) -> dict:
-        """The CLI's JSON keys: ``states``, ``inputs``, ``outputs``, ``poles`` and the point."""
+        """The CLI's JSON keys: ``states``, ``inputs``, ``outputs``, ``poles`` and the point.
+
+        Returns
+        -------
+        dict
+            Also ``input_units``, ``output_units``, ``time_s``, ``shapes``,
+            ``shape_frequencies_hz``, ``shape_damping_ratios`` and ``notes``; plain Python values
+            (no matrices).
+        """
         return {"states": list(self.states), "inputs": self.input_names,
                 "outputs": self.output_names,
                 "input_units": [s.unit for s in self.inputs],
@@ -398,7 +556,20 @@ class Plant:
 def in_vacuo_modes(body) -> tuple[np.ndarray, np.ndarray]:
     """(frequencies [Hz], damping ratios) of the reduced body's elastic modes, unrestrained:
     the generalized eigenproblem of blockdiag(0, K_q) and the whole mass matrix 𝕄 at q = 0,
-    its six rigid modes left out; ζ = φᵀDφ / (2ω φᵀ𝕄φ)."""
+    its six rigid modes left out; ζ = φᵀDφ / (2ω φᵀ𝕄φ).
+
+    Parameters
+    ----------
+    body : flexbody.body.FlexibleBody
+        The reduced body.
+
+    Returns
+    -------
+    frequencies : ndarray
+        The elastic modes' frequencies (n_q,) [Hz], ascending.
+    damping_ratios : ndarray
+        Their modal damping ratios ζ (n_q,). Both are empty for a rigid body.
+    """
     n = body.n_q
     if n == 0:
         return np.zeros(0), np.zeros(0)
@@ -421,7 +592,31 @@ def build_plant(sys: FlightSystem, point: Trim, inputs: tuple[Signal, ...],
     """The `Plant` of the time-invariant ``sys`` (a trim's, or `held_system`'s) at ``point``
     (module docstring). ``kernel``: a `dynamics.simulator.Simulator` of ``sys`` whose compiled
     kernel computes A (as the stability analysis does); ``fin_tips`` (n_fin, n): the fin-tip
-    deflection rows (`vehicle.structural_probes`) for the ``fin_tip`` outputs."""
+    deflection rows (`vehicle.structural_probes`) for the ``fin_tip`` outputs.
+
+    Parameters
+    ----------
+    sys : dynamics.equations.FlightSystem
+        The time-invariant system.
+    point : stability.trim.Trim
+        The flight point (a trim, `powered_trim`'s or `flight_point`'s).
+    inputs, outputs : tuple of Signal
+        The plant's inputs and outputs (at least one of each).
+    kernel : dynamics.simulator.Simulator, optional
+        A simulator of ``sys`` whose compiled kernel computes A (None: the numpy reference).
+    fin_tips : ndarray, optional
+        The fin-tip deflection rows (n_fin, n), needed for ``fin_tip`` outputs.
+    time : float, optional
+        The ascent's time [s] of a frozen-time plant (None at a trim).
+    rel_step : float, optional
+        Relative difference step for B, C, D (default ε^{1/3}, ε the float64 epsilon).
+
+    Returns
+    -------
+    Plant
+        A (m × m, m = 9 + 2n), B, C, D, the signals, the linearization (poles and their
+        kinds) and the in-vacuo modes.
+    """
     if not inputs:
         raise ConfigError("a plant needs at least one input")
     if not outputs:

@@ -76,7 +76,34 @@ def plant_at(case, *, mach: float, altitude: float | None = None, gamma: float |
              powered: bool = False, inputs=None, outputs=None, rigid: bool = False) -> Plant:
     """The plant at a trim: the terminal fall at ``mach`` (the stability analysis' trim), or
     steady flight at ``mach``, ``altitude`` and ``gamma`` [rad] — with ``powered``, the thrust
-    balancing drag and weight along the path (at the loaded mass)."""
+    balancing drag and weight along the path (at the loaded mass).
+
+    Parameters
+    ----------
+    case : case.Case
+        The case.
+    mach : float
+        Mach number of the trim.
+    altitude : float, optional
+        Altitude [m above sea level] of a steady flight (None: the terminal fall; required
+        with ``powered``).
+    gamma : float, optional
+        Flight-path angle [rad] of the steady flight (default −π/2, the vertical fall; +π/2,
+        the vertical climb, with ``powered``); needs ``altitude``.
+    powered : bool
+        A powered steady trim (`control.plant.powered_trim`) instead of the unpowered drop
+        system's.
+    inputs, outputs : sequence of str or dict, optional
+        Signal specs (`control.signals`); default the case's ``[actuators]`` (else ``tvc``
+        when powered, ``wind`` otherwise) and ``[sensors]`` (else `DEFAULT_OUTPUTS`).
+    rigid : bool
+        The rigid body (no elastic shapes).
+
+    Returns
+    -------
+    control.plant.Plant
+        The linear plant at the trim.
+    """
     from ..dynamics.simulator import Simulator, SolverOptions
     from ..stability.trim import steady_trim, terminal_trim
 
@@ -101,7 +128,21 @@ def plant_at(case, *, mach: float, altitude: float | None = None, gamma: float |
 
 def ascent_state(run, time: float) -> np.ndarray:
     """The state of an ascent ``run`` at ``time`` [s] (in free flight), integrated from the
-    last sample before it."""
+    last sample before it.
+
+    Parameters
+    ----------
+    run : dynamics.simulator.FlightRun
+        The ascent's run.
+    time : float
+        The time [s] after lift-off (after the run's first sample, at most its last), in free
+        flight.
+
+    Returns
+    -------
+    ndarray
+        A copy of the full flight state y (R, Q, v_B, ω_B, q, q̇, s) at ``time``.
+    """
     from ..dynamics.simulator import Segment, Simulator
 
     T = run.times
@@ -121,7 +162,29 @@ def ascent_state(run, time: float) -> np.ndarray:
 
 def plants_along_ascent(case, times, *, inputs=None, outputs=None, rigid: bool = False,
                         flight=None) -> list[Plant]:
-    """Frozen-time plants at ``times`` [s] of the case's ascent (flown once, or ``flight``)."""
+    """Frozen-time plants at ``times`` [s] of the case's ascent (flown once, or ``flight``).
+
+    Parameters
+    ----------
+    case : case.Case
+        The case.
+    times : sequence of float
+        Times [s] of the ascent, at least one, each in free flight.
+    inputs, outputs : sequence of str or dict, optional
+        Signal specs, as in `plant_at` (without the case's ``[actuators]``: ``tvc`` while
+        the motor burns, else ``wind``).
+    rigid : bool
+        Fly the rigid body (only when no ``flight`` is given: a given flight keeps its own
+        body).
+    flight : results.flight.Flight, optional
+        The ascent to freeze (default: the case's, flown here).
+
+    Returns
+    -------
+    list of control.plant.Plant
+        One per time, about the state there with the thrust, mass flow and propellant held
+        (`control.plant.held_system`).
+    """
     times = [float(t) for t in times]
     if not times:
         raise ConfigError("linearize: --time needs at least one time")

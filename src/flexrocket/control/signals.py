@@ -59,7 +59,27 @@ def _body_rows(body) -> np.ndarray:
 
 def resolve_location(loc: str, body, *, nozzle: int | None, cg_station: float,
                      where: str) -> int:
-    """The node id of a location (module docstring) on ``body``."""
+    """The node id of a location (module docstring) on ``body``.
+
+    Parameters
+    ----------
+    loc : str
+        ``node:ID``, ``station:VALUE`` (a length, SI without a unit), ``cg`` or ``nozzle``.
+    body : flexbody.body.FlexibleBody
+        The reduced body whose nodes are searched (its ``body`` group, else every node).
+    nozzle : int or None
+        The nozzle key node's id (None: no motor, and ``nozzle`` is an error).
+    cg_station : float
+        The CG's station [m aft of the nose tip], for ``cg``.
+    where : str
+        The spec's place, for error messages.
+
+    Returns
+    -------
+    int
+        The node id: the given one, the nozzle's, or the body node nearest the station's (or
+        the CG's) point on the axis.
+    """
     check_location(loc, where)
     loc = loc.strip()
     if loc == "cg":
@@ -89,7 +109,20 @@ def _nearest_body_node(body, station: float) -> int:
 
 
 def check_location(loc: str, where: str) -> None:
-    """Check a location's syntax (no body needed: the case file's check)."""
+    """Check a location's syntax (no body needed: the case file's check).
+
+    Parameters
+    ----------
+    loc : str
+        The location (module docstring).
+    where : str
+        Its place, for error messages.
+
+    Raises
+    ------
+    ConfigError
+        For a malformed location.
+    """
     loc = loc.strip()
     if loc in ("cg", "nozzle"):
         return
@@ -111,7 +144,22 @@ def check_location(loc: str, where: str) -> None:
 def check_spec(spec, where: str, kinds: tuple[str, ...]) -> str:
     """One signal spec checked without a body (the case file's check): a string of a known
     kind (``kinds``: `INPUT_KINDS` or `OUTPUT_KINDS`), a location where the kind needs one,
-    well formed; returned as given."""
+    well formed; returned as given.
+
+    Parameters
+    ----------
+    spec : object
+        The spec, e.g. ``gyro@station:1.2m`` (anything but a string is an error).
+    where : str
+        Its place, for error messages.
+    kinds : tuple of str
+        The kinds allowed.
+
+    Returns
+    -------
+    str
+        ``spec`` unchanged.
+    """
     if not isinstance(spec, str):
         raise ConfigError(f"{where}: expected a signal spec such as 'gyro@station:1.2m', got "
                           f"{spec!r}")
@@ -142,7 +190,28 @@ def _split(spec: str, where: str, kinds: tuple[str, ...]) -> tuple[str, str | No
 def parse_inputs(specs, body, *, n_fins: int, nozzle: int | None, cg_station: float,
                  where: str = "inputs") -> tuple[Signal, ...]:
     """The scalar inputs of ``specs``: a list of spec strings, or a dict name → spec (the
-    case's ``[actuators]``)."""
+    case's ``[actuators]``).
+
+    Parameters
+    ----------
+    specs : str, sequence of str or dict of str to str
+        The specs (a string: comma-separated); a dict's names label the signals.
+    body : flexbody.body.FlexibleBody
+        The reduced body, for the locations.
+    n_fins : int
+        The vehicle's number of fins (all sets), for ``fin:K`` and ``fins``.
+    nozzle : int or None
+        The nozzle key node's id (None: no motor; ``tvc`` and ``@nozzle`` are then errors).
+    cg_station : float
+        The CG's station [m aft of the nose tip].
+    where : str
+        The specs' place, for error messages.
+
+    Returns
+    -------
+    tuple of Signal
+        The scalar inputs in the specs' order, names unique.
+    """
     out: list[Signal] = []
     for label, spec, w in _entries(specs, where):
         head, loc = _split(spec, w, INPUT_KINDS)
@@ -173,7 +242,30 @@ def parse_inputs(specs, body, *, n_fins: int, nozzle: int | None, cg_station: fl
 
 def parse_outputs(specs, body, *, n_fins: int, nozzle: int | None, cg_station: float,
                   state_labels: tuple[str, ...], where: str = "outputs") -> tuple[Signal, ...]:
-    """The scalar outputs of ``specs`` (list, or dict name → spec: the case's ``[sensors]``)."""
+    """The scalar outputs of ``specs`` (list, or dict name → spec: the case's ``[sensors]``).
+
+    Parameters
+    ----------
+    specs : str, sequence of str or dict of str to str
+        The specs (a string: comma-separated); a dict's names label the signals.
+    body : flexbody.body.FlexibleBody
+        The reduced body, for the locations.
+    n_fins : int
+        The vehicle's number of fins (all sets), for ``fin_tip``.
+    nozzle : int or None
+        The nozzle key node's id (None: no motor).
+    cg_station : float
+        The CG's station [m aft of the nose tip].
+    state_labels : tuple of str
+        The plant's state labels, for ``state:LABEL``.
+    where : str
+        The specs' place, for error messages.
+
+    Returns
+    -------
+    tuple of Signal
+        The scalar outputs in the specs' order, names unique.
+    """
     out: list[Signal] = []
     for label, spec, w in _entries(specs, where):
         head, loc = _split(spec, w, OUTPUT_KINDS)

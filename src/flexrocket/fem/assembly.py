@@ -11,13 +11,23 @@ def assemble(n_dof: int, element_dofs: np.ndarray, element_matrices: np.ndarray)
 
     Parameters
     ----------
-    n_dof
+    n_dof : int
         Size of the global matrix.
-    element_dofs
+    element_dofs : ndarray
         ``(n_el, n_edof)`` integer global DOF index of each element DOF (row order of the
         element matrix).
-    element_matrices
+    element_matrices : ndarray
         ``(n_el, n_edof, n_edof)`` element matrices in global axes.
+
+    Returns
+    -------
+    scipy.sparse.csr_matrix
+        The ``(n_dof, n_dof)`` sum, duplicates summed, in the units of the element matrices.
+
+    Raises
+    ------
+    ValueError
+        When the element matrices' shape does not match ``element_dofs``.
     """
     element_dofs = np.asarray(element_dofs, dtype=np.int64)
     ke = np.asarray(element_matrices, dtype=float)
@@ -36,9 +46,27 @@ def assemble(n_dof: int, element_dofs: np.ndarray, element_matrices: np.ndarray)
 def rotate_element_matrices(ke_local: np.ndarray, rotation: np.ndarray) -> np.ndarray:
     """Rotate element matrices from element axes to global axes, ``Tᵀ K T``.
 
-    ``rotation`` is ``(n_el, 3, 3)`` (or ``(3, 3)``) whose rows are the element axes in global
-    components (e_local = R · e_global). It is applied to every 3-vector block of the element
-    DOF vector (translations and rotations alike), so ``n_edof`` must be a multiple of 3.
+    The rotation is applied to every 3-vector block of the element DOF vector (translations
+    and rotations alike), so ``n_edof`` must be a multiple of 3.
+
+    Parameters
+    ----------
+    ke_local : ndarray
+        ``(n_el, n_edof, n_edof)`` element matrices in element axes.
+    rotation : ndarray
+        ``(n_el, 3, 3)`` (or ``(3, 3)`` for all) whose rows are the element axes in global
+        components (u_local = R · u_global).
+
+    Returns
+    -------
+    ndarray
+        ``(n_el, n_edof, n_edof)`` element matrices in global axes, Tᵀ K T with
+        T = diag(R, …, R).
+
+    Raises
+    ------
+    ValueError
+        When ``n_edof`` is not a multiple of 3.
     """
     ke_local = np.asarray(ke_local, dtype=float)
     n_el, n_edof, _ = ke_local.shape

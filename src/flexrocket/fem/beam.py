@@ -406,12 +406,22 @@ def hollow_circular_section(
 
     Parameters
     ----------
-    outer_radius
+    outer_radius : float or ndarray
         R_o [m] > 0, scalar or ``(n_el,)``.
-    inner_radius
+    inner_radius : float or ndarray
         R_i [m] with 0 ≤ R_i < R_o (0 for a solid circle).
-    nu
+    nu : float or ndarray
         Poisson's ratio [-] used by the Cowper shear coefficient.
+
+    Returns
+    -------
+    BeamSection
+        A [m²], I_y = I_z [m⁴], J [m⁴] and κ_y = κ_z [-], broadcast to the inputs' shape.
+
+    Raises
+    ------
+    ModelError
+        When R_o is not finite and > 0, or R_i is outside 0 ≤ R_i < R_o.
     """
     ro, ri, nu_ = np.broadcast_arrays(
         np.asarray(outer_radius, dtype=float),

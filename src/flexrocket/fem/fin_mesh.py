@@ -56,7 +56,28 @@ class PlanformMesh:
 def structured_planform_mesh(leading_edge: np.ndarray, chord: np.ndarray, eta: np.ndarray,
                              span: float, n_chord: int) -> PlanformMesh:
     """The grid of ``n_chord`` chord fractions at the span stations ``eta`` (root first), with
-    the leading edge and chord [m] given at those stations."""
+    the leading edge and chord [m] given at those stations.
+
+    Parameters
+    ----------
+    leading_edge : ndarray
+        (n_stations,) leading-edge x [m] at each station (planform coordinates, aft of the
+        root leading edge).
+    chord : ndarray
+        (n_stations,) chord [m] at each station.
+    eta : ndarray
+        (n_stations,) span fractions 0..1 of the stations, root first (y = eta · span).
+    span : float
+        Fin span [m].
+    n_chord : int
+        Elements along the chord.
+
+    Returns
+    -------
+    PlanformMesh
+        (n_stations · (n_chord + 1)) nodes, (n_stations − 1) · n_chord quadrilaterals and the
+        node ``grid`` (n_stations, n_chord + 1).
+    """
     chi = np.linspace(0.0, 1.0, n_chord + 1)[None, :]
     x = np.asarray(leading_edge, float)[:, None] + np.asarray(chord, float)[:, None] * chi
     y = np.broadcast_to((np.asarray(eta, float) * span)[:, None], x.shape)
@@ -67,7 +88,20 @@ def structured_planform_mesh(leading_edge: np.ndarray, chord: np.ndarray, eta: n
 
 def element_size(area: float, n_quads: int) -> float:
     """The lattice spacing h [m] whose triangles, three quadrilaterals each, give about
-    ``n_quads`` quadrilaterals over ``area``: 3 · area / (√3 h²/4) = n_quads."""
+    ``n_quads`` quadrilaterals over ``area``: 3 · area / (√3 h²/4) = n_quads.
+
+    Parameters
+    ----------
+    area : float
+        Planform area [m²].
+    n_quads : int
+        Quadrilaterals wanted (taken as at least 1).
+
+    Returns
+    -------
+    float
+        Lattice spacing h [m], to pass as ``size`` to `unstructured_planform_mesh`.
+    """
     return math.sqrt(4.0 * math.sqrt(3.0) * area / max(int(n_quads), 1))
 
 
@@ -82,6 +116,26 @@ def unstructured_planform_mesh(outline: np.ndarray, size: float, *,
     vertices) is kept where the triangles' centroids are inside. A Delaunay triangulation need
     not contain every outline piece as an edge (near sharp corners): a missing piece is split
     at its midpoint and the triangulation redone, ``max_rounds`` times at most.
+
+    Parameters
+    ----------
+    outline : ndarray
+        (k, 2) vertices of the simple polygon [m] in planform coordinates, either orientation.
+    size : float
+        Element size (lattice spacing) [m], > 0; see `element_size`.
+    max_rounds : int
+        Refinements of missing outline pieces tried before giving up.
+
+    Returns
+    -------
+    PlanformMesh
+        Nodes and counter-clockwise quadrilaterals (three per triangle); ``grid`` is None.
+
+    Raises
+    ------
+    ModelError
+        When the outline has no area, the refinements do not recover the outline, or the
+        triangles do not cover its area (a self-crossing outline).
     """
     from matplotlib.path import Path as MplPath
     from scipy.spatial import Delaunay

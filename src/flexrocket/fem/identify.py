@@ -32,7 +32,18 @@ is ``spurious`` (module docstring)."""
 
 def body_axis(model: FEModel) -> int:
     """Index (0, 1, 2) of the coordinate axis the body lies along: x for a vehicle in B axes
-    (DESIGN §4); for an imported model in other axes, the axis of its longest extent."""
+    (DESIGN §4); for an imported model in other axes, the axis of its longest extent.
+
+    Parameters
+    ----------
+    model : FEModel
+        The model; its ``body`` group's nodes are measured (all nodes if it has none).
+
+    Returns
+    -------
+    int
+        0, 1 or 2: x (kept unless another extent is longer by more than 0.1 %), y or z.
+    """
     nodes = model.groups.get("body", model.node_ids)
     extent = np.ptp(model.coords[model.node_rows(nodes)], axis=0)
     return 0 if extent[0] >= 0.999 * extent.max() else int(np.argmax(extent))
@@ -145,7 +156,27 @@ def drilling_share(model: FEModel, phi: np.ndarray, fin: str, *,
     nodal rotation components along the fin's normal (found from its node cloud). For a flat
     fin the shell's rotary mass has the normal as a principal axis, so the drilling part's
     energy ``φ_nᵀ M φ_n`` separates from the rest exactly. ``field`` (the fin's
-    `_DrillingField`) and ``Mphi`` (M φ) may be given when already at hand."""
+    `_DrillingField`) and ``Mphi`` (M φ) may be given when already at hand.
+
+    Parameters
+    ----------
+    model : FEModel
+        The model.
+    phi : ndarray
+        (n_dof,) mode shape.
+    fin : str
+        Fin group name (``fin-1``, …).
+    field : _DrillingField, optional
+        The fin's drilling field, built here when None.
+    Mphi : ndarray, optional
+        (n_dof,) product M φ, computed here when None.
+
+    Returns
+    -------
+    float
+        Share 0..1 of the fin's kinetic energy φᵀMφ in the drilling rotations (0 when the fin
+        does not move).
+    """
     field = field or _DrillingField(model, fin)
     Mphi = model.M @ phi if Mphi is None else Mphi
     fin_energy = float(phi[field.mask] @ Mphi[field.mask])
@@ -213,7 +244,27 @@ class _Sections:
 def identify_modes(
     model: FEModel, shapes: np.ndarray, n_rigid: int = 0
 ) -> tuple[list[str], list[int | None]]:
-    """Kind and fin index (1-based, or None) of each column of ``shapes``."""
+    """Kind and fin index (1-based, or None) of each column of ``shapes``.
+
+    Parameters
+    ----------
+    model : FEModel
+        The model the shapes are on.
+    shapes : ndarray
+        (n_dof, k) mass-normalized mode shapes.
+    n_rigid : int
+        The first ``n_rigid`` columns are rigid-body modes, named ``rigid`` unexamined.
+
+    Returns
+    -------
+    kinds : list of str
+        Per column: ``rigid``, ``axial``, ``torsion``, ``bending-y``, ``bending-z`` (lateral
+        axes named for the body axis), ``fin-flap``, ``fin-torsion``, ``fin-inplane`` or
+        ``spurious`` (module docstring).
+    fins : list of int or None
+        Per column: the fin number of a mode in one fin, None for body, rigid and modes spread
+        over several fins.
+    """
     Mshapes = model.M @ shapes
     shares = _kinetic_shares(model, shapes, Mshapes)
     fin_names = model.fin_groups
@@ -263,7 +314,28 @@ def align_degenerate(
 ) -> np.ndarray:
     """Rotate each pair of (nearly) equal-frequency elastic modes within their plane so that
     the first moves along y and the second along z (axisymmetric bodies give such pairs, and
-    the solver returns an arbitrary orientation). Mass-orthonormality is kept."""
+    the solver returns an arbitrary orientation). Mass-orthonormality is kept.
+
+    For a body along another axis, "y" is the first lateral axis of `body_axis`. Each rotated
+    shape's largest entry is made positive.
+
+    Parameters
+    ----------
+    model : FEModel
+        The model the shapes are on.
+    eigenvalues : ndarray
+        (k,) eigenvalues ω² [rad²/s²], ascending; neighbours within `DEGENERATE_RTOL`
+        (relative) form a pair.
+    shapes : ndarray
+        (n_dof, k) mass-normalized shapes (not changed).
+    n_rigid : int
+        Leading rigid-body columns, left as they are.
+
+    Returns
+    -------
+    ndarray
+        (n_dof, k) copy of ``shapes`` with the pairs rotated.
+    """
     shapes = shapes.copy()
     lam = np.asarray(eigenvalues)
     comp = model.dofs[:, 1]

@@ -63,7 +63,13 @@ _warned_large = False
 
 
 def have_pardiso() -> bool:
-    """Whether ``pypardiso`` (MKL PARDISO) imports."""
+    """Whether ``pypardiso`` (MKL PARDISO) imports.
+
+    Returns
+    -------
+    bool
+        True when it imports (an ImportError or OSError says False).
+    """
     try:
         import pypardiso  # noqa: F401
     except (ImportError, OSError):
@@ -72,7 +78,13 @@ def have_pardiso() -> bool:
 
 
 def have_pyamg() -> bool:
-    """Whether ``pyamg`` (the iterative path's preconditioner) imports."""
+    """Whether ``pyamg`` (the iterative path's preconditioner) imports.
+
+    Returns
+    -------
+    bool
+        True when it imports.
+    """
     try:
         import pyamg  # noqa: F401
     except ImportError:
@@ -81,13 +93,44 @@ def have_pyamg() -> bool:
 
 
 def requested_solver(solver: str | None = None) -> str:
-    """The name asked for: ``solver``, else ``FLEXROCKET_SPARSE_SOLVER``, else ``auto``."""
+    """The name asked for: ``solver``, else ``FLEXROCKET_SPARSE_SOLVER``, else ``auto``.
+
+    Parameters
+    ----------
+    solver : str, optional
+        Solver name; None (or empty) for the environment's default.
+
+    Returns
+    -------
+    str
+        The name, stripped and lower-cased (not checked).
+    """
     return (solver or os.environ.get(_ENV, "") or "auto").strip().lower()
 
 
 def resolve_solver(solver: str | None = None, n_dof: int | None = None) -> str:
     """The back end ``solver`` names (`requested_solver`); ``auto`` is PARDISO for ``n_dof``
-    ≥ `PARDISO_FROM` (or unknown) where it is installed, else SuperLU."""
+    ≥ `PARDISO_FROM` (or unknown) where it is installed, else SuperLU.
+
+    Parameters
+    ----------
+    solver : str, optional
+        ``auto`` or one of `SOLVERS`; None for `requested_solver`'s default.
+    n_dof : int, optional
+        Size of the problem, for ``auto``; None counts as large.
+
+    Returns
+    -------
+    str
+        One of `SOLVERS`, checked to be usable here.
+
+    Raises
+    ------
+    ParameterError
+        When the name is unknown.
+    ModelError
+        When the named back end is not installed (pypardiso, pyamg, PETSc/SLEPc).
+    """
     name = requested_solver(solver)
     if name == "auto":
         big = n_dof is None or n_dof >= PARDISO_FROM
@@ -107,14 +150,40 @@ def resolve_solver(solver: str | None = None, n_dof: int | None = None) -> str:
 
 
 def fits_in_memory(A: sp.spmatrix, solver: str) -> bool:
-    """Whether the estimated factor of ``A`` by ``solver`` fits in the memory available."""
+    """Whether the estimated factor of ``A`` by ``solver`` fits in the memory available.
+
+    Parameters
+    ----------
+    A : scipy.sparse.spmatrix
+        The (n, n) symmetric matrix to factor.
+    solver : str
+        Back end, ``pardiso`` or ``superlu`` (`factor_bytes_estimate`).
+
+    Returns
+    -------
+    bool
+        True when `factor_bytes_estimate` ≤ `available_bytes`, or the memory is unknown.
+    """
     have = available_bytes()
     return have is None or factor_bytes_estimate(A, solver) <= have
 
 
 def amg_preconditioner(A: sp.spmatrix, near_null: np.ndarray) -> spla.LinearOperator:
     """One V-cycle of pyamg's smoothed aggregation for the SPD ``A`` with the near-null
-    space ``near_null`` (n × k: the rigid motions, for elasticity), as a LinearOperator."""
+    space ``near_null`` (n × k: the rigid motions, for elasticity), as a LinearOperator.
+
+    Parameters
+    ----------
+    A : scipy.sparse.spmatrix
+        The (n, n) symmetric positive definite matrix.
+    near_null : ndarray
+        (n, k) near-null-space vectors of ``A``.
+
+    Returns
+    -------
+    scipy.sparse.linalg.LinearOperator
+        (n, n) approximation of A⁻¹ (one V-cycle per application).
+    """
     import pyamg
 
     ml = pyamg.smoothed_aggregation_solver(sp.csr_matrix(A), B=near_null,
@@ -135,12 +204,30 @@ class Factorization:
     n_solves: int = 0
 
     def solve(self, b: np.ndarray) -> np.ndarray:
+        """A⁻¹ b, counting the right-hand sides in ``n_solves``.
+
+        Parameters
+        ----------
+        b : ndarray
+            Right-hand side(s), (n,) or (n, k).
+
+        Returns
+        -------
+        ndarray
+            The solution(s), shaped as ``b``.
+        """
         b = np.asarray(b, dtype=float)
         self.n_solves += 1 if b.ndim == 1 else b.shape[1]
         return self._solve(b)
 
     def operator(self) -> spla.LinearOperator:
-        """A⁻¹ as a `scipy.sparse.linalg.LinearOperator` (ARPACK's ``OPinv``)."""
+        """A⁻¹ as a `scipy.sparse.linalg.LinearOperator` (ARPACK's ``OPinv``).
+
+        Returns
+        -------
+        scipy.sparse.linalg.LinearOperator
+            (n, n) operator whose matvec and matmat call `solve`.
+        """
         return spla.LinearOperator(self.shape, matvec=self.solve, matmat=self.solve,
                                    dtype=float)
 
@@ -149,7 +236,28 @@ def factorize(A: sp.spmatrix, *, solver: str | None = None, what: str = "the mat
               ) -> Factorization:
     """Factor the symmetric positive definite ``A`` with back end ``solver``
     (`resolve_solver`). A matrix that is not positive definite (a mechanism, or a massless
-    DOF that K does not hold) raises ModelError naming ``what``."""
+    DOF that K does not hold) raises ModelError naming ``what``.
+
+    Parameters
+    ----------
+    A : scipy.sparse.spmatrix
+        The (n, n) symmetric positive definite matrix.
+    solver : str, optional
+        Back end (`resolve_solver`; None for the default); ``iterative`` and ``slepc`` take
+        the ``auto`` direct one, as a factorization was asked for.
+    what : str
+        Name of the matrix in messages, e.g. ``K − σM``.
+
+    Returns
+    -------
+    Factorization
+        The factor, with its back end and memory [bytes].
+
+    Raises
+    ------
+    ModelError
+        When ``A`` is singular or not positive definite, or its factor would not fit in memory.
+    """
     global _warned_large
     A = sp.csr_matrix(A)
     n = A.shape[0]
@@ -175,7 +283,21 @@ def factorize(A: sp.spmatrix, *, solver: str | None = None, what: str = "the mat
 
 
 def factor_bytes_estimate(A: sp.spmatrix, solver: str) -> float:
-    """Estimated memory [bytes] of the factor of ``A`` by ``solver`` (module docstring)."""
+    """Estimated memory [bytes] of the factor of ``A`` by ``solver`` (module docstring).
+
+    Parameters
+    ----------
+    A : scipy.sparse.spmatrix
+        The (n, n) symmetric matrix (both triangles stored).
+    solver : str
+        ``superlu`` (L and U, `SUPERLU_FILL_FACTOR` × more); any other name is estimated as
+        PARDISO's Cholesky factor.
+
+    Returns
+    -------
+    float
+        Estimated factor memory [bytes].
+    """
     n = A.shape[0]
     nnz_upper = 0.5 * (A.nnz + n)
     fill = FILL_AT[1] * (n / FILL_AT[0]) ** (1.0 / 3.0)
@@ -185,7 +307,14 @@ def factor_bytes_estimate(A: sp.spmatrix, solver: str) -> float:
 
 
 def available_bytes() -> float | None:
-    """Memory available to this process now [bytes] (Linux: MemAvailable), or None."""
+    """Memory available to this process now [bytes] (Linux: MemAvailable), or None.
+
+    Returns
+    -------
+    float or None
+        Available memory [bytes] from /proc/meminfo, else from ``os.sysconf`` (free physical
+        pages), None where neither says.
+    """
     try:
         with open("/proc/meminfo") as fh:
             for line in fh:
@@ -201,7 +330,22 @@ def available_bytes() -> float | None:
 
 def check_memory(A: sp.spmatrix, solver: str, what: str) -> None:
     """Refuse a factorization whose estimated memory exceeds what is available (ModelError,
-    with both figures); warn when it needs more than 80 % of it."""
+    with both figures); warn when it needs more than 80 % of it.
+
+    Parameters
+    ----------
+    A : scipy.sparse.spmatrix
+        The (n, n) symmetric matrix to factor.
+    solver : str
+        Back end name, as for `factor_bytes_estimate`.
+    what : str
+        Name of the matrix in the message.
+
+    Raises
+    ------
+    ModelError
+        When the estimate exceeds the memory available.
+    """
     need, have = factor_bytes_estimate(A, solver), available_bytes()
     if have is None or need < 0.8 * have:
         return

@@ -25,7 +25,34 @@ from .model import FEModel, rigid_body_fields
 def point_mass_matrix(model: FEModel, position, mass: float, inertia=(0.0, 0.0, 0.0), *,
                       nodes=None, name: str = "point mass") -> sp.csr_matrix:
     """Sparse (n_dof × n_dof) mass matrix of a rigid point mass attached to ``nodes`` (ids;
-    default all) of ``model`` (module docstring)."""
+    default all) of ``model`` (module docstring).
+
+    Parameters
+    ----------
+    model : FEModel
+        The model the mass is added to.
+    position : array_like
+        Point mass CG p, 3 components in B axes [m].
+    mass : float
+        Mass [kg], > 0.
+    inertia : array_like
+        Principal moments (Ixx, Iyy, Izz) about the mass's own CG, B axes [kg·m²].
+    nodes : array_like of int, optional
+        Node ids it may attach to (the nearest of them are used); None for all nodes.
+    name : str
+        Name of the mass in error messages.
+
+    Returns
+    -------
+    scipy.sparse.csr_matrix
+        (n_dof, n_dof) mass matrix Tᵀ diag(m, m, m, Ixx, Iyy, Izz) T to add to ``model.M``
+        [kg, kg·m, kg·m²].
+
+    Raises
+    ------
+    ConfigError
+        When the mass is not > 0 or the nodes cannot carry a rigid point mass.
+    """
     p = np.asarray(position, dtype=float).reshape(3)
     if not mass > 0:
         raise ConfigError(f"{name}: mass must be > 0 kg, got {mass!r}")
@@ -63,7 +90,22 @@ def point_mass_matrix(model: FEModel, position, mass: float, inertia=(0.0, 0.0, 
 
 def with_added_mass(model: FEModel, M_add: sp.spmatrix, note: str) -> FEModel:
     """A copy of ``model`` with ``M_add`` added to its mass matrix (the thickness split, if
-    any, keeps it in its thickness-independent part)."""
+    any, keeps it in its thickness-independent part).
+
+    Parameters
+    ----------
+    model : FEModel
+        The model.
+    M_add : scipy.sparse.spmatrix
+        (n_dof, n_dof) mass matrix to add, e.g. from `point_mass_matrix`.
+    note : str
+        Appended to ``metadata["notes"]`` of the copy.
+
+    Returns
+    -------
+    FEModel
+        The copy with M + M_add (K and the rest unchanged).
+    """
     import dataclasses
 
     M = (model.M + M_add).tocsr()

@@ -64,7 +64,22 @@ def offset_mass_block(mass: float, inertia, dx: float) -> np.ndarray:
     """The 6 × 6 mass block, on a beam node's (u, θ) DOF, of a point mass ``mass`` [kg] with
     principal ``inertia`` (Ixx, Iyy, Izz) [kg·m²] whose CG lies ``dx`` [m] from the node along
     the body x axis (x = −station): u_p = u + θ × d, so M = Tᵀ diag(m, m, m) T + the
-    inertia, T = [I, −[d]×]. ``dx = 0`` gives the diagonal block."""
+    inertia, T = [I, −[d]×]. ``dx = 0`` gives the diagonal block.
+
+    Parameters
+    ----------
+    mass : float
+        Point mass [kg].
+    inertia : array_like
+        (Ixx, Iyy, Izz) about the mass's own CG, B axes [kg·m²].
+    dx : float
+        B-axis x of the CG minus that of the node [m] (node station − mass station).
+
+    Returns
+    -------
+    ndarray
+        (6, 6) symmetric mass block on (ux, uy, uz, rx, ry, rz) [kg, kg·m, kg·m²].
+    """
     d = np.array([dx, 0.0, 0.0])
     skew = np.array([[0.0, -d[2], d[1]], [d[2], 0.0, -d[0]], [-d[1], d[0], 0.0]])
     T = np.hstack([np.eye(3), -skew])
@@ -149,7 +164,28 @@ def _body_elements(vehicle: Vehicle, stations: np.ndarray):
 
 def planform_mesh(fs: FinSet, mesh: MeshSettings) -> tuple[PlanformMesh, str | None]:
     """The shell mesh of one fin of ``fs`` in its planform coordinates (`fin_mesh`), and a note
-    when the mesh leaves part of the planform out (a pointed tip)."""
+    when the mesh leaves part of the planform out (a pointed tip).
+
+    Parameters
+    ----------
+    fs : geometry.FinSet
+        The fin set (one fin's planform, thickness, material).
+    mesh : geometry.MeshSettings
+        Mesh settings: ``fin_chordwise`` × ``fin_spanwise`` elements and ``fin_mesh``
+        (``auto``, ``structured`` or ``unstructured``).
+
+    Returns
+    -------
+    mesh : PlanformMesh
+        Nodes [m] in planform coordinates (x aft of the root leading edge, y along the span).
+    note : str or None
+        What a pointed tip's structured mesh leaves out, else None.
+
+    Raises
+    ------
+    ConfigError
+        When a structured mesh is asked for an outline whose span stations are not one chord.
+    """
     shape = fs.shape()
     nc, ns = mesh.fin_chordwise, mesh.fin_spanwise
     kind = mesh.fin_mesh
@@ -187,7 +223,21 @@ def planform_mesh(fs: FinSet, mesh: MeshSettings) -> tuple[PlanformMesh, str | N
 
 
 def mesh_vehicle(vehicle: Vehicle) -> FEModel:
-    """Build the detailed FE model of ``vehicle`` at its mesh settings."""
+    """Build the detailed FE model of ``vehicle`` at its mesh settings.
+
+    Parameters
+    ----------
+    vehicle : geometry.Vehicle
+        The parametric vehicle (body segments, fin sets, point masses, ``mesh`` settings).
+
+    Returns
+    -------
+    FEModel
+        Beam body nodes (ids 1..n_body, on the axis at x = −station) and fin shell nodes (fin
+        roots eliminated by rigid links), 6 DOF per node, groups ``body`` and ``fin-1``, …,
+        the thickness split, element data for geometric stiffening and metadata (body
+        stations [m], `FinMesh` list ``fins``, ``rigid_links``, notes).
+    """
     # Read whole (over 120 lines): the mesher's one pass: body, fins, links, masses, groups.
     plans, notes = [], []
     for set_no, fs in enumerate(vehicle.fins, start=1):
@@ -338,7 +388,28 @@ def mesh_beam_line(
 ) -> FEModel:
     """A straight or polygonal line of 3-D Timoshenko beams through ``points`` (n+1, 3) [m],
     uniform section and material; with ``clamp_first`` the first node is held (its DOF
-    left out and recorded as constrained). Keeps element data for geometric stiffening."""
+    left out and recorded as constrained). Keeps element data for geometric stiffening.
+
+    Parameters
+    ----------
+    points : ndarray
+        (n+1, 3) node positions [m]; node ids are 1..n+1 in this order.
+    section : BeamSection
+        Cross-section properties (scalars, or ``(n,)`` arrays per element).
+    E, G : float
+        Young's and shear moduli [Pa].
+    rho : float
+        Density [kg/m³].
+    clamp_first : bool
+        Hold the first node (a cantilever); else the line is free-free.
+    shear : bool
+        Timoshenko shear deformation; False for Euler–Bernoulli beams.
+
+    Returns
+    -------
+    FEModel
+        The beam-line model, all nodes in group ``body``.
+    """
     pts = np.asarray(points, dtype=float)
     n_el = pts.shape[0] - 1
     length = np.linalg.norm(np.diff(pts, axis=0), axis=1)

@@ -76,7 +76,14 @@ class ModalResult:
         return np.sign(lam) * np.sqrt(np.abs(lam)) / (2 * np.pi)
 
     def table(self) -> list[dict]:
-        """One dict per mode: index, frequency_hz, kind, fin (the `modes --json` entries)."""
+        """One dict per mode: index, frequency_hz, kind, fin (the `modes --json` entries).
+
+        Returns
+        -------
+        list of dict
+            Per mode: ``index`` (1-based), ``frequency_hz`` [Hz], ``kind`` (str) and ``fin``
+            (int or None).
+        """
         return [
             {"index": i + 1, "frequency_hz": float(f), "kind": k, "fin": fin}
             for i, (f, k, fin) in enumerate(
@@ -85,7 +92,20 @@ class ModalResult:
         ]
 
     def text(self, name: str, n_dof: int) -> str:
-        """The `flexrocket modes` table of the modes of ``name`` (a model of ``n_dof`` DOF)."""
+        """The `flexrocket modes` table of the modes of ``name`` (a model of ``n_dof`` DOF).
+
+        Parameters
+        ----------
+        name : str
+            Name of the model (file or case) in the heading.
+        n_dof : int
+            The model's DOF count, for the heading.
+
+        Returns
+        -------
+        str
+            Heading line, column titles and one line per mode (frequency [Hz], kind, fin).
+        """
         lines = [f"{self.label} modes of {name} ({self.solver} solve, {n_dof} DOF)",
                  f"{'mode':>4}  {'f [Hz]':>12}  kind"]
         for m in self.table():
@@ -136,7 +156,20 @@ def _dense_eigen_scaled(K: np.ndarray, M: np.ndarray, n: int) -> tuple[np.ndarra
 
 
 def is_dense(n_dof: int, n: int) -> bool:
-    """Whether `solve_eigen` takes the dense path for ``n`` pairs of an ``n_dof`` problem."""
+    """Whether `solve_eigen` takes the dense path for ``n`` pairs of an ``n_dof`` problem.
+
+    Parameters
+    ----------
+    n_dof : int
+        Size of the problem.
+    n : int
+        Eigenpairs wanted.
+
+    Returns
+    -------
+    bool
+        True up to `DENSE_LIMIT` DOF, or when ``n`` ≥ ``n_dof`` − 1 (beyond ARPACK's reach).
+    """
     return n_dof <= DENSE_LIMIT or n >= n_dof - 1
 
 
@@ -145,7 +178,28 @@ def solve_eigen(K: sp.spmatrix, M: sp.spmatrix, n: int, *,
                 ) -> tuple[np.ndarray, np.ndarray]:
     """Lowest ``n`` eigenpairs of K φ = λ M φ, mass-normalized, ascending. ``shifted``: (σ,
     the factorization of K − σM) to use (else one is made, with back end ``solver``). From
-    `PROGRESS_FROM` DOF the solves show a progress bar (ARPACK needs about 3 per pair)."""
+    `PROGRESS_FROM` DOF the solves show a progress bar (ARPACK needs about 3 per pair).
+
+    Parameters
+    ----------
+    K, M : scipy.sparse.spmatrix
+        (n_dof, n_dof) symmetric stiffness and mass matrices.
+    n : int
+        Eigenpairs wanted (at most ``n_dof``).
+    shifted : tuple of (float, Factorization), optional
+        σ [rad²/s²] and the factor of K − σM for the shift-invert solve; None to make one
+        (`shift_and_factor`). Not used on the dense path.
+    solver : str, optional
+        Back end for a factorization made here, or ``slepc`` (`linsolve.resolve_solver`);
+        None for the default.
+
+    Returns
+    -------
+    eigenvalues : ndarray
+        (n,) eigenvalues λ = ω² [rad²/s²] ascending (fewer when a singular M leaves fewer).
+    shapes : ndarray
+        (n_dof, n) mass-normalized eigenvectors (φᵀ M φ = 1).
+    """
     n_dof = K.shape[0]
     n = min(n, n_dof)
     if is_dense(n_dof, n):
@@ -186,7 +240,24 @@ def solve_eigen(K: sp.spmatrix, M: sp.spmatrix, n: int, *,
 
 def shift_and_factor(K: sp.spmatrix, M: sp.spmatrix, *, solver: str | None = None,
                      what: str = "K − σM") -> tuple[float, Factorization]:
-    """(σ, factorization of K − σM) with σ the small negative shift of `_shift`."""
+    """(σ, factorization of K − σM) with σ the small negative shift of `_shift`.
+
+    Parameters
+    ----------
+    K, M : scipy.sparse.spmatrix
+        (n_dof, n_dof) symmetric stiffness and mass matrices.
+    solver : str, optional
+        Factorization back end (`linsolve.factorize`); None for the default.
+    what : str
+        Name of the shifted matrix in messages and the progress bar.
+
+    Returns
+    -------
+    sigma : float
+        The shift σ < 0 [rad²/s²]: −10⁻⁷ × the median K_ii/M_ii.
+    factor : Factorization
+        The factor of K − σM.
+    """
     sigma = _shift(sp.csr_matrix(K), sp.csr_matrix(M))
     A = sp.csr_matrix(K) - sigma * sp.csr_matrix(M)
     if A.shape[0] < PROGRESS_FROM:
@@ -206,7 +277,22 @@ _SHIFTED: dict[tuple[int, str], tuple[float, Factorization]] = {}
 def shifted_factorization(model: FEModel, *, solver: str | None = None
                           ) -> tuple[float, Factorization]:
     """(σ, factorization of the free model's K − σM), made once per model and back end and
-    kept while the model lives."""
+    kept while the model lives.
+
+    Parameters
+    ----------
+    model : FEModel
+        The free-free model.
+    solver : str, optional
+        Factorization back end (`linsolve.resolve_solver`); None for the default.
+
+    Returns
+    -------
+    sigma : float
+        The shift σ < 0 [rad²/s²].
+    factor : Factorization
+        The kept factor of K − σM (shared: do not free it).
+    """
     key = (id(model), resolve_solver(solver, model.n_dof))
     if key not in _SHIFTED:
         _SHIFTED[key] = shift_and_factor(model.K, model.M, solver=key[1],
@@ -241,7 +327,22 @@ def zero_energy_threshold(model: FEModel, basis: np.ndarray, lam: np.ndarray) ->
     The exact rigid fields' Rayleigh quotients rᵀKr/rᵀMr measure how far the matrices' own
     precision (e.g. 10 printed digits in a Nastran punch) lifts the rigid modes off zero;
     a thousand times that, or round-off of the largest eigenvalue computed, or of the solve
-    itself (ε times the largest K_ii / M_ii, a hundredfold), whichever is largest."""
+    itself (ε times the largest K_ii / M_ii, a hundredfold), whichever is largest.
+
+    Parameters
+    ----------
+    model : FEModel
+        The model.
+    basis : ndarray
+        (6, n_adm) admissible rigid motions (`FEModel.admissible_rigid_motions`).
+    lam : ndarray
+        The eigenvalues ω² [rad²/s²] computed.
+
+    Returns
+    -------
+    float
+        Threshold on |ω²| [rad²/s²].
+    """
     rf = model.rigid_body_fields() @ basis
     if rf.shape[1]:
         num = np.abs(np.einsum("ij,ij->j", rf, model.K @ rf))
@@ -260,7 +361,20 @@ def zero_energy_threshold(model: FEModel, basis: np.ndarray, lam: np.ndarray) ->
 def free_free_path(model: FEModel, solver: str | None = None) -> str:
     """The sparse path of the free model's solves: ``solver`` resolved (`linsolve`), and for
     ``auto`` the iterative path where the factor would not fit in memory (and pyamg is
-    there)."""
+    there).
+
+    Parameters
+    ----------
+    model : FEModel
+        The free-free model.
+    solver : str, optional
+        Requested back end; None for the default (`linsolve.requested_solver`).
+
+    Returns
+    -------
+    str
+        ``pardiso``, ``superlu``, ``iterative`` or ``slepc``.
+    """
     name = resolve_solver(solver, model.n_dof)
     if requested_solver(solver) == "auto" and have_pyamg() and not fits_in_memory(model.K, name):
         return "iterative"
@@ -272,7 +386,20 @@ _AMG: dict[int, tuple[float, spla.LinearOperator]] = {}
 
 def amg_shifted(model: FEModel) -> tuple[float, spla.LinearOperator]:
     """(σ, a V-cycle of smoothed aggregation for the free model's K − σM, the rigid motions
-    as its near-null space), made once per model and kept while the model lives."""
+    as its near-null space), made once per model and kept while the model lives.
+
+    Parameters
+    ----------
+    model : FEModel
+        The free-free model.
+
+    Returns
+    -------
+    sigma : float
+        The shift σ < 0 [rad²/s²].
+    preconditioner : scipy.sparse.linalg.LinearOperator
+        (n_dof, n_dof) approximation of (K − σM)⁻¹.
+    """
     key = id(model)
     if key not in _AMG:
         sigma = _shift(model.K, model.M)
@@ -287,7 +414,19 @@ def amg_shifted(model: FEModel) -> tuple[float, spla.LinearOperator]:
 def shifted_preconditioner(model: FEModel):
     """(K − σM)⁻¹ of the free model, exact (its kept factorization) or approximate (a
     V-cycle, on the iterative path): what conjugate gradients on K take as preconditioner.
-    Returns (callable b ↦ z, whether it is exact)."""
+
+    Parameters
+    ----------
+    model : FEModel
+        The free-free model.
+
+    Returns
+    -------
+    apply : callable
+        b ↦ z ≈ (K − σM)⁻¹ b for b of shape (n_dof,) (a factor's solve also takes (n_dof, k)).
+    exact : bool
+        True for the factorization, False for the V-cycle.
+    """
     if free_free_path(model) == "iterative":
         return amg_shifted(model)[1].matvec, False
     return shifted_factorization(model)[1].solve, True
@@ -302,7 +441,23 @@ def iterative_eigen(model: FEModel, n_elastic: int) -> tuple[np.ndarray, np.ndar
     preconditioned by `amg_shifted`, in the M-orthogonal complement of the admissible rigid
     motions (the constraints), preceded by zeros and the rigid fields; a guard of extra
     vectors speeds convergence. The tolerance is relative to the eigenvalues, found by a
-    short first pass."""
+    short first pass.
+
+    Parameters
+    ----------
+    model : FEModel
+        The free-free model.
+    n_elastic : int
+        Elastic pairs wanted.
+
+    Returns
+    -------
+    eigenvalues : ndarray
+        (n_adm + n_elastic,) zeros for the rigid motions, then ω² [rad²/s²] ascending.
+    shapes : ndarray
+        (n_dof, n_adm + n_elastic): the admissible rigid fields (not mass-normalized), then
+        the mass-normalized elastic shapes.
+    """
     basis, _ = model.admissible_rigid_motions()
     R = model.rigid_body_fields() @ basis
     K, M = model.K.tocsr(), model.M.tocsr()
@@ -337,7 +492,20 @@ def known_free_free(model: FEModel, n_elastic: int) -> ModalResult | None:
     """The identified free-free modes of ``model`` found so far in this process, if they
     hold at least ``n_elastic`` elastic modes (the most found; their first modes agree with a
     solve for fewer to the solver's tolerance), or None: what a reduction and a report take
-    instead of a second solve."""
+    instead of a second solve.
+
+    Parameters
+    ----------
+    model : FEModel
+        The model (looked up by identity).
+    n_elastic : int
+        Elastic modes needed.
+
+    Returns
+    -------
+    ModalResult or None
+        The kept identified free-free result (possibly with more modes), or None.
+    """
     res = _FREE_FREE.get(id(model))
     return res if res is not None and res.shapes.shape[1] - res.n_rigid >= n_elastic else None
 
@@ -360,6 +528,24 @@ def free_free_modes(model: FEModel, n_elastic: int = 12, *, identify: bool = Tru
 
     Raises ModelError if the model has more zero-energy modes than rigid motions (a mechanism
     or an unconnected part: the message says which group the extra motion lives in), or fewer.
+
+    Parameters
+    ----------
+    model : FEModel
+        The unrestrained model (a DOF set admitting fewer than six rigid motions warns).
+    n_elastic : int
+        Elastic modes wanted.
+    identify : bool
+        Name the modes and align degenerate pairs (`fem.identify`), and keep the result for
+        `known_free_free`; False labels them ``rigid``/``elastic`` only.
+    solver : str, optional
+        Sparse back end; None for the default (`free_free_path`).
+
+    Returns
+    -------
+    ModalResult
+        n_rigid zero eigenvalues and mass-orthonormal rigid fields (principal axes through
+        the CG), then ``n_elastic`` elastic ω² [rad²/s²] and mass-normalized shapes.
     """
     basis, names = model.admissible_rigid_motions()
     n_r = basis.shape[1]
@@ -409,7 +595,32 @@ def clamped_modes(
     model: FEModel, clamped: np.ndarray, n_modes: int = 12, *, label: str = "clamped",
     identify: bool = True,
 ) -> ModalResult:
-    """Modes with the DOF where ``clamped`` (bool, n_dof) is True held at zero."""
+    """Modes with the DOF where ``clamped`` (bool, n_dof) is True held at zero.
+
+    Parameters
+    ----------
+    model : FEModel
+        The model.
+    clamped : ndarray
+        (n_dof,) bool mask of the held DOF.
+    n_modes : int
+        Modes wanted.
+    label : str
+        What is analysed, for the result and messages.
+    identify : bool
+        Name the modes (`fem.identify`); False labels them ``elastic``.
+
+    Returns
+    -------
+    ModalResult
+        No rigid modes; ω² [rad²/s²] ascending and mass-normalized shapes over all n_dof
+        DOF (zero on the clamped ones).
+
+    Raises
+    ------
+    ModelError
+        When every DOF is clamped or the clamped model still has a zero-energy mode.
+    """
     clamped = np.asarray(clamped, dtype=bool)
     if clamped.shape != (model.n_dof,):
         raise ValueError(f"clamped mask has shape {clamped.shape}, expected ({model.n_dof},)")
@@ -436,7 +647,20 @@ def clamped_modes(
 
 def fin_root_dofs(model: FEModel, fin: str) -> np.ndarray:
     """Mask of the DOF free in a root-clamped analysis of ``fin``: that fin's own nodes,
-    less any it shares with the body (its root, if the model shares root nodes)."""
+    less any it shares with the body (its root, if the model shares root nodes).
+
+    Parameters
+    ----------
+    model : FEModel
+        The model.
+    fin : str
+        Fin group name (``fin-1``, …).
+
+    Returns
+    -------
+    ndarray
+        (n_dof,) bool mask, True on the fin's free DOF.
+    """
     if fin not in model.groups:
         raise ModelError(f"no fin group {fin!r}; groups are {sorted(model.groups)}")
     nodes = model.groups[fin]
@@ -452,6 +676,20 @@ def fin_root_clamped_modes(
 
     Root clamping is realised by holding every DOF outside the fin: the fin's root is tied
     to the body (rigid links in the mesher), so a held body is a clamped root.
+
+    Parameters
+    ----------
+    model : FEModel
+        The model, with fin groups ``fin-1``, ….
+    n_modes : int
+        Modes wanted per fin.
+    identify : bool
+        Name the modes (`fem.identify`).
+
+    Returns
+    -------
+    dict of str to ModalResult
+        Fin group name → its root-clamped modes (shapes over the whole model's DOF).
     """
     fins = model.fin_groups
     if not fins:
@@ -467,7 +705,22 @@ def fin_root_clamped_modes(
 
 def compute_modes(model, clamp: str | None, n: int):
     """Free-free modes, or modes with the named DOF set clamped (``fin-roots``: each fin's
-    root-clamped modes, their spectra merged lowest first)."""
+    root-clamped modes, their spectra merged lowest first).
+
+    Parameters
+    ----------
+    model : FEModel
+        The model.
+    clamp : str or None
+        None for the free-free modes, ``fin-roots`` for every fin clamped at its root.
+    n : int
+        Elastic modes wanted (free-free), or modes per fin (the merged list is cut to ``n``).
+
+    Returns
+    -------
+    ModalResult
+        The modes: ω² [rad²/s²], mass-normalized shapes, identified kinds and fins.
+    """
     if clamp is None:
         return free_free_modes(model, n)
     if clamp != "fin-roots":

@@ -43,7 +43,20 @@ RIGID_RESIDUAL_RTOL = 1e-4
 
 
 def dof_label(node: int, component: int) -> str:
-    """Readable label of one DOF, e.g. ``node 1042 uz``."""
+    """Readable label of one DOF, e.g. ``node 1042 uz``.
+
+    Parameters
+    ----------
+    node : int
+        Node id.
+    component : int
+        DOF component 1..6 (ux, uy, uz, rx, ry, rz).
+
+    Returns
+    -------
+    str
+        ``node <id> <component name>``.
+    """
     return f"node {int(node)} {COMPONENT_NAMES[int(component) - 1]}"
 
 
@@ -55,8 +68,20 @@ def rigid_body_fields(
     Columns 0–2 translate along x, y, z; columns 3–5 rotate by a small angle about x, y, z
     through the origin: translation DOF get (e_a × x)_c, rotation DOF get δ_ac.
 
-    ``coords`` is (n_nodes, 3); ``node_index`` (n_dof,) indexes rows of ``coords``;
-    ``components`` (n_dof,) holds 1..6.
+    Parameters
+    ----------
+    coords : ndarray
+        (n_nodes, 3) node positions in B [m].
+    node_index : ndarray
+        (n_dof,) row of ``coords`` of each DOF's node.
+    components : ndarray
+        (n_dof,) DOF component of each DOF, 1..6.
+
+    Returns
+    -------
+    ndarray
+        R, (n_dof, 6): displacement per unit translation [m/m] (columns 0–2) and per unit
+        small rotation [m/rad on translations, rad/rad on rotations] (columns 3–5).
     """
     comp = np.asarray(components) - 1
     rf = np.zeros((comp.size, 6))
@@ -114,7 +139,20 @@ class ThicknessSplit:
     parts: tuple[ThicknessPart, ...]
 
     def matrices(self, thickness: Mapping[str, float]) -> tuple[sp.csr_matrix, sp.csr_matrix]:
-        """(M, K) with the named parts at the given thicknesses (others at their own)."""
+        """(M, K) with the named parts at the given thicknesses (others at their own).
+
+        Parameters
+        ----------
+        thickness : Mapping of str to float
+            Part (fin set) name → plate thickness [m]; parts not named keep their own.
+
+        Returns
+        -------
+        M : scipy.sparse.csr_matrix
+            Mass matrix (n_dof, n_dof) at those thicknesses.
+        K : scipy.sparse.csr_matrix
+            Stiffness matrix (n_dof, n_dof) at those thicknesses.
+        """
         M = self.M0.copy()
         K = self.K0.copy()
         for p in self.parts:
@@ -191,7 +229,23 @@ class FEModel:
         return int(self.dofs.shape[0])
 
     def node_rows(self, ids: np.ndarray) -> np.ndarray:
-        """Rows of ``coords`` (and ``node_ids``) of the given node ids."""
+        """Rows of ``coords`` (and ``node_ids``) of the given node ids.
+
+        Parameters
+        ----------
+        ids : ndarray
+            Node ids (any shape).
+
+        Returns
+        -------
+        ndarray
+            Integer rows, same shape as ``ids``.
+
+        Raises
+        ------
+        KeyError
+            When an id is not a node of the model.
+        """
         ids = np.asarray(ids, dtype=np.int64)
         order = np.argsort(self.node_ids)
         pos = np.clip(np.searchsorted(self.node_ids[order], ids), 0, max(self.n_nodes - 1, 0))
@@ -208,7 +262,20 @@ class FEModel:
         return self.node_rows(self.dofs[:, 0])
 
     def dof_mask(self, nodes: np.ndarray | None = None, components=None) -> np.ndarray:
-        """Boolean (n_dof,) mask of the DOF on ``nodes`` (ids) with ``components`` (1..6)."""
+        """Boolean (n_dof,) mask of the DOF on ``nodes`` (ids) with ``components`` (1..6).
+
+        Parameters
+        ----------
+        nodes : ndarray, optional
+            Node ids; None for all nodes.
+        components : array_like of int, optional
+            Components 1..6; None for all.
+
+        Returns
+        -------
+        ndarray
+            (n_dof,) bool, True on the DOF selected by both.
+        """
         mask = np.ones(self.n_dof, dtype=bool)
         if nodes is not None:
             mask &= np.isin(self.dofs[:, 0], np.asarray(nodes))
@@ -217,7 +284,23 @@ class FEModel:
         return mask
 
     def group_dof_mask(self, name: str) -> np.ndarray:
-        """DOF of the nodes in group ``name``."""
+        """DOF of the nodes in group ``name``.
+
+        Parameters
+        ----------
+        name : str
+            Group name (``body``, ``fin-1``, …).
+
+        Returns
+        -------
+        ndarray
+            (n_dof,) bool mask of all components of the group's nodes.
+
+        Raises
+        ------
+        KeyError
+            When the model has no such group.
+        """
         if name not in self.groups:
             raise KeyError(f"no group {name!r}; groups are {sorted(self.groups)}")
         return self.dof_mask(self.groups[name])
@@ -231,7 +314,13 @@ class FEModel:
     # ------------------------------------------------------------ rigid body
     def rigid_body_fields(self) -> np.ndarray:
         """R (n_dof × 6): rigid translations and small rotations about the B origin (a
-        copy of the fields computed once)."""
+        copy of the fields computed once).
+
+        Returns
+        -------
+        ndarray
+            (n_dof, 6): columns tx, ty, tz, rx, ry, rz, see `rigid_body_fields`.
+        """
         return self._rigid_fields.copy()
 
     @cached_property
@@ -240,7 +329,15 @@ class FEModel:
 
     def admissible_rigid_motions(self) -> tuple[np.ndarray, list[str]]:
         """Basis (6 × n_adm) of the rigid motions the DOF set allows, and their names (see
-        `_admissible`; computed once: the model is frozen)."""
+        `_admissible`; computed once: the model is frozen).
+
+        Returns
+        -------
+        basis : ndarray
+            (6, n_adm) orthonormal combinations of the six rigid motions (tx … rz) allowed.
+        names : list of str
+            Name of each column (``tx`` … ``rz``, or ``combined``).
+        """
         basis, names = self._admissible
         return basis.copy(), list(names)
 
@@ -296,6 +393,16 @@ class FEModel:
 
         For a model whose DOF set admits only some rigid motions (planar or beam-only decks),
         the entries that need an inadmissible motion are NaN: such a model does not say them.
+
+        Returns
+        -------
+        MassProperties
+            Mass [kg], CG position in B [m] and the inertia tensor about the CG [kg·m²].
+
+        Raises
+        ------
+        ModelError
+            When M gives no positive rigid-body mass.
         """
         rf = self.rigid_body_fields()
         mr = rf.T @ (self.M @ rf)
@@ -325,7 +432,24 @@ class FEModel:
 
     # ------------------------------------------------------------ variants
     def with_fin_thickness(self, thickness: float | Mapping[str, float]) -> FEModel:
-        """A copy with fin plates of a new thickness [m], by a sparse add (no re-mesh)."""
+        """A copy with fin plates of a new thickness [m], by a sparse add (no re-mesh).
+
+        Parameters
+        ----------
+        thickness : float or Mapping of str to float
+            One thickness [m] for every fin set, or fin set name → thickness [m] (sets not
+            named keep theirs). Each must be > 0.
+
+        Returns
+        -------
+        FEModel
+            The model with the new M, K and thickness split (other fields shared).
+
+        Raises
+        ------
+        ModelError
+            When the model has no thickness split (not meshed) or a thickness is not > 0.
+        """
         if self.thickness_split is None:
             raise ModelError(
                 "this model has no thickness split (only meshed models do): re-mesh instead"
@@ -344,7 +468,16 @@ class FEModel:
         return dataclasses.replace(self, M=M, K=K, thickness_split=split)
 
     def summary(self) -> dict:
-        """The `flexrocket model --json` dictionary (DESIGN §10)."""
+        """The `flexrocket model --json` dictionary (DESIGN §10).
+
+        Returns
+        -------
+        dict
+            ``mass_kg`` [kg], ``cg_m`` (CG station [m] aft of the nose tip, None when the DOF
+            set does not define it), ``inertia_cg_kgm2`` (3×3 nested lists [kg·m²] about the
+            CG, B axes, None entries where undefined), ``n_nodes``, ``n_dof`` and ``groups``
+            (name → node count).
+        """
         mp = self.mass_properties()
 
         def clean(x):  # JSON has no NaN: what the DOF set does not define is null
@@ -361,7 +494,18 @@ class FEModel:
 
     def text(self, name: str) -> str:
         """The `flexrocket model` report of the model read from ``name``: size, mass, CG [m from
-        the nose tip], inertia about the CG [kg·m², B axes] and groups."""
+        the nose tip], inertia about the CG [kg·m², B axes] and groups.
+
+        Parameters
+        ----------
+        name : str
+            Where the model came from (file name), printed on the first line.
+
+        Returns
+        -------
+        str
+            The multi-line report.
+        """
         out = self.summary()
         lines = [f"model      {name}"]
         lines += [f"note       {note}" for note in self.metadata.get("notes", [])]
@@ -475,7 +619,19 @@ def symmetric_by_construction(*matrices: sp.csr_matrix) -> Iterator[None]:
     """Within the block, the models constructed take ``matrices`` (CSR, by their very arrays)
     as symmetric without the check's transpose: for a reader whose matrices `mirrored` built
     from one triangle (exact and symmetric entry for entry by construction) and that nothing
-    has touched since. Any other matrix, or these once changed into new arrays, is checked."""
+    has touched since. Any other matrix, or these once changed into new arrays, is checked.
+
+    Parameters
+    ----------
+    *matrices : scipy.sparse.csr_matrix
+        The matrices known symmetric, identified by their ``data``, ``indices`` and
+        ``indptr`` arrays.
+
+    Yields
+    ------
+    None
+        Control to the block, with the matrices registered (unregistered on exit).
+    """
     token = _BUILT_SYMMETRIC.set(tuple((m.data, m.indices, m.indptr) for m in matrices))
     try:
         yield
@@ -591,7 +747,18 @@ def _check_rigid_residual(model: FEModel) -> None:
 
 
 def rigid_residual(model: FEModel) -> float:
-    """‖K·R‖_F / (‖K‖_F ‖R‖_F) for the admissible rigid motions (a single summary number)."""
+    """‖K·R‖_F / (‖K‖_F ‖R‖_F) for the admissible rigid motions (a single summary number).
+
+    Parameters
+    ----------
+    model : FEModel
+        The model.
+
+    Returns
+    -------
+    float
+        The relative residual (0 when K strains no admissible rigid motion).
+    """
     basis, _ = model.admissible_rigid_motions()
     rf = model.rigid_body_fields() @ basis
     return float(
@@ -614,6 +781,30 @@ def condense_massless(
     `CONDENSE_LIMIT` entries (e.g. every rotation of a lumped-mass shell model, which K_bb
     couples into one set) is refused, saying so. Returns (M_aa, K_aa_condensed, dofs_kept,
     dofs_condensed).
+
+    Parameters
+    ----------
+    M, K : scipy.sparse.spmatrix
+        Symmetric mass and stiffness matrices (n_dof, n_dof), M positive semi-definite.
+    dofs : ndarray
+        (n_dof, 2) DOF table (node id, component 1..6) of their rows.
+
+    Returns
+    -------
+    M_aa : scipy.sparse.csr_matrix
+        Mass matrix of the kept DOF (those with a positive mass diagonal).
+    K_aa : scipy.sparse.csr_matrix
+        Condensed, symmetrized stiffness matrix of the kept DOF (K itself when none is
+        massless).
+    dofs_kept : ndarray
+        (n_a, 2) DOF table of the kept DOF.
+    dofs_condensed : ndarray
+        (n_b, 2) DOF table of the condensed (massless) DOF; empty when there are none.
+
+    Raises
+    ------
+    ModelError
+        When the massless DOF form a mechanism or a set exceeds `CONDENSE_LIMIT`.
     """
     from scipy.sparse.csgraph import connected_components
 

@@ -117,12 +117,34 @@ class ShellMatrices:
     M3: np.ndarray
 
     def stiffness(self, t: float | np.ndarray) -> np.ndarray:
-        """``K(t) = t·K1 + t³·K3`` for a scalar thickness or one thickness per element (m)."""
+        """``K(t) = t·K1 + t³·K3`` for a scalar thickness or one thickness per element (m).
+
+        Parameters
+        ----------
+        t : float or ndarray
+            Plate thickness [m], scalar or ``(n_el,)``.
+
+        Returns
+        -------
+        ndarray
+            ``(n_el, 24, 24)`` element stiffness matrices in element axes.
+        """
         tt = np.asarray(t, dtype=float).reshape(-1, 1, 1)
         return tt * self.K1 + tt**3 * self.K3
 
     def mass(self, t: float | np.ndarray) -> np.ndarray:
-        """``M(t) = t·M1 + t³·M3`` for a scalar thickness or one thickness per element (m)."""
+        """``M(t) = t·M1 + t³·M3`` for a scalar thickness or one thickness per element (m).
+
+        Parameters
+        ----------
+        t : float or ndarray
+            Plate thickness [m], scalar or ``(n_el,)``.
+
+        Returns
+        -------
+        ndarray
+            ``(n_el, 24, 24)`` element mass matrices in element axes.
+        """
         tt = np.asarray(t, dtype=float).reshape(-1, 1, 1)
         return tt * self.M1 + tt**3 * self.M3
 

@@ -107,7 +107,18 @@ def _find() -> tuple[SlepcRuntime | None, str]:
 
 
 def runtime() -> SlepcRuntime:
-    """The `SlepcRuntime` found (module docstring); ModelError saying what is missing."""
+    """The `SlepcRuntime` found (module docstring); ModelError saying what is missing.
+
+    Returns
+    -------
+    SlepcRuntime
+        The interpreter, launcher and environment (looked up once per process).
+
+    Raises
+    ------
+    ModelError
+        When no MPI launcher or no Python with petsc4py and slepc4py is found.
+    """
     found, why = _find()
     if found is None:
         raise ModelError(f"the slepc solver is not available: {why}")
@@ -115,12 +126,29 @@ def runtime() -> SlepcRuntime:
 
 
 def unavailable_reason() -> str | None:
-    """None where the SLEPc back end can run, else what is missing."""
+    """None where the SLEPc back end can run, else what is missing.
+
+    Returns
+    -------
+    str or None
+        The reason (and how to fix it), or None.
+    """
     return _find()[1] or None
 
 
 def default_ranks() -> int:
-    """``FLEXROCKET_MPI_RANKS``, else the cores this process may use."""
+    """``FLEXROCKET_MPI_RANKS``, else the cores this process may use.
+
+    Returns
+    -------
+    int
+        MPI ranks, ≥ 1.
+
+    Raises
+    ------
+    ParameterError
+        When ``FLEXROCKET_MPI_RANKS`` is not an integer ≥ 1.
+    """
     text = os.environ.get(ENV_RANKS, "").strip()
     if text:
         try:
@@ -150,7 +178,36 @@ def slepc_eigen(K: sp.spmatrix, M: sp.spmatrix, n: int, sigma: float, *,
                 ) -> tuple[np.ndarray, np.ndarray, dict]:
     """The ``n`` eigenpairs of K φ = λ M φ nearest ``sigma`` (below the spectrum: the lowest),
     by SLEPc on ``ranks`` MPI ranks (`default_ranks`): (λ ascending, φ (n_dof × n) not yet
-    normalized, the worker's info: converged count, iterations, ranks, versions)."""
+    normalized, the worker's info: converged count, iterations, ranks, versions).
+
+    Parameters
+    ----------
+    K, M : scipy.sparse.spmatrix
+        (n_dof, n_dof) symmetric stiffness and mass matrices.
+    n : int
+        Eigenpairs wanted.
+    sigma : float
+        Shift-and-invert target σ, below the lowest eigenvalue (units of λ, [rad²/s²]).
+    ranks : int, optional
+        MPI ranks; None for `default_ranks`.
+    progress : bool
+        Show a progress bar of the pairs converged on standard error.
+
+    Returns
+    -------
+    eigenvalues : ndarray
+        (n,) λ = ω² ascending.
+    shapes : ndarray
+        (n_dof, n) eigenvectors in the same order, not normalized.
+    info : dict
+        The worker's ``info.json``: ``converged``, ``iterations``, ``ranks``, ``package``,
+        ``petsc`` and ``slepc`` versions.
+
+    Raises
+    ------
+    ModelError
+        When SLEPc is not available, the worker fails, or fewer than ``n`` pairs converge.
+    """
     rt = runtime()
     ranks = default_ranks() if ranks is None else int(ranks)
     n_dof = K.shape[0]

@@ -32,6 +32,19 @@ def _local_csr(folder: str, name: str, start: int, stop: int, int_type, scalar_t
 
 
 def main(folder: str) -> int:
+    """Run the eigen-solve on this MPI rank (module docstring).
+
+    Parameters
+    ----------
+    folder : str
+        The exchange folder holding ``spec.json`` and the CSR arrays; rank 0 writes
+        ``lambda.npy``, ``phi.npy`` and ``info.json`` into it.
+
+    Returns
+    -------
+    int
+        Process exit code, 0.
+    """
     import numpy as np
     import petsc4py
 

@@ -121,7 +121,29 @@ def _shell_kg(xy: np.ndarray, u_local: np.ndarray, E: float, nu: float, t: float
 
 
 def geometric_stiffness(model, u: np.ndarray) -> sp.csr_matrix:
-    """K_G (n_dof × n_dof) of the stress state of the static displacement ``u`` (n_dof)."""
+    """K_G (n_dof × n_dof) of the stress state of the static displacement ``u`` (n_dof).
+
+    Fin shells take the thickness of their part in ``model.thickness_split`` (updated by
+    `FEModel.with_fin_thickness`), else their own.
+
+    Parameters
+    ----------
+    model : fem.model.FEModel
+        A model meshed by flexrocket (with ``elements``).
+    u : ndarray
+        (n_dof,) static displacement of the model's DOF [m, rad], B axes.
+
+    Returns
+    -------
+    scipy.sparse.csr_matrix
+        Symmetric (n_dof, n_dof) geometric stiffness, linear in ``u`` (units of K:
+        N/m, N, N·m/rad).
+
+    Raises
+    ------
+    ModelError
+        When the model has no element data (an imported model).
+    """
     data: ElementData | None = getattr(model, "elements", None)
     if data is None:
         raise ModelError(

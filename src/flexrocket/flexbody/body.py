@@ -114,7 +114,20 @@ class FlexibleBody:
                                    "``exact`` or ``consistent-nodal-cross``.")
 
     def with_inertia(self, **changes) -> FlexibleBody:
-        """This body with some inertia terms replaced (``J0=…``: `InertiaTerms`' fields)."""
+        """This body with some inertia terms replaced (``J0=…``: `InertiaTerms`' fields).
+
+        Parameters
+        ----------
+        **changes
+            `InertiaTerms` field name → new value (``mass`` [kg], ``c`` [kg·m], ``J0``
+            [kg·m²], ``P``, ``H0``, ``Mq``, ``J1``, ``J2``, ``H1``, ``inertia_method``), shapes
+            as in the class docstring.
+
+        Returns
+        -------
+        FlexibleBody
+            A new body (shapes checked again); the rest is shared.
+        """
         return replace(self, inertia=replace(self.inertia, **changes))
 
     # ----------------------------------------------------------------- sizes
@@ -130,7 +143,18 @@ class FlexibleBody:
 
     # --------------------------------------------------------- inertia terms
     def c_total(self, q: np.ndarray) -> np.ndarray:
-        """First moment of mass about the B origin of the deformed body, c + P q [kg·m]."""
+        """First moment of mass about the B origin of the deformed body, c + P q [kg·m].
+
+        Parameters
+        ----------
+        q : ndarray
+            (n,) elastic coordinates.
+
+        Returns
+        -------
+        ndarray
+            (3,) first moment m·x_cg [kg·m], B axes.
+        """
         return self.c + self.P @ q
 
     def _x(self, q: np.ndarray) -> np.ndarray:
@@ -138,16 +162,50 @@ class FlexibleBody:
         return (self._cache["J2_kab_l"] @ q).reshape(self.n_q, 9)
 
     def inertia_tensor(self, q: np.ndarray) -> np.ndarray:
-        """J(q) = J₀ + Σ q_k J1_k + Σ q_k q_l J2_kl [kg·m²], about the B origin."""
+        """J(q) = J₀ + Σ q_k J1_k + Σ q_k q_l J2_kl [kg·m²], about the B origin.
+
+        Parameters
+        ----------
+        q : ndarray
+            (n,) elastic coordinates.
+
+        Returns
+        -------
+        ndarray
+            (3, 3) inertia tensor [kg·m²] in B axes.
+        """
         q = np.asarray(q, dtype=float)
         return (self._cache["J0_f"] + q @ (self._cache["J1_f"] + self._x(q))).reshape(3, 3)
 
     def H(self, q: np.ndarray) -> np.ndarray:
-        """Rotation–elastic coupling H(q) = H₀ + Σ q_k H1_k (3 × n)."""
+        """Rotation–elastic coupling H(q) = H₀ + Σ q_k H1_k (3 × n).
+
+        Parameters
+        ----------
+        q : ndarray
+            (n,) elastic coordinates.
+
+        Returns
+        -------
+        ndarray
+            (3, n) angular momentum about the B origin per unit q̇ (B axes).
+        """
         return self.H0 + (np.asarray(q, dtype=float) @ self._cache["H1_f"]).reshape(3, self.n_q)
 
     def generalized_mass(self, q: np.ndarray) -> np.ndarray:
-        """𝕄(q), (6+n)×(6+n), symmetric positive definite, for w = (v_B, ω_B, q̇)."""
+        """𝕄(q), (6+n)×(6+n), symmetric positive definite, for w = (v_B, ω_B, q̇).
+
+        Parameters
+        ----------
+        q : ndarray
+            (n,) elastic coordinates.
+
+        Returns
+        -------
+        ndarray
+            (6+n, 6+n) mass matrix of eq. 1 (module docstring): blocks [kg], [kg·m], [kg·m²]
+            and the elastic ones.
+        """
         q = np.asarray(q, dtype=float)
         n = self.n_q
         out = np.empty((6 + n, 6 + n))
@@ -168,7 +226,20 @@ class FlexibleBody:
         """Q(ω, q, q̇) of the equations of motion (module docstring), length 6+n.
 
         Centrifugal, Coriolis and gyroscopic terms; with the translational unknown a_B the
-        terms in v_B cancel, so v_B is not needed."""
+        terms in v_B cancel, so v_B is not needed.
+
+        Parameters
+        ----------
+        omega : ndarray
+            (3,) angular velocity ω_B [rad/s], B components.
+        q, qdot : ndarray
+            (n,) elastic coordinates and their rates.
+
+        Returns
+        -------
+        ndarray
+            (6+n,) Q = (Q_t [N], Q_r [N·m] about the B origin, Q_k generalized forces).
+        """
         w = np.asarray(omega, dtype=float)
         q = np.asarray(q, dtype=float)
         qd = np.asarray(qdot, dtype=float)
@@ -192,7 +263,20 @@ class FlexibleBody:
 
     def geometric_stiffness(self, omega=None, accel=None) -> np.ndarray:
         """K_G(ω, a) (n×n): stress stiffening from the steady spin ω [rad/s] and frame
-        acceleration a [m/s²], linear in ω_aω_b and in a. Zero when not computed."""
+        acceleration a [m/s²], linear in ω_aω_b and in a. Zero when not computed.
+
+        Parameters
+        ----------
+        omega : ndarray, optional
+            (3,) spin ω [rad/s], B components; None for no spin term.
+        accel : ndarray, optional
+            (3,) frame acceleration a_B [m/s²], B components; None for no thrust term.
+
+        Returns
+        -------
+        ndarray
+            (n, n) Σ ω_aω_b Kg_spin + Σ a_i Kg_accel (zero for a term not computed).
+        """
         kg = np.zeros((self.n_q, self.n_q))
         if omega is not None and self.Kg_spin is not None:
             w = np.asarray(omega, dtype=float)
@@ -204,19 +288,56 @@ class FlexibleBody:
 
     def centrifugal_stiffness(self, omega: np.ndarray) -> np.ndarray:
         """Spin softening −∂²(½ωᵀJω)/∂q² = −ωᵀ(J2_kl + J2_lk)ω/2 (n×n): the q-linear part
-        of the centrifugal generalized force, as a stiffness (negative semi-definite)."""
+        of the centrifugal generalized force, as a stiffness (negative semi-definite).
+
+        Parameters
+        ----------
+        omega : ndarray
+            (3,) angular velocity ω [rad/s], B components.
+
+        Returns
+        -------
+        ndarray
+            (n, n) symmetric stiffness, to add to K_q.
+        """
         w = np.asarray(omega, dtype=float)
         ks = -np.einsum("a,klab,b->kl", w, self.J2, w)
         return 0.5 * (ks + ks.T)
 
     def centrifugal_load(self, omega: np.ndarray) -> np.ndarray:
-        """Constant centrifugal generalized force ½ωᵀJ1_kω on the shapes (n,) [N per q]."""
+        """Constant centrifugal generalized force ½ωᵀJ1_kω on the shapes (n,) [N per q].
+
+        Parameters
+        ----------
+        omega : ndarray
+            (3,) angular velocity ω [rad/s], B components.
+
+        Returns
+        -------
+        ndarray
+            (n,) generalized force, one entry per shape.
+        """
         w = np.asarray(omega, dtype=float)
         return 0.5 * np.einsum("a,kab,b->k", w, self.J1, w)
 
     def elastic_force(self, q: np.ndarray, qdot: np.ndarray, *, omega=None,
                       accel=None) -> np.ndarray:
-        """f_el = K_q q + D_q q̇ (+ K_G(ω, a) q when ω or a is given and K_G was computed)."""
+        """f_el = K_q q + D_q q̇ (+ K_G(ω, a) q when ω or a is given and K_G was computed).
+
+        Parameters
+        ----------
+        q, qdot : ndarray
+            (n,) elastic coordinates and their rates.
+        omega : ndarray, optional
+            (3,) spin ω [rad/s] for the geometric stiffening; None for none.
+        accel : ndarray, optional
+            (3,) frame acceleration a_B [m/s²] for the geometric stiffening; None for none.
+
+        Returns
+        -------
+        ndarray
+            (n,) elastic generalized force.
+        """
         q = np.asarray(q, dtype=float)
         f = self.Kq @ q + self.Dq @ np.asarray(qdot, dtype=float)
         if omega is not None or accel is not None:
@@ -225,23 +346,82 @@ class FlexibleBody:
 
     def kinetic_energy(self, v: np.ndarray, omega: np.ndarray, q: np.ndarray,
                        qdot: np.ndarray) -> float:
-        """½ wᵀ𝕄(q)w [J]."""
+        """½ wᵀ𝕄(q)w [J].
+
+        Parameters
+        ----------
+        v : ndarray
+            (3,) velocity of the B origin v_B [m/s], B components.
+        omega : ndarray
+            (3,) angular velocity ω_B [rad/s], B components.
+        q, qdot : ndarray
+            (n,) elastic coordinates and their rates.
+
+        Returns
+        -------
+        float
+            Kinetic energy [J].
+        """
         w = np.concatenate([v, omega, qdot])
         return 0.5 * float(w @ self.generalized_mass(q) @ w)
 
     def strain_energy(self, q: np.ndarray) -> float:
-        """½ qᵀK_q q [J]."""
+        """½ qᵀK_q q [J].
+
+        Parameters
+        ----------
+        q : ndarray
+            (n,) elastic coordinates.
+
+        Returns
+        -------
+        float
+            Strain energy [J] (geometric stiffening not included).
+        """
         return 0.5 * float(q @ self.Kq @ q)
 
     def momentum(self, v, omega, q, qdot) -> tuple[np.ndarray, np.ndarray]:
-        """Linear momentum p and angular momentum about the B origin h, in B components."""
+        """Linear momentum p and angular momentum about the B origin h, in B components.
+
+        Parameters
+        ----------
+        v : ndarray
+            (3,) velocity of the B origin v_B [m/s], B components.
+        omega : ndarray
+            (3,) angular velocity ω_B [rad/s], B components.
+        q, qdot : ndarray
+            (n,) elastic coordinates and their rates.
+
+        Returns
+        -------
+        p : ndarray
+            (3,) linear momentum [kg·m/s].
+        h : ndarray
+            (3,) angular momentum about the B origin [kg·m²/s].
+        """
         w = np.concatenate([v, omega, qdot])
         mw = self.generalized_mass(q) @ w
         return mw[:3], mw[3:6]
 
     # ------------------------------------------------------------ node data
     def node_index(self, node_ids) -> np.ndarray:
-        """Rows of the node tables for the given node ids."""
+        """Rows of the node tables for the given node ids.
+
+        Parameters
+        ----------
+        node_ids : int or array_like of int
+            Node ids.
+
+        Returns
+        -------
+        ndarray
+            1-D integer rows of ``node_ids``, ``coords`` and ``node_shapes``.
+
+        Raises
+        ------
+        KeyError
+            When an id is not a node of the body.
+        """
         ids = np.atleast_1d(np.asarray(node_ids, dtype=np.int64))
         order = np.argsort(self.node_ids)
         pos = np.clip(np.searchsorted(self.node_ids[order], ids), 0, self.node_ids.size - 1)
@@ -252,7 +432,20 @@ class FlexibleBody:
         return rows
 
     def node_displacements(self, q: np.ndarray, node_ids=None) -> np.ndarray:
-        """(N, 6) translations [m] and rotations [rad] of the nodes for coordinates q."""
+        """(N, 6) translations [m] and rotations [rad] of the nodes for coordinates q.
+
+        Parameters
+        ----------
+        q : ndarray
+            (n,) elastic coordinates.
+        node_ids : array_like of int, optional
+            The nodes wanted; None for all, in the body's node order.
+
+        Returns
+        -------
+        ndarray
+            (N, 6) elastic displacements (ux, uy, uz [m], rx, ry, rz [rad]) in B axes.
+        """
         shapes = self.node_shapes if node_ids is None else self.node_shapes[
             self.node_index(node_ids)]
         return shapes @ np.asarray(q, dtype=float)
@@ -260,7 +453,14 @@ class FlexibleBody:
     def summary(self) -> dict:
         """The reduced body's part of `flexrocket modes --reduce --json` (DESIGN §10): its
         shapes, the free-free frequencies of the full and the reduced model [Hz], ‖P‖, ‖H₀‖,
-        the inertia method and the reduction's notes."""
+        the inertia method and the reduction's notes.
+
+        Returns
+        -------
+        dict
+            ``shapes`` (labels), ``reduced_frequencies_hz`` and ``full_frequencies_hz`` [Hz],
+            ``P_norm``, ``H0_norm``, ``inertia_method`` and ``notes``.
+        """
         return {"shapes": list(self.shape_labels),
                 "reduced_frequencies_hz": self.frequencies_reduced_hz.tolist(),
                 "full_frequencies_hz": self.frequencies_full_hz.tolist(),
@@ -269,7 +469,13 @@ class FlexibleBody:
 
     def text(self) -> str:
         """The `flexrocket modes --reduce` report: the shapes, the full and reduced models'
-        free-free frequencies side by side [Hz], ‖P‖ and ‖H₀‖, the notes."""
+        free-free frequencies side by side [Hz], ‖P‖ and ‖H₀‖, the notes.
+
+        Returns
+        -------
+        str
+            The multi-line report.
+        """
         lines = [f"reduced model: {self.n_q} shapes, inertia method {self.inertia_method}"]
         lines += [f"  shape {i + 1:>2}: {label}" for i, label in enumerate(self.shape_labels)]
         lines += ["free-free frequencies, lowest first [Hz]:",
@@ -287,7 +493,13 @@ class FlexibleBody:
                "node_shapes", "damping_ratios", "frequencies_full_hz", "frequencies_reduced_hz")
 
     def save(self, path: str | os.PathLike) -> None:
-        """Write to ``path`` (.npz), atomically."""
+        """Write to ``path`` (.npz), atomically.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            Destination file (written through a temporary file, then renamed).
+        """
         out = {k: np.asarray(getattr(self, k)) for k in self._ARRAYS}
         for k in ("Kg_spin", "Kg_accel"):
             if getattr(self, k) is not None:
@@ -304,7 +516,23 @@ class FlexibleBody:
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> FlexibleBody:
-        """Read a body written by :meth:`save`."""
+        """Read a body written by :meth:`save`.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The .npz file.
+
+        Returns
+        -------
+        FlexibleBody
+            The body as saved.
+
+        Raises
+        ------
+        ModelError
+            When the file cannot be read or is not a flexrocket flexible-body file.
+        """
         path = Path(path)
         try:
             with np.load(path, allow_pickle=False) as data:

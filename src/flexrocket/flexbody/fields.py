@@ -21,17 +21,53 @@ from ..vecmath import skew
 
 
 def translation_field(model: FEModel) -> np.ndarray:
-    """T (n_dof × 3)."""
+    """T (n_dof × 3).
+
+    Parameters
+    ----------
+    model : fem.model.FEModel
+        The model.
+
+    Returns
+    -------
+    ndarray
+        (n_dof, 3) unit rigid translations along B x, y, z (1 on the matching translation
+        DOF, 0 elsewhere).
+    """
     return model.rigid_body_fields()[:, :3]
 
 
 def rotation_field(model: FEModel) -> np.ndarray:
-    """Rθ (n_dof × 3), rotations about the B origin."""
+    """Rθ (n_dof × 3), rotations about the B origin.
+
+    Parameters
+    ----------
+    model : fem.model.FEModel
+        The model.
+
+    Returns
+    -------
+    ndarray
+        (n_dof, 3) fields of a unit small rotation about B x, y, z: θ × x_i [m/rad] on
+        translation DOF, θ on rotation DOF.
+    """
     return model.rigid_body_fields()[:, 3:]
 
 
 def linear_fields(model: FEModel) -> np.ndarray:
-    """The nine linear fields u = e_k x_l, as (n_dof × 9), column 3k + l."""
+    """The nine linear fields u = e_k x_l, as (n_dof × 9), column 3k + l.
+
+    Parameters
+    ----------
+    model : fem.model.FEModel
+        The model.
+
+    Returns
+    -------
+    ndarray
+        (n_dof, 9): translation DOF of component k get x_l [m] (node position in B), rotation
+        DOF get ½ e_l × e_k (the field's rigid rotation).
+    """
     x = model.coords[model.dof_node_index]
     comp = model.dofs[:, 1] - 1
     out = np.zeros((model.n_dof, 9))
@@ -49,7 +85,19 @@ def linear_fields(model: FEModel) -> np.ndarray:
 
 def triplet_index(model: FEModel) -> np.ndarray:
     """(n_trip, 3) DOF indices of each complete nodal triplet (translations, rotations),
-    −1 where a component is absent."""
+    −1 where a component is absent.
+
+    Parameters
+    ----------
+    model : fem.model.FEModel
+        The model.
+
+    Returns
+    -------
+    ndarray
+        (n_trip, 3) integer DOF indices: per node, its translation triplet (ux, uy, uz) and
+        rotation triplet (rx, ry, rz), each kept when any of its components is present.
+    """
     node_rows = model.dof_node_index
     comp = model.dofs[:, 1] - 1
     table = -np.ones((model.n_nodes, 2, 3), dtype=np.int64)
@@ -62,7 +110,20 @@ def cross_operators(model: FEModel, shapes: np.ndarray) -> np.ndarray:
     """A_k (n_shapes, n_dof, 3) with A_k ω = ω × φ_k per nodal triplet (= −[φ_k]ˣ ω).
 
     A component absent from a node's triplet is taken as zero in φ and dropped from the
-    result (a held DOF cannot move)."""
+    result (a held DOF cannot move).
+
+    Parameters
+    ----------
+    model : fem.model.FEModel
+        The model.
+    shapes : ndarray
+        (n_dof, n_shapes) shapes φ_k, or one (n_dof,) shape.
+
+    Returns
+    -------
+    ndarray
+        (n_shapes, n_dof, 3): A_k, whose column a is e_a × φ_k per nodal triplet.
+    """
     shapes = np.atleast_2d(np.asarray(shapes, dtype=float).T).T
     n_dof, n_q = shapes.shape
     trip = triplet_index(model)

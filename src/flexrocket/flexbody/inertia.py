@@ -54,7 +54,22 @@ class InertiaTerms:
 
 
 def is_solid_model(model: FEModel, rtol: float = 1e-10) -> bool:
-    """True when every node carries translations only and M's 3×3 nodal blocks are m_ij·I₃."""
+    """True when every node carries translations only and M's 3×3 nodal blocks are m_ij·I₃.
+
+    Parameters
+    ----------
+    model : fem.model.FEModel
+        The model.
+    rtol : float
+        Tolerance, relative to M's largest entry, on the coupling between components and on
+        the difference between the x, y and z blocks.
+
+    Returns
+    -------
+    bool
+        True for a solid-element model (every node with all three translations), for which
+        the q-dependent inertia terms are exact.
+    """
     if np.any(model.dofs[:, 1] > 3):
         return False
     M = model.M.tocoo()
@@ -79,7 +94,23 @@ def inertia_terms(model: FEModel, shapes: np.ndarray, M: sp.spmatrix | None = No
 
     ``M``: a mass matrix on the model's DOF to use in place of ``model.M`` — a part of the
     vehicle's mass (the propellant), whose terms add to the rest's since every term is linear
-    in M."""
+    in M.
+
+    Parameters
+    ----------
+    model : fem.model.FEModel
+        The model (DOF table, node geometry in B; its M unless ``M`` is given).
+    shapes : ndarray
+        (n_dof, n_q) shapes Φ.
+    M : scipy.sparse.spmatrix, optional
+        (n_dof, n_dof) mass matrix to use; None for ``model.M``.
+
+    Returns
+    -------
+    InertiaTerms
+        mass [kg], c [kg·m], J₀ [kg·m²] about the B origin, P, H₀, M_q, J1, J2, H1 (module
+        docstring) and the inertia method (``exact`` or ``consistent-nodal-cross``).
+    """
     Phi = np.asarray(shapes, dtype=float)
     M = sp.csr_matrix(model.M if M is None else M)
     T = translation_field(model)

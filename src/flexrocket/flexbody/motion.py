@@ -22,14 +22,47 @@ from .body import FlexibleBody
 
 
 def state_slices(n_q: int) -> dict[str, slice]:
-    """Where each part of the state vector sits."""
+    """Where each part of the state vector sits.
+
+    Parameters
+    ----------
+    n_q : int
+        Number of elastic coordinates.
+
+    Returns
+    -------
+    dict of str to slice
+        ``R``, ``Q``, ``v``, ``omega``, ``q`` and ``qdot`` → their slices of the
+        (13 + 2 n_q,) state.
+    """
     return {"R": slice(0, 3), "Q": slice(3, 7), "v": slice(7, 10), "omega": slice(10, 13),
             "q": slice(13, 13 + n_q), "qdot": slice(13 + n_q, 13 + 2 * n_q)}
 
 
 def initial_state(body: FlexibleBody, *, R=(0, 0, 0), Q=(1, 0, 0, 0), v=(0, 0, 0),
                   omega=(0, 0, 0), q=None, qdot=None) -> np.ndarray:
-    """Assemble a state vector (defaults: at rest, undeformed, B aligned with I)."""
+    """Assemble a state vector (defaults: at rest, undeformed, B aligned with I).
+
+    Parameters
+    ----------
+    body : FlexibleBody
+        The body (for its number of elastic coordinates n).
+    R : array_like
+        (3,) position of the B origin in I [m].
+    Q : array_like
+        (4,) attitude quaternion, scalar first, B → I (normalized here).
+    v : array_like
+        (3,) velocity of the B origin v_B [m/s], B components.
+    omega : array_like
+        (3,) angular velocity ω_B [rad/s], B components.
+    q, qdot : array_like, optional
+        (n,) elastic coordinates and their rates; None for zeros.
+
+    Returns
+    -------
+    ndarray
+        (13 + 2n,) state y (module docstring, `state_slices`).
+    """
     n = body.n_q
     qt = np.asarray(Q, dtype=float)
     return np.concatenate([
@@ -44,7 +77,24 @@ def make_rhs(body: FlexibleBody, loads: Callable | None = None, *,
     """Right-hand side f(t, y) for `scipy.integrate.solve_ivp`.
 
     ``geometric``: include the stress stiffening K_G(ω) of the current spin (needs the body's
-    ``Kg_spin``)."""
+    ``Kg_spin``).
+
+    Parameters
+    ----------
+    body : FlexibleBody
+        The reduced body.
+    loads : callable, optional
+        ``loads(t, y) -> (F_B, G_B, f)``: external force [N] and moment about the B origin
+        [N·m] in B components, and the (n,) generalized elastic forces; None for force-free.
+    geometric : bool
+        Include K_G(ω) q in the elastic forces (a body without ``Kg_spin`` adds zero).
+
+    Returns
+    -------
+    callable
+        ``rhs(t, y) -> ẏ``, both (13 + 2n,) arrays; t [s]. The quaternion rate carries a
+        term that pulls |Q| back to 1.
+    """
     at = state_slices(body.n_q)
     sR, sQ, sv, sw, sq, sqd = (at[k] for k in ("R", "Q", "v", "omega", "q", "qdot"))
 
@@ -73,7 +123,21 @@ def make_rhs(body: FlexibleBody, loads: Callable | None = None, *,
 
 
 def invariants(body: FlexibleBody, y: np.ndarray) -> dict[str, np.ndarray | float]:
-    """Inertial linear momentum, angular momentum about the I origin, and total energy."""
+    """Inertial linear momentum, angular momentum about the I origin, and total energy.
+
+    Parameters
+    ----------
+    body : FlexibleBody
+        The body.
+    y : ndarray
+        (13 + 2n,) state (`state_slices`).
+
+    Returns
+    -------
+    dict
+        ``linear_momentum`` (3,) [kg·m/s] and ``angular_momentum`` (3,) [kg·m²/s] in I
+        components, and ``energy`` [J], kinetic plus ½ qᵀK_q q (conserved when force-free).
+    """
     at = state_slices(body.n_q)
     C = quat_to_matrix(y[at["Q"]])
     v, w, q, qd = (y[at[k]] for k in ("v", "omega", "q", "qdot"))

@@ -252,7 +252,20 @@ def reduce_model(
 
 def shape_matrix(body: FlexibleBody, model: FEModel) -> np.ndarray:
     """The shapes Φ (n_dof × n_q) of ``body`` on the DOF of ``model`` (the model it was reduced
-    from, or one with the same nodes)."""
+    from, or one with the same nodes).
+
+    Parameters
+    ----------
+    body : FlexibleBody
+        The reduced body.
+    model : fem.model.FEModel
+        A model whose nodes are all in ``body``.
+
+    Returns
+    -------
+    ndarray
+        (n_dof, n_q) the body's nodal shapes on the model's DOF.
+    """
     rows = body.node_index(model.node_ids)
     return body.node_shapes[rows[model.dof_node_index], model.dofs[:, 1] - 1]
 
@@ -271,7 +284,32 @@ def body_from_shapes(
     inertia terms, K_q = ΦᵀKΦ, modal damping D_q (ζ per reduced mode), the reduced and full
     free-free frequencies (those found already, `fem.modal.known_free_free`, else one solve).
     With no shapes it is the rigid body of the model's mass. ``full_modes``: free-free modes
-    to quote instead."""
+    to quote instead.
+
+    Parameters
+    ----------
+    model : fem.model.FEModel
+        The free-free FE model.
+    Phi : ndarray
+        (n_dof, n_q) M-orthonormal shapes (reshaped to that; n_q may be 0).
+    labels : sequence of str
+        Name of each shape.
+    damping : float or sequence of float
+        Modal damping ratio ζ of each reduced mode (one value, or one per shape), ≥ 0.
+    notes : sequence of str
+        Notes to keep on the body (e.g. the shapes dropped).
+    geometric : bool
+        Also the geometric-stiffness terms of spin and thrust (needs element data).
+    full_modes : fem.modal.ModalResult, optional
+        Free-free modes whose frequencies to quote as the full model's; None to look them up
+        or solve.
+
+    Returns
+    -------
+    FlexibleBody
+        Inertia terms (B axes, about the nose tip), K_q, D_q, the shapes at the nodes, the full
+        and reduced free-free frequencies [Hz].
+    """
     Phi = np.asarray(Phi, dtype=float).reshape(model.n_dof, -1)
     notes = list(notes)
     M, K = model.M, model.K
@@ -323,7 +361,18 @@ def body_from_shapes(
 
 
 def rigid_body(model: FEModel) -> FlexibleBody:
-    """The rigid body of ``model`` (no elastic shapes): the flight simulator's rigid mode."""
+    """The rigid body of ``model`` (no elastic shapes): the flight simulator's rigid mode.
+
+    Parameters
+    ----------
+    model : fem.model.FEModel
+        The FE model whose mass properties the body carries.
+
+    Returns
+    -------
+    FlexibleBody
+        A body with n_q = 0: mass, first moment and inertia about the B origin only.
+    """
     return body_from_shapes(model, np.zeros((model.n_dof, 0)), (),
                             notes=("rigid: no elastic shapes",))
 

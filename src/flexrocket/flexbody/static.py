@@ -29,7 +29,18 @@ REFINE_STEPS = 60  # with the exact (K − σM)⁻¹; with a V-cycle (the iterat
 
 def support_dofs(model: FEModel) -> np.ndarray:
     """A statically determinate support: DOF indices whose rigid fields are independent
-    (QR with column pivoting on Rᵀ), as many as the admissible rigid motions."""
+    (QR with column pivoting on Rᵀ), as many as the admissible rigid motions.
+
+    Parameters
+    ----------
+    model : fem.model.FEModel
+        The model.
+
+    Returns
+    -------
+    ndarray
+        Sorted integer DOF indices, one per admissible rigid motion (empty for a held model).
+    """
     basis, _ = model.admissible_rigid_motions()
     rf = model.rigid_body_fields() @ basis
     _, _, piv = sla.qr(rf.T, pivoting=True, mode="economic")
@@ -41,7 +52,27 @@ def static_deflection(model: FEModel, load: np.ndarray) -> np.ndarray:
 
     The rigid-body resultant is removed (balanced by the inertia of the rigid motion), the
     balanced load is solved on a statically determinate support (which carries no reaction)
-    and the result made M-orthogonal to the rigid motions."""
+    and the result made M-orthogonal to the rigid motions.
+
+    A model that admits no rigid motion (held) is solved directly, K u = load.
+
+    Parameters
+    ----------
+    model : fem.model.FEModel
+        The free (or held) model.
+    load : ndarray
+        (n_dof,) nodal loads [N on translations, N·m on rotations], B axes.
+
+    Returns
+    -------
+    ndarray
+        (n_dof,) deflection [m, rad], M-orthogonal to the admissible rigid motions.
+
+    Raises
+    ------
+    ConfigError
+        When the rigid-body inertia balances the whole load (nothing deforms).
+    """
     basis, _ = model.admissible_rigid_motions()
     if basis.shape[1] == 0:  # a held model: the clamp carries the load
         return spla.spsolve(model.K.tocsc(), load)

@@ -20,7 +20,20 @@ from .static import static_deflection
 
 
 def centrifugal_field(model: FEModel, W: np.ndarray) -> np.ndarray:
-    """Nodal centrifugal acceleration (tr W·I − W) x for W = ωωᵀ (zero on rotation DOF)."""
+    """Nodal centrifugal acceleration (tr W·I − W) x for W = ωωᵀ (zero on rotation DOF).
+
+    Parameters
+    ----------
+    model : fem.model.FEModel
+        The model (node positions x in B [m], about the B origin).
+    W : ndarray
+        (3, 3) symmetric ω ωᵀ [(rad/s)²], or one of its unit parts.
+
+    Returns
+    -------
+    ndarray
+        (n_dof,) acceleration −ω × (ω × x) [m/s²] on translation DOF, 0 on rotations.
+    """
     x = model.coords[model.dof_node_index]
     acc = (np.trace(W) * x - x @ W.T)
     comp = model.dofs[:, 1] - 1
@@ -31,7 +44,18 @@ def centrifugal_field(model: FEModel, W: np.ndarray) -> np.ndarray:
 
 
 def default_thrust_node(model: FEModel) -> int:
-    """The aft-most node of the body (the motor's end), where thrust is taken to act."""
+    """The aft-most node of the body (the motor's end), where thrust is taken to act.
+
+    Parameters
+    ----------
+    model : fem.model.FEModel
+        The model; its ``body`` group is searched (all nodes if it has none).
+
+    Returns
+    -------
+    int
+        Id of the node with the least B x (x = −station).
+    """
     nodes = model.groups.get("body", model.node_ids)
     rows = model.node_rows(nodes)
     return int(model.node_ids[rows[np.argmin(model.coords[rows, 0])]])
@@ -41,7 +65,24 @@ def reduced_geometric_stiffness(
     model: FEModel, Phi: np.ndarray, *, thrust_node: int | None = None
 ) -> tuple[np.ndarray, np.ndarray]:
     """(Kg_spin (6,n,n) per ω_aω_b for the pairs of `SPIN_PAIRS`, Kg_accel (3,n,n) per unit
-    frame acceleration produced by a force at ``thrust_node``)."""
+    frame acceleration produced by a force at ``thrust_node``).
+
+    Parameters
+    ----------
+    model : fem.model.FEModel
+        A meshed model (with element data, see `fem.stress_stiffness.geometric_stiffness`).
+    Phi : ndarray
+        (n_dof, n) shapes Φ.
+    thrust_node : int, optional
+        Node id where the accelerating force acts; None for `default_thrust_node`.
+
+    Returns
+    -------
+    Kg_spin : ndarray
+        (6, n, n) symmetric Φᵀ K_G Φ per ω_aω_b [per (rad/s)²], pairs in `SPIN_PAIRS` order.
+    Kg_accel : ndarray
+        (3, n, n) symmetric Φᵀ K_G Φ per unit frame acceleration along B x, y, z [per m/s²].
+    """
     n = Phi.shape[1]
     kg_spin = np.zeros((6, n, n))
     for k, (a, b) in enumerate(SPIN_PAIRS):

@@ -30,21 +30,67 @@ MAX_RADIUS_TO_THICKNESS = 1500.0
 
 
 def knockdown_factor(radius: float, thickness: float) -> float:
-    """SP-8007's γ = 1 − 0.901 (1 − e^−φ), φ = √(R/t)/16 (module docstring)."""
+    """SP-8007's γ = 1 − 0.901 (1 − e^−φ), φ = √(R/t)/16 (module docstring).
+
+    Parameters
+    ----------
+    radius : float
+        Middle-surface radius R of the cylinder [m].
+    thickness : float
+        Wall thickness t [m] (same unit as ``radius``: only R/t matters).
+
+    Returns
+    -------
+    float
+        The knockdown factor γ (dimensionless, in (0.099, 1]).
+    """
     phi = math.sqrt(radius / thickness) / 16.0
     return 1.0 - 0.901 * (1.0 - math.exp(-phi))
 
 
 def axial_buckling_stress(E: float, nu: float, radius: float, thickness: float) -> float:
     """γ E t / (R √(3 (1 − ν²))) [Pa] for a cylinder of middle-surface ``radius`` and wall
-    ``thickness`` [m] (module docstring)."""
+    ``thickness`` [m] (module docstring).
+
+    Parameters
+    ----------
+    E : float
+        Young's modulus of the wall [Pa].
+    nu : float
+        Poisson's ratio ν of the wall.
+    radius : float
+        Middle-surface radius R [m].
+    thickness : float
+        Wall thickness t [m].
+
+    Returns
+    -------
+    float
+        The knocked-down axial buckling stress σ_cr [Pa] (`knockdown_factor` × classical).
+    """
     classical = E * thickness / (radius * math.sqrt(3.0 * (1.0 - nu * nu)))
     return knockdown_factor(radius, thickness) * classical
 
 
 def section_allowable(section) -> tuple[float | None, str]:
     """(allowable [N], how: ``given``, ``strength`` or ``buckling``) of a `geometry.BodySection`
-    (None, ``none`` without one: module docstring)."""
+    (None, ``none`` without one: module docstring).
+
+    Parameters
+    ----------
+    section : geometry.BodySection
+        The body section: its ``allowable_axial`` if given, else its material's
+        ``compressive_strength``, ``E``, ``nu`` and its outer radius and wall.
+
+    Returns
+    -------
+    allowable : float or None
+        The allowable equivalent axial load [N], compression; None for a transition or a
+        material without a strength (unless given), or R/t above `MAX_RADIUS_TO_THICKNESS`.
+    mode : str
+        ``given``, ``strength`` (the wall area × compressive strength governs),
+        ``buckling`` (the wall area × SP-8007 buckling stress governs) or ``none``.
+    """
     if section.allowable_axial is not None:
         return float(section.allowable_axial), "given"
     mat = section.material
@@ -64,7 +110,23 @@ def section_allowable(section) -> tuple[float | None, str]:
 
 def section_allowables(vehicle, stations: np.ndarray) -> tuple[np.ndarray, tuple[str, ...]]:
     """The allowable [N] at each station (NaN where none: the nose, the boat tail, sections
-    without one) and how each was found (`section_allowable`)."""
+    without one) and how each was found (`section_allowable`).
+
+    Parameters
+    ----------
+    vehicle : geometry.Vehicle
+        The geometry: its body sections and segments.
+    stations : array_like
+        Stations (k,) [m aft of the nose tip]; a station on a joint between two sections
+        takes the aft one's allowable where it has one.
+
+    Returns
+    -------
+    allowable : ndarray
+        (k,) the allowable equivalent axial load at each station [N], NaN where none.
+    modes : tuple of str
+        (k,) how each was found: ``given``, ``strength``, ``buckling`` or ``none``.
+    """
     by_name = {b.name: b for b in vehicle.body}
     stations = np.atleast_1d(np.asarray(stations, dtype=float))
     out = np.full(stations.size, np.nan)

@@ -49,13 +49,39 @@ class BodyStations:
 
     @classmethod
     def of(cls, model, vehicle) -> BodyStations:
-        """From the FE model's ``body`` group (every node without one) and the geometry."""
+        """From the FE model's ``body`` group (every node without one) and the geometry.
+
+        Parameters
+        ----------
+        model : fem.model.FEModel
+            The FE model: its nodes' stations s = −x [m] are the grid.
+        vehicle : geometry.Vehicle
+            The geometry, for the outer radius.
+
+        Returns
+        -------
+        BodyStations
+            The unique node stations of the body, their intervals and radii.
+        """
         rows = model.node_rows(model.groups.get("body", model.node_ids))
         return cls.on_grid(-model.coords[rows, 0], vehicle)
 
     @classmethod
     def on_grid(cls, grid: np.ndarray, vehicle) -> BodyStations:
-        """On the node stations ``grid`` [m] (any order, repeats allowed) of ``vehicle``."""
+        """On the node stations ``grid`` [m] (any order, repeats allowed) of ``vehicle``.
+
+        Parameters
+        ----------
+        grid : array_like
+            Node stations [m aft of the nose tip].
+        vehicle : geometry.Vehicle
+            The geometry: the outer radius, taken at stations clipped to [0, length].
+
+        Returns
+        -------
+        BodyStations
+            The unique stations, their tributary intervals (`cuts.tributary`) and radii.
+        """
         s, lo, hi = tributary(grid)
         length = float(vehicle.length)
 
@@ -72,7 +98,19 @@ class BodyStations:
 
     def drag_shapes(self, vehicle) -> np.ndarray:
         """(3, p): the friction, nose-pressure and base shapes, each summing to 1 (module
-        docstring)."""
+        docstring).
+
+        Parameters
+        ----------
+        vehicle : geometry.Vehicle
+            The geometry: its nose segment bounds the nose-pressure shape.
+
+        Returns
+        -------
+        ndarray
+            (3, p): the friction (r Δs), nose-pressure (Δ(r²) on the nose) and base (the
+            aft-most station) weights; a shape whose sum nearly cancels is all zeros.
+        """
         nose = next(seg for seg in vehicle.segments() if seg.kind == "nose")
         wet = self.radius * (self.hi - self.lo)
         r_lo = np.asarray(vehicle.outer_radius(np.clip(self.lo, 0.0, nose.s1)), dtype=float)
@@ -85,7 +123,14 @@ class BodyStations:
 
     def normal_shapes(self) -> np.ndarray:
         """(2, p): the potential (Δ(r²) over each interval, signed) and cross-flow (r Δs)
-        shapes, each summing to 1 (module docstring)."""
+        shapes, each summing to 1 (module docstring).
+
+        Returns
+        -------
+        ndarray
+            (2, p): the potential and cross-flow weights at the stations; a shape whose sum
+            nearly cancels (a body ending at the radius it began with) is all zeros.
+        """
         potential = self.radius_hi**2 - self.radius_lo**2
         crossflow = self.radius * (self.hi - self.lo)
         return np.stack([_unit(potential), _unit(crossflow)])
@@ -100,7 +145,21 @@ def _unit(w: np.ndarray) -> np.ndarray:
 
 def drag_shares(body_table, mach: np.ndarray) -> np.ndarray | None:
     """(t, 3): the shares of friction, nose pressure and base in the body's axial force at
-    each ``mach`` (their sum at most 1), or None for a table without those parts."""
+    each ``mach`` (their sum at most 1), or None for a table without those parts.
+
+    Parameters
+    ----------
+    body_table : aero.table.AeroTable
+        The body component's table; its ``ca``, ``ca_friction``, ``ca_nose`` and ``ca_base``
+        are used (at the first α column of a 2-D table).
+    mach : array_like
+        (t,) Mach numbers; outside the table's range the end values are held.
+
+    Returns
+    -------
+    ndarray or None
+        (t, 3) the shares (each ≥ 0, scaled down to sum to 1 where they exceed it), or None.
+    """
     c = body_table.coefficients
     keys = ("ca_friction", "ca_nose", "ca_base")
     if not all(k in c for k in ("ca", *keys)):
@@ -133,6 +192,21 @@ class BodyLoadPatterns:
 
     @classmethod
     def of(cls, stations: BodyStations, vehicle) -> BodyLoadPatterns:
+        """The patterns on ``stations`` of ``vehicle`` (class docstring).
+
+        Parameters
+        ----------
+        stations : BodyStations
+            The body's node stations.
+        vehicle : geometry.Vehicle
+            The geometry: the nose for the drag shapes, the length for `MIN_CENTROID_GAP`.
+
+        Returns
+        -------
+        BodyLoadPatterns
+            The seven unit patterns, the normal shapes' centroids and whether they can
+            carry the normal force.
+        """
         p = stations.stations.size
         shapes = np.concatenate([stations.drag_shapes(vehicle), stations.normal_shapes()])
         patterns = np.zeros((7, p, 3))
@@ -149,7 +223,30 @@ class BodyLoadPatterns:
         """The patterns' amplitudes (t, 7) [N] for the body's ``force`` and ``moment`` (t, 3)
         [N, N·m, B] at its key node (``key_position`` (3,) [m, B]), and what stays there
         (force, moment (t, 3)); ``shares`` (t, 3) the axial force's parts (`drag_shares`;
-        None: the axial force stays)."""
+        None: the axial force stays).
+
+        Parameters
+        ----------
+        force : array_like
+            (t, 3) the body component's force at its key node, B axes [N] (NaN taken as 0).
+        moment : array_like
+            (t, 3) its moment about the key node, B axes [N·m] (NaN taken as 0).
+        key_position : array_like
+            (3,) the key node's position in B [m].
+        shares : ndarray, optional
+            (t, 3) the friction, nose-pressure and base shares of the axial force; None
+            leaves the axial force at the key node.
+
+        Returns
+        -------
+        amplitudes : ndarray
+            (t, 7) the patterns' amplitudes [N], in the order of ``patterns``.
+        force : ndarray
+            (t, 3) the force that stays at the key node [N, B].
+        moment : ndarray
+            (t, 3) the moment that stays at the key node [N·m, B] (only the roll moment
+            when the normal force is spread).
+        """
         force = np.nan_to_num(np.asarray(force, dtype=float))
         moment = np.nan_to_num(np.asarray(moment, dtype=float))
         F_rest, M_rest = force.copy(), moment.copy()
@@ -183,7 +280,13 @@ class SpreadBodyLoad:
     moment: np.ndarray
 
     def forces(self) -> np.ndarray:
-        """(t, p, 3) [N]: the spread forces at the stations."""
+        """(t, p, 3) [N]: the spread forces at the stations.
+
+        Returns
+        -------
+        ndarray
+            (t, p, 3) the forces at ``positions``, B axes [N]: amplitudes × patterns.
+        """
         return np.einsum("tj,jpa->tpa", self.amplitudes, self.patterns)
 
 
@@ -191,7 +294,28 @@ def spread_body_load(stations: BodyStations, vehicle, force: np.ndarray, moment:
                      key_position: np.ndarray, shares: np.ndarray | None) -> SpreadBodyLoad:
     """Spread the body component's ``force`` and ``moment`` (t, 3) [N, N·m, B] at its key
     node (``key_position`` (3,) [m, B]) over ``stations`` (module docstring); ``shares``
-    (t, 3) the axial force's parts (`drag_shares`; None leaves it at the key node)."""
+    (t, 3) the axial force's parts (`drag_shares`; None leaves it at the key node).
+
+    Parameters
+    ----------
+    stations : BodyStations
+        The body's node stations.
+    vehicle : geometry.Vehicle
+        The geometry.
+    force : array_like
+        (t, 3) the body component's force at its key node, B axes [N].
+    moment : array_like
+        (t, 3) its moment about the key node, B axes [N·m].
+    key_position : array_like
+        (3,) the key node's position in B [m].
+    shares : ndarray, optional
+        (t, 3) the axial force's parts (`drag_shares`); None leaves it at the key node.
+
+    Returns
+    -------
+    SpreadBodyLoad
+        The patterns at the stations, their amplitudes and what stays at the key node.
+    """
     pat = BodyLoadPatterns.of(stations, vehicle)
     amps, F_rest, M_rest = pat.amplitudes(force, moment, key_position, shares)
     return SpreadBodyLoad(pat.positions, pat.patterns, amps, F_rest, M_rest)

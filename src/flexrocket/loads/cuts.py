@@ -25,7 +25,21 @@ from ..vecmath import cross
 
 def tributary(grid: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The unique node stations of ``grid`` [m] and each one's tributary interval (lo, hi):
-    midway to its neighbours (the ends' own station outward)."""
+    midway to its neighbours (the ends' own station outward).
+
+    Parameters
+    ----------
+    grid : array_like
+        Node stations [m aft of the nose tip], any order, repeats allowed.
+
+    Returns
+    -------
+    stations : ndarray
+        (u,) the unique stations, sorted nose to tail [m].
+    lo, hi : ndarray
+        (u,) each station's tributary interval [m]; the first ``lo`` and the last ``hi`` are
+        the end stations themselves.
+    """
     u = np.unique(np.asarray(grid, dtype=float))
     mid = 0.5 * (u[1:] + u[:-1])
     lo = np.concatenate([[u[0]], mid])
@@ -37,7 +51,22 @@ def node_weights(stations_of_points: np.ndarray, cut, grid: np.ndarray) -> np.nd
     """Each point's share of the part ahead of the cut at station ``cut`` [m]: the fraction
     ahead of the cut of the tributary interval of its station among the node stations
     ``grid`` (module docstring; a point between node stations takes the nearest one's).
-    ``cut`` may be an array (k,): the shares are then (k, p)."""
+    ``cut`` may be an array (k,): the shares are then (k, p).
+
+    Parameters
+    ----------
+    stations_of_points : array_like
+        (p,) the points' stations [m aft of the nose tip].
+    cut : float or array_like
+        The cut station(s) [m]: a scalar or (k,).
+    grid : array_like
+        The node stations [m] the tributary intervals are taken on (`tributary`).
+
+    Returns
+    -------
+    ndarray
+        The shares in [0, 1]: (p,) for a scalar ``cut``, (k, p) for (k,) cuts.
+    """
     u, lo, hi = tributary(grid)
     s = np.asarray(stations_of_points, dtype=float)
     k = np.clip(np.searchsorted(u, s), 0, u.size - 1)
@@ -53,14 +82,40 @@ def node_weights(stations_of_points: np.ndarray, cut, grid: np.ndarray) -> np.nd
 def station_weights(positions: np.ndarray, stations: np.ndarray, grid: np.ndarray
                     ) -> np.ndarray:
     """(k, p): the share of each point (``positions`` (p, 3) in B [m]) in the part ahead of
-    each cut at ``stations``, on the node stations ``grid`` (`node_weights`)."""
+    each cut at ``stations``, on the node stations ``grid`` (`node_weights`).
+
+    Parameters
+    ----------
+    positions : array_like
+        (p, 3) the points in B [m] (station s = −x).
+    stations : array_like
+        (k,) the cut stations [m aft of the nose tip]; a scalar is one cut.
+    grid : array_like
+        The node stations [m] of the tributary intervals.
+
+    Returns
+    -------
+    ndarray
+        (k, p) each point's share in [0, 1] of the part ahead of each cut.
+    """
     positions = np.asarray(positions, dtype=float).reshape(-1, 3)
     stations = np.atleast_1d(np.asarray(stations, dtype=float))
     return node_weights(-positions[:, 0], stations, grid)
 
 
 def axis_centres(stations: np.ndarray) -> np.ndarray:
-    """(k, 3): the cuts' centres on the body axis, (−s, 0, 0)."""
+    """(k, 3): the cuts' centres on the body axis, (−s, 0, 0).
+
+    Parameters
+    ----------
+    stations : array_like
+        (k,) the cut stations s [m aft of the nose tip]; a scalar is one cut.
+
+    Returns
+    -------
+    ndarray
+        (k, 3) the centres in B [m].
+    """
     s = np.atleast_1d(np.asarray(stations, dtype=float))
     return np.column_stack([-s, np.zeros(s.size), np.zeros(s.size)])
 
@@ -73,7 +128,21 @@ for _i, _j, _k in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):
 def point_load_operator(weights: np.ndarray, centres: np.ndarray) -> np.ndarray:
     """O (6p, 6k): [F_p; r_p × F_p + m_p] (p points, stacked point by point, then the
     moments) ↦ [F; M] about each cut's centre (cut by cut): F_c = Σ_p w_cp F_p and
-    M_c = Σ_p w_cp (r_p × F_p + m_p) − c_c × F_c (``weights`` (k, p), ``centres`` (k, 3))."""
+    M_c = Σ_p w_cp (r_p × F_p + m_p) − c_c × F_c (``weights`` (k, p), ``centres`` (k, 3)).
+
+    Parameters
+    ----------
+    weights : array_like
+        (k, p) each point's share of the part ahead of each cut.
+    centres : array_like
+        (k, 3) the cuts' moment centres in B [m].
+
+    Returns
+    -------
+    ndarray
+        O (6p, 6k): a row vector laid out as `point_load_rows` times O gives, cut by cut, the
+        resultant [F (3) [N]; M (3) [N·m]] about each centre, B axes.
+    """
     w = np.asarray(weights, dtype=float)
     c = np.asarray(centres, dtype=float).reshape(-1, 3)
     k, p = w.shape
@@ -89,7 +158,22 @@ def point_load_operator(weights: np.ndarray, centres: np.ndarray) -> np.ndarray:
 def point_load_rows(positions: np.ndarray, forces: np.ndarray, moments: np.ndarray
                     ) -> np.ndarray:
     """(t, 6p): point loads as `point_load_operator`'s rows, [F_p; r_p × F_p + m_p] for
-    ``positions`` (p, 3) [m, B] and ``forces``, ``moments`` (t, p, 3) [N, N·m, B]."""
+    ``positions`` (p, 3) [m, B] and ``forces``, ``moments`` (t, p, 3) [N, N·m, B].
+
+    Parameters
+    ----------
+    positions : array_like
+        (p, 3) the points of application in B [m].
+    forces : array_like
+        (t, p, 3) the forces at the points over t samples, B axes [N].
+    moments : array_like
+        (t, p, 3) the pure moments at the points, B axes [N·m].
+
+    Returns
+    -------
+    ndarray
+        (t, 6p): the p forces (3p), then the p moments about the B origin r × F + m (3p).
+    """
     positions = np.asarray(positions, dtype=float).reshape(-1, 3)
     forces = np.asarray(forces, dtype=float)
     t = forces.shape[0]
@@ -103,7 +187,30 @@ def point_load_resultants(positions: np.ndarray, forces: np.ndarray, moments: np
     """The resultant on the part ahead of each cut of point loads: ``positions`` (p, 3) [m,
     B], ``forces`` and ``moments`` (t, p, 3) [N, N·m, B], ``weights`` (k, p) each point's
     share, ``centres`` (k, 3) the moment centres → (t, k, 6) [F; M]: one (t, 6p) × (6p, 6k)
-    product (`point_load_operator`, or ``operator`` precomputed)."""
+    product (`point_load_operator`, or ``operator`` precomputed).
+
+    Parameters
+    ----------
+    positions : array_like
+        (p, 3) the points of application in B [m].
+    forces : array_like
+        (t, p, 3) the forces, B axes [N].
+    moments : array_like
+        (t, p, 3) the pure moments, B axes [N·m].
+    weights : array_like
+        (k, p) each point's share of the part ahead of each cut (ignored with ``operator``).
+    centres : array_like
+        (k, 3) the moment centres in B [m] (ignored with ``operator``).
+    operator : ndarray, optional
+        (6p, 6k) a precomputed `point_load_operator` of ``weights`` and ``centres``; None
+        computes it.
+
+    Returns
+    -------
+    ndarray
+        (t, k, 6) the resultant [F [N]; M [N·m]] on the part ahead of each cut, about its
+        centre, B axes.
+    """
     X = point_load_rows(positions, forces, moments)
     O = point_load_operator(weights, centres) if operator is None else operator
     return (X @ O).reshape(X.shape[0], -1, 6)
@@ -115,7 +222,30 @@ def summation_operator(coords: np.ndarray, dof_node: np.ndarray, dof_comp: np.nd
     """S (6k × n_dof), k = len(stations) (module docstring). ``coords`` (N, 3) node positions
     in B [m]; ``dof_node`` (n_dof,) node row of each DOF; ``dof_comp`` (n_dof,) its component
     1–6. ``weights`` (k, N): the nodes' shares (default: `node_weights` of each cut);
-    ``centres`` (k, 3): the moment centres (default: the cuts' points on the axis)."""
+    ``centres`` (k, 3): the moment centres (default: the cuts' points on the axis).
+
+    Parameters
+    ----------
+    coords : array_like
+        (N, 3) node positions in B [m].
+    dof_node : array_like
+        (n_dof,) each DOF's node row into ``coords``.
+    dof_comp : array_like
+        (n_dof,) each DOF's component 1–6 (ux, uy, uz, rx, ry, rz).
+    stations : array_like
+        (k,) the cut stations [m aft of the nose tip].
+    weights : ndarray, optional
+        (k, N) each node's share of each cut's part ahead; None: `station_weights` of the
+        nodes on their own stations.
+    centres : ndarray, optional
+        (k, 3) the moment centres in B [m]; None: `axis_centres` of ``stations``.
+
+    Returns
+    -------
+    scipy.sparse.csr_matrix
+        S (6k, n_dof): S f is, cut by cut, [F [N]; M [N·m]] on the part ahead about its
+        centre, B axes, for a DOF force vector f (forces [N], moments [N·m]).
+    """
     coords = np.asarray(coords, dtype=float)
     stations = np.atleast_1d(np.asarray(stations, dtype=float))
     k = stations.size

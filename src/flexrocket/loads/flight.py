@@ -52,7 +52,20 @@ DEFAULT_EVEN_CUTS = 20
 
 
 def default_stations(vehicle, n_even: int = DEFAULT_EVEN_CUTS) -> np.ndarray:
-    """Every body section joint and ``n_even`` evenly spaced cuts inside the body [m]."""
+    """Every body section joint and ``n_even`` evenly spaced cuts inside the body [m].
+
+    Parameters
+    ----------
+    vehicle : geometry.Vehicle
+        The geometry: its segments' fore ends (but the nose tip's) and its length.
+    n_even : int
+        Evenly spaced cuts strictly inside (0, length).
+
+    Returns
+    -------
+    ndarray
+        The stations [m aft of the nose tip], sorted and unique (rounded to 1e-9 m).
+    """
     length = float(vehicle.length)
     joints = [seg.s0 for seg in vehicle.segments()[1:]]
     even = np.linspace(0.0, length, n_even + 2)[1:-1]
@@ -92,7 +105,15 @@ class FlightLoads:
     def envelope(self) -> dict:
         """Per load (`summation.LOAD_NAMES`, the resultant shear ``shear_n`` and bending
         moment ``bending_nm``, and ``equivalent_axial_n``), over the flight: its largest and
-        smallest value at any station, with the station and the time."""
+        smallest value at any station, with the station and the time.
+
+        Returns
+        -------
+        dict
+            Load name → {``max``, ``min`` [N or N·m], ``time_max_s``, ``time_min_s`` [s],
+            ``station_max_m``, ``station_min_m`` [m]}; loads without a finite value are left
+            out.
+        """
         out = {}
         series = {name: self.loads[..., j] for j, name in enumerate(LOAD_NAMES)}
         series["shear_n"] = np.hypot(self.loads[..., 1], self.loads[..., 2])
@@ -111,11 +132,24 @@ class FlightLoads:
         return out
 
     def station_envelope(self) -> tuple[np.ndarray, np.ndarray]:
-        """(max, min) over time of each load at each station: (k, 6) each."""
+        """(max, min) over time of each load at each station: (k, 6) each.
+
+        Returns
+        -------
+        max, min : ndarray
+            (k, 6) each, named by `summation.LOAD_NAMES` [N, N·m], NaN samples ignored.
+        """
         return np.nanmax(self.loads, axis=0), np.nanmin(self.loads, axis=0)
 
     def critical(self) -> dict | None:
-        """The largest equivalent axial load: {load, station_m, time_s, value}."""
+        """The largest equivalent axial load: {load, station_m, time_s, value}.
+
+        Returns
+        -------
+        dict or None
+            ``load`` (``equivalent_axial_n``), ``station_m`` [m], ``time_s`` [s] and
+            ``value`` [N, compression positive]; None when P_eq is nowhere finite.
+        """
         env = self.envelope().get("equivalent_axial_n")
         if env is None:
             return None
@@ -125,7 +159,15 @@ class FlightLoads:
     def margin(self) -> dict | None:
         """The smallest margin allowable / P_eq − 1 over the stations with an allowable and
         the times of compression: {min, station_m, time_s, allowable_n, mode} (``mode``: how
-        the allowable was found, `loads.allowables`), or None."""
+        the allowable was found, `loads.allowables`), or None.
+
+        Returns
+        -------
+        dict or None
+            ``min`` the margin (dimensionless), ``station_m`` [m], ``time_s`` [s],
+            ``allowable_n`` [N] and ``mode``; None without an allowable or without
+            compression at a station that has one.
+        """
         if self.allowable is None or not np.isfinite(self.allowable).any():
             return None
         p = self.equivalent_axial
@@ -141,7 +183,14 @@ class FlightLoads:
                 "mode": mode}
 
     def fin_root_peaks(self) -> dict:
-        """Per fin, the largest magnitude of each root load over the flight."""
+        """Per fin, the largest magnitude of each root load over the flight.
+
+        Returns
+        -------
+        dict
+            Fin group name → {`FIN_ROOT_NAMES` name → largest |value| [N or N·m], or None
+            where never finite}.
+        """
         out = {}
         for i, fin in enumerate(self.fins):
             v = self.fin_root[:, i, :]
@@ -150,7 +199,15 @@ class FlightLoads:
         return out
 
     def summary(self) -> dict:
-        """The ``flexrocket loads --json`` keys (issue #29)."""
+        """The ``flexrocket loads --json`` keys (issue #29).
+
+        Returns
+        -------
+        dict
+            ``stations_m``, ``envelope`` (`envelope`), ``fin_root`` (`fin_root_peaks`),
+            ``critical``, ``margin`` and ``free_body_residual`` (the largest |residual|
+            force [N] and moment [N·m], and the largest |load| for scale).
+        """
         res = np.abs(self.residual)
         scale = np.nanmax(np.abs(self.loads)) if np.isfinite(self.loads).any() else 0.0
         return {"stations_m": [float(s) for s in self.stations],
@@ -164,7 +221,18 @@ class FlightLoads:
 
     def text(self, what: str = "flight") -> str:
         """The envelope's extremes, the critical section, the margin and the fin roots as
-        lines of text (``flexrocket loads``)."""
+        lines of text (``flexrocket loads``).
+
+        Parameters
+        ----------
+        what : str
+            The label of the first line (what flight these are the loads of).
+
+        Returns
+        -------
+        str
+            The report, lines joined by newlines.
+        """
         out = self.summary()
         lines = [f"{what}: loads at {len(out['stations_m'])} stations"]
         for key in ("axial_n", "shear_n", "bending_nm", "equivalent_axial_n"):
@@ -189,7 +257,16 @@ class FlightLoads:
 
     def to_dataset(self):
         """An xarray Dataset: the loads over (time, station) and the fin-root loads over
-        (time, fin)."""
+        (time, fin).
+
+        Returns
+        -------
+        xarray.Dataset
+            The `summation.LOAD_NAMES` variables and ``equivalent_axial_n`` over (time,
+            station), ``fin_root_*`` over (time, fin), ``free_body_residual`` over (time,
+            component), ``phase`` and, with allowables, ``allowable_axial_n``; SI units in
+            the attributes.
+        """
         import xarray as xr
 
         units = {"axial_n": "N", "shear_y_n": "N", "shear_z_n": "N", "torque_nm": "N m",
@@ -278,7 +355,33 @@ class LoadsSetup:
         """For ``model`` (the FE model the flexible ``body`` was reduced from), ``vehicle``
         (the geometry), the cut ``stations`` [m], the flight vehicle's ``key_nodes`` and
         ``component_names``, the thrust's point of application [m, B] and the propellant's
-        mass matrix ``m_prop``."""
+        mass matrix ``m_prop``.
+
+        Parameters
+        ----------
+        model : fem.model.FEModel
+            The FE model: M, nodes, DOF table, ``body`` and ``fin-k`` groups.
+        body : flexbody.body.FlexibleBody
+            The reduced body (its shapes on the model's DOF; rigid when ``n_q`` is 0).
+        vehicle : geometry.Vehicle
+            The geometry: outer radius, body patterns, allowables.
+        stations : array_like
+            (k,) the cut stations [m aft of the nose tip].
+        key_nodes : sequence of int
+            The flight vehicle's key node ids, one per aerodynamic component.
+        component_names : sequence of str
+            The components' names, in key-node order (``body`` gets spread, `loads.body`).
+        thrust_position : array_like, optional
+            (3,) the thrust's point of application in B [m]; None without thrust.
+        m_prop : scipy.sparse matrix, optional
+            (n_dof, n_dof) the propellant's mass matrix; None without a propellant.
+
+        Returns
+        -------
+        LoadsSetup
+            The cut set, fin roots, operator ``G`` and the radius and allowables at the
+            stations.
+        """
         from ..flexbody.reduce import shape_matrix
 
         stations = np.atleast_1d(np.asarray(stations, dtype=float))
@@ -336,7 +439,25 @@ class LoadsSetup:
 
     def matches(self, body, stations, key_nodes, thrust_position) -> bool:
         """Whether a flight of ``body`` (the same object) with these ``stations``, key nodes
-        and thrust point can use this setup."""
+        and thrust point can use this setup.
+
+        Parameters
+        ----------
+        body : flexbody.body.FlexibleBody
+            The reduced body (compared by identity).
+        stations : array_like
+            The cut stations [m].
+        key_nodes : sequence of int
+            The key node ids.
+        thrust_position : array_like or None
+            (3,) the thrust's point in B [m], or None.
+
+        Returns
+        -------
+        bool
+            True when all four match those it was built for (the model, vehicle and
+            ``m_prop`` are not compared).
+        """
         if body is not self.body or not np.array_equal(stations, self.stations):
             return False
         if tuple(int(i) for i in key_nodes) != self.key_nodes:
@@ -348,7 +469,27 @@ class LoadsSetup:
     def inputs(self, x, burnt, key_loads, thrust_loads, amplitudes) -> np.ndarray:
         """Z (t, m), `G`'s rows: the motion vector ``x`` (t, 15 + 4n), b·x with the burnt
         fraction ``burnt`` (t,), the key nodes' [F; r × F + M] ``key_loads`` (t, 6c), the
-        thrust's (t, 6) and the body patterns' ``amplitudes`` (t, 7) [N]."""
+        thrust's (t, 6) and the body patterns' ``amplitudes`` (t, 7) [N].
+
+        Parameters
+        ----------
+        x : ndarray
+            (t, 15 + 4n) the motion vector (`summation.CutLoads.motion_vector`).
+        burnt : ndarray
+            (t,) the burnt propellant fraction (unused without a propellant).
+        key_loads : ndarray
+            (t, 6c) the key nodes' loads as `cuts.point_load_rows` [N, N·m, B].
+        thrust_loads : ndarray or None
+            (t, 6) the thrust and jet-damping moment as `cuts.point_load_rows` (unused
+            without a thrust point).
+        amplitudes : ndarray or None
+            (t, 7) the body patterns' amplitudes [N] (unused without patterns).
+
+        Returns
+        -------
+        ndarray
+            Z (t, m), so that Z @ ``G`` gives every cut's raw loads.
+        """
         parts = [x]
         if self.propellant:
             parts.append(burnt[:, None] * x)
@@ -372,7 +513,46 @@ def flight_loads(model, body, flight, *, stations, vehicle, m_prop=None,
     aerodynamic table, whose axial-force parts spread its drag (`body.drag_shares`);
     ``exact_rates``: the accelerations from the right-hand side at every sample rather than
     from the dense output (module docstring); ``setup`` a `LoadsSetup` of the same
-    arguments, computed once for many flights (built here otherwise)."""
+    arguments, computed once for many flights (built here otherwise).
+
+    Parameters
+    ----------
+    model : fem.model.FEModel
+        The FE model ``body`` was reduced from.
+    body : flexbody.body.FlexibleBody
+        The reduced body the flight was flown with.
+    flight : results.flight.Flight
+        The flight, flown with ``detail=True`` (its dataset has the key-node loads).
+    stations : array_like
+        (k,) the cut stations [m aft of the nose tip].
+    vehicle : geometry.Vehicle
+        The geometry (outer radius, body patterns, allowables).
+    m_prop : scipy.sparse matrix, optional
+        (n_dof, n_dof) the propellant's mass matrix on the model; None without one.
+    simulator : dynamics.simulator.Simulator, optional
+        A simulator of the flight's system; None makes one.
+    guides : sequence of float, optional
+        The rail guides' stations [m], forward first; with fewer than two (or None) the
+        loads on the rail are NaN.
+    body_table : aero.table.AeroTable, optional
+        The body's aerodynamic table with the axial-force parts; None leaves the body's
+        axial force at its key node.
+    exact_rates : bool
+        The accelerations from the right-hand side at every sample.
+    setup : LoadsSetup, optional
+        A setup to reuse when it `LoadsSetup.matches`; None (or no match) builds one.
+
+    Returns
+    -------
+    FlightLoads
+        The loads at the stations and fin roots over the flight's samples, the free-body
+        residual and the allowables.
+
+    Raises
+    ------
+    ValueError
+        The flight's dataset has no key-node loads.
+    """
     from ..dynamics.simulator import Simulator
 
     ds = flight.dataset
@@ -491,7 +671,26 @@ def rail_reactions(residual: np.ndarray, guides, aft: float):
     cancel. The forward and aft guides (the first and last of ``guides`` [m], on the axis)
     take the lateral forces — two per plane, from the force and the moment about the cut —
     the aft guide the axial force (the pad before lift-off) and the roll torque. Returns
-    (positions (2, 3), forces (t, 2, 3), moments (t, 2, 3)) in B."""
+    (positions (2, 3), forces (t, 2, 3), moments (t, 2, 3)) in B.
+
+    Parameters
+    ----------
+    residual : ndarray
+        (t, 6) [F [N]; M [N·m]] at the cut behind the vehicle, about its centre, B axes.
+    guides : sequence of float
+        The guides' stations [m aft of the nose tip], forward first (two distinct ends).
+    aft : float
+        The station of that cut [m].
+
+    Returns
+    -------
+    positions : ndarray
+        (2, 3) the forward and aft guides on the axis in B [m].
+    forces : ndarray
+        (t, 2, 3) the rail's forces on the vehicle at the guides, B axes [N].
+    moments : ndarray
+        (t, 2, 3) the rail's moments at the guides, B axes [N·m] (roll, at the aft guide).
+    """
     g1, g2 = float(guides[0]), float(guides[-1])
     pos = np.array([[-g1, 0.0, 0.0], [-g2, 0.0, 0.0]])
     d1, d2 = aft - g1, aft - g2  # the guides' arms ahead of the cut, along +x

@@ -79,7 +79,30 @@ def _fields(coords, dof_node, dof_comp, Phi):
 def mass_fields(M, coords, dof_node, dof_comp, Phi, *, M_prop=None):
     """(M X, M_p X) with X = [R, T, Φ, U] (n_dof, 15 + 4n) the fields of `_fields`: what
     every cut set's shares are summed from (`CutLoads.build`); M_p X is None without a
-    propellant."""
+    propellant.
+
+    Parameters
+    ----------
+    M : scipy.sparse matrix or ndarray
+        (n_dof, n_dof) the FE mass matrix [kg, kg·m, kg·m²], B axes.
+    coords : array_like
+        (N, 3) the node positions in B [m].
+    dof_node : array_like
+        (n_dof,) each DOF's node row into ``coords``.
+    dof_comp : array_like
+        (n_dof,) each DOF's component 1–6 (ux, uy, uz, rx, ry, rz).
+    Phi : array_like
+        (n_dof, n) the elastic shapes on the DOF (n may be 0).
+    M_prop : scipy.sparse matrix or ndarray, optional
+        (n_dof, n_dof) the propellant's mass matrix; None without a propellant.
+
+    Returns
+    -------
+    MX : ndarray
+        (n_dof, 15 + 4n) M X.
+    MpX : ndarray or None
+        (n_dof, 15 + 4n) M_p X, or None without ``M_prop``.
+    """
     coords = np.asarray(coords, dtype=float)
     dof_node = np.asarray(dof_node, dtype=np.int64)
     dof_comp = np.asarray(dof_comp, dtype=np.int64)
@@ -114,7 +137,37 @@ class CutLoads:
         (N, 3), the DOF table (``dof_node`` rows into coords, ``dof_comp`` 1–6), the shapes
         ``Phi`` (n_dof, n) and the cut ``stations`` [m]; ``M_prop`` the propellant's mass
         matrix; ``weights``/``centres`` as `cuts.summation_operator` (the fin roots');
-        ``mass`` the same arguments' `mass_fields`, computed once for several cut sets."""
+        ``mass`` the same arguments' `mass_fields`, computed once for several cut sets.
+
+        Parameters
+        ----------
+        M : scipy.sparse matrix or ndarray
+            (n_dof, n_dof) the FE mass matrix, B axes (unused with ``mass``).
+        coords : array_like
+            (N, 3) the node positions in B [m].
+        dof_node : array_like
+            (n_dof,) each DOF's node row into ``coords``.
+        dof_comp : array_like
+            (n_dof,) each DOF's component 1–6.
+        Phi : array_like
+            (n_dof, n) the elastic shapes on the DOF (unused with ``mass``).
+        stations : array_like
+            (k,) the cut stations [m aft of the nose tip].
+        M_prop : scipy.sparse matrix or ndarray, optional
+            (n_dof, n_dof) the propellant's mass matrix; None: no propellant (zero shares).
+        weights : ndarray, optional
+            (k, N) each node's share of each cut's part ahead; None: `cuts.station_weights`.
+        centres : ndarray, optional
+            (k, 3) the moment centres in B [m]; None: the cuts' points on the axis.
+        mass : tuple of ndarray, optional
+            `mass_fields` of ``M``, ``coords``, the DOF table, ``Phi`` and ``M_prop``;
+            None computes it.
+
+        Returns
+        -------
+        CutLoads
+            The shares of the structure and of the propellant at the k cuts.
+        """
         coords = np.asarray(coords, dtype=float)
         dof_node = np.asarray(dof_node, dtype=np.int64)
         dof_comp = np.asarray(dof_comp, dtype=np.int64)
@@ -141,7 +194,28 @@ class CutLoads:
     def motion_vector(a_origin, alpha, omega, q_dd, q_d, g_b) -> np.ndarray:
         """x (t, 15 + 4n): the motion the shares multiply — [a_O − g_B, α, [ω×]² (9), q̈,
         ω ⊗ q̇ (3n)] — for time series (t, …) of a_O, α, ω (t, 3) [m/s², rad/s², rad/s],
-        q̈, q̇ (t, n) and gravity g_B (t, 3) [m/s²] in B."""
+        q̈, q̇ (t, n) and gravity g_B (t, 3) [m/s²] in B.
+
+        Parameters
+        ----------
+        a_origin : array_like
+            (t, 3) the B origin's inertial acceleration a_O = v̇ + ω × v, B axes [m/s²].
+        alpha : array_like
+            (t, 3) the angular acceleration ω̇, B axes [rad/s²].
+        omega : array_like
+            (t, 3) the angular velocity ω, B axes [rad/s].
+        q_dd : array_like
+            (t, n) the modal accelerations q̈.
+        q_d : array_like
+            (t, n) the modal velocities q̇.
+        g_b : array_like
+            (t, 3) the gravity acceleration in B axes [m/s²].
+
+        Returns
+        -------
+        ndarray
+            (t, 15 + 4n) the motion vector x, in the column order of `operators`.
+        """
         a = np.concatenate([np.asarray(a_origin) - np.asarray(g_b), np.asarray(alpha)], axis=1)
         w = np.asarray(omega, dtype=float)
         W = np.einsum("ta,tb->tab", w, w) - np.einsum("ta,ta->t", w, w)[:, None, None] * \
@@ -152,7 +226,15 @@ class CutLoads:
     def operators(self) -> tuple[np.ndarray, np.ndarray]:
         """(G, G_p) (15 + 4n, 6k): the structure's and the propellant's shares, so that
         Σ over the part ahead of M(t)(ä − g) = x G − b x G_p (x `motion_vector`, b the burnt
-        fraction), reshaped (t, k, 6)."""
+        fraction), reshaped (t, k, 6).
+
+        Returns
+        -------
+        G : ndarray
+            (15 + 4n, 6k) the loaded structure's shares, cut by cut [F; M].
+        G_p : ndarray
+            (15 + 4n, 6k) the propellant's (zeros without one).
+        """
         k = self.stations.size
 
         def op(*blocks):
@@ -162,7 +244,21 @@ class CutLoads:
 
     def inertial(self, burnt, a_origin, alpha, omega, q_dd, q_d, g_b) -> np.ndarray:
         """Σ over the part ahead of M(t)(ä − g) (t, k, 6) [N, N·m] for time series (t, …) of
-        the burnt fraction and the motion of `motion_vector`."""
+        the burnt fraction and the motion of `motion_vector`.
+
+        Parameters
+        ----------
+        burnt : array_like
+            (t,) the burnt fraction b of the propellant (0 at ignition, 1 at burnout).
+        a_origin, alpha, omega, q_dd, q_d, g_b : array_like
+            The motion as in `motion_vector`: (t, 3) [m/s², rad/s², rad/s] in B, (t, n),
+            (t, n), (t, 3) [m/s²].
+
+        Returns
+        -------
+        ndarray
+            (t, k, 6) [F [N]; M [N·m]] about each cut's centre, B axes.
+        """
         burnt = np.asarray(burnt, dtype=float).reshape(-1)
         x = self.motion_vector(a_origin, alpha, omega, q_dd, q_d, g_b)
         G, Gp = self.operators()
@@ -176,7 +272,25 @@ def internal_loads(cuts: CutLoads, motion: dict, point_loads: list[tuple]) -> np
     """The loads (t, k, 6) the part behind each cut exerts on the part ahead (module
     docstring): ``motion`` the keyword arguments of `CutLoads.inertial`; ``point_loads``
     (positions (p, 3), forces (t, p, 3), moments (t, p, 3), weights (k, p)) of the external
-    loads [B], each point's share of each cut's part as in `cuts.station_weights`."""
+    loads [B], each point's share of each cut's part as in `cuts.station_weights`.
+
+    Parameters
+    ----------
+    cuts : CutLoads
+        The cuts' precomputed shares.
+    motion : dict
+        Keyword arguments of `CutLoads.inertial`: ``burnt``, ``a_origin``, ``alpha``,
+        ``omega``, ``q_dd``, ``q_d``, ``g_b``.
+    point_loads : list of tuple
+        External point loads, each (positions (p, 3) [m], forces (t, p, 3) [N], moments
+        (t, p, 3) [N·m], weights (k, p)), B axes.
+
+    Returns
+    -------
+    ndarray
+        (t, k, 6) [F [N]; M [N·m]] about each cut's centre, B axes (raw: `loads_table`
+        names them).
+    """
     out = cuts.inertial(**motion)
     for positions, forces, moments, weights in point_loads:
         out = out - point_load_resultants(positions, forces, moments, weights, cuts.centres)
@@ -191,7 +305,30 @@ def mode_displacement(K, coords, dof_node, dof_comp, Phi, stations, q) -> np.nda
     ahead are in equilibrium on their own (K has the rigid motions in its null space), so
     only those across the cut remain. It sees only the deformation the shapes Φ can take
     (none of the axial inertia relief of bending and torsion shapes), so it converges with
-    the number of shapes; force summation does not need the shapes to."""
+    the number of shapes; force summation does not need the shapes to.
+
+    Parameters
+    ----------
+    K : scipy.sparse matrix or ndarray
+        (n_dof, n_dof) the FE stiffness matrix, B axes.
+    coords : array_like
+        (N, 3) the node positions in B [m].
+    dof_node : array_like
+        (n_dof,) each DOF's node row into ``coords``.
+    dof_comp : array_like
+        (n_dof,) each DOF's component 1–6.
+    Phi : array_like
+        (n_dof, n) the elastic shapes on the DOF.
+    stations : array_like
+        (k,) the cut stations [m aft of the nose tip].
+    q : array_like
+        (t, n) the modal coordinates.
+
+    Returns
+    -------
+    ndarray
+        (t, k, 6) [F [N]; M [N·m]] about each cut's centre on the axis, B axes.
+    """
     coords = np.asarray(coords, dtype=float)
     stations = np.atleast_1d(np.asarray(stations, dtype=float))
     hard = np.stack([(-coords[:, 0] < st).astype(float) for st in stations])
@@ -202,7 +339,18 @@ def mode_displacement(K, coords, dof_node, dof_comp, Phi, stations, q) -> np.nda
 
 
 def loads_table(raw: np.ndarray) -> np.ndarray:
-    """(…, 6) [F; M] → the named loads of `LOAD_NAMES` (axial tension positive)."""
+    """(…, 6) [F; M] → the named loads of `LOAD_NAMES` (axial tension positive).
+
+    Parameters
+    ----------
+    raw : array_like
+        (…, 6) [F [N]; M [N·m]] at the cuts, B axes.
+
+    Returns
+    -------
+    ndarray
+        (…, 6) a copy with the axial force negated: N = −F_x, V_y, V_z, T, M_y, M_z.
+    """
     out = np.array(raw, dtype=float, copy=True)
     out[..., 0] = -out[..., 0]
     return out

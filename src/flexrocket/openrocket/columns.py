@@ -95,7 +95,20 @@ _LOOKUP = {name: canonical for canonical, names in COLUMN_NAMES.items()
 
 def canonical_names(data: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     """``data`` (column name → values) with every column OpenRocket can name also under its
-    English name; an English name already present is never replaced."""
+    English name; an English name already present is never replaced.
+
+    Parameters
+    ----------
+    data : dict of str to ndarray
+        A stored simulation's columns, named as the file names them.
+
+    Returns
+    -------
+    dict of str to ndarray
+        A copy with the English aliases added (the same arrays, not copied); a column
+        named by one of `MOTOR_OR_PROPELLANT_MASS` becomes ``Propellant mass`` when it burns
+        to below 0.1 % of its first value, else ``Motor mass``.
+    """
     out = dict(data)
     for name, values in data.items():
         key = name.strip()

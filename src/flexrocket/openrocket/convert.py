@@ -200,7 +200,20 @@ def _body_radius(design: OrkDesign, station: float) -> float:
 def protuberances(design: OrkDesign) -> list[dict]:
     """The ``[[aero.protuberance]]`` rows of the design's launch lugs, rail buttons and tube
     fins (their drag, and the tube fins' lift, in flexrocket's estimator; their mass is a
-    point mass like any inner part's)."""
+    point mass like any inner part's).
+
+    Parameters
+    ----------
+    design : reader.OrkDesign
+        The design.
+
+    Returns
+    -------
+    list of dict
+        One row per launch lug, rail button and tube-fin set (of positive size): ``kind``
+        (``launch-lug``, ``rail-button``, ``tube-fins``), ``station`` [m from the nose tip],
+        ``outer_diameter``, ``inner_diameter`` and ``length`` or ``height`` [m], ``count``.
+    """
     out = []
     for c in design.components():
         n = int(c.number("instancecount", 1.0))
@@ -250,7 +263,18 @@ def _recovery_row(r, motor) -> dict | None:
 
 def refuse_unsupported(design: OrkDesign) -> None:
     """Raise, in one line naming the component, for what flexrocket cannot fly honestly: more
-    than one stage, pods and parallel boosters."""
+    than one stage, pods and parallel boosters.
+
+    Parameters
+    ----------
+    design : reader.OrkDesign
+        The design.
+
+    Raises
+    ------
+    OrkError
+        More than one stage, or a pod set, parallel stage or booster set.
+    """
     if len(design.stages) > 1:
         names = ", ".join(repr(s.name) for s in design.stages)
         raise OrkError(f"{design.path}: {len(design.stages)} stages ({names}); flexrocket flies "
@@ -286,7 +310,33 @@ def design_to_case(design: OrkDesign, *, simulation: int | None = None,
     """The case of ``design`` (module docstring), flown in motor configuration ``config`` (id
     or name; default: the design's default) with its stored simulation's thrust and drag
     (``simulation``: a stored simulation by index instead), unless ``motor_file`` (an
-    ``.eng`` or CSV path) gives the thrust."""
+    ``.eng`` or CSV path) gives the thrust.
+
+    Parameters
+    ----------
+    design : reader.OrkDesign
+        The design.
+    simulation : int, optional
+        The stored simulation by index (`selection.select_flight`); None: the chosen
+        configuration's.
+    config : str, optional
+        The motor configuration's id or name; None: the design's default.
+    motor_file : str, optional
+        A thrust curve file, written into ``[motor] file`` as given; None: the stored
+        simulation's thrust and motor masses.
+
+    Returns
+    -------
+    Conversion
+        The case's TOML dict (SI), its side files (``thrust.csv``, ``drag.csv``,
+        ``wind.csv``), the approximation notes, the recovery devices and what was flown.
+
+    Raises
+    ------
+    OrkError
+        An unsupported design (`refuse_unsupported`), a body or fin set flexrocket cannot
+        model, no motor, or no thrust curve (no stored simulation and no ``motor_file``).
+    """
     refuse_unsupported(design)
     notes: list[str] = []
     files: dict[str, str] = {}
@@ -585,7 +635,34 @@ def import_ork(path: str | Path, out: str | Path | None = None, *,
                motor_file: str | None = None, simulation: int | None = None,
                config: str | None = None) -> tuple[Path, Conversion]:
     """Convert ``path`` and write the case (default: ``<name>.toml`` beside the design) and its
-    side files; returns the case path and the conversion."""
+    side files; returns the case path and the conversion.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The ``.ork`` file.
+    out : str or pathlib.Path, optional
+        The case file to write; None: ``path`` with the suffix ``.toml``. The side files go
+        beside it as ``<stem>_thrust.csv``, ``<stem>_drag.csv``, ``<stem>_wind.csv``.
+    motor_file : str, optional
+        A thrust curve file instead of the stored simulation's (`design_to_case`).
+    simulation : int, optional
+        The stored simulation by index.
+    config : str, optional
+        The motor configuration's id or name.
+
+    Returns
+    -------
+    case_path : pathlib.Path
+        The case file written (its header lists the approximations).
+    conversion : Conversion
+        The conversion, its ``doc`` naming the side files as written.
+
+    Raises
+    ------
+    OrkError
+        The design cannot be read or converted.
+    """
     design = read_ork(path)
     conv = design_to_case(design, simulation=simulation, config=config, motor_file=motor_file)
     target = Path(out) if out is not None else Path(path).with_suffix(".toml")

@@ -33,7 +33,32 @@ class ComponentMass:
 
 def shape_radius(shape: str, x: np.ndarray, length: float, radius: float,
                  param: float) -> np.ndarray:
-    """OpenRocket's radius law r(x) of a nose of ``length`` and base ``radius`` [m]."""
+    """OpenRocket's radius law r(x) of a nose of ``length`` and base ``radius`` [m].
+
+    Parameters
+    ----------
+    shape : str
+        ``conical``, ``ogive``, ``ellipsoid``, ``power``, ``parabolic`` or ``haack``.
+    x : ndarray
+        Distances from the tip [m], within [0, ``length``].
+    length : float
+        The nose's (or the transition's) length [m].
+    radius : float
+        The radius at ``x = length`` [m].
+    param : float
+        The shape parameter: the ogive's (0 conical … 1 tangent), the power's exponent, the
+        parabola's K, the Haack series' C; unused by conical and ellipsoid.
+
+    Returns
+    -------
+    ndarray
+        The outer radius r(x) [m], the shape of ``x``.
+
+    Raises
+    ------
+    OrkError
+        An unknown shape.
+    """
     y = np.clip(x / length, 0.0, 1.0)
     if shape == "conical":
         return radius * y
@@ -109,7 +134,26 @@ def _symmetric(c: OrkComponent, r0: float, r1: float, shape: str, param: float,
 def fin_planform(c: OrkComponent) -> tuple[float, float]:
     """Area [m²] of one fin and its centroid's distance aft of the root leading edge [m]:
     `planform.Planform`'s integrals for trapezoids and ellipses, Green's theorem on the outline
-    of a free-form fin (any simple polygon, so that every design can be weighed)."""
+    of a free-form fin (any simple polygon, so that every design can be weighed).
+
+    Parameters
+    ----------
+    c : reader.OrkComponent
+        A fin set: ``trapezoidfinset`` (``rootchord``, ``height``, ``tipchord``,
+        ``sweeplength``), ``ellipticalfinset`` or ``freeformfinset`` (its ``points``).
+
+    Returns
+    -------
+    area : float
+        One fin's planform area [m²].
+    centroid : float
+        Its centroid's distance aft of the root leading edge [m].
+
+    Raises
+    ------
+    OrkError
+        A missing or non-positive dimension, or free-form points enclosing no area.
+    """
     if c.kind in ("trapezoidfinset", "ellipticalfinset"):
         cr, s = c.positive("rootchord"), c.positive("height")
         shape = (Planform("trapezoid", cr, s, c.number("tipchord"), c.number("sweeplength"))
@@ -141,7 +185,20 @@ def _sibling_tube_radius(c: OrkComponent, siblings: list[OrkComponent]) -> float
 def tube_fin_radii(c: OrkComponent, body_radius: float) -> tuple[float, float]:
     """(outer, inner) radius [m] of a tube-fin set's tubes; an automatic outer radius is
     OpenRocket's (``TubeFinSet.getOuterRadius``): the body's for one or two tubes, else the
-    radius at which neighbours touch, R sin(π/n)/(1 − sin(π/n))."""
+    radius at which neighbours touch, R sin(π/n)/(1 − sin(π/n)).
+
+    Parameters
+    ----------
+    c : reader.OrkComponent
+        The ``tubefinset``: its ``radius``, ``thickness`` and fin count.
+    body_radius : float
+        The outer radius R of the body tube it is mounted on [m].
+
+    Returns
+    -------
+    outer, inner : float
+        The tubes' outer and inner radius [m] (inner 0 for a ``filled`` wall).
+    """
     r = c.values.get("radius")
     if not isinstance(r, float) or is_auto(r):
         n = c.fin_count()
@@ -158,7 +215,20 @@ def fillet_area(fillet_radius: float, body_radius: float) -> float:
     """Cross-section [m²] of the two concave fillets (one each side) of a fin root on a body
     of ``body_radius``, OpenRocket's ``FinSet.calculateFilletCrossSection``: the triangle of
     the body's centre, the fillet's centre and its tangent point on the fin, less the fillet's
-    and the body's sectors in it."""
+    and the body's sectors in it.
+
+    Parameters
+    ----------
+    fillet_radius : float
+        The fillet's radius [m].
+    body_radius : float
+        The body's outer radius at the fin root [m].
+
+    Returns
+    -------
+    float
+        The cross-section of both fillets [m²], 0 when either radius is not > 0.
+    """
     if not fillet_radius > 0 or not body_radius > 0:
         return 0.0
     hyp = fillet_radius + body_radius
@@ -265,7 +335,24 @@ def component_masses(design: OrkDesign) -> list[ComponentMass]:
     component's own (an assembly's, which has none, sits at its children's CG), and with
     "overrides subcomponents" the children weigh nothing; an overridden CG moves the
     component's own CG, and with "overrides subcomponents" the children's too. A stage appears
-    in the list only when it overrides its mass."""
+    in the list only when it overrides its mass or its CG.
+
+    Parameters
+    ----------
+    design : reader.OrkDesign
+        The design.
+
+    Returns
+    -------
+    list of ComponentMass
+        Each component's own mass [kg] and CG [m from the nose tip], depth first (a parent
+        before its children), with its override note and its mass from its shape.
+
+    Raises
+    ------
+    OrkError
+        A component with a missing or bad dimension or material.
+    """
 
     def visit(c: OrkComponent, inner: float, siblings: list[OrkComponent],
               outer: float = 0.0) -> list[ComponentMass]:
@@ -301,7 +388,20 @@ def component_masses(design: OrkDesign) -> list[ComponentMass]:
 
 
 def structure_mass(design: OrkDesign) -> tuple[float, float]:
-    """Total mass [kg] and CG [m from the nose tip] of the design without motors."""
+    """Total mass [kg] and CG [m from the nose tip] of the design without motors.
+
+    Parameters
+    ----------
+    design : reader.OrkDesign
+        The design.
+
+    Returns
+    -------
+    mass : float
+        The sum of `component_masses` [kg].
+    cg : float
+        Their CG [m from the nose tip].
+    """
     parts = component_masses(design)
     m = sum(p.mass for p in parts)
     return m, sum(p.mass * p.cg for p in parts) / m

@@ -78,7 +78,29 @@ class OrkComponent:
                positive: bool = False) -> float:
         """A numeric value (``auto 0.025`` reads as 0.025); ``default`` when absent. A value
         that is not finite, or with ``positive`` not > 0, is an error naming the component and
-        the element."""
+        the element.
+
+        Parameters
+        ----------
+        key : str
+            The XML element's tag (``length``, ``aftradius``, …).
+        default : float, optional
+            Returned when the element is absent (unchecked); None makes it required.
+        positive : bool
+            The value must be > 0.
+
+        Returns
+        -------
+        float
+            The value as written, in the file's units (lengths [m], masses [kg]; a
+            component's angles, such as ``cant``, in degrees).
+
+        Raises
+        ------
+        OrkError
+            The element is missing (without a default), not numeric, not finite, or not > 0
+            with ``positive``.
+        """
         v = self.values.get(key)
         if v is None:
             if default is None:
@@ -92,12 +114,34 @@ class OrkComponent:
         return v
 
     def positive(self, key: str) -> float:
-        """A dimension that must be > 0 (`number` with ``positive``)."""
+        """A dimension that must be > 0 (`number` with ``positive``).
+
+        Parameters
+        ----------
+        key : str
+            The XML element's tag; the element is required.
+
+        Returns
+        -------
+        float
+            The value (SI, as the file writes it).
+        """
         return self.number(key, positive=True)
 
     def fin_count(self) -> int:
         """The number of fins (or tubes) of a fin set: ``<fincount>`` up to 23.09, the generic
-        ``<instancecount>`` from 24.12 on (which no longer writes ``fincount``)."""
+        ``<instancecount>`` from 24.12 on (which no longer writes ``fincount``).
+
+        Returns
+        -------
+        int
+            The count, ≥ 1.
+
+        Raises
+        ------
+        OrkError
+            The count is missing, not > 0 or not a whole number.
+        """
         key = "fincount" if "fincount" in self.values else "instancecount"
         n = self.number(key, positive=True)
         if n != int(n):
@@ -106,7 +150,19 @@ class OrkComponent:
 
     def thickness(self, *, solid: float = math.inf) -> float:
         """The wall ``<thickness>`` [m], ≥ 0 (OpenRocket accepts a zero wall: a part without
-        mass); ``filled`` (a solid nose cone or transition) reads as ``solid``."""
+        mass); ``filled`` (a solid nose cone or transition) reads as ``solid``.
+
+        Parameters
+        ----------
+        solid : float
+            What ``filled`` reads as [m] (default infinite: a solid part's wall reaches the
+            axis wherever its radius is).
+
+        Returns
+        -------
+        float
+            The wall thickness [m], or ``solid``.
+        """
         if self.values.get("thickness") == "filled":
             return solid
         t = self.number("thickness")
@@ -115,6 +171,13 @@ class OrkComponent:
         return t
 
     def walk(self) -> Iterator[OrkComponent]:
+        """The component and its subtree, depth first (parents before their children).
+
+        Yields
+        ------
+        OrkComponent
+            This component, then each child's `walk` in order.
+        """
         yield self
         for c in self.children:
             yield from c.walk()
@@ -184,6 +247,13 @@ class OrkDesign:
     configurations: tuple[MotorConfiguration, ...] = ()
 
     def components(self) -> Iterator[OrkComponent]:
+        """Every component of every stage, depth first (`OrkComponent.walk`).
+
+        Yields
+        ------
+        OrkComponent
+            Each stage, then its components, the stages in order.
+        """
         for s in self.stages:
             yield from s.walk()
 
@@ -198,7 +268,13 @@ class OrkDesign:
         return b[-1].end if b else 0.0
 
     def unsupported(self) -> list[str]:
-        """``kind 'name'`` of every component flexrocket does not model."""
+        """``kind 'name'`` of every component flexrocket does not model.
+
+        Returns
+        -------
+        list of str
+            One ``kind 'name'`` per unsupported component, in `components` order.
+        """
         return [f"{c.kind} {c.name!r}" for c in self.components() if not c.supported]
 
 
@@ -229,7 +305,18 @@ class AutoValue(float):
 
 
 def is_auto(v) -> bool:
-    """Whether an element's value is automatic (a bare ``auto``, or `AutoValue`)."""
+    """Whether an element's value is automatic (a bare ``auto``, or `AutoValue`).
+
+    Parameters
+    ----------
+    v : object
+        A value of `OrkComponent.values` (float, `AutoValue`, string or None).
+
+    Returns
+    -------
+    bool
+        True for the string ``"auto"`` or an `AutoValue`.
+    """
     return v == "auto" and not isinstance(v, float) or isinstance(v, AutoValue)
 
 
@@ -541,7 +628,25 @@ def _simulation(s: ET.Element, where: str) -> StoredSimulation:
 
 
 def read_ork(path: str | Path) -> OrkDesign:
-    """Read an OpenRocket design (module docstring)."""
+    """Read an OpenRocket design (module docstring).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The ``.ork`` file: a zip holding the XML, or the bare XML.
+
+    Returns
+    -------
+    OrkDesign
+        The stages' components (stations [m from the nose tip], automatic body radii
+        resolved), the motors, the motor configurations and the stored simulations.
+
+    Raises
+    ------
+    OrkError
+        An unreadable file, malformed XML, a format other than 1.x, no body components, or
+        a bad component or simulation (named).
+    """
     path = Path(path)
     raw = _text(path)
     try:

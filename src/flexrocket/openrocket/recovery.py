@@ -40,6 +40,14 @@ class RecoveryDevice:
         return self.cd * self.area
 
     def as_dict(self) -> dict:
+        """The device's fields as a dict, with its ``drag_area``.
+
+        Returns
+        -------
+        dict
+            ``kind``, ``name``, ``cd``, ``area`` [m²], ``event``, ``altitude`` [m],
+            ``delay`` [s], ``station`` [m] and ``drag_area`` C_D·S [m²].
+        """
         return {**asdict(self), "drag_area": self.drag_area}
 
 
@@ -53,7 +61,23 @@ def _cd(c: OrkComponent, auto: float, *, written_auto: bool = False) -> float:
 
 
 def recovery_devices(design: OrkDesign) -> list[RecoveryDevice]:
-    """Every parachute and streamer of ``design`` (module docstring), nose to tail."""
+    """Every parachute and streamer of ``design`` (module docstring), nose to tail.
+
+    Parameters
+    ----------
+    design : reader.OrkDesign
+        The design.
+
+    Returns
+    -------
+    list of RecoveryDevice
+        The devices, sorted by the station of their packed centre [m from the nose tip].
+
+    Raises
+    ------
+    OrkError
+        A parachute diameter or streamer strip length or width missing or not > 0.
+    """
     out = []
     for c in design.components():
         if c.kind == "parachute":

@@ -52,7 +52,30 @@ def select_flight(design: OrkDesign, *, config: str | None = None,
                   simulation: int | None = None) -> FlightSelection:
     """The motor and stored simulation of ``config`` (an id or a name; default: the design's
     default configuration). ``simulation`` (an index into the stored simulations) overrides
-    the choice of simulation, and then its configuration is the one flown."""
+    the choice of simulation, and then its configuration is the one flown.
+
+    Parameters
+    ----------
+    design : reader.OrkDesign
+        The design.
+    config : str, optional
+        A motor configuration's id or name; None: the simulation's (with ``simulation``),
+        else the default one, else the first with a motor.
+    simulation : int, optional
+        An index into ``design.simulations``; None picks a stored simulation with flight
+        data of the configuration (or naming none), an up-to-date one first.
+
+    Returns
+    -------
+    FlightSelection
+        The configuration (or None), its one motor and its stored simulation (or None).
+
+    Raises
+    ------
+    OrkError
+        No motor, an unknown configuration or simulation index, a configuration without a
+        motor or with several (or a cluster), or a chosen simulation never run.
+    """
     if not design.motors:
         raise OrkError(f"{design.path}: no motor in the design's motor mount")
     sims = design.simulations

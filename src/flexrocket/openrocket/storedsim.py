@@ -21,7 +21,26 @@ def _column(sim: StoredSimulation, name: str) -> np.ndarray:
 
 
 def thrust_curve(sim: StoredSimulation) -> tuple[np.ndarray, np.ndarray]:
-    """(time [s], thrust [N]) while the motor burns, from 0 to burnout (thrust back to 0)."""
+    """(time [s], thrust [N]) while the motor burns, from 0 to burnout (thrust back to 0).
+
+    Parameters
+    ----------
+    sim : reader.StoredSimulation
+        The stored simulation (its columns under their English names).
+
+    Returns
+    -------
+    time : ndarray
+        Sample times [s] from 0 (prepended when the data starts later) to the sample after
+        the last positive thrust (one step beyond it when that is the last sample).
+    thrust : ndarray
+        The thrust [N] at those times (NaN as 0), 0 at the first (if prepended) and last.
+
+    Raises
+    ------
+    OrkError
+        No ``Time`` or ``Thrust`` column, or fewer than two samples of positive thrust.
+    """
     t, f = _column(sim, "Time"), _column(sim, "Thrust")
     on = np.nonzero(np.nan_to_num(f) > 0)[0]
     if on.size < 2:
@@ -38,7 +57,28 @@ def motor_masses(sim: StoredSimulation, structure_mass: float) -> tuple[float, f
     """(loaded, burnt-out) motor mass [kg]: from the stored ``Motor mass`` (OpenRocket 22 on),
     else (15.03) from ``Propellant mass`` and the total ``Mass``: the propellant is the
     propellant column's first value, the loaded motor the first total less the design's
-    ``structure_mass`` [kg] (its components without motor, as OpenRocket weighs them)."""
+    ``structure_mass`` [kg] (its components without motor, as OpenRocket weighs them).
+
+    Parameters
+    ----------
+    sim : reader.StoredSimulation
+        The stored simulation (its columns under their English names).
+    structure_mass : float
+        The design's mass without the motor [kg] (used only without ``Motor mass``).
+
+    Returns
+    -------
+    loaded : float
+        The motor's loaded mass [kg].
+    burnt_out : float
+        Its burnt-out mass [kg] (the smallest stored motor mass, or loaded less propellant).
+
+    Raises
+    ------
+    OrkError
+        The columns are missing, hold no positive mass, or leave the motor no more than its
+        propellant.
+    """
     if "Motor mass" in sim.data:
         m = sim.data["Motor mass"]
         m = m[np.isfinite(m)]
@@ -65,7 +105,25 @@ def motor_masses(sim: StoredSimulation, structure_mass: float) -> tuple[float, f
 
 
 def liftoff_mass_cg(sim: StoredSimulation) -> tuple[float, float]:
-    """The first data point's total mass [kg] and CG [m from the nose tip]."""
+    """The first data point's total mass [kg] and CG [m from the nose tip].
+
+    Parameters
+    ----------
+    sim : reader.StoredSimulation
+        The stored simulation (its columns under their English names).
+
+    Returns
+    -------
+    mass : float
+        The total mass at the first sample [kg].
+    cg : float
+        The CG station at the first sample [m from the nose tip].
+
+    Raises
+    ------
+    OrkError
+        No ``Mass`` or ``CG location`` column.
+    """
     return float(_column(sim, "Mass")[0]), float(_column(sim, "CG location")[0])
 
 
@@ -79,7 +137,29 @@ class DragTable:
 def drag_table(sim: StoredSimulation, n: int = 40, mach_max: float = 4.0) -> DragTable:
     """C_D over Mach on OpenRocket's reference area: power on from the samples with thrust,
     power off from the rest, each binned on ``n`` Mach cells over the flown range and held flat
-    outside it, up to ``mach_max`` (the aerodynamic tables' range)."""
+    outside it, up to ``mach_max`` (the aerodynamic tables' range).
+
+    Parameters
+    ----------
+    sim : reader.StoredSimulation
+        The stored simulation (its columns under their English names).
+    n : int
+        Grid points over [0, 1.05 × the largest Mach flown].
+    mach_max : float
+        The grid is extended (7 more points) up to this Mach number when beyond it.
+
+    Returns
+    -------
+    DragTable
+        ``mach`` the grid, and the power-off and power-on C_D on it (the medians of each
+        Mach cell, linear between, held flat outside the flown range; a phase with fewer
+        than two samples takes all of them).
+
+    Raises
+    ------
+    OrkError
+        A missing column, or fewer than four finite drag samples.
+    """
     mach, cd = _column(sim, "Mach number"), _column(sim, "Drag coefficient")
     thrust = np.nan_to_num(_column(sim, "Thrust"))
     ok = np.isfinite(mach) & np.isfinite(cd) & (mach > 1e-3)
@@ -110,7 +190,20 @@ def descent_drift_direction(sim: StoredSimulation, wind_speed: float) -> float |
     direction of its drift over the second half of the descent (on its recovery devices, the
     vehicle moves with the air), reversed. None when the stored data has no ground track or
     no descent, or when the drift's speed is not the mean ``wind_speed`` [m/s] within 25 %
-    (a ballistic descent, or a tumbling one, moves by its own momentum)."""
+    (a ballistic descent, or a tumbling one, moves by its own momentum).
+
+    Parameters
+    ----------
+    sim : reader.StoredSimulation
+        The stored simulation (its columns under their English names).
+    wind_speed : float
+        The simulation's mean wind speed [m/s].
+
+    Returns
+    -------
+    float or None
+        The direction the wind blew from [rad, clockwise from north, in [0, 2π)], or None.
+    """
     try:
         t, h = sim.data["Time"], sim.data["Altitude"]
         east, north = sim.data["Position East of launch"], sim.data["Position North of launch"]

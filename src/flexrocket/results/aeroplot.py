@@ -38,7 +38,20 @@ def _component_groups(components: Mapping[str, Mapping]) -> list[tuple[str, str,
 def plot_aero(summary: Mapping[str, Any], path: str | os.PathLike, *, dpi: int = 120) -> None:
     """Draw :func:`flexrocket.aero.summary.aero_summary`'s object to ``path`` (PNG, PDF, SVG…
     from the suffix), atomically: C_Nα over Mach (total and per component), centre-of-pressure
-    and CG stations, C_A, and the static margin in calibres."""
+    and CG stations, C_A, and the static margin in calibres.
+
+    Parameters
+    ----------
+    summary : mapping
+        The JSON-like summary: ``mach``, ``total`` and ``components`` (``cn_alpha_per_rad``,
+        ``cp_m``, ``ca`` per Mach; None entries are gaps), ``cg_m``, ``static_margin_cal``,
+        the reference area [m²] and length or diameter [m], ``source``, optional ``vehicle``
+        and ``notes``.
+    path : str or path
+        The image written; its suffix picks the format.
+    dpi : int
+        Resolution [dots per inch].
+    """
     import matplotlib
 
     matplotlib.use("Agg")

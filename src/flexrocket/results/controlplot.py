@@ -14,7 +14,21 @@ def plot_bode(study: dict, path, *, title: str | None = None,
               frequency_hz: np.ndarray | None = None) -> None:
     """Magnitude and phase of gyro_fwd_y, gyro_aft_y (left) and accel_fwd_z, accel_aft_z
     (right) over tvc_pitch, flexible (solid) and rigid (dashed), the flexible plant's
-    bending and fin poles as vertical lines; written to ``path`` atomically."""
+    bending and fin poles as vertical lines; written to ``path`` atomically.
+
+    Parameters
+    ----------
+    study : dict
+        `control.plants.bode_study`'s: ``flexible`` and ``rigid`` (`control.plant.Plant`
+        with the ``tvc_pitch`` input and those outputs), ``stations`` (fwd, aft) [m] and
+        ``antinode`` [m].
+    path : str or path
+        The image written; its suffix picks the format.
+    title : str, optional
+        The figure's title (default: the flight point and the antinode).
+    frequency_hz : ndarray, optional
+        The frequencies [Hz] drawn (default 1500 log-spaced from 0.1 to 500 Hz).
+    """
     import matplotlib
 
     matplotlib.use("Agg")

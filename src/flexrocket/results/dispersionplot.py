@@ -21,7 +21,17 @@ def plot_dispersion(res, path, *, title: str | None = None) -> None:
     and the minimum flutter margin (with their mean and the 1st and 99th percentiles), the
     convergence of the first one's mean (95 % band) and percentiles with the number of runs,
     the landing map (east, north from the rail's foot) and, with the runs' loads, their
-    per-station percentile bands; written to ``path`` atomically."""
+    per-station percentile bands; written to ``path`` atomically.
+
+    Parameters
+    ----------
+    res : montecarlo.Dispersion
+        The Monte Carlo result.
+    path : str or path
+        The image written; its suffix picks the format.
+    title : str, optional
+        The figure's title (default: the number of runs and the seed).
+    """
     import matplotlib
 
     matplotlib.use("Agg")

@@ -36,17 +36,47 @@ class Flight:
     descent: object = None  # dynamics.recovery.Descent, when the case has [[recovery]] devices
 
     def to_netcdf(self, path) -> None:
+        """Write the dataset to a netCDF file (`netcdf.write_netcdf`).
+
+        Parameters
+        ----------
+        path : str or path
+            The file written.
+        """
         write_netcdf(self.dataset, path)
 
     def text(self, what: str = "flight") -> str:
-        """The summary as a few lines of text (what ``flexrocket fly`` and ``drop`` print)."""
+        """The summary as a few lines of text (what ``flexrocket fly`` and ``drop`` print).
+
+        Parameters
+        ----------
+        what : str
+            The run's name in the first line (``flight``, ``ascent``, ``drop``, …).
+
+        Returns
+        -------
+        str
+            `summary_text` of the summary.
+        """
         return summary_text(self.summary, what)
 
     def with_loads(self, loads) -> Flight:
         """This flight with its dataset gaining the structural ``loads`` (a
         `loads.flight.FlightLoads` of it) as ``loads_<name>`` over (time, station),
         ``loads_fin_root_<name>`` over (time, fin_root) and ``loads_allowable_axial_n`` over
-        station: NaN at samples the loads do not cover (the descent under a parachute)."""
+        station: NaN at samples the loads do not cover (the descent under a parachute).
+
+        Parameters
+        ----------
+        loads : loads.flight.FlightLoads
+            The loads computed from this flight.
+
+        Returns
+        -------
+        Flight
+            A copy whose dataset has the loads merged in (their ``fin`` and ``component``
+            dimensions renamed ``fin_root`` and ``resultant``); summary and run unchanged.
+        """
         from dataclasses import replace
 
         lds = loads.to_dataset()
@@ -62,7 +92,30 @@ def flight_result(run, vehicle, *, kind: str, rigid: bool, site_altitude: float 
                   loads: bool = True) -> Flight:
     """The `Flight` of a run (module docstring); without ``loads`` the dataset has no
     key-node loads (``key_node_force_n``, ``key_node_moment_nm``: a third of the cost, which
-    the summary does not need — the Monte Carlo's runs)."""
+    the summary does not need — the Monte Carlo's runs).
+
+    Parameters
+    ----------
+    run : dynamics.simulator.FlightRun
+        The integrated run (its system, sampled states, phases and events).
+    vehicle : geometry.Vehicle
+        The parametric vehicle flown, for its name and the structural probes.
+    kind : str
+        The run's kind for the attributes and title (``ascent``, ``drop``).
+    rigid : bool
+        Whether the run is of the rigid body (recorded in the attributes).
+    site_altitude : float
+        The launch site's altitude [m above sea level].
+    loads : bool
+        Include the key-node aerodynamic loads.
+
+    Returns
+    -------
+    Flight
+        The dataset over ``time`` (CG position and velocity in I [m, m/s], altitude, air data,
+        α, β [deg], attitude, thrust [N], mass [kg], q, fin-tip deflections [m], …), its
+        `flight_summary`, and ``run``.
+    """
     # Read whole (over 120 lines): the dataset's variables in the order the dataset lists them.
     import xarray as xr
 
@@ -196,7 +249,26 @@ def flight_result(run, vehicle, *, kind: str, rigid: bool, site_altitude: float 
 
 
 def flight_summary(ds, events: dict, run) -> dict:
-    """The DESIGN §10 keys of a flight."""
+    """The DESIGN §10 keys of a flight.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        The flight's dataset (`flight_result`'s).
+    events : dict of str to float
+        Event name → time [s] (with ``max_q``).
+    run : dynamics.simulator.FlightRun
+        The run, for its work counters, wall time and end reason.
+
+    Returns
+    -------
+    dict
+        ``apogee_m`` (above the site), ``apogee_asl_m``, ``apogee_time_s``,
+        ``rail_exit_speed_mps`` (None without a rail exit), ``max_speed_mps``, ``max_mach``,
+        ``max_q_pa``, ``max_alpha_deg`` (free flight above 5 m/s airspeed),
+        ``max_fin_tip_deflection_m``, ``events``, ``t_end_s``, ``n_rhs``, ``n_steps``,
+        ``reason``, ``wall_s`` and ``message`` when the run gives one.
+    """
     T = ds["time"].values
     h = ds["height_m"].values
     phase = ds["phase"].values
@@ -234,7 +306,20 @@ def flight_summary(ds, events: dict, run) -> dict:
 
 def summary_text(summary: dict, what: str) -> str:
     """A flight's `flight_summary` as text: how it ended, apogee, speeds, α, the fin tips,
-    the events and the integration's work."""
+    the events and the integration's work.
+
+    Parameters
+    ----------
+    summary : dict
+        A `flight_summary` (possibly with a drop's ``settling``).
+    what : str
+        The run's name in the first line.
+
+    Returns
+    -------
+    str
+        The report's lines (q in kPa, the fin-tip deflection in mm).
+    """
     ev = ", ".join(f"{k} {v:.3f} s" for k, v in summary["events"].items())
     rail = summary["rail_exit_speed_mps"]
     lines = [f"{what}: ended by {summary['reason']} at t = {summary['t_end_s']:.3f} s"]

@@ -10,7 +10,20 @@ from ..atomic import atomic_path
 
 def plot_flight(flight, path, *, rigid=None, title: str | None = None) -> None:
     """Six panels of ``flight`` (a `results.flight.Flight`), the ``rigid`` run dashed over it,
-    written to ``path`` atomically."""
+    written to ``path`` atomically.
+
+    Parameters
+    ----------
+    flight : results.flight.Flight
+        The flight drawn (labelled ``flexible``).
+    path : str or path
+        The image written; its suffix picks the format.
+    rigid : results.flight.Flight, optional
+        A rigid-body run of the same flight, dashed in the trajectory, height, Mach and angle
+        panels.
+    title : str, optional
+        The figure's title (default the dataset's ``title`` attribute).
+    """
     import matplotlib
 
     matplotlib.use("Agg")

@@ -8,7 +8,27 @@ import numpy as np
 
 def flutter_dataset(results, margins=None, study=None, *, title: str = ""):
     """``results``: `aeroelastic.analysis.FinFlutter` per fin set; ``margins``:
-    `FlightMargins` per fin set; ``study``: a `ThicknessStudy`."""
+    `FlightMargins` per fin set; ``study``: a `ThicknessStudy`.
+
+    Parameters
+    ----------
+    results : sequence of aeroelastic.analysis.FinFlutter
+        Per fin set: the p–k sweep (when computed) and TN 4197's speed.
+    margins : sequence of aeroelastic.analysis.FlightMargins, optional
+        Per fin set: the margins along a flight (on one ``time`` axis).
+    study : aeroelastic.study.ThicknessStudy, optional
+        The flutter speeds over fin thickness.
+    title : str
+        The dataset's title (default ``fin flutter``).
+
+    Returns
+    -------
+    xarray.Dataset
+        Per set k the decay rate [1/s], frequency [Hz] and damping ratio over
+        (``speed_setk`` [m/s], ``branch_setk``), the margins, flutter speeds [m/s] and flutter
+        q [Pa] over ``time``, the study's speeds over (``fin_set``, ``thickness`` [m]); the
+        scalar speeds [m/s] and altitudes [m] as attributes.
+    """
     import xarray as xr
 
     ds = xr.Dataset(attrs={"title": title or "fin flutter", "conventions":

@@ -19,7 +19,17 @@ def _plt():
 
 def plot_vg(result, path, *, title: str | None = None) -> None:
     """V–g (damping ratio) and V–f of every branch of ``result`` (`analysis.FinFlutter`), the
-    flutter and divergence speeds and TN 4197's estimate marked; written atomically."""
+    flutter and divergence speeds and TN 4197's estimate marked; written atomically.
+
+    Parameters
+    ----------
+    result : aeroelastic.analysis.FinFlutter
+        One fin set's flutter, with its p–k sweep.
+    path : str or path
+        The image written (always PNG, whatever the suffix).
+    title : str, optional
+        The figure's title (default: the fin set).
+    """
     plt = _plt()
     sw = result.sweep
     fig, (ax_g, ax_f) = plt.subplots(2, 1, figsize=(8, 7), sharex=True, constrained_layout=True)
@@ -51,7 +61,17 @@ def plot_vg(result, path, *, title: str | None = None) -> None:
 
 
 def plot_margins(margins, path, *, title: str | None = None) -> None:
-    """Flutter margin V_f/V over the flight, per fin set and method; written atomically."""
+    """Flutter margin V_f/V over the flight, per fin set and method; written atomically.
+
+    Parameters
+    ----------
+    margins : sequence of aeroelastic.analysis.FlightMargins
+        Per fin set: the margins over time per method.
+    path : str or path
+        The image written (always PNG, whatever the suffix).
+    title : str, optional
+        The figure's title.
+    """
     plt = _plt()
     fig, ax = plt.subplots(figsize=(8, 4.5), constrained_layout=True)
     styles = {"modal": "-", "tn4197": "--"}
@@ -70,7 +90,19 @@ def plot_margins(margins, path, *, title: str | None = None) -> None:
 
 def plot_thickness(study, path, *, t_crit: dict | None = None, title: str | None = None) -> None:
     """Flutter speed over fin thickness (modal and TN 4197), the flight's max airspeed, and the
-    stability sweep's t_crit range per model (``t_crit``: model → [m]) as bands."""
+    stability sweep's t_crit range per model (``t_crit``: model → [m]) as bands.
+
+    Parameters
+    ----------
+    study : aeroelastic.study.ThicknessStudy
+        Flutter speeds [m/s] per fin set × thickness [m].
+    path : str or path
+        The image written (always PNG, whatever the suffix).
+    t_crit : dict of str to sequence of float, optional
+        Model → t_crit [m] per Mach (None entries skipped), drawn as the band of their range.
+    title : str, optional
+        The figure's title.
+    """
     plt = _plt()
     fig, ax = plt.subplots(figsize=(8, 4.8), constrained_layout=True)
     t_mm = 1e3 * study.thickness

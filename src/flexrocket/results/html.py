@@ -79,7 +79,19 @@ def _table(rows: list[str]) -> str:
 
 
 def markdown_to_html(text: str) -> list[tuple[str, str, str]]:
-    """The report's Markdown as sections: (level-2 title or '', anchor, HTML body)."""
+    """The report's Markdown as sections: (level-2 title or '', anchor, HTML body).
+
+    Parameters
+    ----------
+    text : str
+        The Markdown (the subset of the module docstring).
+
+    Returns
+    -------
+    list of tuple of (str, str, str)
+        Per section: its ``##`` title (``''`` for the text before the first, anchor ``top``),
+        its anchor (the title's lower-case words joined by ``-``) and its body as HTML.
+    """
     sections: list[tuple[str, str, list[str]]] = [("", "top", [])]
     para: list[str] = []
     items: list[str] = []
@@ -140,7 +152,26 @@ def _figure(path: Path) -> str:
 
 def build_html(out_dir: str | Path, *, title: str | None = None) -> Path:
     """Write ``out_dir/report.html`` from ``report.md`` and the PNGs beside it (module
-    docstring); returns its path."""
+    docstring); returns its path.
+
+    Parameters
+    ----------
+    out_dir : str or path
+        The run's folder, holding ``report.md`` and its PNG figures.
+    title : str, optional
+        The page's title (default the report's first ``#`` heading, else ``flexrocket
+        report``).
+
+    Returns
+    -------
+    pathlib.Path
+        ``out_dir/report.html``, written atomically.
+
+    Raises
+    ------
+    FlexrocketError
+        When ``out_dir`` has no ``report.md``.
+    """
     out = Path(out_dir)
     md = out / "report.md"
     if not md.is_file():

@@ -13,7 +13,17 @@ def plot_loads(loads, path, *, title: str | None = None) -> None:
     """Four panels, written to ``path`` atomically: the axial load's envelope (max and min
     over the flight at each station, kN, tension positive); the resultant shear's and the
     resultant bending moment's largest magnitudes; the diagrams at the critical instant; the
-    fin-root bending moments and shears over time."""
+    fin-root bending moments over time.
+
+    Parameters
+    ----------
+    loads : loads.flight.FlightLoads
+        The loads of one flight.
+    path : str or path
+        The image written; its suffix picks the format.
+    title : str, optional
+        The figure's title.
+    """
     import matplotlib
 
     matplotlib.use("Agg")

@@ -13,7 +13,22 @@ from ..fem.model import FEModel
 
 
 def node_displacements(model: FEModel, shape: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(n_nodes, 3) translations and (n_nodes, 3) rotations of one DOF vector."""
+    """(n_nodes, 3) translations and (n_nodes, 3) rotations of one DOF vector.
+
+    Parameters
+    ----------
+    model : fem.model.FEModel
+        The model whose DOF table maps the vector to its nodes.
+    shape : ndarray
+        The DOF vector (n_dof,), e.g. a mode shape.
+
+    Returns
+    -------
+    translations : ndarray
+        (n_nodes, 3) along x, y, z (the model's axes; zero where a node lacks the DOF).
+    rotations : ndarray
+        (n_nodes, 3) about x, y, z.
+    """
     u = np.zeros((model.n_nodes, 6))
     u[model.dof_node_index, model.dofs[:, 1] - 1] = shape
     return u[:, :3], u[:, 3:]
@@ -69,7 +84,30 @@ def plot_modes(
     model: FEModel, modes: ModalResult, path: str | os.PathLike, *, max_modes: int = 12,
     skip_rigid: bool = True, frequencies: bool = True,
 ) -> None:
-    """Draw undeformed (grey) and deformed (colour) shapes, one 3-D panel per mode."""
+    """Draw undeformed (grey) and deformed (colour) shapes, one 3-D panel per mode.
+
+    Each shape is scaled so that its largest translation is 6 % of the model's length.
+
+    Parameters
+    ----------
+    model : fem.model.FEModel
+        The model the modes are of (its body group and meshed fins drawn as lines).
+    modes : fem.modal.ModalResult
+        The modes.
+    path : str or path
+        The image written (atomically); its suffix picks the format.
+    max_modes : int
+        At most this many modes drawn, lowest first.
+    skip_rigid : bool
+        Leave out the rigid-body modes.
+    frequencies : bool
+        Put each mode's frequency [Hz] in its panel's title.
+
+    Raises
+    ------
+    ValueError
+        When no mode is left to draw.
+    """
     import matplotlib
 
     matplotlib.use("Agg")

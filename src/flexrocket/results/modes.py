@@ -15,7 +15,22 @@ from ..netcdf import write_netcdf
 def modes_dataset(model, results: dict):
     """xarray Dataset of modal analyses ``results`` (name → `fem.modal.ModalResult`) on
     ``model``'s DOF: per analysis its frequencies [Hz], kinds, fin indices and mass-normalized
-    shapes."""
+    shapes.
+
+    Parameters
+    ----------
+    model : fem.model.FEModel
+        The model whose DOF table (node, component 1–6) the shapes are on.
+    results : dict of str to fem.modal.ModalResult
+        Analysis name → its modes (e.g. ``free_free``, ``fin_root``).
+
+    Returns
+    -------
+    xarray.Dataset
+        Coordinates ``dof``, ``dof_node``, ``dof_component``; per analysis NAME over
+        ``mode_NAME``: ``frequency_NAME`` [Hz], ``kind_NAME``, ``fin_NAME`` (1-based, 0 for
+        none) and ``shape_NAME`` (n_dof × modes).
+    """
     import xarray as xr
 
     ds = xr.Dataset(
@@ -38,7 +53,19 @@ def modes_dataset(model, results: dict):
 
 
 def write_modes(model, results: dict, nc_path, csv_path) -> None:
-    """The modes dataset (netCDF) and the frequency table (CSV), each written atomically."""
+    """The modes dataset (netCDF) and the frequency table (CSV), each written atomically.
+
+    Parameters
+    ----------
+    model : fem.model.FEModel
+        The model the modes are of.
+    results : dict of str to fem.modal.ModalResult
+        Analysis name → its modes.
+    nc_path : str or path
+        The netCDF file (`modes_dataset`).
+    csv_path : str or path
+        The CSV table: analysis, index, frequency_hz, kind, fin per mode.
+    """
     ds = modes_dataset(model, results)
     write_netcdf(ds, nc_path)
     buf = io.StringIO()

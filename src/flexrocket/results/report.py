@@ -301,7 +301,50 @@ def _dispersion_rows(mc: dict, seconds: float) -> list[str]:
 def demo_report(path, vehicle, summary, free, fin, body, shapes_spec, aero, flights: dict,
                 drop, timings: dict, sweep=None, control=None, flutter=None,
                 vtk: list[str] | None = None, dispersion=None, loads=None) -> str:
-    """The report's Markdown text."""
+    """The report's Markdown text.
+
+    Parameters
+    ----------
+    path : str or path
+        The case file, named in the report.
+    vehicle : geometry.Vehicle
+        The parametric vehicle (its name).
+    summary : dict
+        The FE model's summary (`fem.model.FEModel.summary`: ``n_nodes``, ``n_dof``,
+        ``mass_kg``, ``cg_m``, ``inertia_cg_kgm2``, ``groups``).
+    free, fin : fem.modal.ModalResult
+        The free-free modes and the fins' root-clamped modes.
+    body : flexbody.body.FlexibleBody
+        The reduced body.
+    shapes_spec : str
+        Its reduction spec.
+    aero : dict
+        The aerodynamic summary at the report's Mach numbers (`aero.summary.aero_summary`).
+    flights : dict of str to results.flight.Flight
+        The ascents by name (``flexible``, ``rigid``); may be empty.
+    drop : results.flight.Flight or None
+        The drop test.
+    timings : dict of str to float
+        Wall times [s]: ``mesh_s``, ``modes_s``, ``reduce_s`` (and ``sweep_s``,
+        ``montecarlo_s``).
+    sweep : stability.sweep.SweepResult, optional
+        The coarse stability sweep.
+    control : dict, optional
+        `demo.demo_control`'s: ``plant``, ``stations``, ``antinode``.
+    flutter : dict, optional
+        `demo.demo_flutter`'s: ``results``, ``margins``, ``study``, ``min_margin``, ``t_crit``.
+    vtk : list of str, optional
+        The VTK files written (relative names); None or empty says they were not.
+    dispersion : dict, optional
+        `demo.demo_dispersion`'s: ``summary`` and ``inputs``.
+    loads : dict, optional
+        `demo.demo_loads`'s: ``summary`` and ``drop``.
+
+    Returns
+    -------
+    str
+        The Markdown of ``report.md``.
+    """
     lines = [
         f"# flexrocket demo: {vehicle.name}", "", f"Case file: `{path}`", "",
         "## Detailed FE model", "",

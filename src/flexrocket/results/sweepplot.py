@@ -10,7 +10,19 @@ from ..atomic import atomic_path
 
 def plot_sweep(res, path, *, title: str | None = None) -> None:
     """One panel per model (filled contours of σ_d, clipped to ±σ_clip, the σ_d = 0 contour
-    bold) and one with both models' t_crit(M); written to ``path`` atomically."""
+    bold) and one with both models' t_crit(M); written to ``path`` atomically.
+
+    The contours are clipped at ±max(1, the 90th percentile of |σ_d|) [1/s].
+
+    Parameters
+    ----------
+    res : stability.sweep.SweepResult
+        The sweep: σ_d [1/s] per model over thickness × Mach, t_crit [m] per Mach.
+    path : str or path
+        The image written; its suffix picks the format.
+    title : str, optional
+        The figure's title.
+    """
     import matplotlib
 
     matplotlib.use("Agg")

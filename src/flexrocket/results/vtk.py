@@ -49,7 +49,19 @@ class VtkMesh:
     model: object
 
     def translations(self, u: np.ndarray) -> np.ndarray:
-        """(n_points, 3[, k]) translations of DOF vector(s) ``u`` (n_dof[, k])."""
+        """(n_points, 3[, k]) translations of DOF vector(s) ``u`` (n_dof[, k]).
+
+        Parameters
+        ----------
+        u : ndarray
+            One DOF vector (n_dof,) or k of them as columns (n_dof, k).
+
+        Returns
+        -------
+        ndarray
+            The points' translations (n_points, 3) or (n_points, 3, k), in the units of ``u``
+            (B axes).
+        """
         u = np.asarray(u, dtype=float)
         if self.T is not None:
             full = self.T @ u
@@ -62,7 +74,18 @@ class VtkMesh:
 
 
 def vtk_mesh(model) -> VtkMesh:
-    """The mesh of ``model`` (module docstring)."""
+    """The mesh of ``model`` (module docstring).
+
+    Parameters
+    ----------
+    model : fem.model.FEModel
+        A meshed model (with element data) or an imported one.
+
+    Returns
+    -------
+    VtkMesh
+        Points [m, B], lines and quads (or vertices), ``part`` per point and the DOF map.
+    """
     el = getattr(model, "elements", None)
     if el is not None:
         pts = np.asarray(el.coords, dtype=float)
@@ -91,7 +114,22 @@ def _write(meshio, path: Path, points, cells, point_data) -> None:
 
 
 def write_modes_vtu(model, modes, path) -> Path:
-    """The mesh with every mode of ``modes`` (a `fem.modal.ModalResult`) as a vector field."""
+    """The mesh with every mode of ``modes`` (a `fem.modal.ModalResult`) as a vector field.
+
+    Parameters
+    ----------
+    model : fem.model.FEModel
+        The model the modes are of.
+    modes : fem.modal.ModalResult
+        The modes (mass-normalized shapes).
+    path : str or path
+        The ``.vtu`` file written (atomically).
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+    """
     meshio = _meshio()
     mesh = vtk_mesh(model)
     disp = mesh.translations(modes.shapes)  # (n_points, 3, n_modes)
@@ -109,7 +147,33 @@ def write_flight_series(model, body, dataset, directory, *, name: str = "flight"
     """``directory/name.pvd`` and one ``.vtu`` a frame of the deformed vehicle along
     ``dataset`` (a flight's xarray Dataset: ``time``, ``q``, ``position_m``, ``quaternion``).
     ``scale`` defaults to the factor that shows the largest deformation as 5 % of the
-    vehicle's length. Returns the ``.pvd`` path."""
+    vehicle's length. Returns the ``.pvd`` path.
+
+    Parameters
+    ----------
+    model : fem.model.FEModel
+        The detailed model, whose mesh is drawn.
+    body : flexbody.body.FlexibleBody
+        The reduced body flown (its shapes expanded to the model's DOF).
+    dataset : xarray.Dataset
+        The flight's dataset (`results.flight.Flight.dataset`).
+    directory : str or path
+        The folder written (created when missing).
+    name : str
+        The files' stem: ``name.pvd`` and ``name_0000.vtu``, ….
+    frames : int
+        At most this many frames (≥ 1), evenly spaced over the samples.
+    scale : float, optional
+        The deformation's drawing factor (> 0).
+    frame : str
+        ``body`` (B axes) or ``inertial`` (carried along the trajectory and attitude, I
+        axes).
+
+    Returns
+    -------
+    pathlib.Path
+        ``directory/name.pvd``.
+    """
     from ..flexbody.reduce import shape_matrix
     from ..vecmath import quat_to_matrix
 

@@ -50,7 +50,23 @@ def _module(family: str):
 
 
 def family_of(format_name: str) -> str:
-    """The reader family of a format name (case-insensitive), or a ModelError listing them."""
+    """The reader family of a format name (case-insensitive), or a ModelError listing them.
+
+    Parameters
+    ----------
+    format_name : str
+        A format or family name (``"ansys-hbmat"``, ``"dmig"``, ``"op4"`` …).
+
+    Returns
+    -------
+    str
+        One of `FAMILIES`.
+
+    Raises
+    ------
+    ModelError
+        For an unknown name.
+    """
     key = format_name.strip().lower()
     if key not in _FORMATS:
         raise ModelError(
@@ -60,7 +76,20 @@ def family_of(format_name: str) -> str:
 
 
 def sniff(path: str | Path) -> str | None:
-    """Format name of one file from its content, or None."""
+    """Format name of one file from its content, or None.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file; a ``.npz`` suffix means native, any other file is asked of each family's
+        ``sniff`` in the order of `FAMILIES`.
+
+    Returns
+    -------
+    str or None
+        Format name (``"native"``, ``"ansys-hbmat"``, ``"nastran-op4"`` …), None if no family
+        recognises the content.
+    """
     p = Path(path)
     if p.suffix.lower() == ".npz":
         return "native"
@@ -72,7 +101,24 @@ def sniff(path: str | Path) -> str | None:
 
 
 def detect_family(paths: Sequence[str | Path]) -> str:
-    """The family the files belong to (all the files that can be told must agree)."""
+    """The family the files belong to (all the files that can be told must agree).
+
+    Parameters
+    ----------
+    paths : sequence of str or Path
+        The model's files; those no family recognises are ignored.
+
+    Returns
+    -------
+    str
+        One of `FAMILIES` (Matrix Market files beside another family, and bulk-data files
+        beside OP4, count as that family).
+
+    Raises
+    ------
+    ModelError
+        When no file can be told, or the files look like different families.
+    """
     found = {}
     for p in paths:
         fmt = sniff(p)
@@ -204,7 +250,30 @@ def write_model(model: FEModel, path: str | Path, *, format: str | None = None) 
 def parse_node_set(spec: object, model: FEModel, name: str) -> np.ndarray:
     """Node ids from a group spec: a list of ids; a string of ids and ranges
     (``"1001-1200, 1300"``); or ``"group:NAME"``/``"nset:NAME"``/``"set:NAME"`` naming a group the
-    reader found (node set, element set, component, property id)."""
+    reader found (node set, element set, component, property id).
+
+    Parameters
+    ----------
+    spec : object
+        List, tuple or array of node ids, or a string as above (``elset:``, ``cm:`` and
+        ``pid:`` prefixes are accepted too; group names are case-insensitive).
+    model : fem.model.FEModel
+        The model whose nodes and groups are looked up.
+    name : str
+        The group's name, for messages.
+
+    Returns
+    -------
+    ndarray
+        int64 node ids: a named group as the model holds it, else the given ids that are in the
+        model (in the given order; a range may span absent ids, a list may not).
+
+    Raises
+    ------
+    ModelError
+        For an unknown group, a malformed string, a listed id not in the model, or no node of
+        the model in the spec.
+    """
     if isinstance(spec, (list, tuple, np.ndarray)):
         ids = np.asarray(spec, dtype=np.int64)
     elif isinstance(spec, str):
@@ -249,7 +318,20 @@ def parse_node_set(spec: object, model: FEModel, name: str) -> np.ndarray:
 
 def apply_groups(model: FEModel, groups: Mapping[str, object]) -> FEModel:
     """A copy of ``model`` with the user's groups (``body``, ``fin-1`` …) set from node ids,
-    ranges or named sets (see `parse_node_set`); the reader's own groups are kept."""
+    ranges or named sets (see `parse_node_set`); the reader's own groups are kept.
+
+    Parameters
+    ----------
+    model : fem.model.FEModel
+        The model.
+    groups : Mapping[str, object]
+        Group name → spec for `parse_node_set`; a name the model has already is replaced.
+
+    Returns
+    -------
+    fem.model.FEModel
+        The copy with the groups set.
+    """
     new = dict(model.groups)
     for name, spec in groups.items():
         new[str(name)] = parse_node_set(spec, model, str(name))

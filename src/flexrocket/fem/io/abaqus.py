@@ -357,6 +357,24 @@ def read_abaqus(
     adds or overrides the active DOF of element types (coordinate form). ``massless_ok``
     accepts DOF without a mass diagonal (condensed as massless) instead of calling the mass
     file truncated.
+
+    Parameters
+    ----------
+    stiffness, mass : str or Path
+        The K and M ``.mtx`` files (the same form).
+    inp : str or Path
+        The input deck.
+    units : str, optional
+        The deck's unit system name; None: SI.
+    element_dofs : Mapping[str, Sequence[int]], optional
+        Element type → active DOF (1..6).
+    massless_ok : bool
+        Take DOF without a mass diagonal as massless.
+
+    Returns
+    -------
+    fem.model.FEModel
+        The model, SI, basic frame.
     """
     data = read_inp(inp)
     return _assemble(data, read_mtx(stiffness), read_mtx(mass), units=units,
@@ -365,7 +383,19 @@ def read_abaqus(
 
 # ============================================================================ sniff / read
 def sniff(path: Path) -> str | None:
-    """"abaqus-inp", "abaqus-mtx" or None, from the first few KB of one file."""
+    """"abaqus-inp", "abaqus-mtx" or None, from the first few KB of one file.
+
+    Parameters
+    ----------
+    path : Path
+        The file.
+
+    Returns
+    -------
+    str or None
+        ``"abaqus-inp"`` (an ``.inp`` keyword at a line's start), ``"abaqus-mtx"`` (labelled
+        lines, or coordinate lines in a ``.mtx`` file) or None.
+    """
     path = Path(path)
     try:
         with open(path, "rb") as fh:
@@ -419,7 +449,26 @@ def _siblings(inp: Path, role: str) -> Path:
 def read(paths: Sequence[str | Path], *, units: str | None = None) -> FEModel:
     """Read a model from its files: one ``.inp`` and the ``*STIF*.mtx`` and ``*MASS*.mtx``
     matrix files (roles from content and names). Given only the ``.inp``, the matrix files
-    beside it named ``<job>*STIF*.mtx`` / ``<job>*MASS*.mtx`` are used."""
+    beside it named ``<job>*STIF*.mtx`` / ``<job>*MASS*.mtx`` are used.
+
+    Parameters
+    ----------
+    paths : sequence of str or Path
+        The files (a single path is accepted too).
+    units : str, optional
+        The deck's unit system name; None: SI.
+
+    Returns
+    -------
+    fem.model.FEModel
+        The model, SI, basic frame.
+
+    Raises
+    ------
+    ModelError
+        For an unknown or missing file, two files of one role, no ``.inp``, or no single
+        matrix file of a role beside it.
+    """
     if isinstance(paths, (str, Path)):
         paths = [paths]
     roles: dict[str, Path] = {}
@@ -476,7 +525,20 @@ def write(model: FEModel, path: str | Path) -> list[Path]:
     """Write ``model`` as ``<base>.inp`` (``*Node`` and one ``*Nset`` per group) with
     ``<base>_STIF1.mtx`` and ``<base>_MASS1.mtx`` (labelled form, lower triangle, values in
     full precision), atomically. ``path`` is the base name (a ``.inp``/``.mtx`` suffix is
-    dropped). SI units, basic frame. Returns the three paths."""
+    dropped). SI units, basic frame. Returns the three paths.
+
+    Parameters
+    ----------
+    model : fem.model.FEModel
+        The model; node labels must be positive.
+    path : str or Path
+        The base name.
+
+    Returns
+    -------
+    list of Path
+        The ``.inp``, the stiffness and the mass file.
+    """
     path = Path(path)
     base = path.with_suffix("") if path.suffix.lower() in (".inp", ".mtx") else path
     if np.any(model.node_ids <= 0):

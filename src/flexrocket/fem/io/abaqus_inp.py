@@ -41,7 +41,21 @@ _MATERIAL_OPTIONS = {
 
 
 def element_dofs(etype: str, overrides: Mapping[str, Sequence[int]] | None = None):
-    """Active DOF (1..6) of an element type's nodes, or None when not known."""
+    """Active DOF (1..6) of an element type's nodes, or None when not known.
+
+    Parameters
+    ----------
+    etype : str
+        Abaqus element type (``C3D8``, ``S4R``, ``B31`` …; case-insensitive).
+    overrides : Mapping[str, Sequence[int]], optional
+        Element type → active DOF, taking precedence over `ELEMENT_DOF_RULES`.
+
+    Returns
+    -------
+    tuple of int or None
+        The sorted active DOF, or None when the type is not known (open-section beams among
+        them).
+    """
     key = etype.strip().upper()
     if overrides:
         for name, dofs in overrides.items():
@@ -99,21 +113,45 @@ class InpData:
         return {int(i): x for i, x in zip(self.node_ids, self.coords, strict=True)}
 
     def element_kinds(self) -> dict[str, int]:
-        """element type → count."""
+        """element type → count.
+
+        Returns
+        -------
+        dict of str to int
+            Element type (as written in the deck) → number of elements.
+        """
         kinds: dict[str, int] = {}
         for etype, _ in self.elements.values():
             kinds[etype] = kinds.get(etype, 0) + 1
         return kinds
 
     def elset_nodes(self, name: str) -> np.ndarray:
-        """Sorted node ids of the elements of element set ``name``."""
+        """Sorted node ids of the elements of element set ``name``.
+
+        Parameters
+        ----------
+        name : str
+            The element set (any case); elements it lists that the deck does not define are
+            skipped.
+
+        Returns
+        -------
+        ndarray
+            int64 sorted distinct node ids.
+        """
         ids = self.elsets[name.lower()]
         nodes = [n for e in ids.tolist() if e in self.elements for n in self.elements[e][1]]
         return np.unique(np.asarray(nodes, dtype=np.int64))
 
     def groups(self) -> dict[str, np.ndarray]:
         """Node groups: the node sets and the nodes of the element sets (not internal ones);
-        a node set and an element set of the same name are merged."""
+        a node set and an element set of the same name are merged.
+
+        Returns
+        -------
+        dict of str to ndarray
+            Lower-case set name → sorted node ids.
+        """
         out: dict[str, np.ndarray] = {}
         for name, ids in self.nsets.items():
             if name not in self.internal_sets:
@@ -126,7 +164,21 @@ class InpData:
         return out
 
     def node_dofs(self, overrides: Mapping[str, Sequence[int]] | None = None):
-        """(node → set of active DOF, unknown element types) from the elements."""
+        """(node → set of active DOF, unknown element types) from the elements.
+
+        Parameters
+        ----------
+        overrides : Mapping[str, Sequence[int]], optional
+            Element type → active DOF (see `element_dofs`).
+
+        Returns
+        -------
+        active : dict of int to set of int
+            Node id → union of the active DOF (1..6) of its elements (empty for nodes of unknown
+            types only); nodes used by no element are not in it.
+        unknown : dict of str to int
+            Element type with unknown DOF → its element count.
+        """
         active: dict[int, set[int]] = {}
         unknown: dict[str, int] = {}
         for etype, nodes in self.elements.values():
@@ -859,7 +911,25 @@ def _cyl_frame(a: np.ndarray, b: np.ndarray, p: np.ndarray, nid: int, loc: _Loc)
 
 
 def read_inp(path: str | Path) -> InpData:
-    """Parse an Abaqus input deck (see the module docstring for what is read)."""
+    """Parse an Abaqus input deck (see the module docstring for what is read).
+
+    Parameters
+    ----------
+    path : str or Path
+        The ``.inp`` deck.
+
+    Returns
+    -------
+    InpData
+        Nodes, elements, sets, nodal frames, boundaries, materials and sections (file units,
+        global frame).
+
+    Raises
+    ------
+    ModelError
+        For a malformed line, a missing include, or an unsupported construct, naming the file
+        and line.
+    """
     return _InpParser(Path(path)).run()
 
 

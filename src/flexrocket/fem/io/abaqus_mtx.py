@@ -30,7 +30,25 @@ class MtxData:
 
 
 def read_mtx(path: str | Path) -> MtxData:
-    """Read one Abaqus matrix file in either form (detected from the first data line)."""
+    """Read one Abaqus matrix file in either form (detected from the first data line).
+
+    Parameters
+    ----------
+    path : str or Path
+        The ``.mtx`` file.
+
+    Returns
+    -------
+    MtxData
+        The entries as the file stores them (file units, nodal frames), with their form and
+        file line numbers.
+
+    Raises
+    ------
+    ModelError
+        For an unreadable, empty or truncated file, or an entry with the wrong field count,
+        a non-number, non-integer or non-positive label, or a non-finite value.
+    """
     path = Path(path)
     try:
         data = path.read_bytes()

@@ -61,7 +61,18 @@ FORMATS: tuple[str, ...] = ("ansys-hbmat", "ansys-full", "ansys-cdb")
 def sniff(path: str | Path) -> str | None:
     """``"ansys-full"`` (binary, file number 4), ``"ansys-cdb"`` (an archive with NBLOCK,
     /PREP7 …), ``"ansys-hbmat"`` (a Harwell-Boeing matrix or an HBMAT ``.mapping`` file), or
-    None. Reads only the first few KB."""
+    None. Reads only the first few KB.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+
+    Returns
+    -------
+    str or None
+        One of `FORMATS`, or None.
+    """
     path = Path(path)
     raw = read_head(path)
     if len(raw) >= 16:
@@ -91,6 +102,25 @@ def read(paths: Sequence[str | Path], *, units: str | None = None) -> FEModel:
 
     K vs M of HBMAT files comes from the names (``stif``/``STIF``/``K``…, ``mass``/``MASS``/
     ``M``…) or, failing that, the title line. A missing or ambiguous role is a ModelError.
+
+    Parameters
+    ----------
+    paths : sequence of str or Path
+        The files (Matrix Market files are refused here).
+    units : str, optional
+        Unit system name of the files; None: the one the FULL file or the ``.cdb``'s
+        ``/UNITS`` declares, if flexrocket knows it, else SI.
+
+    Returns
+    -------
+    fem.model.FEModel
+        The model, SI, basic frame.
+
+    Raises
+    ------
+    ModelError
+        For a missing or unknown file, an undecided K/M role, a missing node source, mapping
+        or matrix, or files that do not pair up.
     """
     full, cdb, hb, maps, tables, unsure = [], [], {"K": [], "M": []}, [], [], []
     for p in map(Path, paths):
@@ -157,7 +187,20 @@ def read(paths: Sequence[str | Path], *, units: str | None = None) -> FEModel:
 def write(model: FEModel, path: str | Path) -> list[Path]:
     """Write the model as HBMAT files ``base_stiff.matrix`` and ``base_mass.matrix``, the
     ``base.mapping`` file and the nodes and groups as ``base.cdb`` (SI, basic frame), each
-    atomically. Returns the files written."""
+    atomically. Returns the files written.
+
+    Parameters
+    ----------
+    model : fem.model.FEModel
+        The model (SI, basic frame).
+    path : str or Path
+        The base name; a suffix ``.matrix``, ``.mapping``, ``.cdb`` or ``.hb`` is dropped.
+
+    Returns
+    -------
+    list of Path
+        The two matrix files, the mapping file and the ``.cdb``.
+    """
     base = Path(path)
     if base.suffix.lower() in (".matrix", ".mapping", ".cdb", ".hb"):
         base = base.with_suffix("")

@@ -65,7 +65,15 @@ class CdbData:
         return out
 
     def model_metadata(self) -> dict[str, object]:
-        """The ``metadata`` entries a model built with these nodes carries."""
+        """The ``metadata`` entries a model built with these nodes carries.
+
+        Returns
+        -------
+        dict
+            ``cdb`` (the path), ``materials``, ``element_kinds`` (name → count),
+            ``element_components`` (name → element count), and ``ansys_units`` and ``title`` when
+            the archive has them.
+        """
         meta: dict[str, object] = {
             "cdb": str(self.path),
             "materials": {k: dict(v) for k, v in self.materials.items()},
@@ -82,7 +90,18 @@ class CdbData:
 def nodal_frame(thxy: float, thyz: float, thzx: float) -> np.ndarray:
     """ANSYS nodal axes from the rotation angles [deg]: first about Z (X toward Y) by THXY,
     then about the new X (Y toward Z) by THYZ, then about the new Y (Z toward X) by THZX.
-    Columns of the result are the nodal X, Y, Z axes in global components."""
+    Columns of the result are the nodal X, Y, Z axes in global components.
+
+    Parameters
+    ----------
+    thxy, thyz, thzx : float
+        The three rotation angles [deg].
+
+    Returns
+    -------
+    ndarray
+        (3, 3) rotation matrix Λ, u_global = Λ u_nodal.
+    """
     a, b, c = np.radians([thxy, thyz, thzx])
     rz = np.array([[np.cos(a), -np.sin(a), 0], [np.sin(a), np.cos(a), 0], [0, 0, 1]])
     rx = np.array([[1, 0, 0], [0, np.cos(b), -np.sin(b)], [0, np.sin(b), np.cos(b)]])
@@ -144,6 +163,22 @@ def read_cdb(path: str | Path) -> CdbData:
 
     Checked: each block's declared count (NBLOCK's NDSEL, EBLOCK's element count, CMBLOCK's
     item count) against what was read, and that every block ends with its terminator.
+
+    Parameters
+    ----------
+    path : str or Path
+        The ``.cdb`` file.
+
+    Returns
+    -------
+    CdbData
+        Nodes (file units, global frame), nodal angles [deg] and frames, node and element
+        components, materials, element types and elements, ``/UNITS`` label and title.
+
+    Raises
+    ------
+    ModelError
+        For a malformed or truncated block, no nodes, or a node defined twice.
     """
     path = Path(path)
     lines = read_lines(path)
@@ -432,7 +467,28 @@ def write_cdb(path: str | Path, node_ids: np.ndarray, coords: np.ndarray,
               groups: dict[str, np.ndarray] | None = None, title: str = "",
               units: str = "SI") -> Path:
     """Write nodes (NBLOCK, 17 significant digits) and node groups (CMBLOCK) as a ``.cdb``,
-    atomically. Group names are written as they are (ANSYS itself upper-cases them)."""
+    atomically. Group names are written as they are (ANSYS itself upper-cases them).
+
+    Parameters
+    ----------
+    path : str or Path
+        The output file.
+    node_ids : ndarray
+        (n,) integer node ids.
+    coords : ndarray
+        (n, 3) node coordinates, in the unit system named by ``units``.
+    groups : dict of str to ndarray, optional
+        Group name → node ids, written as node components (consecutive ids as ranges).
+    title : str
+        Appended to the ``/COM`` header line.
+    units : str
+        The ``/UNITS`` label written (``"SI"``, ``"MPA"`` …); nothing is converted.
+
+    Returns
+    -------
+    Path
+        The file written.
+    """
     ids = np.asarray(node_ids, dtype=np.int64)
     w = max(len(str(int(ids.max()))) + 1, 9) if ids.size else 9
     out = [f"/COM,flexrocket node archive{(': ' + title) if title else ''}", "/PREP7",
@@ -464,7 +520,24 @@ def write_cdb(path: str | Path, node_ids: np.ndarray, coords: np.ndarray,
 
 def cdb_unit_system(cdb: CdbData) -> str | None:
     """The flexrocket unit system a ``.cdb``'s ``/UNITS`` declares (None: none declared or
-    USER); a ModelError for a system flexrocket cannot convert (CGS, uMKS)."""
+    USER); a ModelError for a system flexrocket cannot convert (CGS, uMKS).
+
+    Parameters
+    ----------
+    cdb : CdbData
+        A read archive.
+
+    Returns
+    -------
+    str or None
+        A key of `UNIT_SYSTEMS` (``"si"``, ``"mm-t-s"`` …), or None for no, an unknown or a
+        ``USER`` label.
+
+    Raises
+    ------
+    ModelError
+        For CGS or uMKS.
+    """
     if not cdb.units:
         return None
     label = cdb.units.upper()
@@ -480,7 +553,18 @@ def cdb_unit_system(cdb: CdbData) -> str | None:
 
 def looks_like_cdb(text: str) -> bool:
     """Whether the head of a text file is an ANSYS archive (NBLOCK, EBLOCK, /PREP7 or an ANSYS
-    comment at a line's start)."""
+    comment at a line's start).
+
+    Parameters
+    ----------
+    text : str
+        The file's first bytes as text (`common.head_text`).
+
+    Returns
+    -------
+    bool
+        True for an ANSYS archive.
+    """
     return bool(re.search(r"^\s*(NBLOCK|EBLOCK|/PREP7|/COM,\s*ANSYS)", text, re.IGNORECASE | re.M))
 
 
@@ -501,6 +585,26 @@ def load_nodes(source, units: str | None) -> Nodes:
 
     ``units`` is the system the caller reads in (None: not named); a length unit in a table
     header must agree with it, and a ``.cdb``'s ``/UNITS`` gives ``Nodes.units``.
+
+    Parameters
+    ----------
+    source : str, Path or tuple
+        A node-table or ``.cdb`` path, or an ``(ids, coords)`` tuple taken as given (no frames
+        or groups).
+    units : str or None
+        The unit system the caller reads in.
+
+    Returns
+    -------
+    Nodes
+        Node ids and coordinates (file units, global frame), the nodal frames and node groups
+        of a ``.cdb``, metadata for the model, element kinds and the declared unit system.
+
+    Raises
+    ------
+    ModelError
+        For a bad file, a table length unit that disagrees with ``units``, or a ``/UNITS``
+        flexrocket cannot convert.
     """
     if isinstance(source, tuple) and len(source) == 2:
         ids, xyz = source

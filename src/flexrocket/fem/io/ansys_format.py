@@ -66,7 +66,24 @@ def _split_top(s: str) -> list[str]:
 
 def parse_fortran_format(fmt: str) -> list[FortranField]:
     """Expand a one-record Fortran format such as ``(16I5)``, ``(1P,3D25.15)``,
-    ``(3i9,6e21.13e3)`` or ``(4(1X,E20.12))`` into its fields. ValueError if unsupported."""
+    ``(3i9,6e21.13e3)`` or ``(4(1X,E20.12))`` into its fields. ValueError if unsupported.
+
+    Parameters
+    ----------
+    fmt : str
+        The format in parentheses; ``I``, ``E``/``ES``/``EN``/``D``/``F``/``G``, ``A``, ``X``
+        and ``kP`` descriptors, repeat counts and nested groups.
+
+    Returns
+    -------
+    list of FortranField
+        One entry per field of the record, in order (``X`` as one skip field of its width).
+
+    Raises
+    ------
+    ValueError
+        For a format without parentheses, an unsupported descriptor or one without a width.
+    """
     s = fmt.strip()
     if not (s.startswith("(") and s.endswith(")")):
         raise ValueError(f"a Fortran format is in parentheses, got {fmt!r}")
@@ -122,7 +139,37 @@ def read_fixed(
     n_values: int, what: str, integer: bool,
 ) -> np.ndarray:
     """``n_values`` numbers from ``n_lines`` lines starting at index ``first`` (0-based), each
-    line a record of ``fields``. Blank trailing fields of a line are not values."""
+    line a record of ``fields``. Blank trailing fields of a line are not values.
+
+    Parameters
+    ----------
+    path : Path
+        The file, for messages.
+    lines : list of str
+        All lines of the file.
+    first : int
+        0-based index of the block's first line.
+    n_lines : int
+        Lines in the block.
+    fields : list of FortranField
+        The record's layout (`parse_fortran_format`).
+    n_values : int
+        Values the header declares.
+    what : str
+        Name of the block, for messages.
+    integer : bool
+        Read integers (int64) instead of reals.
+
+    Returns
+    -------
+    ndarray
+        (n_values,) int64 or float64.
+
+    Raises
+    ------
+    ModelError
+        From `read_fields`, naming the line of a bad field or a count that differs.
+    """
     chunk = lines[first:first + n_lines]
     if any(f.scale for f in fields):  # a P scale divides what has no exponent: field by field
         return read_fields(path, chunk, first, fields, n_values, what, integer)
@@ -151,7 +198,36 @@ def read_fixed(
 
 def read_fields(path: Path, chunk: list[str], first: int, fields: list[FortranField],
                  n_values: int, what: str, integer: bool) -> np.ndarray:
-    """`read_fixed` field by field: the careful reader, which names the line of a fault."""
+    """`read_fixed` field by field: the careful reader, which names the line of a fault.
+
+    Parameters
+    ----------
+    path : Path
+        The file, for messages.
+    chunk : list of str
+        The block's lines.
+    first : int
+        0-based index of the block's first line in the file (for line numbers).
+    fields : list of FortranField
+        The record's layout.
+    n_values : int
+        Values the header declares.
+    what : str
+        Name of the block, for messages.
+    integer : bool
+        Read integers (int64) instead of reals.
+
+    Returns
+    -------
+    ndarray
+        (n_values,) int64 or float64; a blank field before non-blank ones reads as 0, a ``kP``
+        scale divides reals written without exponent by 10**k.
+
+    Raises
+    ------
+    ModelError
+        For a field that is not a number, or another count than ``n_values``.
+    """
     n_lines = len(chunk)
     vals: list[float | int] = []
     for k, line in enumerate(chunk):

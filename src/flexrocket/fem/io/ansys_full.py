@@ -178,6 +178,24 @@ def read_full_matrices(path: str | Path) -> FullMatrices:
     Checked: the file is a FULL file (file number 4) of sparse (symbolic) assembly; record
     lengths and trailers; the DOF per node add up to the number of equations; the number of
     stored terms of K and M equals the header's ``ntermK``/``ntermM``; indices in range.
+
+    Parameters
+    ----------
+    path : str or Path
+        The ``.full`` file (little- or big-endian; not zlib-compressed).
+
+    Returns
+    -------
+    FullMatrices
+        K and M over every equation (file units, nodal frames), the equations' (node id,
+        component) labels, their constraint flags, header words, version, title and the
+        ``/UNITS`` label.
+
+    Raises
+    ------
+    ModelError
+        For a file that is not a sparse-assembly symmetric FULL file, holds no mass matrix,
+        or fails one of the checks.
     """
     path = Path(path)
     f = _Words(path)
@@ -328,6 +346,26 @@ def read_full(path: str | Path, *, nodes=None, units: str | None = None) -> FEMo
     constrained in ANSYS are dropped and recorded in ``metadata["constrained_dofs"]``.
     ``units`` defaults to the system the FULL header declares when flexrocket knows it.
     Result: SI, basic frame.
+
+    Parameters
+    ----------
+    path : str or Path
+        The ``.full`` file.
+    nodes : str, Path or tuple
+        The node source (see above; `ansys_cdb.load_nodes`); None raises.
+    units : str, optional
+        Unit system name of the files; None: the FULL header's, else the ``.cdb``'s, else SI.
+
+    Returns
+    -------
+    fem.model.FEModel
+        The model, SI, basic frame, without the constrained DOF.
+
+    Raises
+    ------
+    ModelError
+        Without ``nodes``, for a declared system flexrocket cannot convert, FULL and ``.cdb``
+        unit systems that disagree, or a bad file.
     """
     path = Path(path)
     if nodes is None:
@@ -377,7 +415,24 @@ def read_full(path: str | Path, *, nodes=None, units: str | None = None) -> FEMo
 
 def read_full_with_extra(path: str | Path):
     """(dof_ref, K, M) from the optional ``ansys-mapdl-reader`` (``flexrocket[ansys]``), as
-    ``load_km(sort=True)`` returns them; a cross-check of :func:`read_full_matrices`."""
+    ``load_km(sort=True)`` returns them; a cross-check of :func:`read_full_matrices`.
+
+    Parameters
+    ----------
+    path : str or Path
+        The ``.full`` file.
+
+    Returns
+    -------
+    tuple
+        ansys-mapdl-reader's ``(dof_ref, k, m)``: the (n, 2) node and DOF reference number of
+        each row, and K and M as sparse matrices (file units).
+
+    Raises
+    ------
+    ModelError
+        When ansys-mapdl-reader is not installed.
+    """
     try:
         from ansys.mapdl import reader as pymapdl_reader  # type: ignore[import-not-found]
     except ImportError as exc:

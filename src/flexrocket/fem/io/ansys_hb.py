@@ -138,7 +138,25 @@ def _hb_header(path: Path, lines: Sequence[str]) -> _HBHeader:
 
 def read_hbmat_matrix(path: str | Path) -> HBMatrix:
     """Read one Harwell-Boeing matrix file as ANSYS HBMAT writes it (``D`` exponents, any
-    fixed-width Fortran formats). Assembled real matrices only (``RSA``, ``RUA``)."""
+    fixed-width Fortran formats). Assembled real matrices only (``RSA``, ``RUA``).
+
+    Parameters
+    ----------
+    path : str or Path
+        The Harwell-Boeing file.
+
+    Returns
+    -------
+    HBMatrix
+        0-based entries (a symmetric matrix's one triangle as the lower, rows ≥ columns),
+        its type, title and key; units as in the file.
+
+    Raises
+    ------
+    ModelError
+        For a bad header, a truncated file, bad pointers or indices, or a value that is not
+        a finite number.
+    """
     path = Path(path)
     fast = _hbmat_fast(path)
     if fast is not None:
@@ -257,7 +275,23 @@ def _hb_matrix(path: Path, h: _HBHeader, ptr: np.ndarray, idx: np.ndarray,
 
 def read_hbmat_mapping(path: str | Path) -> np.ndarray:
     """Read an HBMAT ``.mapping`` file (``Matrix Eqn  Node  DOF`` lines) into an (n, 2) array
-    of (node id, component 1..6), indexed by equation number − 1."""
+    of (node id, component 1..6), indexed by equation number − 1.
+
+    Parameters
+    ----------
+    path : str or Path
+        The ``.mapping`` file.
+
+    Returns
+    -------
+    ndarray
+        (n, 2) int64 (node id, component 1..6); row i is equation i + 1.
+
+    Raises
+    ------
+    ModelError
+        For a bad line, equations that are not 1..n once each, or a DOF mapped twice.
+    """
     path = Path(path)
     fast = _hbmat_mapping_fast(path)
     if fast is not None:
@@ -349,6 +383,24 @@ def read_hbmat(
     ``nodes``: a ``.cdb`` (nodal rotations and groups applied), a node table, or
     ``(node_ids, coords)``. ``mass_mapping`` when M has its own mapping file (default: the
     same as K's). ``units`` names the files' unit system. Result: SI, basic frame.
+
+    Parameters
+    ----------
+    stiffness, mass : str or Path
+        The HBMAT K and M files.
+    mapping : str or Path
+        The ``.mapping`` file of K (and of M unless ``mass_mapping``).
+    nodes : str, Path or tuple
+        A ``.cdb``, a node table, or ``(node_ids, coords)`` (see `ansys_cdb.load_nodes`).
+    mass_mapping : str or Path, optional
+        M's own ``.mapping`` file; None: K's.
+    units : str, optional
+        Unit system name; None: the ``.cdb``'s ``/UNITS`` if flexrocket knows it, else SI.
+
+    Returns
+    -------
+    fem.model.FEModel
+        The model, SI, basic frame.
     """
     k_hb, m_hb = read_hbmat_matrix(stiffness), read_hbmat_matrix(mass)
     k_map = read_hbmat_mapping(mapping)
@@ -372,7 +424,24 @@ def _fmt_d(values: np.ndarray) -> list[str]:
 
 def write_hbmat_matrix(path: str | Path, A: sp.spmatrix, title: str, key: str) -> Path:
     """Write a symmetric matrix as Harwell-Boeing ``RSA`` (lower triangle by columns,
-    ``D`` exponents, 17 significant digits), atomically."""
+    ``D`` exponents, 17 significant digits), atomically.
+
+    Parameters
+    ----------
+    path : str or Path
+        The output file.
+    A : scipy.sparse matrix
+        Square symmetric matrix; only its lower triangle is written.
+    title : str
+        Title (first 72 characters kept).
+    key : str
+        Key (first 8 characters kept).
+
+    Returns
+    -------
+    Path
+        The file written.
+    """
     path = Path(path)
     low = sp.tril(sp.csc_matrix(A)).tocsc()
     low.sort_indices()
@@ -404,7 +473,20 @@ def write_hbmat_matrix(path: str | Path, A: sp.spmatrix, title: str, key: str) -
 
 
 def write_hbmat_mapping(path: str | Path, dofs: np.ndarray) -> Path:
-    """Write an HBMAT ``.mapping`` file for the DOF table (equation i+1 ↔ ``dofs[i]``)."""
+    """Write an HBMAT ``.mapping`` file for the DOF table (equation i+1 ↔ ``dofs[i]``).
+
+    Parameters
+    ----------
+    path : str or Path
+        The output file.
+    dofs : ndarray
+        (n, 2) (node id, component 1..6) of each equation, in order.
+
+    Returns
+    -------
+    Path
+        The file written.
+    """
     dofs = np.asarray(dofs, dtype=np.int64).reshape(-1, 2)
     n = dofs.shape[0]
     names = np.asarray(DOF_NAMES)[dofs[:, 1] - 1].tolist()

@@ -14,7 +14,18 @@ from .numbers import SCAN_BLOCK
 def line_ends(raw: bytes | memoryview) -> np.ndarray:
     """Offsets of every ``\\n`` of ``raw``, block by block through one reused mask (a mask
     of the whole text would cost more in fresh pages than the comparison: 185 ms against
-    68 ms for a 127 MB punch here)."""
+    68 ms for a 127 MB punch here).
+
+    Parameters
+    ----------
+    raw : bytes or memoryview
+        The text.
+
+    Returns
+    -------
+    ndarray
+        int64 byte offsets of the line ends, ascending.
+    """
     u = np.frombuffer(raw, dtype=np.uint8)
     mask = np.empty(min(SCAN_BLOCK, u.size), dtype=bool)
     parts = [np.zeros(0, dtype=np.int64)]
@@ -36,6 +47,18 @@ class TextLines:
 
     @classmethod
     def of(cls, raw: bytes) -> TextLines:
+        """The ``\\n``-ended lines of ``raw`` (bytes after the last ``\\n`` are not a line).
+
+        Parameters
+        ----------
+        raw : bytes
+            The text.
+
+        Returns
+        -------
+        TextLines
+            Its lines' start offsets and lengths.
+        """
         ends = line_ends(raw)
         start = np.concatenate([[0], ends[:-1] + 1])
         return cls(raw, start, ends - start)
@@ -43,7 +66,22 @@ class TextLines:
     def field(self, lines: np.ndarray | slice, col: int, width: int) -> np.ndarray:
         """Columns ``col … col + width − 1`` of ``lines`` as an ``S<width>`` array; columns
         past a line's end are blanks. One gather from a view of the text that has a field
-        at every byte offset."""
+        at every byte offset.
+
+        Parameters
+        ----------
+        lines : ndarray or slice
+            Indices of the lines wanted (integer array or slice).
+        col : int
+            0-based first column.
+        width : int
+            Field width [bytes].
+
+        Returns
+        -------
+        ndarray
+            ``S<width>`` array, one field per line.
+        """
         n_raw = len(self.raw)
         if n_raw < width:
             return np.full(self.start[lines].size, b" " * width, dtype=f"S{width}")

@@ -67,7 +67,24 @@ UNIT_SYSTEMS = {
 
 
 def unit_system(name: str | None) -> UnitSystem:
-    """Look up a unit system by name (None → SI)."""
+    """Look up a unit system by name (None → SI).
+
+    Parameters
+    ----------
+    name : str, optional
+        A key of `UNIT_SYSTEMS` (``"si"``, ``"mm-t-s"``, ``"in-lbf-s"`` …; case and surrounding
+        blanks ignored); None means SI.
+
+    Returns
+    -------
+    UnitSystem
+        The unit system.
+
+    Raises
+    ------
+    ModelError
+        For an unknown name.
+    """
     if name is None:
         return UNIT_SYSTEMS["si"]
     key = name.strip().lower()
@@ -112,7 +129,18 @@ def _compact_offset(a: np.ndarray) -> int | None:
 def unique_ints(*arrays: np.ndarray) -> np.ndarray:
     """Sorted unique values of one or more integer arrays (of their union): by a table over
     the values' span when it is compact, else by a sort (NumPy 2's hash-based ``np.unique``
-    is many times slower on millions of distinct integers)."""
+    is many times slower on millions of distinct integers).
+
+    Parameters
+    ----------
+    *arrays : ndarray
+        Integer arrays of any shape (flattened).
+
+    Returns
+    -------
+    ndarray
+        1-D sorted distinct values of all of them.
+    """
     arrays = [np.asarray(a).ravel() for a in arrays]
     span = _compact_span(*arrays)
     if span is not None:
@@ -130,7 +158,18 @@ def unique_ints(*arrays: np.ndarray) -> np.ndarray:
 
 def all_distinct(a: np.ndarray) -> bool:
     """True if no value of the integer array repeats (a count over a compact span, else a
-    sort; no hash)."""
+    sort; no hash).
+
+    Parameters
+    ----------
+    a : ndarray
+        Integer array of any shape (flattened).
+
+    Returns
+    -------
+    bool
+        True when every value occurs once.
+    """
     a = np.asarray(a).ravel()
     lo = _compact_offset(a)
     if lo is not None:
@@ -156,7 +195,26 @@ def labelled_matrix(rows: np.ndarray, cols: np.ndarray, values: np.ndarray, labe
     """The `LabelledMatrix` of 0-based (row, col, value) entries over ``labels``: duplicates
     summed (as a coordinate file means them), zeros dropped, and a symmetric file's stored
     triangle mirrored (``symmetric``; the entries must all be on one side, as the readers
-    check)."""
+    check).
+
+    Parameters
+    ----------
+    rows, cols : ndarray
+        0-based row and column positions (into ``labels``) of the entries.
+    values : ndarray
+        The entries' values.
+    labels : ndarray
+        (n, 2) (node id, component 1..6) of each row and column.
+    symmetric : bool
+        The entries are one stored triangle of a symmetric matrix (mirrored here).
+    name : str
+        The matrix's name, for messages.
+
+    Returns
+    -------
+    LabelledMatrix
+        The n × n CSR matrix (both triangles) over ``labels``.
+    """
     n = labels.shape[0]
     vals = np.asarray(values, dtype=float)
     A = sp.csr_matrix((vals, (rows, cols)), shape=(n, n))  # duplicates summed
@@ -173,7 +231,18 @@ def mirrored(T: sp.csr_matrix) -> sp.csr_matrix:
     the result is symmetric entry for entry. One compiled pass when the kernels are on
     (`records.mirror_triangle`: only the result is allocated), else sparse sums of sorted
     rows (about a third of the time of one COO → CSR conversion of the mirrored entries,
-    which sorts every row); entry for entry the same matrix."""
+    which sorts every row); entry for entry the same matrix.
+
+    Parameters
+    ----------
+    T : scipy.sparse.csr_matrix
+        Square matrix holding one triangle (upper or lower, with the diagonal).
+
+    Returns
+    -------
+    scipy.sparse.csr_matrix
+        The full symmetric matrix, marked as mirrored for `build_model`.
+    """
     A = records.mirror_triangle(T)  # (one compiled pass when the kernels are on)
     if A is None:
         off = T - sp.diags(T.diagonal(), format="csr")
@@ -226,7 +295,28 @@ def _positions(keys: np.ndarray, values: np.ndarray) -> np.ndarray:
 
 def triplets_to_matrix(t: MatrixTriplets, keys: np.ndarray, source: str) -> sp.csr_matrix:
     """Sparse matrix over the sorted label keys. With ``symmetric``, the stored entries may be
-    one triangle in any label order (mirrored here) or both triangles (taken as they are)."""
+    one triangle in any label order (mirrored here) or both triangles (taken as they are).
+
+    Parameters
+    ----------
+    t : MatrixTriplets
+        The labelled entries.
+    keys : ndarray
+        Sorted label keys (node id × 8 + component) of the rows and columns; must hold every
+        label of ``t``.
+    source : str
+        The file name, for messages.
+
+    Returns
+    -------
+    scipy.sparse.csr_matrix
+        (keys.size × keys.size) matrix, duplicates summed.
+
+    Raises
+    ------
+    ModelError
+        When a symmetric matrix has some pairs in both triangles and others in one only.
+    """
     pos_r = _positions(keys, _label_key(t.rows))
     pos_c = _positions(keys, _label_key(t.cols))
     n = keys.size
@@ -252,7 +342,26 @@ def triplets_to_matrix(t: MatrixTriplets, keys: np.ndarray, source: str) -> sp.c
 
 def rotation_to_basic(labels: np.ndarray, frames: Mapping[int, np.ndarray]) -> sp.csr_matrix:
     """T (n_dof × n_dof) with u_basic = T u_local: per node, the 3×3 frame Λ (columns = the
-    nodal axes in basic components) on its translation and on its rotation triplet."""
+    nodal axes in basic components) on its translation and on its rotation triplet.
+
+    Parameters
+    ----------
+    labels : ndarray
+        (n_dof, 2) (node id, component 1..6) of each DOF.
+    frames : Mapping[int, ndarray]
+        Node id → 3×3 nodal frame Λ (columns = nodal axes in basic components); nodes not in
+        ``labels`` and identity frames are skipped.
+
+    Returns
+    -------
+    scipy.sparse.csr_matrix
+        T (n_dof × n_dof), identity on the DOF of unrotated nodes.
+
+    Raises
+    ------
+    ModelError
+        When a rotated node has only part of its translation or rotation triplet.
+    """
     labels = np.asarray(labels, dtype=np.int64)
     n = labels.shape[0]
     by_node: dict[int, dict[int, int]] = {}
@@ -308,6 +417,36 @@ def build_model(
 
     ``coords`` are in the file's unit system, basic frame. ``frames`` maps node id → 3×3
     matrix whose columns are that node's displacement axes in basic components.
+
+    Parameters
+    ----------
+    M, K : MatrixTriplets or LabelledMatrix
+        Mass and stiffness matrices in the file's unit system and nodal frames (when both are
+        `LabelledMatrix` they are aligned by label directly; DOF with no entry are dropped).
+    node_ids : ndarray
+        (n_nodes,) integer node ids; every DOF's node must be among them.
+    coords : ndarray
+        (n_nodes, 3) node coordinates, file length unit, basic frame.
+    frames : Mapping[int, ndarray], optional
+        Node id → 3×3 nodal frame (columns = nodal axes in basic components); None: all basic.
+    groups : Mapping[str, ndarray], optional
+        Group name → node ids (kept only for the nodes the model keeps).
+    element_kinds : Mapping[str, int], optional
+        Element kind → count, where known.
+    metadata : Mapping[str, object], optional
+        Provenance stored on the model (``source``, ``units``, ``constrained_dofs``,
+        ``condensed_dofs`` and ``notes`` are added).
+    units : str, optional
+        Name of the file's unit system (see `unit_system`); None means SI.
+    source : str
+        The file name, for messages and ``metadata["source"]``.
+    condense : bool
+        Condense DOF without positive mass diagonal statically (Guyan).
+
+    Returns
+    -------
+    fem.model.FEModel
+        The model in SI units and the basic frame, without constrained (and condensed) DOF.
     """
     us = unit_system(units)
     if isinstance(M, LabelledMatrix) and isinstance(K, LabelledMatrix):
@@ -387,7 +526,17 @@ def build_model(
 
 
 def check_units_sane(model: FEModel, us: UnitSystem, source: str) -> None:
-    """Warn when the mean density (mass over the bounding box) says the unit guess is off."""
+    """Warn when the mean density (mass over the bounding box) says the unit guess is off.
+
+    Parameters
+    ----------
+    model : fem.model.FEModel
+        The built model (SI).
+    us : UnitSystem
+        The unit system it was read in (for the hint).
+    source : str
+        The file name, for the warning.
+    """
     mp = model.mass_properties()
     extent = np.ptp(model.coords, axis=0)
     extent = extent[extent > 0]
@@ -414,18 +563,65 @@ HEAD_BYTES = 4096
 
 
 def fail(path: Path | str, line: int | None, msg: str) -> ModelError:
-    """The error to raise for bad input: ``msg`` at ``path`` (and ``line``, 1-based)."""
+    """The error to raise for bad input: ``msg`` at ``path`` (and ``line``, 1-based).
+
+    Parameters
+    ----------
+    path : Path or str
+        The file.
+    line : int or None
+        1-based line number; None: the file as a whole.
+    msg : str
+        What is wrong.
+
+    Returns
+    -------
+    errors.ModelError
+        The error (not raised).
+    """
     where = f"{path}, line {line}" if line is not None else f"{path}"
     return ModelError(f"{where}: {msg}")
 
 
 def read_lines(path: Path) -> list[str]:
-    """The file's lines (UTF-8, else Latin-1: ANSYS on Windows writes ANSI text)."""
+    """The file's lines (UTF-8, else Latin-1: ANSYS on Windows writes ANSI text).
+
+    Parameters
+    ----------
+    path : Path
+        The text file.
+
+    Returns
+    -------
+    list of str
+        Its lines without line ends.
+
+    Raises
+    ------
+    ModelError
+        When the file cannot be read or is binary.
+    """
     return read_text(path).splitlines()
 
 
 def read_text(path: Path) -> str:
-    """The file's text (UTF-8, else Latin-1: ANSYS on Windows writes ANSI text)."""
+    """The file's text (UTF-8, else Latin-1: ANSYS on Windows writes ANSI text).
+
+    Parameters
+    ----------
+    path : Path
+        The text file.
+
+    Returns
+    -------
+    str
+        Its text (a UTF-8 byte-order mark removed).
+
+    Raises
+    ------
+    ModelError
+        When the file cannot be read or has a NUL byte in its first `HEAD_BYTES`.
+    """
     try:
         raw = path.read_bytes()
     except OSError as exc:
@@ -439,7 +635,18 @@ def read_text(path: Path) -> str:
 
 
 def count_tokens(text: bytes) -> int:
-    """The number of white-space separated tokens in ``text`` (vectorized: no token list)."""
+    """The number of white-space separated tokens in ``text`` (vectorized: no token list).
+
+    Parameters
+    ----------
+    text : bytes
+        ASCII-compatible text; bytes ≤ 32 (blank, tab, line ends) separate tokens.
+
+    Returns
+    -------
+    int
+        The token count.
+    """
     b = np.frombuffer(text, dtype=np.uint8)
     if not b.size:
         return 0
@@ -450,7 +657,22 @@ def count_tokens(text: bytes) -> int:
 def format_rows(values, item: str, per_line: int) -> str:
     """Lines of ``per_line`` values each (the last one shorter), every value formatted by
     the printf-style ``item`` (``"%25.16E"``, ``"%8d"``): one C-level ``%`` over the whole
-    array instead of a Python call per value."""
+    array instead of a Python call per value.
+
+    Parameters
+    ----------
+    values : array_like
+        The values, flattened in order.
+    item : str
+        Printf-style format of one value.
+    per_line : int
+        Values per line.
+
+    Returns
+    -------
+    str
+        The lines, each ended by ``\\n`` (empty for no values).
+    """
     vals = np.asarray(values).tolist()
     full, rest = divmod(len(vals), per_line)
     fmt = (item * per_line + "\n") * full + (item * rest + "\n" if rest else "")
@@ -459,7 +681,18 @@ def format_rows(values, item: str, per_line: int) -> str:
 
 def tokens_per_line(body: bytes) -> np.ndarray:
     """The number of white-space separated tokens on each ``\\n``-ended line of ``body``
-    (vectorized over the token starts and line ends, not over every byte)."""
+    (vectorized over the token starts and line ends, not over every byte).
+
+    Parameters
+    ----------
+    body : bytes
+        ASCII-compatible text; bytes ≤ 32 separate tokens.
+
+    Returns
+    -------
+    ndarray
+        (n_lines,) int64 token count per line (an unterminated last line counts).
+    """
     b = np.frombuffer(body, dtype=np.uint8)
     n_lines = int(np.count_nonzero(b == 10)) + int(not body.endswith(b"\n"))
     if not b.size:
@@ -476,7 +709,25 @@ def split_header(text: str, delim_of=None) -> tuple[str, str | None, str | None]
     """(body, delimiter, header line or None) of a table's text: its first line that is
     neither blank nor a comment (``#``, ``!``, ``%``) sets the delimiter (tab, semicolon,
     comma or white space; ``delim_of`` overrides the choice) and is a header when its first
-    field is not a number; the body is everything after it (or from it)."""
+    field is not a number; the body is everything after it (or from it).
+
+    Parameters
+    ----------
+    text : str
+        The table's whole text.
+    delim_of : callable, optional
+        ``line → delimiter or None`` (None: white space); None: comma if the line has one,
+        else tab, else semicolon, else white space.
+
+    Returns
+    -------
+    body : str
+        The text after the header line, or from the first data line when there is no header.
+    delimiter : str or None
+        The delimiter (None: white space).
+    header : str or None
+        The header line, None when the first line is data (or the text has no data line).
+    """
     pos = 0
     while pos < len(text):
         end = text.find("\n", pos)
@@ -500,7 +751,22 @@ def numeric_table(body: str, ncols: int, delim: str | None) -> np.ndarray | None
     ``delim`` (None: white space), no blank or comment lines — as an (n, ncols) float array
     by NumPy's C reader (`numpy.loadtxt`, which checks the column count of every row); None
     when the body is anything else, so that the careful line-by-line parser names the fault
-    (a Fortran ``D`` exponent, a decimal comma, a missing field, ``nan`` …)."""
+    (a Fortran ``D`` exponent, a decimal comma, a missing field, ``nan`` …).
+
+    Parameters
+    ----------
+    body : str
+        The table body (no header).
+    ncols : int
+        Numbers expected on each line.
+    delim : str or None
+        Field separator; None: white space.
+
+    Returns
+    -------
+    ndarray or None
+        (n, ncols) float array of finite values, or None.
+    """
     body = body.strip("\r\n")
     if not body or body.isspace() or "\n\n" in body or "\n\r\n" in body:
         return None
@@ -516,7 +782,24 @@ def records_table(body: str, n_int: int, n_real: int,
     """(ints (n, n_int), reals (n, n_real)) of a clean table body — unsigned integers, then
     reals, on every line, comma- or blank-separated, no blank lines — by the compiled record
     scan (`records`), or None: the scan is not taken or a line is anything else (then
-    `numeric_table` and the careful parsers read the body)."""
+    `numeric_table` and the careful parsers read the body).
+
+    Parameters
+    ----------
+    body : str
+        The table body (no header).
+    n_int : int
+        Unsigned integer fields at the start of each line.
+    n_real : int
+        Real fields after them.
+    delim : str or None
+        ``","``, ``"\\t"`` or None (white space); any other delimiter is not scanned.
+
+    Returns
+    -------
+    tuple of (ndarray, ndarray) or None
+        (n, n_int) int64 and (n, n_real) float arrays, or None.
+    """
     if delim not in (",", None, "\t") or not body.isascii():
         return None
     recs = records.scan_records(body.strip("\r\n").encode("ascii"), n_int, n_real,
@@ -563,6 +846,20 @@ def _loadtxt(source, ncols: int, delim: str | None) -> np.ndarray | None:
 
 
 def read_head(path: Path, n: int = HEAD_BYTES) -> bytes:
+    """The first ``n`` bytes of a file (empty when it cannot be read).
+
+    Parameters
+    ----------
+    path : Path
+        The file.
+    n : int
+        Bytes to read at most.
+
+    Returns
+    -------
+    bytes
+        Up to ``n`` bytes; ``b""`` on an `OSError`.
+    """
     try:
         with open(path, "rb") as f:
             return f.read(n)
@@ -571,6 +868,18 @@ def read_head(path: Path, n: int = HEAD_BYTES) -> bytes:
 
 
 def head_text(path: Path) -> str:
+    """The first `HEAD_BYTES` of a file as Latin-1 text (empty when unreadable or binary).
+
+    Parameters
+    ----------
+    path : Path
+        The file.
+
+    Returns
+    -------
+    str
+        The decoded head, or ``""`` when it holds a NUL byte or cannot be read.
+    """
     raw = read_head(path)
     if b"\x00" in raw:
         return ""
@@ -578,7 +887,23 @@ def head_text(path: Path) -> str:
 
 
 def to_float(token: str) -> float:
-    """A float from Fortran-ish text: ``1.5D+03``, ``1.5d3`` and ``1,5`` are all accepted."""
+    """A float from Fortran-ish text: ``1.5D+03``, ``1.5d3`` and ``1,5`` are all accepted.
+
+    Parameters
+    ----------
+    token : str
+        The number's text (surrounding blanks ignored).
+
+    Returns
+    -------
+    float
+        Its value.
+
+    Raises
+    ------
+    ValueError
+        When the token is no number.
+    """
     t = token.strip()
     try:
         return float(t)
@@ -603,7 +928,25 @@ COMPONENT_CODES: dict[str, int] = {
 
 
 def component_code(token: str) -> int:
-    """1..6 from ``3``, ``uz``, ``UZ``, ``ROTZ`` …; ValueError otherwise."""
+    """1..6 from ``3``, ``uz``, ``UZ``, ``ROTZ`` …; ValueError or KeyError otherwise.
+
+    Parameters
+    ----------
+    token : str
+        A component number 1..6 or a name of `COMPONENT_CODES` (any case).
+
+    Returns
+    -------
+    int
+        The component 1..6 (1–3 translations, 4–6 rotations).
+
+    Raises
+    ------
+    ValueError
+        For a number outside 1..6.
+    KeyError
+        For an unknown name.
+    """
     t = token.strip()
     if t.lstrip("+").isdigit():
         c = int(t)
@@ -621,6 +964,20 @@ LENGTH_UNITS: dict[str, float] = {
 
 
 def split_fields(line: str, delim: str | None) -> list[str]:
+    """The fields of a line: split at ``delim`` and stripped, or at white space for None.
+
+    Parameters
+    ----------
+    line : str
+        One line (a trailing line end is dropped).
+    delim : str or None
+        Field separator; None: white space.
+
+    Returns
+    -------
+    list of str
+        The fields.
+    """
     if delim is None:
         return line.split()
     return [f.strip() for f in line.rstrip("\r\n").split(delim)]
@@ -659,6 +1016,22 @@ def read_node_table(path: str | Path) -> NodeTable:
     optional header (any language) and decimal commas, as ANSYS' node list export writes it.
 
     The first column is the node id, the next three x, y, z; further columns are ignored.
+
+    Parameters
+    ----------
+    path : str or Path
+        The node table file.
+
+    Returns
+    -------
+    NodeTable
+        Node ids, (n, 3) coordinates in the file's units and the length unit named in the
+        header (None if none).
+
+    Raises
+    ------
+    ModelError
+        For no rows, a bad row or a repeated node id.
     """
     path = Path(path)
     fast = _node_table_fast(path)
@@ -739,7 +1112,22 @@ def _node_table_fast(path: Path) -> NodeTable | None:
 
 
 def check_length_unit(path: Path, unit: str | None, units: str | None) -> None:
-    """A length unit named in a file must agree with the unit system the model is read in."""
+    """A length unit named in a file must agree with the unit system the model is read in.
+
+    Parameters
+    ----------
+    path : Path
+        The file, for the message.
+    unit : str or None
+        Length unit named in the file, a key of `LENGTH_UNITS`; None: nothing to check.
+    units : str or None
+        The unit system the model is read in (None: SI).
+
+    Raises
+    ------
+    ModelError
+        When the two length units differ.
+    """
     if unit is None:
         return
     us = unit_system(units)
@@ -759,6 +1147,24 @@ def full_triplets(rows: np.ndarray, cols: np.ndarray, values: np.ndarray, labels
     symmetric file's stored triangle is mirrored here (off-diagonal entries twice) and handed
     on as a general matrix; the model's symmetry check then sees exactly what the file says.
     Zero entries are dropped.
+
+    Parameters
+    ----------
+    rows, cols : ndarray
+        0-based row and column positions (into ``labels``) of the entries.
+    values : ndarray
+        The entries' values.
+    labels : ndarray
+        (n, 2) (node id, component 1..6) of each position.
+    symmetric : bool
+        The entries are one stored triangle (mirrored here).
+    name : str
+        The matrix's name.
+
+    Returns
+    -------
+    MatrixTriplets
+        Labelled triplets with ``symmetric=False``.
     """
     rows, cols = np.asarray(rows, dtype=np.int64), np.asarray(cols, dtype=np.int64)
     vals = np.asarray(values, dtype=float)
@@ -777,7 +1183,18 @@ _M_TOKENS = {"m", "maa", "mgg", "mff", "mmat", "mm", "mass"}
 
 
 def name_tokens(path: Path) -> list[str]:
-    """Lower-case words of a file name: ``rotorAnsysStiffnessMatrix`` → rotor, ansys, …"""
+    """Lower-case words of a file name: ``rotorAnsysStiffnessMatrix`` → rotor, ansys, …
+
+    Parameters
+    ----------
+    path : Path
+        The file; only the name before its first dot counts.
+
+    Returns
+    -------
+    list of str
+        Camel-case and digit words, then the words between non-alphanumeric separators.
+    """
     stem = path.name.split(".")[0]
     words = re.findall(r"[A-Z]+(?![a-z])|[A-Z]?[a-z]+|\d+", stem)
     return [w.lower() for w in words] + [w.lower() for w in re.split(r"[^A-Za-z0-9]+", stem)
@@ -786,7 +1203,20 @@ def name_tokens(path: Path) -> list[str]:
 
 def matrix_role(path: Path, text_hints: Sequence[str] = ()) -> str | None:
     """``"K"``, ``"M"`` or None from a file's name (stif/STIF/K…, mass/MASS/M…), then from
-    hints such as header comments or a title."""
+    hints such as header comments or a title.
+
+    Parameters
+    ----------
+    path : Path
+        The matrix file.
+    text_hints : sequence of str
+        Further text (header comments, a title) looked at when the name tells nothing.
+
+    Returns
+    -------
+    str or None
+        ``"K"`` or ``"M"``; None when undecided (neither or both).
+    """
     def role_of(words) -> str | None:
         k = any(w.startswith("stif") or w in _K_TOKENS for w in words)
         m = any(w.startswith("mass") or w in _M_TOKENS for w in words)

@@ -91,7 +91,13 @@ class MMFile:
         return any("ansys" in c.lower() for c in self.comments)
 
     def dense_vector(self) -> np.ndarray:
-        """An n×1 array file as a 1-D array."""
+        """An n×1 array file as a 1-D array.
+
+        Returns
+        -------
+        ndarray
+            The values in column-major order, (rows × columns,); entries not stored are 0.
+        """
         out = np.zeros(self.shape[0] * self.shape[1], dtype=self.values.dtype)
         out[self.rows + self.cols * self.shape[0]] = self.values
         return out
@@ -127,6 +133,23 @@ def read_mm(path: str | Path) -> MMFile:
 
     The size line's counts are checked against the entries read: a truncated file is an error,
     never a smaller matrix.
+
+    Parameters
+    ----------
+    path : str or Path
+        The Matrix Market file (``coordinate`` or ``array``; ``real``, ``double``, ``integer``
+        or ``pattern``; ``general`` or ``symmetric``).
+
+    Returns
+    -------
+    MMFile
+        0-based entries (a symmetric file's as the lower triangle), values as stored (no unit
+        conversion), layout, field, symmetry and the header comments.
+
+    Raises
+    ------
+    ModelError
+        For a bad banner or size line, a bad entry, or a count that differs from the size line.
     """
     path = Path(path)
     fast = _fmm_coordinate(path)
@@ -401,7 +424,22 @@ def _floats(tokens: list[str], body, path: Path, what: str) -> np.ndarray:
 def write_mm(path: str | Path, A: sp.spmatrix, comments: Sequence[str] = ()) -> Path:
     """Write a symmetric matrix as ``coordinate real symmetric`` (lower triangle, 1-based,
     column by column, each value in the shortest form that reads back exactly), atomically —
-    by SciPy's fast_matrix_market."""
+    by SciPy's fast_matrix_market.
+
+    Parameters
+    ----------
+    path : str or Path
+        The output file.
+    A : scipy.sparse matrix
+        Square symmetric matrix; only its lower triangle is written.
+    comments : sequence of str
+        Comment lines written after the banner (each as ``% text``).
+
+    Returns
+    -------
+    Path
+        The file written.
+    """
     from scipy.io import mmwrite
 
     path = Path(path)
@@ -419,6 +457,22 @@ def read_dof_table(path: str | Path) -> np.ndarray:
 
     Components are 1..6 or names (ux uy uz rx ry rz, UX UY UZ ROTX ROTY ROTZ).
     Returns an (n, 2) int array of (node id, component).
+
+    Parameters
+    ----------
+    path : str or Path
+        The DOF-map CSV (comma, tab, semicolon or blank separated; ``#``, ``!``, ``%`` comment
+        lines).
+
+    Returns
+    -------
+    ndarray
+        (n, 2) int64 (node id, component 1..6), row i for matrix row i.
+
+    Raises
+    ------
+    ModelError
+        For a bad row, a DOF listed twice or no rows.
     """
     path = Path(path)
     body, delim, _ = split_header(read_text(path))
@@ -503,7 +557,23 @@ def _group_table_fast(path: Path) -> dict[str, np.ndarray] | None:
 
 
 def read_group_table(path: str | Path) -> dict[str, np.ndarray]:
-    """Read ``group,node`` rows (header ``group,node``) into name → node ids."""
+    """Read ``group,node`` rows (header ``group,node``) into name → node ids.
+
+    Parameters
+    ----------
+    path : str or Path
+        The groups CSV.
+
+    Returns
+    -------
+    dict of str to ndarray
+        Group name → int64 node ids in file order, groups in the order of first appearance.
+
+    Raises
+    ------
+    ModelError
+        For a row without exactly two fields or a node id that is not an integer.
+    """
     path = Path(path)
     fast = _group_table_fast(path)
     if fast is not None:
@@ -529,7 +599,26 @@ def read_group_table(path: str | Path) -> dict[str, np.ndarray]:
 def labels_from_mapping_vector(mapping: MMFile, n_rows: int) -> np.ndarray:
     """(node, component) of each matrix row from ANSYS' DofMappingVector: row r is component
     ``r % k + 1`` of node ``vector[r // k]``, with k = rows / nodes (3: UX UY UZ, 6: + ROTX
-    ROTY ROTZ)."""
+    ROTY ROTZ).
+
+    Parameters
+    ----------
+    mapping : MMFile
+        The DofMappingVector (``array integer``, n_nodes × 1).
+    n_rows : int
+        Rows of the matrix it labels.
+
+    Returns
+    -------
+    ndarray
+        (n_rows, 2) int64 (node id, component 1..k).
+
+    Raises
+    ------
+    ModelError
+        For a file that is not n × 1 integer, a row count not 3 or 6 per node, or a node
+        listed twice.
+    """
     if mapping.shape[1] != 1 or mapping.field != "integer":
         raise ModelError(f"{mapping.path}: a DOF mapping vector must be an 'array integer' "
                          f"n×1 Matrix Market file, this one is {mapping.layout} {mapping.field} "
@@ -564,7 +653,24 @@ def _triplets(mm: MMFile, labels: np.ndarray, name: str) -> LabelledMatrix:
 # ----------------------------------------------------------------------------- element tables
 def read_element_table(path: str | Path) -> dict[str, int]:
     """Element kinds and counts from an element list export (``Elementnummer  Elementtyp
-    Knoten…`` or ``Element Number  Element Type  Nodes…``): the second column's values."""
+    Knoten…`` or ``Element Number  Element Type  Nodes…``): the second column's values.
+
+    Parameters
+    ----------
+    path : str or Path
+        The element list (tab or blank separated; header lines before the first element are
+        skipped).
+
+    Returns
+    -------
+    dict of str to int
+        Element type → number of elements.
+
+    Raises
+    ------
+    ModelError
+        For a non-integer element number after the first element, or a missing type.
+    """
     path = Path(path)
     kinds: dict[str, int] = {}
     for k, raw in enumerate(read_lines(path), start=1):
@@ -599,6 +705,26 @@ def read_matrix_market(
     ``(node_ids, coords)``; ``groups`` an optional ``group,node`` CSV; ``elements`` an optional
     element list export (kinds and counts only). ``units`` names the
     files' unit system (default SI). Units of the result: SI, basic frame.
+
+    Parameters
+    ----------
+    stiffness, mass : str or Path
+        The K and M Matrix Market files.
+    dofs : str or Path
+        The DOF map.
+    nodes : str, Path or tuple
+        The node source (see `ansys_cdb.load_nodes`).
+    groups : str or Path, optional
+        The ``group,node`` CSV; its groups replace a ``.cdb``'s of the same name.
+    elements : str or Path, optional
+        The element list export.
+    units : str, optional
+        Unit system name; None: the ``.cdb``'s ``/UNITS`` if flexrocket knows it, else SI.
+
+    Returns
+    -------
+    fem.model.FEModel
+        The model, SI, basic frame.
     """
     k_mm, m_mm = read_mm(stiffness), read_mm(mass)
     dofs_path = Path(dofs)
@@ -641,6 +767,24 @@ def read_ansys_mmf(
 
     Rows are blocks of 3 (UX UY UZ) or 6 DOF per node in mapping-vector order; M may be the
     lumped (diagonal) mass. Result in SI, basic frame (nodal rotations from a ``.cdb``).
+
+    Parameters
+    ----------
+    stiffness, mass : str or Path
+        The K and M Matrix Market files.
+    mapping : str or Path
+        The DofMappingVector file (a ``node,component`` CSV is accepted too).
+    nodes : str, Path or tuple
+        The node list, a ``.cdb`` or ``(node_ids, coords)`` (see `ansys_cdb.load_nodes`).
+    elements : str or Path, optional
+        The element list export.
+    units : str, optional
+        Unit system name; None: the ``.cdb``'s ``/UNITS`` if flexrocket knows it, else SI.
+
+    Returns
+    -------
+    fem.model.FEModel
+        The model, SI, basic frame.
     """
     return read_matrix_market(stiffness=stiffness, mass=mass, dofs=mapping, nodes=nodes,
                               elements=elements, units=units)
@@ -651,7 +795,18 @@ def sniff(path: str | Path) -> str | None:
     """``"ansys-mmf"`` for a Matrix Market file written by ANSYS (or an ``array integer``
     DOF mapping vector), ``"matrix-market"`` for any other Matrix Market file or a
     ``node,component`` DOF map; None otherwise (node tables are shared by several formats).
-    Reads only the first few KB."""
+    Reads only the first few KB.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+
+    Returns
+    -------
+    str or None
+        One of `FORMATS`, or None.
+    """
     text = head_text(Path(path))
     if not text:
         return None
@@ -694,6 +849,18 @@ def read(paths: Sequence[str | Path], *, units: str | None = None) -> FEModel:
     from the names (``stif``/``STIF``/``K`` … and ``mass``/``MASS``/``M`` …) or header
     comments; an element list export adds element kinds. A missing or ambiguous role is a
     ModelError that lists what was found.
+
+    Parameters
+    ----------
+    paths : sequence of str or Path
+        The files.
+    units : str, optional
+        Unit system name; None: the ``.cdb``'s ``/UNITS`` if flexrocket knows it, else SI.
+
+    Returns
+    -------
+    fem.model.FEModel
+        The model, SI, basic frame.
     """
     roles: dict[str, list[Path]] = {"K": [], "M": [], "dofs": [], "nodes": [], "groups": [],
                                     "elements": [], "unknown": []}
@@ -749,6 +916,18 @@ def write(model: FEModel, path: str | Path) -> list[Path]:
     the model has groups, ``base_groups.csv`` (SI, basic frame), each atomically.
 
     ``path`` is the base name (a ``.mtx`` suffix is dropped). Returns the files written.
+
+    Parameters
+    ----------
+    model : fem.model.FEModel
+        The model (SI, basic frame).
+    path : str or Path
+        The base name; a ``.mtx``, ``.mm`` or ``.csv`` suffix is dropped.
+
+    Returns
+    -------
+    list of Path
+        The K and M files, the DOF map, the node table and, with groups, the group table.
     """
     base = _base(path)
     stem = base.name

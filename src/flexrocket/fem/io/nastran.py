@@ -104,14 +104,36 @@ class DMIGMatrix:
         return unique_labels(self.cols)
 
     def dof_list(self) -> np.ndarray:
-        """Row labels in file order of a one-column matrix (``VAX``: the a-set DOF)."""
+        """Row labels in file order of a one-column matrix (``VAX``: the a-set DOF).
+
+        Returns
+        -------
+        ndarray
+            (n, 2) int64 (grid, component) of the entries, in file order.
+
+        Raises
+        ------
+        ModelError
+            When the matrix has more than one column.
+        """
         cols = self.column_labels
         if cols.shape[0] > 1:
             raise ModelError(f"{self.source}: {self.name} has {cols.shape[0]} columns, not one")
         return self.rows.copy()
 
     def triplets(self) -> MatrixTriplets:
-        """The entries as `MatrixTriplets` (symmetric for form 6: one triangle is mirrored)."""
+        """The entries as `MatrixTriplets` (symmetric for form 6: one triangle is mirrored).
+
+        Returns
+        -------
+        common.MatrixTriplets
+            The entries (file units, the grids' CD systems), real.
+
+        Raises
+        ------
+        ModelError
+            For a complex matrix.
+        """
         if self.is_complex:
             raise ModelError(f"{self.source}: {self.name} is complex; a model needs real M, K")
         return MatrixTriplets(
@@ -120,7 +142,17 @@ class DMIGMatrix:
         )
 
     def to_rectangular(self) -> tuple[sp.csr_matrix, np.ndarray, np.ndarray]:
-        """(matrix, row labels, column labels), both sorted (any form; form 6 not mirrored)."""
+        """(matrix, row labels, column labels), both sorted (any form; form 6 not mirrored).
+
+        Returns
+        -------
+        matrix : scipy.sparse.csr_matrix
+            (n_rows × n_cols), float or complex, duplicates summed.
+        row_labels : ndarray
+            (n_rows, 2) sorted (grid, component) labels of the rows.
+        column_labels : ndarray
+            (n_cols, 2) sorted labels of the columns.
+        """
         rl, cl = unique_labels(self.rows), unique_labels(self.cols)
         r = np.searchsorted(label_keys(rl), label_keys(self.rows))
         c = np.searchsorted(label_keys(cl), label_keys(self.cols))
@@ -130,7 +162,26 @@ class DMIGMatrix:
 
     def to_sparse(self, labels: np.ndarray | None = None) -> tuple[sp.csr_matrix, np.ndarray]:
         """(matrix, labels) of a square matrix over ``labels`` (default: all of its labels,
-        sorted); form 6 is filled to both triangles."""
+        sorted); form 6 is filled to both triangles.
+
+        Parameters
+        ----------
+        labels : ndarray, optional
+            (n, 2) (grid, component) labels of the rows and columns, in the order wanted; must
+            cover every entry. None: `labels`.
+
+        Returns
+        -------
+        matrix : scipy.sparse.csr_matrix
+            (n × n), float or complex; form 6 mirrored unless both triangles are stored.
+        labels : ndarray
+            The labels used.
+
+        Raises
+        ------
+        ModelError
+            For a rectangular form (2, 9), or an entry outside ``labels``.
+        """
         if self.form in (2, 9):
             raise ModelError(f"{self.name} is rectangular (form {self.form}): use "
                              "to_rectangular() or dof_list()")
@@ -163,7 +214,30 @@ class DMIGMatrix:
     ) -> DMIGMatrix:
         """A square DMIG matrix from ``matrix`` over ``dofs`` ((n, 2) grid, component).
         Form 6 (the default for a symmetric matrix) keeps the upper triangle and every
-        diagonal term, so that each column has a card."""
+        diagonal term, so that each column has a card.
+
+        Parameters
+        ----------
+        name : str
+            The DMIG name (at most 8 characters to be written).
+        matrix : array_like or scipy.sparse matrix
+            (n × n) matrix, real or complex.
+        dofs : ndarray
+            (n, 2) (grid, component) of each row and column.
+        form : int, optional
+            6 (symmetric: the lower triangle is dropped) or 1 (square: all entries); None: 6
+            when ``matrix`` is symmetric to 1e-12 of its largest entry, else 1.
+
+        Returns
+        -------
+        DMIGMatrix
+            The matrix, TIN 2 (real double) or 4 (complex double), NCOL = n.
+
+        Raises
+        ------
+        ModelError
+            When the shape and the DOF count differ.
+        """
         a = sp.csr_matrix(matrix)
         dofs = np.asarray(dofs, dtype=np.int64).reshape(-1, 2)
         if a.shape != (dofs.shape[0], dofs.shape[0]):
@@ -371,7 +445,26 @@ def read_dmig(path: str | Path, names: Sequence[str] | None = None) -> dict[str,
     """All DMIG matrices of ``path`` (punch or bulk data), or only those in ``names``.
 
     A clean large-field punch (`_dmig_fast`) is parsed as arrays; anything else, card by
-    card (which names the line and field of any fault)."""
+    card (which names the line and field of any fault).
+
+    Parameters
+    ----------
+    path : str or Path
+        The punch or bulk-data file (with INCLUDEs on the card-by-card path).
+    names : sequence of str, optional
+        Matrix names wanted (any case); None: all.
+
+    Returns
+    -------
+    dict of str to DMIGMatrix
+        Upper-case name → matrix.
+
+    Raises
+    ------
+    ModelError
+        For a malformed card, an entry given twice, columns that disagree with NCOL, or a
+        wanted name that is missing.
+    """
     path = Path(path)
     wanted = None if names is None else {n.upper() for n in names}
     mats = _dmig_fast(path, wanted)
@@ -607,7 +700,27 @@ def _dmig_fast(path: Path, names: set[str] | None) -> dict[str, DMIGMatrix] | No
 # ------------------------------------------------------------------------ writing DMIG
 def write_dmig(path: str | Path, matrices: Mapping[str, DMIGMatrix] | Sequence[DMIGMatrix],
                *, header: Sequence[str] = ()) -> Path:
-    """Write DMIG matrices to ``path`` as a large-field punch (atomically)."""
+    """Write DMIG matrices to ``path`` as a large-field punch (atomically).
+
+    Parameters
+    ----------
+    path : str or Path
+        The output file.
+    matrices : Mapping[str, DMIGMatrix] or sequence of DMIGMatrix
+        The matrices, written in order.
+    header : sequence of str
+        Comment lines written first (as ``$ text``).
+
+    Returns
+    -------
+    Path
+        The file written.
+
+    Raises
+    ------
+    ModelError
+        For a name longer than 8 characters.
+    """
     mats = list(matrices.values()) if isinstance(matrices, Mapping) else list(matrices)
     out: list[str] = [f"$ {h}" for h in header]
     for m in mats:
@@ -660,7 +773,20 @@ def write(model: FEModel, path: str | Path) -> list[Path]:
     """Write ``model`` as a DMIG punch (KAAX, MAAX, VAX; large field) and a bulk-data file
     with its grids. ``path`` names the punch (``.pch``; the bulk data gets ``.bdf`` beside
     it) or the bulk data (``.bdf``/``.dat``/``.nas``; the punch gets ``.pch``).
-    Returns [punch, bdf]."""
+    Returns [punch, bdf].
+
+    Parameters
+    ----------
+    model : fem.model.FEModel
+        The model (SI, basic frame).
+    path : str or Path
+        The punch or bulk-data file name (see above).
+
+    Returns
+    -------
+    list of Path
+        The punch and the bulk-data file.
+    """
     path = Path(path)
     if path.suffix.lower() in (".bdf", ".dat", ".nas"):
         bdf, punch = path, path.with_suffix(".pch")
@@ -729,7 +855,32 @@ def read_nastran(
 
     ``stiffness``/``mass``: DMIG names; None picks KAAX/MAAX, else KGG/MGG, KAA/MAA, …, else
     the file's single K<x>/M<x> pair. ``bdf``: the deck (default: the punch itself, if it
-    holds GRID cards). ``units``: the deck's unit system (e.g. ``'mm-t-s'``; None = SI)."""
+    holds GRID cards). ``units``: the deck's unit system (e.g. ``'mm-t-s'``; None = SI).
+
+    Parameters
+    ----------
+    punch : str or Path
+        The DMIG punch.
+    bdf : str or Path, optional
+        The bulk-data deck with the grids; None: ``punch`` itself.
+    stiffness, mass : str, optional
+        DMIG names of K and M (one given, the other follows by swapping its leading K/M).
+    units : str, optional
+        The deck's unit system name; None: SI.
+    metadata : Mapping[str, object], optional
+        Further metadata for the model.
+
+    Returns
+    -------
+    fem.model.FEModel
+        The model, SI, basic frame.
+
+    Raises
+    ------
+    ModelError
+        For no usable K/M pair, a non-square or complex one, NCOL or DOF-list mismatches, or
+        a deck without grids.
+    """
     punch = Path(punch)
     mats = read_dmig(punch)
     kname, mname = pick_matrices(list(mats), stiffness, mass, punch.name)
@@ -771,7 +922,24 @@ def read_f06_eigenvalues(path: str | Path) -> dict[str, np.ndarray]:
 
     Returns arrays ``mode``, ``order`` (extraction order), ``eigenvalue`` [rad²/s²],
     ``radians`` [rad/s], ``cycles`` [Hz], ``generalized_mass``, ``generalized_stiffness``,
-    in file order (tables continued over pages are joined)."""
+    in file order (tables continued over pages are joined).
+
+    Parameters
+    ----------
+    path : str or Path
+        The f06 file.
+
+    Returns
+    -------
+    dict of str to ndarray
+        The columns named above (int64 for ``mode`` and ``order``, else float); the generalized
+        mass and stiffness in the model's units.
+
+    Raises
+    ------
+    ModelError
+        When the file has no such table.
+    """
     path = Path(path)
     rows: list[tuple] = []
     in_table = False
@@ -802,7 +970,26 @@ def read_f06_eigenvalues(path: str | Path) -> dict[str, np.ndarray]:
 def read(paths: Sequence[str | Path] | str | Path, *, units: str | None = None) -> FEModel:
     """A model from a set of Nastran files, each one's role told by its content: a punch
     with DMIG matrices (or an OP4 file) and a bulk-data deck with the grids; an f06 adds its
-    eigenvalue table to the metadata (``nastran_f06_eigenvalues``)."""
+    eigenvalue table to the metadata (``nastran_f06_eigenvalues``).
+
+    Parameters
+    ----------
+    paths : sequence of str or Path, or str or Path
+        The files.
+    units : str, optional
+        The deck's unit system name; None: SI.
+
+    Returns
+    -------
+    fem.model.FEModel
+        The model, SI, basic frame.
+
+    Raises
+    ------
+    ModelError
+        For a missing or unknown file, two files of one kind, both DMIG and OP4, or no
+        matrices or no grids.
+    """
     if isinstance(paths, (str, Path)):
         paths = [paths]
     roles: dict[str, list[Path]] = {k: [] for k in (*FORMATS, "nastran-op4")}

@@ -47,7 +47,19 @@ class CoordSystem:
     axes: np.ndarray
 
     def to_basic(self, xyz) -> np.ndarray:
-        """Basic positions of points given in this system's coordinates ((n, 3) or (3,))."""
+        """Basic positions of points given in this system's coordinates ((n, 3) or (3,)).
+
+        Parameters
+        ----------
+        xyz : array_like
+            (n, 3) or (3,) coordinates in this system: x, y, z (R); r, θ [deg], z (C); or r,
+            θ [deg] from the z axis, φ [deg] (S); file length unit.
+
+        Returns
+        -------
+        ndarray
+            Basic positions, the shape of ``xyz``.
+        """
         x = np.asarray(xyz, dtype=float)
         one = x.ndim == 1
         x = np.atleast_2d(x)
@@ -63,7 +75,19 @@ class CoordSystem:
         return out[0] if one else out
 
     def from_basic(self, p) -> np.ndarray:
-        """This system's coordinates of basic positions (inverse of :meth:`to_basic`)."""
+        """This system's coordinates of basic positions (inverse of :meth:`to_basic`).
+
+        Parameters
+        ----------
+        p : array_like
+            (n, 3) or (3,) basic positions.
+
+        Returns
+        -------
+        ndarray
+            This system's coordinates, the shape of ``p``; angles [deg] as `numpy.arctan2` gives
+        them (θ in [0, 180] for S).
+        """
         p = np.asarray(p, dtype=float)
         one = p.ndim == 1
         x = (np.atleast_2d(p) - self.origin) @ self.axes
@@ -79,7 +103,18 @@ class CoordSystem:
 
     def frames_at(self, p) -> np.ndarray:
         """(n, 3, 3) displacement frames at basic positions ``p``: columns = the local
-        directions (x, y, z; r, θ, z; or r, θ, φ) in basic components."""
+        directions (x, y, z; r, θ, z; or r, θ, φ) in basic components.
+
+        Parameters
+        ----------
+        p : array_like
+            (n, 3) or (3,) basic positions.
+
+        Returns
+        -------
+        ndarray
+            (n, 3, 3) frames Λ, u_basic = Λ u_local (the same ``axes`` everywhere for R).
+        """
         p = np.atleast_2d(np.asarray(p, dtype=float))
         n = p.shape[0]
         if self.kind == "R":
@@ -185,7 +220,27 @@ class NastranBulk:
 
     @classmethod
     def from_table(cls, node_ids, coords, source: str = "<node table>") -> NastranBulk:
-        """Grids from plain arrays (basic frame, no constraints or frames)."""
+        """Grids from plain arrays (basic frame, no constraints or frames).
+
+        Parameters
+        ----------
+        node_ids : array_like
+            (n,) grid ids.
+        coords : array_like
+            (n, 3) basic positions, file length unit.
+        source : str
+            Name for messages.
+
+        Returns
+        -------
+        NastranBulk
+            The grids sorted by id, CP = CD = 0.
+
+        Raises
+        ------
+        ModelError
+            When the counts of ids and coordinates differ.
+        """
         ids = np.asarray(node_ids, dtype=np.int64).ravel()
         xyz = np.asarray(coords, dtype=float).reshape(-1, 3)
         if xyz.shape[0] != ids.size:
@@ -200,7 +255,13 @@ class NastranBulk:
 
     def gset_labels(self) -> np.ndarray:
         """(n, 2) labels of the g-set in Nastran's order: grids and scalar points by
-        ascending id, six components per grid, component 0 for a scalar point."""
+        ascending id, six components per grid, component 0 for a scalar point.
+
+        Returns
+        -------
+        ndarray
+            (6 n_grids + n_spoints, 2) int64 (id, component).
+        """
         ids = np.concatenate([self.node_ids, self.spoints])
         kind = np.concatenate([np.ones(self.node_ids.size, dtype=int),
                                np.zeros(self.spoints.size, dtype=int)])
@@ -392,7 +453,25 @@ def _optional_unsigned(fields: np.ndarray) -> np.ndarray | None:
 
 
 def read_bdf_grids(path: str | Path) -> NastranBulk:
-    """Grids, coordinate systems, constraints and elements of a bulk-data deck."""
+    """Grids, coordinate systems, constraints and elements of a bulk-data deck.
+
+    Parameters
+    ----------
+    path : str or Path
+        The bulk-data deck (with INCLUDEs).
+
+    Returns
+    -------
+    NastranBulk
+        The grids (basic, file units), their CD frames, PS/SPC-held, SUPORT and condensed DOF,
+        scalar points, groups, element counts and coordinate systems.
+
+    Raises
+    ------
+    ModelError
+        For a bad card, a grid or system defined twice, an undefined or circular coordinate
+        system, or a truncated deck.
+    """
     path = Path(path)
     try:
         fast = _grid_columns(path.read_bytes())
@@ -696,7 +775,30 @@ _PAIRS = (("KAAX", "MAAX"), ("KGG", "MGG"), ("KAA", "MAA"), ("KFF", "MFF"), ("KL
 def pick_matrices(names: Sequence[str], stiffness: str | None, mass: str | None,
                   source: str) -> tuple[str, str]:
     """Names of the stiffness and mass matrices: as given, else the first of KAAX/MAAX,
-    KGG/MGG, KAA/MAA, … present, else the single K<x>/M<x> pair of the file."""
+    KGG/MGG, KAA/MAA, … present, else the single K<x>/M<x> pair of the file.
+
+    Parameters
+    ----------
+    names : sequence of str
+        The matrix names in the file.
+    stiffness, mass : str or None
+        The names asked for (any case); one given, the other follows by swapping its leading
+        K/M.
+    source : str
+        The file name, for messages.
+
+    Returns
+    -------
+    stiffness : str
+        The stiffness matrix's name as spelled in the file.
+    mass : str
+        The mass matrix's name as spelled in the file.
+
+    Raises
+    ------
+    ModelError
+        For a name the file lacks, no pair, or several pairs to choose from.
+    """
     have = {n.upper(): n for n in names}
     listing = ", ".join(sorted(names)) or "none"
     if stiffness is None and mass is not None and mass.upper().startswith("M"):
@@ -727,12 +829,35 @@ def pick_matrices(names: Sequence[str], stiffness: str | None, mass: str | None,
 
 def unique_labels(*labels: np.ndarray) -> np.ndarray:
     """Sorted unique (id, component) rows (ids ≥ 0, components 0..7) of one or more (n, 2)
-    label arrays (their union: no concatenated copy of the labels)."""
+    label arrays (their union: no concatenated copy of the labels).
+
+    Parameters
+    ----------
+    *labels : ndarray
+        (n, 2) (id, component) arrays.
+
+    Returns
+    -------
+    ndarray
+        (m, 2) int64 sorted distinct rows.
+    """
     k = unique_ints(*(label_keys(a) for a in labels))
     return np.column_stack([k // 8, k % 8])
 
 
 def label_keys(labels: np.ndarray) -> np.ndarray:
+    """One integer key per (id, component) label: id × 8 + component (components 0..7).
+
+    Parameters
+    ----------
+    labels : ndarray
+        (n, 2) labels (reshaped if flat).
+
+    Returns
+    -------
+    ndarray
+        (n,) int64 keys.
+    """
     labels = np.asarray(labels, dtype=np.int64).reshape(-1, 2)
     return labels[:, 0] * 8 + labels[:, 1]
 
@@ -754,7 +879,31 @@ def model_from_bulk(
     """An `FEModel` from matrix triplets over (grid, component) labels in the grids' CD
     systems and the deck's grids: DOF held by PS/SPC are dropped, the held DOF of the grids
     that keep DOF (and of fully clamped grids) go to ``metadata['constrained_dofs']``, CD
-    frames are rotated to basic, massless DOF condensed (`build_model`)."""
+    frames are rotated to basic, massless DOF condensed (`build_model`).
+
+    Parameters
+    ----------
+    K, M : common.MatrixTriplets
+        Stiffness and mass over (grid, component 1..6) labels, file units.
+    bulk : NastranBulk
+        The deck's grids.
+    units : str or None
+        Unit system name; None: SI.
+    source : str
+        The file name(s), for messages and metadata.
+    metadata : Mapping[str, object], optional
+        Further metadata for the model.
+
+    Returns
+    -------
+    fem.model.FEModel
+        The model, SI, basic frame.
+
+    Raises
+    ------
+    ModelError
+        For DOF on scalar points or on grids the deck does not define.
+    """
     for t in (K, M):
         if t.rows.size and (np.any(t.rows[:, 1] == 0) or np.any(t.cols[:, 1] == 0)):
             bad = t.rows[t.rows[:, 1] == 0][:1].tolist() or t.cols[t.cols[:, 1] == 0][:1].tolist()
@@ -830,7 +979,18 @@ _BDF_RE = re.compile(
 
 def sniff(path: str | Path) -> str | None:
     """``nastran-f06``, ``nastran-dmig`` or ``nastran-bdf`` from the first few KB of
-    ``path``, or None."""
+    ``path``, or None.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+
+    Returns
+    -------
+    str or None
+        The format name, or None (also for a binary file).
+    """
     try:
         with open(path, "rb") as fh:
             head = fh.read(SNIFF_BYTES)

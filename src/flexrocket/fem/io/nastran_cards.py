@@ -28,7 +28,18 @@ INT_RE = re.compile(r"[+-]?\d+\Z")
 def parse_real(text: str) -> float:
     """A Nastran real: ``1.5``, ``1.5E-3``, ``1.5D-3``, ``1.5-3``, ``-.5+2``, ``7.+10``.
 
-    Raises ValueError for anything else (``nan``, ``1.2.3``, blanks)."""
+    Raises ValueError for anything else (``nan``, ``1.2.3``, blanks).
+
+    Parameters
+    ----------
+    text : str
+        The field's text (surrounding blanks ignored).
+
+    Returns
+    -------
+    float
+        Its value.
+    """
     s = text.strip()
     if _REAL_RE.match(s):
         return float(s.replace("D", "E").replace("d", "e"))
@@ -39,7 +50,24 @@ def parse_real(text: str) -> float:
 
 
 def fast_real(s: str) -> float:
-    """`parse_real` for bulk numbers: Python's float first, the compact forms after."""
+    """`parse_real` for bulk numbers: Python's float first, the compact forms after.
+
+    Parameters
+    ----------
+    s : str
+        The field's text.
+
+    Returns
+    -------
+    float
+        Its value.
+
+    Raises
+    ------
+    ValueError
+        For a text neither `float` (``D`` as ``E``) nor `parse_real` reads, and for
+        ``nan``/``inf``.
+    """
     try:
         v = float(s.replace("D", "E").replace("d", "e"))
     except ValueError:
@@ -50,7 +78,18 @@ def fast_real(s: str) -> float:
 
 
 def dof_components(text: str) -> list[int]:
-    """Component digits ``126`` → [1, 2, 6]; ``0`` or blank → []. Raises ValueError."""
+    """Component digits ``126`` → [1, 2, 6]; ``0`` or blank → []. Raises ValueError.
+
+    Parameters
+    ----------
+    text : str
+        The component field.
+
+    Returns
+    -------
+    list of int
+        Sorted distinct components 1..6.
+    """
     s = text.strip()
     if not s or s == "0":
         return []
@@ -73,6 +112,18 @@ class Card:
     file: str
 
     def raw(self, i: int) -> str:
+        """Field ``i`` stripped; ``""`` past the card's last field.
+
+        Parameters
+        ----------
+        i : int
+            0-based index into ``fields`` (0 is the name).
+
+        Returns
+        -------
+        str
+            The field's text.
+        """
         return self.fields[i].strip() if i < len(self.fields) else ""
 
     @property
@@ -80,10 +131,33 @@ class Card:
         return self.where[0][0]
 
     def label(self) -> str:
+        """The card's name and id (its first data field), for messages.
+
+        Returns
+        -------
+        str
+            ``"GRID 12"``, or the name alone when the id field is blank.
+        """
         ident = self.raw(1)
         return f"{self.name} {ident}" if ident else self.name
 
     def error(self, i: int, what: str, expected: str) -> ModelError:
+        """The error for a bad or missing field ``i``, naming the file, line and field position.
+
+        Parameters
+        ----------
+        i : int
+            0-based index into ``fields``.
+        what : str
+            The field's meaning (``"grid id"`` …).
+        expected : str
+            What it should hold.
+
+        Returns
+        -------
+        errors.ModelError
+            The error (not raised).
+        """
         if i < len(self.fields):
             line, pos = self.where[i]
             return ModelError(
@@ -96,6 +170,27 @@ class Card:
         )
 
     def integer(self, i: int, what: str, default: int | None = None) -> int:
+        """Field ``i`` as an integer.
+
+        Parameters
+        ----------
+        i : int
+            0-based index into ``fields``.
+        what : str
+            The field's meaning, for the error.
+        default : int, optional
+            Value of a blank field; None: a blank field is an error.
+
+        Returns
+        -------
+        int
+            The value.
+
+        Raises
+        ------
+        ModelError
+            For a field that is not an integer, or blank without a default.
+        """
         s = self.raw(i)
         if not s:
             if default is None:
@@ -106,6 +201,27 @@ class Card:
         return int(s)
 
     def real(self, i: int, what: str, default: float | None = None) -> float:
+        """Field ``i`` as a Nastran real (`parse_real`).
+
+        Parameters
+        ----------
+        i : int
+            0-based index into ``fields``.
+        what : str
+            The field's meaning, for the error.
+        default : float, optional
+            Value of a blank field; None: a blank field is an error.
+
+        Returns
+        -------
+        float
+            The value.
+
+        Raises
+        ------
+        ModelError
+            For a field that is not a real, or blank without a default.
+        """
         s = self.raw(i)
         if not s:
             if default is None:
@@ -117,13 +233,50 @@ class Card:
             raise self.error(i, what, "a real") from None
 
     def comps(self, i: int, what: str) -> list[int]:
+        """Field ``i`` as component digits (`dof_components`).
+
+        Parameters
+        ----------
+        i : int
+            0-based index into ``fields``.
+        what : str
+            The field's meaning, for the error.
+
+        Returns
+        -------
+        list of int
+            Sorted distinct components 1..6 (empty for a blank or ``0``).
+
+        Raises
+        ------
+        ModelError
+            For anything but digits 1–6.
+        """
         try:
             return dof_components(self.raw(i))
         except ValueError:
             raise self.error(i, what, "component digits 1-6") from None
 
     def ids(self, start: int, what: str) -> list[int]:
-        """Integer ids from field ``start`` on, with ``A THRU B`` ranges; blanks skipped."""
+        """Integer ids from field ``start`` on, with ``A THRU B`` ranges; blanks skipped.
+
+        Parameters
+        ----------
+        start : int
+            0-based index of the first field.
+        what : str
+            The fields' meaning, for the error.
+
+        Returns
+        -------
+        list of int
+            The ids in card order, ranges expanded.
+
+        Raises
+        ------
+        ModelError
+            For a non-integer field, THRU without an id before it, or a range that runs backwards.
+        """
         out: list[int] = []
         i = start
         n = len(self.fields)
@@ -154,6 +307,23 @@ _INCLUDE_RE = re.compile(r"\s*INCLUDE\s+(?:'([^']*)'|\"([^\"]*)\"|(\S+))", re.I)
 
 
 def read_deck_text(path: Path) -> str:
+    """A deck's text, decoded as Latin-1 (every byte reads).
+
+    Parameters
+    ----------
+    path : Path
+        The file.
+
+    Returns
+    -------
+    str
+        Its text.
+
+    Raises
+    ------
+    ModelError
+        When the file cannot be read.
+    """
     try:
         return path.read_bytes().decode("latin-1")
     except OSError as exc:
@@ -229,6 +399,14 @@ class Deck:
             )
 
     def cards(self) -> Iterator[Card]:
+        """The bulk-data cards of the file and its INCLUDEs, in order (read lazily).
+
+        Returns
+        -------
+        Iterator of Card
+            The cards; iterating also fills ``spc_selected``, ``notes`` and ``has_bulk_section``,
+            and raises `ModelError` for a truncated deck or a missing INCLUDE.
+        """
         return cards_of(self._lines(self.path, 0))
 
 
@@ -238,7 +416,23 @@ _SMALL_POS = (2, 3, 4, 5, 6, 7, 8, 9)
 
 def cards_of(lines: Iterator[tuple[str, int, str]]) -> Iterator[Card]:
     """The cards of bulk-data lines (text, line number, file name): small, large and
-    free field, continuations joined, ``$`` comments cut."""
+    free field, continuations joined, ``$`` comments cut.
+
+    Parameters
+    ----------
+    lines : Iterator of tuple of (str, int, str)
+        The physical lines: text, 1-based line number, file name.
+
+    Yields
+    ------
+    Card
+        Each card, once its continuations are read.
+
+    Raises
+    ------
+    ModelError
+        For a continuation line without a card, or a free-field line with too many fields.
+    """
     card: Card | None = None
     for text, lineno, fname in lines:
         cut = text.find("$")
@@ -313,7 +507,25 @@ def real16_array(values, exp: str = "D") -> list[str]:
     fit 16 columns follow from the sign and the exponent's width, each group of equal
     digits is one C-level ``%``, and the trailing zeros and exponent are tidied by regular
     expressions over the whole text; a value whose rounding changes its exponent's width is
-    redone one by one."""
+    redone one by one.
+
+    Parameters
+    ----------
+    values : array_like
+        Finite values (flattened).
+    exp : str
+        Exponent letter, ``"D"`` or ``"E"``.
+
+    Returns
+    -------
+    list of str
+        One text of at most 16 characters per value.
+
+    Raises
+    ------
+    ModelError
+        For a non-finite value.
+    """
     x = np.asarray(values, dtype=float).ravel()
     if not np.all(np.isfinite(x)):
         bad = x[~np.isfinite(x)][0]
@@ -354,7 +566,22 @@ def write_bdf(model: FEModel, path: str | Path, *, matrices: str = "") -> Path:
     """Bulk data for ``model``: large-field GRID cards in basic (PS = the components the
     model lacks at each grid), SET1 cards for its groups and ``$FLEXROCKET`` comments for
     its groups' names and its condensed DOF. ``matrices`` says, in a comment, where the
-    matrices are. Written atomically."""
+    matrices are. Written atomically.
+
+    Parameters
+    ----------
+    model : fem.model.FEModel
+        The model (SI, basic frame).
+    path : str or Path
+        The output file.
+    matrices : str
+        Where the matrices are written (a comment; empty: no comment).
+
+    Returns
+    -------
+    Path
+        The file written.
+    """
     path = Path(path)
     present = np.zeros((model.n_nodes, 6), dtype=bool)
     present[model.dof_node_index, model.dofs[:, 1] - 1] = True

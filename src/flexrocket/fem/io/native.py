@@ -54,7 +54,16 @@ def _jsonable(value):
 
 
 def save_npz(model: FEModel, path: str | os.PathLike) -> None:
-    """Write ``model`` to ``path`` (.npz, compressed), atomically."""
+    """Write ``model`` to ``path`` (.npz, compressed), atomically.
+
+    Parameters
+    ----------
+    model : fem.model.FEModel
+        The model (SI); metadata values that are not JSON-able (arrays and NumPy scalars are)
+        are left out.
+    path : str or os.PathLike
+        The output file.
+    """
     out: dict[str, np.ndarray] = {
         "format": np.asarray([FORMAT_TAG]),
         "version": np.asarray([FORMAT_VERSION]),
@@ -90,7 +99,23 @@ def save_npz(model: FEModel, path: str | os.PathLike) -> None:
 
 
 def load_npz(path: str | os.PathLike) -> FEModel:
-    """Read a model written by :func:`save_npz` (the checks of `FEModel` run again)."""
+    """Read a model written by :func:`save_npz` (the checks of `FEModel` run again).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A file written by `save_npz`.
+
+    Returns
+    -------
+    fem.model.FEModel
+        The model as saved (SI; metadata arrays come back as lists).
+
+    Raises
+    ------
+    ModelError
+        When the file is no readable ``.npz``, has no flexrocket tag or lacks an array.
+    """
     path = Path(path)
     try:
         data = np.load(path, allow_pickle=False)

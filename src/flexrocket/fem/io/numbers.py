@@ -55,6 +55,20 @@ def numbers_well_formed(skeleton: bytes, body: bytes | memoryview, *,
     pattern); what is left is bad. The skeleton cannot see digits before a sign (``5-3``,
     ``5-e3``, ``1e5-3``, Fortran's ``1.5-03`` where the point is gone): no sign may follow
     a digit in the body (`_digit_before_sign`).
+
+    Parameters
+    ----------
+    skeleton : bytes
+        ``body`` with its digits deleted.
+    body : bytes or memoryview
+        The clean block itself (consulted for a digit before a sign).
+    fortran_d : bool
+        ``D``/``d`` count as exponent letters.
+
+    Returns
+    -------
+    bool
+        True when every token is a well-placed number.
     """
     classes = b"\0" + skeleton.translate(_CLASS_OF_D if fortran_d else _CLASS_OF) + b"\0"
     c = np.frombuffer(classes, dtype=np.uint8)
@@ -113,6 +127,22 @@ def read_reals(text: bytes, count: int, *, fortran_d: bool = False,
     (it reads only the first token of a line; blank lines it skips). A large text is proved
     by the compiled scan (`records`), token by token in full; any other by its skeleton.
     ``one_a_line``: the text is already one token a line, blanks around it (`field_lines`).
+
+    Parameters
+    ----------
+    text : bytes
+        White-space separated numbers.
+    count : int
+        Values expected; ≤ 0 gives None.
+    fortran_d : bool
+        Accept ``D``/``d`` exponents.
+    one_a_line : bool
+        ``text`` is already one token a line (only used on the compiled-scan path).
+
+    Returns
+    -------
+    ndarray or None
+        (count,) float64 values, or None (then a careful parser reads the text).
     """
     if count <= 0:
         return None
@@ -136,7 +166,20 @@ def read_reals(text: bytes, count: int, *, fortran_d: bool = False,
 def parse_real_lines(lines: bytes, count: int) -> np.ndarray | None:
     """Exactly ``count`` finite floats from ``lines``, one proved-whole token a line (blank
     lines skipped), by fast_matrix_market's ``array`` reader, correctly rounded; None for
-    another count, a value that is not finite or without fast_matrix_market."""
+    another count, a value that is not finite or without fast_matrix_market.
+
+    Parameters
+    ----------
+    lines : bytes
+        One number a line, already proved whole.
+    count : int
+        Values expected.
+
+    Returns
+    -------
+    ndarray or None
+        (count,) float64 values, or None.
+    """
     try:
         import fast_matrix_market as fmm
     except ImportError:  # not installed: the careful parsers read everything
@@ -166,7 +209,20 @@ def read_unsigned(text: bytes, count: int) -> np.ndarray | None:
     """Exactly ``count`` integers (int64) from white-space separated unsigned decimal tokens
     (indices, labels), by NumPy's integer parser, which refuses a token it cannot read to its
     end; None for any other byte, another count or an overflow. A large text goes through
-    the compiled scan (`records`), one token a line."""
+    the compiled scan (`records`), one token a line.
+
+    Parameters
+    ----------
+    text : bytes
+        White-space separated unsigned decimal integers.
+    count : int
+        Values expected.
+
+    Returns
+    -------
+    ndarray or None
+        (count,) int64 values, or None.
+    """
     if records.available(len(text)):
         recs = records.scan_records(text.translate(_TO_LINES), 1, 0, blank_lines=True)
         return recs.ints[:, 0] if recs is not None and recs.n == count else None
@@ -184,7 +240,18 @@ def read_unsigned(text: bytes, count: int) -> np.ndarray | None:
 def unsigned_fields(fields: np.ndarray) -> np.ndarray | None:
     """Unsigned integers of fixed-width fields (a 1-D ``S<w>`` array): right-justified ones
     (as Nastran punches grid ids) word by word, any other layout by NumPy's parser; None if
-    a field is not an unsigned integer."""
+    a field is not an unsigned integer.
+
+    Parameters
+    ----------
+    fields : ndarray
+        1-D ``S<w>`` array of fixed-width fields.
+
+    Returns
+    -------
+    ndarray or None
+        (fields.size,) int64 values, or None.
+    """
     vals = right_justified_unsigned(fields)
     return vals if vals is not None else read_unsigned(field_lines(fields), fields.size)
 
@@ -193,7 +260,18 @@ def field_lines(fields: np.ndarray) -> bytes:
     """Fixed-width byte fields, a 1-D ``S<w>`` array, as text of one field a line (fields
     that touch, e.g. ``1`` then ``2.5E+03`` in 16-column Nastran fields, come apart). One
     copy per field: a record of the field and its line end. (A field must not hold NUL
-    bytes of its own: they become blanks, as NumPy's padding of shorter values.)"""
+    bytes of its own: they become blanks, as NumPy's padding of shorter values.)
+
+    Parameters
+    ----------
+    fields : ndarray
+        1-D ``S<w>`` array of fixed-width fields.
+
+    Returns
+    -------
+    bytes
+        Each field (NUL bytes as blanks) followed by ``\\n``.
+    """
     out = np.empty(fields.shape[0], dtype=np.dtype([("f", fields.dtype), ("nl", np.uint8)]))
     out["f"] = fields
     out["nl"] = 10
@@ -213,7 +291,18 @@ def right_justified_unsigned(fields: np.ndarray) -> np.ndarray | None:
     1 to 8 decimal digits right-justified after blanks, as Nastran punches grid ids; None
     for any other field. Eight bytes are read as one word and combined in three
     multiply-shift steps (the SWAR digit parse of simdjson), not byte by byte; block by
-    block (see `_digit_before_sign`)."""
+    block (see `_digit_before_sign`).
+
+    Parameters
+    ----------
+    fields : ndarray
+        1-D ``S<w>`` array of fixed-width fields.
+
+    Returns
+    -------
+    ndarray or None
+        (fields.size,) int64 values, or None (also for a width not a multiple of 8 or no fields).
+    """
     w = fields.dtype.itemsize
     if w % 8 or not fields.size:
         return None

@@ -383,6 +383,18 @@ def _read_binary(path: Path, names, sparse) -> dict:
 
 # --------------------------------------------------------------------------- public read
 def is_binary(path: str | Path) -> bool:
+    """Whether ``path`` starts with a binary OP4 header record (24 bytes, either byte order).
+
+    Parameters
+    ----------
+    path : str or Path
+        The file (must be readable: an `OSError` otherwise).
+
+    Returns
+    -------
+    bool
+        True for a binary OP4 file, False for anything else (ASCII OP4 among them).
+    """
     with open(path, "rb") as fh:
         return _binary_layout(fh.read(8)) is not None
 
@@ -392,7 +404,28 @@ def read_op4(path: str | Path, names: Sequence[str] | None = None, *,
     """``{name: (matrix, form)}`` of an OP4 file (ASCII or binary, told by its content).
 
     ``sparse``: None returns sparse storage as ``csc_matrix`` and dense storage as a numpy
-    array; True/False forces one. ``names`` keeps only those matrices (case-sensitive)."""
+    array; True/False forces one. ``names`` keeps only those matrices (case-sensitive).
+
+    Parameters
+    ----------
+    path : str or Path
+        The OP4 file.
+    names : sequence of str, optional
+        Matrix names to keep; None: all.
+    sparse : bool, optional
+        Force sparse (True) or dense (False) results; None: by storage (a dense matrix of
+        more than `DENSE_LIMIT` entries, or one with no column records, comes back sparse).
+
+    Returns
+    -------
+    dict of str to tuple
+        Name → (``scipy.sparse.csc_matrix`` or ndarray of the file's type's dtype, form).
+
+    Raises
+    ------
+    ModelError
+        For a missing or malformed file, or a wanted name that is missing.
+    """
     path = Path(path)
     if not path.is_file():
         raise ModelError(f"{path}: no such file")
@@ -445,7 +478,36 @@ def write_op4(
     sparse (string) storage, else dense columns. ``bigmat``: the BIGMAT string headers
     (default: when NROW > 65535). The type follows the dtype (float32 → 1, float64 → 2,
     complex64 → 3, complex128 → 4); the form, if not given, is 6 for a symmetric square
-    matrix, 1 for another square one, 2 otherwise."""
+    matrix, 1 for another square one, 2 otherwise.
+
+    Parameters
+    ----------
+    path : str or Path
+        The output file.
+    matrices : Mapping[str, object]
+        Name (1–8 characters) → matrix (array or sparse), or (matrix, form).
+    binary : bool
+        Write Fortran unformatted records (4-byte markers) instead of ASCII.
+    sparse : bool
+        String (sparse) storage; False: dense columns (from each column's first to last
+        nonzero).
+    bigmat : bool, optional
+        BIGMAT string headers (sparse storage only); None: when NROW > 65535.
+    endian : str
+        Byte order of a binary file, ``"<"`` or ``">"``.
+
+    Returns
+    -------
+    Path
+        The file written.
+
+    Raises
+    ------
+    ValueError
+        For another ``endian``.
+    ModelError
+        For a name that is empty or longer than 8 characters.
+    """
     if endian not in "<>" or len(endian) != 1:
         raise ValueError("endian must be '<' or '>'")
     chunks: list[bytes] = []
@@ -576,7 +638,33 @@ def read_op4_model(
     grids (and SPOINTs) by ascending id × six components, in each grid's CD frame. DOF with
     no stiffness and no mass (e.g. rotations of solid grids) and DOF held by PS/SPC are
     dropped; massless DOF are condensed. ``stiffness``/``mass`` None: KGG/MGG, else the
-    file's single K<x>/M<x> pair."""
+    file's single K<x>/M<x> pair.
+
+    Parameters
+    ----------
+    op4_path : str or Path
+        The OP4 file.
+    stiffness, mass : str, optional
+        Matrix names (any case; one of them None: it follows the other by swapping the
+        leading K/M). Both None: the first of KAAX/MAAX, KGG/MGG, KAA/MAA, … present, else the
+        file's single K<x>/M<x> pair; the defaults KGG/MGG fall back to that when absent.
+    grids : str, Path, NastranBulk, tuple, ndarray or Mapping
+        The grids, as above (a table's coordinates in basic, CD = basic).
+    units : str, optional
+        The files' unit system name; None: SI.
+    metadata : Mapping[str, object], optional
+        Further metadata for the model.
+
+    Returns
+    -------
+    fem.model.FEModel
+        The model, SI, basic frame.
+
+    Raises
+    ------
+    ModelError
+        For no K/M pair, a complex matrix, a size other than the grids' g-set, or bad grids.
+    """
     op4_path = Path(op4_path)
     mats = read_op4(op4_path, sparse=True)
     try:
@@ -626,7 +714,22 @@ def read_op4_model(
 
 def gset_matrices(model: FEModel) -> tuple[sp.csr_matrix, sp.csr_matrix, np.ndarray]:
     """(K, M, labels) of ``model`` expanded to the g-set (node ids ascending × 6
-    components); DOF the model lacks get zero rows and columns."""
+    components); DOF the model lacks get zero rows and columns.
+
+    Parameters
+    ----------
+    model : fem.model.FEModel
+        The model.
+
+    Returns
+    -------
+    K : scipy.sparse.csr_matrix
+        (6 n_nodes × 6 n_nodes) stiffness, SI.
+    M : scipy.sparse.csr_matrix
+        (6 n_nodes × 6 n_nodes) mass, SI.
+    labels : ndarray
+        (6 n_nodes, 2) (node id, component 1..6) of the rows.
+    """
     ids = np.sort(model.node_ids)
     labels = np.column_stack([np.repeat(ids, 6), np.tile(np.arange(1, 7), ids.size)])
     pos = np.searchsorted(ids, model.dofs[:, 0]) * 6 + model.dofs[:, 1] - 1
@@ -638,7 +741,22 @@ def gset_matrices(model: FEModel) -> tuple[sp.csr_matrix, sp.csr_matrix, np.ndar
 
 def write(model: FEModel, path: str | Path, *, binary: bool = False) -> list[Path]:
     """Write ``model`` as KGG and MGG (g-set order, form 6) to the OP4 file ``path`` and its
-    grids to a bulk-data file beside it (``.bdf``). Returns [op4, bdf]."""
+    grids to a bulk-data file beside it (``.bdf``). Returns [op4, bdf].
+
+    Parameters
+    ----------
+    model : fem.model.FEModel
+        The model (SI, basic frame).
+    path : str or Path
+        The OP4 file; its suffix must not be ``.bdf``.
+    binary : bool
+        Write a binary OP4 file instead of ASCII.
+
+    Returns
+    -------
+    list of Path
+        The OP4 and the bulk-data file.
+    """
     path = Path(path)
     bdf = path.with_suffix(".bdf")
     if bdf == path:
@@ -656,7 +774,18 @@ _ASCII_SNIFF_RE = re.compile(
 
 
 def sniff(path: str | Path) -> str | None:
-    """``nastran-op4`` if ``path`` starts like an OP4 file (binary or ASCII), else None."""
+    """``nastran-op4`` if ``path`` starts like an OP4 file (binary or ASCII), else None.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+
+    Returns
+    -------
+    str or None
+        ``"nastran-op4"`` or None.
+    """
     try:
         with open(path, "rb") as fh:
             head = fh.read(4096)
@@ -678,7 +807,26 @@ def sniff(path: str | Path) -> str | None:
 
 
 def read(paths: Sequence[str | Path] | str | Path, *, units: str | None = None) -> FEModel:
-    """A model from an OP4 file and the bulk-data deck with its grids (roles by content)."""
+    """A model from an OP4 file and the bulk-data deck with its grids (roles by content).
+
+    Parameters
+    ----------
+    paths : sequence of str or Path, or str or Path
+        The files: one OP4 file and one bulk-data deck (DMIG punches and f06 files among them
+        are ignored).
+    units : str, optional
+        The files' unit system name; None: SI.
+
+    Returns
+    -------
+    fem.model.FEModel
+        The model, SI, basic frame.
+
+    Raises
+    ------
+    ModelError
+        For an unknown file, or not exactly one OP4 file and one deck.
+    """
     if isinstance(paths, (str, Path)):
         paths = [paths]
     op4s, bdfs = [], []

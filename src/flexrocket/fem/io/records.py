@@ -274,7 +274,18 @@ def _kernel():
 def available(nbytes: int) -> bool:
     """Whether a body of ``nbytes`` takes the compiled scan: numba installed and not switched
     off by ``FLEXROCKET_NO_JIT``, and a body of `MIN_BYTES` or more — or of `SMALL_BYTES` or
-    more once the kernel is loaded (the tables beside a large model's matrices)."""
+    more once the kernel is loaded (the tables beside a large model's matrices).
+
+    Parameters
+    ----------
+    nbytes : int
+        Size of the body [bytes].
+
+    Returns
+    -------
+    bool
+        True when the compiled scan is to be used.
+    """
     if nbytes < (SMALL_BYTES if _compiled is not None else MIN_BYTES):
         return False
     return not jit_disabled(os.environ) and _numba_installed()
@@ -309,7 +320,32 @@ def scan_records(body: bytes | memoryview, n_int: int, n_real: int = 1, *,
     to pay (`available`; unless ``force``) or any line that breaks the grammar. ``comma``:
     the fields are comma-separated; ``blank_lines``: empty lines are skipped (else a fault);
     ``fortran_d``: ``D``/``d`` exponents too; not ``extract``: the grammar is only checked
-    (``ints`` has no columns and ``reals`` is empty; the count and extremes are there)."""
+    (``ints`` has no columns and ``reals`` is empty; the count and extremes are there).
+
+    Parameters
+    ----------
+    body : bytes or memoryview
+        The lines (LF or CRLF line ends).
+    n_int : int
+        Unsigned integers (at most `MAX_DIGITS` digits) at the start of each line.
+    n_real : int
+        Reals after them.
+    comma : bool
+        Fields are comma-separated (blanks around the commas allowed), else blank-separated.
+    blank_lines : bool
+        Skip empty lines instead of failing on them.
+    fortran_d : bool
+        Accept ``D``/``d`` exponents (copied as ``E``).
+    extract : bool
+        Return the values; False only checks the grammar.
+    force : bool
+        Scan even a body `available` turns down (numba must still be installed).
+
+    Returns
+    -------
+    Records or None
+        The parsed records, or None (also for an empty body or one without a line).
+    """
     u = np.frombuffer(body, dtype=np.uint8)
     if not force and not available(u.size):
         return None
@@ -349,7 +385,28 @@ def scan_fields(raw: bytes, starts: np.ndarray, lengths: np.ndarray,
     ``layout`` holds (first column, width, kind) per field, kinds `UNSIGNED`,
     `UNSIGNED_OR_BLANK` and `REAL`. Returns (the integer fields, (n, k) int64; the reals'
     tokens one a line, for `numbers.parse_real_lines`), or None when the scan is not taken
-    (`available`, unless ``force``) or a field is anything else."""
+    (`available`, unless ``force``) or a field is anything else.
+
+    Parameters
+    ----------
+    raw : bytes
+        The text holding the lines.
+    starts : ndarray
+        Byte offset of each line in ``raw``.
+    lengths : ndarray
+        Length of each line without its line end [bytes].
+    layout : tuple of (int, int, int)
+        (0-based first column, width, kind) of each field.
+    fortran_d : bool
+        Accept ``D``/``d`` exponents (copied as ``E``).
+    force : bool
+        Scan even an input `available` turns down (numba must still be installed).
+
+    Returns
+    -------
+    tuple of (ndarray, bytes) or None
+        As above, one row of integers per line, or None.
+    """
     if not force and not available(len(raw)):
         return None
     _kernel()
@@ -379,7 +436,20 @@ def mirror_triangle(T: sp.csr_matrix, *, force: bool = False) -> sp.csr_matrix |
     """The symmetric CSR matrix of the one triangle ``T`` stores (float64, canonical: sorted
     rows, no duplicates), in one compiled pass (`_mirror`) that allocates only the result,
     or None: the kernels are not taken (`available`, unless ``force``), ``T`` is not
-    canonical float64 or it holds both triangles."""
+    canonical float64 or it holds both triangles.
+
+    Parameters
+    ----------
+    T : scipy.sparse.csr_matrix
+        Square matrix storing one triangle with the diagonal.
+    force : bool
+        Use the kernel even for a matrix `available` turns down (numba must still be installed).
+
+    Returns
+    -------
+    scipy.sparse.csr_matrix or None
+        Both triangles, sorted rows, explicit zeros dropped; or None.
+    """
     if not force and not available(T.data.nbytes):
         return None
     if T.dtype != np.float64 or not T.has_canonical_format:
