@@ -161,7 +161,30 @@ def _positive_inputs(inputs: dict, *names: str) -> None:
 
 def variant(case, inputs: dict[str, float]):
     """A `Case` flying ``inputs`` (module docstring), sharing ``case``'s structure
-    (`case.Case.derived`) unless they change it."""
+    (`case.Case.derived`) unless they change it.
+
+    Parameters
+    ----------
+    case : case.Case
+        The nominal case.
+    inputs : dict of str to float
+        Input name → value in SI units (`dispersion.draw`): the scales (-), ``elevation``,
+        ``azimuth``, ``wind_direction`` [rad], ``rail_length``, ``cg_offset``,
+        ``motor_position``, ``fin_thickness`` [m], ``wind_speed`` [m/s], ``lag`` [s],
+        ``ensemble_member`` (an index). Inputs not named are left as in ``case``.
+
+    Returns
+    -------
+    case.Case
+        The varied case: a new structure (and aerodynamics) only for a structural input,
+        new aerodynamic tables for ``drag_scale`` or ``normal_force_scale``.
+
+    Raises
+    ------
+    ConfigError
+        For a scale ≤ 0, a structural input on an imported FE model, a CG or motor moved
+        out of the body, or an ensemble member the weather file does not have.
+    """
     from .dynamics.wind import WindProfile
 
     _positive_inputs(inputs, "thrust_scale", "burn_time_scale", "mass_scale",
@@ -286,7 +309,18 @@ CHUNK_MAX = 8  # runs per executor task at the most
 
 
 def run_chunk(jobs: list) -> list:
-    """Several runs in one task (`run_one` each, in order)."""
+    """Several runs in one task (`run_one` each, in order).
+
+    Parameters
+    ----------
+    jobs : list of tuple
+        `run_one`'s jobs.
+
+    Returns
+    -------
+    list of dict
+        Their results, in order.
+    """
     return [run_one(job) for job in jobs]
 
 
@@ -296,7 +330,22 @@ FLUTTER_METHODS = ("none", "tn4197", "modal", "both")
 
 def run_one(job: tuple) -> dict:
     """One run (picklable for the executors): ``job`` = (case path, index, inputs, rigid,
-    scenario, flutter method, loads)."""
+    scenario, flutter method, loads).
+
+    Parameters
+    ----------
+    job : tuple
+        (case path (str), run index (int), inputs (dict, `variant`), rigid (bool: a rigid
+        body), scenario (``ascent`` or ``drop``), flutter method (`FLUTTER_METHODS`), loads
+        (bool: the structural loads too)).
+
+    Returns
+    -------
+    dict
+        ``index``, ``inputs``, ``error`` (the first line of a `FlexrocketError`, empty when
+        it flew) and, when it flew, ``outputs`` (name in `OUTPUTS` → value, SI as named);
+        with loads also ``stations_m`` and ``station_outputs``.
+    """
     path, index, inputs, rigid, scenario, flutter, loads = job
     out = {"index": index, "inputs": inputs, "error": ""}
     try:
@@ -343,6 +392,19 @@ class Dispersion:
         return len(self.errors)
 
     def statistics(self, name: str) -> dict:
+        """The statistics of one output over the runs that gave it.
+
+        Parameters
+        ----------
+        name : str
+            An output in ``outputs`` (`OUTPUTS`).
+
+        Returns
+        -------
+        dict
+            ``mean``, ``std`` (sample, ddof = 1; 0 for one run), ``p01``, ``p50``, ``p99``
+            in the output's unit; empty when no run gave a finite value.
+        """
         v = self.outputs[name]
         v = v[np.isfinite(v)]
         if v.size == 0:
@@ -354,7 +416,19 @@ class Dispersion:
     def convergence(self, name: str) -> dict:
         """How the statistics of output ``name`` settle with the number of runs, in run
         order: ``n`` (1 … N flown), the running ``mean`` with its 95 % ``half_width``
-        (1.96 s/√n), and the running ``p01`` and ``p99``."""
+        (1.96 s/√n), and the running ``p01`` and ``p99``.
+
+        Parameters
+        ----------
+        name : str
+            An output in ``outputs``.
+
+        Returns
+        -------
+        dict of str to ndarray
+            ``n``, ``mean``, ``half_width`` (NaN at n = 1), ``p01``, ``p99``, each (N,) over
+            the N finite values.
+        """
         v = self.outputs[name]
         v = v[np.isfinite(v)]
         n = np.arange(1, v.size + 1)
@@ -368,7 +442,15 @@ class Dispersion:
 
     def landing_ellipses(self) -> dict:
         """The landing points' mean and 1-, 2-, 3-σ ellipses (semi-axes, major first, and the
-        major axis's angle [deg] from east, counter-clockwise)."""
+        major axis's angle [deg] from east, counter-clockwise).
+
+        Returns
+        -------
+        dict
+            ``mean_xy_m`` [x east, y north] and ``ellipses``: per ``sigma`` 1, 2, 3 its
+            ``semi_axes_m`` and ``angle_deg``; empty without landings or with fewer than
+            three.
+        """
         x, y = self.outputs.get("landing_x_m"), self.outputs.get("landing_y_m")
         if x is None:
             return {}
@@ -386,7 +468,16 @@ class Dispersion:
 
     def summary(self) -> dict:
         """The JSON keys (DESIGN §10): n_runs, n_failed, seed, per output its statistics,
-        landing."""
+        landing.
+
+        Returns
+        -------
+        dict
+            ``n_runs``, ``n_failed``, ``seed``, each output's `statistics` (the landing
+            coordinates apart), ``landing`` (`landing_ellipses`) and, with loads, ``loads``:
+            ``stations_m`` and per `STATION_OUTPUTS` name its ``p01``, ``p50``, ``p99`` over
+            the runs at each station.
+        """
         out = {"n_runs": self.n_runs, "n_failed": int(sum(1 for e in self.errors if e)),
                "seed": self.seed}
         for name in OUTPUTS:
@@ -405,7 +496,14 @@ class Dispersion:
 
     def text(self) -> str:
         """The `flexrocket montecarlo` report: runs, failures and seed, each output's mean,
-        standard deviation and 1st/99th percentiles, the landing's mean and 1σ ellipse."""
+        standard deviation and 1st/99th percentiles, the landing's mean and 1σ ellipse.
+
+        Returns
+        -------
+        str
+            Lines of text, no trailing newline (apogee, max speed, max q, descent rate,
+            minimum flutter margin where present).
+        """
         out = self.summary()
         lines = [f"{out['n_runs']} runs ({out['n_failed']} failed), seed {out['seed']}"]
         for key in ("apogee_m", "max_speed_mps", "max_q_pa", "descent_rate_mps",
@@ -423,6 +521,15 @@ class Dispersion:
         return "\n".join(lines)
 
     def to_dataset(self):
+        """The runs as an xarray Dataset.
+
+        Returns
+        -------
+        xarray.Dataset
+            Over ``run``: ``input_<name>``, each output, ``error``; with loads
+            ``station_max_<name>`` over (run, station), ``station`` [m]; ``seed`` in the
+            attributes.
+        """
         import xarray as xr
 
         data = {f"input_{k}": ("run", v) for k, v in self.inputs.items()}
@@ -444,7 +551,22 @@ EARTH_RADIUS = 6_371_008.8  # m, the mean radius (a local east/north map of the 
 def landing_kml(res: Dispersion, latitude: float, longitude: float, name: str = "") -> str:
     """A KML document (Google Earth) of the landing points and their 1-, 2-, 3-σ ellipses
     around the site at ``latitude``, ``longitude`` [deg] (east and north metres mapped on the
-    sphere of the mean radius: a local map, exact enough within tens of kilometres)."""
+    sphere of the mean radius: a local map, exact enough within tens of kilometres).
+
+    Parameters
+    ----------
+    res : Dispersion
+        The runs.
+    latitude, longitude : float
+        The launch site [deg].
+    name : str
+        The document's name; empty: ``flexrocket landing dispersion``.
+
+    Returns
+    -------
+    str
+        The KML text: the site, each landing point, the 1-, 2-, 3-σ ellipses as polygons.
+    """
     from xml.sax.saxutils import escape
 
     lat0 = math.radians(latitude)
@@ -485,7 +607,25 @@ def landing_kml(res: Dispersion, latitude: float, longitude: float, name: str = 
 
 def parse_until(text: str) -> tuple[str, float]:
     """``OUTPUT:ci=X%`` → (output, relative half-width): stop once the 95 % confidence
-    interval of that output's mean is within ±X % of the mean."""
+    interval of that output's mean is within ±X % of the mean.
+
+    Parameters
+    ----------
+    text : str
+        ``OUTPUT:ci=X%`` (or ``OUTPUT:ci=F``, F a fraction), OUTPUT one of `OUTPUTS`.
+
+    Returns
+    -------
+    name : str
+        The output.
+    width : float
+        The relative half-width (a fraction: 0.01 for 1 %), > 0.
+
+    Raises
+    ------
+    ParameterError
+        For any other form, an unknown output or a width not > 0.
+    """
     name, sep, rule = text.partition(":")
     key, eq, value = rule.partition("=")
     if not sep or key.strip() != "ci" or not eq or name.strip() not in OUTPUTS:
@@ -529,7 +669,49 @@ def montecarlo(path: str | Path, n: int, *, seed: int | None = None, executor: s
     ``resume`` the runs it holds already are not run again (the same seed: the same draws).
     ``until`` (`parse_until`): stop, in batches, once that output's mean is known to within
     the given relative 95 % half-width, ``n`` runs at the most. ``case``: the file already
-    loaded (a `Case` of ``path``), whose built structure the runs in this process reuse."""
+    loaded (a `Case` of ``path``), whose built structure the runs in this process reuse.
+
+    Parameters
+    ----------
+    path : str or Path
+        The case file (with a ``[dispersion]`` table).
+    n : int
+        Number of runs, ≥ 1 (the most with ``until``).
+    seed : int, optional
+        The runs' seed; None: the table's.
+    executor : str
+        `parallel.get_executor` spec.
+    rigid : bool
+        Fly a rigid body.
+    progress : bool
+        Show a progress bar (tqdm).
+    record : str or Path, optional
+        The JSON-lines record file; None: none.
+    resume : bool
+        Keep the runs ``record`` holds for this seed and scenario.
+    until : tuple of (str, float), optional
+        (output, relative half-width) from `parse_until`; None: all ``n`` runs.
+    scenario : str
+        ``ascent`` or ``drop``.
+    flutter : str
+        ``tn4197``, ``modal``, ``both`` or ``none``.
+    loads : bool
+        Compute each run's structural loads.
+    case : case.Case, optional
+        ``path`` already loaded.
+
+    Returns
+    -------
+    Dispersion
+        The runs made (in index order), their inputs, outputs and errors, and with
+        ``loads`` the per-station maxima.
+
+    Raises
+    ------
+    ConfigError
+        For n < 1, an unknown scenario or flutter method, no ``[dispersion]`` table, or
+        inputs that do not apply to the scenario.
+    """
     import json
 
     from .atomic import write_text_atomic

@@ -22,6 +22,22 @@ class SerialExecutor:
     workers = 1
 
     def map_unordered(self, fn: Callable, items: Iterable) -> Iterator[tuple[int, object]]:
+        """``fn`` on each item, in this process, in order.
+
+        Parameters
+        ----------
+        fn : callable
+            One-argument function.
+        items : iterable
+            Its arguments.
+
+        Yields
+        ------
+        index : int
+            The item's position in ``items``.
+        result : object
+            ``fn(item)``.
+        """
         for i, item in enumerate(items):
             yield i, fn(item)
 
@@ -49,6 +65,22 @@ class ProcessExecutor(SerialExecutor):
                                          mp_context=mp.get_context("spawn"))
 
     def map_unordered(self, fn, items):
+        """``fn`` on each item in the worker processes, yielded as each finishes.
+
+        Parameters
+        ----------
+        fn : callable
+            One-argument function, picklable (module level).
+        items : iterable
+            Its arguments, picklable; all submitted at once.
+
+        Yields
+        ------
+        index : int
+            The item's position in ``items``.
+        result : object
+            ``fn(item)``; a worker's exception is raised here.
+        """
         from concurrent.futures import as_completed
 
         futures = {self._pool.submit(fn, item): i for i, item in enumerate(items)}
@@ -101,6 +133,22 @@ class DaskExecutor(SerialExecutor):
             self.workers = max(1, len(self._client.scheduler_info().get("workers", {})))
 
     def map_unordered(self, fn, items):
+        """``fn`` on each item on the cluster, yielded as each finishes.
+
+        Parameters
+        ----------
+        fn : callable
+            One-argument function, picklable (module level).
+        items : iterable
+            Its arguments; all submitted at once (``pure=False``: each runs).
+
+        Yields
+        ------
+        index : int
+            The item's position in ``items``.
+        result : object
+            ``fn(item)``; a task's exception is raised here.
+        """
         from dask.distributed import as_completed
 
         futures = [self._client.submit(fn, item, pure=False) for item in items]
@@ -119,7 +167,26 @@ class DaskExecutor(SerialExecutor):
 
 
 def get_executor(spec: str | None = "serial"):
-    """The executor named by ``spec`` (module docstring)."""
+    """The executor named by ``spec`` (module docstring).
+
+    Parameters
+    ----------
+    spec : str, optional
+        ``serial``, ``processes[:N]``, ``dask-local[:N]`` or ``dask://HOST:PORT`` (also
+        ``tcp://HOST:PORT``); None: serial. N: worker count (default one per core).
+
+    Returns
+    -------
+    SerialExecutor or ProcessExecutor or DaskExecutor
+        A context manager (closed on exit) with ``map_unordered`` and ``workers``.
+
+    Raises
+    ------
+    ParameterError
+        For an unknown spec, a bad worker count or an unreachable scheduler.
+    ConfigError
+        For a Dask spec without dask.distributed installed.
+    """
     spec = (spec or "serial").strip()
     kind, _, arg = spec.partition(":")
     try:

@@ -36,30 +36,93 @@ class AtmosphereTable:
         return self.table.x0, self.table.x_end
 
     def check(self, altitude: float, where: str = "") -> None:
+        """Raise when ``altitude`` lies outside the table.
+
+        Parameters
+        ----------
+        altitude : float
+            Geometric altitude [m above sea level].
+        where : str
+            Prefix of the error message (what asked), e.g. ``"drop: "``.
+
+        Raises
+        ------
+        ConfigError
+            When ``altitude`` is outside `range`.
+        """
         lo, hi = self.range
         if not lo <= altitude <= hi:
             raise ConfigError(f"{where}altitude {altitude:.6g} m is outside the atmosphere "
                               f"table [{lo:g}, {hi:g}] m")
 
     def density(self, z) -> np.ndarray:
+        """Air density ρ(z), interpolated.
+
+        Parameters
+        ----------
+        z : float or array_like
+            Geometric altitude [m above sea level]; outside the table the end value is held.
+
+        Returns
+        -------
+        ndarray
+            ρ [kg/m³], shape of ``z``.
+        """
         return np.exp(self.table(z)[..., 0])
 
     def speed_of_sound(self, z) -> np.ndarray:
+        """Speed of sound a(z), interpolated.
+
+        Parameters
+        ----------
+        z : float or array_like
+            Geometric altitude [m above sea level]; outside the table the end value is held.
+
+        Returns
+        -------
+        ndarray
+            a [m/s], shape of ``z``.
+        """
         return self.table(z)[..., 1]
 
     def gravity(self, z) -> np.ndarray:
+        """Gravitational acceleration g₀(R₀/(R₀ + z))² (no table, no range limit).
+
+        Parameters
+        ----------
+        z : float or array_like
+            Geometric altitude [m above sea level].
+
+        Returns
+        -------
+        ndarray
+            g [m/s²], shape of ``z``.
+        """
         z = np.asarray(z, dtype=float)
         return self.g0 * (self.r0 / (self.r0 + z)) ** 2
 
     def pack(self) -> np.ndarray:
-        """[z0, dz, N, g0, r0] for the kernel (the value and slope arrays go beside it)."""
+        """[z0, dz, N, g0, r0] for the kernel (the value and slope arrays go beside it).
+
+        Returns
+        -------
+        ndarray
+            (5,): the table's first altitude [m], step [m], sample count, g₀ [m/s²] and
+            R₀ [m].
+        """
         par, _, _ = self.table.pack()
         return np.concatenate([par, [self.g0, self.r0]])
 
 
 @lru_cache(maxsize=1)
 def standard_atmosphere_table() -> AtmosphereTable:
-    """The 1976 atmosphere from −5 km to 200 km (built once per process)."""
+    """The 1976 atmosphere from −5 km to 200 km (built once per process).
+
+    Returns
+    -------
+    AtmosphereTable
+        ln ρ and a every `STEP` metres of geometric altitude, with the 1976 model's g₀, R₀.
+    """
     def fn(z):
         s = standard_atmosphere(z)
         return np.column_stack([np.log(s.density), s.speed_of_sound])

@@ -100,12 +100,55 @@ class StateLayout:
         return slice(ELASTIC_START, ELASTIC_START + 2 * self.n)
 
     def split(self, y: np.ndarray):
-        """(R, Q, v, ω, q, q̇, s) views of ``y`` (…, size)."""
+        """(R, Q, v, ω, q, q̇, s) views of ``y`` (…, size).
+
+        Parameters
+        ----------
+        y : ndarray
+            Flight state(s), shape (…, size).
+
+        Returns
+        -------
+        R : ndarray
+            B origin (nose tip) in I [m], (…, 3).
+        Q : ndarray
+            Attitude quaternion, scalar first, B → I, (…, 4).
+        v : ndarray
+            Velocity of the B origin in B [m/s], (…, 3).
+        omega : ndarray
+            Angular velocity ω in B [rad/s], (…, 3).
+        q, qdot : ndarray
+            Elastic coordinates and their rates, (…, n) each.
+        s : ndarray
+            Air path flown [m], shape (…) (a scalar for a single state).
+        """
         return (y[..., self.R], y[..., self.Q], y[..., self.v], y[..., self.omega],
                 y[..., self.q], y[..., self.qdot], y[..., self.s])
 
     def assemble(self, R=(0, 0, 0), Q=(1, 0, 0, 0), v=(0, 0, 0), omega=(0, 0, 0), q=None,
                  qdot=None, s=0.0) -> np.ndarray:
+        """One flight state from its parts.
+
+        Parameters
+        ----------
+        R : array_like
+            B origin (nose tip) in I [m], (3,).
+        Q : array_like
+            Attitude quaternion, scalar first, B → I, (4,); normalized here.
+        v : array_like
+            Velocity of the B origin in B [m/s], (3,).
+        omega : array_like
+            Angular velocity ω in B [rad/s], (3,).
+        q, qdot : array_like, optional
+            Elastic coordinates and their rates, (n,) each; None: zero.
+        s : float
+            Air path flown [m].
+
+        Returns
+        -------
+        ndarray
+            The state y, (size,).
+        """
         qt = np.asarray(Q, dtype=float)
         y = np.zeros(self.size)
         y[self.R] = R
@@ -148,7 +191,18 @@ class Thrust:
 
 def thrust_line(misalignment: tuple[float, float]) -> np.ndarray:
     """Unit thrust direction in B for (pitch, yaw) misalignment [rad]: the body axis +x turned
-    by ``pitch`` about y and ``yaw`` about z."""
+    by ``pitch`` about y and ``yaw`` about z.
+
+    Parameters
+    ----------
+    misalignment : tuple of float
+        (pitch, yaw) [rad]; (0, 0) gives +x.
+
+    Returns
+    -------
+    ndarray
+        (cos p cos y, cos p sin y, −sin p), unit, (3,) in B.
+    """
     p, y = misalignment
     return np.array([np.cos(p) * np.cos(y), np.cos(p) * np.sin(y), -np.sin(p)])
 
@@ -183,6 +237,27 @@ class LoadSchedule:
 
     @classmethod
     def at_node(cls, body: FlexibleBody, node: int, times, force, moment=None) -> LoadSchedule:
+        """The schedule at FE node ``node`` of ``body``, its position and shape rows taken
+        from the body.
+
+        Parameters
+        ----------
+        body : flexbody.body.FlexibleBody
+            The reduced body the node belongs to.
+        node : int
+            FE node id (not a row index).
+        times : array_like
+            (k,) [s], strictly increasing, k ≥ 2.
+        force : array_like
+            (k, 3) [N], B axes.
+        moment : array_like, optional
+            (k, 3) [N·m], B axes; None: zero.
+
+        Returns
+        -------
+        LoadSchedule
+            Linear between the times, zero outside them.
+        """
         r = body.node_index([node])[0]
         force = np.asarray(force, dtype=float)
         moment = np.zeros_like(force) if moment is None else moment
@@ -234,16 +309,53 @@ class FlightSystem:
         return None if self.thrust is None else self.thrust.motor
 
     def propellant_fraction(self, t: float) -> float:
+        """Share f of the propellant left at ``t`` (`massmodel`).
+
+        Parameters
+        ----------
+        t : float
+            Flight time [s] (0 at ignition).
+
+        Returns
+        -------
+        float
+            m_p(t)/m_p0 ∈ [0, 1]; 1.0 without a motor or without a propellant mass model.
+        """
         m = self.motor
         if m is None or self.mass.propellant is None:
             return 1.0
         return float(m.propellant_fraction(t))
 
     def burning(self, t: float) -> bool:
+        """Whether the motor burns at ``t``.
+
+        Parameters
+        ----------
+        t : float
+            Flight time [s].
+
+        Returns
+        -------
+        bool
+            True for 0 ≤ t < burn time; False without a motor.
+        """
         m = self.motor
         return m is not None and 0.0 <= t < m.burn_time
 
     def aero_vehicle(self, t: float) -> FlightVehicle:
+        """The vehicle whose aerodynamics apply at ``t``.
+
+        Parameters
+        ----------
+        t : float
+            Flight time [s].
+
+        Returns
+        -------
+        vehicle.FlightVehicle
+            ``vehicle_on`` (power-on axial coefficients) while the motor burns and it is
+            given, else ``vehicle``.
+        """
         if self.vehicle_on is not None and self.burning(t):
             return self.vehicle_on
         return self.vehicle
@@ -254,13 +366,58 @@ class FlightSystem:
 
 
 def cg_position(body: FlexibleBody, R: np.ndarray, C: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Inertial position of the deformed body's CG [m]."""
+    """Inertial position of the deformed body's CG [m].
+
+    Parameters
+    ----------
+    body : flexbody.body.FlexibleBody
+        The body at the current propellant fraction.
+    R : ndarray
+        B origin in I [m], (3,).
+    C : ndarray
+        Rotation matrix B → I, (3, 3).
+    q : ndarray
+        Elastic coordinates, (n,).
+
+    Returns
+    -------
+    ndarray
+        R + C (c + P q)/m [m] in I, (3,).
+    """
     return R + C @ ((body.c + body.P @ q) / body.mass)
 
 
 def generalized_loads(sys: FlightSystem, t: float, y: np.ndarray, gust_starts=()):
     """The generalized forces (F, G, f_q) of aerodynamics, gravity, thrust and jet damping at
-    (t, y), their sum, and the quantities on the way (a dict), by the library objects."""
+    (t, y), their sum, and the quantities on the way (a dict), by the library objects.
+
+    The applied load schedules (``sys.loads``) are included too.
+
+    Parameters
+    ----------
+    sys : FlightSystem
+        The run's system.
+    t : float
+        Flight time [s].
+    y : ndarray
+        Flight state (`StateLayout`), (size,).
+    gust_starts : sequence of float
+        Air path [m] at which each of ``sys.wind.gusts`` began (NaN: not met yet).
+
+    Returns
+    -------
+    F : ndarray
+        Total force [N], B axes, (3,).
+    G : ndarray
+        Total moment about the B origin (nose tip) [N·m], B axes, (3,).
+    f : ndarray
+        Generalized elastic forces Φᵀ·loads, (n,).
+    info : dict
+        ``body`` (the `FlexibleBody` at the propellant fraction), ``C`` (B → I, (3, 3)),
+        ``rho`` [kg/m³], ``a`` [m/s], ``g`` [m/s²] at the CG's altitude, ``wind_b`` [m/s]
+        in B, ``thrust`` [N], ``altitude`` of the CG [m above sea level], ``fraction``
+        (propellant left).
+    """
     lay = sys.layout
     R, Qt, v, w, q, qd, s = lay.split(y)
     frac = sys.propellant_fraction(t)
@@ -310,7 +467,27 @@ def generalized_loads(sys: FlightSystem, t: float, y: np.ndarray, gust_starts=()
 
 def rhs(sys: FlightSystem, t: float, y: np.ndarray, phase: int = FREE,
         gust_starts=()) -> np.ndarray:
-    """ẏ at (t, y) in ``phase`` (RAIL or FREE) — the module docstring's equations."""
+    """ẏ at (t, y) in ``phase`` (HOLD, RAIL or FREE) — the module docstring's equations.
+
+    Parameters
+    ----------
+    sys : FlightSystem
+        The run's system.
+    t : float
+        Flight time [s].
+    y : ndarray
+        Flight state (`StateLayout`), (size,).
+    phase : int
+        FREE (free flight), RAIL (sliding along B's x axis, no rotation) or HOLD (on the
+        launcher: only the elastic coordinates move).
+    gust_starts : sequence of float
+        Air path [m] at which each gust began (NaN: not met yet).
+
+    Returns
+    -------
+    ndarray
+        ẏ, (size,): Ṙ [m/s] in I, Q̇ [1/s], v̇ [m/s²] and ω̇ [rad/s²] in B, q̇, q̈, ṡ [m/s].
+    """
     lay = sys.layout
     n = lay.n
     R, Qt, v, w, q, qd, s = lay.split(y)
@@ -347,7 +524,24 @@ def rhs(sys: FlightSystem, t: float, y: np.ndarray, phase: int = FREE,
 
 
 def rail_acceleration(sys: FlightSystem, t: float, y: np.ndarray, gust_starts=()) -> float:
-    """a_x [m/s²] the vehicle would have sliding along the rail at (t, y): lift-off when > 0."""
+    """a_x [m/s²] the vehicle would have sliding along the rail at (t, y): lift-off when > 0.
+
+    Parameters
+    ----------
+    sys : FlightSystem
+        The run's system.
+    t : float
+        Flight time [s].
+    y : ndarray
+        Flight state (`StateLayout`), (size,).
+    gust_starts : sequence of float
+        Air path [m] at which each gust began (NaN: not met yet).
+
+    Returns
+    -------
+    float
+        The axial acceleration along B's x axis (up the rail) [m/s²] of the RAIL phase.
+    """
     return float(rhs(sys, t, y, RAIL, gust_starts)[sys.layout.v][0])
 
 

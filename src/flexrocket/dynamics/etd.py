@@ -60,7 +60,20 @@ INV_FACT = np.array([1.0 / factorial(j) for j in range(TAYLOR_TERMS + KMAX + 1)]
 
 
 def phi_functions(z: np.ndarray, kmax: int = KMAX) -> np.ndarray:
-    """φ₀(z) … φ_kmax(z) elementwise, shape (kmax + 1,) + z.shape (complex)."""
+    """φ₀(z) … φ_kmax(z) elementwise, shape (kmax + 1,) + z.shape (complex).
+
+    Parameters
+    ----------
+    z : array_like
+        Arguments (τλ, complex or real), any shape; |z| < 1 by a Taylor series.
+    kmax : int
+        Highest index k wanted, at most `KMAX` (the Taylor coefficients go that far).
+
+    Returns
+    -------
+    ndarray
+        Complex, (kmax + 1,) + z.shape: ``out[k]`` = φ_k(z).
+    """
     z = np.asarray(z, dtype=complex)
     out = np.empty((kmax + 1,) + z.shape, dtype=complex)
     small = np.abs(z) < 1.0
@@ -97,6 +110,24 @@ class LinearPart:
 
     @classmethod
     def from_blocks(cls, A: np.ndarray, C: np.ndarray, e: slice, label: str = "") -> LinearPart:
+        """L in modal form from its blocks, by an eigen-decomposition of ``A``.
+
+        Parameters
+        ----------
+        A : ndarray
+            ∂ė/∂e, (2n, 2n).
+        C : ndarray
+            ∂ṙ/∂e of the m non-elastic rows, (m, 2n).
+        e : slice
+            The elastic entries (q, q̇) in the state.
+        label : str
+            What L holds (for diagnostics).
+
+        Returns
+        -------
+        LinearPart
+            λ, V, V⁻¹, C V and cond(V) (2-norm) of ``A``.
+        """
         lam, V = np.linalg.eig(A)
         V = V.astype(complex)
         Vi = np.linalg.inv(V)
@@ -105,7 +136,20 @@ class LinearPart:
 
     @classmethod
     def none(cls, n_state: int, e: slice) -> LinearPart:
-        """L = 0 (a rigid body, or no elastic coordinates): ETDRK4 is then RK4."""
+        """L = 0 (a rigid body, or no elastic coordinates): ETDRK4 is then RK4.
+
+        Parameters
+        ----------
+        n_state : int
+            Size of the state.
+        e : slice
+            The elastic entries in the state (may be empty).
+
+        Returns
+        -------
+        LinearPart
+            Zero eigenvalues, V = V⁻¹ = I, zero C; ``label`` ``"none"``.
+        """
         m = e.stop - e.start
         z = np.zeros((m, m), dtype=complex)
         return cls(np.zeros(m, dtype=complex), np.eye(m, dtype=complex),
@@ -116,13 +160,37 @@ class LinearPart:
 
     # ---------------------------------------------------------------- helpers
     def split(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(z = V⁻¹ e, r) of a state-sized vector."""
+        """(z = V⁻¹ e, r) of a state-sized vector.
+
+        Parameters
+        ----------
+        x : ndarray
+            A state-sized vector, (size,).
+
+        Returns
+        -------
+        z : ndarray
+            Modal coordinates V⁻¹ x_e of its elastic entries, complex (2n,).
+        r : ndarray
+            Its other entries in state order, (size − 2n,).
+        """
         e = self.e
         r = np.concatenate([x[: e.start], x[e.stop:]])
         return self.Vi @ x[e], r
 
     def apply(self, x: np.ndarray) -> np.ndarray:
-        """L x."""
+        """L x.
+
+        Parameters
+        ----------
+        x : ndarray
+            A state-sized vector, (size,).
+
+        Returns
+        -------
+        ndarray
+            L x, (size,): A x_e in the elastic rows, C x_e in the others.
+        """
         out = np.zeros_like(x)
         xe = x[self.e]
         out[self.e] = self.A @ xe
@@ -134,7 +202,23 @@ class LinearPart:
     def combine(self, terms, size: int) -> np.ndarray:
         """Σ c φ_k(τL) x over ``terms`` = [(c, k, τ, phis_at_τ, (z, r)), …] → state vector.
 
-        ``phis_at_τ``: `phi_functions` (τλ) computed once per τ."""
+        ``phis_at_τ``: `phi_functions` (τλ) computed once per τ.
+
+        Parameters
+        ----------
+        terms : sequence of tuple
+            (c, k, τ, phis, (z, r)): coefficient c, index k, time τ [s], `phi_functions`
+            of τλ, and the vector x split by `split`.
+        size : int
+            Size of the state.
+
+        Returns
+        -------
+        out : ndarray
+            The sum, a real state vector (size,).
+        ez : ndarray
+            Σ c φ_k(τΛ) z: the modal coordinates of its elastic rows, complex (2n,).
+        """
         ez = np.zeros(self.lam.shape, dtype=complex)
         rz = np.zeros(self.lam.shape, dtype=complex)
         r = None
@@ -155,9 +239,34 @@ class LinearPart:
 def etd4_step(f, t: float, y: np.ndarray, h: float, f0: np.ndarray, lin: LinearPart):
     """One ETDRK4 step of size ``h`` from (t, y) with f(t, y) = ẏ and f0 = f(t, y).
 
-    Returns (y1, f1, err, dense) — the new state, f there (from N at the predictor point and
-    the linear part: N varies slowly), the error estimate (state-sized, zero in the elastic
-    rows) and the data of `dense_output`."""
+    Five evaluations of ``f`` (module docstring).
+
+    Parameters
+    ----------
+    f : callable
+        ``f(t, y) -> ẏ``, the right-hand side (state-sized arrays).
+    t : float
+        Time at the step's start [s].
+    y : ndarray
+        State there, (size,).
+    h : float
+        Step size [s].
+    f0 : ndarray
+        f(t, y), (size,).
+    lin : LinearPart
+        L at the step's start.
+
+    Returns
+    -------
+    y1 : ndarray
+        The new state at t + h, (size,).
+    f1 : ndarray
+        f there, from N at the predictor point and the linear part (N varies slowly).
+    err : ndarray
+        The error estimate, state-sized, zero in the elastic rows.
+    dense : tuple
+        (t, h, s0, sN0, sb1, sb2): the data of `dense_output` and `dense_rates`.
+    """
     size = y.size
     N0 = f0 - lin.apply(y)
     zy, ry = lin.split(y)
@@ -230,7 +339,24 @@ def _dense_point(lin: LinearPart, dense, t: float, size: int):
 
 def dense_output(lin: LinearPart, dense, times: np.ndarray, size: int) -> np.ndarray:
     """States (len(times), size) inside a step from its `etd4_step` data: the exact
-    integral of the step's quadratic N (module docstring) from its start to each time."""
+    integral of the step's quadratic N (module docstring) from its start to each time.
+
+    Parameters
+    ----------
+    lin : LinearPart
+        L of the step.
+    dense : tuple
+        The step's dense-output data from `etd4_step`.
+    times : ndarray
+        Times [s] within the step [t, t + h], (k,).
+    size : int
+        Size of the state.
+
+    Returns
+    -------
+    ndarray
+        The states, (k, size).
+    """
     return np.array([_dense_point(lin, dense, t, size)[0] for t in times]).reshape(-1, size)
 
 
@@ -240,7 +366,26 @@ def dense_rates(lin: LinearPart, dense, times: np.ndarray, size: int
     their time derivatives. The dense output solves ẏ = L y + N(θ) exactly, with the step's
     quadratic N(θ) = N0 + θ b1 + θ² b2 (θ = τ/h), so ẏ = L y + N(θ) there: in modal form
     the elastic rows Re(V (λ ⊙ z + z_N(θ))), the others Re(CV z) + r_N(θ). It differs from
-    f(t, y) by the quadratic's interpolation error of N, O(h³) over the step."""
+    f(t, y) by the quadratic's interpolation error of N, O(h³) over the step.
+
+    Parameters
+    ----------
+    lin : LinearPart
+        L of the step.
+    dense : tuple
+        The step's dense-output data from `etd4_step`.
+    times : ndarray
+        Times [s] within the step, (k,).
+    size : int
+        Size of the state.
+
+    Returns
+    -------
+    states : ndarray
+        The states, (k, size), as `dense_output`.
+    rates : ndarray
+        Their time derivatives ẏ, (k, size).
+    """
     _t0, _h, _s0, sN0, sb1, sb2 = dense
     states = np.empty((len(times), size))
     rates = np.empty_like(states)

@@ -58,11 +58,26 @@ class Stats:
     n_fallback: int = 0
 
     def add(self, other: Stats) -> None:
+        """Add ``other``'s counters to these, in place.
+
+        Parameters
+        ----------
+        other : Stats
+            The counters to add.
+        """
         for k in ("n_rhs", "n_loads", "n_steps", "n_rejected", "n_jacobian", "n_eig",
                   "n_fallback"):
             setattr(self, k, getattr(self, k) + getattr(other, k))
 
     def as_dict(self) -> dict:
+        """The counters by name.
+
+        Returns
+        -------
+        dict of str to int
+            ``n_rhs``, ``n_loads``, ``n_steps``, ``n_rejected``, ``n_jacobian``, ``n_eig``,
+            ``n_fallback`` (a copy).
+        """
         return dict(self.__dict__)
 
 
@@ -94,8 +109,30 @@ class Settings:
 def elastic_jacobian(f, t: float, y: np.ndarray, f0: np.ndarray, e: slice,
                      scale: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(A, C): ∂f/∂y_e by forward differences, split into the elastic rows and the rest.
-    ``scale`` (2n,): typical magnitudes of the elastic entries (the difference step is
-    √ε·max(|y_j|, scale_j))."""
+
+    Parameters
+    ----------
+    f : callable
+        ``f(t, y) -> ẏ``; called 2n times.
+    t : float
+        Time [s].
+    y : ndarray
+        State, (size,).
+    f0 : ndarray
+        f(t, y), (size,).
+    e : slice
+        The elastic entries (q, q̇) of the state, 2n of them.
+    scale : ndarray
+        (2n,): typical magnitudes of the elastic entries (the difference step is
+        √ε·max(|y_j|, scale_j)).
+
+    Returns
+    -------
+    A : ndarray
+        ∂ė/∂e, the elastic rows, (2n, 2n).
+    C : ndarray
+        ∂ṙ/∂e, the other rows in state order, (size − 2n, 2n).
+    """
     m = e.stop - e.start
     cols = np.empty((y.size, m))
     sq = np.sqrt(np.finfo(float).eps)
@@ -114,7 +151,29 @@ def linear_part(A: np.ndarray, C: np.ndarray, e: slice, label: str,
                 fallback: Callable[[], tuple[np.ndarray, np.ndarray]] | None = None,
                 stats: Stats | None = None) -> LinearPart:
     """`LinearPart` of (A, C), or of ``fallback()`` (the structure alone) when V would be
-    ill-conditioned (module docstring of `etd`)."""
+    ill-conditioned (module docstring of `etd`).
+
+    Parameters
+    ----------
+    A : ndarray
+        ∂ė/∂e, (2n, 2n).
+    C : ndarray
+        ∂ṙ/∂e of the other rows, (size − 2n, 2n).
+    e : slice
+        The elastic entries of the state.
+    label : str
+        What L holds (the fallback's is ``"structural"``).
+    fallback : callable, optional
+        ``fallback() -> (A, C)`` used when cond(V) > `etd.MAX_COND` or an eigenvalue is not
+        finite; None: keep (A, C) whatever its conditioning.
+    stats : Stats, optional
+        Counts a fallback in ``n_fallback``.
+
+    Returns
+    -------
+    etd.LinearPart
+        L in modal form.
+    """
     lin = LinearPart.from_blocks(A, C, e, label)
     if (lin.cond > MAX_COND or not np.all(np.isfinite(lin.lam))) and fallback is not None:
         if stats is not None:
@@ -126,7 +185,25 @@ def linear_part(A: np.ndarray, C: np.ndarray, e: slice, label: str,
 
 def difference_linearizer(f, e: slice, scale: np.ndarray, stats: Stats):
     """``linearize(t, y) -> (LinearPart, f(t, y))`` by differencing f itself (the reference
-    path; 2n + 1 evaluations)."""
+    path; 2n + 1 evaluations).
+
+    Parameters
+    ----------
+    f : callable
+        ``f(t, y) -> ẏ``.
+    e : slice
+        The elastic entries of the state.
+    scale : ndarray
+        (2n,) typical magnitudes of the elastic entries (`elastic_jacobian`).
+    stats : Stats
+        Counts the evaluations (``n_rhs``) and Jacobians (``n_jacobian``).
+
+    Returns
+    -------
+    callable
+        ``linearize(t, y)`` returning (`etd.LinearPart`, f(t, y)); L = 0 without elastic
+        coordinates. No fallback to the structure alone.
+    """
     m = e.stop - e.start
 
     def linearize(t, y):
@@ -153,16 +230,92 @@ class NumpyStepper:
         return self.f(t, y)
 
     def linearize(self, t, y, force: bool = False):
+        """L and f at (t, y), by the ``linearize`` given.
+
+        Parameters
+        ----------
+        t : float
+            Time [s].
+        y : ndarray
+            State, (size,).
+        force : bool
+            Ask for a fresh L; ignored here (L is always computed afresh).
+
+        Returns
+        -------
+        lin : etd.LinearPart
+            L at (t, y).
+        f0 : ndarray
+            f(t, y), (size,).
+        """
         return self._linearize(t, y)
 
     def step(self, t, y, h, f0, lin):
+        """One `etd.etd4_step`.
+
+        Parameters
+        ----------
+        t : float
+            Time at the step's start [s].
+        y : ndarray
+            State there, (size,).
+        h : float
+            Step size [s].
+        f0 : ndarray
+            f(t, y), (size,).
+        lin : etd.LinearPart
+            L at the step's start.
+
+        Returns
+        -------
+        y1 : ndarray
+            State at t + h, (size,).
+        err : ndarray
+            Error estimate, (size,), zero in the elastic rows.
+        dense : tuple
+            The step's dense-output data.
+        """
         y1, _, err, dense = etd4_step(self._fcount, t, y, h, f0, lin)
         return y1, err, dense
 
     def dense(self, lin, dense, times):
+        """States inside a step (`etd.dense_output`).
+
+        Parameters
+        ----------
+        lin : etd.LinearPart
+            L of the step.
+        dense : tuple
+            The step's dense-output data (`step`).
+        times : ndarray
+            Times [s] within the step, (k,).
+
+        Returns
+        -------
+        ndarray
+            States, (k, size).
+        """
         return dense_output(lin, dense, times, dense[2][1].size + lin.lam.size)
 
     def dense_rates(self, lin, dense, times):
+        """States and their rates inside a step (`etd.dense_rates`).
+
+        Parameters
+        ----------
+        lin : etd.LinearPart
+            L of the step.
+        dense : tuple
+            The step's dense-output data (`step`).
+        times : ndarray
+            Times [s] within the step, (k,).
+
+        Returns
+        -------
+        states : ndarray
+            States, (k, size).
+        rates : ndarray
+            Their derivatives ẏ, (k, size).
+        """
         return dense_rates(lin, dense, times, dense[2][1].size + lin.lam.size)
 
 
@@ -187,7 +340,51 @@ def integrate_segment(
     f0, lin) -> (y1, err, dense)``, ``dense(lin, dense, times) -> states`` and
     ``dense_rates(lin, dense, times) -> (states, rates)`` (the samples' ẏ, kept in the
     result's ``rates``), each counting its evaluations in ``stats``. ``guard(t, y)``: a
-    message when the run must stop (divergence), else None."""
+    message when the run must stop (divergence), else None.
+
+    Parameters
+    ----------
+    stepper : NumpyStepper or flight.KernelStepper
+        The stepper (interface above).
+    t0 : float
+        Start time [s].
+    y0 : ndarray
+        Start state, (size,).
+    t_end : float
+        End time [s] (may be inf: then an event must end the segment).
+    settings : Settings
+        Tolerances and step limits.
+    elastic : slice
+        The elastic entries of the state (left out of the first-step guess).
+    events : sequence of Event
+        Events located over each step; a terminal one ends the segment.
+    breakpoints : sequence of float
+        Times [s] no step crosses (thrust curve corners, burnout, …).
+    output_times : ndarray, optional
+        Sample times [s]; those in (t0, t_end] are sampled, and t0 itself if listed. None:
+        no samples but the terminal event's.
+    h0 : float, optional
+        First step size [s]; None: Hairer's guess from the rigid rows.
+    progress : callable, optional
+        ``progress(t)`` after every accepted step.
+    stats : Stats, optional
+        Work counters to add to; None: a new one.
+    guard : callable, optional
+        ``guard(t, y) -> str or None`` after every accepted step; a message ends the segment
+        with the event ``"diverged"``.
+
+    Returns
+    -------
+    SegmentResult
+        The end time and state, the name of the event that ended it (None at ``t_end``), the
+        samples (``times``, ``states`` (k, size), ``rates`` (k, size), NaN rows where there
+        is none), the events met as (name, t, message) and the accepted steps' times.
+
+    Raises
+    ------
+    IntegrationError
+        When the step size falls below ``settings.min_step``.
+    """
     # Read whole (over 120 lines): the integrator's step loop: step, error control, events, output.
     stats = stats if stats is not None else Stats()
     n_state = y0.size

@@ -23,7 +23,32 @@ from .equations import FREE, HOLD, RAIL, StateLayout
 
 def rows_from_loads(layout: StateLayout, phase: int, Mm: np.ndarray,
                     jb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(A, C) of `etd.LinearPart` from 𝕄 and ∂b/∂e (6+n × 2n) in ``phase``."""
+    """(A, C) of `etd.LinearPart` from 𝕄 and ∂b/∂e (6+n × 2n) in ``phase``.
+
+    Parameters
+    ----------
+    layout : equations.StateLayout
+        The state's layout (n elastic coordinates).
+    phase : int
+        FREE, RAIL or HOLD (`equations`): which rows of 𝕄 are solved with.
+    Mm : ndarray
+        Generalized mass matrix 𝕄, (6 + n, 6 + n).
+    jb : ndarray
+        ∂b/∂e, (6 + n, 2n), with respect to e = (q, q̇).
+
+    Returns
+    -------
+    A : ndarray
+        ∂ė/∂e, (2n, 2n): [0, I] over ∂q̈/∂e.
+    C : ndarray
+        ∂ṙ/∂e of the non-elastic rows in state order, (size − 2n, 2n): the v̇ and ω̇ rows
+        in free flight, v̇_x on the rail, zero on the launcher.
+
+    Raises
+    ------
+    ValueError
+        For an unknown ``phase``.
+    """
     n = layout.n
     m = 2 * n
     A = np.zeros((m, m))
@@ -47,7 +72,20 @@ def rows_from_loads(layout: StateLayout, phase: int, Mm: np.ndarray,
 
 
 def structural_loads_jacobian(Kq: np.ndarray, Dq: np.ndarray) -> np.ndarray:
-    """∂b/∂e of the structure alone: [0; 0; −K_q, −D_q] — the fallback L."""
+    """∂b/∂e of the structure alone: [0; 0; −K_q, −D_q] — the fallback L.
+
+    Parameters
+    ----------
+    Kq : ndarray
+        Reduced stiffness K_q, (n, n).
+    Dq : ndarray
+        Reduced damping D_q, (n, n).
+
+    Returns
+    -------
+    ndarray
+        (6 + n, 2n): zero in the six rigid rows.
+    """
     n = Kq.shape[0]
     jb = np.zeros((6 + n, 2 * n))
     jb[6:, :n] = -Kq

@@ -37,11 +37,34 @@ class VariableMassBody:
         return 0.0 if self.propellant is None else float(self.propellant.mass)
 
     def mass(self, fraction):
-        """Total mass [kg] with ``fraction`` (scalar or array) of the propellant left."""
+        """Total mass [kg] with ``fraction`` (scalar or array) of the propellant left.
+
+        Parameters
+        ----------
+        fraction : float or array_like
+            Share f ∈ [0, 1] of the propellant left.
+
+        Returns
+        -------
+        float or ndarray
+            m(1) − (1 − f)·m_p [kg], shape of ``fraction``.
+        """
         return self.full.mass - (1.0 - np.asarray(fraction, dtype=float)) * self.propellant_mass
 
     def at(self, fraction: float) -> FlexibleBody:
-        """The body with ``fraction`` ∈ [0, 1] of its propellant left."""
+        """The body with ``fraction`` ∈ [0, 1] of its propellant left.
+
+        Parameters
+        ----------
+        fraction : float
+            Share f of the propellant left.
+
+        Returns
+        -------
+        flexbody.body.FlexibleBody
+            body(1) − (1 − f)·propellant in every inertia term (K_q, D_q and the shapes
+            unchanged); the loaded body itself for f = 1 or without a propellant.
+        """
         if self.propellant is None or fraction == 1.0:
             return self.full
         burnt = 1.0 - float(fraction)
@@ -50,7 +73,20 @@ class VariableMassBody:
         return self.full.with_inertia(mass=self.full.mass - burnt * p.mass, **kw)
 
     def first_moment(self, fraction, q) -> np.ndarray:
-        """c_total = c + P q [kg·m] (…, 3) with ``fraction`` (…) of the propellant left."""
+        """c_total = c + P q [kg·m] (…, 3) with ``fraction`` (…) of the propellant left.
+
+        Parameters
+        ----------
+        fraction : float or array_like
+            Share of the propellant left, shape (…).
+        q : array_like
+            Elastic coordinates, (…, n).
+
+        Returns
+        -------
+        ndarray
+            First moment of mass about the B origin (nose tip) [kg·m], B axes, (…, 3).
+        """
         burnt = 1.0 - np.asarray(fraction, dtype=float)
         c = self.full.c + np.asarray(q, dtype=float) @ self.full.P.T
         if self.propellant is not None:
@@ -59,11 +95,37 @@ class VariableMassBody:
         return c
 
     def cg(self, fraction, q) -> np.ndarray:
-        """Position of the deformed body's CG in B [m] (…, 3)."""
+        """Position of the deformed body's CG in B [m] (…, 3).
+
+        Parameters
+        ----------
+        fraction : float or array_like
+            Share of the propellant left, shape (…).
+        q : array_like
+            Elastic coordinates, (…, n).
+
+        Returns
+        -------
+        ndarray
+            c_total/m [m] from the B origin (nose tip), B axes, (…, 3).
+        """
         return self.first_moment(fraction, q) / np.asarray(self.mass(fraction))[..., None]
 
     def first_moment_rate(self, fraction, qdot) -> np.ndarray:
-        """P q̇ [kg·m/s] (…, 3): the CG's elastic motion relative to B, times the mass."""
+        """P q̇ [kg·m/s] (…, 3): the CG's elastic motion relative to B, times the mass.
+
+        Parameters
+        ----------
+        fraction : float or array_like
+            Share of the propellant left, shape (…).
+        qdot : array_like
+            Elastic rates q̇, (…, n).
+
+        Returns
+        -------
+        ndarray
+            P(f) q̇ [kg·m/s], B axes, (…, 3).
+        """
         burnt = 1.0 - np.asarray(fraction, dtype=float)
         r = np.asarray(qdot, dtype=float) @ self.full.P.T
         if self.propellant is not None:
@@ -71,12 +133,26 @@ class VariableMassBody:
         return r
 
     def dry(self) -> FlexibleBody:
-        """The body at burnout."""
+        """The body at burnout.
+
+        Returns
+        -------
+        flexbody.body.FlexibleBody
+            `at` (0): the loaded body less all its propellant.
+        """
         return self.at(0.0)
 
     def arrays(self) -> tuple[np.ndarray, ...]:
         """(full, propellant) inertia arrays for the kernel: each a tuple in MASS_FIELDS order
-        after the scalar mass; the propellant's zero when there is none."""
+        after the scalar mass; the propellant's zero when there is none.
+
+        Returns
+        -------
+        full : tuple of ndarray
+            The loaded body's (m (1,), c, J0, P, H0, Mq, J1, J2, H1), contiguous float64.
+        prop : tuple of ndarray
+            The propellant's, alike (zeros of the same shapes without a propellant).
+        """
         full = (np.array([self.full.mass]),) + tuple(
             np.ascontiguousarray(getattr(self.full, k), dtype=float) for k in MASS_FIELDS)
         if self.propellant is None:

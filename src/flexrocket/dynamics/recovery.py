@@ -92,7 +92,21 @@ class RecoveryDevice:
         return self.trigger == "predicate" or (self.trigger == "altitude" and self.noise > 0)
 
     def drag_area(self, t: float, opened: float) -> float:
-        """C_D·S [m²] at time ``t`` of a device that opened at ``opened`` (NaN: not yet)."""
+        """C_D·S [m²] at time ``t`` of a device that opened at ``opened`` (NaN: not yet).
+
+        Parameters
+        ----------
+        t : float
+            Time [s] (the flight's clock).
+        opened : float
+            Opening time [s]; NaN: not opened.
+
+        Returns
+        -------
+        float
+            0 before the opening, ``cd_s`` × (t − opened)/``inflation`` while it inflates,
+            then ``cd_s`` [m²].
+        """
         if not np.isfinite(opened) or t < opened:
             return 0.0
         if self.inflation <= 0 or t >= opened + self.inflation:
@@ -121,7 +135,16 @@ class Descent:
 
     def summary(self) -> dict:
         """The JSON-ready figures: landing point, range, speed and time, and per device its
-        opening time and shock."""
+        opening time and shock.
+
+        Returns
+        -------
+        dict
+            ``landing_xy_m`` [x east, y north], ``landing_range_m``, ``landing_speed_mps``,
+            ``descent_rate_mps`` (−v_z at landing, NaN if it did not land),
+            ``landing_time_s`` and ``recovery``: per device ``name``, ``opened_s`` and
+            ``opening_shock_n`` (None where not finite).
+        """
         x, y = self.landing
         return {
             "landing_xy_m": [float(x), float(y)],
@@ -176,7 +199,51 @@ def descend(t0: float, position: np.ndarray, velocity: np.ndarray, mass: float,
     ``devices`` (module docstring). ``density(z_asl)`` [kg/m³], ``gravity(z_asl)`` [m/s²],
     ``wind(height)`` (3,) [m/s] in I, ``body_cd_a(speed, z_asl)`` the vehicle's own C_D·A
     [m²] (default none); ``events`` the ascent's event times [s] (lift-off, burnout,
-    apogee) for time triggers; ``max_time`` [s] after ``t0``."""
+    apogee) for time triggers; ``max_time`` [s] after ``t0``.
+
+    Parameters
+    ----------
+    t0 : float
+        Start time [s] (the ascent's clock).
+    position : ndarray
+        Start position in I [m], (3,), z above the site.
+    velocity : ndarray
+        Start velocity in I [m/s], (3,).
+    mass : float
+        The vehicle's mass [kg], > 0.
+    devices : tuple of RecoveryDevice
+        The devices, names distinct.
+    density : callable
+        ``density(z_asl)`` [kg/m³] at altitude [m above sea level].
+    gravity : callable
+        ``gravity(z_asl)`` [m/s²].
+    wind : callable
+        ``wind(height)`` (3,) [m/s] in I at height above the site [m] (clipped at 0).
+    body_cd_a : callable, optional
+        ``body_cd_a(speed, z_asl)``: the vehicle's own C_D·A [m²] at the airspeed [m/s],
+        until the first device opens; None: no body drag.
+    events : dict, optional
+        Event name → time [s] (``liftoff``, ``burnout``, ``apogee``) for apogee and time
+        triggers.
+    site_altitude : float
+        The site's altitude [m above sea level].
+    max_time : float
+        Longest descent [s] after ``t0``.
+    max_step : float
+        Largest integrator step [s].
+
+    Returns
+    -------
+    Descent
+        The samples, the devices' opening times and shocks, and the landing (NaN when the
+        ground was not reached within ``max_time``).
+
+    Raises
+    ------
+    ConfigError
+        For a mass ≤ 0, repeated device names, an unknown ``after`` event, or a failed
+        integration.
+    """
     # Read whole (over 120 lines): the descent's phases in flight order.
     if not mass > 0:
         raise ConfigError(f"recovery: the vehicle's mass must be > 0 kg, got {mass!r}")

@@ -47,19 +47,45 @@ class Launch:
                               f"{float(self.elevation) * 180.0 / np.pi:g}°")
 
     def direction(self) -> np.ndarray:
-        """Unit vector up the rail in I (x east, y north, z up)."""
+        """Unit vector up the rail in I (x east, y north, z up).
+
+        Returns
+        -------
+        ndarray
+            (cos el sin az, cos el cos az, sin el), (3,).
+        """
         el, az = self.elevation, self.azimuth
         return np.array([np.cos(el) * np.sin(az), np.cos(el) * np.cos(az), np.sin(el)])
 
     def attitude(self) -> np.ndarray:
-        """Quaternion (scalar first) of B on the rail: x along the rail, y horizontal."""
+        """Quaternion (scalar first) of B on the rail: x along the rail, y horizontal.
+
+        Returns
+        -------
+        ndarray
+            Unit quaternion B → I, (4,), B's y axis (−cos az, sin az, 0) in I.
+        """
         return attitude_from_axes(self.direction(), np.array([-np.cos(self.azimuth),
                                                               np.sin(self.azimuth), 0.0]))
 
 
 def attitude_from_axes(x_axis: np.ndarray, y_hint: np.ndarray) -> np.ndarray:
     """Quaternion whose B x axis is ``x_axis`` (I) and whose y axis is ``y_hint`` made
-    orthogonal to it."""
+    orthogonal to it.
+
+    Parameters
+    ----------
+    x_axis : ndarray
+        B's x axis (toward the nose) in I, (3,), any length > 0.
+    y_hint : ndarray
+        The wanted y axis in I, (3,); when (nearly) parallel to ``x_axis`` a y axis normal
+        to it is chosen.
+
+    Returns
+    -------
+    ndarray
+        Unit quaternion B → I, scalar first, (4,).
+    """
     x = np.asarray(x_axis, dtype=float)
     x = x / np.linalg.norm(x)
     y = np.asarray(y_hint, dtype=float) - x * (x @ y_hint)
@@ -71,7 +97,29 @@ def attitude_from_axes(x_axis: np.ndarray, y_hint: np.ndarray) -> np.ndarray:
 
 
 def rail_for(launch: Launch, nozzle_station: float, forward_guide: float | None) -> Rail:
-    """The `Rail` of ``launch`` for a vehicle whose nozzle exit starts at the rail's foot."""
+    """The `Rail` of ``launch`` for a vehicle whose nozzle exit starts at the rail's foot.
+
+    Parameters
+    ----------
+    launch : Launch
+        The launcher.
+    nozzle_station : float
+        Station of the nozzle exit [m from the nose tip].
+    forward_guide : float, optional
+        Station of the forward rail guide [m from the nose tip]; None: the nozzle's.
+
+    Returns
+    -------
+    equations.Rail
+        Direction and attitude of `Launch`, the travel rail length − (nozzle station −
+        forward guide station) [m], and the B origin's start (the nose tip at
+        direction × nozzle station [m] in I).
+
+    Raises
+    ------
+    ConfigError
+        When the travel is not > 0.
+    """
     d = launch.direction()
     fwd = nozzle_station if forward_guide is None else forward_guide
     travel = launch.rail_length - (nozzle_station - fwd)
@@ -86,7 +134,26 @@ def rail_for(launch: Launch, nozzle_station: float, forward_guide: float | None)
 def quasi_static_q(sys: FlightSystem, f_phase, t: float, y: np.ndarray,
                    iterations: int = 4) -> np.ndarray:
     """Elastic coordinates with q̈ = 0 at q̇ = 0 (the structure's static equilibrium under the
-    loads of that moment), by the fixed point q ← q + K_q⁻¹ M_q q̈(q)."""
+    loads of that moment), by the fixed point q ← q + K_q⁻¹ M_q q̈(q).
+
+    Parameters
+    ----------
+    sys : equations.FlightSystem
+        The run's system.
+    f_phase : callable
+        ``f(t, y) -> ẏ`` of the phase (e.g. `Simulator.f` (HOLD)).
+    t : float
+        Time [s].
+    y : ndarray
+        The state (size,); its q is the start of the iteration.
+    iterations : int
+        Fixed-point iterations.
+
+    Returns
+    -------
+    ndarray
+        A copy of ``y`` with q replaced (``y`` itself without elastic coordinates).
+    """
     lay = sys.layout
     body = sys.mass.full
     if lay.n == 0:
@@ -100,7 +167,30 @@ def quasi_static_q(sys: FlightSystem, f_phase, t: float, y: np.ndarray,
 
 
 def ascent(sys: FlightSystem, simulator, *, to_ground: bool = False) -> tuple[np.ndarray, list]:
-    """(y0, plan) of an ascent from the rail (module docstring)."""
+    """(y0, plan) of an ascent from the rail (module docstring).
+
+    Parameters
+    ----------
+    sys : equations.FlightSystem
+        The run's system, with a ``rail``.
+    simulator : simulator.Simulator
+        Its simulator (for the right-hand sides of HOLD and RAIL).
+    to_ground : bool
+        Free flight to the ground instead of to apogee.
+
+    Returns
+    -------
+    y0 : ndarray
+        At rest on the rail, the structure in its quasi-static equilibrium on the launcher.
+    plan : list of simulator.Segment
+        HOLD to ``liftoff`` (only if the thrust does not lift it at once), RAIL to
+        ``rail_exit``, FREE to ``apogee`` or ``ground``.
+
+    Raises
+    ------
+    ConfigError
+        Without a rail.
+    """
     if sys.rail is None:
         raise ConfigError("an ascent needs a launch rail ([launch] in the case file)")
     lay = sys.layout
@@ -116,7 +206,33 @@ def ascent(sys: FlightSystem, simulator, *, to_ground: bool = False) -> tuple[np
 def drop(sys: FlightSystem, *, altitude: float, pitch: float = 0.0, heading: float = 0.0,
          duration: float = 60.0) -> tuple[np.ndarray, list]:
     """(y0, plan) of a drop test: at rest at ``altitude`` [m above the site], nose down, the
-    axis pitched by ``pitch`` [rad] from the vertical toward ``heading`` [rad from north]."""
+    axis pitched by ``pitch`` [rad] from the vertical toward ``heading`` [rad from north].
+
+    Parameters
+    ----------
+    sys : equations.FlightSystem
+        The run's system.
+    altitude : float
+        Height of the CG at release [m above the site], > 0.
+    pitch : float
+        Angle of the body axis from straight down [rad].
+    heading : float
+        Direction the nose is pitched toward [rad, clockwise from north].
+    duration : float
+        End time [s].
+
+    Returns
+    -------
+    y0 : ndarray
+        The release state, at rest, undeformed.
+    plan : list of simulator.Segment
+        One FREE segment to ``ground`` or ``duration``.
+
+    Raises
+    ------
+    ConfigError
+        For an altitude ≤ 0.
+    """
     if not altitude > 0:
         raise ConfigError(f"drop.altitude: must be > 0 m above the site, got {altitude}")
     lay = sys.layout
@@ -134,7 +250,31 @@ def drop(sys: FlightSystem, *, altitude: float, pitch: float = 0.0, heading: flo
 def custom(sys: FlightSystem, y0: np.ndarray, *, duration: float,
            ground: bool = True) -> tuple[np.ndarray, list]:
     """(y0, plan) of a flight from a given state for ``duration`` seconds (free flight; ended
-    at the ground when ``ground``); the force schedule is the system's ``loads``."""
+    at the ground when ``ground``); the force schedule is the system's ``loads``.
+
+    Parameters
+    ----------
+    sys : equations.FlightSystem
+        The run's system.
+    y0 : ndarray
+        The initial state (`equations.StateLayout`), (size,).
+    duration : float
+        End time [s], > 0.
+    ground : bool
+        End at the ground (the CG's height above the site falling through 0).
+
+    Returns
+    -------
+    y0 : ndarray
+        ``y0`` as float.
+    plan : list of simulator.Segment
+        One FREE segment.
+
+    Raises
+    ------
+    ConfigError
+        For a duration ≤ 0 or a state of the wrong size.
+    """
     if not duration > 0:
         raise ConfigError(f"custom flight: duration must be > 0 s, got {duration}")
     y0 = np.asarray(y0, dtype=float)
@@ -195,7 +335,14 @@ class DropSettling:
         return self.quasi_steady and self.gust_decayed is not False
 
     def message(self) -> str:
-        """What was not reached, or ``""``."""
+        """What was not reached, or ``""``.
+
+        Returns
+        -------
+        str
+            The terminal speed not reached (or reached too late) and/or the gust's response
+            not decayed, joined by ``"; "``; empty when `settled`.
+        """
         out = []
         if not self.quasi_steady:
             out.append(f"the fall had not reached its terminal speed (still accelerating at "
@@ -212,6 +359,15 @@ class DropSettling:
         return "; ".join(out)
 
     def as_dict(self) -> dict:
+        """The figures, JSON-ready.
+
+        Returns
+        -------
+        dict
+            ``settled``, ``quasi_steady``, ``gust_decayed`` and the fields (``t_peak_s``,
+            ``speed_peak_mps``, ``relaxation_s``, ``acceleration_g``, ``gust_end_s``,
+            ``alpha_peak_deg``, ``alpha_end_deg``), and the `message`.
+        """
         return {"settled": self.settled, "quasi_steady": self.quasi_steady,
                 "t_peak_s": self.t_peak_s, "speed_peak_mps": self.speed_peak_mps,
                 "relaxation_s": self.relaxation_s, "acceleration_g": self.acceleration_g,
@@ -225,7 +381,29 @@ def drop_settling(time: np.ndarray, speed: np.ndarray, alpha_deg: np.ndarray, *,
                   g: float = 9.80665) -> DropSettling:
     """`DropSettling` of a drop's time histories (time [s], airspeed [m/s], total angle of
     attack [deg]) with its gust met at ``gust_start`` [s] over ``gust_length`` [m] of air
-    path (it ends after gust_length / airspeed)."""
+    path (it ends after gust_length / airspeed).
+
+    Parameters
+    ----------
+    time : ndarray
+        Sample times [s], (k,), increasing.
+    speed : ndarray
+        Airspeed [m/s], (k,).
+    alpha_deg : ndarray
+        Total angle of attack [deg], (k,) (its magnitude is used).
+    gust_start : float, optional
+        Time the gust was met [s]; None: no gust.
+    gust_length : float, optional
+        The gust's length of air path [m]; None: no gust.
+    g : float
+        Gravitational acceleration [m/s²] for τ and ``acceleration_g``.
+
+    Returns
+    -------
+    DropSettling
+        The peak, τ = V_peak/(2g), dV/dt/g over the last tenth (at least 1 s), and with a
+        gust its end time and |α| peaks.
+    """
     t = np.asarray(time, dtype=float)
     v = np.asarray(speed, dtype=float)
     a = np.abs(np.asarray(alpha_deg, dtype=float))

@@ -178,7 +178,19 @@ class Simulator:
 
     # ------------------------------------------------------------------ model
     def f(self, phase: int) -> Callable[[float, np.ndarray], np.ndarray]:
-        """ẏ = f(t, y) of ``phase``."""
+        """ẏ = f(t, y) of ``phase``.
+
+        Parameters
+        ----------
+        phase : int
+            FREE, RAIL or HOLD (`equations`).
+
+        Returns
+        -------
+        callable
+            ``f(t, y) -> ẏ`` (size,): the compiled kernel's (aerodynamic out-of-range flags
+            raised or warned by the vehicle) or `equations.rhs` with the run's gust starts.
+        """
         sys = self.sys
         if self.compiled:
             k_rhs, P = self._kernel.rhs, self.P
@@ -199,7 +211,20 @@ class Simulator:
         return f_ref
 
     def stepper(self, phase: int, stats: Stats):
-        """The exponential integrator's stepper for ``phase``: compiled, or the reference."""
+        """The exponential integrator's stepper for ``phase``: compiled, or the reference.
+
+        Parameters
+        ----------
+        phase : int
+            FREE, RAIL or HOLD.
+        stats : integrate.Stats
+            The work counters it adds to.
+
+        Returns
+        -------
+        KernelStepper or integrate.NumpyStepper
+            For `integrate.integrate_segment`.
+        """
         f = self.f(phase)
         if self.compiled:
             return KernelStepper(self, phase, stats)
@@ -208,7 +233,23 @@ class Simulator:
 
     # ------------------------------------------------------------------ helpers
     def cg_state(self, t: float, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """CG position and velocity in I [m, m/s]."""
+        """CG position and velocity in I [m, m/s].
+
+        Parameters
+        ----------
+        t : float
+            Time [s] (sets the propellant fraction).
+        y : ndarray
+            State, (size,).
+
+        Returns
+        -------
+        position : ndarray
+            The deformed body's CG in I [m], (3,), z above the site.
+        velocity : ndarray
+            Its velocity in I [m/s], (3,): v + ω × r_cg + P q̇/m (the CG's drift with the
+            burning propellant left out).
+        """
         if self.compiled:
             out = self._read_out("cg", self._kernel.cg_state, t, y)
             return out[:3], out[3:]
@@ -222,7 +263,19 @@ class Simulator:
         return R + C @ r, C @ vel
 
     def remember(self, kind: str, t: float, y: np.ndarray, value) -> None:
-        """Keep a read-out of (t, y) computed elsewhere (the compiled step's)."""
+        """Keep a read-out of (t, y) computed elsewhere (the compiled step's).
+
+        Parameters
+        ----------
+        kind : str
+            ``"cg"`` or ``"conditions"``.
+        t : float
+            Time [s] of the point.
+        y : ndarray
+            The state array itself (matched by identity, not by value).
+        value : object
+            The read-out, as the kernel's function of that kind returns it.
+        """
         self._last[kind] = (t, y, value)
 
     def _read_out(self, kind: str, fn, t: float, y: np.ndarray):
@@ -235,11 +288,40 @@ class Simulator:
 
     def conditions(self, t: float, y: np.ndarray) -> tuple:
         """(q̄ [Pa], Mach, burnt fraction, |ω| [rad/s]) at (t, y), compiled
-        (`kernel.conditions`)."""
+        (`kernel.conditions`).
+
+        The compiled path only (the numpy path has no kernel to ask).
+
+        Parameters
+        ----------
+        t : float
+            Time [s].
+        y : ndarray
+            State, (size,).
+
+        Returns
+        -------
+        tuple of float
+            Dynamic pressure of the B origin's air-relative velocity [Pa], its Mach number,
+            the share of the propellant burnt, |ω| [rad/s].
+        """
         return self._read_out("conditions", self._kernel.conditions, t, y)
 
     def dynamic_pressure(self, t: float, y: np.ndarray) -> float:
-        """½ρV² [Pa] of the B origin's air-relative velocity."""
+        """½ρV² [Pa] of the B origin's air-relative velocity.
+
+        Parameters
+        ----------
+        t : float
+            Time [s].
+        y : ndarray
+            State, (size,).
+
+        Returns
+        -------
+        float
+            q̄ [Pa], ρ and the wind taken at the CG's altitude.
+        """
         if self.compiled:
             return float(self.conditions(t, y)[0])
         r, _ = self.cg_state(t, y)
@@ -249,6 +331,16 @@ class Simulator:
         return 0.5 * rho * float(np.sum((y[self.layout.v] - wind) ** 2))
 
     def events(self) -> dict[str, Event]:
+        """The events a segment may end on.
+
+        Returns
+        -------
+        dict of str to integrate.Event
+            ``apogee`` (the CG's vertical velocity falling through 0), ``ground`` (its height
+            above the site falling through 0) and, with a rail, ``rail_exit`` (the travel
+            along the rail reaching `equations.Rail.travel`) and ``liftoff`` (the rail
+            acceleration rising through 0).
+        """
         sys, lay = self.sys, self.layout
         out = {
             "apogee": Event("apogee", lambda t, y: self.cg_state(t, y)[1][2], -1),
@@ -268,7 +360,21 @@ class Simulator:
     def guard(self, t: float, y: np.ndarray) -> str | None:
         """Why the run must stop at (t, y) — a state no longer finite, |ω|, an elastic
         displacement or the angle of attack beyond `SolverOptions.limits` — or None. Called
-        after every step: scalar arithmetic, the dearer checks behind cheap bounds."""
+        after every step: scalar arithmetic, the dearer checks behind cheap bounds.
+
+        Parameters
+        ----------
+        t : float
+            Time [s].
+        y : ndarray
+            State, (size,).
+
+        Returns
+        -------
+        str or None
+            The reason, or None to go on. The angle of attack is that of v_B (not air-
+            relative), checked only above 5 m/s and where q̄ > 100 Pa.
+        """
         lay = self.layout
         a_max, w_max, u_max = self.options.limits
         if not math.isfinite(float(y.sum())):
@@ -296,7 +402,27 @@ class Simulator:
     # ------------------------------------------------------------------ run
     def run(self, y0: np.ndarray, t0: float, plan: Sequence[Segment],
             progress: Callable[[float], None] | None = None) -> FlightRun:
-        """Integrate the segments of ``plan`` in turn from (t0, y0)."""
+        """Integrate the segments of ``plan`` in turn from (t0, y0).
+
+        Parameters
+        ----------
+        y0 : ndarray
+            Initial state, (size,).
+        t0 : float
+            Initial time [s].
+        plan : sequence of Segment
+            The segments in flight order (`scenarios`); a terminal event other than
+            ``liftoff`` and ``rail_exit`` ends the run.
+        progress : callable, optional
+            ``progress(t)`` after every accepted step (etd4 only).
+
+        Returns
+        -------
+        FlightRun
+            Samples every 1/``output_rate`` s, at segment ends and events, the phase of
+            each, the events' times, the work counters and why it ended (``end time``,
+            ``max_time``, ``diverged`` or the terminal event's name).
+        """
         opts = self.options
         sys = self.sys
         stats = Stats()

@@ -76,14 +76,36 @@ class Sounding:
 
     def conditions(self, z) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(pressure [Pa], temperature [K], density [kg/m³]) at heights ``z`` [m above sea
-        level] within the levels."""
+        level] within the levels.
+
+        Parameters
+        ----------
+        z : float or array_like
+            Height [m above sea level]; beyond the levels the end values are held.
+
+        Returns
+        -------
+        pressure : ndarray
+            p [Pa], log-linear between the levels, shape of ``z``.
+        temperature : ndarray
+            T [K], linear between the levels.
+        density : ndarray
+            ρ = p/(R T) [kg/m³], dry air.
+        """
         z = np.asarray(z, dtype=float)
         t = np.interp(z, self.height, self.temperature)
         p = np.exp(np.interp(z, self.height, np.log(self.pressure)))
         return p, t, p / (R_AIR * t)
 
     def atmosphere_table(self) -> AtmosphereTable:
-        """The flight's atmosphere table (module docstring)."""
+        """The flight's atmosphere table (module docstring).
+
+        Returns
+        -------
+        environment.AtmosphereTable
+            ln ρ and a every 10 m over the standard table's range: the sounding within its
+            levels, the scaled 1976 atmosphere below and above them.
+        """
         std = standard_atmosphere_table()
         lo, hi = float(self.height[0]), float(self.height[-1])
         _, t_lo, r_lo = self.conditions(lo)
@@ -106,7 +128,19 @@ class Sounding:
         return AtmosphereTable(UniformTable.from_function(fn, Z_MIN, Z_MAX, 10.0))
 
     def wind_profile(self, site_altitude: float) -> WindProfile:
-        """The wind over height above the site (module docstring)."""
+        """The wind over height above the site (module docstring).
+
+        Parameters
+        ----------
+        site_altitude : float
+            The site's altitude [m above sea level].
+
+        Returns
+        -------
+        wind.WindProfile
+            A ``table`` profile: speed [m/s] and direction it blows from [rad, clockwise
+            from north] at each level's height above the site [m].
+        """
         east, north = np.asarray(self.wind_east, float), np.asarray(self.wind_north, float)
         speed = np.hypot(east, north)
         direction = np.arctan2(-east, -north) % (2 * np.pi)  # where it blows from
@@ -115,7 +149,18 @@ class Sounding:
 
 
 def geometric_height(geopotential: np.ndarray) -> np.ndarray:
-    """Geometric height [m] of a geopotential [m²/s²] (module docstring)."""
+    """Geometric height [m] of a geopotential [m²/s²] (module docstring).
+
+    Parameters
+    ----------
+    geopotential : array_like
+        Geopotential Φ [m²/s²].
+
+    Returns
+    -------
+    ndarray
+        h = R H/(R − H) with H = Φ/g₀ [m], shape of ``geopotential``.
+    """
     h_geo = np.asarray(geopotential, dtype=float) / G0
     return R_GEOPOTENTIAL * h_geo / (R_GEOPOTENTIAL - h_geo)
 
@@ -127,7 +172,31 @@ def read_era5(path: str | Path, latitude: float, longitude: float, time,
               member: int | None = None) -> Sounding:
     """The column of an ERA5 pressure-level file at the site and the nearest time (module
     docstring); ``time`` a numpy datetime64, a datetime, or an ISO string; ``member`` the
-    ensemble member of an ensemble file (default 0)."""
+    ensemble member of an ensemble file (default 0).
+
+    Parameters
+    ----------
+    path : str or Path
+        The netCDF file (ERA5/CF or NOAA GFS/GEFS pressure levels).
+    latitude, longitude : float
+        The site [deg]; a negative longitude is mapped onto a 0–360° grid.
+    time : numpy.datetime64, datetime or str
+        The wanted time; the file's nearest is taken.
+    member : int, optional
+        Ensemble member; None: 0. Only 0 or None for a file without an ensemble.
+
+    Returns
+    -------
+    Sounding
+        The column (levels sorted by height), its ``source`` naming file, site and time;
+        ``ensemble`` every member's column for an ensemble file.
+
+    Raises
+    ------
+    ConfigError
+        For an unreadable file, missing variables or dimensions, a site outside the grid,
+        or a member out of range.
+    """
     try:
         import xarray as xr
     except ImportError as exc:  # pragma: no cover - xarray is a core dependency
@@ -211,7 +280,23 @@ def _era5_column(col, level: str, where: str) -> Sounding:
 def read_sounding_csv(path: str | Path) -> Sounding:
     """A sounding table (module docstring): columns height [m ASL], pressure [Pa],
     temperature [K], wind speed [m/s], wind direction [deg, from]; a header line allowed;
-    every fault names the file and line."""
+    every fault names the file and line.
+
+    Parameters
+    ----------
+    path : str or Path
+        The table: comma- (or semicolon-) separated, ``#`` comments allowed.
+
+    Returns
+    -------
+    Sounding
+        The levels in the file's order (heights must increase).
+
+    Raises
+    ------
+    ConfigError
+        For an unreadable file, a bad row, or fewer than two levels.
+    """
     path = Path(path)
     try:
         lines = path.read_text(encoding="utf-8-sig").splitlines()
@@ -246,7 +331,24 @@ WYOMING_COLUMNS = ("PRES", "HGHT", "TEMP", "DWPT", "RELH", "MIXR", "DRCT", "SKNT
 
 def read_wyoming(path: str | Path) -> Sounding:
     """A University of Wyoming "Text: List" sounding (module docstring); the file may hold
-    the page's HTML around the table (its first table is read)."""
+    the page's HTML around the table (its first table is read).
+
+    Parameters
+    ----------
+    path : str or Path
+        The saved listing.
+
+    Returns
+    -------
+    Sounding
+        The complete levels sorted by height: pressure [Pa], temperature [K], wind from
+        DRCT and SKNT as east/north components [m/s].
+
+    Raises
+    ------
+    ConfigError
+        For an unreadable file, no header, a bad row, or fewer than two complete levels.
+    """
     path = Path(path)
     try:
         lines = path.read_text(encoding="utf-8", errors="replace").splitlines()

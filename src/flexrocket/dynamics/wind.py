@@ -39,7 +39,20 @@ PROFILE_KINDS = ("none", "constant", "power-law", "table")
 
 def from_direction(speed, direction_from) -> np.ndarray:
     """Velocity (…, 3) in I of a wind of ``speed`` [m/s] blowing from ``direction_from`` [rad,
-    clockwise from north]."""
+    clockwise from north].
+
+    Parameters
+    ----------
+    speed : float or array_like
+        Wind speed [m/s], shape (…).
+    direction_from : float or array_like
+        Where it blows from [rad, clockwise from north], broadcast with ``speed``.
+
+    Returns
+    -------
+    ndarray
+        (−V sin d, −V cos d, 0) [m/s] in I (x east, y north, z up), (…, 3).
+    """
     speed = np.asarray(speed, dtype=float)
     d = np.asarray(direction_from, dtype=float)
     return np.stack([-speed * np.sin(d), -speed * np.cos(d), 0.0 * speed], axis=-1)
@@ -79,7 +92,18 @@ class WindProfile:
                     raise ConfigError(f"wind.table: {name} must have one value per height")
 
     def velocity(self, height) -> np.ndarray:
-        """Wind velocity (…, 3) in I at ``height`` above the site [m]."""
+        """Wind velocity (…, 3) in I at ``height`` above the site [m].
+
+        Parameters
+        ----------
+        height : float or array_like
+            Height above the site [m], shape (…); the power law is zero below the site.
+
+        Returns
+        -------
+        ndarray
+            Horizontal wind [m/s] in I, (…, 3).
+        """
         z = np.asarray(height, dtype=float)
         if self.kind == "none":
             return np.zeros(z.shape + (3,))
@@ -93,7 +117,21 @@ class WindProfile:
         return np.stack([np.interp(z, h, vel[:, i]) for i in range(3)], axis=-1)
 
     def table(self, z_max: float, step: float = 5.0) -> UniformTable:
-        """The profile sampled for the kernel from the site up to ``z_max`` [m]."""
+        """The profile sampled for the kernel from the site up to ``z_max`` [m].
+
+        Parameters
+        ----------
+        z_max : float
+            Highest height above the site [m] (at least two steps are sampled).
+        step : float
+            Sampling step [m].
+
+        Returns
+        -------
+        tables.UniformTable
+            Wind velocity in I [m/s] (3 columns) over height above the site, held beyond
+            the ends.
+        """
         return UniformTable.from_function(self.velocity, 0.0, max(z_max, 2 * step), step)
 
 
@@ -118,7 +156,19 @@ class Gust:
         object.__setattr__(self, "direction", tuple(float(v) for v in d / np.linalg.norm(d)))
 
     def velocity(self, x) -> np.ndarray:
-        """Gust velocity (…, 3) in I at air path ``x`` [m] since the gust began."""
+        """Gust velocity (…, 3) in I at air path ``x`` [m] since the gust began.
+
+        Parameters
+        ----------
+        x : float or array_like
+            Air path since the gust began [m], shape (…).
+
+        Returns
+        -------
+        ndarray
+            (A/2)(1 − cos 2πx/L) along ``direction`` [m/s] for 0 ≤ x ≤ L, else zero,
+            (…, 3).
+        """
         x = np.asarray(x, dtype=float)
         inside = (x >= 0) & (x <= self.length)
         mag = np.where(inside, 0.5 * self.amplitude * (1 - np.cos(2 * np.pi * x / self.length)),
@@ -160,7 +210,13 @@ class DrydenTurbulence:
         return float(self.step) if self.step else 0.1 * float(min(self.scale))
 
     def frame(self) -> np.ndarray:
-        """(3, 3) columns: the u, v, w directions in I (u = axis; v horizontal where it can)."""
+        """(3, 3) columns: the u, v, w directions in I (u = axis; v horizontal where it can).
+
+        Returns
+        -------
+        ndarray
+            (3, 3), orthonormal and right-handed: columns u = axis, v, w = u × v.
+        """
         u = np.asarray(self.axis)
         helper = np.array([0.0, 0.0, 1.0]) if abs(u[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
         v = np.cross(helper, u)
@@ -168,7 +224,14 @@ class DrydenTurbulence:
         return np.column_stack([u, v, np.cross(u, v)])
 
     def samples(self) -> np.ndarray:
-        """(N, 3) u, v, w [m/s] on the path grid s_k = k·step (generated once)."""
+        """(N, 3) u, v, w [m/s] on the path grid s_k = k·step (generated once).
+
+        Returns
+        -------
+        ndarray
+            (N, 3) [m/s] in the turbulence axes (`frame`), N = ⌈max_path/step⌉ + 1, step
+            the `grid_step`; the same array on every call.
+        """
         if "uvw" not in self._table:
             ds = self.grid_step
             n = int(np.ceil(self.max_path / ds)) + 1
@@ -182,11 +245,34 @@ class DrydenTurbulence:
         return self._table["uvw"]
 
     def table(self) -> UniformTable:
-        """The field in I components along the path, for the kernel."""
+        """The field in I components along the path, for the kernel.
+
+        Returns
+        -------
+        tables.UniformTable
+            Turbulence velocity in I [m/s] (3 columns) over air path [m] from 0 every
+            `grid_step`.
+        """
         return UniformTable.from_samples(0.0, self.grid_step, self.samples() @ self.frame().T)
 
     def velocity(self, s) -> np.ndarray:
-        """Turbulence velocity (…, 3) in I at air path ``s`` [m]."""
+        """Turbulence velocity (…, 3) in I at air path ``s`` [m].
+
+        Parameters
+        ----------
+        s : float or array_like
+            Air path [m], shape (…), at most ``max_path``.
+
+        Returns
+        -------
+        ndarray
+            [m/s] in I, (…, 3).
+
+        Raises
+        ------
+        ConfigError
+            When ``s`` exceeds ``max_path``.
+        """
         s = np.asarray(s, dtype=float)
         if np.any(s > self.max_path):
             raise ConfigError(f"turbulence: air path {float(np.max(s)):.6g} m is beyond the "
@@ -244,7 +330,23 @@ class WindModel:
 
     def velocity(self, height, path, gust_starts=()) -> np.ndarray:
         """Wind (…, 3) in I [m/s] at ``height`` above the site and air ``path`` [m];
-        ``gust_starts``: the air path at which each gust began (NaN: not yet met)."""
+        ``gust_starts``: the air path at which each gust began (NaN: not yet met).
+
+        Parameters
+        ----------
+        height : float or array_like
+            Height above the site [m], shape (…).
+        path : float or array_like
+            Air path flown [m], broadcast with ``height``.
+        gust_starts : sequence of float
+            Air path [m] at which each of ``gusts`` began (NaN: not met); gusts without an
+            entry are left out.
+
+        Returns
+        -------
+        ndarray
+            Profile + gusts + turbulence [m/s] in I, (…, 3).
+        """
         out = self.profile.velocity(height)
         path = np.asarray(path, dtype=float)
         for gust, s0 in zip(self.gusts, gust_starts, strict=False):
