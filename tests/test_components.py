@@ -168,6 +168,46 @@ def test_batch_equals_single_evaluations(setup):
         assert np.allclose(f[i], fi, rtol=1e-12, atol=1e-12 * np.abs(f).max())
 
 
+def test_one_interpolant_per_table_gives_each_coefficient(setup):
+    # `AeroTable.sample` (one PCHIP over all Mach-only coefficients) against a separate
+    # scipy PCHIP per coefficient: PCHIP acts on each column alone.
+    from scipy.interpolate import PchipInterpolator
+
+    _, _, aero, _ = setup
+    mach = np.linspace(0.05, 3.0, 333)
+    for table in (aero.body, *aero.fins):
+        names = [k for k, v in table.coefficients.items() if v.ndim == 1]
+        got = table.sample(names, mach)
+        for k, name in enumerate(names):
+            ref = PchipInterpolator(table.mach, table.coefficients[name])(mach)
+            np.testing.assert_allclose(got[k], ref, rtol=1e-14, atol=1e-14)
+            np.testing.assert_array_equal(table(name, mach), got[k])
+    with pytest.raises(KeyError, match="no coefficient 'nope'"):
+        aero.body.sample(["ca", "nope"], mach)
+
+
+@pytest.mark.parametrize("mach", [0.43, 1.0, 2.97])
+def test_a_mach_window_gives_the_same_loads_inside_it(setup, mach):
+    # The resampled grid of a window is the whole grid's own nodes: the loads at a Mach
+    # inside it equal the whole set's (to rounding), and outside it the range error names it.
+    from flexrocket.aero.table import OutOfRangeError
+
+    vehicle, body, aero, fv = setup
+    win = build_flight_vehicle(body, vehicle, aero.body, aero.fins,
+                               mach_window=(mach - 0.02, mach + 0.02))
+    assert win.components.resampled["n"] < fv.components.resampled["n"] / 20
+    for m in (mach - 0.015, mach, mach + 0.0123):
+        (F0, G0, f0), _, _ = _rigid_flight(fv, body, m, 0.05, 0.3)
+        (F1, G1, f1), _, _ = _rigid_flight(win, body, m, 0.05, 0.3)
+        np.testing.assert_allclose(F1, F0, rtol=1e-13, atol=1e-12 * np.abs(F0).max())
+        np.testing.assert_allclose(G1, G0, rtol=1e-13, atol=1e-12 * np.abs(G0).max())
+        np.testing.assert_allclose(f1, f0, rtol=1e-12, atol=1e-12 * np.abs(f0).max())
+    with pytest.raises(OutOfRangeError):
+        _rigid_flight(win, body, mach + 0.05, 0.05)
+    with pytest.raises(ConfigError, match="Mach window"):
+        build_flight_vehicle(body, vehicle, aero.body, aero.fins, mach_window=(5.0, 6.0))
+
+
 def test_gravity_is_exact_for_the_consistent_mass(setup):
     vehicle, body, aero, fv = setup
     g = np.array([0.0, -9.8, 1.0])

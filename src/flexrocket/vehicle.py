@@ -363,6 +363,7 @@ def build_flight_vehicle(
     reference_area: float | None = None,
     reference_length: float | None = None,
     root_nodes: bool = True,
+    mach_window: tuple[float, float] | None = None,
 ) -> FlightVehicle:
     """Components for the body and every fin of ``vehicle`` (geometry gives the fins' roll
     angles; ``body`` the structure, with groups ``body`` and ``fin-1`` … in fin order).
@@ -394,6 +395,10 @@ def build_flight_vehicle(
     root_nodes : bool
         Choose each fin's root node (the body node nearest its root mid-chord) when
         ``key_nodes`` names none; False leaves those fins without one.
+    mach_window : (float, float), optional
+        Resample the coefficients for the kernels over this Mach range only (a job at one
+        Mach; `aero.components.ComponentSet`); outside it the tables' out-of-range policy
+        applies. None: the tables' whole common range.
 
     Returns
     -------
@@ -457,7 +462,8 @@ def build_flight_vehicle(
                                        cp_offset=offset))
     if key_nodes:
         raise ConfigError(f"key nodes given for unknown components: {sorted(key_nodes)}")
-    return FlightVehicle(body=body, components=ComponentSet(tuple(comps), s_ref, l_ref),
+    return FlightVehicle(body=body, components=ComponentSet(tuple(comps), s_ref, l_ref,
+                                                            mach_window=mach_window),
                          key_nodes=tuple(keys), root_nodes=tuple(roots))
 
 
@@ -562,7 +568,8 @@ def with_drag(fv: FlightVehicle, drag: AeroTable, *, power_on: bool = False) -> 
                   for c in fv.components.components)
     cs = fv.components
     return FlightVehicle(body=fv.body, components=ComponentSet(comps, cs.reference_area,
-                                                               cs.reference_length),
+                                                               cs.reference_length,
+                                                               mach_window=cs.mach_window),
                          key_nodes=fv.key_nodes, root_nodes=fv.root_nodes)
 
 
@@ -586,7 +593,8 @@ def with_out_of_range(fv: FlightVehicle, policy: str) -> FlightVehicle:
                   for c in fv.components.components)
     cs = fv.components
     return FlightVehicle(body=fv.body, components=ComponentSet(comps, cs.reference_area,
-                                                               cs.reference_length),
+                                                               cs.reference_length,
+                                                               mach_window=cs.mach_window),
                          key_nodes=fv.key_nodes, root_nodes=fv.root_nodes)
 
 

@@ -95,6 +95,9 @@ class ComponentSet:
     components: tuple[AeroComponent, ...]
     reference_area: float
     reference_length: float
+    # (lo, hi): resample only the Mach range a job needs (a stability point at one Mach): the
+    # grid's nodes are the full grid's own, so inside the window the loads are the same
+    mach_window: tuple[float, float] | None = None
     # the coefficients on the uniform Mach grid (module docstring): what the loads and the
     # kernels' `aero.kernels.pack` read
     resampled: dict = field(default_factory=dict, init=False, repr=False, compare=False)
@@ -107,6 +110,23 @@ class ComponentSet:
         hi = min(c.table.mach[-1] for c in comps)
         mach = np.arange(lo, hi + GRID_STEP / 2, GRID_STEP)
         policy = "clamp" if any(c.table.out_of_range == "clamp" for c in comps) else "error"
+        full_range = (lo, hi)
+        if self.mach_window is not None:
+            w_lo, w_hi = (float(x) for x in self.mach_window)
+            if not (w_lo < w_hi and w_hi > lo and w_lo < hi):
+                raise ConfigError(f"components: Mach window {self.mach_window} is outside "
+                                  f"the tables' common range [{lo:g}, {hi:g}]")
+            k0 = max(int(np.floor((w_lo - lo) / GRID_STEP)), 0)
+            k1 = min(int(np.ceil((w_hi - lo) / GRID_STEP)), mach.size - 1)
+            mach = mach[k0:k1 + 1]
+            lo, hi = max(lo, w_lo), min(hi, w_hi)
+
+        wanted = ("cn_alpha", "ca", "cp", "cmq", "deflection_ratio")
+        # Each component's Mach-only coefficients from one interpolant (`AeroTable.sample`).
+        at_grid = []
+        for c in comps:
+            names = [k for k in wanted if c.table.has(k) and c.table.coefficients[k].ndim == 1]
+            at_grid.append(dict(zip(names, c.table.sample(names, mach), strict=True)))
 
         def sample(c: AeroComponent, name: str, default=0.0) -> np.ndarray:
             if not c.table.has(name):
@@ -114,10 +134,10 @@ class ComponentSet:
             if c.table.coefficients[name].ndim == 2:  # over (Mach, α): its α = 0 value
                 a0 = float(np.clip(0.0, c.table.alpha[0], c.table.alpha[-1]))
                 return c.table(name, mach, np.full(mach.size, a0))
-            return c.table(name, mach)
+            return at_grid[next(i for i, x in enumerate(comps) if x is c)][name]
 
         g = self.resampled
-        g["mach0"], g["step"], g["n"] = lo, GRID_STEP, mach.size
+        g["mach0"], g["step"], g["n"] = float(mach[0]), GRID_STEP, mach.size
         g["policy"], g["range"] = policy, (lo, hi)
         g["cna"] = np.stack([sample(c, "cn_alpha") for c in comps])
         g["ca"] = np.stack([sample(c, "ca") for c in comps])
@@ -159,7 +179,7 @@ class ComponentSet:
         g["has_rest"] = bool(np.any(rest != 0))
         g["comp"] = np.arange(len(comps))
         g["axis_normal"] = np.stack([g["axis"], g["normal"]], axis=1)  # (k, 2, 3)
-        g["nl"] = tuple(_nonlinear_body(i, c, lo, hi, scale[i])
+        g["nl"] = tuple(_nonlinear_body(i, c, *full_range, scale[i])
                         for i, c in enumerate(comps)
                         if c.kind == "body" and c.table.has("cn")
                         and c.table.coefficients["cn"].ndim == 2)  # fmt: skip

@@ -135,6 +135,54 @@ class AeroTable:
             warnings.warn(msg + "; clamped to the end value", stacklevel=3)
         return np.clip(x, lo, hi)
 
+    def sample(self, names, mach) -> np.ndarray:
+        """Several Mach-only coefficients at once, from one PCHIP interpolant over all of them.
+
+        PCHIP acts on each column alone, so this equals ``[self(n, mach) for n in names]``;
+        the interpolant is built once per table (a sweep builds many tables, each sampled
+        onto the kernels' Mach grid once).
+
+        Parameters
+        ----------
+        names : sequence of str
+            Coefficients over Mach only (not on the α axis).
+        mach : array_like
+            Mach numbers, any shape; outside the table: the ``out_of_range`` policy.
+
+        Returns
+        -------
+        ndarray
+            ``(len(names),) + mach.shape``.
+
+        Raises
+        ------
+        KeyError
+            A name the table does not have.
+        ValueError
+            A name whose coefficient depends on α.
+        """
+        columns = self._interp.get("__mach_only__")
+        if columns is None:
+            keys = [k for k, v in self.coefficients.items() if v.ndim == 1]
+            values = np.stack([self.coefficients[k] for k in keys], axis=-1) if keys else None
+            f = (PchipInterpolator(self.mach, values, axis=0, extrapolate=False)
+                 if keys and self.mach.size > 1 else None)
+            columns = ({k: i for i, k in enumerate(keys)}, f, values)
+            self._interp["__mach_only__"] = columns
+        index, f, values = columns
+        for name in names:
+            if name not in self.coefficients:
+                raise KeyError(f"aero table {self.name!r} has no coefficient {name!r}; it "
+                               f"has {sorted(self.coefficients)}")
+            if name not in index:
+                raise ValueError(f"coefficient {name!r} depends on α: give alpha")
+        m = self._check(np.asarray(mach, dtype=float), self.mach, "Mach")
+        cols = [index[n] for n in names]
+        if f is None:  # one Mach number: the values hold
+            return np.stack([np.full(m.shape, values[0, c]) for c in cols]) if cols \
+                else np.empty((0,) + m.shape)
+        return np.moveaxis(f(m)[..., cols], -1, 0)
+
     def __call__(self, name: str, mach, alpha=None) -> np.ndarray:
         """Coefficient ``name`` at ``mach`` (and ``alpha`` [rad] on 2-D entries), vectorized."""
         if name not in self.coefficients:
@@ -143,15 +191,9 @@ class AeroTable:
                 f"{sorted(self.coefficients)}"
             )
         arr = self.coefficients[name]
-        m = self._check(np.asarray(mach, dtype=float), self.mach, "Mach")
         if arr.ndim == 1:
-            if self.mach.size == 1:
-                return np.full(m.shape, arr[0])
-            f = self._interp.get(name)
-            if f is None:
-                f = PchipInterpolator(self.mach, arr, extrapolate=False)
-                self._interp[name] = f
-            return f(m)
+            return self.sample((name,), mach)[0]
+        m = self._check(np.asarray(mach, dtype=float), self.mach, "Mach")
         if alpha is None:
             raise ValueError(f"coefficient {name!r} depends on α: give alpha")
         a = self._check(np.asarray(alpha, dtype=float), self.alpha, "α [rad]")

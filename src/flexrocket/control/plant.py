@@ -244,7 +244,8 @@ def deflect_fins(fv, deflections: dict[int, float]):
         comps[fins[k]] = replace(c, normal=n * np.cos(d) + ax * np.sin(d),
                                  axis=ax * np.cos(d) - n * np.sin(d))
     cs = fv.components
-    new = ComponentSet(tuple(comps), cs.reference_area, cs.reference_length)
+    new = ComponentSet(tuple(comps), cs.reference_area, cs.reference_length,
+                       mach_window=cs.mach_window)
     return replace(fv, components=new)
 
 
