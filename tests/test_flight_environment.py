@@ -110,3 +110,14 @@ def test_dryden_is_seeded_and_frozen_in_space():
     assert np.allclose(frame[:, 0], [0, 0, 1]) and np.allclose(frame.T @ frame, np.eye(3))
     with pytest.raises(ConfigError, match="beyond the generated"):
         a.velocity(6000.0)
+
+
+def test_a_scalar_lookup_is_the_vectorized_arithmetic():
+    # `UniformTable.__call__`'s scalar path (Python floats) repeats `hermite` exactly, inside,
+    # at the nodes, at and beyond both ends.
+    from flexrocket.dynamics.environment import standard_atmosphere_table
+
+    table = standard_atmosphere_table().table
+    for z in (-6000.0, -5000.0, 0.0, 10.0, 1234.567, 85000.3, 199999.9, 200000.0, 2.5e5, 7,
+              np.float64(3.3)):
+        np.testing.assert_array_equal(table(z), table(np.asarray(z, dtype=float)))

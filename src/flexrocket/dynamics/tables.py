@@ -57,6 +57,16 @@ class UniformTable:
 
     def __call__(self, x) -> np.ndarray:
         """Interpolated values, shape x.shape + (m,)."""
+        if isinstance(x, float | int):  # one point: the same arithmetic on Python floats
+            n = self.values.shape[0]
+            u = min(max((x - self.x0) / self.dx, 0.0), n - 1.0)
+            k = min(int(u), n - 2)
+            s = u - k
+            s2, s3 = s * s, s * s * s
+            return ((2 * s3 - 3 * s2 + 1) * self.values[k]
+                    + (s3 - 2 * s2 + s) * self.dx * self.slopes[k]
+                    + (-2 * s3 + 3 * s2) * self.values[k + 1]
+                    + (s3 - s2) * self.dx * self.slopes[k + 1])
         return hermite(np.asarray(x, dtype=float), self.x0, self.dx, self.values, self.slopes)
 
     def pack(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

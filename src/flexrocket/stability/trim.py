@@ -132,10 +132,15 @@ def terminal_altitude(sys: FlightSystem, mach: float) -> float:
     lo, hi = atm.range
     lo, hi = max(lo, -5000.0) + 1.0, min(hi, 90_000.0) - 1.0
     ca_s = axial_area(sys, mach)
+    mass = float(sys.mass.mass(sys.propellant_fraction(0.0)))
+
+    def residual(h):
+        """½ρ(Ma)²·C_A S − m g at altitudes ``h`` (vectorized)."""
+        return (0.5 * atm.density(h) * (mach * atm.speed_of_sound(h)) ** 2 * ca_s
+                - mass * atm.gravity(h))
 
     def res(h):
-        a = float(atm.speed_of_sound(h))
-        return 0.5 * float(atm.density(h)) * (mach * a) ** 2 * ca_s - _weight(sys, h)
+        return float(residual(h))
 
     if not res(lo) > 0 > res(hi):
         def at(h):
@@ -148,7 +153,11 @@ def terminal_altitude(sys: FlightSystem, mach: float) -> float:
             f"trim: Mach {mach:g} is not a terminal speed at any altitude from "
             f"{lo / 1e3:.1f} to {hi / 1e3:.1f} km: the vehicle falls at Mach {at(lo)} (at "
             f"{lo / 1e3:.1f} km) to {at(hi)} (at {hi / 1e3:.1f} km)")
-    return brentq(res, lo, hi, xtol=1e-6, rtol=1e-14)
+    # The residual falls monotonically (module docstring): its sign change on a grid,
+    # vectorized, then Brent inside that one interval.
+    grid = np.linspace(lo, hi, 513)
+    k = int(np.argmax(residual(grid) <= 0.0))
+    return brentq(res, grid[max(k - 1, 0)], grid[k], xtol=1e-6, rtol=1e-14)
 
 
 def terminal_trim(sys: FlightSystem, *, mach: float | None = None,
