@@ -70,11 +70,18 @@ def test_jacobian_step_independence_and_the_analytic_structural_block(example_ca
     sim = Simulator(sys, SolverOptions())
     tr = steady_trim(sys, mach=1.0, altitude=5000.0, gamma=np.radians(60.0),
                      f_free=sim.f(FREE))
-    A1, labels, _ = jacobian(sys, tr, sim.f(FREE), kernel=sim)
+    A1, labels, scales = jacobian(sys, tr, sim.f(FREE), kernel=sim)  # at rest: the split
     A2, _, _ = jacobian(sys, tr, sim.f(FREE), kernel=sim, rel_step=1e-4)
-    A3, _, _ = jacobian(sys, tr, sim.f(FREE))  # the numpy loop, no kernel
+    A3, _, _ = jacobian(sys, tr, sim.f(FREE))  # the numpy loop over whole right-hand sides
     assert np.abs(A1 - A2).max() < 1e-6 * np.abs(A1).max()
-    assert np.abs(A1 - A3).max() < 1e-12 * np.abs(A1).max()
+    # The split differs from whole-rhs differences by their O(h²) truncation only.
+    assert np.abs(A1 - A3).max() < 1e-9 * np.abs(A1).max()
+    # The compiled whole-rhs loop is the numpy loop's arithmetic.
+    from flexrocket.dynamics import etd_kernel
+
+    A4 = np.empty_like(A1)
+    etd_kernel.minimal_jacobian(tr.y, sim.P, scales, np.finfo(float).eps ** (1 / 3), A4)
+    assert np.abs(A4 - A3).max() < 1e-12 * np.abs(A1).max()
     body = sys.mass.full
     n = body.n_q
     Minv = np.linalg.inv(body.generalized_mass(tr.y[sys.layout.q]))
@@ -88,6 +95,34 @@ def test_jacobian_step_independence_and_the_analytic_structural_block(example_ca
                        atol=1e-7 * np.abs(dqd).max())
     assert np.allclose(A1[0:3, 6:9], np.eye(3)) and labels[:3] == ("theta_x", "theta_y",
                                                                   "theta_z")
+
+
+@pytest.mark.parametrize("mach", [0.9, 1.5, 2.8])
+def test_the_split_jacobian_at_rest_is_the_whole_rhs_difference(drop, mach):
+    """With the air on (terminal fall of the example, shapes, fins, aerodynamic stiffness and
+    damping): the split Jacobian at rest (`etd_kernel.minimal_jacobian_at_rest`: external
+    loads differenced, inertia and structure exact) against central differences of whole
+    right-hand sides (the reference arithmetic): entries to 1e-8 of their column's scale,
+    eigenvalues to 1e-9. Away from rest (ω ≠ 0) `jacobian` takes the whole-rhs loop, the
+    numpy path's arithmetic to 1e-12."""
+    from flexrocket.dynamics import etd_kernel
+
+    sys, sim = drop
+    tr = terminal_trim(sys, mach=mach, f_free=sim.f(FREE))
+    A, _, scales = jacobian(sys, tr, sim.f(FREE), kernel=sim)
+    ref = np.empty_like(A)
+    etd_kernel.minimal_jacobian(tr.y, sim.P, scales, np.finfo(float).eps ** (1 / 3), ref)
+    col = np.abs(ref).max(axis=0)
+    assert np.all(np.abs(A - ref) <= 1e-8 * np.maximum(col, 1e-12 * col.max()))
+    lam, lam_ref = np.sort_complex(np.linalg.eigvals(A)), np.sort_complex(np.linalg.eigvals(ref))
+    assert np.abs(lam - lam_ref).max() < 1e-9 * np.abs(lam_ref).max()
+    lay = sys.layout
+    y = tr.y.copy()
+    y[lay.omega] = [0.3, -0.2, 0.1]
+    spun = replace(tr, y=y)
+    A_spun, _, _ = jacobian(sys, spun, sim.f(FREE), kernel=sim)
+    A_np, _, _ = jacobian(sys, spun, sim.f(FREE))
+    assert np.abs(A_spun - A_np).max() < 1e-12 * np.abs(A_np).max()
 
 
 @pytest.mark.parametrize("stiff", [True, False])

@@ -24,7 +24,7 @@ from flexrocket.case import load_case
 from flexrocket.dynamics import etd_kernel, kernel, warmup
 case = load_case("examples/sounding_rocket.toml")
 flex, rigid = case.fly(), case.fly(rigid=True)
-warmup.wait("minimal_jacobian")  # what a stability analysis would wait for
+warmup.wait("minimal_jacobian_at_rest")  # what a stability analysis would wait for
 child = warmup._own_child()
 entry = {f.__name__: len(f.signatures) for f in (
     kernel.rhs, kernel.environment_state, kernel.external_loads, kernel.inertia_terms,

@@ -70,7 +70,7 @@ def njit_inlined(fn):
     from Python). For thin wrappers and functions with one call site: numba compiles every
     compiled function into a library of its own and optimizes and generates the machine code
     of all its callees again inside it, so each such level costs a copy of the whole tree
-    below it. Inlining `kernel.loads`, `kernel.load_jacobian`, `kernel._mass_matrix_term`,
+    below it. Inlining `kernel.loads`, `kernel.load_jacobian`, `kernel.mass_matrix_term`,
     `etd_kernel._f`, `_reuse` and `_diag_real` takes the ascent's first compilation from
     69–79 s to 53–54 s here (`benchmarks/bench_demo.py`), with the same machine code speed;
     inlining functions called from several places (`environment_state`, `inertia_terms`,

@@ -16,7 +16,19 @@ import numpy as np
 from ..jit import njit, njit_inlined
 from .equations import ELASTIC_START, FREE, OMEGA_START, QUATERNION_START, RAIL, VELOCITY_START
 from .etd import INV_FACT, MAX_COND, TAYLOR_TERMS
-from .kernel import P_ELASTIC, cg_state, conditions, load_jacobian, rail_block, rhs
+from .kernel import (
+    P_ELASTIC,
+    cg_state,
+    conditions,
+    environment_state,
+    external_loads,
+    inertia_terms,
+    load_jacobian,
+    mass_matrix_term,
+    rail_block,
+    rhs,
+    spd_solve,
+)
 
 _TERMS = TAYLOR_TERMS
 
@@ -383,6 +395,127 @@ def linearize(t, y, phase, P, scale, jb_struct, V_prev, Vi_prev, h_prev, reuse_l
 
 
 
+@njit_inlined
+def _perturbed(y0, j, d, yp):
+    """``y0`` with minimal-state coordinate j moved by d into ``yp``: the attitude (j < 3) as
+    Q₀ ⊗ (cos(d/2), sin(d/2) e_j), the rest (v, ω, q, q̇, contiguous from v) additively."""
+    yp[:] = y0
+    if j < 3:
+        q0 = y0[QUATERNION_START:QUATERNION_START + 4]
+        c, s = np.cos(0.5 * d), np.sin(0.5 * d)
+        e = np.zeros(3)
+        e[j] = s
+        yp[QUATERNION_START] = q0[0] * c - q0[1] * e[0] - q0[2] * e[1] - q0[3] * e[2]
+        yp[QUATERNION_START + 1] = q0[0] * e[0] + q0[1] * c + q0[2] * e[2] - q0[3] * e[1]
+        yp[QUATERNION_START + 2] = q0[0] * e[1] - q0[1] * e[2] + q0[2] * c + q0[3] * e[0]
+        yp[QUATERNION_START + 3] = q0[0] * e[2] + q0[1] * e[1] - q0[2] * e[0] + q0[3] * c
+    else:
+        yp[VELOCITY_START + (j - 3)] += d
+
+
+@njit
+def _external(y, P, e):
+    """The generalized external loads [F; G; f] at (0, y) into ``e`` (the environment at y);
+    returns the aerodynamic status."""
+    n = P[P_ELASTIC][0].shape[0]
+    burnt, C, rho, a_snd, g, wind_b = environment_state(0.0, y, P)
+    F = np.empty(3)
+    G = np.empty(3)
+    f = np.empty(n)
+    fl, bad = external_loads(0.0, y, P, burnt, C, rho, a_snd, g, wind_b, F, G, f)
+    e[0:3] = F
+    e[3:6] = G
+    e[6:] = f
+    return fl, bad
+
+
+@njit
+def minimal_jacobian_at_rest(y0, P, scales, h_rel, out):
+    """`minimal_jacobian` at a state with ω₀ = 0 and q̇₀ = 0 (every trim of
+    `stability.trim`), from the structure of the equations instead of whole right-hand sides.
+
+    With acc = (a, ω̇, q̈) = 𝕄(q)⁻¹ b and b = e − Q(ω, q, q̇) − [0; 0; K q + D q̇]:
+
+        ∂acc/∂x_j = 𝕄⁻¹ (∂e/∂x_j − ∂Q/∂x_j − ∂[0; 0; Kq + Dq̇]/∂x_j − (∂𝕄/∂x_j) acc₀).
+
+    Q is quadratic in (ω, q̇) (`kernel.inertia_terms`: centrifugal, Coriolis, gyroscopic), so
+    ∂Q/∂x = 0 at ω₀ = q̇₀ = 0; the structure's terms are −K, −D; 𝕄 depends on q alone, and
+    (∂𝕄/∂q_k)·acc₀ is exact (`kernel.mass_matrix_term`). Only the external loads e (the
+    aerodynamics and gravity, with the air and the wind at each perturbed state) are
+    differenced, centrally with the same steps as `minimal_jacobian`; one 𝕄 at the trim
+    serves every column. v̇ = a − ω × v adds ∂/∂ω_j = v₀ × e_j. Returns the aerodynamic
+    status flags."""
+    Kq, Dq = P[P_ELASTIC]
+    n = Kq.shape[0]
+    m = 9 + 2 * n
+    nw = 6 + n
+    flags = np.zeros(2)
+    for i in range(m):
+        for j in range(m):
+            out[i, j] = 0.0
+    for i in range(3):
+        out[i, 6 + i] = 1.0  # θ̇ = ω (+ ½θ × ω, which vanishes with ω₀)
+    for i in range(n):
+        out[9 + i, 9 + n + i] = 1.0  # d(q)/dt = q̇
+    # The trim: b₀ = e₀ − Q − Kq − Dq̇ and 𝕄(q₀).
+    b0 = np.empty(nw)
+    fl, bad = _external(y0, P, b0)
+    if fl != 0.0:
+        flags[0], flags[1] = fl, bad
+    burnt = environment_state(0.0, y0, P)[0]
+    Mm = np.empty((nw, nw))
+    dJ = inertia_terms(y0, P, burnt, b0, Mm, np.empty((nw, 0)))
+    # ∂b/∂x: the external loads differenced, the structure's part exactly.
+    db = np.empty((nw, m))
+    yp = y0.copy()
+    ep = np.empty(nw)
+    em = np.empty(nw)
+    for j in range(m):
+        h = h_rel * scales[j]
+        _perturbed(y0, j, h, yp)
+        fl, bad = _external(yp, P, ep)
+        if fl != 0.0 and flags[0] == 0.0:
+            flags[0], flags[1] = fl, bad
+        _perturbed(y0, j, -h, yp)
+        fl, bad = _external(yp, P, em)
+        if fl != 0.0 and flags[0] == 0.0:
+            flags[0], flags[1] = fl, bad
+        for i in range(nw):
+            db[i, j] = (ep[i] - em[i]) / (2.0 * h)
+    for i in range(n):
+        for k in range(n):
+            db[6 + i, 9 + k] -= Kq[i, k]
+            db[6 + i, 9 + n + k] -= Dq[i, k]
+    # −(∂𝕄/∂q_k)·acc₀ on the q columns.
+    dq = np.empty((nw, n))
+    for i in range(nw):
+        for k in range(n):
+            dq[i, k] = db[i, 9 + k]
+    mass_matrix_term(y0, P, burnt, Mm, b0, dJ, FREE, dq)
+    for i in range(nw):
+        for k in range(n):
+            db[i, 9 + k] = dq[i, k]
+    # 𝕄⁻¹ per column into the rows of v̇, ω̇ and q̈.
+    col = np.empty(nw)
+    for j in range(m):
+        for i in range(nw):
+            col[i] = db[i, j]
+        dacc = spd_solve(Mm, col)
+        for i in range(6):
+            out[3 + i, j] = dacc[i]
+        for i in range(n):
+            out[9 + n + i, j] = dacc[6 + i]
+    # v̇ = a − ω × v: −(e_j × v₀) in the ω columns.
+    v0 = y0[VELOCITY_START:VELOCITY_START + 3]
+    out[3, 7] -= v0[2]
+    out[3, 8] += v0[1]
+    out[4, 6] += v0[2]
+    out[4, 8] -= v0[0]
+    out[5, 6] -= v0[1]
+    out[5, 7] += v0[0]
+    return flags
+
+
 @njit
 def minimal_jacobian(y0, P, scales, h_rel, out):
     """A = ∂ẋ/∂x of the minimal state x = [θ, v, ω, q, q̇] at the trim state ``y0`` (FREE
@@ -432,4 +565,4 @@ def minimal_jacobian(y0, P, scales, h_rel, out):
     return flags
 
 
-__all__ = ["dense", "linearize", "minimal_jacobian", "phi5", "step"]
+__all__ = ["dense", "linearize", "minimal_jacobian", "minimal_jacobian_at_rest", "phi5", "step"]

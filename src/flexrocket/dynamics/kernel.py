@@ -654,7 +654,7 @@ def rhs_many(times, states, phases, P, out):
 
 
 @njit_inlined
-def _mass_matrix_term(y, P, burnt, Mm, b0, dJ, phase, out):
+def mass_matrix_term(y, P, burnt, Mm, b0, dJ, phase, out):
     """Subtract (∂𝕄/∂q_k)·acc from column k of ``out``: with it, 𝕄⁻¹·out is ∂acc/∂q.
     ∂𝕄/∂q_k = [[0, −[P_k]ˣ, 0], [[P_k]ˣ, ∂J/∂q_k, H1_k], [0, H1_kᵀ, 0]]; acc is the phase's
     acceleration (a, ω̇, q̈) at the base point."""
@@ -711,7 +711,7 @@ def _mass_matrix_term(y, P, burnt, Mm, b0, dJ, phase, out):
 
 @njit_inlined
 def load_jacobian(t, y, P, scale, out, Mm, b0, phase):
-    """∂b/∂(q, q̇) (6+n × 2n) into ``out``, less (∂𝕄/∂q)·acc (`_mass_matrix_term`), with 𝕄
+    """∂b/∂(q, q̇) (6+n × 2n) into ``out``, less (∂𝕄/∂q)·acc (`mass_matrix_term`), with 𝕄
     and b at the base point into ``Mm`` and ``b0``: the external loads by forward differences
     (the step of column j is √ε·max(|y_j|, scale_j)), the structure and the main inertia terms
     analytically (`inertia_terms`). The environment (air, wind, gravity) is held at the base point.
@@ -741,7 +741,7 @@ def load_jacobian(t, y, P, scale, out, Mm, b0, phase):
         for i in range(n):
             out[6 + i, j] = (f[i] - e0[6 + i]) / d - dQ[6 + i, j]
         yy[k] = y[k]
-    _mass_matrix_term(y, P, burnt, Mm, b0, dJ, phase, out)
+    mass_matrix_term(y, P, burnt, Mm, b0, dJ, phase, out)
     return flag, bad
 
 
@@ -787,5 +787,6 @@ __all__ = ["B_C", "B_G", "B_H0", "B_H1", "B_J0", "B_J1", "B_J2", "B_MASS", "B_MQ
            "P_ATMOSPHERE", "P_BODY", "P_ELASTIC", "P_LOADS", "P_MISC", "P_PROPELLANT", "P_THRUST",
            "P_WIND", "TP_BURN_TIME", "TP_HAS_PROPELLANT", "TP_IMPULSE", "TP_JET_DAMPING",
            "TP_MOTOR", "TP_PROPELLANT", "T_IMPULSE", "T_LINE", "T_OFFSET", "T_PAR", "T_POSITION",
-           "T_SHAPES", "T_THRUST", "T_TIME", "cg_state", "conditions", "load_jacobian", "loads",
-           "pack", "pack_body", "rhs", "rhs_many"]
+           "T_SHAPES", "T_THRUST", "T_TIME", "cg_state", "conditions", "environment_state",
+           "external_loads", "inertia_terms", "load_jacobian", "loads", "mass_matrix_term",
+           "pack", "pack_body", "rail_block", "rhs", "rhs_many", "spd_solve"]

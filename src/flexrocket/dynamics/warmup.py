@@ -4,7 +4,7 @@ On a cold numba cache the first flight of a process compiles the right-hand side
 its three large callees (``environment_state``, ``external_loads``, ``inertia_terms``: 3, 6
 and 7 s on the development machine, ``rhs`` itself 8 s), then three entry points that each
 generate that tree again inside themselves (`jit.njit_inlined`): ``step``, ``linearize``
-and, for the stability analysis, ``minimal_jacobian`` (13, 14 and 9 s). Compilation is
+and, for the stability analysis, ``minimal_jacobian_at_rest`` (13, 14 and 9 s). Compilation is
 single-threaded; with two cores, half of it can run elsewhere. When the first compiled
 `Simulator` of a process is built, `start` forks a child process and the two share the work
 through numba's on-disk cache:
@@ -14,7 +14,7 @@ parent                                          child
 ==============================================  ===========================================
 ``environment_state``, ``external_loads``       ``inertia_terms``
 ``rhs`` (loads the child's ``inertia_terms``)   waits for ``rhs`` (loads it)
-``step``, before the first step                 ``linearize``, then ``minimal_jacobian``
+``step``, before the first step                 ``linearize``, ``minimal_jacobian_at_rest``
 ==============================================  ===========================================
 
 Where one side reaches what the other is compiling at that moment, it waits for the report
@@ -45,7 +45,7 @@ from ..jit import jit_disabled
 
 # What the child compiles, in this order; the parent waits for the first before ``rhs``, for
 # the second before its first linearization, for the third before a stability analysis.
-CHILD_SHARE = ("inertia_terms", "linearize", "minimal_jacobian")
+CHILD_SHARE = ("inertia_terms", "linearize", "minimal_jacobian_at_rest")
 WAIT_LIMIT_S = 240.0  # a side silent for this long is taken as hung (the longest item: ~15 s)
 _ENV = "FLEXROCKET_NO_BACKGROUND_COMPILE"
 
@@ -137,7 +137,20 @@ _step_ready = False  # `before_stepping` has compiled ``step`` in this process
 
 
 def enabled(environ=os.environ) -> bool:
-    """Whether this process may compile in a background child (module docstring)."""
+    """Whether this process may compile in a background child (module docstring).
+
+    Parameters
+    ----------
+    environ : mapping of str to str
+        The environment read (``FLEXROCKET_NO_JIT``, ``FLEXROCKET_NO_BACKGROUND_COMPILE``,
+        ``NUMBA_DISABLE_JIT``), usually ``os.environ``.
+
+    Returns
+    -------
+    bool
+        True where neither switch disables it, ``fork`` exists and at least two cores are
+        usable.
+    """
     if jit_disabled(environ) or environ.get(_ENV, "").strip().lower() not in (
             "", "0", "false", "no"):
         return False
@@ -152,7 +165,21 @@ def start(sim, linearize_once) -> bool:
     and compile the parent's share up to ``rhs`` (module docstring); whether the child was
     started. ``linearize_once(y)``: the simulator's stepper linearizing once at state y (what
     compiles ``linearize`` with the types the flight calls it with). Without a child, nothing
-    is compiled here: the first calls compile."""
+    is compiled here: the first calls compile.
+
+    Parameters
+    ----------
+    sim : simulator.Simulator
+        The compiled simulator being built.
+    linearize_once : callable
+        ``linearize_once(y)``, run in the child.
+
+    Returns
+    -------
+    bool
+        Whether the child was started (False after the first call of the process, for the
+        numpy path, where not `enabled`, or when the entry points are compiled already).
+    """
     global _child, _started
     from . import etd_kernel
 
@@ -193,7 +220,16 @@ def _own_child() -> _Child | None:
 
 
 def wait(name: str) -> None:
-    """Block until the child has cached ``name``, if it is compiling it now."""
+    """Block until the child has cached ``name``, if it is compiling it now.
+
+    Returns at once without a child of this process or when it is busy with something else;
+    reaps the child once it has finished or failed.
+
+    Parameters
+    ----------
+    name : str
+        One of `CHILD_SHARE`.
+    """
     child = _own_child()
     if child is not None and child.busy_with(name):
         child.reports.wait_for(name)
@@ -203,7 +239,13 @@ def wait(name: str) -> None:
 
 def before_stepping(sim) -> None:
     """What a compiled stepper does before its first call while the child runs: compile
-    ``step`` here (by type; at once if compiled already), then wait for ``linearize``."""
+    ``step`` here (by type; at once if compiled already), then wait for ``linearize``.
+
+    Parameters
+    ----------
+    sim : simulator.Simulator
+        The compiled simulator (its layout and packed data type the compilation).
+    """
     from . import etd_kernel
     from .etd import LinearPart
 
@@ -270,8 +312,9 @@ def _child_share(sim, linearize_once, parent: _Reports):
         linearize_once(y)
     yield "linearize"
     m = 9 + 2 * n  # the stability analysis' minimal state (`stability.linear`)
-    _compile(etd_kernel.minimal_jacobian, y, sim.P, np.ones(m), 1e-5, np.empty((m, m)))
-    yield "minimal_jacobian"
+    _compile(etd_kernel.minimal_jacobian_at_rest, y, sim.P, np.ones(m), 1e-5,
+             np.empty((m, m)))
+    yield "minimal_jacobian_at_rest"
 
 
 __all__ = ["CHILD_SHARE", "before_stepping", "enabled", "start", "stop", "wait"]

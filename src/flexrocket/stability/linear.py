@@ -135,16 +135,22 @@ def jacobian(sys: FlightSystem, trim: Trim, f=None, *, rel_step: float | None = 
     """A = ∂ẋ/∂x at the trim (module docstring) and the minimal-state labels and scales.
     ``f``: the FREE-phase right-hand side (default: the numpy reference); ``kernel``: a
     `dynamics.simulator.Simulator` whose compiled kernel does the whole difference loop in one
-    call (`etd_kernel.minimal_jacobian`, the same arithmetic)."""
+    call: `etd_kernel.minimal_jacobian_at_rest` at a state with ω = 0 and q̇ = 0 (every trim:
+    only the external loads differenced, the inertia and structural terms exact), otherwise
+    `etd_kernel.minimal_jacobian` (the same arithmetic as the numpy path)."""
     f = f or (lambda t, y: rhs(sys, t, y, FREE))
     to_full, from_full, labels, scales, x0 = state_map(sys, trim)
     h_rel = rel_step if rel_step is not None else np.finfo(float).eps ** (1 / 3)
     if kernel is not None and kernel.compiled:
         from ..dynamics import etd_kernel, warmup
 
-        warmup.wait("minimal_jacobian")
+        lay = sys.layout
+        at_rest = not (np.any(trim.y[lay.omega]) or np.any(trim.y[lay.qdot]))
+        name = "minimal_jacobian_at_rest" if at_rest else "minimal_jacobian"
+        if name in warmup.CHILD_SHARE:
+            warmup.wait(name)
         A = np.empty((x0.size, x0.size))
-        flags = etd_kernel.minimal_jacobian(trim.y, kernel.P, scales, h_rel, A)
+        flags = getattr(etd_kernel, name)(trim.y, kernel.P, scales, h_rel, A)
         if flags[0] != 0.0:
             sys.aero_vehicle(0.0).kernel_status(flags[0], flags[1])
         return A, labels, scales
