@@ -56,6 +56,41 @@ def test_t_crit_is_a_root_of_sigma(example_case, serial):
             assert sigma_at(ctx, m, 0.97 * t, mach) > 0 > sigma_at(ctx, m, 1.03 * t, mach)
 
 
+def test_the_root_on_the_crossing_mode_is_brents_root_of_sigma(example_case, monkeypatch):
+    # At a kinked crossing (a damped mode leads on the stable side) the surrogate that follows
+    # the crossing mode finds σ_d's own root: the same as Brent on σ_d to the tolerance, with
+    # σ_d changing sign across it, in fewer evaluations.
+    from scipy.optimize import brentq
+
+    from flexrocket.stability import sweep
+
+    spec = SweepSpec(thickness=np.linspace(1.0e-3, 2.4e-3, 6), mach=np.array([1.9]))
+    ctx = sweep_context(example_case, spec)
+    col = np.array([sigma_at(ctx, "detailed", t, 1.9) for t in spec.thickness])
+    k = int(np.flatnonzero(np.sign(col[:-1]) != np.sign(col[1:]))[-1])
+    lo, hi = float(spec.thickness[k]), float(spec.thickness[k + 1])
+    ends = [sweep.modes_at(ctx, "detailed", t, 1.9) for t in (lo, hi)]
+    calls = []
+    real = sweep.modes_at
+
+    def counted(*args):
+        calls.append(args[2])
+        return real(*args)
+
+    monkeypatch.setattr(sweep, "modes_at", counted)
+    root = sweep._root_task((ctx, "detailed", 1.9, lo, hi, ends[0][0], ends[1][0], ends[0][1],
+                             ends[1][1]))
+    n_surrogate = len(calls)
+    calls.clear()
+    plain = brentq(lambda t: counted(ctx, "detailed", t, 1.9)[0], lo, hi,
+                   xtol=sweep.ROOT_XTOL, rtol=sweep.ROOT_RTOL)
+    tol = sweep.ROOT_XTOL + sweep.ROOT_RTOL * plain
+    assert abs(root - plain) <= 2 * tol
+    assert sigma_at(ctx, "detailed", root - 2 * tol, 1.9) * \
+        sigma_at(ctx, "detailed", root + 2 * tol, 1.9) < 0
+    assert n_surrogate <= len(calls), (n_surrogate, len(calls))
+
+
 @pytest.mark.parametrize("executor", ["processes:2", "dask-local:2"])
 def test_executors_give_identical_results(example_case, serial, executor):
     if executor.startswith("dask"):

@@ -130,8 +130,16 @@ def sweep_context(case, spec: SweepSpec) -> SweepContext:
                         fin_calibration=calibration)
 
 
-def _system_at(ctx: SweepContext, thickness: float):
-    """The unpowered `FlightSystem` of the detailed model at ``thickness`` and the vehicle."""
+MACH_WINDOW = 0.02
+"""Half-width of the Mach range a one-Mach evaluation (a t_crit root) resamples its
+coefficients over (`aero.components.ComponentSet.mach_window`): the trim, the planar model's
+Mach slope (±1e-3) and the Jacobian's speed steps stay well inside it."""
+
+
+def _system_at(ctx: SweepContext, thickness: float, mach: float | None = None):
+    """The unpowered `FlightSystem` of the detailed model at ``thickness`` and the vehicle;
+    ``mach``: the system serves that Mach only (its coefficients resampled about it, the same
+    loads there, `MACH_WINDOW`)."""
     from ..aero.estimator import flight_mach_grid
     from ..dynamics.environment import standard_atmosphere_table
     from ..dynamics.equations import FlightSystem
@@ -157,8 +165,9 @@ def _system_at(ctx: SweepContext, thickness: float):
                         fin_profile=a.fin_profile, roughness=a.roughness,
                         protuberances=a.protuberances)
     body = ctx.basis.body(thickness)
+    window = None if mach is None else (mach - MACH_WINDOW, mach + MACH_WINDOW)
     fv = build_flight_vehicle(body, vt, aero.body, aero.fins, key_nodes=ctx.key_nodes,
-                              root_nodes=a.fin_roots)
+                              root_nodes=a.fin_roots, mach_window=window)
     if a.drag is not None:
         fv = with_drag(fv, a.drag)
     if a.out_of_range != "error":
@@ -248,28 +257,81 @@ def row_task(args) -> list[dict]:
     return out
 
 
-def sigma_at(ctx: SweepContext, model: str, thickness: float, mach: float) -> float:
-    sys, vt = _system_at(ctx, thickness)
+def modes_at(ctx: SweepContext, model: str, thickness: float,
+             mach: float) -> tuple[float, np.ndarray]:
+    """σ_d [1/s] of ``model`` at one (thickness [m], Mach) (NaN where there is no trim) and
+    its leading eigenvalues [1/s] (upper half-plane, non-neutral, largest real part first,
+    `N_EIG` of them)."""
+    sys, vt = _system_at(ctx, thickness, mach)
     p = point(sys, vt, mach, (model,), planar_dof=ctx.planar_dof, altitude=ctx.altitude,
               gamma=ctx.gamma, calibration=ctx.fin_calibration)
     s = p[model]["sigma_d"]
-    return float("nan") if s is None else float(s)
+    lam = np.array([complex(re_, im_) for re_, im_, _ in p[model]["eigenvalues"]])
+    return (float("nan") if s is None else float(s)), lam
+
+
+def sigma_at(ctx: SweepContext, model: str, thickness: float, mach: float) -> float:
+    """σ_d [1/s] of ``model`` at one (thickness [m], Mach) (NaN where there is no trim)."""
+    return modes_at(ctx, model, thickness, mach)[0]
+
+
+def _nearest(lam: np.ndarray, ref: complex) -> complex | None:
+    """The eigenvalue of ``lam`` that continues ``ref``: the nearest, when it is clearly
+    nearer than the next distinct one (half the distance; a symmetric vehicle's repeated
+    eigenvalues, equal to 1e-6, count once); None when the match is ambiguous."""
+    if lam.size == 0:
+        return None
+    d = np.abs(lam - ref)
+    order = np.argsort(d)
+    best = lam[order[0]]
+    scale = max(abs(best), 1e-12)
+    rest = [d[k] for k in order[1:] if abs(lam[k] - best) > 1e-6 * scale]
+    if rest and not d[order[0]] < 0.5 * rest[0]:
+        return None
+    return complex(best)
+
+
+ROOT_XTOL, ROOT_RTOL = 1e-7, 1e-3  # t_crit's tolerance [m] and relative
 
 
 def _root_task(args) -> float:
-    """t_crit in one bracket: (ctx, model, mach, t_lo, t_hi[, σ_lo, σ_hi]) → the root of
-    σ_d(t) = 0 (Brent; the grid's σ_d at the bracket's ends are not computed again)."""
+    """t_crit in one bracket: (ctx, model, mach, t_lo, t_hi[, σ_lo, σ_hi[, λ_lo, λ_hi]]) →
+    the root of σ_d(t) = 0 by Brent's method (*Algorithms for Minimization without
+    Derivatives*, 1973, ch. 4); the grid's values at the bracket's ends are not computed again.
+
+    σ_d = max Re λ has a kink where the leading mode changes, which is usual at a crossing: a
+    damped mode leads on the stable side, the one going unstable on the other, and Brent's
+    interpolation, fed the stable side's flat σ_d, falls back to bisecting. So the function
+    Brent sees is σ_d where it is > 0 and, on the stable side, the real part of the eigenvalue
+    continuing the crossing mode (`_nearest` to the leading eigenvalue at the nearest unstable
+    point found; ``λ_lo``, ``λ_hi``: the ends' leading eigenvalues, N_EIG, largest real part
+    first). It has σ_d's sign everywhere (on the stable side every Re λ < 0), so the bracket
+    and the result are σ_d's own; only the interpolation gains, and a match that is
+    ambiguous leaves σ_d itself."""
     from scipy.optimize import brentq
 
     ctx, model, mach, lo, hi, *ends = args
-    known = dict(zip((lo, hi), ends, strict=False))
+    sig = dict(zip((lo, hi), ends[:2], strict=False))
+    lam = {x: np.asarray(v) for x, v in zip((lo, hi), ends[2:4], strict=False)}
 
-    def f(x: float) -> float:
-        if x not in known:
-            known[x] = sigma_at(ctx, model, x, mach)
-        return known[x]
+    def surrogate(x: float) -> float:
+        if x not in sig or x not in lam:
+            s_x, lam[x] = modes_at(ctx, model, x, mach)
+            sig.setdefault(x, s_x)
+        s_x = sig[x]
+        if not s_x <= 0 or not lam[x].size:
+            return s_x
+        ups = [u for u in lam if sig.get(u, 0.0) > 0 and lam[u].size]
+        if not ups:
+            return s_x
+        u = min(ups, key=lambda u: abs(u - x))
+        match = _nearest(lam[x], complex(lam[u][0]))
+        return match.real if match is not None and match.real < 0 else s_x
 
-    return float(brentq(f, lo, hi, xtol=1e-7, rtol=1e-3))
+    for end in (lo, hi):
+        if sig.get(end) == 0.0:
+            return float(end)
+    return float(brentq(surrogate, lo, hi, xtol=ROOT_XTOL, rtol=ROOT_RTOL))
 
 
 def _time_task(args) -> dict:
@@ -513,8 +575,9 @@ def run_sweep(case, spec: SweepSpec, *, executor=None, out_dir=None, resume: boo
                     col = res.sigma[m][:, j]
                     i_lo = int(np.flatnonzero(spec.thickness == lo)[0])
                     i_hi = int(np.flatnonzero(spec.thickness == hi)[0])
+                    ev = res.eigen[m][:, j]
                     tasks.append((ctx, m, float(mach), lo, hi, float(col[i_lo]),
-                                  float(col[i_hi])))
+                                  float(col[i_hi]), _finite(ev[i_lo]), _finite(ev[i_hi])))
                     where.append((m, j))
     if tasks:
         if bar is not None:
@@ -550,6 +613,11 @@ def run_sweep(case, spec: SweepSpec, *, executor=None, out_dir=None, resume: boo
     if out_dir is not None:
         write_sweep(res, Path(out_dir) / "sweep.nc")
     return res
+
+
+def _finite(lam: np.ndarray) -> np.ndarray:
+    """A point's stored eigenvalues without the NaN padding."""
+    return lam[np.isfinite(lam)]
 
 
 def _assemble(spec: SweepSpec, done: dict) -> SweepResult:
@@ -671,5 +739,6 @@ def write_sweep(res: SweepResult, path) -> None:
     write_netcdf(ds, path)
 
 
-__all__ = ["SweepResult", "SweepSpec", "neutral_thickness", "point", "row_task", "run_sweep",
-           "sweep_context", "write_sweep"]
+__all__ = ["MACH_WINDOW", "ROOT_RTOL", "ROOT_XTOL", "SweepResult", "SweepSpec", "modes_at",
+           "neutral_thickness", "point", "row_task", "run_sweep", "sigma_at", "sweep_context",
+           "write_sweep"]
