@@ -35,6 +35,32 @@ def baseline() -> float:
     return time.perf_counter() - t0
 
 
+def _fixed_work(_) -> float:
+    """A fixed CPU-bound task (interpreter loop and small eigen-solves): seconds it took."""
+    t0 = time.perf_counter()
+    s = 0.0
+    for i in range(2_000_000):
+        s += (i % 7) * 0.5
+    A = np.random.default_rng(0).standard_normal((60, 60))
+    for _ in range(100):
+        np.linalg.eig(A)
+    return time.perf_counter() - t0
+
+
+def parallel_capacity(executor, n: int = 4) -> float:
+    """What this machine gives two workers at all: the serial time of ``n`` fixed tasks over
+    their time on ``executor`` (the ideal is its worker count; shared virtual cores give
+    less, and vary)."""
+    list(executor.map_unordered(_fixed_work, range(2)))
+    t0 = time.perf_counter()
+    for k in range(n):
+        _fixed_work(k)
+    serial = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    list(executor.map_unordered(_fixed_work, range(n)))
+    return serial / (time.perf_counter() - t0)
+
+
 def split(case, spec) -> dict:
     """Mean seconds per point of each phase, over one thickness row of ``spec``."""
     from flexrocket.dynamics.equations import FREE
@@ -98,7 +124,7 @@ def main() -> None:
     print(f"per grid point, {per_point * 1e3:.1f} ms:")
     for k, v in parts.items():
         print(f"  {k:14s} {v * 1e3:8.2f} ms  ({100 * v / per_point:4.1f} %)")
-    times = {}
+    times, capacity = {}, {}
     for name in ("serial", "processes:2", "dask-local:2"):
         try:
             ex = get_executor(name)
@@ -106,6 +132,8 @@ def main() -> None:
             print(f"{name}: skipped ({exc})")
             continue
         with ex:
+            if name != "serial":
+                capacity[name] = parallel_capacity(ex)
             run_sweep(case, small, executor=ex, check_basis=False)  # the workers' imports
             t0 = time.perf_counter()
             res = run_sweep(case, spec, executor=ex, check_basis=False)
@@ -115,11 +143,13 @@ def main() -> None:
               f"{times[name]:6.2f} s  = {times[name] / base:6.0f} baselines")
         record("stability", f"{nt} × {nm} sweep, both models, {name}", times[name],
                vs_baseline=times[name] / base,
-               speed_up=times["serial"] / times[name] if "serial" in times else None)
+               speed_up=times["serial"] / times[name] if "serial" in times else None,
+               machine_capacity=capacity.get(name))
     if "serial" in times:
         for name, t in times.items():
             if name != "serial":
-                print(f"speed-up of {name}: {times['serial'] / t:.2f}")
+                print(f"speed-up of {name}: {times['serial'] / t:.2f} (the machine's own for "
+                      f"fixed CPU-bound tasks on it: {capacity[name]:.2f})")
         print(f"targets: serial < 60 s (must), < 10 s (aim): {times['serial']:.1f} s; "
               "parallel speed-up ≥ 1.8 on 2 cores (aim)")
 

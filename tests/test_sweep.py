@@ -119,6 +119,32 @@ class StopsAfter(SerialExecutor):
             yield i, fn(item)
 
 
+def _thread_env(_) -> dict:
+    import os
+
+    from flexrocket.parallel import WORKER_THREAD_VARS
+
+    return {k: os.environ.get(k) for k in WORKER_THREAD_VARS}
+
+
+def test_process_workers_run_single_threaded_blas(monkeypatch):
+    # Each worker's BLAS/OpenMP pools at one thread (a pool per core in a worker per core
+    # oversubscribes them); the parent's environment is left as it was, and a setting the
+    # user made is kept.
+    import os
+
+    from flexrocket.parallel import WORKER_THREAD_VARS
+
+    for k in WORKER_THREAD_VARS:
+        monkeypatch.delenv(k, raising=False)
+    monkeypatch.setenv("MKL_NUM_THREADS", "3")
+    with get_executor("processes:2") as ex:
+        seen = [env for _, env in ex.map_unordered(_thread_env, range(4))]
+    assert all(env == {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
+                       "MKL_NUM_THREADS": "3"} for env in seen)
+    assert "OPENBLAS_NUM_THREADS" not in os.environ and os.environ["MKL_NUM_THREADS"] == "3"
+
+
 def test_resume_computes_exactly_the_missing_points(example_case, serial, tmp_path):
     out = tmp_path / "sweep"
     with pytest.raises(Interrupted):

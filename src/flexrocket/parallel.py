@@ -51,8 +51,15 @@ class SerialExecutor:
         self.close()
 
 
+# The BLAS/OpenMP pools of a worker process: one thread each, as Dask's nanny sets them. A
+# worker per core that also runs a BLAS pool per core oversubscribes the cores (measured on
+# the 40 × 40 sweep, 2 cores: its rows 1.6 × faster than serial with the pools, 1.9 × without).
+WORKER_THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+
+
 class ProcessExecutor(SerialExecutor):
-    """Local worker processes (`concurrent.futures`, spawned, one per core by default)."""
+    """Local worker processes (`concurrent.futures`, spawned, one per core by default), each
+    with single-threaded BLAS (`WORKER_THREAD_VARS`, unless the environment sets them)."""
 
     name = "processes"
 
@@ -63,6 +70,16 @@ class ProcessExecutor(SerialExecutor):
         self.workers = workers or os.cpu_count() or 1
         self._pool = ProcessPoolExecutor(max_workers=self.workers,
                                          mp_context=mp.get_context("spawn"))
+        # Spawn every worker now, under the single-thread settings (a spawned process takes
+        # its environment at start; the pool starts one per submission while none is idle).
+        unset = [k for k in WORKER_THREAD_VARS if k not in os.environ]
+        os.environ.update({k: "1" for k in unset})
+        try:
+            for f in [self._pool.submit(os.getpid) for _ in range(self.workers)]:
+                f.result()
+        finally:
+            for k in unset:
+                os.environ.pop(k, None)
 
     def map_unordered(self, fn, items):
         """``fn`` on each item in the worker processes, yielded as each finishes.
@@ -102,6 +119,25 @@ class ProcessExecutor(SerialExecutor):
 # processes before, ~5 % after (benchmarks/bench_montecarlo.py).
 LOCAL_WORKER_CONFIG = {"distributed.worker.profile.enabled": False,
                        "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}
+
+
+def _scatter_shared(client, items: list) -> list:
+    """Tuple items with an element that is the same object in every one (a sweep's context:
+    the vehicle and the thickness basis, ~0.7 MB) get it as one future broadcast to every
+    worker: otherwise each task's arguments carry their own copy through the scheduler (120
+    copies for a 40 × 40 sweep). Dask replaces a future inside a task's tuple argument by its
+    value on the worker."""
+    if len(items) < 2 or not all(isinstance(it, tuple) and it for it in items):
+        return items
+    width = min(len(it) for it in items)
+    plain = (int, float, complex, str, bytes, bool, type(None))
+    shared = [k for k in range(width)
+              if not isinstance(items[0][k], plain)
+              and all(it[k] is items[0][k] for it in items[1:])]
+    if not shared:
+        return items
+    futures = {k: client.scatter(items[0][k], broadcast=True, hash=False) for k in shared}
+    return [tuple(futures.get(k, x) for k, x in enumerate(it)) for it in items]
 
 
 class DaskExecutor(SerialExecutor):
@@ -151,6 +187,7 @@ class DaskExecutor(SerialExecutor):
         """
         from dask.distributed import as_completed
 
+        items = _scatter_shared(self._client, list(items))
         futures = [self._client.submit(fn, item, pure=False) for item in items]
         index = {f.key: i for i, f in enumerate(futures)}
         try:
