@@ -189,6 +189,45 @@ def reduce_model(
     >>> body.n_q, body.shape_labels[0]
     (2, 'free-free 1 (bending-y, 56.56 Hz)')
     """
+    Phi, labels, notes = reduction_shapes(model, spec, vectors=vectors,
+                                          vector_labels=vector_labels, tol=tol)
+    return body_from_shapes(model, Phi, labels, damping=damping, notes=notes,
+                            geometric=geometric)
+
+
+def reduction_shapes(
+    model: FEModel,
+    spec: str | Sequence[str] | None = None,
+    *,
+    vectors: np.ndarray | None = None,
+    vector_labels: Sequence[str] | None = None,
+    tol: float = 1e-6,
+) -> tuple[np.ndarray, list[str], list[str]]:
+    """The shapes `reduce_model` keeps, without the body: each candidate made M-orthonormal
+    to the ones before it, those that are rigid motions or dependent dropped.
+
+    Parameters
+    ----------
+    model : fem.model.FEModel
+        The free-free FE model.
+    spec : str or sequence of str, optional
+        The shapes by name (`reduce_model`).
+    vectors : ndarray, optional
+        Further shapes (n_dof × k) given directly.
+    vector_labels : sequence of str, optional
+        Their names.
+    tol : float
+        Share of a shape's norm below which its remainder counts as dependent.
+
+    Returns
+    -------
+    Phi : ndarray
+        (n_dof, n_q) the kept shapes, M-orthonormal.
+    labels : list of str
+        Their names.
+    notes : list of str
+        What was dropped, and why.
+    """
     cache: dict = {}
     candidates: list[tuple[np.ndarray, str]] = []
     if spec is not None:
@@ -245,9 +284,7 @@ def reduce_model(
         labels.append(label)
     if not kept:
         raise ConfigError("no shapes left: " + "; ".join(notes))
-    Phi = np.column_stack(kept)
-    return body_from_shapes(model, Phi, labels, damping=damping, notes=notes,
-                            geometric=geometric)
+    return np.column_stack(kept), labels, notes
 
 
 def shape_matrix(body: FlexibleBody, model: FEModel) -> np.ndarray:
@@ -268,6 +305,8 @@ def shape_matrix(body: FlexibleBody, model: FEModel) -> np.ndarray:
     """
     rows = body.node_index(model.node_ids)
     return body.node_shapes[rows[model.dof_node_index], model.dofs[:, 1] - 1]
+
+
 
 
 def body_from_shapes(
@@ -378,4 +417,4 @@ def rigid_body(model: FEModel) -> FlexibleBody:
 
 
 __all__ = ["DEFAULT_DAMPING", "FIN_KIND", "FREE_FREE_SEARCH", "body_from_shapes", "reduce_model",
-           "rigid_body", "shape_matrix"]
+           "reduction_shapes", "rigid_body", "shape_matrix"]

@@ -32,7 +32,7 @@ import scipy.linalg as sla
 from ..errors import ConfigError
 from ..flexbody.body import FlexibleBody
 from ..flexbody.inertia import InertiaTerms, inertia_terms
-from ..flexbody.reduce import DEFAULT_DAMPING, reduce_model, shape_matrix
+from ..flexbody.reduce import DEFAULT_DAMPING, reduce_model, reduction_shapes, shape_matrix
 
 TERMS = ("mass", "c", "J0", "P", "H0", "Mq", "J1", "J2", "H1")
 
@@ -88,13 +88,13 @@ def thickness_basis(model, samples, spec: str, *, damping: float = DEFAULT_DAMPI
     samples = tuple(sorted(float(t) for t in samples))
     if not samples or samples[0] <= 0:
         raise ConfigError("thickness samples must be > 0 m")
-    ref = model.with_fin_thickness(samples[len(samples) // 2])
+    models = {t: model.with_fin_thickness(t) for t in samples}
+    ref = models[samples[len(samples) // 2]]  # its free-free modes, once solved, are kept
     vecs, labels = [], []
-    for t in samples:
-        m_t = model.with_fin_thickness(t)
-        b_t = reduce_model(m_t, spec)
-        vecs.append(shape_matrix(b_t, m_t))
-        labels += [f"{lab} @{t * 1e3:.3g}mm" for lab in b_t.shape_labels]
+    for t in samples:  # each sample's kept shapes (its body's inertia terms are not needed)
+        phi_t, labels_t, _ = reduction_shapes(models[t], spec)
+        vecs.append(phi_t)
+        labels += [f"{lab} @{t * 1e3:.3g}mm" for lab in labels_t]
     base = reduce_model(ref, vectors=np.hstack(vecs), vector_labels=labels, tol=tol,
                         damping=damping)
     Phi = shape_matrix(base, ref)
