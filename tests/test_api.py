@@ -197,6 +197,89 @@ def test_no_module_is_over_a_thousand_lines():
     assert not big, big
 
 
+_SECTIONS = ("Returns\n-------", "Yields\n------", "Raises\n------", "Notes\n-----",
+             "Examples\n--------", "See Also\n--------", "Other Parameters\n----------------")
+
+
+def _returns_a_value(fn) -> bool:
+    """Whether ``fn`` (an ast function) returns something other than None or yields (its own
+    body, not nested functions or classes)."""
+    stack = list(fn.body)
+    while stack:
+        node = stack.pop()
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef, ast.Lambda)):
+            continue
+        if isinstance(node, (ast.Yield, ast.YieldFrom)):
+            return True
+        if isinstance(node, ast.Return) and node.value is not None and not (
+                isinstance(node.value, ast.Constant) and node.value.value is None):
+            return True
+        stack.extend(ast.iter_child_nodes(node))
+    return False
+
+
+def _numpydoc_problems(fn, where: str) -> list[str]:
+    doc = ast.get_docstring(fn) or ""
+    a = fn.args
+    params = [x.arg for x in a.posonlyargs + a.args + a.kwonlyargs if x.arg not in ("self",
+                                                                                  "cls")]
+    params += [f"*{a.vararg.arg}"] if a.vararg else []
+    params += [f"**{a.kwarg.arg}"] if a.kwarg else []
+    out = []
+    if params:
+        if "Parameters\n----------" not in doc:
+            out.append(f"{where}: no Parameters section")
+        else:
+            sec = doc.split("Parameters\n----------", 1)[1]
+            for h in _SECTIONS:
+                sec = sec.split(h, 1)[0]
+            named = {n.strip() for line in sec.splitlines() if line and not line.startswith(" ")
+                     for n in line.split(" : ")[0].split(":")[0].split(",")}
+            out += [f"{where}: {p} not documented" for p in params
+                    if p not in named and p.lstrip("*") not in named]
+    if _returns_a_value(fn) and "Returns\n-------" not in doc and "Yields\n------" not in doc:
+        out.append(f"{where}: no Returns section")
+    return out
+
+
+def test_every_public_function_documents_its_parameters_and_returns_numpydoc_style():
+    # Every public function of every module (its __all__, else the names without a leading
+    # underscore) and every public method of its public classes (not properties): a numpydoc
+    # Parameters section naming each argument and a Returns (or Yields) section when it
+    # returns a value, so that help() and the API pages say types, units and frames.
+    bad = []
+    for name, path in _module_names():
+        if path.name.startswith("_") and path.name != "__init__.py":
+            continue
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        exported = None
+        for node in tree.body:
+            if isinstance(node, ast.Assign) and any(getattr(t, "id", None) == "__all__"
+                                                    for t in node.targets):
+                try:
+                    exported = set(ast.literal_eval(node.value))
+                except ValueError:  # built by the package's lazy table
+                    exported = None
+
+        def public(n: str, exported=exported) -> bool:
+            return not n.startswith("_") and (exported is None or n in exported)
+
+        for node in tree.body:
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) and public(node.name):
+                bad += _numpydoc_problems(node, f"{name}.{node.name}")
+            elif isinstance(node, ast.ClassDef) and public(node.name):
+                for m in node.body:
+                    if not isinstance(m, (ast.FunctionDef, ast.AsyncFunctionDef)) or \
+                            m.name.startswith("_"):
+                        continue
+                    deco = [ast.unparse(d) for d in m.decorator_list]
+                    if any(d in ("property", "cached_property", "functools.cached_property",
+                                 "overload") or d.endswith(".setter") for d in deco):
+                        continue
+                    bad += _numpydoc_problems(m, f"{name}.{node.name}.{m.name}")
+    assert not bad, f"{len(bad)} gaps: " + "; ".join(bad[:40])
+
+
 def test_the_entry_points_document_every_parameter_numpydoc_style():
     # the top-level functions and the Case jobs: a Parameters section naming every argument
     # and a Returns section (numpydoc), so that help() and the API docs say units and types

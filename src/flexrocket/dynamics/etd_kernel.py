@@ -35,7 +35,20 @@ _TERMS = TAYLOR_TERMS
 
 @njit
 def phi5(lam, tau):
-    """φ₀ … φ₄ (5, m) of τλ (complex), Taylor series where |τλ| < 1."""
+    """φ₀ … φ₄ (5, m) of τλ (complex), Taylor series where |τλ| < 1.
+
+    Parameters
+    ----------
+    lam : ndarray
+        Eigenvalues λ [1/s], complex, ``(m,)``.
+    tau : float
+        Time span τ [s].
+
+    Returns
+    -------
+    ndarray
+        Complex ``(5, m)``: ``out[k, i]`` = φ_k(τλ_i) (`etd.phi_functions`).
+    """
     m = lam.size
     out = np.empty((5, m), dtype=np.complex128)
     for i in range(m):
@@ -142,7 +155,48 @@ def step(t, y, h, f0, lam, V, Vi, CV, A, C, phase, P):
     of y, N0, b1, b2; flags the first non-zero aerodynamic status of the stages; after the
     CG state (`kernel.cg_state`) and the conditions (`kernel.conditions`) at (t + h, y1),
     which the events, the guard and the next linearization read (one call instead of
-    three)."""
+    three).
+
+    Parameters
+    ----------
+    t : float
+        Time at the step's start [s].
+    y : ndarray
+        State there, ``(size,)``.
+    h : float
+        Step size [s].
+    f0 : ndarray
+        ẏ at (t, y), ``(size,)``.
+    lam : ndarray
+        Eigenvalues of A [1/s], complex, ``(2n,)``.
+    V, Vi : ndarray
+        Eigenvectors of A and their inverse, complex, ``(2n, 2n)``.
+    CV : ndarray
+        C V, complex, ``(size − 2n, 2n)``.
+    A, C : ndarray
+        The linear part's blocks ∂ė/∂e ``(2n, 2n)`` and ∂ṙ/∂e ``(size − 2n, 2n)``, real
+        (`etd.LinearPart`).
+    phase : int
+        ``RAIL``, ``FREE`` or ``HOLD`` (`dynamics.equations`).
+    P : tuple
+        the packed flight data (`kernel.pack`).
+
+    Returns
+    -------
+    y1 : ndarray
+        The state at t + h, ``(size,)``.
+    err : ndarray
+        The error estimate, ``(size,)``, zero in the elastic rows.
+    dense_z : ndarray
+        Complex ``(4, 2n)``: the modal parts of the dense data (y, N0, b1, b2).
+    dense_r : ndarray
+        ``(4, size − 2n)``: their non-elastic rows.
+    flags : ndarray
+        ``(2,)``: the first non-zero aerodynamic status (flag, value) of the stages.
+    after : ndarray
+        ``(10,)``: CG position [m] and velocity [m/s] in I, then dynamic pressure [Pa],
+        Mach, burnt share and |ω| [rad/s], at (t + h, y1).
+    """
     e0 = ELASTIC_START
     m = lam.size
     size = y.size
@@ -232,7 +286,32 @@ def _dense_point(t0, h, dz, dr, t, lam, V, CV, size):
 
 @njit
 def dense(t0, h, dz, dr, times, lam, V, CV, size):
-    """States (len(times), size) inside a step (`etd.dense_output`)."""
+    """States (len(times), size) inside a step (`etd.dense_output`).
+
+    Parameters
+    ----------
+    t0 : float
+        Time at the step's start [s].
+    h : float
+        Step size [s].
+    dz, dr : ndarray
+        The step's dense data (`step`): complex ``(4, 2n)`` and real ``(4, size − 2n)``.
+    times : ndarray
+        Times [s] in [t0, t0 + h], ``(k,)``.
+    lam : ndarray
+        Eigenvalues of the step's A [1/s], complex, ``(2n,)``.
+    V : ndarray
+        Their eigenvectors, complex, ``(2n, 2n)``.
+    CV : ndarray
+        C V, complex, ``(size − 2n, 2n)``.
+    size : int
+        Size of the state.
+
+    Returns
+    -------
+    ndarray
+        The states, ``(k, size)``.
+    """
     out = np.empty((times.size, size))
     for i in range(times.size):
         out[i] = _dense_point(t0, h, dz, dr, times[i], lam, V, CV, size)[0]
@@ -357,7 +436,54 @@ def linearize(t, y, phase, P, scale, jb_struct, V_prev, Vi_prev, h_prev, reuse_l
     """(lam, V, Vi, CV, A_L, C, f0, kind, flags, ratio) at (t, y) (module docstring); ``kind``
     0: a fresh eigen-decomposition, 1: the last eigenvectors reused (`_reuse`), 2: the
     structural fallback; ``ratio`` the largest entry of the non-structural part of ∂f_q/∂q
-    (aerodynamic and thrust stiffness) over the largest of K_q."""
+    (aerodynamic and thrust stiffness) over the largest of K_q.
+
+    Parameters
+    ----------
+    t : float
+        Time [s].
+    y : ndarray
+        State, ``(size,)``.
+    phase : int
+        ``RAIL``, ``FREE`` or ``HOLD`` (`dynamics.equations`).
+    P : tuple
+        the packed flight data (`kernel.pack`).
+    scale : ndarray
+        ``(2n,)``: typical magnitudes of (q, q̇), the floor of the difference steps
+        (`kernel.load_jacobian`).
+    jb_struct : ndarray
+        ``(6 + n, 2n)``: ∂b/∂(q, q̇) of the structure alone
+        (`jacobian.structural_loads_jacobian`), for ``ratio`` and the fallback.
+    V_prev, Vi_prev : ndarray
+        The last linearization's eigenvectors and their inverse, complex ``(2n, 2n)``; any
+        other shape (e.g. ``(0, 0)``) for none.
+    h_prev : float
+        The last step's size [s]; ≤ 0: no reuse.
+    reuse_limit : float
+        Reuse ``V_prev`` while the off-diagonal rate of V⁻¹AV times ``h_prev`` stays below this.
+
+    Returns
+    -------
+    lam : ndarray
+        Eigenvalues of A [1/s], complex, ``(2n,)``.
+    V, Vi : ndarray
+        Eigenvectors and their inverse, complex, ``(2n, 2n)``.
+    CV : ndarray
+        C V, complex, ``(size − 2n, 2n)``.
+    A_L : ndarray
+        ``(2n, 2n)``: the A the exponential represents: ∂ė/∂e (kind 0), Re V diag(λ) V⁻¹
+        (kind 1), the structure's alone (kind 2).
+    C : ndarray
+        ∂ṙ/∂e, ``(size − 2n, 2n)`` (the structure's alone for kind 2).
+    f0 : ndarray
+        ẏ at (t, y), ``(size,)``.
+    kind : int
+        0 fresh, 1 reused, 2 structural fallback.
+    flags : ndarray
+        ``(2,)``: the aerodynamic status (flag, value) of the right-hand side at (t, y).
+    ratio : float
+        Aerodynamic and thrust stiffness over the structural (largest entries).
+    """
     n = P[P_ELASTIC][0].shape[0]
     nw = 6 + n
     size = y.size
@@ -441,10 +567,29 @@ def minimal_jacobian_at_rest(y0, P, scales, h_rel, out):
     Q is quadratic in (ω, q̇) (`kernel.inertia_terms`: centrifugal, Coriolis, gyroscopic), so
     ∂Q/∂x = 0 at ω₀ = q̇₀ = 0; the structure's terms are −K, −D; 𝕄 depends on q alone, and
     (∂𝕄/∂q_k)·acc₀ is exact (`kernel.mass_matrix_term`). Only the external loads e (the
-    aerodynamics and gravity, with the air and the wind at each perturbed state) are
+    aerodynamics, gravity and any thrust, with the air and the wind at each perturbed state) are
     differenced, centrally with the same steps as `minimal_jacobian`; one 𝕄 at the trim
     serves every column. v̇ = a − ω × v adds ∂/∂ω_j = v₀ × e_j. Returns the aerodynamic
-    status flags."""
+    status flags.
+
+    Parameters
+    ----------
+    y0 : ndarray
+        The trim's flight state, ``(13 + 2n + 1,)``, with ω = 0 and q̇ = 0.
+    P : tuple
+        the packed flight data (`kernel.pack`).
+    scales : ndarray
+        ``(9 + 2n,)``: the scale of each minimal-state coordinate (`stability.linear.state_map`).
+    h_rel : float
+        Relative step: column j is differenced with h_rel·scales[j].
+    out : ndarray
+        ``(9 + 2n, 9 + 2n)`` output, overwritten: A = ∂ẋ/∂x.
+
+    Returns
+    -------
+    ndarray
+        ``(2,)``: the first non-zero aerodynamic status (flag, value), zeros if none.
+    """
     Kq, Dq = P[P_ELASTIC]
     n = Kq.shape[0]
     m = 9 + 2 * n
@@ -522,7 +667,26 @@ def minimal_jacobian(y0, P, scales, h_rel, out):
     phase; `stability.linear`): central differences of the compiled right-hand side, column j
     with the step h_rel·scales[j]; the attitude perturbed as Q₀ ⊗ exp(θ/2). The θ rows are
     analytic: θ̇ = ω + ½θ × ω, so ∂θ̇/∂ω = I and ∂θ̇/∂θ = −½[ω₀×]. Returns the aerodynamic
-    status flags."""
+    status flags.
+
+    Parameters
+    ----------
+    y0 : ndarray
+        The trim's flight state, ``(13 + 2n + 1,)``.
+    P : tuple
+        the packed flight data (`kernel.pack`).
+    scales : ndarray
+        ``(9 + 2n,)``: the scale of each minimal-state coordinate (`stability.linear.state_map`).
+    h_rel : float
+        Relative step: column j is differenced with h_rel·scales[j].
+    out : ndarray
+        ``(9 + 2n, 9 + 2n)`` output, overwritten: A = ∂ẋ/∂x.
+
+    Returns
+    -------
+    ndarray
+        ``(2,)``: the first non-zero aerodynamic status (flag, value), zeros if none.
+    """
     n = P[P_ELASTIC][0].shape[0]
     m = 9 + 2 * n
     size = y0.size

@@ -45,7 +45,21 @@ MISC_SITE, MISC_PROFILE, MISC_V_REF, MISC_H_REF, MISC_EXPONENT = 0, 1, 2, 5, 6
 
 def pack_body(body) -> tuple:
     """Inertia arrays of a `FlexibleBody` (or the propellant's `InertiaTerms`) in the kernel's
-    layout: (m, c, J0 (9,), P, H0, Mq, J1 (n, 9), J2 as (n·9, n), H1 (n, 3n), G (3, n·n))."""
+    layout: (m, c, J0 (9,), P, H0, Mq, J1 (n, 9), J2 as (n·9, n), H1 (n, 3n), G (3, n·n)).
+
+    Parameters
+    ----------
+    body : flexbody.body.FlexibleBody or flexbody.inertia.InertiaTerms
+        The reduced inertia terms (B axes, about the B origin), n elastic coordinates.
+
+    Returns
+    -------
+    tuple of ndarray
+        Ten contiguous float64 arrays, indexed by ``B_MASS`` … ``B_G``: mass (1,) [kg],
+        c (3,) [kg·m], J0 (9,) [kg·m²] (row-major 3×3), P (3, n), H0 (3, n), Mq (n, n),
+        J1 (n, 9), J2 (9n, n) (row 9k + 3a + b, column l: J2[k, l, a, b]), H1 (n, 3n) and
+        the gyroscopic G (3, n²), G[a, k·n + l] = H1[l, a, k] − H1[k, a, l].
+    """
     n = body.P.shape[1]
     J1 = np.asarray(body.J1, dtype=float)
     J2 = np.asarray(body.J2, dtype=float)
@@ -61,7 +75,28 @@ def pack_body(body) -> tuple:
 
 def pack(sys: FlightSystem, gusts: np.ndarray) -> tuple:
     """The kernel's static arguments for ``sys``; ``gusts`` (k, 7): amplitude, length, start
-    path (NaN until met), direction (3), unused — mutable, shared with the caller."""
+    path (NaN until met), direction (3), unused — mutable, shared with the caller.
+
+    Parameters
+    ----------
+    sys : dynamics.equations.FlightSystem
+        The flight: body and propellant, vehicle aerodynamics, thrust, atmosphere, wind,
+        applied load schedules.
+    gusts : ndarray
+        ``(k, 7)`` per gust of ``sys.wind``: amplitude [m/s], length [m], the air path s [m]
+        at which it was met (NaN until then), unit direction (3, I), unused. Kept by
+        reference: the caller writes the start paths into it during the flight.
+
+    Returns
+    -------
+    tuple
+        Nine groups, indexed by ``P_BODY`` … ``P_LOADS``: the loaded body's and the
+        propellant's `pack_body` arrays (zeros without a propellant), (K_q, D_q), the
+        aerodynamic kernel arrays (power-off and power-on tables), the thrust group
+        (``T_*``; zeros without a motor), the atmosphere table (its par extended with g0
+        [m/s²] and r0 [m]), the wind tables and ``gusts``, the ``MISC_*`` array and the
+        applied load schedules.
+    """
     full = sys.mass.full
     n = full.n_q
     body_full = pack_body(full)
@@ -202,7 +237,20 @@ def spd_solve(A, b):
     """x = A⁻¹ b for a symmetric positive definite A (the mass matrix 𝕄 and its blocks) by
     Cholesky, A = L Lᵀ, in plain loops: 3× faster than the LAPACK call for the (6 + n)²
     systems here. A pivot that is not positive (A not numerically SPD) falls back to the
-    general solve."""
+    general solve.
+
+    Parameters
+    ----------
+    A : ndarray
+        ``(m, m)``, symmetric (only its lower triangle is read by the Cholesky path).
+    b : ndarray
+        Right-hand side, ``(m,)``.
+
+    Returns
+    -------
+    ndarray
+        The solution x, ``(m,)`` (a new array).
+    """
     n = A.shape[0]
     L = np.empty((n, n))
     x = np.empty(n)
@@ -235,7 +283,20 @@ def spd_solve(A, b):
 @njit
 def rail_block(Mm, n):
     """The (n + 1)² block of the mass matrix 𝕄 that the rail leaves free: the axial
-    translation (row and column 0) and the n elastic coordinates (6 …)."""
+    translation (row and column 0) and the n elastic coordinates (6 …).
+
+    Parameters
+    ----------
+    Mm : ndarray
+        The mass matrix 𝕄, ``(6 + n, 6 + n)``.
+    n : int
+        Number of elastic coordinates.
+
+    Returns
+    -------
+    ndarray
+        ``(n + 1, n + 1)``: rows and columns 0, 6, …, 5 + n of 𝕄 (a new array).
+    """
     sub = np.empty((n + 1, n + 1))
     sub[0, 0] = Mm[0, 0]
     for k in range(n):
@@ -306,7 +367,34 @@ def _impulse(t, tk, fk, ik):
 
 @njit
 def environment_state(t, y, P):
-    """(burnt fraction, C (3, 3), ρ, a, g, wind in B (3,)) at (t, y)."""
+    """(burnt fraction, C (3, 3), ρ, a, g, wind in B (3,)) at (t, y).
+
+    Parameters
+    ----------
+    t : float
+        Time [s] (the burnt propellant follows the motor's impulse).
+    y : ndarray
+        Flight state (`dynamics.equations.StateLayout`), ``(13 + 2n + 1,)``.
+    P : tuple
+        the packed flight data (`kernel.pack`).
+
+    Returns
+    -------
+    burnt : float
+        Share of the propellant burnt (burnt impulse over the total; 0 without a motor or
+        propellant model).
+    C : ndarray
+        ``(3, 3)``: the attitude matrix B → I.
+    rho : float
+        Air density [kg/m³] at the deformed CG's altitude.
+    a_snd : float
+        Speed of sound [m/s] there.
+    g : float
+        Gravity [m/s²] there (inverse square of the distance from the Earth's centre).
+    wind_b : ndarray
+        ``(3,)``: wind velocity [m/s] in B — the profile at the CG's height above the site,
+        the gusts met and the turbulence along the air path.
+    """
     body_f, body_p, elastic, thrust = P[P_BODY], P[P_PROPELLANT], P[P_ELASTIC], P[P_THRUST]
     atm, winds, misc = P[P_ATMOSPHERE], P[P_WIND], P[P_MISC]
     mf, cf, Pf = body_f[B_MASS], body_f[B_C], body_f[B_P]
@@ -364,7 +452,31 @@ def environment_state(t, y, P):
 def external_loads(t, y, P, burnt, C, rho, a_snd, g, wind_b, F, G, f):
     """Generalized external loads (F, G about the B origin, f) into F, G, f: aerodynamics,
     gravity, thrust, jet damping, applied load schedules. Returns the aerodynamic status
-    (flag, value)."""
+    (flag, value).
+
+    Parameters
+    ----------
+    t : float
+        Time [s]: thrust, power-on tables while burning, load schedules.
+    y : ndarray
+        Flight state, ``(13 + 2n + 1,)``.
+    P : tuple
+        the packed flight data (`kernel.pack`).
+    burnt, C, rho, a_snd, g, wind_b
+        The environment at (t, y), as `environment_state` returns it.
+    F, G : ndarray
+        ``(3,)`` outputs, overwritten: force [N] and moment about the B origin [N·m], B axes.
+    f : ndarray
+        ``(n,)`` output, overwritten: the generalized elastic forces Φᵀ·loads.
+
+    Returns
+    -------
+    flag : float
+        The aerodynamic kernel's status (`aero.kernels`: OK 0, BAD_MACH, BAD_SHAPE,
+        BAD_ALPHA).
+    value : float
+        The first out-of-range Mach or α [rad] (0 when OK).
+    """
     body_f, body_p, elastic = P[P_BODY], P[P_PROPELLANT], P[P_ELASTIC]
     aero, thrust = P[P_AERO], P[P_THRUST]
     sched_rows, sched_off, sched_pos, sched_shapes = P[P_LOADS]
@@ -454,7 +566,30 @@ def inertia_terms(y, P, burnt, b, Mm, dQ):
     """Subtract Q(ω, q, q̇) and the elastic forces from b (which holds the external loads),
     fill 𝕄(q) into Mm, and — when dQ has 2n columns — the main part of ∂(Q + [0; 0; Kq +
     Dq̇])/∂(q, q̇) into dQ (the gyroscopic and centrifugal terms linear in ω; those that are
-    small with q̇ are left out: this is only for the linear part L)."""
+    small with q̇ are left out: this is only for the linear part L).
+
+    Parameters
+    ----------
+    y : ndarray
+        Flight state, ``(13 + 2n + 1,)``.
+    P : tuple
+        the packed flight data (`kernel.pack`).
+    burnt : float
+        Share of the propellant burnt (`environment_state`).
+    b : ndarray
+        ``(6 + n,)``, in place: the external loads [F; G; f] on entry, b = [F; G; f] − Q −
+        [0; 0; K q + D q̇] on return.
+    Mm : ndarray
+        ``(6 + n, 6 + n)`` output, overwritten: 𝕄(q) for the accelerations (a, ω̇, q̈).
+    dQ : ndarray
+        ``(6 + n, 2n)`` output, overwritten, columns (q, q̇); any other shape (e.g.
+        ``(0, 0)``) skips the derivative.
+
+    Returns
+    -------
+    ndarray
+        ``(n, 9)``: ∂J/∂q_k at q (row k a row-major 3×3), for `mass_matrix_term`.
+    """
     body_f, body_p, elastic = P[P_BODY], P[P_PROPELLANT], P[P_ELASTIC]
     mf, cf, J0f, Pf, H0f, Mqf, J1f, J2f, H1f, Gf = body_f
     mp, cp, J0p, Pp, H0p, Mqp, J1p, J2p, H1p, Gp = body_p
@@ -576,7 +711,28 @@ def inertia_terms(y, P, burnt, b, Mm, dQ):
 def loads(t, y, P, b, Mm):
     """b = [F; G; f] − Q − [0; 0; K q + D q̇] and 𝕄 at (t, y) (module docstring).
 
-    Returns (flag, value, wind_b x, y, z): the aerodynamic kernel's status and the wind in B."""
+    Returns (flag, value, wind_b x, y, z): the aerodynamic kernel's status and the wind in B.
+
+    Parameters
+    ----------
+    t : float
+        Time [s].
+    y : ndarray
+        Flight state, ``(13 + 2n + 1,)``.
+    P : tuple
+        the packed flight data (`kernel.pack`).
+    b : ndarray
+        ``(6 + n,)`` output, overwritten: b [N, N·m, generalized forces].
+    Mm : ndarray
+        ``(6 + n, 6 + n)`` output, overwritten: 𝕄(q).
+
+    Returns
+    -------
+    flag, value : float
+        The aerodynamic kernel's status (`external_loads`).
+    wind_x, wind_y, wind_z : float
+        The wind velocity [m/s] in B.
+    """
     n = P[P_ELASTIC][0].shape[0]
     burnt, C, rho, a_snd, g, wind_b = environment_state(t, y, P)
     F = np.empty(3)
@@ -593,7 +749,26 @@ def loads(t, y, P, b, Mm):
 @njit
 def rhs(t, y, phase, P, out):
     """ẏ at (t, y) in ``phase`` (RAIL, FREE or HOLD of `dynamics.equations`) into ``out``;
-    returns the aerodynamic kernel's status (flag, value)."""
+    returns the aerodynamic kernel's status (flag, value).
+
+    Parameters
+    ----------
+    t : float
+        Time [s].
+    y : ndarray
+        Flight state, ``(size,)`` = ``(13 + 2n + 1,)``.
+    phase : int
+        ``RAIL`` (axial and elastic motion only), ``FREE`` or ``HOLD`` (elastic only).
+    P : tuple
+        the packed flight data (`kernel.pack`).
+    out : ndarray
+        ``(size,)`` output, overwritten: ẏ.
+
+    Returns
+    -------
+    flag, value : float
+        The aerodynamic kernel's status (`external_loads`).
+    """
     n = P[P_ELASTIC][0].shape[0]
     nw = 6 + n
     b = np.empty(nw)
@@ -644,7 +819,26 @@ def rhs(t, y, phase, P, out):
 def rhs_many(times, states, phases, P, out):
     """ẏ (k, size) at each sample (times (k,), states (k, size), phases (k,)) into ``out``
     (`rhs` in one call: the loads' accelerations); returns the first non-zero aerodynamic
-    status (flag, value)."""
+    status (flag, value).
+
+    Parameters
+    ----------
+    times : ndarray
+        Sample times [s], ``(k,)``.
+    states : ndarray
+        Flight states, ``(k, size)``.
+    phases : ndarray
+        Phase of each sample (``RAIL``, ``FREE`` or ``HOLD``), ``(k,)``.
+    P : tuple
+        the packed flight data (`kernel.pack`).
+    out : ndarray
+        ``(k, size)`` output, overwritten: ẏ of each sample.
+
+    Returns
+    -------
+    flag, value : float
+        The first non-zero aerodynamic status among the samples (0, 0 if none).
+    """
     flag, bad = 0.0, 0.0
     for k in range(times.size):
         f, b = rhs(times[k], states[k], phases[k], P, out[k])
@@ -657,7 +851,27 @@ def rhs_many(times, states, phases, P, out):
 def mass_matrix_term(y, P, burnt, Mm, b0, dJ, phase, out):
     """Subtract (∂𝕄/∂q_k)·acc from column k of ``out``: with it, 𝕄⁻¹·out is ∂acc/∂q.
     ∂𝕄/∂q_k = [[0, −[P_k]ˣ, 0], [[P_k]ˣ, ∂J/∂q_k, H1_k], [0, H1_kᵀ, 0]]; acc is the phase's
-    acceleration (a, ω̇, q̈) at the base point."""
+    acceleration (a, ω̇, q̈) at the base point.
+
+    Parameters
+    ----------
+    y : ndarray
+        Flight state at the base point (not read: ``Mm``, ``b0`` and ``dJ`` carry it).
+    P : tuple
+        the packed flight data (`kernel.pack`).
+    burnt : float
+        Share of the propellant burnt (`environment_state`).
+    Mm : ndarray
+        𝕄 at the base point, ``(6 + n, 6 + n)``.
+    b0 : ndarray
+        b at the base point, ``(6 + n,)``: with 𝕄 it gives acc in ``phase``.
+    dJ : ndarray
+        ∂J/∂q_k, ``(n, 9)``, as `inertia_terms` returns it.
+    phase : int
+        ``FREE``, ``RAIL`` or ``HOLD``: which rows of 𝕄 acc = 𝕄⁻¹b solves.
+    out : ndarray
+        ``(6 + n, ≥ n)``, in place: its first n columns (the q columns) less (∂𝕄/∂q_k)·acc.
+    """
     body_f, body_p = P[P_BODY], P[P_PROPELLANT]
     Pf, H1f = body_f[B_P], body_f[B_H1]
     Pp, H1p = body_p[B_P], body_p[B_H1]
@@ -715,7 +929,32 @@ def load_jacobian(t, y, P, scale, out, Mm, b0, phase):
     and b at the base point into ``Mm`` and ``b0``: the external loads by forward differences
     (the step of column j is √ε·max(|y_j|, scale_j)), the structure and the main inertia terms
     analytically (`inertia_terms`). The environment (air, wind, gravity) is held at the base point.
-    Returns the aerodynamic status of the base point."""
+    Returns the aerodynamic status of the base point.
+
+    Parameters
+    ----------
+    t : float
+        Time [s].
+    y : ndarray
+        Flight state at the base point, ``(13 + 2n + 1,)``.
+    P : tuple
+        the packed flight data (`kernel.pack`).
+    scale : ndarray
+        ``(2n,)``: typical magnitudes of (q, q̇), the floor of each column's step.
+    out : ndarray
+        ``(6 + n, 2n)`` output, overwritten: ∂b/∂(q, q̇) less (∂𝕄/∂q)·acc.
+    Mm : ndarray
+        ``(6 + n, 6 + n)`` output, overwritten: 𝕄 at the base point.
+    b0 : ndarray
+        ``(6 + n,)`` output, overwritten: b at the base point.
+    phase : int
+        ``FREE``, ``RAIL`` or ``HOLD``: the acceleration of `mass_matrix_term`.
+
+    Returns
+    -------
+    flag, value : float
+        The aerodynamic kernel's status at the base point (`external_loads`).
+    """
     n = P[P_ELASTIC][0].shape[0]
     nw = 6 + n
     burnt, C, rho, a_snd, g, wind_b = environment_state(t, y, P)
@@ -748,7 +987,28 @@ def load_jacobian(t, y, P, scale, out, Mm, b0, phase):
 @njit
 def conditions(t, y, P):
     """(dynamic pressure [Pa], Mach, burnt fraction, |ω| [rad/s]) at (t, y), from the B
-    origin's air-relative speed: what the linear part of the integrator depends on."""
+    origin's air-relative speed: what the linear part of the integrator depends on.
+
+    Parameters
+    ----------
+    t : float
+        Time [s].
+    y : ndarray
+        Flight state, ``(13 + 2n + 1,)``.
+    P : tuple
+        the packed flight data (`kernel.pack`).
+
+    Returns
+    -------
+    qbar : float
+        Dynamic pressure ½ρ|v_B − w_B|² [Pa].
+    mach : float
+        Mach number of the B origin's air-relative speed.
+    burnt : float
+        Share of the propellant burnt.
+    omega : float
+        |ω| [rad/s].
+    """
     burnt, C, rho, a_snd, g, wind_b = environment_state(t, y, P)
     dx, dy, dz = y[V0] - wind_b[0], y[V0 + 1] - wind_b[1], y[V0 + 2] - wind_b[2]
     v2 = dx * dx + dy * dy + dz * dz
@@ -758,7 +1018,23 @@ def conditions(t, y, P):
 
 @njit
 def cg_state(t, y, P):
-    """CG position and velocity in I [m, m/s] (6,) of the deformed body at (t, y)."""
+    """CG position and velocity in I [m, m/s] (6,) of the deformed body at (t, y).
+
+    Parameters
+    ----------
+    t : float
+        Time [s] (the propellant burnt).
+    y : ndarray
+        Flight state, ``(13 + 2n + 1,)``.
+    P : tuple
+        the packed flight data (`kernel.pack`).
+
+    Returns
+    -------
+    ndarray
+        ``(6,)``: the CG's position [m] and velocity [m/s] in I (the elastic rate's share
+        included).
+    """
     body_f, body_p, elastic, thrust = P[P_BODY], P[P_PROPELLANT], P[P_ELASTIC], P[P_THRUST]
     mf, cf, Pf = body_f[B_MASS], body_f[B_C], body_f[B_P]
     mp, cp, Pp = body_p[B_MASS], body_p[B_C], body_p[B_P]

@@ -43,7 +43,23 @@ class UniformTable:
 
     @classmethod
     def from_samples(cls, x0: float, dx: float, values: np.ndarray) -> UniformTable:
-        """Slopes by central differences (one-sided at the ends): exact for quadratics."""
+        """Slopes by central differences (one-sided at the ends): exact for quadratics.
+
+        Parameters
+        ----------
+        x0 : float
+            Abscissa of the first sample.
+        dx : float
+            Sample spacing (> 0), in the units of ``x0``.
+        values : ndarray
+            Samples y(x0 + k·dx), shape ``(N,)`` or ``(N, m)`` (further axes flattened into m);
+            N ≥ 2.
+
+        Returns
+        -------
+        UniformTable
+            The table with the values as ``(N, m)`` and second-order ``np.gradient`` slopes.
+        """
         v = np.asarray(values, dtype=float)
         v = v.reshape(v.shape[0], -1)
         d = np.gradient(v, dx, axis=0, edge_order=2)
@@ -51,6 +67,23 @@ class UniformTable:
 
     @classmethod
     def from_function(cls, fn, x0: float, x1: float, dx: float) -> UniformTable:
+        """Sample ``fn`` on x0, x0 + dx, … up to the first sample at or past ``x1``.
+
+        Parameters
+        ----------
+        fn : callable
+            ``fn(x) -> array``, vectorized over the sample abscissae ``x`` (N,), returning N
+            values or ``(N, m)``.
+        x0, x1 : float
+            The range to cover; the last sample is at x0 + (N−1)·dx ≥ x1 (within 1e-9·dx).
+        dx : float
+            Sample spacing (> 0).
+
+        Returns
+        -------
+        UniformTable
+            `from_samples` of the sampled values.
+        """
         n = int(np.ceil((x1 - x0) / dx - 1e-9)) + 1
         x = x0 + dx * np.arange(n)
         return cls.from_samples(x0, dx, np.asarray(fn(x), dtype=float).reshape(n, -1))
@@ -70,14 +103,39 @@ class UniformTable:
         return hermite(np.asarray(x, dtype=float), self.x0, self.dx, self.values, self.slopes)
 
     def pack(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(par = [x0, dx, N], values, slopes) for the compiled kernel."""
+        """(par = [x0, dx, N], values, slopes) for the compiled kernel.
+
+        Returns
+        -------
+        par : ndarray
+            ``(3,)``: x0, dx and the sample count N (as a float).
+        values, slopes : ndarray
+            The table's own ``(N, m)`` arrays (not copies).
+        """
         return (np.array([self.x0, self.dx, float(self.values.shape[0])]), self.values,
                 self.slopes)
 
 
 def hermite(x: np.ndarray, x0: float, dx: float, values: np.ndarray,
             slopes: np.ndarray) -> np.ndarray:
-    """Cubic Hermite interpolation on the uniform grid, vectorized over ``x``."""
+    """Cubic Hermite interpolation on the uniform grid, vectorized over ``x``.
+
+    Parameters
+    ----------
+    x : ndarray
+        Abscissae, any shape; clamped to the grid [x0, x0 + (N−1)·dx] (the end value held).
+    x0 : float
+        Abscissa of the first sample.
+    dx : float
+        Sample spacing.
+    values, slopes : ndarray
+        Samples y and dy/dx at the grid points, ``(N, m)``.
+
+    Returns
+    -------
+    ndarray
+        Interpolated values, shape ``x.shape + (m,)``.
+    """
     n = values.shape[0]
     u = np.clip((x - x0) / dx, 0.0, n - 1.0)
     k = np.minimum(np.floor(u).astype(np.int64), n - 2)

@@ -30,6 +30,15 @@ class StabilityResult:
     extra: dict = field(default_factory=dict)
 
     def as_dict(self) -> dict:
+        """The result as plain data (the CLI's JSON).
+
+        Returns
+        -------
+        dict
+            ``model``, ``thickness_m`` [m], ``trim`` (`Trim.as_dict`), ``eigenvalues`` (the
+            non-neutral modes: ``real`` [1/s], ``imag`` [rad/s], ``frequency_hz``,
+            ``damping_ratio``, ``kind``), ``sigma_d`` [1/s], ``notes``, and the ``extra`` keys.
+        """
         t = self.trim
         return {"model": self.model, "thickness_m": self.thickness,
                 "trim": t.as_dict(),
@@ -39,7 +48,13 @@ class StabilityResult:
                 "sigma_d": self.sigma_d, "notes": list(self.notes), **self.extra}
 
     def text(self) -> str:
-        """The trim, σ_d and the eigenvalues as lines of text (``flexrocket stability``)."""
+        """The trim, σ_d and the eigenvalues as lines of text (``flexrocket stability``).
+
+        Returns
+        -------
+        str
+            The report, lines joined by newlines (no trailing newline).
+        """
         out = self.as_dict()
         t = out["trim"]
         what = ("terminal fall" if t["kind"] == "terminal"
@@ -63,7 +78,39 @@ def stability_at(case, *, mach: float | None = None, altitude: float | None = No
     both, steady flight there at the flight-path angle ``gamma`` [rad, default −90°: nose
     down]; ``planar_dof``: the planar model's fin twisting (``torsion``) or flapping
     (``flap``) on the strip formulas' spring, or on the FE fin's own (``calibrated``,
-    ``calibrated-torsion``, ``calibrated-flap``: `fincalibration`)."""
+    ``calibrated-torsion``, ``calibrated-flap``: `fincalibration`).
+
+    Parameters
+    ----------
+    case : case.Case
+        The loaded case.
+    mach : float, optional
+        Mach number of the terminal fall (its altitude found), or of the steady flight.
+    altitude : float, optional
+        Altitude [m above sea level] of the terminal fall (its speed found), or of the
+        steady flight.
+    model : str
+        ``detailed`` (the reduced flexible body) or ``planar`` (the low-detail model).
+    rigid : bool
+        The detailed model on the rigid body (the planar model's trim is always rigid).
+    planar_dof : str
+        The planar fin (`planar.PLANAR_FINS`).
+    gamma : float, optional
+        Flight-path angle [rad] of the steady flight; needs both ``mach`` and ``altitude``.
+
+    Returns
+    -------
+    StabilityResult
+        The trim, the modes (neutral ones included and flagged), σ_d [1/s] and notes; for
+        the planar model also the fin's root spring [N·m/rad] and the fin's centre of
+        pressure ahead of its elastic axis [m] in ``extra``.
+
+    Raises
+    ------
+    ParameterError
+        An unknown ``model`` (or planar ``planar_dof``), or ``gamma`` without both ``mach``
+        and ``altitude``.
+    """
     from ..dynamics.simulator import Simulator, SolverOptions
 
     if model not in MODELS:

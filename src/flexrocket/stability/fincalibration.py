@@ -68,7 +68,27 @@ class FinCalibration:
 
     def matrices(self, thickness: float) -> tuple[np.ndarray, np.ndarray, np.ndarray,
                                                   np.ndarray]:
-        """(K, M, M·T, M·R_origin) of the fin at plate ``thickness`` [m]."""
+        """(K, M, M·T, M·R_origin) of the fin at plate ``thickness`` [m].
+
+        Parameters
+        ----------
+        thickness : float
+            Fin plate thickness [m]; without a split, only the model's own.
+
+        Returns
+        -------
+        K, M : ndarray
+            Stiffness and mass on the fin's root-clamped DOF, ``(n, n)``.
+        m_t : ndarray
+            M times the rigid translation along the fin's normal, ``(n,)``.
+        m_r : ndarray
+            M times the rigid rotation about x̂ × normal through the B origin, ``(n,)``.
+
+        Raises
+        ------
+        ConfigError
+            Another thickness than the model's own without a thickness split.
+        """
         if not self.split and not np.isclose(thickness, self.thickness, rtol=1e-9):
             raise ConfigError(
                 f"the calibrated planar fin: the FE model has no fin-thickness split (only "
@@ -85,7 +105,28 @@ def _restricted(A: sp.spmatrix, rows: np.ndarray) -> np.ndarray:
 
 def fin_calibration(model, vehicle: Vehicle, set_index: int = 0) -> FinCalibration:
     """The `FinCalibration` of the first fin of set ``set_index`` (0-based) of ``model`` (the
-    FE model whose fin groups the vehicle's fin sets own, `aeroelastic.finmodel`)."""
+    FE model whose fin groups the vehicle's fin sets own, `aeroelastic.finmodel`).
+
+    Parameters
+    ----------
+    model : fem.model.FEModel
+        The vehicle's FE model (with a thickness split for other thicknesses than its own).
+    vehicle : geometry.Vehicle
+        The parametric vehicle: the fin set's planform gives the MAC.
+    set_index : int
+        The fin set (0-based).
+
+    Returns
+    -------
+    FinCalibration
+        The fin's thickness parts of K and M on its root-clamped DOF, the rigid-motion
+        products and the MAC read-out.
+
+    Raises
+    ------
+    ModelError
+        No DOF of the fin is free with its root clamped.
+    """
     from ..aeroelastic.finmodel import fin_frame, fin_groups_of_sets, planform_displacement
     from ..fem.modal import fin_root_dofs
 
@@ -142,7 +183,27 @@ def fin_calibration(model, vehicle: Vehicle, set_index: int = 0) -> FinCalibrati
 def fin_modes(calib: FinCalibration, thickness: float, n: int = N_MODES):
     """(ω² [rad²/s²], mass-normalized shapes (n_dof_fin × n), their (w_mid, twist) at the
     MAC (2 × n)) of the root-clamped fin at ``thickness`` [m], lowest first: solved once per
-    thickness (a sweep's row asks again at every Mach)."""
+    thickness (a sweep's row asks again at every Mach).
+
+    Parameters
+    ----------
+    calib : FinCalibration
+        The fin; its cache keeps the result.
+    thickness : float
+        Fin plate thickness [m].
+    n : int
+        Modes wanted (at most the fin's DOF count).
+
+    Returns
+    -------
+    lam : ndarray
+        ω² [rad²/s²], ``(k,)``.
+    phi : ndarray
+        Mass-normalized shapes on the fin's DOF, ``(n_dof_fin, k)``.
+    at_mac : ndarray
+        ``(2, k)``: each shape's displacement at the MAC's mid-chord [m] and its twist dw/dξ
+        there [rad].
+    """
     from ..fem.modal import solve_eigen
 
     key = (float(thickness), int(n))
@@ -159,7 +220,34 @@ def calibrated_plate(calib: FinCalibration, vehicle: Vehicle, cg_station: float,
     docstring) at plate ``thickness`` [m] (default the fin set's), about the CG at
     ``cg_station`` [m]: ``dof`` ``torsion`` calibrates the twist on the fin's first mode whose
     motion at the MAC is mostly twist (|b| c/2 > |w_mid|), ``flap`` the flap on its first mode
-    that is mostly deflection."""
+    that is mostly deflection.
+
+    Parameters
+    ----------
+    calib : FinCalibration
+        The FE fin.
+    vehicle : geometry.Vehicle
+        The vehicle: the fin set's equivalent count and plate mass (`planar.fin_plate`).
+    cg_station : float
+        The CG's station [m aft of the nose tip].
+    thickness : float, optional
+        Fin plate thickness [m]; None: the fin set's.
+    dof : str
+        ``torsion`` or ``flap``.
+
+    Returns
+    -------
+    planar.FinPlate
+        The plate with the FE mode's moments of mass S₁ [kg·m], S₂, S_ξ [kg·m²], its spring
+        k = ω² S₂ [N·m/rad] and (torsion) its elastic axis [m ahead of the CG].
+
+    Raises
+    ------
+    ConfigError
+        An unknown ``dof``, or a thickness the calibration cannot give.
+    ModelError
+        None of the lowest `N_MODES` fin modes is of the kind asked.
+    """
     if dof not in DOFS:
         raise ConfigError(f"planar fin: expected a dof of {' or '.join(DOFS)}, got {dof!r}")
     fs = vehicle.fins[calib.set_index]
@@ -190,7 +278,29 @@ def calibrated_plate(calib: FinCalibration, vehicle: Vehicle, cg_station: float,
 def planar_plate(vehicle, cg_station: float, planar_dof: str, calibration=None):
     """The planar model's `FinPlate` named by ``planar_dof`` (`planar.PLANAR_FINS`): the strip
     formulas', or with ``calibrated`` the FE fin's own (`fincalibration`, from
-    ``calibration``), at the vehicle's fin thickness."""
+    ``calibration``), at the vehicle's fin thickness.
+
+    Parameters
+    ----------
+    vehicle : geometry.Vehicle
+        The vehicle.
+    cg_station : float
+        The CG's station [m aft of the nose tip].
+    planar_dof : str
+        The planar fin's name (`planar.PLANAR_FINS`).
+    calibration : FinCalibration, optional
+        The FE fin; needed for the ``calibrated`` kinds.
+
+    Returns
+    -------
+    planar.FinPlate
+        The plate of the strip formulas or of the FE fin.
+
+    Raises
+    ------
+    ConfigError
+        A calibrated kind without ``calibration``.
+    """
     dof, calibrated = planar_fin_kind(planar_dof)
     if not calibrated:
         return fin_plate(vehicle, cg_station, dof=dof)

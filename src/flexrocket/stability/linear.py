@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -60,7 +61,19 @@ class Linearization:
 
     def modes(self, *, include_neutral: bool = False) -> list[dict]:
         """One dict per mode (upper half-plane of each complex pair), fastest-growing first:
-        ``real``, ``imag`` [1/s], ``frequency_hz``, ``damping_ratio``, ``kind``, ``neutral``."""
+        ``real``, ``imag`` [1/s], ``frequency_hz``, ``damping_ratio``, ``kind``, ``neutral``.
+
+        Parameters
+        ----------
+        include_neutral : bool
+            Also the kinematic neutral modes.
+
+        Returns
+        -------
+        list of dict
+            Sorted by decreasing real part; ``frequency_hz`` = |Im λ|/2π, ``damping_ratio``
+            = −Re λ/|λ| (0 for λ = 0).
+        """
         out = []
         for k, lam in enumerate(self.eigenvalues):
             if lam.imag < -1e-9 * max(1.0, abs(lam)):
@@ -75,13 +88,30 @@ class Linearization:
         return sorted(out, key=lambda d: -d["real"])
 
     def mode(self, kind: str) -> dict:
-        """The least damped mode of ``kind``."""
+        """The least damped mode of ``kind``.
+
+        Parameters
+        ----------
+        kind : str
+            A mode kind (``weathercock``, ``path``, ``roll``, ``axial``, a shape group …).
+
+        Returns
+        -------
+        dict
+            The non-neutral mode of that kind with the largest real part (as `modes`).
+
+        Raises
+        ------
+        KeyError
+            No mode of that kind; the message lists the kinds there are.
+        """
         hits = [m for m in self.modes() if m["kind"] == kind]
         if not hits:
             raise KeyError(f"no {kind!r} mode; kinds: {sorted({m['kind'] for m in self.modes()})}")
         return hits[0]
 
 
+@lru_cache(maxsize=4096)
 def _shape_group(label: str) -> str:
     """A group name for a shape label: 'fin-2 flap (136.27 Hz)' → 'fin-2 flap',
     'free-free bending-y (56.56 Hz)' → 'bending-y'."""
@@ -92,7 +122,30 @@ def _shape_group(label: str) -> str:
 
 
 def state_map(sys: FlightSystem, trim: Trim):
-    """(to_full(x) → y, from_full(y, ẏ) → ẋ, labels, scales) of the minimal state."""
+    """(to_full(x) → y, from_full(y, ẏ) → ẋ, labels, scales, x0) of the minimal state.
+
+    Parameters
+    ----------
+    sys : dynamics.equations.FlightSystem
+        The flight system (FREE phase).
+    trim : Trim
+        The trim: its state y₀ and attitude Q₀ are the reference.
+
+    Returns
+    -------
+    to_full : callable
+        Minimal state x ``(9 + 2n,)`` → flight state y (position and air path the trim's).
+    from_full : callable
+        (y, ẏ) → ẋ, with θ̇ = ω + ½θ × ω.
+    labels : tuple of str
+        Name of each minimal-state coordinate.
+    scales : ndarray
+        ``(9 + 2n,)``: θ 1 rad, v the trim speed V [m/s], ω V/l [rad/s] (l the nodes' x
+        extent), q the coordinate of a 1 mm peak node deflection, q̇ that times
+        √(K_kk/M_kk) [rad/s] (at least 1).
+    x0 : ndarray
+        ``(9 + 2n,)``: the trim in the minimal state (θ = 0).
+    """
     lay = sys.layout
     n = lay.n
     y0 = trim.y
@@ -137,7 +190,30 @@ def jacobian(sys: FlightSystem, trim: Trim, f=None, *, rel_step: float | None = 
     `dynamics.simulator.Simulator` whose compiled kernel does the whole difference loop in one
     call: `etd_kernel.minimal_jacobian_at_rest` at a state with ω = 0 and q̇ = 0 (every trim:
     only the external loads differenced, the inertia and structural terms exact), otherwise
-    `etd_kernel.minimal_jacobian` (the same arithmetic as the numpy path)."""
+    `etd_kernel.minimal_jacobian` (the same arithmetic as the numpy path).
+
+    Parameters
+    ----------
+    sys : dynamics.equations.FlightSystem
+        The flight system (FREE phase).
+    trim : Trim
+        The trim point.
+    f : callable, optional
+        ``f(t, y) -> ẏ`` of the FREE phase; None: the numpy reference.
+    rel_step : float, optional
+        Relative step (column j: rel_step·scales[j]); None: ε^(1/3).
+    kernel : dynamics.simulator.Simulator, optional
+        Its compiled kernel, when it has one, does the differencing instead of ``f``.
+
+    Returns
+    -------
+    A : ndarray
+        ∂ẋ/∂x, ``(9 + 2n, 9 + 2n)``.
+    labels : tuple of str
+        The minimal-state coordinates' names.
+    scales : ndarray
+        Their scales, ``(9 + 2n,)`` (`state_map`).
+    """
     f = f or (lambda t, y: rhs(sys, t, y, FREE))
     to_full, from_full, labels, scales, x0 = state_map(sys, trim)
     h_rel = rel_step if rel_step is not None else np.finfo(float).eps ** (1 / 3)
@@ -169,7 +245,29 @@ def jacobian(sys: FlightSystem, trim: Trim, f=None, *, rel_step: float | None = 
 def analyse(sys: FlightSystem, trim: Trim, f=None, *, neutral_tol: float = NEUTRAL_TOL,
             rel_step: float | None = None, kernel=None) -> Linearization:
     """Linearize about ``trim``, solve the eigenproblem, name the modes, compute σ_d
-    (``kernel``: see `jacobian`)."""
+    (``kernel``: see `jacobian`).
+
+    Parameters
+    ----------
+    sys : dynamics.equations.FlightSystem
+        The flight system (FREE phase).
+    trim : Trim
+        The trim point.
+    f : callable, optional
+        ``f(t, y) -> ẏ`` of the FREE phase; None: the numpy reference.
+    neutral_tol : float
+        |λ| [1/s] below which a mode is kinematic neutral (left out of σ_d).
+    rel_step : float, optional
+        Relative difference step (`jacobian`).
+    kernel : dynamics.simulator.Simulator, optional
+        Its compiled kernel differences (`jacobian`).
+
+    Returns
+    -------
+    Linearization
+        A, the eigenvalues [1/s] and eigenvectors, the modes' kinds and group contents, the
+        neutral flags, σ_d [1/s] (NaN if every mode is neutral) and notes.
+    """
     A, labels, scales = jacobian(sys, trim, f, rel_step=rel_step, kernel=kernel)
     lam, vec = np.linalg.eig(A)
     n = sys.layout.n
@@ -195,12 +293,11 @@ def analyse(sys: FlightSystem, trim: Trim, f=None, *, neutral_tol: float = NEUTR
     content[0, still], content[1, still], content[2, still] = rot[1, still], rot[2, still], \
         rot[0, still]
     content = content / np.maximum(content.sum(axis=0, keepdims=True), 1e-300)
-    kinds = []
-    for k in range(lam.size):
-        g = groups[int(np.argmax(content[:, k]))]
+    kinds = [groups[g] for g in np.argmax(content, axis=0)]
+    oscillating = np.abs(lam.imag) > 1e-9 * np.maximum(np.abs(lam), 1e-12)
+    for k, g in enumerate(kinds):
         if g in ("pitch", "yaw"):
-            g = "weathercock" if abs(lam[k].imag) > 1e-9 * max(abs(lam[k]), 1e-12) else "path"
-        kinds.append(g)
+            kinds[k] = "weathercock" if oscillating[k] else "path"
     neutral = np.abs(lam) < neutral_tol
     relevant = lam[~neutral]
     sigma = float(relevant.real.max()) if relevant.size else float("nan")
@@ -214,8 +311,23 @@ def analyse(sys: FlightSystem, trim: Trim, f=None, *, neutral_tol: float = NEUTR
                          notes=tuple(notes))
 
 
-def angle_of_attack(sys: FlightSystem, y: np.ndarray) -> np.ndarray:
-    """(α, β) of the B origin's velocity in B [rad] (for the time-domain cross-check)."""
+def angle_of_attack(sys: FlightSystem, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(α, β) of the B origin's velocity in B [rad] (for the time-domain cross-check).
+
+    Parameters
+    ----------
+    sys : dynamics.equations.FlightSystem
+        The flight system (FREE phase).
+    y : ndarray
+        Flight states, ``(..., size)``.
+
+    Returns
+    -------
+    alpha : ndarray
+        atan2(v_z, v_x) [rad], shape ``(...)``.
+    beta : ndarray
+        asin(v_y/|v|) [rad], shape ``(...)``.
+    """
     lay = sys.layout
     v = y[..., lay.v]
     return np.arctan2(v[..., 2], v[..., 0]), np.arcsin(v[..., 1] / np.linalg.norm(v, axis=-1))

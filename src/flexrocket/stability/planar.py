@@ -58,7 +58,25 @@ PLANAR_FINS = ("torsion", "flap", "calibrated", "calibrated-torsion", "calibrate
 
 def planar_fin_kind(name: str) -> tuple[str, bool]:
     """(DOF, calibrated) of a planar-fin name (`PLANAR_FINS`): ``calibrated`` is the calibrated
-    torsion."""
+    torsion.
+
+    Parameters
+    ----------
+    name : str
+        One of `PLANAR_FINS`.
+
+    Returns
+    -------
+    dof : str
+        ``torsion`` or ``flap``.
+    calibrated : bool
+        Whether the fin is calibrated on the FE fin (`fincalibration`).
+
+    Raises
+    ------
+    ParameterError
+        An unknown name.
+    """
     if name not in PLANAR_FINS:
         from ..errors import ParameterError
 
@@ -99,7 +117,35 @@ class FinPlate:
 def fin_plate(vehicle: Vehicle, cg_station: float, thickness: float | None = None,
               set_index: int = 0, n_strips: int = 400, dof: str = "torsion") -> FinPlate:
     """The `FinPlate` of fin set ``set_index`` at ``thickness`` (default the set's own), its
-    fin twisting (``dof="torsion"``) or flapping (``"flap"``) on its root spring."""
+    fin twisting (``dof="torsion"``) or flapping (``"flap"``) on its root spring.
+
+    Parameters
+    ----------
+    vehicle : geometry.Vehicle
+        The vehicle (its fin sets' planform, material and roll angles).
+    cg_station : float
+        The CG's station [m aft of the nose tip]; ξ is measured ahead of it.
+    thickness : float, optional
+        Plate thickness [m]; None: the fin set's own.
+    set_index : int
+        The fin set (0-based).
+    n_strips : int
+        Spanwise strips of the mass integrals.
+    dof : str
+        ``torsion`` or ``flap``.
+
+    Returns
+    -------
+    FinPlate
+        The equivalent count, one plate's mass [kg] and moments S₁ [kg·m], S₂, S_ξ [kg·m²],
+        the root spring [N·m/rad] of the strip formulas, the elastic axis [m ahead of the
+        CG] and the MAC's spanwise station [m].
+
+    Raises
+    ------
+    ConfigError
+        An unknown ``dof``, a vehicle without fins or a thickness ≤ 0.
+    """
     if dof not in DOFS:
         raise ConfigError(f"planar fin: expected a dof of {' or '.join(DOFS)}, got {dof!r}")
     if not vehicle.fins:
@@ -174,12 +220,25 @@ class PlanarModel:
     labels: tuple[str, ...] = ("x", "z", "theta", "delta")
 
     def state_matrix(self) -> np.ndarray:
-        """The first-order A of (x, ẋ)."""
+        """The first-order A of (x, ẋ).
+
+        Returns
+        -------
+        ndarray
+            ``(2k, 2k)`` for the k coordinates: [[0, I], [−M⁻¹K, −M⁻¹C]].
+        """
         n = self.M.shape[0]
         Minv = np.linalg.inv(self.M)
         return np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ self.K, -Minv @ self.C]])
 
     def eigenvalues(self) -> np.ndarray:
+        """The eigenvalues of `state_matrix`.
+
+        Returns
+        -------
+        ndarray
+            Complex ``(2k,)`` [1/s], unordered.
+        """
         return np.linalg.eigvals(self.state_matrix())
 
 
@@ -207,7 +266,25 @@ class PlanarAero:
 
 def planar_aero(fv, cg_station: float, mach: float) -> PlanarAero:
     """`PlanarAero` from a `vehicle.FlightVehicle`'s component set (the same tables and the
-    same packing as the detailed model's), at ``mach``: the body component and the first fin."""
+    same packing as the detailed model's), at ``mach``: the body component and the first fin.
+
+    Parameters
+    ----------
+    fv : vehicle.FlightVehicle
+        The detailed model's aerodynamic vehicle.
+    cg_station : float
+        The CG's station [m aft of the nose tip]: the centres of pressure are measured ahead
+        of it.
+    mach : float
+        Mach number (linear interpolation in the resampled tables).
+
+    Returns
+    -------
+    PlanarAero
+        C_Nα of the body and of one fin panel [1/rad], their centres of pressure [m ahead of
+        the CG], C_mq,rest, C_A·S [m²] and its Mach slope, the reference area and length, the
+        fin's deflection ratio and cp span.
+    """
     cs = fv.components
     g = cs.resampled
     lo = g["mach0"]
@@ -242,7 +319,29 @@ def planar_model(trim: Trim, aero: PlanarAero, plate: FinPlate, mass: float,
                  inertia: float, *, fix_fin: bool = False) -> PlanarModel:
     """The planar model's matrices (module docstring) at ``trim`` (its V, q̄, a); ``mass`` [kg]
     and pitch ``inertia`` about the CG [kg·m²] of the whole vehicle (fins included);
-    ``fix_fin``: the fin held (a rigid fin: the rigid vehicle's weathercock alone)."""
+    ``fix_fin``: the fin held (a rigid fin: the rigid vehicle's weathercock alone).
+
+    Parameters
+    ----------
+    trim : Trim
+        The trim: speed V [m/s], density, speed of sound.
+    aero : PlanarAero
+        The aerodynamic data at the trim's Mach.
+    plate : FinPlate
+        The planar fin.
+    mass : float
+        Vehicle mass [kg].
+    inertia : float
+        Pitch moment of inertia about the CG [kg·m²].
+    fix_fin : bool
+        Drop the fin DOF δ.
+
+    Returns
+    -------
+    PlanarModel
+        M, C, K (SI units) in (x [m], z [m], θ [rad], δ), or in (x, z, θ) with
+        ``fix_fin``; the trim and the plate.
+    """
     V = trim.speed
     qbar = 0.5 * trim.density * V**2
     S = aero.area
@@ -285,7 +384,21 @@ def planar_model(trim: Trim, aero: PlanarAero, plate: FinPlate, mass: float,
 def planar_modes(model: PlanarModel, neutral_tol: float = 1e-6) -> list[dict]:
     """The planar model's modes (upper half-plane), fastest-growing first, named by their
     content: ``weathercock``, ``fin-torsion`` (or ``fin-flap``), ``path``, ``axial``, neutral
-    ones flagged."""
+    ones flagged.
+
+    Parameters
+    ----------
+    model : PlanarModel
+        The planar model at a trim.
+    neutral_tol : float
+        |λ| [1/s] below which a mode is flagged ``neutral``.
+
+    Returns
+    -------
+    list of dict
+        Per mode (Im λ ≥ 0): ``real`` [1/s], ``imag`` [rad/s], ``frequency_hz``,
+        ``damping_ratio``, ``kind``, ``neutral``; sorted by decreasing real part.
+    """
     A = model.state_matrix()
     lam, vec = np.linalg.eig(A)
     n = model.M.shape[0]
@@ -311,10 +424,23 @@ def planar_modes(model: PlanarModel, neutral_tol: float = 1e-6) -> list[dict]:
 
 
 def planar_sigma(model: PlanarModel, neutral_tol: float = 1e-6) -> float:
-    """σ_d of the planar model: the largest real part over its non-neutral eigenvalues."""
+    """σ_d of the planar model: the largest real part over its non-neutral eigenvalues.
+
+    Parameters
+    ----------
+    model : PlanarModel
+        The planar model at a trim.
+    neutral_tol : float
+        Eigenvalues with |λ| [1/s] below this are left out.
+
+    Returns
+    -------
+    float
+        σ_d [1/s]; NaN when every eigenvalue is neutral.
+    """
     lam = model.eigenvalues()
     lam = lam[np.abs(lam) >= neutral_tol]
-    return float(lam.real.max())
+    return float(lam.real.max()) if lam.size else float("nan")  # as `linear.analyse`
 
 
 __all__ = ["DOFS", "FinPlate", "PLANAR_FINS", "PlanarAero", "PlanarModel", "fin_plate",

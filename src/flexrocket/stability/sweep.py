@@ -94,6 +94,24 @@ class SweepContext:
 
 
 def sweep_context(case, spec: SweepSpec) -> SweepContext:
+    """What every task of the sweep shares, built once in the main process.
+
+    Parameters
+    ----------
+    case : case.Case
+        The loaded case (a meshed FE model with a fin-thickness split).
+    spec : SweepSpec
+        The grid and the models.
+
+    Returns
+    -------
+    SweepContext
+        The vehicle, aero options and key nodes, the thickness basis (`ThicknessBasis`
+        over ``spec.samples``, only the first sample without the detailed model, or
+        `FreshReductions`), the vehicle's mass [kg] and first moment (mass × station,
+        [kg·m]) without its fins, the file sources' tables, and the FE fin of a calibrated
+        planar fin.
+    """
     from .thickness import FreshReductions, thickness_basis
 
     fe = case.fe_config or {}
@@ -197,7 +215,38 @@ def point(sys, vt, mach: float, models, sim=None, planar_dof: str = "torsion",
           calibration=None) -> dict:
     """σ_d and the leading eigenvalues of each model at one Mach (the terminal-fall trim,
     or steady flight at ``altitude`` and ``gamma``); ``calibration``: the FE fin of a
-    calibrated planar fin."""
+    calibrated planar fin.
+
+    Parameters
+    ----------
+    sys : dynamics.equations.FlightSystem
+        The unpowered system of the detailed model at the row's thickness.
+    vt : geometry.Vehicle
+        The vehicle at that thickness (the planar fin's plate).
+    mach : float
+        Mach number of the trim.
+    models : sequence of str
+        ``detailed`` and/or ``planar``.
+    sim : dynamics.simulator.Simulator, optional
+        The detailed model's simulator of ``sys`` (its right-hand side and compiled
+        Jacobian), reused across a row; None: a new one.
+    planar_dof : str
+        The planar fin (`planar.PLANAR_FINS`).
+    altitude : float, optional
+        Altitude [m above sea level] of a steady flight; None: the terminal fall.
+    gamma : float
+        Flight-path angle [rad] of the steady flight.
+    calibration : fincalibration.FinCalibration, optional
+        The FE fin (calibrated planar fins only).
+
+    Returns
+    -------
+    dict
+        ``mach``, ``altitude_m`` and ``qbar_pa`` [Pa] of the trim, and per model
+        ``sigma_d`` [1/s], ``kind`` of the leading mode and ``eigenvalues`` (up to `N_EIG`
+        [real, imag, kind], largest real part first); without a trim, ``altitude_m`` None,
+        ``error`` the message and empty model entries.
+    """
     from ..dynamics.equations import FREE
     from ..dynamics.simulator import Simulator, SolverOptions
     from .linear import analyse
@@ -242,7 +291,18 @@ def point(sys, vt, mach: float, models, sim=None, planar_dof: str = "torsion",
 
 
 def row_task(args) -> list[dict]:
-    """One thickness row: (ctx, i_thickness, thickness, [(j, mach) …]) → point dicts."""
+    """One thickness row: (ctx, i_thickness, thickness, [(j, mach) …]) → point dicts.
+
+    Parameters
+    ----------
+    args : tuple
+        (ctx `SweepContext`, row index i, thickness [m], list of (column index j, Mach)).
+
+    Returns
+    -------
+    list of dict
+        The `point` dict of each Mach, with ``i``, ``j`` and ``thickness_m`` added.
+    """
     ctx, i, thickness, machs = args
     from ..dynamics.simulator import Simulator, SolverOptions
 
@@ -261,7 +321,26 @@ def modes_at(ctx: SweepContext, model: str, thickness: float,
              mach: float) -> tuple[float, np.ndarray]:
     """σ_d [1/s] of ``model`` at one (thickness [m], Mach) (NaN where there is no trim) and
     its leading eigenvalues [1/s] (upper half-plane, non-neutral, largest real part first,
-    `N_EIG` of them)."""
+    `N_EIG` of them).
+
+    Parameters
+    ----------
+    ctx : SweepContext
+        The sweep's context (`sweep_context`).
+    model : str
+        ``detailed`` or ``planar``.
+    thickness : float
+        Fin thickness [m].
+    mach : float
+        Mach number (the system's coefficients resampled about it, `MACH_WINDOW`).
+
+    Returns
+    -------
+    sigma_d : float
+        σ_d [1/s], NaN without a trim.
+    eigenvalues : ndarray
+        Complex, up to `N_EIG`, [1/s].
+    """
     sys, vt = _system_at(ctx, thickness, mach)
     p = point(sys, vt, mach, (model,), planar_dof=ctx.planar_dof, altitude=ctx.altitude,
               gamma=ctx.gamma, calibration=ctx.fin_calibration)
@@ -271,7 +350,24 @@ def modes_at(ctx: SweepContext, model: str, thickness: float,
 
 
 def sigma_at(ctx: SweepContext, model: str, thickness: float, mach: float) -> float:
-    """σ_d [1/s] of ``model`` at one (thickness [m], Mach) (NaN where there is no trim)."""
+    """σ_d [1/s] of ``model`` at one (thickness [m], Mach) (NaN where there is no trim).
+
+    Parameters
+    ----------
+    ctx : SweepContext
+        The sweep's context (`sweep_context`).
+    model : str
+        ``detailed`` or ``planar``.
+    thickness : float
+        Fin thickness [m].
+    mach : float
+        Mach number.
+
+    Returns
+    -------
+    float
+        σ_d [1/s] (`modes_at`).
+    """
     return modes_at(ctx, model, thickness, mach)[0]
 
 
@@ -368,7 +464,28 @@ def crossings(thickness: np.ndarray, sigma: np.ndarray) -> list[tuple[float, flo
 def neutral_thickness(ctx, model: str, thickness: np.ndarray, sigma: np.ndarray,
                       mach: float) -> tuple[float | None, list[float]]:
     """t_crit at ``mach`` (the thickest crossing of σ_d = 0 in thickness) and every crossing,
-    by Brent's method inside each sign change of the grid's σ_d."""
+    by Brent's method inside each sign change of the grid's σ_d.
+
+    Parameters
+    ----------
+    ctx : SweepContext
+        The sweep's context (`sweep_context`).
+    model : str
+        ``detailed`` or ``planar``.
+    thickness : ndarray
+        The thickness grid [m], increasing, ``(k,)``.
+    sigma : ndarray
+        σ_d [1/s] on it at ``mach``, ``(k,)`` (NaN: no trim, skipped).
+    mach : float
+        Mach number.
+
+    Returns
+    -------
+    t_crit : float or None
+        The thickest root [m]; None without a sign change.
+    roots : list of float
+        Every root [m], thinnest first.
+    """
     roots = [lo if lo == hi else _root_task((ctx, model, mach, lo, hi))
              for lo, hi in crossings(thickness, sigma)]
     return (max(roots) if roots else None), roots
@@ -394,6 +511,15 @@ class SweepResult:
     n_computed: int = 0
 
     def as_dict(self) -> dict:
+        """The result as plain data (the CLI's JSON).
+
+        Returns
+        -------
+        dict
+            ``thickness_m``, ``mach``, ``sigma_d`` (model → rows over thickness of σ_d [1/s]
+            over Mach, None where missing), ``t_crit_m``, ``t_crit_ratio``, ``basis_check``,
+            ``time_check``, ``altitude_m``, ``notes``, ``executor``, ``n_computed``.
+        """
         def clean(a):
             return [[None if not np.isfinite(x) else float(x) for x in row] for row in a]
 
@@ -407,7 +533,13 @@ class SweepResult:
 
     def text(self) -> str:
         """The `flexrocket sweep` report: t_crit [mm] of each model over Mach and their ratio,
-        then the time-domain and basis checks and the notes."""
+        then the time-domain and basis checks and the notes.
+
+        Returns
+        -------
+        str
+            The report, lines joined by newlines.
+        """
         models = tuple(self.sigma)
         spec = self.spec
         lines = [f"sweep of {len(spec.thickness)} thicknesses × {len(spec.mach)} Mach numbers, "
@@ -438,7 +570,13 @@ class SweepResult:
         return "\n".join(lines)
 
     def ratio(self) -> list:
-        """t_crit(detailed)/t_crit(planar) over Mach (None where either is missing)."""
+        """t_crit(detailed)/t_crit(planar) over Mach (None where either is missing).
+
+        Returns
+        -------
+        list
+            One float or None per Mach; empty unless both models were swept.
+        """
         if not {"detailed", "planar"} <= set(self.t_crit):
             return []
         return [None if a is None or b is None else a / b
@@ -498,7 +636,40 @@ def run_sweep(case, spec: SweepSpec, *, executor=None, out_dir=None, resume: boo
               time_check: int = 0) -> SweepResult:
     """The sweep (module docstring); ``time_check``: that many Mach numbers (spread over the
     grid's) at which the detailed model's weathercock eigenvalue is checked against a
-    time-domain fit (`stability.timedomain`), at the thickest fin."""
+    time-domain fit (`stability.timedomain`), at the thickest fin.
+
+    Parameters
+    ----------
+    case : case.Case
+        The loaded case (a meshed model).
+    spec : SweepSpec
+        The grid and the models.
+    executor : optional
+        A `parallel` executor (``map_unordered``); None: `parallel.SerialExecutor`.
+    out_dir : str or os.PathLike, optional
+        Folder of the point log ``points.jsonl`` and ``sweep.nc``; None: nothing written.
+    resume : bool
+        Continue the log in ``out_dir`` (same grid) instead of starting afresh.
+    progress : bool
+        Show progress bars (tqdm, on stderr).
+    check_basis : bool
+        Check the union basis' σ_d against fresh reductions (`check_against_fresh`;
+        detailed model, union basis only).
+    time_check : int
+        Number of Mach numbers of the time-domain check (0: none; detailed model only).
+
+    Returns
+    -------
+    SweepResult
+        σ_d grids, t_crit [m] per model and Mach, the checks and the notes.
+
+    Raises
+    ------
+    ParameterError
+        ``resume`` with a log of another grid.
+    ConfigError
+        A corrupt log line (other than a torn last one).
+    """
     from ..parallel import SerialExecutor
 
     executor = executor or SerialExecutor()
@@ -701,7 +872,15 @@ def _aero_of(sys, vehicle):
 
 def write_sweep(res: SweepResult, path) -> None:
     """The sweep's netCDF (atomically): σ_d (model, thickness, mach), the leading eigenvalues,
-    the dominant mode's kind, the trim altitude and dynamic pressure, t_crit (model, mach)."""
+    the dominant mode's kind, the trim altitude and dynamic pressure, t_crit (model, mach).
+
+    Parameters
+    ----------
+    res : SweepResult
+        The sweep (complete or partial).
+    path : str or os.PathLike
+        The file written (replaced atomically, `netcdf.write_netcdf`).
+    """
     import xarray as xr
 
     from ..netcdf import write_netcdf

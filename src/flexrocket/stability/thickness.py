@@ -54,7 +54,24 @@ class ThicknessBasis:
         return self.base.n_q
 
     def body(self, thickness: float) -> FlexibleBody:
-        """The reduced body at fin ``thickness`` [m]."""
+        """The reduced body at fin ``thickness`` [m].
+
+        Parameters
+        ----------
+        thickness : float
+            Fin plate thickness [m] (> 0; outside the samples it extrapolates the same sums).
+
+        Returns
+        -------
+        flexbody.body.FlexibleBody
+            The basis' shapes with the inertia terms and K_q summed at t, D_q from the modal
+            damping ratio on the reduced modes, the reduced frequencies [Hz].
+
+        Raises
+        ------
+        ConfigError
+            A thickness ≤ 0.
+        """
         t = float(thickness)
         if not t > 0:
             raise ConfigError(f"fin thickness must be > 0 m, got {t}")
@@ -80,7 +97,32 @@ class ThicknessBasis:
 def thickness_basis(model, samples, spec: str, *, damping: float = DEFAULT_DAMPING,
                     tol: float = 1e-3) -> ThicknessBasis:
     """The `ThicknessBasis` of a meshed ``model`` over the sample thicknesses [m], with the
-    shapes of the reduction ``spec`` at each."""
+    shapes of the reduction ``spec`` at each.
+
+    Parameters
+    ----------
+    model : fem.model.FEModel
+        A meshed model with a fin-thickness split.
+    samples : iterable of float
+        Sample thicknesses [m] (> 0), sorted here.
+    spec : str
+        The reduction spec (`flexbody.reduce.reduce_model`) solved at each sample.
+    damping : float
+        Modal damping ratio ζ of every reduced mode.
+    tol : float
+        Stacked shapes whose M-orthogonal remainder is below this share of their norm are
+        dropped as dependent.
+
+    Returns
+    -------
+    ThicknessBasis
+        The basis body (at the middle sample) and the projected thickness parts.
+
+    Raises
+    ------
+    ConfigError
+        A model without a thickness split, or no or non-positive samples.
+    """
     split = model.thickness_split
     if split is None:
         raise ConfigError("the FE model has no fin-thickness split (only meshed models do): "
@@ -130,7 +172,24 @@ class FreshReductions:
         return self.body(t).n_q
 
     def body(self, thickness: float) -> FlexibleBody:
-        """The body reduced at fin ``thickness`` [m]."""
+        """The body reduced at fin ``thickness`` [m].
+
+        Parameters
+        ----------
+        thickness : float
+            Fin plate thickness [m] (> 0).
+
+        Returns
+        -------
+        flexbody.body.FlexibleBody
+            `flexbody.reduce.reduce_model` of the model at that thickness (kept for the next
+            call).
+
+        Raises
+        ------
+        ConfigError
+            A thickness ≤ 0.
+        """
         t = float(thickness)
         if not t > 0:
             raise ConfigError(f"fin thickness must be > 0 m, got {t}")

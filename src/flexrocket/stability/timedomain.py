@@ -24,7 +24,22 @@ def matrix_pencil(t: np.ndarray, y: np.ndarray, order: int = 2) -> np.ndarray:
     """Continuous-time poles [1/s] of the ``order`` dominant damped exponentials in the
     uniformly sampled signal ``y(t)`` (module docstring); ``y`` (channels × samples) fits
     poles common to several signals, their Hankel matrices stacked (the multi-channel pencil,
-    as in Sarkar & Pereira, IEEE Antennas Propag. Mag. 37 (1), 1995)."""
+    as in Sarkar & Pereira, IEEE Antennas Propag. Mag. 37 (1), 1995).
+
+    Parameters
+    ----------
+    t : ndarray
+        Sample times [s], uniform, ``(N,)``.
+    y : ndarray
+        The signal, ``(N,)``, or several sharing their poles, ``(channels, N)``.
+    order : int
+        Number of poles fitted (the SVD's rank truncation).
+
+    Returns
+    -------
+    ndarray
+        Complex ``(order,)``: the poles s = ln(z)/Δt [1/s], unordered.
+    """
     t, y = np.asarray(t, dtype=float), np.atleast_2d(np.asarray(y, dtype=float))
     dt = t[1] - t[0]
     L = y.shape[1] // 3  # the pencil parameter: N/3 is near-optimal for noise (Hua & Sarkar §IV)
@@ -37,7 +52,20 @@ def matrix_pencil(t: np.ndarray, y: np.ndarray, order: int = 2) -> np.ndarray:
 
 def frozen_atmosphere(sys, trim):
     """``sys`` with the trim's density and speed of sound, and the gravity of its altitude,
-    everywhere."""
+    everywhere.
+
+    Parameters
+    ----------
+    sys : dynamics.equations.FlightSystem
+        The flight system.
+    trim : Trim
+        The trim: its density, speed of sound and altitude.
+
+    Returns
+    -------
+    dynamics.equations.FlightSystem
+        ``sys`` with a constant atmosphere table (−100 km to 900 km) and constant gravity.
+    """
     rho, a = float(trim.density), float(trim.speed_of_sound)
     g = float(sys.atmosphere.gravity(trim.altitude))
     vals = np.array([[np.log(rho), a], [np.log(rho), a]])
@@ -50,7 +78,34 @@ def time_domain_check(sys, trim, *, duration: float = 6.0, settle: float = 0.5,
     """The weathercock eigenvalue at ``trim`` of the detailed ``sys`` against the pole fitted
     from its side-slip response over ``duration`` [s] (the first ``settle`` seconds left
     out) after a ``sideslip_deg`` disturbance, sampled at ``rate`` [Hz]: a dict of both
-    (``eigen``, ``fit``: [real, imag] [1/s]) and their differences."""
+    (``eigen``, ``fit``: [real, imag] [1/s]) and their differences.
+
+    Parameters
+    ----------
+    sys : dynamics.equations.FlightSystem
+        The detailed model's unpowered flight system.
+    trim : Trim
+        The trim point (its state is the start, disturbed).
+    duration : float
+        Simulated time [s].
+    settle : float
+        Initial time [s] left out of the fit.
+    sideslip_deg : float
+        The side-slip disturbance [deg]: v_y of B raised by V·β (small angle).
+    rate : float
+        Output sample rate [Hz].
+
+    Returns
+    -------
+    dict
+        ``mach``, ``altitude_m``, ``eigen`` and ``fit`` ([real, imag] [1/s]),
+        ``real_difference`` (fit − eigen [1/s]) and ``imag_relative_difference``.
+
+    Raises
+    ------
+    KeyError
+        The linearization has no weathercock mode.
+    """
     from ..dynamics.equations import FREE
     from ..dynamics.simulator import Segment, Simulator, SolverOptions
     from .linear import analyse
@@ -91,10 +146,35 @@ def gust_response_check(sys, trim, *, gust_speed: float | None = None, growth: f
     e^4 the pencil reads a blend, 30-90 % of the fastest rate; with e^12, 1 % — or decayed by
     e^``decay`` (before the other modes' residue masks it), eight periods at least.
 
-    Returns a dict: the mode's ``kind``, ``eigen`` and ``fit`` ([real, imag] [1/s]), the
-    eigenvalue ``nearest`` the fit (the fins' flap modes come in near-degenerate sets: the
-    gust may excite a sibling of the least-damped one most), the trim's ``mach`` and
-    ``altitude_m``, ``window_s``.
+    Parameters
+    ----------
+    sys : dynamics.equations.FlightSystem
+        The detailed model's unpowered flight system.
+    trim : Trim
+        The trim point (the start state).
+    gust_speed : float, optional
+        Gust amplitude [m/s]; None: 1 m/s, or e^−``growth`` m/s for a growing mode.
+    growth : float
+        Growth (in e-folds) that ends the window of a growing mode.
+    decay : float
+        Decay (in e-folds) that ends the window of a decaying mode.
+    max_window : float
+        Longest window [s] after the gust (but never under eight periods of the mode).
+    order : int
+        Poles fitted by the pencil (at most a quarter of the samples).
+
+    Returns
+    -------
+    dict
+        The mode's ``kind``, ``eigen`` and ``fit`` ([real, imag] [1/s]), the eigenvalue
+        ``nearest`` the fit ([real, |imag|]: the fins' flap modes come in near-degenerate
+        sets, and the gust may excite a sibling of the least-damped one most), the trim's
+        ``mach`` and ``altitude_m``, and ``window_s`` [s].
+
+    Raises
+    ------
+    ValueError
+        The linearization has no oscillatory elastic mode.
     """
     from ..dynamics.equations import FREE
     from ..dynamics.simulator import Segment, Simulator, SolverOptions

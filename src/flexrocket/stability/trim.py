@@ -52,6 +52,14 @@ class Trim:
     notes: tuple[str, ...] = ()
 
     def as_dict(self) -> dict:
+        """The trim as plain data (the CLI's JSON, DESIGN §10 keys).
+
+        Returns
+        -------
+        dict
+            ``kind``, ``mach``, ``altitude_m``, ``speed_mps``, ``gamma_deg``,
+            ``dynamic_pressure_pa`` (½ρV²), ``drag_n``, ``weight_n``.
+        """
         return {"kind": self.kind, "mach": self.mach, "altitude_m": self.altitude,
                 "speed_mps": self.speed, "gamma_deg": float(np.degrees(self.gamma)),
                 "dynamic_pressure_pa": 0.5 * self.density * self.speed**2,
@@ -72,7 +80,22 @@ def _state(sys: FlightSystem, x_axis: np.ndarray, speed: float, altitude: float,
 
 
 def axial_force(sys: FlightSystem, y: np.ndarray, t: float = 0.0) -> float:
-    """The aerodynamic force along −x_B [N] (drag at α = 0) at state ``y``."""
+    """The aerodynamic force along −x_B [N] (drag at α = 0) at state ``y``.
+
+    Parameters
+    ----------
+    sys : dynamics.equations.FlightSystem
+        The unpowered flight system (`case.Case.drop_system`).
+    y : ndarray
+        Flight state (`dynamics.equations.StateLayout`).
+    t : float
+        Time [s] (which aerodynamic tables: power-on while burning).
+
+    Returns
+    -------
+    float
+        −F_x [N] of the component aerodynamics, with the air and wind at ``y``.
+    """
     from ..dynamics.equations import generalized_loads
 
     lay = sys.layout
@@ -85,7 +108,20 @@ def axial_force(sys: FlightSystem, y: np.ndarray, t: float = 0.0) -> float:
 
 def axial_area(sys: FlightSystem, mach: float) -> float:
     """C_A·S [m²] of the vehicle at α = 0 and ``mach``: the component loads are linear in the
-    dynamic pressure at a given Mach, so one evaluation at unit ½ρV² gives it."""
+    dynamic pressure at a given Mach, so one evaluation at unit ½ρV² gives it.
+
+    Parameters
+    ----------
+    sys : dynamics.equations.FlightSystem
+        The unpowered flight system (`case.Case.drop_system`).
+    mach : float
+        Mach number.
+
+    Returns
+    -------
+    float
+        C_A·S [m²] (the power-off tables at t = 0).
+    """
     fv = sys.aero_vehicle(0.0)
     n = sys.layout.n
     a = 340.0
@@ -101,7 +137,25 @@ def _weight(sys: FlightSystem, h: float) -> float:
 
 def terminal_speed(sys: FlightSystem, altitude: float) -> float:
     """The terminal speed [m/s] at ``altitude`` [m above sea level] (drag = weight, nose
-    down): ½ρV²·C_A(V/a)S = mg."""
+    down): ½ρV²·C_A(V/a)S = mg.
+
+    Parameters
+    ----------
+    sys : dynamics.equations.FlightSystem
+        The unpowered flight system (`case.Case.drop_system`).
+    altitude : float
+        Altitude [m above sea level].
+
+    Returns
+    -------
+    float
+        The terminal speed [m/s].
+
+    Raises
+    ------
+    ConfigError
+        The terminal speed there is above the aerodynamic tables' last Mach.
+    """
     atm = sys.atmosphere
     rho, a = float(atm.density(altitude)), float(atm.speed_of_sound(altitude))
     w = _weight(sys, altitude)
@@ -117,17 +171,61 @@ def terminal_speed(sys: FlightSystem, altitude: float) -> float:
 
 
 def mach_range(sys: FlightSystem) -> tuple[float, float]:
-    """The Mach range of the vehicle's aerodynamic tables."""
+    """The Mach range of the vehicle's aerodynamic tables.
+
+    Parameters
+    ----------
+    sys : dynamics.equations.FlightSystem
+        The unpowered flight system (`case.Case.drop_system`).
+
+    Returns
+    -------
+    lo, hi : float
+        The first and last Mach of the resampled tables.
+    """
     return sys.aero_vehicle(0.0).components.resampled["range"]
 
 
 def terminal_mach(sys: FlightSystem, altitude: float) -> float:
+    """The terminal Mach number at ``altitude`` (`terminal_speed` over the speed of sound).
+
+    Parameters
+    ----------
+    sys : dynamics.equations.FlightSystem
+        The unpowered flight system (`case.Case.drop_system`).
+    altitude : float
+        Altitude [m above sea level].
+
+    Returns
+    -------
+    float
+        The terminal speed's Mach number.
+    """
     return terminal_speed(sys, altitude) / float(sys.atmosphere.speed_of_sound(altitude))
 
 
 def terminal_altitude(sys: FlightSystem, mach: float) -> float:
     """The altitude [m above sea level] at which ``mach`` is the terminal speed (module
-    docstring: the reachable range is an error's message)."""
+    docstring: the reachable range is an error's message).
+
+    Parameters
+    ----------
+    sys : dynamics.equations.FlightSystem
+        The unpowered flight system (`case.Case.drop_system`).
+    mach : float
+        The terminal Mach number wanted.
+
+    Returns
+    -------
+    float
+        The altitude [m above sea level] (to 1e-6 m).
+
+    Raises
+    ------
+    ConfigError
+        ``mach`` is not the terminal speed at any altitude of the atmosphere table (within
+        −5 km to 90 km); the message gives the reachable range.
+    """
     atm = sys.atmosphere
     lo, hi = atm.range
     lo, hi = max(lo, -5000.0) + 1.0, min(hi, 90_000.0) - 1.0
@@ -165,7 +263,33 @@ def terminal_trim(sys: FlightSystem, *, mach: float | None = None,
     """The terminal-velocity fall at ``mach`` (its altitude found) or at ``altitude`` (above
     sea level; its speed found) — the module docstring. ``f_free``: the FREE-phase right-hand
     side for the elastic trim deflection (default: the numpy reference); ``elastic=False``
-    leaves the structure undeformed (the rigid planar model's trim)."""
+    leaves the structure undeformed (the rigid planar model's trim).
+
+    Parameters
+    ----------
+    sys : dynamics.equations.FlightSystem
+        The unpowered flight system (`case.Case.drop_system`).
+    mach : float, optional
+        Mach number of the fall; exactly one of ``mach`` and ``altitude``.
+    altitude : float, optional
+        Altitude [m above sea level].
+    f_free : callable, optional
+        ``f(t, y) -> ẏ`` in the FREE phase, for the elastic trim deflection (default: the
+        numpy reference).
+    elastic : bool
+        Solve the elastic trim deflection (else q = 0).
+
+    Returns
+    -------
+    Trim
+        ``kind="terminal"``, γ = −π/2, nose down (x_B along −z of I), CG at the altitude.
+
+    Raises
+    ------
+    ConfigError
+        Neither or both of ``mach`` and ``altitude``, Mach ≤ 0, an altitude outside the
+        atmosphere table, or no terminal fall there.
+    """
     if (mach is None) == (altitude is None):
         raise ConfigError("trim: give the Mach number or the altitude of the terminal fall")
     from ..dynamics.equations import rhs
@@ -199,7 +323,36 @@ def steady_trim(sys: FlightSystem, *, mach: float, altitude: float, gamma: float
                 heading: float = 0.0, f_free=None, elastic: bool = True) -> Trim:
     """Steady flight at ``mach``, ``altitude`` [m above sea level] and flight-path angle
     ``gamma`` [rad from the horizontal, positive climbing] toward ``heading`` [rad from north],
-    α = 0 (module docstring); ``elastic=False`` leaves the structure undeformed."""
+    α = 0 (module docstring); ``elastic=False`` leaves the structure undeformed.
+
+    Parameters
+    ----------
+    sys : dynamics.equations.FlightSystem
+        The unpowered flight system (`case.Case.drop_system`).
+    mach : float
+        Mach number.
+    altitude : float
+        Altitude [m above sea level] of the CG.
+    gamma : float
+        Flight-path angle [rad], in [−π/2, π/2].
+    heading : float
+        Heading [rad from north, toward east].
+    f_free : callable, optional
+        ``f(t, y) -> ẏ`` in the FREE phase, for the elastic trim deflection (default: the
+        numpy reference).
+    elastic : bool
+        Solve the elastic trim deflection (else q = 0).
+
+    Returns
+    -------
+    Trim
+        ``kind="steady"``: the body axis along the velocity (α = 0), not an equilibrium.
+
+    Raises
+    ------
+    ConfigError
+        ``gamma`` outside ±90°.
+    """
     from ..dynamics.equations import rhs
 
     if not -np.pi / 2 <= gamma <= np.pi / 2:
