@@ -303,3 +303,69 @@ def test_stability_sweep_of_the_converted_design(ork):
     res = load_case(ork).sweep([1e-3, 3e-3], [0.8, 1.2], models="detailed")
     assert np.all(np.isfinite(res.sigma["detailed"]))
     assert res.basis_check and all(np.isfinite(c["sigma_fresh"]) for c in res.basis_check)
+
+
+def test_a_massless_part_weighs_nothing_and_a_massless_structure_is_refused(ork, tmp_path):
+    # OpenRocket accepts a zero wall and a zero density (a part without mass, reader's
+    # OrkComponent.thickness): such a nose cone weighs 0 and the rest of the design is
+    # untouched, so the structure is the original's less the nose's own mass (same shells,
+    # same formulas: equal to rounding)
+    text = ork.read_text(encoding="utf-8")
+    nose_wall = "<thickness>0.002</thickness>"  # the nose cone's, the first in the file
+    nose_rho = 'density="680.0">Cardboard'  # the nose cone's material, the first in the file
+    assert text.index(nose_wall) < text.index("<bodytube>")
+    assert text.index(nose_rho) < text.index("<bodytube>")
+    base = component_masses(read_ork(ork))
+    assert base[0].component.kind == "nosecone" and base[0].mass > 0
+    m0, _ = structure_mass(read_ork(ork))
+    for name, old, new in (("wall.ork", nose_wall, "<thickness>0.0</thickness>"),
+                           ("rho.ork", nose_rho, 'density="0.0">Cardboard')):
+        path = tmp_path / name
+        path.write_text(text.replace(old, new, 1), encoding="utf-8")
+        parts = component_masses(read_ork(path))
+        assert parts[0].component.kind == "nosecone" and parts[0].mass == 0.0
+        assert math.isfinite(parts[0].cg)
+        assert [p.mass for p in parts[1:]] == pytest.approx([p.mass for p in base[1:]],
+                                                            rel=1e-12)
+        m, cg = structure_mass(read_ork(path))
+        assert m == pytest.approx(m0 - base[0].mass, rel=1e-12)
+        assert math.isfinite(cg)
+    # every part massless (all densities and the mass component's mass zero): no CG, refused
+    # in one line naming the file
+    none = tmp_path / "massless.ork"
+    none.write_text(text.replace('density="680.0"', 'density="0.0"')
+                    .replace("<mass>0.095</mass>", "<mass>0.0</mass>"), encoding="utf-8")
+    with pytest.raises(OrkError, match=r"massless\.ork: the structure weighs nothing"):
+        structure_mass(read_ork(none))
+
+
+def test_stored_conditions_are_read_without_an_elements_truth_value(ork):
+    # Python 3.12 deprecates an XML element's truth value (the ElementTree docs: "Testing the
+    # truth value of an Element emits DeprecationWarning"; an element without children is
+    # falsy): the reader must test for None. An element class that warns as 3.12's does makes
+    # the check independent of the running Python; the conditions are the fixture's own
+    # (<launchrodlength>1.0</launchrodlength>, <windaverage>2.0</windaverage>)
+    import warnings
+    from xml.etree import ElementTree as ET
+
+    from flexrocket.openrocket.reader import _simulation
+
+    class Element(ET.Element):
+        def __bool__(self):
+            warnings.warn("Testing an element's truth value", DeprecationWarning, stacklevel=2)
+            return len(self) != 0
+
+    def parse(xml: str) -> ET.Element:
+        parser = ET.XMLParser(target=ET.TreeBuilder(element_factory=Element))
+        parser.feed(xml)
+        return parser.close()
+
+    root = parse(ork.read_text(encoding="utf-8"))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        sim = _simulation(root.find("simulations/simulation"), "x")
+        bare = _simulation(parse("<simulation><name>bare</name><conditions/></simulation>"),
+                           "x")
+    assert sim.conditions["launchrodlength"] == pytest.approx(1.0, abs=0)
+    assert sim.conditions["windaverage"] == pytest.approx(2.0, abs=0)
+    assert bare.name == "bare" and bare.conditions == {}

@@ -137,6 +137,31 @@ def test_a_motor_file_finishes_the_case_or_is_refused_at_import(tmp_path):
         _import(ork, tmp_path / "x", motor_file=str(csv))
 
 
+def test_a_relative_motor_file_is_written_relative_to_the_case(tmp_path, monkeypatch):
+    # --motor is a path from the working directory; the case file's [motor] file is read from
+    # the case file's directory (casefile.flight.parse_motor): the import must write the path
+    # from there, so that the case loads from any working directory. The masses are the .eng
+    # header's (RASP format: propellant 3.101 kg, loaded 5.231 kg, Cesaroni_M1670.eng)
+    from flexrocket import load_case
+
+    ork = DATA / "corpus" / "Team21--OldFile.ork"
+    eng = Path(__file__).parent / "data" / "motors" / "Cesaroni_M1670.eng"
+    (tmp_path / "motors").mkdir()
+    (tmp_path / "motors" / "m.eng").write_text(eng.read_text(encoding="utf-8"),
+                                              encoding="utf-8")
+    (tmp_path / "elsewhere").mkdir()
+    monkeypatch.chdir(tmp_path)
+    path, conv = import_ork(ork, Path("cases") / "sub" / "t.toml", motor_file="motors/m.eng")
+    assert conv.doc["motor"]["file"] == "../../motors/m.eng"
+    monkeypatch.chdir(tmp_path / "elsewhere")
+    motor = load_case(tmp_path / path).spec.motor
+    assert motor.propellant_mass == pytest.approx(3.101, rel=1e-12)
+    assert motor.propellant_mass + motor.case_mass == pytest.approx(5.231, rel=1e-12)
+    # an absolute --motor stays as given
+    _, conv = import_ork(ork, tmp_path / "abs.toml", motor_file=str(eng))
+    assert conv.doc["motor"]["file"] == str(eng)
+
+
 def test_localized_columns_read_as_the_english_ones():
     # the same design saved with Portuguese column names (Massa., Massa do propelente, …) and
     # with English ones: the same stored lift-off mass, CG and thrust

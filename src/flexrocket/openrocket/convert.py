@@ -22,6 +22,7 @@ from __future__ import annotations
 import csv
 import io
 import math
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -631,6 +632,20 @@ def _csv(header: list[str], rows: np.ndarray) -> str:
     return buf.getvalue()
 
 
+def _path_from(directory: Path, file: str) -> str:
+    """``file`` (absolute, or relative to the working directory) as a file in ``directory``
+    names it (a case file's relative paths are read from its directory): relative to
+    ``directory``, with ``/``; absolute as given, or when no relative path leads there
+    (another drive)."""
+    if Path(file).is_absolute():
+        return file
+    where = Path(file).resolve()
+    try:
+        return Path(os.path.relpath(where, directory.resolve())).as_posix()
+    except ValueError:  # Windows: another drive
+        return str(where)
+
+
 def import_ork(path: str | Path, out: str | Path | None = None, *,
                motor_file: str | None = None, simulation: int | None = None,
                config: str | None = None) -> tuple[Path, Conversion]:
@@ -645,7 +660,8 @@ def import_ork(path: str | Path, out: str | Path | None = None, *,
         The case file to write; None: ``path`` with the suffix ``.toml``. The side files go
         beside it as ``<stem>_thrust.csv``, ``<stem>_drag.csv``, ``<stem>_wind.csv``.
     motor_file : str, optional
-        A thrust curve file instead of the stored simulation's (`design_to_case`).
+        A thrust curve file instead of the stored simulation's (`design_to_case`): absolute,
+        or relative to the working directory; the case names it from its own directory.
     simulation : int, optional
         The stored simulation by index.
     config : str, optional
@@ -678,6 +694,8 @@ def import_ork(path: str | Path, out: str | Path | None = None, *,
         conv.doc["aero"]["drag"] = renamed[conv.doc["aero"]["drag"]]
     if "wind" in conv.doc and conv.doc["wind"].get("table") in renamed:
         conv.doc["wind"]["table"] = renamed[conv.doc["wind"]["table"]]
+    if motor_file is not None:  # the case reads [motor] file from its own directory
+        conv.doc["motor"]["file"] = _path_from(target.parent, motor_file)
     head = [f"# flexrocket case converted from {Path(path).name} ({design.creator}, file "
             f"format {design.version}) by flexrocket import-ork.", "# SI units throughout. "
             "What was approximated:"] + [f"#   - {n}" for n in conv.notes] + [""]

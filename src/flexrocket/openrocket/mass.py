@@ -271,7 +271,8 @@ def _own(c: OrkComponent, parent_inner: float, siblings: list[OrkComponent] = ()
         v, xc = _shell(rr, x, c.thickness())
         m = _rho(c) * v
         ms, xs = _shoulders(c, "aft", c.end, 1.0)
-        return m + ms, (m * (c.start + xc) + ms * xs) / (m + ms)
+        mt = m + ms  # 0 for a zero wall or a zero density: a part without mass
+        return mt, (m * (c.start + xc) + ms * xs) / mt if mt > 0 else c.start + xc
     if k == "bodytube":
         r, t = c.positive("radius"), c.thickness()
         return _rho(c) * math.pi * (r * r - max(r - t, 0) ** 2) * c.length, c.start + c.length / 2
@@ -401,9 +402,19 @@ def structure_mass(design: OrkDesign) -> tuple[float, float]:
         The sum of `component_masses` [kg].
     cg : float
         Their CG [m from the nose tip].
+
+    Raises
+    ------
+    OrkError
+        A component with a missing or bad dimension or material, or a structure that weighs
+        nothing (every part of zero wall, zero density or zero mass: it has no CG).
     """
     parts = component_masses(design)
     m = sum(p.mass for p in parts)
+    if not m > 0:
+        raise OrkError(f"{design.path}: the structure weighs nothing (every component of zero "
+                       "wall thickness, density or mass); give its parts a material density "
+                       "and a wall, or a mass override")
     return m, sum(p.mass * p.cg for p in parts) / m
 
 

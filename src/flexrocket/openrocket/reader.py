@@ -1,5 +1,6 @@
 """OpenRocket designs (``.ork``): a zip holding ``rocket.ork``, or the bare XML, file format
-1.x as OpenRocket 15.03–23.09 write it.
+1.x as OpenRocket 15.03–24.12 write it (format 1.4 to 1.10; 24.12's fin count in
+``<instancecount>`` and its multilevel wind included).
 
 `read_ork` gives an `OrkDesign`: the stages' components, each with its absolute stations (m
 from the nose tip), its dimensions [m], its material (bulk kg/m³, surface kg/m², line kg/m),
@@ -580,7 +581,9 @@ def _motors(mm: ET.Element, mount: OrkComponent, cluster: str) -> list[MotorChoi
 
 def _simulation(s: ET.Element, where: str) -> StoredSimulation:
     name = (s.findtext("name") or "simulation").strip()
-    cond = {c.tag: _value(c.text) for c in (s.find("conditions") or []) if len(c) == 0}
+    conditions = s.find("conditions")  # an element's truth value is its having children
+    cond = ({c.tag: _value(c.text) for c in conditions if len(c) == 0}
+            if conditions is not None else {})
     fd = s.find("flightdata")
     summary = {k: _value(v) for k, v in (fd.attrib.items() if fd is not None else [])}
     data, events = {}, {}
