@@ -65,6 +65,10 @@ def test_a_motor_that_adds_its_masses(tmp_path):
      r"motor.propellant_mass: the point mass 'propellant' already gives it"),
     ("[launch]\nelevation = '120 deg'\n", r"launch.elevation: must be in"),
     ("[launch]\nguides = ['1 m']\n", r"launch.guides: expected 2 values"),
+    # a latitude is in [-90, 90] deg; a longitude east or west, or on a 0-360 deg grid
+    ("[launch]\nlatitude = 95\n", r"launch.latitude: expected a latitude in \[-90, 90\] deg"),
+    ("[launch]\nlongitude = 400\n",
+     r"launch.longitude: expected a longitude in \[-360, 360\] deg"),
     ("[wind]\nprofile = 'powerlaw'\nspeed = '3 m/s'\n", r"did you mean 'power-law'"),
     ("[wind]\nspeed = '3 m'\n", r"wind.speed: expected a velocity"),
     ("[[wind.gust]]\nspeed = '3 m/s'\nlength = '10 m'\n",

@@ -48,6 +48,12 @@ def test_draws_are_seeded_per_run():
     for bad, msg in (({"thrust_scale": {"gauss": [1, 0.1]}}, "expected one of"),
                      ({"thrust_scale": {"normal": [1]}}, "expected 2 values"),
                      ({"elevation": {"uniform": ["85 deg", "80 deg"]}}, "low < high"),
+                     # numpy's triangular needs left <= mode <= right and left < right: both
+                     # orderings must fail here, naming the input, not at draw time in numpy
+                     ({"wind_speed": {"triangular": [2, 1, 0]}},
+                      r"dispersion\.wind_speed\.triangular: expected low <= mode <= high"),
+                     ({"wind_speed": {"triangular": [1, 1, 1]}}, "and low < high"),
+                     ({"wind_speed": {"triangular": [0, 3, 2]}}, "low <= mode <= high"),
                      ({"fin_colour": {"normal": [1, 0.1]}}, "unknown key")):
         with pytest.raises(ConfigError, match=msg):
             parse_dispersion(bad)
@@ -356,3 +362,18 @@ def test_each_run_carries_its_loads(tmp_path):
 
     plot_dispersion(res, tmp_path / "mc.png")  # with the loads' percentile bands
     assert (tmp_path / "mc.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_the_docstring_names_the_inputs_where_they_are_defined():
+    # The module docstring's list of inputs refers to `dispersion.INPUTS` (montecarlo defines
+    # no INPUTS) for all of them; each input it lists as ``name`` is one of its keys.
+    import re
+
+    import flexrocket.dispersion as dispersion
+    import flexrocket.montecarlo as mc
+
+    doc = mc.__doc__
+    refs = re.findall(r"`([\w.]*INPUTS)`", doc)
+    assert refs == ["dispersion.INPUTS"] and not hasattr(mc, "INPUTS")
+    listed = set(re.findall(r"``(\w+)``", doc.split("The inputs")[1].split("Run k")[0]))
+    assert listed and listed <= set(dispersion.INPUTS)

@@ -69,8 +69,27 @@ def test_bad_eng_files_name_the_line(tmp_path, text, match):
     assert "bad.eng" in str(exc.value)
 
 
+def test_one_data_line_is_a_curve_with_the_implied_start(tmp_path):
+    # RASP format (thrustcurve.org/info/raspformat.html): "an implicit first point at 0,0 is
+    # assumed", so one line "1.0 10" is the curve (0, 0)-(1 s, 10 N): a triangle of impulse
+    # ½·1 s·10 N = 5 N·s, burn time 1 s, average thrust 5 N.
+    p = tmp_path / "one.eng"
+    p.write_text("M1 75 757 0 3 5 CTI\n1.0 10\n")
+    c = read_eng(p)
+    np.testing.assert_allclose(c.time, [0.0, 1.0], atol=1e-12)
+    np.testing.assert_allclose(c.thrust, [0.0, 10.0], atol=1e-12)
+    assert c.total_impulse == pytest.approx(5.0, abs=1e-12)
+    assert c.burn_time == pytest.approx(1.0) and c.average_thrust == pytest.approx(5.0)
+    # a lone point at t = 0 has no burn time: an error naming the file
+    p.write_text("M1 75 757 0 3 5 CTI\n0 10\n")
+    with pytest.raises(ConfigError, match=r"one\.eng: a thrust curve needs at least two"):
+        read_eng(p)
+
+
 def test_curve_checks():
     with pytest.raises(ConfigError, match="at least two"):
-        ThrustCurve(np.array([1.0]), np.array([1.0]))
+        ThrustCurve(np.array([0.0]), np.array([1.0]))
+    with pytest.raises(ConfigError, match="at least one"):
+        ThrustCurve(np.array([]), np.array([]))
     with pytest.raises(ConfigError, match="zero everywhere"):
         ThrustCurve(np.array([0.0, 1.0]), np.array([0.0, 0.0]))

@@ -82,6 +82,9 @@ def test_the_case_file_table(tmp_path):
     assert streamer.cd_s == pytest.approx(0.06)
     with pytest.raises(ConfigError, match=r"recovery\[0\]: give its drag area as cd_s"):
         parse_recovery([{"name": "x", "cd": 1.0}])
+    # the schema: cd goes "with diameter or area"; with cd_s it would be silently unused
+    with pytest.raises(ConfigError, match=r"recovery\[0\]: cd goes with diameter or area"):
+        parse_recovery([{"name": "x", "cd": 1.5, "cd_s": 6.0}])
     with pytest.raises(ConfigError, match="unknown key"):
         parse_recovery([{"name": "x", "cd_s": 1.0, "trigger_alt": 3}])
 

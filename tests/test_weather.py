@@ -123,6 +123,27 @@ def test_a_flight_through_the_days_weather(tmp_path):
         load_case(far)
 
 
+def test_a_missing_time_is_an_error_not_the_files_first():
+    # read_era5 has no default time: None or NaT (which compares as no time at all, so the
+    # nearest-time search would fall on the file's first, 00:00) must be refused by name
+    for when in (None, np.datetime64("NaT"), "NaT"):
+        with pytest.raises(ConfigError, match=r"ERA5\.nc: time: expected a time"):
+            read_era5(ERA5, *SITE[:2], when)
+
+
+def test_the_site_is_checked_before_the_file_is_read():
+    # a latitude is in [-90, 90] deg, a longitude in [-360, 360] deg (east or west, or a
+    # 0-360 deg grid): outside, the key and its range are named
+    from flexrocket.casefile.flight import parse_weather
+
+    for site, match in (((95.0, 9.0), r"weather.latitude: expected a latitude in \[-90, 90\]"),
+                        ((47.2, 400.0), r"weather.longitude: expected a longitude in "
+                                        r"\[-360, 360\]")):
+        with pytest.raises(ConfigError, match=match):
+            parse_weather({"file": str(ERA5), "latitude": site[0], "longitude": site[1],
+                           "time": SITE[2]}, ERA5.parent)
+
+
 def test_a_sounding_table(tmp_path):
     # height ASL, pressure, temperature, wind speed and direction (from): a north wind of
     # 5 m/s blows toward the south

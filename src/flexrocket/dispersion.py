@@ -75,7 +75,8 @@ def parse_dispersion(value) -> tuple[int, tuple[Distribution, ...]]:
     ------
     ConfigError
         For an unknown key, an unknown distribution, a wrong count of values or a value of the
-        wrong kind, a negative sd, or low ≥ high of a uniform.
+        wrong kind, a negative sd, low ≥ high of a uniform, or a triangular's parameters not
+        in order low ≤ mode ≤ high with low < high.
     """
     t = ConfigTable(value, "dispersion", ("seed", *INPUTS))
     seed = t.integer("seed", 0, default=schema.default_value("dispersion", "seed"))
@@ -100,8 +101,9 @@ def parse_dispersion(value) -> tuple[int, tuple[Distribution, ...]]:
             raise ConfigError(f"{where}.normal: the standard deviation must be >= 0")
         if dist == "uniform" and not vals[0] < vals[1]:
             raise ConfigError(f"{where}.uniform: expected low < high, got {vals}")
-        if dist == "triangular" and not vals[0] <= vals[1] <= vals[2] and vals[0] < vals[2]:
-            raise ConfigError(f"{where}.triangular: expected low <= mode <= high, got {vals}")
+        if dist == "triangular" and not (vals[0] <= vals[1] <= vals[2] and vals[0] < vals[2]):
+            raise ConfigError(f"{where}.triangular: expected low <= mode <= high and "
+                              f"low < high, got {vals}")
         out.append(Distribution(name, dist, vals))
     return seed, tuple(out)
 

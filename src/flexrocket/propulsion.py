@@ -33,7 +33,8 @@ class ThrustCurve:
     ----------
     time, thrust
         (k,) data points [s], [N]; time strictly increasing from 0, thrust ≥ 0, zero after the
-        last point.
+        last point. Given times starting after 0 get a (0 s, 0 N) point prepended (RASP's
+        implied start), so one given point at t > 0 is a curve.
     cumulative_impulse
         (k,) the impulse from ignition to each data point [N·s] (derived; the kernels read it).
     designation, manufacturer
@@ -64,8 +65,9 @@ class ThrustCurve:
         t = np.asarray(self.time, dtype=float).ravel()
         f = np.asarray(self.thrust, dtype=float).ravel()
         where = self.source or "thrust curve"
-        if t.size != f.size or t.size < 2:
-            raise ConfigError(f"{where}: a thrust curve needs at least two (time, thrust) points")
+        if t.size != f.size or t.size < 1:
+            raise ConfigError(f"{where}: a thrust curve needs at least one (time, thrust) point "
+                              f"(got {t.size} times and {f.size} thrusts)")
         if not (np.all(np.isfinite(t)) and np.all(np.isfinite(f))):
             raise ConfigError(f"{where}: times and thrusts must be finite numbers")
         if t[0] < 0 or np.any(np.diff(t) <= 0):
@@ -75,6 +77,10 @@ class ThrustCurve:
             raise ConfigError(f"{where}: negative thrust {f[k]:g} N at t = {t[k]:g} s")
         if t[0] > 0:  # burning starts at t = 0 (RASP's convention)
             t, f = np.concatenate([[0.0], t]), np.concatenate([[0.0], f])
+        if t.size < 2:  # a lone point at t = 0: no burn time
+            raise ConfigError(f"{where}: a thrust curve needs at least two (time, thrust) points, "
+                              "counting the (0 s, 0 N) start implied when the first time is > 0; "
+                              f"got only t = {t[0]:g} s")
         if not np.any(f > 0):
             raise ConfigError(f"{where}: the thrust is zero everywhere")
         object.__setattr__(self, "time", t)
@@ -166,7 +172,8 @@ def _num(x: float) -> float | None:
 def read_eng(path: str | os.PathLike) -> ThrustCurve:
     """A RASP ``.eng`` file: ``;`` comments, one header line ``NAME DIAMETER_mm LENGTH_mm
     DELAYS PROPELLANT_kg LOADED_kg MANUFACTURER``, then ``time thrust`` pairs. Only the first
-    motor of a multi-motor file is read. Every fault names the file and line.
+    motor of a multi-motor file is read. Every fault names the file and line. The (0 s, 0 N)
+    start is implied (RASP's format), so a single data line at t > 0 is a valid curve.
 
     A file whose first non-comment line holds two values (no header) is read as a plain table
     by `read_thrust_csv`.

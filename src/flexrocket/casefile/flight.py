@@ -24,7 +24,7 @@ import numpy as np
 from .. import schema
 from ..aero.estimator import FIN_PROFILES
 from ..aero.table import AeroTable
-from ..configtable import ConfigTable, did_you_mean, show
+from ..configtable import REQUIRED, ConfigTable, did_you_mean, show
 from ..control.signals import INPUT_KINDS, OUTPUT_KINDS, check_spec
 from ..dynamics.scenarios import Launch
 from ..dynamics.wind import DrydenTurbulence, Gust, WindModel, WindProfile, from_direction
@@ -342,7 +342,8 @@ def parse_weather(value, base: Path):
     Raises
     ------
     ConfigError
-        A bad key, a missing file or a time that is not ISO 8601.
+        A bad key, a missing file, a latitude outside [−90, 90]° or a longitude outside
+        [−360, 360]°, or a time that is not ISO 8601.
     """
     from ..dynamics.weather import read_era5, read_sounding_csv, read_wyoming
 
@@ -356,8 +357,8 @@ def parse_weather(value, base: Path):
         return read_sounding_csv(path)
     if fmt == "wyoming":
         return read_wyoming(path)
-    lat = t.number("latitude", minimum=-90.0)
-    lon = t.number("longitude", minimum=-360.0)
+    lat = _site_coordinate(t, "latitude")
+    lon = _site_coordinate(t, "longitude")
     when = t.string("time")
     try:
         stamp = np.datetime64(when, "ns")
@@ -420,8 +421,8 @@ def parse_recovery(value) -> tuple:
     Raises
     ------
     ConfigError
-        A bad key, or not exactly one of ``cd_s``, ``diameter``, ``area``, naming
-        ``recovery[k]``.
+        A bad key, not exactly one of ``cd_s``, ``diameter``, ``area``, or ``cd`` given with
+        ``cd_s``, naming ``recovery[k]``.
     """
     from ..dynamics.recovery import TRIGGERS, RecoveryDevice
 
@@ -434,6 +435,10 @@ def parse_recovery(value) -> tuple:
         where = f"recovery[{k}]"
         given = [key for key in ("cd_s", "diameter", "area") if r.has(key)]
         if given == ["cd_s"]:
+            if r.has("cd"):
+                raise ConfigError(f"{where}: cd goes with diameter or area; cd_s is already the "
+                                  "drag area C_D·S (give cd_s alone, or cd with diameter or "
+                                  "area)")
             cd_s = r.quantity("cd_s", "area")
         elif given in (["diameter"], ["area"]):
             cd = r.number("cd", minimum=0.0, exclusive=True)
@@ -500,6 +505,41 @@ def parse_sweep(value) -> SweepDefaults:
                                              choices=PLANAR_FINS),
                          executor=t.string("executor", default=d["executor"]),
                          basis=t.string("basis", default=d["basis"], choices=("union", "fresh")))
+
+
+# the site's coordinates [deg]: a longitude east or west, on a −180–180° or a 0–360° grid
+_SITE_RANGES = {"latitude": (-90.0, 90.0), "longitude": (-360.0, 360.0)}
+
+
+def _site_coordinate(t: ConfigTable, key: str, default=REQUIRED):
+    """The site's ``latitude`` or ``longitude`` [deg] of table ``t``, checked against
+    `_SITE_RANGES`.
+
+    Parameters
+    ----------
+    t : ConfigTable
+        The table (``[launch]`` or ``[weather]``).
+    key : str
+        ``"latitude"`` or ``"longitude"``.
+    default : object
+        Returned as is when the key is absent; `REQUIRED` makes a missing key an error.
+
+    Returns
+    -------
+    float or object
+        The coordinate [deg], or ``default``.
+
+    Raises
+    ------
+    ConfigError
+        A value that is not a number or outside its range, naming the key and the range.
+    """
+    x = t.number(key, default)
+    low, high = _SITE_RANGES[key]
+    if t.has(key) and not low <= x <= high:
+        raise ConfigError(f"{t.path}.{key}: expected a {key} in [{low:g}, {high:g}] deg, got "
+                          f"{show(t.d[key])}")
+    return x
 
 
 def _resolve(base: Path, value: str, where: str) -> Path:
@@ -663,8 +703,8 @@ def parse_launch(value) -> Launch:
                   azimuth=t.quantity("azimuth", "angle", default=d["azimuth"]),
                   site_altitude=t.quantity("site_altitude", "length",
                                            default=d["site_altitude"]),
-                  latitude=t.number("latitude", default=d["latitude"], minimum=-90.0),
-                  longitude=t.number("longitude", default=d["longitude"], minimum=-360.0))
+                  latitude=_site_coordinate(t, "latitude", d["latitude"]),
+                  longitude=_site_coordinate(t, "longitude", d["longitude"]))
 
 
 def parse_aero(value, vehicle: Vehicle, base: Path) -> AeroSpec:
@@ -846,8 +886,8 @@ def parse_wind(value, base: Path, launch: Launch) -> WindModel:
                            exponent=t.number("exponent", default=d["exponent"], minimum=0.0,
                                              exclusive=True))
     elif kind == "table":
-        h, sp, d = _wind_table(_resolve(base, t.string("table"), "wind.table"))
-        prof = WindProfile("table", heights=h, speeds=sp, directions=d)
+        h, sp, frm = _wind_table(_resolve(base, t.string("table"), "wind.table"))
+        prof = WindProfile("table", heights=h, speeds=sp, directions=frm)
     gusts = []
     raw = value.get("gust", []) if isinstance(value, dict) else []
     items = [raw] if isinstance(raw, dict) else raw

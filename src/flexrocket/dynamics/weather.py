@@ -181,7 +181,7 @@ def read_era5(path: str | Path, latitude: float, longitude: float, time,
     latitude, longitude : float
         The site [deg]; a negative longitude is mapped onto a 0–360° grid.
     time : numpy.datetime64, datetime or str
-        The wanted time; the file's nearest is taken.
+        The wanted time (required: there is no default); the file's nearest is taken.
     member : int, optional
         Ensemble member; None: 0. Only 0 or None for a file without an ensemble.
 
@@ -194,14 +194,15 @@ def read_era5(path: str | Path, latitude: float, longitude: float, time,
     Raises
     ------
     ConfigError
-        For an unreadable file, missing variables or dimensions, a site outside the grid,
-        or a member out of range.
+        For a ``time`` that is None, NaT or not a time, an unreadable file, missing
+        variables or dimensions, a site outside the grid, or a member out of range.
     """
     try:
         import xarray as xr
     except ImportError as exc:  # pragma: no cover - xarray is a core dependency
         raise ConfigError("reading a reanalysis file needs xarray") from exc
     path = Path(path)
+    want = _era5_time(time, path)
     try:
         ds = xr.open_dataset(path)
     except (OSError, ValueError) as exc:
@@ -228,7 +229,6 @@ def read_era5(path: str | Path, latitude: float, longitude: float, time,
         if tname not in ds.dims:
             raise ConfigError(f"{path}: no time dimension ('time' or 'valid_time')")
         times = ds[tname].values
-        want = np.datetime64(time, "ns") if not isinstance(time, np.datetime64) else time
         k = int(np.argmin(np.abs(times - want)))
         col = ds.isel({tname: k}).interp(latitude=latitude, longitude=longitude)
         where = (f"{path.name} at {latitude:g}°, {longitude:g}°, "
@@ -249,6 +249,19 @@ def read_era5(path: str | Path, latitude: float, longitude: float, time,
         chosen = members[member]
         return Sounding(chosen.height, chosen.pressure, chosen.temperature, chosen.wind_east,
                         chosen.wind_north, source=chosen.source, ensemble=members)
+
+
+def _era5_time(time, path: Path) -> np.datetime64:
+    """``time`` as a numpy datetime64 [ns]: None, NaT (which would silently pick the file's
+    first time) and anything not a time are errors naming the file."""
+    try:
+        want = None if time is None else np.datetime64(time, "ns")
+    except (TypeError, ValueError):
+        want = None
+    if want is None or np.isnat(want):
+        raise ConfigError(f"{path}: time: expected a time (a numpy datetime64, a datetime or "
+                          f"an ISO 8601 string such as '2020-02-22T13:00'), got {time!r}")
+    return want
 
 
 GFS_NAMES = {"hgtprs": "z", "tmpprs": "t", "ugrdprs": "u", "vgrdprs": "v", "lev": "level",
