@@ -19,6 +19,7 @@ import scipy.sparse as sp
 from scipy.integrate import solve_ivp
 
 from flexrocket.casefile.vehicle import load_vehicle, vehicle_from_dict
+from flexrocket.errors import ConfigError
 from flexrocket.fem.assembly import assemble, rotate_element_matrices
 from flexrocket.fem.mesher import mesh_vehicle
 from flexrocket.fem.model import FEModel
@@ -86,6 +87,32 @@ def test_force_free_motion_conserves_momentum_and_energy():
     assert np.ptp(q, axis=1).max() > 1e-3
     C_end = quat_to_matrix(sol.y[3:7, -1])
     assert np.linalg.norm(C_end - np.eye(3)) > 0.5
+
+
+@pytest.mark.parametrize("with_loads", [False, True])
+def test_the_compiled_right_hand_side_is_the_numpy_one(with_loads):
+    # `flexbody.compiled.free_rhs_flat` (make_rhs's compiled path) against the numpy
+    # equations (FlexibleBody.generalized_mass, quadratic_velocity, elastic_force) at random
+    # tumbling, deforming states, with and without external loads: to round-off.
+    pytest.importorskip("numba")
+    model = mesh_vehicle(soft_vehicle(1e-3, 1e-3))
+    body = reduce_model(model, "free-free:4+fin-root-clamped:flap,torsion", damping=0.02)
+    n = body.n_q
+    rng = np.random.default_rng(7)
+
+    def loads(t, y):
+        return np.array([1.0, -2.0, 3.0]) * t, np.array([0.2, 0.1, -0.3]), np.linspace(-1, 1, n)
+
+    ld = loads if with_loads else None
+    f_np, f_c = make_rhs(body, ld, compiled=False), make_rhs(body, ld, compiled=True)
+    for k in range(6):
+        y = initial_state(body, R=rng.normal(size=3), Q=rng.normal(size=4),
+                          v=50 * rng.normal(size=3), omega=5 * rng.normal(size=3),
+                          q=1e-3 * rng.normal(size=n), qdot=0.1 * rng.normal(size=n))
+        a, b = f_np(0.1 * k, y), f_c(0.1 * k, y)
+        np.testing.assert_allclose(b, a, rtol=1e-12, atol=1e-12 * np.abs(a).max())
+    with pytest.raises(ConfigError, match="compiled"):
+        make_rhs(body, geometric=True, compiled=True)
 
 
 def test_intermediate_axis_spin_is_unstable_at_eulers_rate():

@@ -25,7 +25,8 @@ except ImportError:  # optional dependency: the numpy paths are used instead
 HAVE_NUMBA = numba is not None
 
 # The modules whose functions are compiled and call each other (paths from the package root).
-KERNEL_SOURCES = ("aero/kernels.py", "dynamics/kernel.py", "dynamics/etd_kernel.py")
+KERNEL_SOURCES = ("aero/kernels.py", "flexbody/compiled.py", "dynamics/kernel.py",
+                  "dynamics/etd_kernel.py")
 _prepared = False
 
 

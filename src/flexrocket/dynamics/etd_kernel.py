@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..flexbody.compiled import spd_solve
 from ..jit import njit, njit_inlined
 from .equations import ELASTIC_START, FREE, OMEGA_START, QUATERNION_START, RAIL, VELOCITY_START
 from .etd import INV_FACT, MAX_COND, TAYLOR_TERMS
@@ -27,7 +28,6 @@ from .kernel import (
     mass_matrix_term,
     rail_block,
     rhs,
-    spd_solve,
 )
 
 _TERMS = TAYLOR_TERMS

@@ -18,6 +18,20 @@ from __future__ import annotations
 import numpy as np
 
 from ..aero import kernels as _ak
+from ..flexbody.compiled import (
+    B_C,
+    B_H1,
+    B_MASS,
+    B_P,
+    body_inertia_terms,
+    cross_into,
+    mat_vec,
+    mat_vec2,
+    pack_body,
+    quat_matrix_into,
+    spd_solve,
+    vec_mat,
+)
 from ..jit import njit, njit_inlined
 from .equations import ELASTIC_START as E0
 from .equations import FREE, RAIL, FlightSystem
@@ -31,8 +45,6 @@ ENABLED = _ak.ENABLED
 
 # The static data's layout (`pack`): groups read by name, not by position.
 P_BODY, P_PROPELLANT, P_ELASTIC, P_AERO, P_THRUST, P_ATMOSPHERE, P_WIND, P_MISC, P_LOADS = range(9)
-# a body's inertia arrays (`pack_body`)
-B_MASS, B_C, B_J0, B_P, B_H0, B_MQ, B_J1, B_J2, B_H1, B_G = range(10)
 # the thrust group: times, thrust, cumulative impulse, parameters, nozzle position, its shape
 # rows, thrust line, its offset; the parameters: total impulse, propellant mass, a motor (1/0),
 # jet damping (1/0), burn time, a propellant mass model (1/0)
@@ -41,36 +53,6 @@ TP_IMPULSE, TP_PROPELLANT, TP_MOTOR, TP_JET_DAMPING, TP_BURN_TIME, TP_HAS_PROPEL
 # misc: site altitude, the wind profile's kind (0 none, 1 table, 2 power law), the power law's
 # wind at the reference height (3), the reference height, the exponent
 MISC_SITE, MISC_PROFILE, MISC_V_REF, MISC_H_REF, MISC_EXPONENT = 0, 1, 2, 5, 6
-
-
-def pack_body(body) -> tuple:
-    """Inertia arrays of a `FlexibleBody` (or the propellant's `InertiaTerms`) in the kernel's
-    layout: (m, c, J0 (9,), P, H0, Mq, J1 (n, 9), J2 as (n·9, n), H1 (n, 3n), G (3, n·n)).
-
-    Parameters
-    ----------
-    body : flexbody.body.FlexibleBody or flexbody.inertia.InertiaTerms
-        The reduced inertia terms (B axes, about the B origin), n elastic coordinates.
-
-    Returns
-    -------
-    tuple of ndarray
-        Ten contiguous float64 arrays, indexed by ``B_MASS`` … ``B_G``: mass (1,) [kg],
-        c (3,) [kg·m], J0 (9,) [kg·m²] (row-major 3×3), P (3, n), H0 (3, n), Mq (n, n),
-        J1 (n, 9), J2 (9n, n) (row 9k + 3a + b, column l: J2[k, l, a, b]), H1 (n, 3n) and
-        the gyroscopic G (3, n²), G[a, k·n + l] = H1[l, a, k] − H1[k, a, l].
-    """
-    n = body.P.shape[1]
-    J1 = np.asarray(body.J1, dtype=float)
-    J2 = np.asarray(body.J2, dtype=float)
-    H1 = np.asarray(body.H1, dtype=float)
-    g = H1.transpose(2, 0, 1) - H1.transpose(0, 2, 1)  # G[k, l, a] = H1[l, a, k] − H1[k, a, l]
-    c = np.ascontiguousarray
-    return (np.array([float(body.mass)]), c(body.c, dtype=float),
-            c(body.J0, dtype=float).reshape(9), c(body.P, dtype=float),
-            c(body.H0, dtype=float), c(body.Mq, dtype=float),
-            c(J1.reshape(n, 9)), c(J2.transpose(0, 2, 3, 1).reshape(n * 9, n)),
-            c(H1.reshape(n, 3 * n)), c(g.transpose(2, 0, 1).reshape(3, n * n)))
 
 
 def pack(sys: FlightSystem, gusts: np.ndarray) -> tuple:
@@ -184,103 +166,6 @@ def _hermite(x, par, values, slopes, out):
 
 
 @njit
-def _quat_matrix(qt, C):
-    w, x, y, z = qt[0], qt[1], qt[2], qt[3]
-    C[0, 0] = 1 - 2 * (y * y + z * z)
-    C[0, 1] = 2 * (x * y - w * z)
-    C[0, 2] = 2 * (x * z + w * y)
-    C[1, 0] = 2 * (x * y + w * z)
-    C[1, 1] = 1 - 2 * (x * x + z * z)
-    C[1, 2] = 2 * (y * z - w * x)
-    C[2, 0] = 2 * (x * z - w * y)
-    C[2, 1] = 2 * (y * z + w * x)
-    C[2, 2] = 1 - 2 * (x * x + y * y)
-
-
-@njit
-def _cross(a, b, out):
-    out[0] = a[1] * b[2] - a[2] * b[1]
-    out[1] = a[2] * b[0] - a[0] * b[2]
-    out[2] = a[0] * b[1] - a[1] * b[0]
-
-
-@njit
-def _mv2(Af, Ap, x, wp):
-    """(Af − wp·Ap) @ x by loops (BLAS calls cost more than these small products)."""
-    m, n = Af.shape
-    out = np.empty(m)
-    for i in range(m):
-        s = 0.0
-        sp = 0.0
-        for j in range(n):
-            s += Af[i, j] * x[j]
-            sp += Ap[i, j] * x[j]
-        out[i] = s - wp * sp
-    return out
-
-
-@njit
-def _vm2(x, Af, Ap, wp):
-    """x @ (Af − wp·Ap) by loops."""
-    m, n = Af.shape
-    out = np.zeros(n)
-    for i in range(m):
-        xi = x[i]
-        if xi != 0.0:
-            for j in range(n):
-                out[j] += xi * (Af[i, j] - wp * Ap[i, j])
-    return out
-
-
-@njit
-def spd_solve(A, b):
-    """x = A⁻¹ b for a symmetric positive definite A (the mass matrix 𝕄 and its blocks) by
-    Cholesky, A = L Lᵀ, in plain loops: 3× faster than the LAPACK call for the (6 + n)²
-    systems here. A pivot that is not positive (A not numerically SPD) falls back to the
-    general solve.
-
-    Parameters
-    ----------
-    A : ndarray
-        ``(m, m)``, symmetric (only its lower triangle is read by the Cholesky path).
-    b : ndarray
-        Right-hand side, ``(m,)``.
-
-    Returns
-    -------
-    ndarray
-        The solution x, ``(m,)`` (a new array).
-    """
-    n = A.shape[0]
-    L = np.empty((n, n))
-    x = np.empty(n)
-    for j in range(n):
-        s = A[j, j]
-        for k in range(j):
-            s -= L[j, k] * L[j, k]
-        if not s > 0.0:
-            return np.linalg.solve(np.ascontiguousarray(A), np.ascontiguousarray(b))
-        d = np.sqrt(s)
-        L[j, j] = d
-        for i in range(j + 1, n):
-            t = A[i, j]
-            for k in range(j):
-                t -= L[i, k] * L[j, k]
-            L[i, j] = t / d
-    for i in range(n):  # L z = b
-        t = b[i]
-        for k in range(i):
-            t -= L[i, k] * x[k]
-        x[i] = t / L[i, i]
-    for i in range(n - 1, -1, -1):  # Lᵀ x = z
-        t = x[i]
-        for k in range(i + 1, n):
-            t -= L[k, i] * x[k]
-        x[i] = t / L[i, i]
-    return x
-
-
-@njit
 def rail_block(Mm, n):
     """The (n + 1)² block of the mass matrix 𝕄 that the rail leaves free: the axial
     translation (row and column 0) and the n elastic coordinates (6 …).
@@ -305,30 +190,6 @@ def rail_block(Mm, n):
         for kk in range(n):
             sub[1 + k, 1 + kk] = Mm[6 + k, 6 + kk]
     return sub
-
-
-@njit
-def _mv(A, x):
-    m, n = A.shape
-    out = np.empty(m)
-    for i in range(m):
-        s = 0.0
-        for j in range(n):
-            s += A[i, j] * x[j]
-        out[i] = s
-    return out
-
-
-@njit
-def _vm(x, A):
-    m, n = A.shape
-    out = np.zeros(n)
-    for i in range(m):
-        xi = x[i]
-        if xi != 0.0:
-            for j in range(n):
-                out[j] += xi * A[i, j]
-    return out
 
 
 @njit
@@ -410,11 +271,11 @@ def environment_state(t, y, P):
     if tpar[TP_MOTOR] != 0.0 and tpar[TP_HAS_PROPELLANT] != 0.0:
         burnt = _impulse(t, tk, fk, ik) / tpar[TP_IMPULSE]
     m = mf[0] - burnt * mp[0]
-    ct = cf - burnt * cp + _mv2(Pf, Pp, q, burnt)
+    ct = cf - burnt * cp + mat_vec2(Pf, Pp, q, burnt)
     C = np.empty((3, 3))
-    _quat_matrix(y[Q0:Q0 + 4], C)
+    quat_matrix_into(y[Q0:Q0 + 4], C)
     # Atmosphere and gravity at the CG's altitude.
-    r_cg = y[R0:R0 + 3] + _mv(C, ct / m)
+    r_cg = y[R0:R0 + 3] + mat_vec(C, ct / m)
     z = r_cg[2] + misc[MISC_SITE]
     av = np.empty(2)
     _hermite(z, atm_par, atm_v, atm_d, av)
@@ -445,7 +306,7 @@ def environment_state(t, y, P):
     if turb_par[2] >= 2:
         _hermite(s_path, turb_par, turb_v, turb_d, tmp3)
         wind_i += tmp3
-    return burnt, C, rho, a_snd, g, _vm(wind_i, C)
+    return burnt, C, rho, a_snd, g, vec_mat(wind_i, C)
 
 
 @njit
@@ -490,7 +351,7 @@ def external_loads(t, y, P, burnt, C, rho, a_snd, g, wind_b, F, G, f):
     w = y[W0:W0 + 3]
     v = y[V0:V0 + 3]
     m = mf[0] - burnt * mp[0]
-    ct = cf - burnt * cp + _mv2(Pf, Pp, q, burnt)
+    ct = cf - burnt * cp + mat_vec2(Pf, Pp, q, burnt)
     has_motor = tpar[TP_MOTOR] != 0.0
     burning = has_motor and 0.0 <= t < tpar[TP_BURN_TIME]
     table = table_on if burning else table_off
@@ -505,7 +366,7 @@ def external_loads(t, y, P, burnt, C, rho, a_snd, g, wind_b, F, G, f):
         gb[i] = -g * C[2, i]
     tmp3 = np.empty(3)
     F += m * gb
-    _cross(ct, gb, tmp3)
+    cross_into(ct, gb, tmp3)
     G += tmp3
     for i in range(n):
         f[i] += (gb[0] * (Pf[0, i] - burnt * Pp[0, i]) + gb[1] * (Pf[1, i] - burnt * Pp[1, i])
@@ -514,14 +375,14 @@ def external_loads(t, y, P, burnt, C, rho, a_snd, g, wind_b, F, G, f):
     if has_motor:
         thr = _interp_time(t, tk, fk)
         if thr != 0.0:
-            u = _mv(noz_shapes, q)
+            u = mat_vec(noz_shapes, q)
             e = np.empty(3)
-            _cross(u[3:6], line, e)
+            cross_into(u[3:6], line, e)
             e += line
             p = noz_pos + u[0:3] + offset
             Ft = thr * e
             F += Ft
-            _cross(p, Ft, tmp3)
+            cross_into(p, Ft, tmp3)
             G += tmp3
             for i in range(n):
                 f[i] += (Ft[0] * noz_shapes[0, i] + Ft[1] * noz_shapes[1, i]
@@ -530,9 +391,9 @@ def external_loads(t, y, P, burnt, C, rho, a_snd, g, wind_b, F, G, f):
                 mdot = tpar[TP_PROPELLANT] * thr / tpar[TP_IMPULSE]
                 d = noz_pos + u[0:3] - ct / m
                 wd = np.empty(3)
-                _cross(w, d, wd)
+                cross_into(w, d, wd)
                 Gj = np.empty(3)
-                _cross(d, wd, Gj)
+                cross_into(d, wd, Gj)
                 Gj *= -mdot
                 G += Gj
                 for i in range(n):
@@ -550,10 +411,10 @@ def external_loads(t, y, P, burnt, C, rho, a_snd, g, wind_b, F, G, f):
         Fs = sched_rows[kk, 1:4] + wgt * (sched_rows[kk + 1, 1:4] - sched_rows[kk, 1:4])
         Ms = sched_rows[kk, 4:7] + wgt * (sched_rows[kk + 1, 4:7] - sched_rows[kk, 4:7])
         sh = sched_shapes[j]
-        u = _mv(sh, q)
+        u = mat_vec(sh, q)
         p = sched_pos[j] + u[0:3]
         F += Fs
-        _cross(p, Fs, tmp3)
+        cross_into(p, Fs, tmp3)
         G += tmp3 + Ms
         for i in range(n):
             f[i] += (Fs[0] * sh[0, i] + Fs[1] * sh[1, i] + Fs[2] * sh[2, i]
@@ -563,148 +424,32 @@ def external_loads(t, y, P, burnt, C, rho, a_snd, g, wind_b, F, G, f):
 
 @njit
 def inertia_terms(y, P, burnt, b, Mm, dQ):
-    """Subtract Q(ω, q, q̇) and the elastic forces from b (which holds the external loads),
-    fill 𝕄(q) into Mm, and — when dQ has 2n columns — the main part of ∂(Q + [0; 0; Kq +
-    Dq̇])/∂(q, q̇) into dQ (the gyroscopic and centrifugal terms linear in ω; those that are
-    small with q̇ are left out: this is only for the linear part L).
+    """`flexbody.compiled.body_inertia_terms` of the flight's body and propellant (``P``: the
+    packed flight data, `pack`): b −= Q + [0; 0; K q + D q̇], 𝕄(q) into Mm, and ∂Q/∂(q, q̇)
+    into dQ when it has 2n columns; returns ∂J/∂q (n, 9).
 
     Parameters
     ----------
     y : ndarray
         Flight state, ``(13 + 2n + 1,)``.
     P : tuple
-        the packed flight data (`kernel.pack`).
+        The packed flight data (`pack`).
     burnt : float
         Share of the propellant burnt (`environment_state`).
     b : ndarray
-        ``(6 + n,)``, in place: the external loads [F; G; f] on entry, b = [F; G; f] − Q −
-        [0; 0; K q + D q̇] on return.
+        ``(6 + n,)``, in place: the external loads on entry, less the inertia and elastic
+        terms on return.
     Mm : ndarray
-        ``(6 + n, 6 + n)`` output, overwritten: 𝕄(q) for the accelerations (a, ω̇, q̈).
+        ``(6 + n, 6 + n)`` output: 𝕄(q).
     dQ : ndarray
-        ``(6 + n, 2n)`` output, overwritten, columns (q, q̇); any other shape (e.g.
-        ``(0, 0)``) skips the derivative.
+        ``(6 + n, 2n)`` output, or any other shape to skip the derivative.
 
     Returns
     -------
     ndarray
-        ``(n, 9)``: ∂J/∂q_k at q (row k a row-major 3×3), for `mass_matrix_term`.
+        ``(n, 9)``: ∂J/∂q_k at q (for `mass_matrix_term`).
     """
-    body_f, body_p, elastic = P[P_BODY], P[P_PROPELLANT], P[P_ELASTIC]
-    mf, cf, J0f, Pf, H0f, Mqf, J1f, J2f, H1f, Gf = body_f
-    mp, cp, J0p, Pp, H0p, Mqp, J1p, J2p, H1p, Gp = body_p
-    Kq, Dq = elastic
-    n = Kq.shape[0]
-    q = y[E0:E0 + n]
-    qd = y[E0 + n:E0 + 2 * n]
-    w = y[W0:W0 + 3]
-    m = mf[0] - burnt * mp[0]
-    c = cf - burnt * cp
-    # Inertia terms at q (as FlexibleBody.quadratic_velocity and generalized_mass), each
-    # tensor as loaded − burnt·propellant.
-    x = _mv2(J2f, J2p, q, burnt).reshape(n, 9)
-    j1x = np.empty((n, 9))
-    dJ = np.empty((n, 9))
-    for k in range(n):
-        for ab in range(9):
-            j1x[k, ab] = J1f[k, ab] - burnt * J1p[k, ab] + x[k, ab]
-    for k in range(n):
-        for a in range(3):
-            for bb in range(3):
-                dJ[k, 3 * a + bb] = j1x[k, 3 * a + bb] + x[k, 3 * bb + a]
-    Jf = _vm(q, j1x)
-    for ab in range(9):
-        Jf[ab] += J0f[ab] - burnt * J0p[ab]
-    Hq = _vm2(q, H1f, H1p, burnt).reshape(3, n)
-    Hdot = _vm2(qd, H1f, H1p, burnt).reshape(3, n)
-    Pm = np.empty((3, n))
-    for i in range(3):
-        for k in range(n):
-            Pm[i, k] = Pf[i, k] - burnt * Pp[i, k]
-            Hq[i, k] += H0f[i, k] - burnt * H0p[i, k]
-    Jdot = _vm(qd, dJ)
-    ct = c + _mv(Pm, q)
-    Pqd = _mv(Pm, qd)
-    tmp3 = np.empty(3)
-    J33 = Jf.reshape(3, 3)
-    Jw = _mv(J33, w)
-    cw = np.empty(3)
-    _cross(w, ct, cw)
-    cw += 2.0 * Pqd
-    _cross(w, cw, tmp3)
-    b[0:3] -= tmp3
-    hv = Jw + _mv(Hq, qd)
-    _cross(w, hv, tmp3)
-    b[3:6] -= _mv(Jdot.reshape(3, 3), w) + _mv(Hdot, qd) + tmp3
-    gw = _vm2(w, Gf, Gp, burnt).reshape(n, n)
-    ww = np.empty(9)
-    for a in range(3):
-        for bb in range(3):
-            ww[3 * a + bb] = w[a] * w[bb]
-    b[6:] -= (_mv(gw, qd) - 0.5 * _mv(dJ, ww)) + _mv(Kq, q) + _mv(Dq, qd)
-    # 𝕄(q).
-    for i in range(6 + n):
-        for j in range(6 + n):
-            Mm[i, j] = 0.0
-    for i in range(3):
-        Mm[i, i] = m
-    Mm[0, 4], Mm[0, 5] = ct[2], -ct[1]
-    Mm[1, 3], Mm[1, 5] = -ct[2], ct[0]
-    Mm[2, 3], Mm[2, 4] = ct[1], -ct[0]
-    Mm[4, 0], Mm[5, 0] = ct[2], -ct[1]
-    Mm[3, 1], Mm[5, 1] = -ct[2], ct[0]
-    Mm[3, 2], Mm[4, 2] = ct[1], -ct[0]
-    for i in range(3):
-        for j in range(3):
-            Mm[3 + i, 3 + j] = J33[i, j]
-    for i in range(3):
-        for k in range(n):
-            Mm[i, 6 + k] = Pm[i, k]
-            Mm[6 + k, i] = Pm[i, k]
-            Mm[3 + i, 6 + k] = Hq[i, k]
-            Mm[6 + k, 3 + i] = Hq[i, k]
-    for k in range(n):
-        for kk in range(n):
-            Mm[6 + k, 6 + kk] = Mqf[k, kk] - burnt * Mqp[k, kk]
-    if dQ.shape[1] == 2 * n and n > 0:
-        for i in range(6 + n):
-            for j in range(2 * n):
-                dQ[i, j] = 0.0
-        wx = np.zeros((3, 3))
-        wx[0, 1], wx[0, 2], wx[1, 0] = -w[2], w[1], w[2]
-        wx[1, 2], wx[2, 0], wx[2, 1] = -w[0], -w[1], w[0]
-        wwx = wx @ wx
-        for k in range(n):
-            # Q_t = ω×(ω×c_total) + 2ω×Pq̇: ∂/∂q_k = [ω×]²P_k, ∂/∂q̇_k = 2[ω×]P_k.
-            for i in range(3):
-                s1 = 0.0
-                s2 = 0.0
-                for j in range(3):
-                    s1 += wwx[i, j] * Pm[j, k]
-                    s2 += wx[i, j] * Pm[j, k]
-                dQ[i, k] = s1
-                dQ[i, n + k] = 2.0 * s2
-            # Q_r ∋ J̇ω + ω×(Jω + Hq̇): ∂/∂q̇_k = (∂J/∂q_k)ω + [ω×]H_k, ∂/∂q_k = [ω×](∂J/∂q_k)ω.
-            dJw = np.empty(3)
-            for i in range(3):
-                dJw[i] = dJ[k, 3 * i] * w[0] + dJ[k, 3 * i + 1] * w[1] + dJ[k, 3 * i + 2] * w[2]
-            for i in range(3):
-                s1 = 0.0
-                s2 = 0.0
-                for j in range(3):
-                    s1 += wx[i, j] * dJw[j]
-                    s2 += wx[i, j] * Hq[j, k]
-                dQ[3 + i, k] = s1
-                dQ[3 + i, n + k] = dJw[i] + s2
-        # Q_k ∋ G(ω)q̇ − ½ ωᵀ(∂J/∂q_k)ω: ∂/∂q̇ = G(ω), ∂/∂q_l = −Σ ωωᵀ : J2_kl (symmetric).
-        for k in range(n):
-            for ll in range(n):
-                s = 0.0
-                for ab in range(9):
-                    s += (J2f[9 * k + ab, ll] - burnt * J2p[9 * k + ab, ll]) * ww[ab]
-                dQ[6 + k, ll] = -s + Kq[k, ll]
-                dQ[6 + k, n + ll] = gw[k, ll] + Dq[k, ll]
-    return dJ
+    return body_inertia_terms(y, P[P_BODY], P[P_PROPELLANT], P[P_ELASTIC], burnt, b, Mm, dQ)
 
 
 @njit_inlined
@@ -775,10 +520,10 @@ def rhs(t, y, phase, P, out):
     Mm = np.empty((nw, nw))
     flag, bad, wbx, wby, wbz = loads(t, y, P, b, Mm)
     C = np.empty((3, 3))
-    _quat_matrix(y[Q0:Q0 + 4], C)
+    quat_matrix_into(y[Q0:Q0 + 4], C)
     v = y[V0:V0 + 3]
     w = y[W0:W0 + 3]
-    out[R0:R0 + 3] = _mv(C, v)
+    out[R0:R0 + 3] = mat_vec(C, v)
     if phase == FREE:
         acc = spd_solve(Mm, b)
         qt = y[Q0:Q0 + 4]
@@ -789,7 +534,7 @@ def rhs(t, y, phase, P, out):
         out[Q0 + 2] = 0.5 * (qt[0] * q_ + qt[3] * p_ - qt[1] * r_) + drift * qt[2]
         out[Q0 + 3] = 0.5 * (qt[0] * r_ + qt[1] * q_ - qt[2] * p_) + drift * qt[3]
         wv = np.empty(3)
-        _cross(w, v, wv)
+        cross_into(w, v, wv)
         out[V0:V0 + 3] = acc[0:3] - wv
         out[W0:W0 + 3] = acc[3:6]
         out[E0 + n:E0 + 2 * n] = acc[6:]
@@ -905,10 +650,10 @@ def mass_matrix_term(y, P, burnt, Mm, b0, dJ, phase, out):
     for k in range(n):
         for i in range(3):
             pk[i] = Pf[i, k] - burnt * Pp[i, k]
-        _cross(pk, al, tmp)
+        cross_into(pk, al, tmp)
         for i in range(3):
             out[i, k] += tmp[i]  # −(−P_k × α)
-        _cross(pk, a, tmp)
+        cross_into(pk, a, tmp)
         for i in range(3):
             s = tmp[i]
             for j in range(3):
@@ -1046,23 +791,22 @@ def cg_state(t, y, P):
     if tpar[TP_MOTOR] != 0.0 and tpar[TP_HAS_PROPELLANT] != 0.0:
         burnt = _impulse(t, tk, fk, ik) / tpar[TP_IMPULSE]
     m = mf[0] - burnt * mp[0]
-    r = (cf - burnt * cp + _mv2(Pf, Pp, q, burnt)) / m
-    rd = _mv2(Pf, Pp, qd, burnt) / m
+    r = (cf - burnt * cp + mat_vec2(Pf, Pp, q, burnt)) / m
+    rd = mat_vec2(Pf, Pp, qd, burnt) / m
     C = np.empty((3, 3))
-    _quat_matrix(y[Q0:Q0 + 4], C)
+    quat_matrix_into(y[Q0:Q0 + 4], C)
     wr = np.empty(3)
-    _cross(y[W0:W0 + 3], r, wr)
+    cross_into(y[W0:W0 + 3], r, wr)
     out = np.empty(6)
-    out[0:3] = y[R0:R0 + 3] + _mv(C, r)  # the CG position and velocity in I
-    out[3:6] = _mv(C, y[V0:V0 + 3] + wr + rd)
+    out[0:3] = y[R0:R0 + 3] + mat_vec(C, r)  # the CG position and velocity in I
+    out[3:6] = mat_vec(C, y[V0:V0 + 3] + wr + rd)
     return out
 
 
-__all__ = ["B_C", "B_G", "B_H0", "B_H1", "B_J0", "B_J1", "B_J2", "B_MASS", "B_MQ", "B_P", "ENABLED",
-           "MISC_EXPONENT", "MISC_H_REF", "MISC_PROFILE", "MISC_SITE", "MISC_V_REF", "P_AERO",
-           "P_ATMOSPHERE", "P_BODY", "P_ELASTIC", "P_LOADS", "P_MISC", "P_PROPELLANT", "P_THRUST",
-           "P_WIND", "TP_BURN_TIME", "TP_HAS_PROPELLANT", "TP_IMPULSE", "TP_JET_DAMPING",
-           "TP_MOTOR", "TP_PROPELLANT", "T_IMPULSE", "T_LINE", "T_OFFSET", "T_PAR", "T_POSITION",
-           "T_SHAPES", "T_THRUST", "T_TIME", "cg_state", "conditions", "environment_state",
-           "external_loads", "inertia_terms", "load_jacobian", "loads", "mass_matrix_term",
-           "pack", "pack_body", "rail_block", "rhs", "rhs_many", "spd_solve"]
+__all__ = ["ENABLED", "MISC_EXPONENT", "MISC_H_REF", "MISC_PROFILE", "MISC_SITE", "MISC_V_REF",
+           "P_AERO", "P_ATMOSPHERE", "P_BODY", "P_ELASTIC", "P_LOADS", "P_MISC", "P_PROPELLANT",
+           "P_THRUST", "P_WIND", "TP_BURN_TIME", "TP_HAS_PROPELLANT", "TP_IMPULSE",
+           "TP_JET_DAMPING", "TP_MOTOR", "TP_PROPELLANT", "T_IMPULSE", "T_LINE", "T_OFFSET",
+           "T_PAR", "T_POSITION", "T_SHAPES", "T_THRUST", "T_TIME", "cg_state", "conditions",
+           "environment_state", "external_loads", "inertia_terms", "load_jacobian", "loads",
+           "mass_matrix_term", "pack", "rail_block", "rhs", "rhs_many"]

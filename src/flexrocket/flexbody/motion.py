@@ -13,10 +13,12 @@ The flight dynamics (DESIGN §8) build on this right-hand side.
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable
 
 import numpy as np
 
+from ..errors import ParameterError
 from ..vecmath import cross3, quat_rate, quat_to_matrix
 from .body import FlexibleBody
 
@@ -73,11 +75,14 @@ def initial_state(body: FlexibleBody, *, R=(0, 0, 0), Q=(1, 0, 0, 0), v=(0, 0, 0
 
 
 def make_rhs(body: FlexibleBody, loads: Callable | None = None, *,
-             geometric: bool = False) -> Callable[[float, np.ndarray], np.ndarray]:
+             geometric: bool = False,
+             compiled: bool | None = None) -> Callable[[float, np.ndarray], np.ndarray]:
     """Right-hand side f(t, y) for `scipy.integrate.solve_ivp`.
 
     ``geometric``: include the stress stiffening K_G(ω) of the current spin (needs the body's
-    ``Kg_spin``).
+    ``Kg_spin``). The inertia, the structure and the state's kinematics run compiled
+    (`flexbody.compiled.free_rhs`, the same equations) where numba is on; ``loads`` is
+    called from Python either way.
 
     Parameters
     ----------
@@ -88,6 +93,9 @@ def make_rhs(body: FlexibleBody, loads: Callable | None = None, *,
         [N·m] in B components, and the (n,) generalized elastic forces; None for force-free.
     geometric : bool
         Include K_G(ω) q in the elastic forces (a body without ``Kg_spin`` adds zero).
+    compiled : bool, optional
+        The compiled path (True), the numpy one (False); None: compiled when numba is on
+        (``FLEXROCKET_NO_JIT`` unset) and the body has no geometric stiffness asked for.
 
     Returns
     -------
@@ -95,6 +103,14 @@ def make_rhs(body: FlexibleBody, loads: Callable | None = None, *,
         ``rhs(t, y) -> ẏ``, both (13 + 2n,) arrays; t [s]. The quaternion rate carries a
         term that pulls |Q| back to 1.
     """
+    from .. import jit
+
+    use_kernel = (jit.HAVE_NUMBA and not jit.jit_disabled(os.environ) and not geometric) \
+        if compiled is None else bool(compiled)
+    if use_kernel:
+        if geometric:
+            raise ParameterError("compiled", "the compiled path has no geometric stiffness")
+        return _compiled_rhs(body, loads)
     at = state_slices(body.n_q)
     sR, sQ, sv, sw, sq, sqd = (at[k] for k in ("R", "Q", "v", "omega", "q", "qdot"))
 
@@ -117,6 +133,29 @@ def make_rhs(body: FlexibleBody, loads: Callable | None = None, *,
         out[sw] = acc[3:6]
         out[sq] = qd
         out[sqd] = acc[6:]
+        return out
+
+    return rhs
+
+
+def _compiled_rhs(body: FlexibleBody, loads: Callable | None):
+    """`make_rhs` on `flexbody.compiled.free_rhs_flat`: the body packed once, in one buffer."""
+    from ..jit import prepare_kernel_cache
+    from . import compiled
+
+    prepare_kernel_cache()
+    buf = compiled.pack_flat(body)
+    n = body.n_q
+    zero = np.zeros(6 + n)
+
+    def rhs(t: float, y: np.ndarray) -> np.ndarray:
+        ext = zero
+        if loads is not None:
+            F, G, f = loads(t, y)
+            ext = np.concatenate([np.asarray(F, float), np.asarray(G, float),
+                                  np.asarray(f, float)])
+        out = np.empty(13 + 2 * n)
+        compiled.free_rhs_flat(np.ascontiguousarray(y, dtype=float), buf, n, ext, out)
         return out
 
     return rhs
