@@ -172,6 +172,33 @@ def test_corrupt_full(fixtures, tmp_path):
         ansys_full.read_full_matrices(bad)
 
 
+def test_bad_constraint_flag_names_the_equation_that_fails(fixtures, tmp_path):
+    # sparse.full (SOURCES.md: 115 nodes × UX UY UZ, numdof 3): the DOF reference record
+    # (words 268-270, "1 2 3") and the constraint record (data from word 24871, flag j + 1
+    # for a free node's j-th DOF). A full node's flag may be ±(j + 1) or ±(the reference
+    # number of position j). With the reference record made "2 1 3", equation 1's flag 2 is
+    # the reference number of its position (allowed) and equation 5's flag 3 (node 2, DOF
+    # position 2: 2 or reference 1 expected) is neither: the error must name equation 5.
+    words = np.frombuffer((fixtures / "ansys" / "sparse.full").read_bytes(), "<i4").copy()
+    assert words[268:271].tolist() == [1, 2, 3] and words[24871:24877].tolist() == \
+        [1, 2, 3, 1, 2, 3]
+    words[268:270] = [2, 1]
+    words[24871] = 2
+    words[24871 + 4] = 3
+    bad = tmp_path / "flags.full"
+    bad.write_bytes(words.tobytes())
+    with pytest.raises(ModelError, match=r"flags\.full: equation 5: constraint flag 3 does not "
+                                         r"match its DOF position \(±2, or its DOF reference "
+                                         r"number ±1\)"):
+        ansys_full.read_full_matrices(bad)
+    words[24871 + 4] = 2  # equation 5 as written: the file reads
+    bad.write_bytes(words.tobytes())
+    fm = ansys_full.read_full_matrices(bad)
+    # Labels from the reference record by DOF position: node 1 (the first equations) is now
+    # UY, UX, UZ.
+    assert fm.dofs[:3, 1].tolist() == [2, 1, 3]
+
+
 def test_record_by_record_path_gives_the_same_matrices(fixtures, monkeypatch):
     # Compressed matrix records take the record-by-record path: it must agree with the fast one.
     path = hexbeam(fixtures) / "file.full"

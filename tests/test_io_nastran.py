@@ -27,7 +27,7 @@ from flexrocket.fem.io.nastran import (
     write_dmig,
 )
 from flexrocket.fem.io.nastran_bulk import read_bdf_grids
-from flexrocket.fem.io.nastran_cards import parse_real
+from flexrocket.fem.io.nastran_cards import fast_real, parse_real
 from flexrocket.fem.model import FEModel
 from test_femodel import beam_parts
 
@@ -66,10 +66,25 @@ def test_nastran_real_forms(text, value):
     assert parse_real(text) == pytest.approx(value, rel=1e-15)
 
 
-@pytest.mark.parametrize("text", ["1.2.3", "nan", "inf", "", "E5", "1.5-", "abc", "1.0E"])
+@pytest.mark.parametrize("text", ["1.2.3", "nan", "inf", "", "E5", "1.5-", "abc", "1.0E",
+                                  "1_5", "1_000.0", "1.5E1_0", "1.5D1_0"])
 def test_nastran_real_rejects(text):
+    # Python's float reads 1_5 as 15, 1.5E1_0 as 1.5e10: no Nastran real has an underscore,
+    # and the bulk parser (`fast_real`, float first) refuses what `parse_real` refuses.
     with pytest.raises(ValueError):
         parse_real(text)
+    with pytest.raises(ValueError):
+        fast_real(text)
+
+
+@pytest.mark.parametrize(
+    ("text", "value"),
+    [("1.5-3", 1.5e-3), ("-.5+2", -50.0), ("1.736458917D+05", 1.736458917e5), ("3.", 3.0),
+     ("  2.5  ", 2.5), ("1.d-2", 1e-2), ("-1.0e-5", -1e-5)],
+)
+def test_fast_real_reads_the_forms_parse_real_reads(text, value):
+    # The forms of test_nastran_real_forms (values by hand from the Nastran notation).
+    assert fast_real(text) == pytest.approx(value, rel=1e-15)
 
 
 # ------------------------------------------------------------------ swept-plane fixture

@@ -126,6 +126,21 @@ def test_punch_columns_past_a_line_end_are_blanks():
         assert [g.ljust(width) for g in got] == want, (col, width)
 
 
+@pytest.mark.parametrize("raw", [b"12\n345\n", b"1\n", b"\nab\n", b"1234567\n"])
+def test_columns_of_a_text_shorter_than_the_field(raw):
+    # Oracle as above (each line padded with blanks and sliced): a text of fewer bytes than
+    # the field is wide still has its lines' content, e.g. b"12\n345\n" → "12      ",
+    # "345     " for columns 0-7.
+    lines = TextLines.of(raw)
+    text = raw.decode().split("\n")[:-1]
+    for col, width in ((0, 8), (1, 8), (0, 16), (2, 9)):
+        got = lines.field(slice(None), col, width).tolist()
+        want = [ln.ljust(80)[col:col + width].encode() for ln in text]
+        assert [g.ljust(width) for g in got] == want, (col, width)
+    assert lines.field(np.array([len(text) - 1]), 0, 8).tolist() == \
+        [text[-1].ljust(8).encode()]
+
+
 @pytest.mark.parametrize("lines", [
     [b"x" * 10] * 7,  # fixed-width records: found by the guess
     [b"x" * (k % 5 + 1) for k in range(7)],  # ragged: found from all line ends

@@ -213,6 +213,58 @@ def test_node_table_forms(tmp_path):
         read_op4_model(tmp_path / "kxx.op4", stiffness="KZZ", mass="MXX", grids=(ids, x))
 
 
+def test_one_matrix_name_brings_its_partner(tmp_path):
+    # A file with two g-set pairs told apart by their mass: MAA = 2·MGG and KAA = 3·KGG as
+    # written (binary: the bits), so the model's total mass (its rigid x-translation mass,
+    # Σ over the x-translation rows of M) is 1× or 2× the beam's, K's trace 1× or 3×.
+    model = _beam_model()
+    K, M, _ = op4.gset_matrices(model)
+    path = write_op4(tmp_path / "two.op4", {"KGG": K, "MGG": M, "KAA": 3 * K, "MAA": 2 * M},
+                     binary=True)
+    grids = (model.node_ids, model.coords)
+    tx = model.dofs[:, 1] == 1
+    mass = model.M[tx][:, tx].sum()
+    trace = model.K.diagonal().sum()
+
+    def scales(m: FEModel) -> tuple[float, float]:
+        t = m.dofs[:, 1] == 1
+        return m.M[t][:, t].sum() / mass, m.K.diagonal().sum() / trace
+
+    for kw, names, want in [
+        ({}, ("KGG", "MGG"), (1.0, 1.0)),  # the defaults
+        ({"stiffness": "KAA"}, ("KAA", "MAA"), (2.0, 3.0)),  # the partner, not MGG
+        ({"mass": "maa"}, ("KAA", "MAA"), (2.0, 3.0)),  # any case
+        ({"stiffness": "KAA", "mass": None}, ("KAA", "MAA"), (2.0, 3.0)),
+        ({"stiffness": "KAA", "mass": "MGG"}, ("KAA", "MGG"), (1.0, 3.0)),  # both given
+        ({"stiffness": "KGG", "mass": "MGG"}, ("KGG", "MGG"), (1.0, 1.0)),
+    ]:
+        back = read_op4_model(path, grids=grids, **kw)
+        assert tuple(back.metadata["nastran_matrices"].values()) == names, kw
+        assert scales(back) == pytest.approx(want, rel=1e-13), kw
+    # A name with no leading K/M cannot name its partner: an error, not a silent default.
+    write_op4(tmp_path / "stif.op4", {"STIF": K, "MASS": M})
+    with pytest.raises(ModelError, match=r"stif\.op4: the stiffness matrix 'STIF' does not "
+                                         r"start with K.*name it with mass=\.\.\."):
+        read_op4_model(tmp_path / "stif.op4", stiffness="STIF", grids=grids)
+    back = read_op4_model(tmp_path / "stif.op4", stiffness="STIF", mass="MASS", grids=grids)
+    assert scales(back) == pytest.approx((1.0, 1.0), rel=1e-13)
+
+
+def test_family_reader_names_the_files_it_does_not_use(tmp_path, fixtures):
+    # op4.read takes one OP4 file and one deck; a DMIG punch (a second source of matrices)
+    # or an f06 file beside them is an error naming the file, not dropped silently.
+    model = _beam_model()
+    op4_path, bdf = op4.write(model, tmp_path / "b.op4")
+    pch = nastran.write(model, tmp_path / "n.pch")[0]
+    f06 = fixtures / "nastran" / "sol103_swept_plane.f06"
+    for extra, what in ((pch, "a DMIG punch"), (f06, "an f06 file")):
+        with pytest.raises(ModelError, match=rf"{extra.name}: {what}, which the OP4 reader "
+                                             r"does not use: it takes one OP4 file and one "
+                                             r"bulk-data deck"):
+            op4.read([op4_path, bdf, extra])
+    _same(model, op4.read([op4_path, bdf]))
+
+
 def test_free_free_frequencies_survive_op4(tmp_path):
     model = _beam_model()
     ref = sla.eigh(model.K.toarray(), model.M.toarray(), eigvals_only=True)

@@ -246,10 +246,13 @@ def read_full_matrices(path: str | Path) -> FullMatrices:
         e = int(np.nonzero((pos_code < 1) | (pos_code > numdof))[0][0])
         raise ModelError(f"{path}: equation {e + 1} (node {node_of[e]}) has DOF index "
                          f"{pos_code[e]}, outside 1..{numdof}")
-    if np.any(full_nodes & (np.abs(const) != j + 1) & (np.abs(const) != curdof[j % numdof])):
-        e = int(np.nonzero(full_nodes & (np.abs(const) != j + 1))[0][0])
+    # A full node's flag: ±(its DOF position) or ±(that position's DOF reference number).
+    odd = full_nodes & (np.abs(const) != j + 1) & (np.abs(const) != curdof[j % numdof])
+    if np.any(odd):
+        e = int(np.flatnonzero(odd)[0])
         raise ModelError(f"{path}: equation {e + 1}: constraint flag {const[e]} does not match "
-                         "its DOF position (unknown FULL layout)")
+                         f"its DOF position (±{j[e] + 1}, or its DOF reference number "
+                         f"±{int(curdof[j[e]])}): unknown FULL layout")
     label = curdof.astype(np.int64)[pos_code - 1]
     if np.any((label < 1) | (label > 6)):
         bad = int(label[(label < 1) | (label > 6)][0])

@@ -82,10 +82,11 @@ class TextLines:
         ndarray
             ``S<width>`` array, one field per line.
         """
-        n_raw = len(self.raw)
-        if n_raw < width:
-            return np.full(self.start[lines].size, b" " * width, dtype=f"S{width}")
-        at_every_byte = np.ndarray((n_raw - width + 1,), dtype=f"S{width}", buffer=self.raw,
+        raw = self.raw
+        if len(raw) < width:  # a text shorter than one field: blanks after it (past every
+            raw = raw.ljust(width)  # line's end, so blanked below anyway) make a field fit
+        n_raw = len(raw)
+        at_every_byte = np.ndarray((n_raw - width + 1,), dtype=f"S{width}", buffer=raw,
                                    strides=(1,))
         off = self.start[lines] + col
         out = at_every_byte[np.minimum(off, n_raw - width)]
@@ -97,7 +98,7 @@ class TextLines:
             clipped = off[short] > n_raw - width
             for k in np.flatnonzero(clipped):  # the last few lines of the text only
                 i = short[k]
-                piece = self.raw[off[i]:off[i] + keep[k]]
+                piece = raw[off[i]:off[i] + keep[k]]
                 u[i] = np.frombuffer(piece.ljust(width), dtype=np.uint8)
             rows = u[short]
             rows[np.arange(width) >= keep[:, None]] = 32

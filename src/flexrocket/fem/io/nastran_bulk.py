@@ -1,9 +1,10 @@
-"""Nastran bulk data, shared by the Nastran (DMIG punch, f06) and OP4 readers: numbers in
-Nastran's forms, cards in small, large and free field, the deck (INCLUDE, BEGIN BULK, case
-control), coordinate systems, grids, constraints and the element census
-(:func:`read_bdf_grids` → :class:`NastranBulk`), an `FEModel` from matrix triplets over the
-grids' labels (:func:`model_from_bulk`), the choice of the stiffness/mass pair, the GRID/SET1
-writer (:func:`write_bdf`) and the sniffing of Nastran text files.
+"""Nastran bulk data, shared by the Nastran (DMIG punch, f06) and OP4 readers. From the
+deck's cards (:mod:`flexrocket.fem.io.nastran_cards` holds the numbers, the cards in small,
+large and free field, the deck with INCLUDE, BEGIN BULK and case control, and the GRID/SET1
+writer `write_bdf`): the coordinate systems, grids, constraints and the element census
+(:func:`read_bdf_grids` → :class:`NastranBulk`); an `FEModel` from matrix triplets over the
+grids' labels (:func:`model_from_bulk`); the choice of the stiffness/mass pair
+(:func:`pick_matrices`); and the sniffing of Nastran text files.
 
 :mod:`flexrocket.fem.io.nastran` documents the formats and re-exports the public names; both
 it and :mod:`flexrocket.fem.io.op4` import this module, which imports neither.
@@ -797,7 +798,8 @@ def pick_matrices(names: Sequence[str], stiffness: str | None, mass: str | None,
     Raises
     ------
     ModelError
-        For a name the file lacks, no pair, or several pairs to choose from.
+        For a name the file lacks, one name given whose partner cannot be told from it (no
+        leading K/M), no pair, or several pairs to choose from.
     """
     have = {n.upper(): n for n in names}
     listing = ", ".join(sorted(names)) or "none"
@@ -805,6 +807,13 @@ def pick_matrices(names: Sequence[str], stiffness: str | None, mass: str | None,
         stiffness = "K" + mass[1:]
     if mass is None and stiffness is not None and stiffness.upper().startswith("K"):
         mass = "M" + stiffness[1:]
+    if (stiffness is None) != (mass is None):  # one given, no leading K/M to swap
+        given, other = ("stiffness", "mass") if mass is None else ("mass", "stiffness")
+        raise ModelError(
+            f"{source}: the {given} matrix {stiffness or mass!r} does not start with "
+            f"{'K' if mass is None else 'M'}, so its {other} matrix cannot be told from it; "
+            f"name it with {other}=... (the file has {listing})"
+        )
     if stiffness is not None and mass is not None:
         for what, n in (("stiffness", stiffness), ("mass", mass)):
             if n.upper() not in have:

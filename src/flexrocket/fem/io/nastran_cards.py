@@ -50,7 +50,8 @@ def parse_real(text: str) -> float:
 
 
 def fast_real(s: str) -> float:
-    """`parse_real` for bulk numbers: Python's float first, the compact forms after.
+    """`parse_real` for bulk numbers: Python's float first, the compact forms after; the
+    same texts accepted (float's extras — ``1_5``, ``nan``, ``inf`` — refused).
 
     Parameters
     ----------
@@ -68,6 +69,8 @@ def fast_real(s: str) -> float:
         For a text neither `float` (``D`` as ``E``) nor `parse_real` reads, and for
         ``nan``/``inf``.
     """
+    if "_" in s:  # float reads 1_5 as 15; no Nastran real has an underscore
+        return parse_real(s)
     try:
         v = float(s.replace("D", "E").replace("d", "e"))
     except ValueError:

@@ -627,9 +627,17 @@ def _bulk_of(grids, source: str) -> nastran_bulk.NastranBulk:
     )
 
 
+class _DefaultName(str):
+    """A matrix name left at its default, told apart from the same name given explicitly."""
+
+
+_DEFAULT_STIFFNESS, _DEFAULT_MASS = _DefaultName("KGG"), _DefaultName("MGG")
+
+
 def read_op4_model(
-    op4_path: str | Path, *, stiffness: str | None = "KGG", mass: str | None = "MGG",
-    grids, units: str | None = None, metadata: Mapping[str, object] | None = None,
+    op4_path: str | Path, *, stiffness: str | None = _DEFAULT_STIFFNESS,
+    mass: str | None = _DEFAULT_MASS, grids, units: str | None = None,
+    metadata: Mapping[str, object] | None = None,
 ) -> FEModel:
     """An `FEModel` from g-set stiffness and mass matrices in an OP4 file and the grids.
 
@@ -637,17 +645,18 @@ def read_op4_model(
     (n, 4) [id, x, y, z] or {id: xyz}). The matrices must be in Nastran's g-set order —
     grids (and SPOINTs) by ascending id × six components, in each grid's CD frame. DOF with
     no stiffness and no mass (e.g. rotations of solid grids) and DOF held by PS/SPC are
-    dropped; massless DOF are condensed. ``stiffness``/``mass`` None: KGG/MGG, else the
-    file's single K<x>/M<x> pair.
+    dropped; massless DOF are condensed. The matrices: KGG/MGG by default (else the file's
+    one pair); one name given, its partner with it (``stiffness="KAA"``: MAA).
 
     Parameters
     ----------
     op4_path : str or Path
         The OP4 file.
     stiffness, mass : str, optional
-        Matrix names (any case; one of them None: it follows the other by swapping the
-        leading K/M). Both None: the first of KAAX/MAAX, KGG/MGG, KAA/MAA, … present, else the
-        file's single K<x>/M<x> pair; the defaults KGG/MGG fall back to that when absent.
+        Matrix names (any case). One given and the other not (left out or None): the other
+        follows by swapping the leading K/M (KAA → MAA, MAAX → KAAX). Both None: the first
+        of KAAX/MAAX, KGG/MGG, KAA/MAA, … present, else the file's single K<x>/M<x> pair.
+        Left out: KGG/MGG, or the choice of both None when the file lacks them.
     grids : str, Path, NastranBulk, tuple, ndarray or Mapping
         The grids, as above (a table's coordinates in basic, CD = basic).
     units : str, optional
@@ -667,12 +676,19 @@ def read_op4_model(
     """
     op4_path = Path(op4_path)
     mats = read_op4(op4_path, sparse=True)
-    try:
-        kname, mname = nastran_bulk.pick_matrices(list(mats), stiffness, mass, op4_path.name)
-    except ModelError:
-        if (stiffness, mass) != ("KGG", "MGG"):
-            raise
-        kname, mname = nastran_bulk.pick_matrices(list(mats), None, None, op4_path.name)
+    given_k = stiffness is not None and not isinstance(stiffness, _DefaultName)
+    given_m = mass is not None and not isinstance(mass, _DefaultName)
+    names = list(mats)
+    if given_k or given_m:  # one not given follows the other (pick_matrices swaps K/M)
+        kname, mname = nastran_bulk.pick_matrices(names, stiffness if given_k else None,
+                                                  mass if given_m else None, op4_path.name)
+    elif stiffness is None and mass is None:
+        kname, mname = nastran_bulk.pick_matrices(names, None, None, op4_path.name)
+    else:  # left out: KGG/MGG, else the file's pair
+        try:
+            kname, mname = nastran_bulk.pick_matrices(names, "KGG", "MGG", op4_path.name)
+        except ModelError:
+            kname, mname = nastran_bulk.pick_matrices(names, None, None, op4_path.name)
     bulk = _bulk_of(grids, op4_path.name)
     labels = bulk.gset_labels()
     n = labels.shape[0]
@@ -812,8 +828,8 @@ def read(paths: Sequence[str | Path] | str | Path, *, units: str | None = None) 
     Parameters
     ----------
     paths : sequence of str or Path, or str or Path
-        The files: one OP4 file and one bulk-data deck (DMIG punches and f06 files among them
-        are ignored).
+        The files: one OP4 file and one bulk-data deck (a DMIG punch or an f06 file among
+        them is an error: the ``nastran`` format reads those, with an OP4 file or without).
     units : str, optional
         The files' unit system name; None: SI.
 
@@ -825,7 +841,8 @@ def read(paths: Sequence[str | Path] | str | Path, *, units: str | None = None) 
     Raises
     ------
     ModelError
-        For an unknown file, or not exactly one OP4 file and one deck.
+        For an unknown file, a DMIG punch or f06 file, or not exactly one OP4 file and one
+        deck.
     """
     if isinstance(paths, (str, Path)):
         paths = [paths]
@@ -833,10 +850,19 @@ def read(paths: Sequence[str | Path] | str | Path, *, units: str | None = None) 
     for p in map(Path, paths):
         if sniff(p):
             op4s.append(p)
-        elif nastran_bulk.sniff(p) == "nastran-bdf":
+            continue
+        kind = nastran_bulk.sniff(p)
+        if kind == "nastran-bdf":
             bdfs.append(p)
-        elif nastran_bulk.sniff(p) is None:
+        elif kind is None:
             raise ModelError(f"{p}: neither an OP4 file nor a Nastran bulk-data deck")
+        else:
+            what = "a DMIG punch" if kind == "nastran-dmig" else "an f06 file"
+            raise ModelError(
+                f"{p}: {what}, which the OP4 reader does not use: it takes one OP4 file and "
+                "one bulk-data deck (read DMIG punches and f06 eigenvalues with the nastran "
+                "format)"
+            )
     if len(op4s) != 1:
         raise ModelError(f"expected one OP4 file, got {len(op4s)}: {', '.join(map(str, op4s))}")
     if len(bdfs) != 1:
