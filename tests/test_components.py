@@ -168,6 +168,21 @@ def test_batch_equals_single_evaluations(setup):
         assert np.allclose(f[i], fi, rtol=1e-12, atol=1e-12 * np.abs(f).max())
 
 
+def test_loads_without_omega_are_those_of_no_rotation(setup):
+    # omega=None means no rotation: the loads equal those at ω = 0 exactly (no ω × arm
+    # incidence, and the residual pitch damping C_mq,rest·ω is 0), also for a body with
+    # residual cmq, which used to index np.asarray(None)
+    _, _, _, fv = setup
+    cs = fv.components
+    assert cs.resampled["has_rest"]  # the example's body has residual cmq: the branch runs
+    n = len(cs.components)
+    v = np.tile([-300.0, 2.0, 10.0], (2, n, 1))
+    F0, M0 = cs.loads(v, np.zeros((2, n, 3)), RHO, A_SOUND)
+    F, M = cs.loads(v, None, RHO, A_SOUND)
+    np.testing.assert_allclose(F, F0, rtol=0, atol=1e-12 * np.abs(F0).max())
+    np.testing.assert_allclose(M, M0, rtol=0, atol=1e-12 * np.abs(M0).max())
+
+
 def test_one_interpolant_per_table_gives_each_coefficient(setup):
     # `AeroTable.sample` (one PCHIP over all Mach-only coefficients) against a separate
     # scipy PCHIP per coefficient: PCHIP acts on each column alone.

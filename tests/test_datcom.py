@@ -479,7 +479,7 @@ def test_for042_several_cases_and_errors(tmp_path, bodyfin):
         read_for042(p)
 
 
-def test_vehicle_from_case_reads_the_echoed_geometry(fixtures):
+def test_vehicle_from_case_reads_the_echoed_geometry(fixtures, tmp_path):
     # The fixture's input echo (SOURCES.md): ogive nose L = 1.5 ft, D = 0.5 ft; centre body
     # 6.5 ft; 4 panels, chords 0.6667/0.333 ft, exposed span 0.5 ft, XLE 7.33 ft.
     import dataclasses
@@ -497,6 +497,19 @@ def test_vehicle_from_case_reads_the_echoed_geometry(fixtures):
     assert fin.count == 4 and fin.span == pytest.approx(0.5 * ft)
     assert (fin.root_chord, fin.tip_chord) == pytest.approx((0.6667 * ft, 0.333 * ft))
     assert fin.position == pytest.approx(7.33 * ft)
+    # the nose tip at X0 = 1 ft ($AXIBOD): XLE, like XCG, is a station in the DATCOM axes
+    # (flexrocket.aero.datcom, "Conventions"), so the fin's root leading edge is XLE − X0 =
+    # 6.33 ft from the nose tip, and stays XLE − XCG = 3.33 ft aft of the table's moment centre
+    text = (fixtures / "datcom" / "benchmarkDataForMissileDatcomData.dat").read_text()
+    shifted = tmp_path / "x0.dat"
+    shifted.write_text(text.replace("LNOSE=1.5,DNOSE=0.5,$", "LNOSE=1.5,DNOSE=0.5,X0=1.0,$"))
+    case1 = read_for006(shifted).case("body-fin-1")
+    assert case1.nose_station == 1.0
+    v1 = vehicle_from_case(case1)
+    assert v1.fins[0].position == pytest.approx((7.33 - 1.0) * ft, rel=1e-12)
+    assert v1.length == pytest.approx(8.0 * ft)
+    assert v1.fins[0].position - to_aero_table(case1).moment_reference == \
+        pytest.approx((7.33 - 4.0) * ft, rel=1e-12)
     bad = dict(case.inputs)
     bad["AXIBOD"] = {**bad["AXIBOD"], "LAFT": [1.0]}
     with pytest.raises(ConfigError, match="LAFT: afterbodies are not supported"):

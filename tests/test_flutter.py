@@ -145,6 +145,65 @@ def test_typical_section_flutter_is_the_harmonic_solution(validation):
     assert set(f.modes) == {"plunge", "pitch"}
 
 
+def test_a_branch_unstable_at_the_first_speed_is_flutter_at_or_below_it():
+    # The typical section flutters at V_F = 2.184 b ω_θ (the harmonic solution of the test
+    # above; Hodges & Pierce fig. 5.19) and diverges at r√(μ/(1+2a)) = √8 = 2.828 (eq. 5.15).
+    # A sweep that starts at 2.5 > V_F finds the flutter branch unstable at its first speed:
+    # that is flutter at or below 2.5, not the divergence root's crossing at 2.828.
+    s, strips = _typical_section()
+    th = TheodorsenStrips(strips)
+    res = pk_sweep(s, lambda w, V: th.gaf(w, V, 1.0), np.linspace(2.5, 3.0, 11), density=1.0)
+    f = res.flutter
+    assert f is not None and f.below_first_speed
+    assert f.speed == pytest.approx(2.5, rel=1e-12)
+    assert f.dynamic_pressure == pytest.approx(0.5 * 1.0 * 2.5**2, rel=1e-12)
+    assert res.eigenvalues[0, f.branch].real > 0 and f.frequency_hz > 0
+    assert set(f.modes) == {"plunge", "pitch"}
+    assert res.divergence_speed == pytest.approx(math.sqrt(8.0), rel=1e-7)
+    # a sweep from below V_F still refines the crossing, and says it is inside the range
+    below = pk_sweep(s, lambda w, V: th.gaf(w, V, 1.0), np.linspace(0.05, 3.0, 60),
+                     density=1.0).flutter
+    assert not below.below_first_speed and below.speed == pytest.approx(2.184, abs=0.02)
+
+
+def test_thickness_study_frequency_belongs_to_the_instability_it_reports(monkeypatch):
+    # Two typical sections (b = ρ = ω_θ = 1) as the "fins" of a thickness study:
+    # - a = 0.1, e = 0.2 with modal damping ζ = 0.2: divergence at r√(μ/(1+2a)) =
+    #   √(0.24·20/1.2) = 2.0 (Hodges & Pierce eq. 5.15), before the damped flutter (≈ 2.3);
+    # - a = −0.2, e = −0.1 undamped: flutter at 2.184 (the harmonic solution above), before
+    #   the divergence at √8.
+    # The study's speed is the lower one; its frequency must be that instability's: 0 Hz for
+    # the static divergence, the flutter point's for flutter.
+    from types import SimpleNamespace
+
+    from flexrocket.aeroelastic import study
+    from flexrocket.aeroelastic.analysis import FinFlutter
+
+    def sweep(a, e, zeta):
+        s, strips = _typical_section(a=a, e=e)
+        c = 2 * zeta * np.sqrt(np.diag(s.stiffness) * np.diag(s.mass))
+        th = TheodorsenStrips(strips)
+        return pk_sweep(replace(s, damping=np.diag(c)), lambda w, V: th.gaf(w, V, 1.0),
+                        np.linspace(0.05, 4.0, 80), density=1.0)
+
+    sweeps = {1.0: sweep(0.1, 0.2, 0.2), 2.0: sweep(-0.2, -0.1, 0.0)}
+    assert sweeps[1.0].flutter.speed > 2.2 and sweeps[1.0].flutter.frequency_hz > 0.05
+
+    def fake_flutter_of_case(c, altitude, *, method, options):
+        return [FinFlutter(None, altitude, sweeps[c.t], 1.0, 1.0, np.inf)]
+
+    monkeypatch.setattr(study, "flutter_of_case", fake_flutter_of_case)
+    case = SimpleNamespace(vehicle=SimpleNamespace(fins=(None,)),
+                           with_fin_thickness=lambda t: SimpleNamespace(t=t))
+    res = study.thickness_study(case, [1.0, 2.0], method="modal")
+    np.testing.assert_allclose(res.modal[0], [2.0, 2.184], atol=0.02)
+    assert res.modal[0, 0] == pytest.approx(2.0, rel=1e-7)
+    assert res.frequency_hz[0, 0] == 0.0  # divergence: a static instability
+    assert res.frequency_hz[0, 1] == pytest.approx(sweeps[2.0].flutter.frequency_hz, rel=1e-12)
+    assert list(res.instability[0]) == ["divergence", "flutter"]
+    assert res.as_dict()["modal_instability"] == [["divergence", "flutter"]]
+
+
 def _goland(n_bend: int, n_tors: int, n_strips: int, rho: float = 1.02):
     """The Goland wing (Goland 1945; data as in Patil, Hodges & Cesnik 2001): clamped uniform
     beam, L = 6.096 m, c = 1.8288 m, EA at 33 % chord, CG at 43 %, m = 35.71 kg/m,
@@ -296,6 +355,23 @@ def test_bad_inputs_of_the_aerodynamics_and_solver():
     assert required_thickness([1, 2, 3], [10, 20, np.inf], 25.0) == 3.0  # no closer bracket
 
 
+def test_in_vacuo_refuses_a_stiffness_that_is_not_positive_semidefinite():
+    # M = I, K = diag(4, −9): M⁻¹K has ω² = 4 and −9 rad²/s²; the second is no mode at all
+    # (√|−9| = 3 rad/s would hide it)
+    bad = ModalStructure(np.eye(2), np.diag([4.0, -9.0]), np.zeros((2, 2)), ("flap", "torsion"))
+    with pytest.raises(ConfigError, match=r"ModalStructure\.stiffness: not positive "
+                                          r"semi-definite: .*ω² = -9 rad²/s² < 0"):
+        bad.in_vacuo()
+    with pytest.raises(ConfigError, match="not positive semi-definite"):
+        pk_sweep(bad, lambda w, v: np.zeros((2, 2)), [1.0, 2.0], density=1.0)
+    # round-off about a rigid mode (|ω²| ≤ 1e-8 of the largest) is 0 rad/s; M = diag(2, 1),
+    # K = diag(8, 9) gives ω = √(8/2), √9 = 2, 3 rad/s
+    rigid = ModalStructure(np.eye(2), np.diag([-1e-12, 4.0]), np.zeros((2, 2)), ("r", "f"))
+    np.testing.assert_allclose(rigid.in_vacuo(), [0.0, 2.0], atol=1e-15)
+    ok = ModalStructure(np.diag([2.0, 1.0]), np.diag([8.0, 9.0]), np.zeros((2, 2)), ("a", "b"))
+    np.testing.assert_allclose(ok.in_vacuo(), [2.0, 3.0], rtol=1e-14)
+
+
 # ------------------------------------------------------------------------------ the FE fin
 
 
@@ -406,6 +482,19 @@ def test_flutter_margins_along_the_ascent(case):
     assert best["flutter_q_pa"] / best["q_pa"] == pytest.approx(best["value"] ** 2, rel=1e-9)
 
 
+def test_margins_along_a_flight_refuse_an_unknown_method(case):
+    # a misspelt method gave no margins at all (silently); it must name the allowed ones
+    from flexrocket.aeroelastic.analysis import margins_along_flight
+    from flexrocket.aeroelastic.finmodel import tn4197_fin_model
+
+    fm = tn4197_fin_model(case.vehicle, 0)
+    with pytest.raises(ConfigError, match=r"flutter method: expected one of \('tn4197', "
+                                          r"'modal', 'both'\), got 'modl'"):
+        margins_along_flight(fm, [0.0, 1.0], [0.0, 10.0], [100.0, 200.0], method="modl")
+    ok = margins_along_flight(fm, [0.0, 1.0], [0.0, 10.0], [100.0, 200.0], method="tn4197")
+    assert set(ok.margins) == {"tn4197"}
+
+
 def test_flutter_of_a_model_whose_fins_disagree_with_the_vehicle(case):
     model = case.model()
     veh = replace(case.vehicle, fins=tuple(replace(f, span=0.05) for f in case.vehicle.fins))
@@ -458,3 +547,49 @@ def test_fe_fin_pk_agrees_with_the_k_method(case, thickness, validation):
     assert res.flutter.speed == pytest.approx(vk, rel=1e-4)
     validation(f"FE fin flutter, p–k, {thickness * 1e3:g} mm", "k (V–g) method, same fin",
                abs(res.flutter.speed / vk - 1), "1e-4")
+
+
+def test_flutter_figures_take_their_format_from_the_suffix(case, tmp_path):
+    # The file signatures: SVG is XML with an <svg> root (W3C SVG 1.1 §5.1), PDF opens with
+    # "%PDF-" (ISO 32000-1 §7.5.2), PNG with the 8 bytes 89 50 4E 47 0D 0A 1A 0A (RFC 2083 §3.1).
+    from flexrocket.aeroelastic.analysis import FlightMargins
+    from flexrocket.results.flutterplot import plot_margins, plot_thickness, plot_vg
+
+    r = case.flutter(method="modal")[0]
+    study = case.flutter_thickness([1.5e-3, 2.5e-3], method="tn4197")
+    t = np.array([0.0, 1.0, 2.0])
+    margins = [FlightMargins(fin_set=1, time=t, altitude=100 * t, airspeed=100 + t, mach=0.3 + t,
+                             margins={"tn4197": np.array([3.0, 2.0, 1.5])},
+                             flutter_speed={"tn4197": np.full(3, 300.0)})]
+    plot_vg(r, tmp_path / "vg.svg")
+    plot_margins(margins, tmp_path / "margins.pdf")
+    plot_thickness(study, tmp_path / "thickness.svg")
+    plot_thickness(study, tmp_path / "thickness.png")
+    assert b"<svg" in (tmp_path / "vg.svg").read_bytes()[:500]
+    assert (tmp_path / "margins.pdf").read_bytes()[:5] == b"%PDF-"
+    assert b"<svg" in (tmp_path / "thickness.svg").read_bytes()[:500]
+    assert (tmp_path / "thickness.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_flutter_dataset_margins_share_one_time_axis():
+    # flight_margins evaluates every fin set on the flight's own samples, so the sets share
+    # time, altitude, airspeed and q = ½ρV² (here ½ · 1.2 · 100² = 6000 Pa at t = 0); margins of
+    # different flights cannot go on one ``time`` axis and are refused, naming the field.
+    from flexrocket.aeroelastic.analysis import FlightMargins
+    from flexrocket.results.flutterdata import flutter_dataset
+
+    def margins(k, t, margin):
+        return FlightMargins(fin_set=k, time=t, altitude=100 * t, airspeed=100 + t,
+                             mach=0.3 + 0 * t, margins={"tn4197": margin + 0 * t},
+                             flutter_speed={"tn4197": 300 + 0 * t}, density=1.2 + 0 * t)
+
+    t = np.array([0.0, 1.0, 2.0])
+    ds = flutter_dataset([], [margins(1, t, 3.0), margins(2, t, 2.0)])
+    np.testing.assert_allclose(ds["time"], t, rtol=0, atol=0)
+    np.testing.assert_allclose(ds["dynamic_pressure_pa"][0], 6000.0, rtol=1e-12)
+    np.testing.assert_allclose(ds["margin_tn4197_set1"], 3.0, rtol=1e-12)
+    np.testing.assert_allclose(ds["margin_tn4197_set2"], 2.0, rtol=1e-12)
+    with pytest.raises(ConfigError, match="fin set 2's time differs from fin set 1's"):
+        flutter_dataset([], [margins(1, t, 3.0), margins(2, t + 0.5, 2.0)])
+    with pytest.raises(ConfigError, match="fin set 2's time differs"):
+        flutter_dataset([], [margins(1, t, 3.0), margins(2, t[:2], 2.0)])

@@ -167,6 +167,46 @@ def test_tube_fins_lift_like_ring_wings_and_their_geometry():
     assert wetted == pytest.approx(c * 2 * (math.pi - th1) * ro - c * 2 * th2 * R, rel=1e-12)
 
 
+def test_solid_tube_fins_have_the_ring_wings_zero_bore_limit(tmp_path):
+    # inner_diameter = 0 (the schema default): Ribner's ring wing (J. Aeronaut. Sci. 14(9),
+    # 1947, eq. 5, as in OpenRocket's TubeFinSetCalc), C_Nα = 2 (A'/(1+A')) π² r_i c with
+    # A' = 2A/π = 4 r_i/(π c), is 8π r_i²/(1 + A') → 0 as r_i → 0 while the cp stays within
+    # the tube; so the set's C_Nα (cp − x_m)² and its pitch-damping share are 0, not 0/0
+    from flexrocket import load_case
+    from flexrocket.aero.estimator import estimate, fin_cp_fraction
+    from flexrocket.aero.protuberance import tube_fin_moment2
+
+    solid = Protuberance("tube-fins", 2.0, outer_diameter=0.05, length=0.2, count=6)
+    m = np.array([0.3, 3.0])
+    np.testing.assert_allclose(tube_fin_moment2([solid], m, A_REF, 1.0, fin_cp_fraction),
+                               [0.0, 0.0], atol=1e-15)
+    # continuous with a bored tube as its bore closes: 6 · 8π r_i²/(1+A') (1 + c/4)² / A_REF
+    ri, c = 1e-6, 0.2
+    thin = Protuberance("tube-fins", 2.0, outer_diameter=0.05, inner_diameter=2 * ri,
+                        length=c, count=6)
+    limit = 6 * 8 * math.pi * ri**2 / (1 + 4 * ri / (math.pi * c)) * (1.0 + 0.25 * c) ** 2
+    assert tube_fin_moment2([thin], m[:1], A_REF, 1.0, fin_cp_fraction)[0] == \
+        pytest.approx(limit / A_REF, rel=1e-9)
+    # and alongside a bored set, the sum of the two sets' shares: the bored one's alone
+    bored = Protuberance("tube-fins", 2.0, outer_diameter=0.05, inner_diameter=0.046,
+                         length=0.2, count=6)
+    np.testing.assert_allclose(tube_fin_moment2([solid, bored], m, A_REF, 1.0, fin_cp_fraction),
+                               tube_fin_moment2([bored], m, A_REF, 1.0, fin_cp_fraction),
+                               rtol=1e-14)
+    # in the estimator the body's cmq is finite, the one without the (lift-less) tubes
+    text = EXAMPLE.read_text(encoding="utf-8").replace('file = "motors/',
+                                                       f'file = "{EXAMPLE.parent}/motors/')
+    path = tmp_path / "solid_tubes.toml"
+    path.write_text(text + '\n[[aero.protuberance]]\nkind = "tube-fins"\nstation = 2.0\n'
+                    'outer_diameter = 0.05\nlength = 0.2\ncount = 6\n', encoding="utf-8")
+    case = load_case(path)
+    kw = dict(moment_reference=1.0, density=RHO, dynamic_viscosity=MU, speed_of_sound=A_SOUND)
+    with_ = estimate(case.vehicle, [0.3, 1.5], protuberances=case.spec.aero.protuberances, **kw)
+    without = estimate(case.vehicle, [0.3, 1.5], **kw)
+    np.testing.assert_allclose(with_.body.coefficients["cmq"],
+                               without.body.coefficients["cmq"], rtol=1e-12)
+
+
 def test_tube_fins_in_the_estimator(tmp_path):
     # a six-tube set on the example: the body component's C_Nα grows by their lift and its cp
     # moves toward them; the axial force by their drag

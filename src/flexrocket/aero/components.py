@@ -267,7 +267,7 @@ class ComponentSet:
         comp = g["comp"]
         return g["packed"][comp, i0, 4] + g["dpacked"][comp, i0, 4] * w
 
-    def loads(self, v_air: np.ndarray, omega: np.ndarray, density, speed_of_sound,
+    def loads(self, v_air: np.ndarray, omega: np.ndarray | None, density, speed_of_sound,
               axis: np.ndarray | None = None, normal: np.ndarray | None = None,
               v_flow: np.ndarray | None = None):
         """Force and moment on each component at its key node, B axes.
@@ -277,8 +277,9 @@ class ComponentSet:
         v_air : ndarray
             Air velocity relative to each key node, B axes [m/s], shape ``(..., n_comp, 3)``; it
             sets Mach and q̄ (and the angles too unless ``v_flow`` is given).
-        omega : ndarray
-            Angular velocity of each key node, B axes [rad/s], shape ``(..., n_comp, 3)``.
+        omega : ndarray or None
+            Angular velocity of each key node, B axes [rad/s], shape ``(..., n_comp, 3)``; None:
+            no rotation (no ω × arm incidence, no residual pitch damping).
         density : float or ndarray
             Air density ρ [kg/m³], broadcast over the leading axes ``(...)``.
         speed_of_sound : float or ndarray
@@ -313,7 +314,7 @@ class ComponentSet:
         speed = np.sqrt(speed2)
         i0, w = self._index(speed / a)
         comp = g["comp"]
-        coef = g["packed"][comp, i0] + g["dpacked"][comp, i0] * w[..., None]  # (..., k, 4)
+        coef = g["packed"][comp, i0] + g["dpacked"][comp, i0] * w[..., None]  # (..., k, 5)
         cna, ca, cp = coef[..., 0], coef[..., 1], coef[..., 2]
         qs = (0.5 * self.reference_area) * rho * speed2  # (..., n_comp)
         safe = np.maximum(speed, 1e-12)
@@ -352,7 +353,7 @@ class ComponentSet:
         # spanwise by the fin's cp offset.
         arm = (-cp - g["key"][:, 0])[..., None] * ax + g["cp_off"]
         M = cross(arm, F)
-        if g["has_rest"]:
+        if g["has_rest"] and omega is not None:
             om = np.asarray(omega, dtype=float)
             om_ax = om[..., 0] * ax[..., 0] + om[..., 1] * ax[..., 1] + om[..., 2] * ax[..., 2]
             om_perp = om - om_ax[..., None] * ax

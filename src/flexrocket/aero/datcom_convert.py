@@ -186,7 +186,9 @@ def vehicle_from_case(case: DatcomCase, *, material=None, wall_thickness: float 
     ``$FINSET1`` namelists: a conical (TNOSE = 0) or tangent-ogive (TNOSE = 1) nose of LNOSE ×
     DNOSE, one centre body LCENTR × DCENTR, and one fin set of NPANEL trapezoidal panels (root and
     tip CHORD, exposed span from SSPAN, leading-edge SWEEP, root leading edge XLE, thickness
-    2·ZUPPER × the mean aerodynamic chord, roll PHIF of the first panel).
+    2·ZUPPER × the mean aerodynamic chord, roll PHIF of the first panel). XLE is a station in
+    the DATCOM axes, as XCG and the nose tip X0 (`datcom` conventions); the fin's position is
+    XLE − X0 from the nose tip, as `to_aero_table` takes XCG − X0.
 
     The structure (``material`` and ``wall_thickness``) is not in a DATCOM input; give it when
     the vehicle is meshed. Other body forms (afterbodies, boat tails, several fin sets,
@@ -254,8 +256,9 @@ def vehicle_from_case(case: DatcomCase, *, material=None, wall_thickness: float 
     mac = 2.0 / 3.0 * (cr * cr + cr * ct + ct * ct) / (cr + ct)
     t_over_c = 2.0 * float(fs["ZUPPER"][0]) if fs.get("ZUPPER") else 0.02
     roll = math.radians(float(fs["PHIF"][0])) if fs.get("PHIF") else 0.0
+    x_le = (one(fs, "XLE", "FINSET1") - case.nose_station) * f  # from the nose tip
     fin = FinSet(int(one(fs, "NPANEL", "FINSET1")), cr, ct, span, sweep, t_over_c * mac,
-                 one(fs, "XLE", "FINSET1") * f, roll, mat)
+                 x_le, roll, mat)
     return Vehicle(name or f"datcom-{case.configuration}", nose, body, fins=(fin,))
 
 

@@ -34,6 +34,7 @@ Every coefficient here is on the vehicle's reference area, per part and summed o
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -183,6 +184,22 @@ def protuberance_drag(parts, mach: np.ndarray, stag: np.ndarray, base: np.ndarra
     return total / reference_area
 
 
+def _tube_sets(parts, m: np.ndarray, reference_area: float, cp_fraction
+               ) -> Iterator[tuple[float, np.ndarray]]:
+    """Per tube-fin set among ``parts``: (C_Nα [1/rad] of its ``count`` tubes, cp station [m
+    from the nose tip] over ``m``). A solid tube (``inner_diameter`` 0) has A = A' = 0, hence
+    C_Nα = 0 (Ribner's ring wing carries no lift without a bore) and its cp the A → 0 one."""
+    for p in parts:
+        if p.kind != "tube-fins":
+            continue
+        ri = 0.5 * p.inner_diameter
+        ar = 2.0 * ri / p.length
+        arp = 2.0 * ar / np.pi
+        one = 2.0 * (arp / (1.0 + arp)) * np.pi**2 * ri * p.length / reference_area
+        cp = p.station + cp_fraction(max(ar, 1e-9), m) * p.length
+        yield p.count * one, cp
+
+
 def tube_fin_lift(parts, mach: np.ndarray, reference_area: float, cp_fraction
                   ) -> tuple[np.ndarray, np.ndarray]:
     """Normal-force slope and its moment of the tube-fin sets among ``parts`` (module docstring).
@@ -208,16 +225,9 @@ def tube_fin_lift(parts, mach: np.ndarray, reference_area: float, cp_fraction
     """
     m = np.asarray(mach, dtype=float)
     cna, moment = np.zeros_like(m), np.zeros_like(m)
-    for p in parts:
-        if p.kind != "tube-fins":
-            continue
-        ri = 0.5 * p.inner_diameter
-        ar = 2.0 * ri / p.length
-        arp = 2.0 * ar / np.pi
-        one = 2.0 * (arp / (1.0 + arp)) * np.pi**2 * ri * p.length / reference_area
-        cp = p.station + cp_fraction(max(ar, 1e-9), m) * p.length
-        cna = cna + p.count * one
-        moment = moment + p.count * one * cp
+    for one, cp in _tube_sets(parts, m, reference_area, cp_fraction):
+        cna = cna + one
+        moment = moment + one * cp
     return cna, moment
 
 
@@ -246,11 +256,9 @@ def tube_fin_moment2(parts, mach: np.ndarray, reference_area: float, x_m: float,
     """
     m = np.asarray(mach, dtype=float)
     out = np.zeros_like(m)
-    for p in parts:
-        if p.kind == "tube-fins":
-            cna, mom = tube_fin_lift((p,), m, reference_area, cp_fraction)
-            cp = mom / cna
-            out = out + cna * (cp - x_m) ** 2
+    # each set's own cp, not Σ moment / Σ C_Nα: 0/0 for a solid tube, whose share is 0
+    for one, cp in _tube_sets(parts, m, reference_area, cp_fraction):
+        out = out + one * (cp - x_m) ** 2
     return out
 
 

@@ -110,6 +110,25 @@ class FinFlutter:
                              self.sweep.divergence_speed) if v]
         return min(cands) if cands else None
 
+    @property
+    def modal_instability(self) -> str | None:
+        """Which instability `modal_speed` is: ``"flutter"`` or ``"divergence"`` (flutter when
+        both come at the same speed); None without one."""
+        vs = self.modal_speed
+        if vs is None:
+            return None
+        f = self.sweep.flutter
+        return "flutter" if f is not None and f.speed == vs else "divergence"
+
+    @property
+    def modal_frequency_hz(self) -> float | None:
+        """Frequency [Hz] of the instability at `modal_speed`: the flutter point's, 0 for
+        divergence (a static instability); None without one."""
+        kind = self.modal_instability
+        if kind is None:
+            return None
+        return float(self.sweep.flutter.frequency_hz) if kind == "flutter" else 0.0
+
     def as_dict(self) -> dict:
         """The ``flutter --json`` entry of this fin set (DESIGN §10 keys).
 
@@ -119,7 +138,9 @@ class FinFlutter:
             ``fin_set``, ``fin``, ``altitude_m``, ``tn4197`` and ``modal`` (None for TN 4197 only)
             sub-dicts, the primary method's ``flutter_speed_mps``, ``flutter_q_pa``,
             ``flutter_frequency_hz``, ``divergence_speed_mps`` (SI; None where absent) and
-            ``method``.
+            ``method``. ``modal`` adds ``flutter_below_first_speed``: True when a branch is
+            unstable at the sweep's first speed already (the flutter speed given is that
+            speed, an upper bound).
         """
         rho, a = self.density, self.speed_of_sound
         tn = {"flutter_speed_mps": self.tn4197_speed,
@@ -136,6 +157,7 @@ class FinFlutter:
                 "flutter_mach": None if f is None else f.mach,
                 "flutter_frequency_hz": None if f is None else f.frequency_hz,
                 "coalescing_modes": None if f is None else list(f.modes),
+                "flutter_below_first_speed": None if f is None else bool(f.below_first_speed),
                 "transonic": None if f is None else bool(TRANSONIC[0] <= f.mach <= TRANSONIC[1]),
                 "divergence_speed_mps": d,
                 "in_vacuo_hz": self.fin.frequencies_hz.tolist(),
@@ -168,6 +190,8 @@ class FinFlutter:
                              "m/s")
             else:
                 tr = "  [transonic: outside both theories]" if m["transonic"] else ""
+                if m["flutter_below_first_speed"]:
+                    tr += "  [unstable at the first speed checked: flutter at or below it]"
                 lines.append(f"  modal p–k    flutter {m['flutter_speed_mps']:8.1f} m/s  "
                              f"(Mach {m['flutter_mach']:.3f}, q {m['flutter_q_pa'] / 1e3:.1f} "
                              f"kPa, {m['flutter_frequency_hz']:.1f} Hz, "
@@ -342,7 +366,14 @@ def margins_along_flight(fin: FinFlutterModel, time, altitude, airspeed, *, meth
         Per method the margins V_f/V and flutter speeds V_f [m/s] over time (modal: interpolated
         between the levels, inf next to a level with no instability up to ``max_mach``), with
         the times, altitudes, airspeeds, Mach numbers and densities [kg/m³].
+
+    Raises
+    ------
+    ConfigError
+        An unknown ``method``.
     """
+    if method not in METHODS:
+        raise ConfigError(f"flutter method: expected one of {METHODS}, got {method!r}")
     t = np.asarray(time, dtype=float)
     h = np.asarray(altitude, dtype=float)
     v = np.asarray(airspeed, dtype=float)

@@ -10,8 +10,10 @@ theories (piston theory, where Q is linear in iω), and solves at each speed, fo
 iterating ω = Im p to convergence. The branch is followed from speed to speed by the
 eigenvector (modal assurance criterion), not by frequency order, so crossing branches stay
 apart. Flutter is the lowest speed where a branch's decay rate Re p turns positive (refined by
-Brent's method); divergence is the lowest speed where det(K − Q(0)) changes sign, the steady
-aeroelastic stiffness losing its positive definiteness.
+Brent's method), or the sweep's first speed when a branch is unstable there already
+(``FlutterPoint.below_first_speed``: the flutter lies at or below it); divergence is the
+lowest speed where det(K − Q(0)) changes sign, the steady aeroelastic stiffness losing its
+positive definiteness.
 
 Damping figures: the decay rate σ = Re p [1/s], the damping ratio ζ = −Re p / |p| and the V–g
 diagram's g = 2 Re p / Im p (the structural damping that would hold the branch neutral).
@@ -28,6 +30,8 @@ from scipy.optimize import brentq
 from ..errors import ConfigError
 
 Flow = Callable[[float, float], np.ndarray]  # (ω [rad/s], V [m/s]) -> Q (n × n complex)
+# eigenvalues of M⁻¹K above −_EIG_RTOL × the largest are round-off of a zero (rigid) mode
+_EIG_RTOL = 1e-8
 
 
 @dataclass(frozen=True)
@@ -78,16 +82,31 @@ class ModalStructure:
         Returns
         -------
         ndarray
-            √|eigenvalues of M⁻¹K| [rad/s], shape ``(n,)``.
+            √(eigenvalues ω² of M⁻¹K) [rad/s], shape ``(n,)``; eigenvalues within round-off
+            of 0 (rigid modes) give 0.
+
+        Raises
+        ------
+        ConfigError
+            An eigenvalue clearly negative (below −1e-8 × the largest |ω²|): the stiffness
+            matrix is not positive semi-definite, a mode would have ω² < 0.
         """
-        lam = np.linalg.eigvals(np.linalg.solve(self.mass, self.stiffness))
-        return np.sqrt(np.sort(np.abs(lam.real)))
+        lam = np.sort(np.linalg.eigvals(np.linalg.solve(self.mass, self.stiffness)).real)
+        floor = -_EIG_RTOL * float(np.max(np.abs(lam), initial=0.0))
+        if lam.size and lam[0] < floor:
+            raise ConfigError(f"ModalStructure.stiffness: not positive semi-definite: M⁻¹K has "
+                              f"the eigenvalue ω² = {lam[0]:.6g} rad²/s² < 0 (modes "
+                              f"{', '.join(self.names)})")
+        return np.sqrt(np.maximum(lam, 0.0))
 
 
 @dataclass(frozen=True)
 class FlutterPoint:
     """The first flutter crossing: speed [m/s], dynamic pressure [Pa], frequency [Hz], Mach,
-    the branch index, the two modes with the largest share of its motion, and that motion."""
+    the branch index, the two modes with the largest share of its motion, and that motion.
+    ``below_first_speed``: the branch is already unstable at the sweep's first speed, so the
+    flutter lies at or below it; ``speed`` (and the rest) is then that first speed's, an upper
+    bound of the flutter speed."""
 
     speed: float
     dynamic_pressure: float
@@ -97,6 +116,7 @@ class FlutterPoint:
     modes: tuple[str, ...]
     shares: tuple[float, ...]
     vector: np.ndarray
+    below_first_speed: bool = False
 
 
 @dataclass(frozen=True)
@@ -249,29 +269,38 @@ def pk_sweep(structure: ModalStructure, flow: Flow, speeds: Sequence[float], *,
 
 
 def _first_flutter(sol: _Solver, V, lam, vecs, rho, a) -> FlutterPoint | None:
+    """The lowest speed where a branch's decay rate Re p turns positive (refined by Brent's
+    method), or the first speed for a branch already unstable there (``below_first_speed``;
+    the most unstable such branch); None when every branch stays stable."""
     growth = lam.real
-    best = None
-    for r in range(lam.shape[1]):
-        up = np.nonzero((growth[:-1, r] <= 0) & (growth[1:, r] > 0))[0]
-        if up.size == 0:
-            continue
-        i = int(up[0])
-        if best is None or V[i] < V[best[0]]:
-            best = (i, r)
-    if best is None:
-        return None
-    i, r = best
-    w_start, x_start = abs(lam[i, r].imag), vecs[i, r]
-
-    def rate(v):
-        return sol.branch(v, w_start, x_start)[0].real
-
-    lo, hi = V[i], V[i + 1]
-    if rate(lo) > 0 or rate(hi) <= 0:  # the branch jumped: keep the grid's crossing
-        vf = lo - growth[i, r] * (hi - lo) / (growth[i + 1, r] - growth[i, r])
+    start = np.nonzero(growth[0] > 0)[0]
+    if start.size:
+        r = int(start[np.argmax(growth[0, start])])
+        vf, p, x, below = float(V[0]), lam[0, r], vecs[0, r], True
     else:
-        vf = brentq(rate, lo, hi, xtol=1e-9 * hi, rtol=1e-12)
-    p, x = sol.branch(vf, w_start, x_start)
+        best = None
+        for r in range(lam.shape[1]):
+            up = np.nonzero((growth[:-1, r] <= 0) & (growth[1:, r] > 0))[0]
+            if up.size == 0:
+                continue
+            i = int(up[0])
+            if best is None or V[i] < V[best[0]]:
+                best = (i, r)
+        if best is None:
+            return None
+        i, r = best
+        w_start, x_start = abs(lam[i, r].imag), vecs[i, r]
+
+        def rate(v):
+            return sol.branch(v, w_start, x_start)[0].real
+
+        lo, hi = V[i], V[i + 1]
+        if rate(lo) > 0 or rate(hi) <= 0:  # the branch jumped: keep the grid's crossing
+            vf = lo - growth[i, r] * (hi - lo) / (growth[i + 1, r] - growth[i, r])
+        else:
+            vf = brentq(rate, lo, hi, xtol=1e-9 * hi, rtol=1e-12)
+        p, x = sol.branch(vf, w_start, x_start)
+        below = False
     share = np.abs(x) ** 2 / np.sum(np.abs(x) ** 2)
     order = np.argsort(share)[::-1][:2]
     names = sol.s.names
@@ -279,7 +308,7 @@ def _first_flutter(sol: _Solver, V, lam, vecs, rho, a) -> FlutterPoint | None:
         speed=float(vf), dynamic_pressure=0.5 * rho * vf**2,
         frequency_hz=abs(p.imag) / (2 * np.pi), mach=float(vf / a), branch=r,
         modes=tuple(names[k] for k in order), shares=tuple(float(share[k]) for k in order),
-        vector=x)
+        vector=x, below_first_speed=below)
 
 
 def _divergence(structure: ModalStructure, flow, steady, V) -> float | None:

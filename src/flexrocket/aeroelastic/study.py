@@ -182,7 +182,9 @@ class ThicknessStudy:
     """Flutter speed [m/s] of each fin set over fin ``thickness`` [m] at ``altitude`` [m]:
     ``modal`` and ``tn4197`` arrays (fin set × thickness; nan: no instability up to
     ``speed_checked`` [m/s]), the flight's maximum airspeed (None without a flight) and the
-    thinnest fin that reaches it."""
+    thinnest fin that reaches it. ``modal`` is the lowest of flutter and divergence;
+    ``instability`` says which (``"flutter"``, ``"divergence"``, ``""`` for none) and
+    ``frequency_hz`` is that instability's frequency [Hz] (0 for divergence, nan for none)."""
 
     thickness: np.ndarray
     altitude: float
@@ -191,6 +193,7 @@ class ThicknessStudy:
     frequency_hz: np.ndarray | None
     max_airspeed: float | None
     speed_checked: float | None = None
+    instability: np.ndarray | None = None
 
     def required(self, method: str) -> list[float | None]:
         """Per fin set: the thinnest fin whose flutter speed reaches the flight's max airspeed.
@@ -238,14 +241,19 @@ class ThicknessStudy:
         dict
             ``thickness_m``, ``altitude_m``, ``modal_flutter_speed_mps`` and
             ``tn4197_flutter_speed_mps`` (fin set × thickness lists; modal None without it),
-            ``max_airspeed_mps``, ``modal_speed_checked_mps`` and ``required_thickness_m``
-            (``{"modal": [...], "tn4197": [...]}``, per fin set).
+            ``modal_instability`` (the same lists: ``"flutter"`` or ``"divergence"``, the
+            instability of each modal speed, None for none), ``max_airspeed_mps``,
+            ``modal_speed_checked_mps`` and ``required_thickness_m`` (``{"modal": [...],
+            "tn4197": [...]}``, per fin set).
         """
         def rows(a):
             return None if a is None else [[None if not np.isfinite(x) else float(x)
                                             for x in r] for r in a]
+        kinds = None if self.instability is None else [[str(x) or None for x in r]
+                                                       for r in self.instability]
         return {"thickness_m": self.thickness.tolist(), "altitude_m": self.altitude,
                 "modal_flutter_speed_mps": rows(self.modal),
+                "modal_instability": kinds,
                 "tn4197_flutter_speed_mps": rows(self.tn4197),
                 "max_airspeed_mps": self.max_airspeed,
                 "modal_speed_checked_mps": self.speed_checked,
@@ -281,12 +289,14 @@ def thickness_study(case, thickness: Sequence[float], *, altitude: float = 0.0,
     -------
     ThicknessStudy
         Flutter speeds [m/s] per fin set and thickness (modal: the lowest of flutter and
-        divergence, NaN for none) and the modal flutter frequencies [Hz].
+        divergence, NaN for none), which instability each modal speed is and its frequency
+        [Hz] (0 for divergence).
     """
     t = np.asarray(thickness, dtype=float)
     n_sets = len(case.vehicle.fins)
     modal = None if method == "tn4197" else np.full((n_sets, t.size), np.nan)
     freq = None if modal is None else np.full((n_sets, t.size), np.nan)
+    kind = None if modal is None else np.full((n_sets, t.size), "", dtype=object)
     tn = np.full((n_sets, t.size), np.nan)
     checked = None
     for j, tj in enumerate(t):
@@ -294,14 +304,14 @@ def thickness_study(case, thickness: Sequence[float], *, altitude: float = 0.0,
                                               method=method, options=options)):
             tn[k, j] = r.tn4197_speed
             if modal is not None:
-                vs = r.modal_speed
+                vs, f_hz = r.modal_speed, r.modal_frequency_hz
                 modal[k, j] = np.nan if vs is None else vs
-                f = r.sweep.flutter
-                freq[k, j] = np.nan if f is None else f.frequency_hz
+                freq[k, j] = np.nan if f_hz is None else f_hz  # the instability at vs
+                kind[k, j] = r.modal_instability or ""
                 checked = float(r.sweep.speeds[-1])
         if progress is not None:
             progress()
-    return ThicknessStudy(t, float(altitude), modal, tn, freq, max_airspeed, checked)
+    return ThicknessStudy(t, float(altitude), modal, tn, freq, max_airspeed, checked, kind)
 
 
 __all__ = ["FlutterOptions", "ThicknessStudy", "fin_models", "flight_margins", "flutter_of_case",

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import ConfigError
+
 
 def flutter_dataset(results, margins=None, study=None, *, title: str = ""):
     """``results``: `aeroelastic.analysis.FinFlutter` per fin set; ``margins``:
@@ -15,7 +17,9 @@ def flutter_dataset(results, margins=None, study=None, *, title: str = ""):
     results : sequence of aeroelastic.analysis.FinFlutter
         Per fin set: the p–k sweep (when computed) and TN 4197's speed.
     margins : sequence of aeroelastic.analysis.FlightMargins, optional
-        Per fin set: the margins along a flight (on one ``time`` axis).
+        Per fin set: the margins along one flight. They share one ``time`` axis and its
+        altitude, airspeed and q (`aeroelastic.study.flight_margins` evaluates every fin set
+        on the flight's own samples), written once.
     study : aeroelastic.study.ThicknessStudy, optional
         The flutter speeds over fin thickness.
     title : str
@@ -28,6 +32,12 @@ def flutter_dataset(results, margins=None, study=None, *, title: str = ""):
         (``speed_setk`` [m/s], ``branch_setk``), the margins, flutter speeds [m/s] and flutter
         q [Pa] over ``time``, the study's speeds over (``fin_set``, ``thickness`` [m]); the
         scalar speeds [m/s] and altitudes [m] as attributes.
+
+    Raises
+    ------
+    ConfigError
+        When the fin sets' margins differ in their time, altitude, airspeed or density (not
+        of one flight).
     """
     import xarray as xr
 
@@ -50,12 +60,25 @@ def flutter_dataset(results, margins=None, study=None, *, title: str = ""):
             ds.attrs[f"set{k}_flutter_frequency_hz"] = sw.flutter.frequency_hz
         if sw.divergence_speed is not None:
             ds.attrs[f"set{k}_divergence_speed_mps"] = sw.divergence_speed
-    for fm in margins or ():
+    margins = list(margins or ())
+    if margins:
+        first = margins[0]
+        for fm in margins[1:]:
+            for name in ("time", "altitude", "airspeed", "density"):
+                a, b = getattr(first, name), getattr(fm, name)
+                same = a is b or (a is not None and b is not None
+                                  and np.array_equal(a, b, equal_nan=True))
+                if not same:
+                    raise ConfigError(
+                        f"margins: fin set {fm.fin_set}'s {name} differs from fin set "
+                        f"{first.fin_set}'s; flutter.nc puts every fin set on one time axis, "
+                        "so the margins must be of one flight (`flight_margins`)")
+        ds = ds.assign_coords({"time": first.time})
+        ds["altitude_m"] = ("time", first.altitude)
+        ds["airspeed_mps"] = ("time", first.airspeed)
+        ds["dynamic_pressure_pa"] = ("time", first.dynamic_pressure)
+    for fm in margins:
         k = fm.fin_set
-        ds = ds.assign_coords({"time": fm.time})
-        ds["altitude_m"] = ("time", fm.altitude)
-        ds["airspeed_mps"] = ("time", fm.airspeed)
-        ds["dynamic_pressure_pa"] = ("time", fm.dynamic_pressure)
         for method, m in fm.margins.items():
             ds[f"margin_{method}_set{k}"] = ("time", m, {"units": "1"})
             ds[f"flutter_speed_{method}_set{k}"] = ("time", fm.flutter_speed[method],

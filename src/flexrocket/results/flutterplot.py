@@ -26,7 +26,7 @@ def plot_vg(result, path, *, title: str | None = None) -> None:
     result : aeroelastic.analysis.FinFlutter
         One fin set's flutter, with its p–k sweep.
     path : str or path
-        The image written (always PNG, whatever the suffix).
+        The image written; its suffix picks the format (PNG, SVG, PDF, …).
     title : str, optional
         The figure's title (default: the fin set).
     """
@@ -56,7 +56,7 @@ def plot_vg(result, path, *, title: str | None = None) -> None:
     ax_g.legend(fontsize=8, ncol=2)
     ax_g.set_title(title or f"fin set {result.fin.fin_set}: V–g and V–f (p–k)")
     with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=120, format="png")
+        fig.savefig(tmp, dpi=120)
     plt.close(fig)
 
 
@@ -68,7 +68,7 @@ def plot_margins(margins, path, *, title: str | None = None) -> None:
     margins : sequence of aeroelastic.analysis.FlightMargins
         Per fin set: the margins over time per method.
     path : str or path
-        The image written (always PNG, whatever the suffix).
+        The image written; its suffix picks the format (PNG, SVG, PDF, …).
     title : str, optional
         The figure's title.
     """
@@ -84,7 +84,7 @@ def plot_margins(margins, path, *, title: str | None = None) -> None:
     ax.legend(fontsize=8)
     ax.set_title(title or "fin flutter margin along the ascent")
     with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=120, format="png")
+        fig.savefig(tmp, dpi=120)
     plt.close(fig)
 
 
@@ -97,7 +97,7 @@ def plot_thickness(study, path, *, t_crit: dict | None = None, title: str | None
     study : aeroelastic.study.ThicknessStudy
         Flutter speeds [m/s] per fin set × thickness [m].
     path : str or path
-        The image written (always PNG, whatever the suffix).
+        The image written; its suffix picks the format (PNG, SVG, PDF, …).
     t_crit : dict of str to sequence of float, optional
         Model → t_crit [m] per Mach (None entries skipped), drawn as the band of their range.
     title : str, optional
@@ -127,7 +127,7 @@ def plot_thickness(study, path, *, t_crit: dict | None = None, title: str | None
     ax.legend(fontsize=8)
     ax.set_title(title or "how thick must the fin be?")
     with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=120, format="png")
+        fig.savefig(tmp, dpi=120)
     plt.close(fig)
 
 
