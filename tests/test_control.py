@@ -150,6 +150,25 @@ def test_rigid_tvc_plant_matches_the_closed_form_short_period(rigid_plant, valid
     assert ref["Md"] < 0
 
 
+def test_rel_step_sets_the_step_of_a_as_of_b(rigid_plant):
+    # A central difference errs by its truncation h²/6·f''' (Taylor), so the plant built with
+    # a relative step h differs from the default's (h₀ = ε^{1/3} ≈ 6e-6, whose own truncation
+    # ~4e-11 and round-off ε/h₀ ~ 4e-11 are negligible here) by ∝ h²: ten times the step,
+    # a hundred times the difference, in A as in B; A is the stability Jacobian at that step.
+    from flexrocket.stability.linear import analyse
+
+    held, plant = rigid_plant
+    ins, outs, point = plant.inputs, plant.outputs, plant.point
+    diff = {}
+    for h in (1e-3, 1e-2):
+        p = build_plant(held, point, ins, outs, rel_step=h)
+        assert np.array_equal(p.A, analyse(held, point, rel_step=h).A)
+        diff[h] = [np.abs(p.A - plant.A).max() / np.abs(plant.A).max(),
+                   np.abs(p.B - plant.B).max() / np.abs(plant.B).max()]
+    assert diff[1e-3][0] > 1e-9  # A moves with the step (it did not: always the default)
+    assert np.array(diff[1e-2]) / np.array(diff[1e-3]) == pytest.approx([100.0, 100.0], rel=0.05)
+
+
 def _bending_residues(plant, shape_label: str):
     """The residue of each gyro_y output at the least-damped bending pole of the TVC
     pitch input, and that pole."""

@@ -250,3 +250,18 @@ def test_native_npz_round_trip(tmp_path):
     (tmp_path / "bad.npz").write_bytes(b"not a zip file")
     with pytest.raises(ModelError, match="bad.npz"):
         load_npz(tmp_path / "bad.npz")
+
+
+def test_the_zero_energy_thresholds_are_the_documented_constants():
+    # fem.modal's comment: a clamped model's zero-energy test is ZERO_RTOL = 1e-8 × its
+    # largest ω², a free model's round-off part FREE_ZERO_RTOL = 1e-12 × its largest ω².
+    # With a computed ω² of 1e20 rad²/s² that part (1e8) dominates the beam's other two
+    # (1e3 × its rigid fields' quotients, ~2e-7, and 100 ε max K_ii/M_ii, ~3e-5), so the
+    # threshold is 1e-12 · 1e20 = 1e8 by hand.
+    import flexrocket.fem.modal as modal
+
+    assert (modal.ZERO_RTOL, modal.FREE_ZERO_RTOL) == (1e-8, 1e-12)
+    model = beam_model(n=10)
+    basis, _ = model.admissible_rigid_motions()
+    threshold = modal.zero_energy_threshold(model, basis, np.array([0.0, 1e20]))
+    assert threshold == pytest.approx(1e8, rel=1e-12)

@@ -198,3 +198,20 @@ def test_gravity_uses_the_current_mass(example_case):
     body = info["body"]
     assert body.mass == pytest.approx(sys.mass.mass(sys.propellant_fraction(t)))
     assert body.mass < sys.mass.full.mass - 5.0
+
+
+def test_solver_options_docstring_gives_the_absolute_tolerances_used(example_case):
+    # SolverOptions' docstring: atol = rtol × 1000 m (position), × 1 (quaternion), × 10 m/s
+    # (velocity), × 0.1 rad/s (rates), × 1000 m (air path s); at rtol = 1e-6 by hand:
+    # 1e-3 m, 1e-6, 1e-5 m/s, 1e-7 rad/s, 1e-3 m. The simulator must use these figures.
+    sys = example_case.flight_system(rigid=True)
+    sim = Simulator(sys, SolverOptions(rtol=1e-6, compiled=False))
+    lay = sys.layout
+    for part, value in ((lay.R, 1e-3), (lay.Q, 1e-6), (lay.v, 1e-5), (lay.omega, 1e-7),
+                        (lay.s, 1e-3)):
+        np.testing.assert_allclose(sim.atol[part], value, rtol=1e-12)
+    doc = " ".join(SolverOptions.__doc__.split())
+    for figure in ("(1000 m) for the position", "× 1 for the quaternion",
+                   "(10 m/s) for the velocity", "(0.1 rad/s) for the rates",
+                   "(1000 m) for the air path s"):
+        assert figure in doc

@@ -69,6 +69,21 @@ def test_a_live_writers_temporary_file_is_kept(tmp_path):
         p.wait()
 
 
+def test_stale_temporaries_of_a_name_with_glob_characters(tmp_path):
+    # The module docstring: a target's temporaries are named ``.TARGET.PID.*``. For the target
+    # "a[1].txt" that is ".a[1].txt.PID.*" taken literally, never ".a1.txt.PID.*" (which the
+    # glob class [1] would match) of another target.
+    p = subprocess.Popen([sys.executable, "-c", "pass"])
+    p.wait()
+    dead = p.pid  # a process that is gone
+    own = tmp_path / f".a[1].txt.{dead}.x1.txt"
+    other = tmp_path / f".a1.txt.{dead}.x2.txt"
+    own.write_text("stale")
+    other.write_text("another target's")
+    assert remove_stale(tmp_path / "a[1].txt") == [own]
+    assert not own.exists() and other.exists()
+
+
 SWEEP = ["--thickness", "1mm:3mm:6", "--mach", "1.0:2.5:4", "--model", "detailed",
          "--no-check"]
 

@@ -148,6 +148,25 @@ def test_a_factorization_beyond_the_memory_is_refused_before_it_starts(block, mo
     assert linsolve.factorize(A, solver="superlu").factor_bytes < need
 
 
+def test_the_superlu_warning_and_the_memory_error_give_one_memory_figure(block, monkeypatch):
+    # Both say what PARDISO saves as the estimate's SuperLU/PARDISO factor ratio,
+    # SUPERLU_FILL_FACTOR = 2.5 (module docstring: SuperLU's L and U hold about 2.5 × PARDISO's L).
+    A = block.K + sp.identity(block.n_dof)
+    figure = f"{linsolve.SUPERLU_FILL_FACTOR:g} × less memory"
+    assert figure == "2.5 × less memory"
+    monkeypatch.setattr(linsolve, "LARGE_DOF", block.n_dof)
+    monkeypatch.setattr(linsolve, "_warned_large", False)
+    monkeypatch.setattr(linsolve, "have_pardiso", lambda: False)
+    monkeypatch.setattr(linsolve, "available_bytes", lambda: None)
+    with pytest.warns(UserWarning, match="PARDISO") as record:
+        linsolve.factorize(A, solver="superlu", what="the block")
+    assert any(figure in str(w.message) for w in record)
+    need = linsolve.factor_bytes_estimate(A, "superlu")
+    monkeypatch.setattr(linsolve, "available_bytes", lambda: 0.5 * need)
+    with pytest.raises(ModelError, match=figure):
+        linsolve.factorize(A, solver="superlu", what="the block")
+
+
 def test_the_modes_say_how_they_were_solved(rocket, capsys):
     import json
 

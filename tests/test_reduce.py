@@ -71,6 +71,14 @@ def test_static_shape_is_the_inertia_relieved_deflection(model):
     assert np.abs(MR.T @ u).max() < 1e-12 * np.abs(u).max() * model.mass_properties().mass
 
 
+def test_zero_load_has_zero_deflection(model):
+    # K u = 0 − M R (RᵀMR)⁻¹ Rᵀ 0 = 0: the inertia-relieved deflection of no load is u = 0
+    # (not the "balanced entirely by the rigid-body inertia" error of a nonzero balanced load).
+    u = static_deflection(model, np.zeros(model.n_dof))
+    assert u.shape == (model.n_dof,)
+    assert np.abs(u).max() <= 0.0
+
+
 def test_spin_static_shape_and_save_load(model, tmp_path):
     body = reduce_model(model, "free-free:2+static:spin-y", geometric=True)
     assert body.n_q == 3 and body.Kg_spin is not None

@@ -200,3 +200,16 @@ def test_dispersion_inputs_take_the_schema_units():
     assert INPUTS["elevation"] == "angle"  # "distribution of angles"
     assert INPUTS["wind_speed"] == "velocity"  # "distribution of velocities"
     assert INPUTS["lag"] == "time" and INPUTS["thrust_scale"] == "dimensionless"
+
+
+def test_list_defaults_read_their_items_in_the_plural_kinds_units(monkeypatch):
+    # "list of 2 velocities" holds velocities (quantity_kind's plural rule, "ies" → "y"), so
+    # its default ["3 m/s", "36 km/h"] reads as (3, 36/3.6) = (3, 10) m/s by hand; a plain
+    # rstrip("s") would look for a kind "velocitie" and leave the strings unread.
+    monkeypatch.setitem(schema.table_spec("launch").keys, "_speeds",
+                        ("list of 2 velocities", '["3 m/s", "36 km/h"]', "a test key"))
+    assert schema.quantity_kind("launch", "_speeds") == "velocity"
+    assert schema.default_value("launch", "_speeds") == pytest.approx((3.0, 10.0), rel=1e-12)
+    # the existing list defaults keep their values: "[0, 0, 0]" inertias, "[0, 0]" angles
+    assert schema.default_value("point_mass", "inertia") == (0.0, 0.0, 0.0)
+    assert schema.default_value("motor", "misalignment") == (0.0, 0.0)

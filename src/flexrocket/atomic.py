@@ -9,6 +9,7 @@ same target once process PID is gone.
 from __future__ import annotations
 
 import contextlib
+import glob
 import os
 import tempfile
 from collections.abc import Iterator
@@ -93,7 +94,7 @@ def remove_stale(target: str | os.PathLike) -> list[Path]:
     """
     target = Path(target)
     removed = []
-    for p in target.parent.glob(f".{target.name}.*"):
+    for p in target.parent.glob(f".{glob.escape(target.name)}.*"):  # [, *, ? literal
         parts = p.name[len(target.name) + 2:].split(".", 1)
         if not parts[0].isdigit() or int(parts[0]) == os.getpid() or _alive(int(parts[0])):
             continue

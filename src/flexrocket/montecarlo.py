@@ -3,7 +3,7 @@ from the case's ``[dispersion]`` table, and the statistics of what they give.
 
 ``[dispersion]`` names a distribution per input — ``{normal = [mean, sd]}``, ``{uniform =
 [low, high]}``, ``{triangular = [low, mode, high]}`` or ``{choice = [a, b, …]}`` — with units
-as anywhere in the case file. The inputs (`INPUTS`):
+as anywhere in the case file. The inputs (all of them: `dispersion.INPUTS`) include:
 
 - ``thrust_scale`` (the thrust curve × s, the propellant unchanged: the impulse scales) and
   ``burn_time_scale`` (time × b, thrust ÷ b: the same impulse, burnt faster or slower);

@@ -346,12 +346,18 @@ def quantity_kind(table: str, key: str) -> str:
     KeyError
         If the table or the key is not in the schema.
     """
-    kind = table_spec(table).keys[key][0]
+    return _item_kind(table_spec(table).keys[key][0]) or "dimensionless"
+
+
+def _item_kind(kind: str) -> str | None:
+    """The `units` quantity kind named by the last word of a schema kind, singular or plural
+    (``angle``, ``list of 3 angles`` → angle; ``distribution of velocities`` → velocity), or
+    None when it names none (``number``, ``list of names``)."""
     word = kind.split()[-1]
     for plural, singular in (("ies", "y"), ("ses", "s"), ("s", "")):
         if word.endswith(plural) and word[:-len(plural)] + singular in KINDS:
             return word[:-len(plural)] + singular
-    return word if word in KINDS else "dimensionless"
+    return word if word in KINDS else None
 
 def default_value(table: str, key: str) -> object:
     """The value a case-file key takes when it is left out, from its schema entry — the one
@@ -396,9 +402,9 @@ def default_value(table: str, key: str) -> object:
     if kind == "boolean" and text in ("true", "false"):
         return text == "true"
     if kind.startswith("list of ") and text.startswith("["):
-        item = kind.split()[-1].rstrip("s")
+        item = _item_kind(kind)
         values = ast.literal_eval(text)
-        return tuple(parse_quantity(v, item, where) if item in KINDS else v for v in values)
+        return tuple(v if item is None else parse_quantity(v, item, where) for v in values)
     if kind in ("string", "range") and " " not in text:
         return text
     raise ValueError(f"{where}: the default {text!r} is computed by the parser")

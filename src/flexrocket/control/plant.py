@@ -610,7 +610,8 @@ def build_plant(sys: FlightSystem, point: Trim, inputs: tuple[Signal, ...],
     time : float, optional
         The ascent's time [s] of a frozen-time plant (None at a trim).
     rel_step : float, optional
-        Relative difference step for B, C, D (default ε^{1/3}, ε the float64 epsilon).
+        Relative difference step for A (`stability.linear.analyse`), B, C and D (default
+        ε^{1/3}, ε the float64 epsilon), of each signal's or state's scale.
 
     Returns
     -------
@@ -627,7 +628,8 @@ def build_plant(sys: FlightSystem, point: Trim, inputs: tuple[Signal, ...],
                           "terminal fall or a coast); use a powered trim or a time of the burn")
     if any(o.kind == "fin_tip" for o in outputs) and fin_tips is None:
         raise ConfigError("the fin_tip output needs the vehicle's fin geometry")
-    lin = analyse(sys, point, None if kernel is None else kernel.f(FREE), kernel=kernel)
+    lin = analyse(sys, point, None if kernel is None else kernel.f(FREE), rel_step=rel_step,
+                  kernel=kernel)
     to_full, from_full, labels, scales, x0 = state_map(sys, point)
     y0 = to_full(x0)
     h_rel = rel_step if rel_step is not None else np.finfo(float).eps ** (1 / 3)

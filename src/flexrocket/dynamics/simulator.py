@@ -57,8 +57,10 @@ class SolverOptions:
     """How to integrate.
 
     rtol
-        relative tolerance of the rigid-body states (absolute: rtol × 1000 m, × 1 for the
-        quaternion, × 100 m/s, × 1 rad/s).
+        relative tolerance of the rigid-body states; their absolute tolerances are rtol ×
+        `SCALE_POSITION` (1000 m) for the position, × 1 for the quaternion, × `SCALE_SPEED`
+        (10 m/s) for the velocity, × `SCALE_RATE` (0.1 rad/s) for the rates and ×
+        `SCALE_POSITION` (1000 m) for the air path s.
     max_step
         [s]; None: unlimited.
     output_rate

@@ -58,6 +58,8 @@ PARDISO_FROM = 20_000  # DOF from which "auto" takes PARDISO (measured: bench_sc
 _ENV = "FLEXROCKET_SPARSE_SOLVER"
 FILL_AT = (38_988, 19.0)  # (DOF, nnz(L) / nnz(triu A)) measured with PARDISO (bench_scale.py)
 SUPERLU_FILL_FACTOR = 2.5  # SuperLU's L + U against PARDISO's L
+# What the SuperLU warning and the memory error say PARDISO saves: the factor ratio above.
+_PARDISO_SAVES = f"needs about {SUPERLU_FILL_FACTOR:g} × less memory"
 BYTES_PER_ENTRY = 12.0  # a double and its 32-bit index
 _warned_large = False
 
@@ -269,8 +271,8 @@ def factorize(A: sp.spmatrix, *, solver: str | None = None, what: str = "the mat
         if n >= LARGE_DOF and not _warned_large and not have_pardiso():
             _warned_large = True
             warnings.warn(f"factoring {n} DOF with SuperLU; PARDISO (pip install "
-                          "'flexrocket[scale]') is about 10 × faster with a quarter of the "
-                          "memory", stacklevel=3)
+                          "'flexrocket[scale]') is about 10 × faster and "
+                          f"{_PARDISO_SAVES}", stacklevel=3)
         try:
             lu = spla.splu(A.tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
                            options={"SymmetricMode": True})
@@ -352,8 +354,8 @@ def check_memory(A: sp.spmatrix, solver: str, what: str) -> None:
     msg = (f"factoring {what} ({A.shape[0]} DOF, {A.nnz} non-zeros) with {solver} needs about "
            f"{need / 1e9:.1f} GB; {have / 1e9:.1f} GB are available")
     if need > have:
-        hint = "" if solver == "pardiso" else "; PARDISO (pip install 'flexrocket[scale]') " \
-            "needs about 2.5 × less"
+        hint = "" if solver == "pardiso" else \
+            f"; PARDISO (pip install 'flexrocket[scale]') {_PARDISO_SAVES}"
         raise ModelError(msg + hint + "; reduce the model or use a machine with more memory")
     warnings.warn(msg, stacklevel=3)
 

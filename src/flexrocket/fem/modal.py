@@ -37,7 +37,12 @@ from .model import FEModel
 
 DENSE_LIMIT = 600  # DOF count up to which the dense solver is used
 PROGRESS_FROM = 50_000  # DOF from which factorizations and eigen-solves show progress
-ZERO_RTOL = 1e-8  # |ω²| below this fraction of the largest computed ω² counts as zero energy
+# Zero energy, relative to the largest computed ω²: a clamped model (`clamped_modes`) still
+# has a zero-energy mode when its lowest |ω²| is below ZERO_RTOL × its largest; in a free
+# model (`zero_energy_threshold`) the largest ω²'s part of the threshold is FREE_ZERO_RTOL ×
+# it (beside the rigid fields' Rayleigh quotients and the solve's round-off).
+ZERO_RTOL = 1e-8
+FREE_ZERO_RTOL = 1e-12
 
 
 @dataclass(frozen=True)
@@ -326,8 +331,9 @@ def zero_energy_threshold(model: FEModel, basis: np.ndarray, lam: np.ndarray) ->
 
     The exact rigid fields' Rayleigh quotients rᵀKr/rᵀMr measure how far the matrices' own
     precision (e.g. 10 printed digits in a Nastran punch) lifts the rigid modes off zero;
-    a thousand times that, or round-off of the largest eigenvalue computed, or of the solve
-    itself (ε times the largest K_ii / M_ii, a hundredfold), whichever is largest.
+    a thousand times that, or round-off of the largest eigenvalue computed (`FREE_ZERO_RTOL`
+    times it), or of the solve itself (ε times the largest K_ii / M_ii, a hundredfold),
+    whichever is largest.
 
     Parameters
     ----------
@@ -355,7 +361,7 @@ def zero_energy_threshold(model: FEModel, basis: np.ndarray, lam: np.ndarray) ->
     kd, md = model.K.diagonal(), model.M.diagonal()
     ratio = kd[md > 0] / md[md > 0]
     solve = 1e2 * np.finfo(float).eps * float(ratio.max()) if ratio.size else 0.0
-    return max(1e3 * rho, ZERO_RTOL * 1e-4 * float(np.max(np.abs(lam))), solve)
+    return max(1e3 * rho, FREE_ZERO_RTOL * float(np.max(np.abs(lam))), solve)
 
 
 def free_free_path(model: FEModel, solver: str | None = None) -> str:
@@ -787,8 +793,9 @@ def _where_is_motion(model: FEModel, phi: np.ndarray, basis: np.ndarray) -> str:
     return f"nodes {hot.tolist()}"
 
 
-__all__ = ["DENSE_LIMIT", "LOBPCG_MAXITER", "LOBPCG_RTOL", "ModalResult", "PROGRESS_FROM",
-           "ZERO_RTOL", "amg_shifted", "clamped_modes", "compute_modes", "fin_root_clamped_modes",
-           "fin_root_dofs", "free_free_modes", "free_free_path", "is_dense", "iterative_eigen",
-           "known_free_free", "shift_and_factor", "shifted_factorization",
-           "shifted_preconditioner", "solve_eigen", "zero_energy_threshold"]
+__all__ = ["DENSE_LIMIT", "FREE_ZERO_RTOL", "LOBPCG_MAXITER", "LOBPCG_RTOL", "ModalResult",
+           "PROGRESS_FROM", "ZERO_RTOL", "amg_shifted", "clamped_modes", "compute_modes",
+           "fin_root_clamped_modes", "fin_root_dofs", "free_free_modes", "free_free_path",
+           "is_dense", "iterative_eigen", "known_free_free", "shift_and_factor",
+           "shifted_factorization", "shifted_preconditioner", "solve_eigen",
+           "zero_energy_threshold"]

@@ -54,7 +54,9 @@ def static_deflection(model: FEModel, load: np.ndarray) -> np.ndarray:
     balanced load is solved on a statically determinate support (which carries no reaction)
     and the result made M-orthogonal to the rigid motions.
 
-    A model that admits no rigid motion (held) is solved directly, K u = load.
+    A model that admits no rigid motion (held) is solved directly, K u = load. A zero load
+    (a unit spin about an axis every node lies on, say) has zero deflection, returned as such
+    (`stiffening` then gets K_G = 0; `reduce` drops it as a zero vector).
 
     Parameters
     ----------
@@ -71,8 +73,10 @@ def static_deflection(model: FEModel, load: np.ndarray) -> np.ndarray:
     Raises
     ------
     ConfigError
-        When the rigid-body inertia balances the whole load (nothing deforms).
+        When the rigid-body inertia balances the whole of a nonzero load (nothing deforms).
     """
+    if not np.any(load):  # nothing to balance or to deform the body
+        return np.zeros(model.n_dof)
     basis, _ = model.admissible_rigid_motions()
     if basis.shape[1] == 0:  # a held model: the clamp carries the load
         return spla.spsolve(model.K.tocsc(), load)
