@@ -132,8 +132,8 @@ CASE = {
         "elevation": ("angle", "84 deg", "rail elevation"),
         "azimuth": ("angle", "90 deg", "rail azimuth, from north clockwise"),
         "site_altitude": ("length", "0 m", "launch site above sea level"),
-        "latitude": ("number", "none", "the site's latitude [deg] (the landing map)"),
-        "longitude": ("number", "none", "the site's longitude [deg]")}),
+        "latitude": ("number", "none", "the site's latitude [deg], −90 to 90 (the landing map)"),
+        "longitude": ("number", "none", "the site's longitude [deg], −360 to 360")}),
     "aero": Table("[aero]", False, "The aerodynamics.", {
         "source": ("string", "estimator", "estimator, datcom:FILE or csv:FILE[,FILE]"),
         "drag": ("path", "none", "CSV of C_A over Mach (mach, ca_power_off[, ca_power_on]) "
@@ -154,7 +154,7 @@ CASE = {
         "name": ("string", "deviceN", "its name"),
         "kind": ("string", "parachute", "parachute or streamer"),
         "cd_s": ("area", "required unless cd with diameter or area", "drag area C_D·S"),
-        "cd": ("number", "none", "drag coefficient, with diameter or area"),
+        "cd": ("number", "none", "drag coefficient, with diameter or area (not with cd_s)"),
         "diameter": ("length", "none", "canopy diameter (S = π d²/4)"),
         "area": ("area", "none", "reference area S (a streamer's length × width)"),
         "trigger": ("string", "apogee", "apogee, altitude (on the way down) or time (after an "
@@ -211,8 +211,8 @@ CASE = {
                  "of Wyoming sounding (Text: List) or a sounding CSV (height ASL, pressure, "
                  "temperature, wind speed, direction from)"),
         "format": ("string", "from the suffix", "era5 (.nc), wyoming (.txt) or csv"),
-        "latitude": ("number", "required by era5", "the site's latitude [deg]"),
-        "longitude": ("number", "required by era5", "the site's longitude [deg]"),
+        "latitude": ("number", "required by era5", "the site's latitude [deg], −90 to 90"),
+        "longitude": ("number", "required by era5", "the site's longitude [deg], −360 to 360"),
         "time": ("string", "required by era5", "ISO 8601; the file's nearest time is read"),
         "member": ("integer", "0", "the member of an ensemble file (its 'number' dimension)")}),
     "wind": Table("[wind]", False, "Wind, gusts and turbulence.", {
