@@ -84,7 +84,10 @@ def test_stale_temporaries_of_a_name_with_glob_characters(tmp_path):
     assert not own.exists() and other.exists()
 
 
-SWEEP = ["--thickness", "1mm:3mm:6", "--mach", "1.0:2.5:4", "--model", "detailed",
+# Big enough that the sweep is still running well after its first row is logged (a smaller
+# one, at its present speed, could finish between the poll and the signal).
+N_T, N_M = 30, 6
+SWEEP = ["--thickness", f"1mm:3mm:{N_T}", "--mach", f"1.0:2.5:{N_M}", "--model", "detailed",
          "--no-check"]
 
 
@@ -111,7 +114,7 @@ def _wait_for_points(log: Path, n: int, p: subprocess.Popen, polls: int = 4000) 
 def test_sweep_resumes_after_a_kill(tmp_path, sig):
     out = tmp_path / "sweep"
     p = _sweep(out)
-    _wait_for_points(out / "points.jsonl", 4, p)
+    _wait_for_points(out / "points.jsonl", N_M, p)
     p.send_signal(sig)
     rc = p.wait(timeout=60)
     # SIGINT: 130 from the CLI's handler, or death by SIGINT itself (CPython exits so when
@@ -126,12 +129,12 @@ def test_sweep_resumes_after_a_kill(tmp_path, sig):
     q = _sweep(out, "--resume")
     res = json.loads(q.communicate(timeout=300)[0])
     assert q.returncode == 0
-    total = 6 * 4
+    total = N_T * N_M
     assert res["n_computed"] <= total - logged + 1  # a torn last record is recomputed
     fresh = _sweep(tmp_path / "fresh")
     ref = json.loads(fresh.communicate(timeout=300)[0])
     np.testing.assert_allclose(res["sigma_d"]["detailed"], ref["sigma_d"]["detailed"],
                                rtol=1e-9)
     with xr.open_dataset(out / "sweep.nc") as ds:
-        assert ds.sizes["thickness"] == 6
+        assert ds.sizes["thickness"] == N_T
     assert list(out.glob(".*")) == []
