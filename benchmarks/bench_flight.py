@@ -45,15 +45,18 @@ def main() -> None:
 
     case, drag = case_with_drag(Path(tempfile.mkdtemp()), ROOT / "examples/sounding_rocket.toml")
     spec = rocketpy_spec(case, drag)
-    case.fly()
-    case.fly(rigid=True)
+    loop = case.solver_options(compiled_loop=True)  # the segment loop compiled as well
+    for rigid in (False, True):
+        case.fly(rigid=rigid)
+        case.fly(rigid=rigid, options=loop)
     rocketpy_flight(spec)
-    best = {"flexible": 1e9, "rigid": 1e9, "rocketpy": 1e9}
+    keys = ("flexible", "rigid", "flexible, compiled loop", "rigid, compiled loop")
+    best = {k: 1e9 for k in (*keys, "rocketpy")}
     runs = {}
     for _ in range(repeat):
-        for rigid in (False, True):
-            f = case.fly(rigid=rigid)
-            key = "rigid" if rigid else "flexible"
+        for key in keys:
+            f = case.fly(rigid=key.startswith("rigid"),
+                         options=loop if "loop" in key else None)
             best[key] = min(best[key], f.run.wall_s)
             runs[key] = f
         wall, flight = rocketpy_flight(spec)
@@ -62,21 +65,21 @@ def main() -> None:
                                      flight.function_evaluations[1:] + [0], strict=True)
                if nxt <= fe)
     print(f"compiled kernel: {kernel.ENABLED}; best of {repeat} runs")
-    print(f"{'':>22} {'time [s]':>9} {'/RocketPy':>9} {'rhs':>6} {'loads':>7} {'steps':>6} "
+    print(f"{'':>34} {'time [s]':>9} {'/RocketPy':>9} {'rhs':>6} {'loads':>7} {'steps':>6} "
           f"{'µs/rhs':>7} {'apogee [m]':>11}")
-    print(f"{'RocketPy 1.13 (rigid)':>22} {best['rocketpy']:9.3f} {1.0:9.2f} {n_rp:6d} "
+    print(f"{'RocketPy 1.13 (rigid)':>34} {best['rocketpy']:9.3f} {1.0:9.2f} {n_rp:6d} "
           f"{'':>7} {len(flight.solution) - 1:6d} {1e6 * best['rocketpy'] / n_rp:7.1f} "
           f"{flight.apogee - spec['elevation']:11.2f}")
-    for key in ("flexible", "rigid"):
+    for key in keys:
         st = runs[key].run.stats
         s = runs[key].summary
-        print(f"{'flexrocket ' + key:>22} {best[key]:9.3f} {best[key] / best['rocketpy']:9.2f} "
+        print(f"{'flexrocket ' + key:>34} {best[key]:9.3f} {best[key] / best['rocketpy']:9.2f} "
               f"{st.n_rhs:6d} {st.n_loads:7d} {st.n_steps:6d} "
               f"{1e6 * best[key] / (st.n_rhs + st.n_loads / 4):7.1f} {s['apogee_m']:11.2f}")
     print("(µs/rhs for flexrocket counts a load evaluation of the linearization as 1/4 of a "
           "right-hand side, its measured share)")
     record("flight", "RocketPy 1.13 rigid ascent (baseline)", best["rocketpy"])
-    for key in ("flexible", "rigid"):
+    for key in keys:
         record("flight", f"flexrocket {key} ascent", best[key],
                vs_rocketpy=best[key] / best["rocketpy"])
     print(f"ratio flexible/RocketPy = {best['flexible'] / best['rocketpy']:.2f} "

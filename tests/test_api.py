@@ -48,7 +48,7 @@ def test_stability_api_is_the_cli_stability(case, capsys):
 # ---------------------------------------------------------------------- the public surface
 SRC = Path(__file__).resolve().parents[1] / "src" / "flexrocket"
 #: modules whose names the package does not offer: the compiled kernels and their warm-up
-INTERNAL = {"aero": {"kernels"}, "dynamics": {"kernel", "etd_kernel", "warmup"},
+INTERNAL = {"aero": {"kernels"}, "dynamics": {"kernel", "etd_kernel", "segment_kernel", "warmup"},
             "flexbody": {"compiled"},
             "fem": {"slepc_worker"}}  # the last: a script run under MPI (fem.slepc)
 

@@ -26,7 +26,7 @@ HAVE_NUMBA = numba is not None
 
 # The modules whose functions are compiled and call each other (paths from the package root).
 KERNEL_SOURCES = ("aero/kernels.py", "flexbody/compiled.py", "dynamics/kernel.py",
-                  "dynamics/etd_kernel.py")
+                  "dynamics/etd_kernel.py", "dynamics/segment_kernel.py")
 _prepared = False
 
 

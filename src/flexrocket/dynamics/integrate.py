@@ -319,6 +319,36 @@ class NumpyStepper:
         return dense_rates(lin, dense, times, dense[2][1].size + lin.lam.size)
 
 
+def first_step(y: np.ndarray, f0: np.ndarray, settings: Settings, elastic: slice) -> float:
+    """Hairer's first step guess (Hairer, Nørsett & Wanner, *Solving ODEs I*, II.4) on the
+    rigid rows; the elastic rows are integrated exactly.
+
+    Parameters
+    ----------
+    y : ndarray
+        The start state, (size,).
+    f0 : ndarray
+        Its ẏ, (size,).
+    settings : Settings
+        Tolerances and the minimum step.
+    elastic : slice
+        The elastic entries of the state.
+
+    Returns
+    -------
+    float
+        h [s]: 0.01 d0/d1 of the scaled RMS norms of y and ẏ (1e-6 s when either is tiny),
+        at least 100 × the minimum step.
+    """
+    rigid = np.ones(y.size, dtype=bool)
+    rigid[elastic] = False
+    sc = settings.atol[rigid] + settings.rtol * np.abs(y[rigid])
+    d0 = np.sqrt(np.mean((y[rigid] / sc) ** 2))
+    d1 = np.sqrt(np.mean((f0[rigid] / sc) ** 2))
+    h = 0.01 * d0 / d1 if d0 > 1e-5 and d1 > 1e-5 else 1e-6
+    return max(h, 100 * settings.min_step)
+
+
 def integrate_segment(
     stepper,
     t0: float,
@@ -403,16 +433,7 @@ def integrate_segment(
         samples_y.append(y0.copy())
         samples_r.append(np.array(f0, dtype=float))
     g_prev = [ev.g(t, y) for ev in events]
-    rigid = np.ones(n_state, dtype=bool)
-    rigid[elastic] = False
-    if h0 is None:  # Hairer's first guess on the rigid rows (the elastic rows are exact)
-        sc = atol[rigid] + rtol * np.abs(y[rigid])
-        d0 = np.sqrt(np.mean((y[rigid] / sc) ** 2))
-        d1 = np.sqrt(np.mean((f0[rigid] / sc) ** 2))
-        h = 0.01 * d0 / d1 if d0 > 1e-5 and d1 > 1e-5 else 1e-6
-        h = max(h, 100 * settings.min_step)
-    else:
-        h = h0
+    h = first_step(y, f0, settings, elastic) if h0 is None else h0
     h = min(h, settings.max_step, bps[0] - t)
     rejected_in_row = 0
     out_k = 0
@@ -515,4 +536,5 @@ def _result(t, y, f0, event, ts, ys, record, step_times, rs) -> SegmentResult:
 
 
 __all__ = ["Event", "IntegrationError", "NumpyStepper", "SegmentResult", "Settings", "Stats",
-           "difference_linearizer", "elastic_jacobian", "integrate_segment", "linear_part"]
+           "difference_linearizer", "elastic_jacobian", "first_step", "integrate_segment",
+           "linear_part"]

@@ -31,9 +31,11 @@ from .integrate import (
     Event,
     IntegrationError,
     NumpyStepper,
+    SegmentResult,
     Settings,
     Stats,
     difference_linearizer,
+    first_step,
     integrate_segment,
 )
 from .jacobian import structural_loads_jacobian
@@ -78,6 +80,12 @@ class SolverOptions:
     reuse_limit
         the compiled path keeps the last step's eigenvectors of A while the off-diagonal rate
         of V⁻¹AV times the step stays below this (0: a fresh eigen-decomposition every step).
+    compiled_loop
+        True: the compiled path steps each segment inside compiled code (`segment_kernel`),
+        the same steps as from Python (bit for bit, tested), 1.4–1.9 × faster; its first
+        compilation costs ~50 s more once per installation (numba re-optimizes the linked
+        step and right-hand side inside it), which is why it is not the default yet. False:
+        the steps from Python (`integrate.integrate_segment` with `KernelStepper`).
     """
 
     rtol: float = 1e-6
@@ -88,6 +96,7 @@ class SolverOptions:
     max_time: float = 1200.0
     limits: tuple[float, float, float] = (np.radians(60.0), 50.0, 0.5)
     reuse_limit: float = REUSE_LIMIT
+    compiled_loop: bool = False
 
 
 @dataclass(frozen=True)
@@ -506,6 +515,10 @@ class Simulator:
         opts = self.options
         times = np.concatenate([out_t[(out_t > t) & (out_t < t_stop)], [t_stop]]) \
             if np.isfinite(t_stop) else out_t[out_t > t]
+        if opts.method == "etd4" and self.compiled and opts.compiled_loop and all(
+                ev.name in EVENT_CODES and ev.terminal for ev in seg_events):
+            return self._compiled_segment(phase, t, y, t_stop, settings, seg_events, knots,
+                                          times, stats, progress)
         if opts.method == "etd4":
             return integrate_segment(
                 self.stepper(phase, stats), t, y, t_stop, settings, elastic=self.layout.elastic,
@@ -514,6 +527,127 @@ class Simulator:
                 guard=self.guard)
         return _solve_ivp_segment(f, t, y, t_stop, opts, self.atol, seg_events, knots, times,
                                   stats)
+
+
+    def _loop_arrays(self, t0, y0, t_end, settings, events, breakpoints,
+                     output_times) -> dict:
+        """The arrays `segment_kernel.run` works on for one segment (`_compiled_segment`)."""
+        from . import segment_kernel as sk
+
+        lay, opts, sys = self.layout, self.options, self.sys
+        size = lay.size
+        out_t = np.asarray(output_times, dtype=float)
+        a = {"bps": np.array(sorted(b for b in breakpoints if t0 + 1e-12 < b < t_end - 1e-12)
+                             + [t_end], dtype=float),
+             "out_t": np.ascontiguousarray(out_t[(out_t > t0) & (out_t <= t_end)]),
+             "codes": np.array([EVENT_CODES[ev.name] for ev in events], dtype=np.int64),
+             "dirs": np.array([ev.direction for ev in events], dtype=np.int64),
+             "rail": np.zeros(7), "W": np.zeros(sk.N_CARRY),
+             "stale": np.array([STALE_LIMIT, STALE_AGE,
+                                sys.mass.propellant_mass / sys.mass.full.mass]),
+             "step_times": np.empty(1024), "counters": np.zeros(7, dtype=np.int64),
+             "y": np.array(y0, dtype=float), "f0": np.zeros(size),
+             "guard": np.array(opts.limits, dtype=float)}
+        if sys.rail is not None:
+            r = sys.rail
+            a["rail"][:3], a["rail"][3:6], a["rail"][6] = r.start, r.direction, r.travel
+        W = a["W"]
+        W[sk.W_T], W[sk.W_FIRST], W[sk.W_HIT] = t0, 1.0, -1
+        W[sk.W_SAMPLE_T0] = bool(np.any(np.isclose(out_t, t0, atol=1e-12)))
+        n_max = a["out_t"].size + 2
+        a["samples"] = (np.empty(n_max), np.empty((n_max, size)), np.empty((n_max, size)))
+        m = 2 * lay.n
+        a["lin"] = (np.zeros(0, dtype=complex), np.zeros((0, 0), dtype=complex),
+                    np.zeros((0, 0), dtype=complex), np.zeros((size - m, m), dtype=complex),
+                    np.zeros((0, 0)), np.zeros((size - m, m)))
+        a["g_prev"] = np.zeros(a["codes"].size)
+        return a
+
+    def _loop_args(self, a: dict, t_end: float, phase: int, settings, max_steps: int) -> tuple:
+        """`segment_kernel.run`'s arguments from `_loop_arrays`' ``a``."""
+        return (a["W"], a["y"], a["f0"], a["lin"], float(t_end), phase, self.P,
+                float(settings.rtol), settings.atol, float(settings.min_step),
+                float(settings.max_step), -1.0, a["bps"], a["out_t"], a["codes"], a["dirs"],
+                a["rail"], a["g_prev"], self.elastic_scale, self._struct_jb,
+                float(self.options.reuse_limit), a["stale"], a["guard"], self._shape_peaks,
+                self._node_translations, int(max_steps), a["counters"], *a["samples"],
+                a["step_times"])
+
+    def _compiled_segment(self, phase, t0, y0, t_end, settings, events, breakpoints,
+                          output_times, stats, progress) -> SegmentResult:
+        """`integrate.integrate_segment` with `KernelStepper`, stepped in compiled code
+        (`segment_kernel.run`); the same result. Python calls back in between chunks of
+        steps for ``progress`` and the aerodynamic statuses (raised or warned as the stepper
+        does)."""
+        from . import segment_kernel as sk
+
+        warmup.before_stepping(self)
+        lay, opts = self.layout, self.options
+        a = self._loop_arrays(t0, y0, t_end, settings, events, breakpoints, output_times)
+        W, bps = a["W"], a["bps"]
+        chunk = 50 if progress is not None else 1 << 30
+        while True:
+            room = a["step_times"].size - int(W[sk.W_N_STEPS])
+            if room < 2:
+                a["step_times"] = np.concatenate([a["step_times"],
+                                                  np.empty(a["step_times"].size)])
+                room = a["step_times"].size - int(W[sk.W_N_STEPS])
+            status, a["y"], a["f0"], a["lin"] = sk.run(
+                *self._loop_args(a, t_end, phase, settings, min(chunk, room - 1)))
+            y, f0 = a["y"], a["f0"]
+            if W[sk.W_AERO] != 0.0:
+                self.sys.aero_vehicle(W[sk.W_T]).kernel_status(W[sk.W_AERO],
+                                                               W[sk.W_AERO_VALUE])
+                W[sk.W_AERO] = 0.0
+            if status == sk.START:  # the first step, guessed as integrate_segment does
+                W[sk.W_H] = min(first_step(y, f0, settings, lay.elastic), settings.max_step,
+                                bps[0] - t0)
+                continue
+            if status == sk.MIN_STEP:
+                raise IntegrationError(
+                    f"step size {W[sk.W_BAD_H]:.3g} s below the minimum "
+                    f"{settings.min_step:g} s at t = {W[sk.W_T]:.6g} s")
+            if progress is not None and int(W[sk.W_N_STEPS]):
+                progress(float(W[sk.W_T]))
+            if status not in (sk.CHUNK, sk.AERO):
+                break
+        counters, step_times = a["counters"], a["step_times"]
+        samples_t, samples_y, samples_r = a["samples"]
+        for name, k in (("n_rhs", sk.S_RHS), ("n_loads", sk.S_LOADS), ("n_steps", sk.S_STEPS),
+                        ("n_rejected", sk.S_REJECTED), ("n_jacobian", sk.S_JACOBIAN),
+                        ("n_eig", sk.S_EIG), ("n_fallback", sk.S_FALLBACK)):
+            setattr(stats, name, getattr(stats, name) + int(counters[k]))
+        t = float(W[sk.W_T])
+        ns = int(W[sk.W_N_SAMPLES])
+        record: list = []
+        event = None
+        if status == sk.GUARD:
+            event = "diverged"
+            record.append(("diverged", t, _guard_message(int(W[sk.W_GUARD]),
+                                                         float(W[sk.W_GUARD_VALUE]), opts)))
+        elif status == sk.EVENT:
+            event = events[int(W[sk.W_HIT])].name
+            record.append((event, t, None))
+        return SegmentResult(t=t, y=y, f=None, event=event, times=samples_t[:ns].copy(),
+                             states=samples_y[:ns].copy(), events=record,
+                             step_times=[float(t0), *step_times[:int(W[sk.W_N_STEPS])]],
+                             rates=samples_r[:ns].copy())
+
+
+EVENT_CODES = {"apogee": 0, "ground": 1, "rail_exit": 2, "liftoff": 3}  # `segment_kernel.EV_*`
+
+
+def _guard_message(code: int, value: float, opts: SolverOptions) -> str:
+    """`Simulator.guard`'s message for the compiled guard's (code, value)."""
+    a_max, w_max, u_max = opts.limits
+    if code == 1:
+        return "the state is no longer finite"
+    if code == 2:
+        return f"|ω| = {value:.3g} rad/s exceeds the limit {w_max:g} rad/s"
+    if code == 3:
+        return f"an elastic displacement of {value:.3g} m exceeds the limit {u_max:g} m"
+    return (f"the angle of attack {math.degrees(value):.3g}° exceeds the limit "
+            f"{math.degrees(a_max):g}°")
 
 
 class KernelStepper:
