@@ -29,6 +29,7 @@ from ..flexbody.compiled import (
     mat_vec2,
     pack_body,
     quat_matrix_into,
+    quat_rate_into,
     spd_solve,
     vec_mat,
 )
@@ -526,13 +527,7 @@ def rhs(t, y, phase, P, out):
     out[R0:R0 + 3] = mat_vec(C, v)
     if phase == FREE:
         acc = spd_solve(Mm, b)
-        qt = y[Q0:Q0 + 4]
-        p_, q_, r_ = w[0], w[1], w[2]
-        drift = 1.0 - (qt[0] * qt[0] + qt[1] * qt[1] + qt[2] * qt[2] + qt[3] * qt[3])
-        out[Q0] = 0.5 * (-qt[1] * p_ - qt[2] * q_ - qt[3] * r_) + drift * qt[0]
-        out[Q0 + 1] = 0.5 * (qt[0] * p_ + qt[2] * r_ - qt[3] * q_) + drift * qt[1]
-        out[Q0 + 2] = 0.5 * (qt[0] * q_ + qt[3] * p_ - qt[1] * r_) + drift * qt[2]
-        out[Q0 + 3] = 0.5 * (qt[0] * r_ + qt[1] * q_ - qt[2] * p_) + drift * qt[3]
+        quat_rate_into(y, out)
         wv = np.empty(3)
         cross_into(w, v, wv)
         out[V0:V0 + 3] = acc[0:3] - wv

@@ -476,6 +476,27 @@ def free_rhs_flat(y, buf, n, ext, out):
 
 
 @njit
+def quat_rate_into(y, out):
+    """Q̇ = ½ Q ⊗ (0, ω_B) + (1 − |Q|²) Q (the second term pulls |Q| back to 1) into
+    ``out[Q0:Q0 + 4]``.
+
+    Parameters
+    ----------
+    y : ndarray
+        State (the offsets: Q at Q0, ω_B [rad/s] at W0).
+    out : ndarray
+        The state's rate; its quaternion entries are written.
+    """
+    qt = y[Q0:Q0 + 4]
+    p_, q_, r_ = y[W0], y[W0 + 1], y[W0 + 2]
+    drift = 1.0 - (qt[0] * qt[0] + qt[1] * qt[1] + qt[2] * qt[2] + qt[3] * qt[3])
+    out[Q0] = 0.5 * (-qt[1] * p_ - qt[2] * q_ - qt[3] * r_) + drift * qt[0]
+    out[Q0 + 1] = 0.5 * (qt[0] * p_ + qt[2] * r_ - qt[3] * q_) + drift * qt[1]
+    out[Q0 + 2] = 0.5 * (qt[0] * q_ + qt[3] * p_ - qt[1] * r_) + drift * qt[2]
+    out[Q0 + 3] = 0.5 * (qt[0] * r_ + qt[1] * q_ - qt[2] * p_) + drift * qt[3]
+
+
+@njit
 def free_rhs(y, body_f, body_p, elastic, ext, out):
     """ẏ of the free-flying body under the generalized external loads ``ext`` into ``out``.
 
@@ -505,13 +526,7 @@ def free_rhs(y, body_f, body_p, elastic, ext, out):
     v = y[V0:V0 + 3]
     w = y[W0:W0 + 3]
     out[R0:R0 + 3] = mat_vec(C, v)
-    qt = y[Q0:Q0 + 4]
-    p_, q_, r_ = w[0], w[1], w[2]
-    drift = 1.0 - (qt[0] * qt[0] + qt[1] * qt[1] + qt[2] * qt[2] + qt[3] * qt[3])
-    out[Q0] = 0.5 * (-qt[1] * p_ - qt[2] * q_ - qt[3] * r_) + drift * qt[0]
-    out[Q0 + 1] = 0.5 * (qt[0] * p_ + qt[2] * r_ - qt[3] * q_) + drift * qt[1]
-    out[Q0 + 2] = 0.5 * (qt[0] * q_ + qt[3] * p_ - qt[1] * r_) + drift * qt[2]
-    out[Q0 + 3] = 0.5 * (qt[0] * r_ + qt[1] * q_ - qt[2] * p_) + drift * qt[3]
+    quat_rate_into(y, out)
     wv = np.empty(3)
     cross_into(w, v, wv)
     out[V0:V0 + 3] = acc[0:3] - wv
@@ -522,5 +537,5 @@ def free_rhs(y, body_f, body_p, elastic, ext, out):
 
 __all__ = ["B_C", "B_G", "B_H0", "B_H1", "B_J0", "B_J1", "B_J2", "B_MASS", "B_MQ", "B_P",
            "body_inertia_terms", "cross_into", "free_rhs", "free_rhs_flat", "mat_vec", "mat_vec2",
-           "pack_body", "pack_flat", "quat_matrix_into", "spd_solve", "unpack_flat", "vec_mat",
-           "vec_mat2"]
+           "pack_body", "pack_flat", "quat_matrix_into", "quat_rate_into", "spd_solve",
+           "unpack_flat", "vec_mat", "vec_mat2"]
