@@ -71,3 +71,22 @@ def test_the_guard_stops_both_loops_alike(example_case):
     b = example_case.fly(options=SolverOptions(compiled_loop=False, **opts)).run
     assert a.reason == "diverged" and "elastic displacement" in a.message
     _same(a, b)
+
+
+def test_the_case_file_turns_it_on(tmp_path):
+    # [flight] compiled_loop = true reaches the simulator (schema default: false), and the
+    # flight is the default one's
+    import shutil
+    from pathlib import Path
+
+    from flexrocket.case import load_case
+
+    example = Path(__file__).resolve().parents[1] / "examples" / "sounding_rocket.toml"
+    text = example.read_text(encoding="utf-8").replace("[flight]\n",
+                                                       "[flight]\ncompiled_loop = true\n", 1)
+    shutil.copytree(example.parent / "motors", tmp_path / "motors")  # the side files it names
+    path = tmp_path / "case.toml"
+    path.write_text(text, encoding="utf-8")
+    on, off = load_case(path), load_case(example)
+    assert on.solver_options().compiled_loop and not off.solver_options().compiled_loop
+    _same(on.fly(rigid=True).run, off.fly(rigid=True).run)

@@ -780,7 +780,8 @@ class Case:
         ----------
         **overrides
             `dynamics.simulator.SolverOptions` fields replacing the case's (``rtol``,
-            ``max_step`` [s], ``output_rate`` [Hz], ``max_time`` [s], or any other field).
+            ``max_step`` [s], ``output_rate`` [Hz], ``max_time`` [s], ``compiled_loop``, or
+            any other field).
 
         Returns
         -------
@@ -791,7 +792,7 @@ class Case:
 
         f = self.spec.flight
         kw = dict(rtol=f.rtol, max_step=f.max_step, output_rate=f.output_rate,
-                  max_time=f.max_time)
+                  max_time=f.max_time, compiled_loop=f.compiled_loop)
         kw.update(overrides)
         return SolverOptions(**kw)
 

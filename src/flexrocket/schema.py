@@ -240,6 +240,8 @@ CASE = {
         "output_rate": ("frequency", "200 Hz", "output samples per second"),
         "max_time": ("time", "600 s", "longest flight"),
         "to_ground": ("boolean", "false", "fly on past apogee to the ground"),
+        "compiled_loop": ("boolean", "false", "step each segment inside compiled code: the "
+                          "same flight, faster; its first compilation costs ~50 s more, once"),
         "shapes": ("string", "free-free bending and torsion + the fins' flap and torsion",
                    "the reduction spec (flexrocket modes --reduce)"),
         "damping": ("number", "0.02", "modal damping ratio of the shapes")}),

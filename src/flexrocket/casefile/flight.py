@@ -129,6 +129,7 @@ class FlightSpec:
     to_ground: bool
     shapes: str
     damping: float
+    compiled_loop: bool
 
 
 @dataclass(frozen=True)
@@ -958,7 +959,8 @@ def parse_flight(value) -> FlightSpec:
     -------
     FlightSpec
         ``rtol``, ``max_step`` [s], ``output_rate`` [Hz], ``max_time`` [s], ``to_ground``,
-        the reduction ``shapes`` (default `DEFAULT_SHAPES`) and modal ``damping``.
+        the reduction ``shapes`` (default `DEFAULT_SHAPES`), modal ``damping`` and
+        ``compiled_loop`` (`dynamics.simulator.SolverOptions`).
 
     Raises
     ------
@@ -974,7 +976,8 @@ def parse_flight(value) -> FlightSpec:
                       max_time=t.quantity("max_time", "time", default=d["max_time"]),
                       to_ground=t.boolean("to_ground", default=d["to_ground"]),
                       shapes=t.string("shapes", default=DEFAULT_SHAPES),
-                      damping=t.number("damping", default=d["damping"], minimum=0.0))
+                      damping=t.number("damping", default=d["damping"], minimum=0.0),
+                      compiled_loop=t.boolean("compiled_loop", default=d["compiled_loop"]))
     if not (1e-14 < spec.rtol < 1e-1):
         raise ConfigError(f"flight.rtol: expected a tolerance between 1e-14 and 0.1, got "
                           f"{spec.rtol:g}")
