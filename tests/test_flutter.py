@@ -166,6 +166,20 @@ def test_a_branch_unstable_at_the_first_speed_is_flutter_at_or_below_it():
     assert not below.below_first_speed and below.speed == pytest.approx(2.184, abs=0.02)
 
 
+def test_a_stiffness_lost_at_the_first_speed_is_divergence_at_or_below_it():
+    # The typical section diverges at r√(μ/(1+2a)) = √8 = 2.828 b ω_θ (Hodges & Pierce eq.
+    # 5.15): a sweep from 3.0 up finds det(K − Q(0)) of the wrong sign at its first speed and
+    # reports the divergence there (an upper bound, said so); one from below refines √8.
+    s, strips = _typical_section()
+    th = TheodorsenStrips(strips)
+    above = pk_sweep(s, lambda w, V: th.gaf(w, V, 1.0), np.linspace(3.0, 3.5, 6), density=1.0)
+    assert above.divergence_below_first_speed
+    assert above.divergence_speed == pytest.approx(3.0, rel=1e-12)
+    below = pk_sweep(s, lambda w, V: th.gaf(w, V, 1.0), np.linspace(2.5, 3.0, 11), density=1.0)
+    assert not below.divergence_below_first_speed
+    assert below.divergence_speed == pytest.approx(math.sqrt(8.0), rel=1e-7)
+
+
 def test_thickness_study_frequency_belongs_to_the_instability_it_reports(monkeypatch):
     # Two typical sections (b = ρ = ω_θ = 1) as the "fins" of a thickness study:
     # - a = 0.1, e = 0.2 with modal damping ζ = 0.2: divergence at r√(μ/(1+2a)) =

@@ -140,7 +140,8 @@ class FinFlutter:
             ``flutter_frequency_hz``, ``divergence_speed_mps`` (SI; None where absent) and
             ``method``. ``modal`` adds ``flutter_below_first_speed``: True when a branch is
             unstable at the sweep's first speed already (the flutter speed given is that
-            speed, an upper bound).
+            speed, an upper bound), and ``divergence_below_first_speed`` likewise for the
+            divergence.
         """
         rho, a = self.density, self.speed_of_sound
         tn = {"flutter_speed_mps": self.tn4197_speed,
@@ -160,6 +161,8 @@ class FinFlutter:
                 "flutter_below_first_speed": None if f is None else bool(f.below_first_speed),
                 "transonic": None if f is None else bool(TRANSONIC[0] <= f.mach <= TRANSONIC[1]),
                 "divergence_speed_mps": d,
+                "divergence_below_first_speed": None if d is None
+                else bool(self.sweep.divergence_below_first_speed),
                 "in_vacuo_hz": self.fin.frequencies_hz.tolist(),
                 "max_speed_checked_mps": float(self.sweep.speeds[-1]),
             }
@@ -198,7 +201,9 @@ class FinFlutter:
                              f"{' + '.join(m['coalescing_modes'])}){tr}")
             div = m["divergence_speed_mps"]
             lines.append("  divergence   " + ("none in range" if div is None
-                                             else f"{div:.1f} m/s"))
+                                             else f"{div:.1f} m/s") +
+                         ("  [lost at the first speed checked: divergence at or below it]"
+                          if m["divergence_below_first_speed"] else ""))
         return "\n".join(lines)
 
 

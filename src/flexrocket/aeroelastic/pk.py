@@ -123,7 +123,8 @@ class FlutterPoint:
 class FlutterSweep:
     """V–g–f data: ``speeds`` (n_V,), ``eigenvalues`` p (n_V, n_b) of each tracked branch [1/s],
     their ``vectors`` (n_V, n_b, n), and the flutter and divergence found (None: none in the
-    range)."""
+    range; at or below the first speed: ``FlutterPoint.below_first_speed``,
+    ``divergence_below_first_speed``)."""
 
     speeds: np.ndarray
     eigenvalues: np.ndarray
@@ -133,6 +134,9 @@ class FlutterSweep:
     flutter: FlutterPoint | None
     divergence_speed: float | None
     names: tuple[str, ...]
+    # the steady aeroelastic stiffness already lost at the sweep's first speed: the divergence
+    # lies at or below it, and ``divergence_speed`` (that first speed) is an upper bound
+    divergence_below_first_speed: bool = False
 
     @property
     def frequency_hz(self) -> np.ndarray:
@@ -264,8 +268,9 @@ def pk_sweep(structure: ModalStructure, flow: Flow, speeds: Sequence[float], *,
         for r in range(n):
             omega[r], prev[r] = abs(lam[i, r].imag), vecs[i, r]
     flutter = _first_flutter(sol, V, lam, vecs, density, speed_of_sound)
-    div = _divergence(structure, flow if steady is None else None, steady, V)
-    return FlutterSweep(V, lam, vecs, density, speed_of_sound, flutter, div, structure.names)
+    div, below = _divergence(structure, flow if steady is None else None, steady, V)
+    return FlutterSweep(V, lam, vecs, density, speed_of_sound, flutter, div, structure.names,
+                        below)
 
 
 def _first_flutter(sol: _Solver, V, lam, vecs, rho, a) -> FlutterPoint | None:
@@ -311,7 +316,9 @@ def _first_flutter(sol: _Solver, V, lam, vecs, rho, a) -> FlutterPoint | None:
         vector=x, below_first_speed=below)
 
 
-def _divergence(structure: ModalStructure, flow, steady, V) -> float | None:
+def _divergence(structure: ModalStructure, flow, steady, V) -> tuple[float | None, bool]:
+    """The lowest speed where det(K − Q(0)) changes sign (Brent), or the first speed when the
+    steady aeroelastic stiffness is lost there already (then True); (None, False) without."""
     K = structure.stiffness
 
     def q0(v):
@@ -323,11 +330,13 @@ def _divergence(structure: ModalStructure, flow, steady, V) -> float | None:
         return float(np.prod(np.sign(eig.real)) * np.min(np.abs(eig)))
 
     m = np.array([margin(v) for v in V])
+    if m.size and m[0] <= 0:
+        return float(V[0]), True
     down = np.nonzero((m[:-1] > 0) & (m[1:] <= 0))[0]
     if down.size == 0:
-        return None
+        return None, False
     i = int(down[0])
-    return float(brentq(margin, V[i], V[i + 1], xtol=1e-9 * V[i + 1]))
+    return float(brentq(margin, V[i], V[i + 1], xtol=1e-9 * V[i + 1])), False
 
 
 __all__ = ["FlutterPoint", "FlutterSweep", "ModalStructure", "pk_sweep"]
