@@ -123,10 +123,10 @@ class ComponentSet:
 
         wanted = ("cn_alpha", "ca", "cp", "cmq", "deflection_ratio")
         # Each component's Mach-only coefficients from one interpolant (`AeroTable.sample`).
-        at_grid = []
+        at_grid = {}
         for c in comps:
             names = [k for k in wanted if c.table.has(k) and c.table.coefficients[k].ndim == 1]
-            at_grid.append(dict(zip(names, c.table.sample(names, mach), strict=True)))
+            at_grid[id(c)] = dict(zip(names, c.table.sample(names, mach), strict=True))
 
         def sample(c: AeroComponent, name: str, default=0.0) -> np.ndarray:
             if not c.table.has(name):
@@ -134,7 +134,7 @@ class ComponentSet:
             if c.table.coefficients[name].ndim == 2:  # over (Mach, α): its α = 0 value
                 a0 = float(np.clip(0.0, c.table.alpha[0], c.table.alpha[-1]))
                 return c.table(name, mach, np.full(mach.size, a0))
-            return at_grid[next(i for i, x in enumerate(comps) if x is c)][name]
+            return at_grid[id(c)][name]
 
         g = self.resampled
         g["mach0"], g["step"], g["n"] = float(mach[0]), GRID_STEP, mach.size

@@ -700,26 +700,13 @@ def minimal_jacobian(y0, P, scales, h_rel, out):
     out[0, 1], out[0, 2] = 0.5 * w0[2], -0.5 * w0[1]
     out[1, 0], out[1, 2] = -0.5 * w0[2], 0.5 * w0[0]
     out[2, 0], out[2, 1] = 0.5 * w0[1], -0.5 * w0[0]
-    q0 = y0[QUATERNION_START:QUATERNION_START + 4]
     yp = y0.copy()
     fp = np.empty(size)
     fm = np.empty(size)
     for j in range(m):
         h = h_rel * scales[j]
         for sgn in (1.0, -1.0):
-            yp[:] = y0
-            d = sgn * h
-            if j < 3:
-                # Q₀ ⊗ (cos(d/2), sin(d/2) e_j)
-                c, s = np.cos(0.5 * d), np.sin(0.5 * d)
-                e = np.zeros(3)
-                e[j] = s
-                yp[QUATERNION_START] = q0[0] * c - q0[1] * e[0] - q0[2] * e[1] - q0[3] * e[2]
-                yp[QUATERNION_START + 1] = q0[0] * e[0] + q0[1] * c + q0[2] * e[2] - q0[3] * e[1]
-                yp[QUATERNION_START + 2] = q0[0] * e[1] - q0[1] * e[2] + q0[2] * c + q0[3] * e[0]
-                yp[QUATERNION_START + 3] = q0[0] * e[2] + q0[1] * e[1] - q0[2] * e[0] + q0[3] * c
-            else:
-                yp[VELOCITY_START + (j - 3)] += d  # v, ω, q, q̇ sit contiguously from v
+            _perturbed(y0, j, sgn * h, yp)
             f = fp if sgn > 0 else fm
             fl, bad = rhs(0.0, yp, FREE, P, f)
             if fl != 0.0 and flags[0] == 0.0:
