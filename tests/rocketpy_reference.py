@@ -38,7 +38,11 @@ nozzle_radius : nozzle exit radius [m] (only enters RocketPy's jet-damping /
           rotational mass-flow terms); default 0.5 * reference_radius
 earth_rotation : bool, default False -> Coriolis term switched off
 max_time : float, default 600 s
-ode_solver, rtol, atol, max_time_step : forwarded to Flight (defaults = RocketPy's)
+ode_solver, rtol, atol, max_time_step, time_overshoot : forwarded to Flight (defaults =
+          RocketPy's)
+air_brakes : dict with ``cd_max`` (ΔC_D at full deployment on π r_ref²), ``rate`` [Hz] and
+          ``law(t, height_above_site, v_z, level) -> level``: RocketPy's AirBrakes driven by
+          a discrete controller calling the law
 """
 
 from __future__ import annotations
@@ -197,6 +201,21 @@ def build_rocketpy_objects(spec):
         angular_position=45.0,
     )
 
+    brakes = spec.get("air_brakes")
+    if brakes is not None:  # a ΔC_D = cd_max · level on π r², the level set by a law
+        law, cd_max = brakes["law"], float(brakes["cd_max"])
+
+        def controller(time, sampling_rate, state, state_history, observed, air_brakes,
+                       sensors=None, environment=None):
+            level = law(time, state[2] - elev, state[5], air_brakes.deployment_level)
+            air_brakes.deployment_level = level
+            return (time, level)
+
+        rocket.add_air_brakes(
+            drag_coefficient_curve=lambda level, mach: cd_max * level,
+            controller_function=controller, sampling_rate=float(brakes["rate"]),
+            clamp=True, reference_area=None, override_rocket_drag=False)
+
     flight_kwargs = dict(
         rail_length=float(spec["rail_length"]),
         inclination=float(spec["inclination"]),
@@ -204,7 +223,7 @@ def build_rocketpy_objects(spec):
         terminate_on_apogee=True,
         max_time=float(spec.get("max_time", 600.0)),
     )
-    for key in ("ode_solver", "rtol", "atol", "max_time_step"):
+    for key in ("ode_solver", "rtol", "atol", "max_time_step", "time_overshoot"):
         if key in spec:
             flight_kwargs[key] = spec[key]
     return env, rocket, motor, flight_kwargs

@@ -797,7 +797,8 @@ class Case:
         return SolverOptions(**kw)
 
     def fly(self, *, rigid: bool = False, options=None, progress: bool = False,
-            to_ground: bool | None = None, detail: bool = True):
+            to_ground: bool | None = None, detail: bool = True, controller=None,
+            sensors=None, actuators=None, seed: int | None = None):
         """The powered ascent from the rail to apogee (or to the ground), and on the case's
         recovery devices to landing (`flexrocket fly`).
 
@@ -814,12 +815,25 @@ class Case:
         detail : bool
             False leaves out of the dataset what the summary does not need (the Monte
             Carlo's runs): the key-node loads and the descent (kept in ``Flight.descent``).
+        controller : str or object, optional
+            Fly under a controller (`control.flown.make_controller`: ``pid``, ``apogee``,
+            ``module:function``, or a controller object); default the case's ``[control]
+            controller`` (``"none"``: none).
+        sensors, actuators : sequence, optional
+            The flown `control.sensors.SensorSpec` and `control.actuators.ActuatorSpec`
+            (default the case's ``[sensors]`` and ``[actuators]``).
+        seed : int, optional
+            The sensors' noise seed (default ``[control] seed``).
 
         Returns
         -------
         results.flight.Flight
             The time histories (an xarray Dataset, SI units), the summary (apogee [m], max
-            speed [m/s], max q [Pa], …), the run; ``text()`` is the CLI's report.
+            speed [m/s], max q [Pa], …), the run; ``text()`` is the CLI's report. Under a
+            controller, its record (``control``, the dataset's ``control_time`` variables,
+            the summary's ``control``); the key-node loads are left out when it moves the fins,
+            air brakes or node loads (the dataset's aerodynamics are those of the vehicle
+            without its inputs).
         """
         from .dynamics.scenarios import ascent
         from .dynamics.simulator import Simulator
@@ -828,12 +842,27 @@ class Case:
         if self.spec.motor is None:
             raise ConfigError(f"{self.path}: an ascent needs a [motor] table")
         sys = self.flight_system(rigid=rigid)
-        sim = Simulator(sys, options or self.solver_options())
+        options = options or self.solver_options()
+        if controller is None and self.spec.control is not None:
+            controller = self.spec.control.controller
+        if controller is None or controller == "none":
+            sim, loop = Simulator(sys, options), None
+        else:
+            from .control.flown import controlled_simulator
+
+            sim, loop = controlled_simulator(self, sys, options, controller, sensors=sensors,
+                                             actuators=actuators, seed=seed)
+            sys = sim.sys
         down = self.spec.flight.to_ground if to_ground is None else to_ground
         y0, plan = ascent(sys, sim, to_ground=down)
         run = _run_with_progress(sim, y0, plan, progress, "ascent")
+        moved_aero = loop is not None and any(s.kind != "tvc" for s in loop.inputs)
         flight = flight_result(run, self.vehicle, kind="ascent", rigid=rigid,
-                               site_altitude=self.spec.launch.site_altitude, loads=detail)
+                               site_altitude=self.spec.launch.site_altitude,
+                               loads=detail and not moved_aero)
+        if loop is not None:
+            name = controller if isinstance(controller, str) else type(controller).__name__
+            flight = flight.with_control(loop.record, name)
         if self.spec.recovery and flight.summary.get("reason") == "apogee":
             descent = self.descend(flight)
             ds = _with_descent(flight.dataset, descent) if detail else flight.dataset
@@ -946,6 +975,10 @@ class Case:
                 flight = self.fly(rigid=rigid)
             else:
                 raise ParameterError("scenario", f"expected ascent or drop, got {scenario!r}")
+        if getattr(flight, "control", None) is not None:
+            raise ConfigError(f"{self.path}: the structural loads of a controlled flight are "
+                              "not computed: the loads' operator does not yet carry the "
+                              "actuators' loads (the gimbaled thrust, the moved fins)")
         rigid = bool(flight.run.system.layout.n == 0)
         if stations is None:
             stations = self.load_stations()

@@ -190,7 +190,8 @@ def _cmd_fly(args) -> dict:
     from .case import load_case
 
     case = load_case(args.config)
-    flight = case.fly(rigid=args.rigid, progress=not args.json)
+    flight = case.fly(rigid=args.rigid, progress=not args.json, controller=args.controller,
+                      seed=args.seed)
     return _flight_command(args, case, flight, "flight", "ascent")
 
 
@@ -624,6 +625,12 @@ def build_parser() -> argparse.ArgumentParser:
     fl.add_argument("--loads", action="store_true",
                     help="the structural loads at the case's [loads] stations join the "
                          "dataset (loads_*) and the summary (as flexrocket loads gives them)")
+    fl.add_argument("--controller", metavar="NAME",
+                    help="fly under a controller: pid ([[control.loop]]), apogee "
+                         "([control.apogee]), module:function or file.py:function (called "
+                         "with the case), or none (default: the case's [control] controller)")
+    fl.add_argument("--seed", type=int, help="the sensors' noise seed (default: [control] "
+                    "seed)")
     vtk_args(fl)
     fl.add_argument("--json", action="store_true", help="one JSON object on stdout")
     fl.set_defaults(func=_cmd_fly)

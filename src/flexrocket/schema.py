@@ -257,18 +257,84 @@ CASE = {
                   "basis of the shapes at three sample thicknesses: a few sums a point) or "
                   "fresh (the case's shapes reduced afresh at each thickness: the model "
                   "flexrocket stability analyses)")}),
-    "sensors": Table("[sensors]", False, "flexrocket linearize's default outputs: name = spec.",
-                     {"NAME": ("string", "none", "gyro@LOC, accel@LOC, alpha, beta, attitude, "
-                               "fin_tip, state:LABEL; LOC = node:ID, station:VALUE, cg, "
-                               "nozzle")}),
-    "actuators": Table("[actuators]", False, "flexrocket linearize's default inputs: "
-                       "name = spec.", {"NAME": ("string", "none", "tvc, wind, force@LOC, "
-                                                 "moment@LOC, fin:K, fins")}),
+    "sensors": Table("[sensors]", False, "The sensors: flexrocket linearize's default "
+                     "outputs, and what a controlled flight reads. name = spec, or a table "
+                     "[sensors.NAME] with the spec and a noise model.",
+                     {"NAME": ("string or table", "none", "gyro@LOC, accel@LOC, baro@LOC, "
+                               "gnss, alpha, beta, attitude, fin_tip, state:LABEL; LOC = "
+                               "node:ID, station:VALUE, cg, nozzle")}),
+    "actuators": Table("[actuators]", False, "The actuators: flexrocket linearize's default "
+                       "inputs, and what a controlled flight drives. name = spec, or a table "
+                       "[actuators.NAME] with the spec and a servo.",
+                       {"NAME": ("string or table", "none", "tvc, wind, force@LOC, "
+                                 "moment@LOC, fin:K, fins, airbrake")}),
+    "control": Table("[control]", False, "A controller flown with the ascent (flexrocket fly; "
+                     "--controller overrides it).", {
+        "controller": ("string", "none", "pid (the [[control.loop]] loops), apogee "
+                       "([control.apogee]), or module:function / file.py:function (called "
+                       "with the case: returns a controller, or a law f(t, readings) -> "
+                       "commands run at the rate)"),
+        "rate": ("frequency", "100 Hz", "the controller's sample rate (and the sensors' and "
+                 "actuators' unless they give their own)"),
+        "seed": ("integer", "0", "the sensors' noise seed")}),
 }
 
 
 # tables inside a table: their keys are read like a table's (`default_value`, `keys`)
 SUBTABLES = {
+    "sensors.NAME": Table("[sensors.NAME]", False, "A sensor with its noise model "
+                          "(control.sensors), each value in the reading's SI unit (rad/s, "
+                          "m/s^2, Pa, m).", {
+        "signal": ("string", REQUIRED, "the output spec, as [sensors]' values"),
+        "rate": ("frequency", "none", "samples per second (default the controller's)"),
+        "noise_density": ("number", "0", "white noise density N [unit/sqrt(Hz)] (a gyro's "
+                          "angle random walk)"),
+        "bias": ("number", "0", "constant bias [unit]"),
+        "bias_instability": ("number", "0", "the bias random walk's density K [unit/sqrt(s)]"),
+        "scale_factor": ("number", "0", "relative scale-factor error"),
+        "quantization": ("number", "0", "the reading's step [unit]"),
+        "range": ("number", "none", "saturation at +-range [unit]")}),
+    "actuators.NAME": Table("[actuators.NAME]", False, "An actuator with its servo "
+                            "(control.actuators); limits in the input's unit (angles for tvc "
+                            "and fins, the level 0-1 for air brakes).", {
+        "signal": ("string", REQUIRED, "the input spec, as [actuators]' values"),
+        "frequency": ("frequency", "none", "the second-order servo's natural frequency "
+                      "(none: ideal)"),
+        "damping": ("number", "0.7", "the servo's damping ratio"),
+        "limit": ("angle", "none", "position limit +-limit (a bare number for loads)"),
+        "rate_limit": ("angular_rate", "none", "rate limit (a bare number per second for "
+                       "air brakes and loads)"),
+        "rate": ("frequency", "none", "updates per second (default the controller's)"),
+        "drag_coefficient": ("number", "0", "air brakes: their C_D increment at full "
+                             "deployment, on the reference area")}),
+    "control.loop": Table("[[control.loop]]", True, "The pid controller's loops: u = kp e + "
+                          "ki integral(e) + kd de/dt, e = setpoint - measurement.", {
+        "measurement": ("string", REQUIRED, "a reading's name (sensor name _ axis, e.g. "
+                        "gyro_y)"),
+        "command": ("string", REQUIRED, "an actuator command's name (e.g. gimbal_pitch)"),
+        "kp": ("number", "0", "proportional gain"),
+        "ki": ("number", "0", "integral gain [1/s]"),
+        "kd": ("number", "0", "derivative gain [s]"),
+        "setpoint": ("number", "0", "the measurement's target"),
+        "notch": ("frequency", "none", "a notch filter on the measurement at this frequency"),
+        "notch_width": ("number", "0.5", "the notch's relative width"),
+        "notch_depth": ("number", "0", "the notch's gain at its centre"),
+        "lowpass": ("frequency", "none", "a second-order Butterworth low-pass on the "
+                    "measurement"),
+        "derivative_filter": ("frequency", "none", "the derivative's first-order filter "
+                              "corner (none: the backward difference)"),
+        "limit": ("angle", "none", "command limit +-limit (a bare number: SI)"),
+        "offset": ("angle", "0", "added to the command (a bare number: SI)")}),
+    "control.apogee": Table("[control.apogee]", False, "The apogee controller: air brakes "
+                            "aimed at a target apogee from the GNSS height and vertical "
+                            "speed.", {
+        "target": ("length", REQUIRED, "the apogee aimed at, above the site"),
+        "command": ("string", REQUIRED, "the air brakes' command name"),
+        "after": ("time", "the motor's burn time", "no deployment before this time"),
+        "kp": ("number", "20", "deployment per relative apogee excess"),
+        "ki": ("number", "0", "integral gain [1/s]"),
+        "height": ("string", "gnss_z", "the height reading"),
+        "vertical_speed": ("string", "gnss_vz", "the vertical-speed reading")}),
     "wind.gust": Table("[[wind.gust]]", True, "1-cosine discrete gusts (MIL-F-8785C); "
                        "[drop.gust] takes the same keys.", {
         "speed": ("velocity", REQUIRED, "peak gust speed"),

@@ -25,18 +25,18 @@ from .. import schema
 from ..aero.estimator import FIN_PROFILES
 from ..aero.table import AeroTable
 from ..configtable import REQUIRED, ConfigTable, did_you_mean, show
-from ..control.signals import INPUT_KINDS, OUTPUT_KINDS, check_spec
 from ..dynamics.scenarios import Launch
 from ..dynamics.wind import DrydenTurbulence, Gust, WindModel, WindProfile, from_direction
 from ..errors import ConfigError
 from ..geometry import PointMass, Vehicle
 from ..propulsion import ThrustCurve, read_thrust_curve
 from ..stability.planar import PLANAR_FINS
+from .control import ControlSpec, parse_actuators, parse_control, parse_sensors
 from .vehicle import VEHICLE_TABLES, load_vehicle
 
 DEFAULT_SHAPES = "free-free:bending-y,bending-z,torsion+fin-root-clamped:flap,torsion"
 CASE_TABLES = ("motor", "launch", "aero", "wind", "drop", "flight", "fe_model", "sweep",
-               "sensors", "actuators", "recovery", "weather", "dispersion", "loads")
+               "sensors", "actuators", "control", "recovery", "weather", "dispersion", "loads")
 # every table's keys and defaults are the schema's alone (`schema.keys`, `schema.defaults`)
 WEATHER_KEYS = schema.keys("weather")
 RECOVERY_KEYS = schema.keys("recovery")
@@ -160,8 +160,12 @@ class CaseSpec:
     drop: DropSpec
     flight: FlightSpec
     sweep: SweepDefaults
-    sensors: dict = field(default_factory=dict)
-    actuators: dict = field(default_factory=dict)
+    sensors: dict = field(default_factory=dict)  # name -> output spec (control.signals)
+    actuators: dict = field(default_factory=dict)  # name -> input spec
+    # the flown sensors and actuators with their models (control.closedloop), and [control]
+    sensor_specs: tuple = ()
+    actuator_specs: tuple = ()
+    control: ControlSpec | None = None
     recovery: tuple = ()  # dynamics.recovery.RecoveryDevice, in the file's order
     weather: object = None  # dynamics.weather.Sounding of [weather], or None
 
@@ -262,63 +266,16 @@ def case_spec(path: Path, vehicle: Vehicle) -> CaseSpec:
         wind = replace(wind, profile=weather.wind_profile(launch.site_altitude))
     drop = parse_drop(extra.get("drop", {}))
     flight = parse_flight(extra.get("flight", {}))
+    sensors = parse_sensors(extra.get("sensors", {}))
+    actuators = parse_actuators(extra.get("actuators", {}))
 
     return CaseSpec(path=path, vehicle=vehicle, motor=motor, launch=launch, aero=aero,
                     wind=wind, drop=drop, flight=flight, sweep=parse_sweep(extra.get("sweep", {})),
-                    sensors=parse_sensors(extra.get("sensors", {})),
-                    actuators=parse_actuators(extra.get("actuators", {})),
+                    sensors={sp.name: sp.signal for sp in sensors},
+                    actuators={ap.name: ap.signal for ap in actuators},
+                    sensor_specs=sensors, actuator_specs=actuators,
+                    control=parse_control(extra["control"]) if "control" in extra else None,
                     recovery=parse_recovery(extra.get("recovery", [])), weather=weather)
-
-
-def _signal_table(value, table: str, kinds: tuple[str, ...]) -> dict[str, str]:
-    if not isinstance(value, dict):
-        raise ConfigError(f"{table}: expected a table of name = \"spec\", got {show(value)}")
-    return {str(name): check_spec(spec, f"{table}.{name}", kinds)
-            for name, spec in value.items()}
-
-
-def parse_sensors(value) -> dict[str, str]:
-    """The ``[sensors]`` table: name → output spec (``gyro@LOC``, ``accel@LOC``, ``alpha``, …:
-    `control.signals`), each checked; `flexrocket linearize`'s default outputs.
-
-    Parameters
-    ----------
-    value : object
-        The parsed ``[sensors]`` table.
-
-    Returns
-    -------
-    dict of str to str
-        Sensor name → its output spec, as given.
-
-    Raises
-    ------
-    ConfigError
-        Not a table, or a spec of an unknown kind or badly formed.
-    """
-    return _signal_table(value, "sensors", OUTPUT_KINDS)
-
-
-def parse_actuators(value) -> dict[str, str]:
-    """The ``[actuators]`` table: name → input spec (``tvc``, ``wind``, ``force@LOC``,
-    ``fin:K``, …: `control.signals`), each checked; `flexrocket linearize`'s default inputs.
-
-    Parameters
-    ----------
-    value : object
-        The parsed ``[actuators]`` table.
-
-    Returns
-    -------
-    dict of str to str
-        Actuator name → its input spec, as given.
-
-    Raises
-    ------
-    ConfigError
-        Not a table, or a spec of an unknown kind or badly formed.
-    """
-    return _signal_table(value, "actuators", INPUT_KINDS)
 
 
 def parse_weather(value, base: Path):
@@ -993,5 +950,5 @@ __all__ = ["AERO_KEYS", "DEFAULT_SHAPES", "AeroSpec", "CASE_TABLES", "CaseSpec",
            "PROTUBERANCE_KEYS", "RECOVERY_KEYS", "SWEEP_KEYS", "SweepDefaults", "TURBULENCE_KEYS",
            "WEATHER_KEYS", "WIND_KEYS", "case_spec", "cylinder_inertia", "load_case_spec",
            "parse_aero", "parse_drop", "parse_flight", "parse_gust", "parse_launch", "parse_loads",
-           "parse_actuators", "parse_motor", "parse_recovery", "parse_sensors", "parse_sweep",
+           "parse_motor", "parse_recovery", "parse_sweep",
            "parse_weather", "parse_wind", "unknown_table"]

@@ -41,6 +41,7 @@ from ..propulsion import ThrustCurve
 from ..stability.linear import Linearization, analyse, state_map
 from ..stability.trim import Trim, axial_force, steady_trim
 from ..vecmath import quat_to_matrix
+from .readout import READING_SIZE, structure_reading
 from .signals import Signal
 
 HOLD_HORIZON = 1.0e6  # [s] the held motor's "burn time": longer than any run
@@ -249,6 +250,59 @@ def deflect_fins(fv, deflections: dict[int, float]):
     return replace(fv, components=new)
 
 
+def brake_vehicle(fv, delta_cd: float):
+    """The `FlightVehicle` with ``delta_cd`` added to its first body component's axial-force
+    coefficient at every Mach (air brakes: a drag increment on the reference area, along the
+    body axis, so its point of action on the axis does not matter).
+
+    Parameters
+    ----------
+    fv : vehicle.FlightVehicle
+        The flight vehicle.
+    delta_cd : float
+        ΔC_D = ΔC_A [1] on the components' reference area.
+
+    Returns
+    -------
+    vehicle.FlightVehicle
+        A copy with that component's table shifted; the structure is unchanged.
+    """
+    comps = list(fv.components.components)
+    k = brake_component(fv)
+    c = comps[k]
+    coef = dict(c.table.coefficients)
+    # the component's coefficients are on its own table's area: ΔC_A scaled onto it
+    scale = fv.components.reference_area / c.table.reference_area
+    ca = coef.get("ca")
+    coef["ca"] = (np.zeros(c.table.mach.size) if ca is None else np.asarray(ca, dtype=float)) \
+        + delta_cd * scale
+    comps[k] = replace(c, table=replace(c.table, coefficients=coef))
+    cs = fv.components
+    new = ComponentSet(tuple(comps), cs.reference_area, cs.reference_length,
+                       mach_window=cs.mach_window)
+    return replace(fv, components=new)
+
+
+def brake_component(fv) -> int:
+    """The index of the component that carries the air brakes' drag: the first body one.
+
+    Parameters
+    ----------
+    fv : vehicle.FlightVehicle
+        The flight vehicle.
+
+    Returns
+    -------
+    int
+        Its index in ``fv.components.components``.
+    """
+    for k, c in enumerate(fv.components.components):
+        if c.kind == "body":
+            return k
+    raise ConfigError("air brakes need a body component to carry their drag; the vehicle "
+                      "has fins only")
+
+
 def with_inputs(sys: FlightSystem, inputs: tuple[Signal, ...], u: np.ndarray,
                 C0: np.ndarray) -> FlightSystem:
     """``sys`` with the inputs ``u`` applied (module docstring); ``C0``: the trim attitude
@@ -278,6 +332,7 @@ def with_inputs(sys: FlightSystem, inputs: tuple[Signal, ...], u: np.ndarray,
     wind = np.zeros(3)
     loads: dict[int, np.ndarray] = {}
     fins: dict[int, float] = {}
+    brake = 0.0
     for s, val in zip(inputs, u, strict=True):
         if val == 0.0:
             continue
@@ -290,6 +345,8 @@ def with_inputs(sys: FlightSystem, inputs: tuple[Signal, ...], u: np.ndarray,
             fm[s.index + (0 if s.kind == "force" else 3)] += val
         elif s.kind == "fin":
             fins[s.index] = fins.get(s.index, 0.0) + val
+        elif s.kind == "airbrake":
+            brake += val
     out = sys
     if np.any(tvc):
         th = sys.thrust
@@ -305,6 +362,10 @@ def with_inputs(sys: FlightSystem, inputs: tuple[Signal, ...], u: np.ndarray,
         out = replace(out, vehicle=deflect_fins(sys.vehicle, fins),
                       vehicle_on=None if sys.vehicle_on is None
                       else deflect_fins(sys.vehicle_on, fins))
+    if brake:
+        out = replace(out, vehicle=brake_vehicle(out.vehicle, brake),
+                      vehicle_on=None if out.vehicle_on is None
+                      else brake_vehicle(out.vehicle_on, brake))
     return out
 
 
@@ -315,7 +376,7 @@ def input_scales(inputs: tuple[Signal, ...], sys: FlightSystem, trim: Trim) -> n
     length = float(np.ptp(body.coords[:, 0])) or 1.0
     w = max(trim.weight, 1e-9)
     table = {"tvc": 1.0, "fin": 1.0, "wind": max(trim.speed, 1.0), "force": w,
-             "moment": w * length}
+             "moment": w * length, "airbrake": 1.0}
     return np.array([table[s.kind] for s in inputs])
 
 
@@ -357,30 +418,14 @@ def read_outputs(sys: FlightSystem, outputs: tuple[Signal, ...], x: np.ndarray, 
     for i, o in enumerate(outputs):
         key = (o.kind, o.node)
         if key not in cache:
-            cache[key] = _measure(sys, body, o, C, R, v, w, q, qd, s, x, ydot, fin_tips)
+            cache[key] = _measure(sys, body, o, C, R, v, w, q, qd, s, x, y, ydot, fin_tips)
         out[i] = cache[key][o.index]
     return out
 
 
-def _measure(sys, body, o, C, R, v, w, q, qd, s, x, ydot, fin_tips):
-    lay = sys.layout
-    if o.kind in ("gyro", "accel"):
-        r = int(body.node_index([o.node])[0])
-        S = body.node_shapes[r]
-        rot = S[3:] @ q  # the node's elastic rotation: its frame is turned by it
-        if o.kind == "gyro":
-            m = w + S[3:] @ qd
-        else:
-            a_b = ydot[lay.v] + np.cross(w, v)  # the B origin's acceleration, B axes
-            wd, qdd = ydot[lay.omega], ydot[lay.qdot]
-            pos = body.coords[r] + S[:3] @ q
-            ud, udd = S[:3] @ qd, S[:3] @ qdd
-            acc = a_b + np.cross(wd, pos) + np.cross(w, np.cross(w, pos)) \
-                + 2.0 * np.cross(w, ud) + udd
-            z = cg_position(body, R, C, q)[2] + sys.site_altitude
-            g_b = C.T @ np.array([0.0, 0.0, -float(sys.atmosphere.gravity(z))])
-            m = acc - g_b  # specific force: what the accelerometer's proof mass feels
-        return m - np.cross(rot, m)
+def _measure(sys, body, o, C, R, v, w, q, qd, s, x, y, ydot, fin_tips):
+    if o.kind in READING_SIZE:
+        return structure_reading(sys, body, o.kind, o.node, y, ydot)
     if o.kind in ("alpha", "beta"):
         cg = (body.c + body.P @ q) / body.mass
         z = cg_position(body, R, C, q)[2]

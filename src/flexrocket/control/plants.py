@@ -24,7 +24,7 @@ def default_inputs(case, powered: bool) -> list[str] | dict:
 def _signals(case, sys, inputs, outputs, powered: bool, labels):
     body = sys.mass.full
     n_fins = sum(1 for c in sys.vehicle.components.components if c.kind == "fin")
-    nozzle = None if case.spec.motor is None else _nozzle_node(case, body)
+    nozzle = None if case.spec.motor is None else nozzle_node(case, body)
     cg_station = float(-body.c[0] / body.mass)
     ins = parse_inputs(default_inputs(case, powered) if inputs is None else inputs, body,
                        n_fins=n_fins, nozzle=nozzle, cg_station=cg_station,
@@ -38,7 +38,21 @@ def _signals(case, sys, inputs, outputs, powered: bool, labels):
     return ins, outs
 
 
-def _nozzle_node(case, body) -> int:
+def nozzle_node(case, body) -> int:
+    """The body node nearest the motor's nozzle station: the TVC's node.
+
+    Parameters
+    ----------
+    case : case.Case
+        The case (its ``[motor]`` position).
+    body : flexbody.body.FlexibleBody
+        The reduced body.
+
+    Returns
+    -------
+    int
+        The node id.
+    """
     rows = body.node_index(body.groups.get("body", body.node_ids))
     target = np.array([-case.spec.motor.position, 0.0, 0.0])
     return int(body.node_ids[rows[int(np.argmin(np.linalg.norm(body.coords[rows] - target,
@@ -201,7 +215,7 @@ def plants_along_ascent(case, times, *, inputs=None, outputs=None, rigid: bool =
     return out
 
 
-__all__ = ["DEFAULT_OUTPUTS", "ascent_state", "plant_at", "plants_along_ascent"]
+__all__ = ["DEFAULT_OUTPUTS", "ascent_state", "nozzle_node", "plant_at", "plants_along_ascent"]
 
 
 def bending_antinode_station(body) -> float:

@@ -8,14 +8,18 @@ inputs
     ``wind_z`` [m/s] in the trim's body axes; ``force@LOC`` and ``moment@LOC`` — a force [N] or
     moment [N·m] (x, y, z in B) at a node; ``fin:K`` — the deflection [rad] of fin K (a
     rotation about its outward span direction, right-handed, through its key node: the
-    hinge line), ``fins`` every fin.
+    hinge line), ``fins`` every fin; ``airbrake`` — a drag coefficient increment ΔC_D [1] on
+    the reference area, along the body axis (air brakes: their deployed drag).
 outputs
     ``gyro@LOC`` — angular velocity [rad/s] (x, y, z) of the structure at a node, in the
     node's deformed frame: the rigid ω plus the elastic rotation rate there;
     ``accel@LOC`` — the specific force [m/s²] an accelerometer there measures, in the node's
     frame; ``alpha``, ``beta`` [rad] of the CG's air-relative velocity; ``attitude`` — the
     rotation vector θ [rad] from the trim attitude; ``fin_tip`` — each fin's tip deflection
-    along its normal [m]; ``state:LABEL`` — any state of the plant (its label).
+    along its normal [m]; ``state:LABEL`` — any state of the plant (its label);
+    ``baro@LOC`` — the static pressure [Pa] at a node; ``gnss`` — the CG's position above the
+    site and velocity in I (``gnss_x`` … ``gnss_vz``, [m], [m/s]). `control.readout` says what
+    each located sensor reads.
 
 A location LOC is ``node:ID``, ``station:VALUE`` (the body node nearest that station, e.g.
 ``station:1.2m``), ``cg`` (the body node nearest the CG) or ``nozzle`` (the nozzle key node).
@@ -33,9 +37,10 @@ from ..configtable import did_you_mean
 from ..errors import ConfigError
 from ..units import parse_quantity
 
-INPUT_KINDS = ("tvc", "wind", "force", "moment", "fin", "fins")
-OUTPUT_KINDS = ("gyro", "accel", "alpha", "beta", "attitude", "fin_tip", "state")
-LOCATED = ("force", "moment", "gyro", "accel")
+INPUT_KINDS = ("tvc", "wind", "force", "moment", "fin", "fins", "airbrake")
+OUTPUT_KINDS = ("gyro", "accel", "alpha", "beta", "attitude", "fin_tip", "state", "baro",
+                "gnss")
+LOCATED = ("force", "moment", "gyro", "accel", "baro")
 AXES = "xyz"
 
 
@@ -226,6 +231,8 @@ def parse_inputs(specs, body, *, n_fins: int, nozzle: int | None, cg_station: fl
         elif base == "wind":
             out += [Signal(f"{prefix}_{a}", "wind", "m/s", -1, i, spec)
                     for i, a in enumerate(AXES)]
+        elif base == "airbrake":
+            out.append(Signal(prefix, "airbrake", "1", -1, 0, spec))
         elif base in ("force", "moment"):
             node = resolve_location(loc, body, nozzle=nozzle, cg_station=cg_station, where=w)
             out += _three_axes(base, "N" if base == "force" else "N*m", node, label, tag, spec)
@@ -275,6 +282,12 @@ def parse_outputs(specs, body, *, n_fins: int, nozzle: int | None, cg_station: f
             node = resolve_location(loc, body, nozzle=nozzle, cg_station=cg_station, where=w)
             out += _three_axes(base, "rad/s" if base == "gyro" else "m/s^2", node, label, tag,
                                spec)
+        elif base == "baro":
+            node = resolve_location(loc, body, nozzle=nozzle, cg_station=cg_station, where=w)
+            out.append(Signal(label or f"baro{tag}", "baro", "Pa", node, 0, spec))
+        elif base == "gnss":
+            out += [Signal(f"{label or 'gnss'}_{a}", "gnss", "m" if i < 3 else "m/s", -1, i,
+                           spec) for i, a in enumerate(("x", "y", "z", "vx", "vy", "vz"))]
         elif base in ("alpha", "beta"):
             out.append(Signal(label or base, base, "rad", -1, 0, spec))
         elif base == "attitude":

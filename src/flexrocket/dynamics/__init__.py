@@ -19,7 +19,7 @@ __getattr__, __dir__, __all__ = attach(__name__, {
     "recovery": ("Descent", "RecoveryDevice", "descend"),
     "scenarios": ("DropSettling", "Launch", "ascent", "attitude_from_axes", "custom", "drop",
         "drop_settling", "quasi_static_q", "rail_for"),
-    "simulator": ("FlightRun", "Segment", "Simulator", "SolverOptions"),
+    "simulator": ("FlightRun", "Sampler", "Segment", "Simulator", "SolverOptions"),
     "tables": ("UniformTable", "hermite"),
     "weather": ("Sounding", "geometric_height", "read_era5", "read_sounding_csv", "read_wyoming"),
     "wind": ("DrydenTurbulence", "Gust", "WindModel", "WindProfile", "from_direction"),

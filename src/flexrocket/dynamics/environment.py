@@ -20,6 +20,7 @@ from ..errors import ConfigError
 from .tables import UniformTable
 
 STEP = 10.0  # table step [m]
+GAMMA_AIR = 1.4  # ratio of specific heats of the 1976 atmosphere
 Z_MIN, Z_MAX = -5000.0, 200_000.0  # table range [m]
 
 
@@ -84,6 +85,23 @@ class AtmosphereTable:
             a [m/s], shape of ``z``.
         """
         return self.table(z)[..., 1]
+
+    def pressure(self, z) -> np.ndarray:
+        """Static pressure p = ρ a²/γ (the ideal gas, p = ρ R T with a² = γ R T; γ = 1.4, the
+        1976 atmosphere's ratio of specific heats).
+
+        Parameters
+        ----------
+        z : float or array_like
+            Geometric altitude [m above sea level]; outside the table the end value is held.
+
+        Returns
+        -------
+        ndarray
+            p [Pa], shape of ``z``.
+        """
+        row = self.table(z)
+        return np.exp(row[..., 0]) * row[..., 1] ** 2 / GAMMA_AIR
 
     def gravity(self, z) -> np.ndarray:
         """Gravitational acceleration g₀(R₀/(R₀ + z))² (no table, no range limit).

@@ -364,6 +364,7 @@ def integrate_segment(
     progress: Callable[[float], None] | None = None,
     stats: Stats | None = None,
     guard: Callable[[float, np.ndarray], str | None] | None = None,
+    sampler: Callable[[float, np.ndarray], bool] | None = None,
 ) -> SegmentResult:
     """Integrate from t0 to t_end (module docstring) with ``stepper`` — `NumpyStepper` or the
     compiled `flight.KernelStepper`: ``linearize(t, y) -> (lin, f(t, y))``, ``step(t, y, h,
@@ -402,6 +403,11 @@ def integrate_segment(
     guard : callable, optional
         ``guard(t, y) -> str or None`` after every accepted step; a message ends the segment
         with the event ``"diverged"``.
+    sampler : callable, optional
+        ``sampler(t, y) -> bool`` after every accepted step that does not end the segment (a
+        discrete controller's sample: its times belong in ``breakpoints``); True says it
+        changed the right-hand side from t on (a held input), so f(t, y) is evaluated
+        afresh — which the next step's linearization does anyway.
 
     Returns
     -------
@@ -522,6 +528,8 @@ def integrate_segment(
         if t >= t_end - 1e-12 * max(1.0, abs(t_end)):
             return _result(t, y, None, None, samples_t, samples_y, record, step_times,
                            samples_r)
+        if sampler is not None and sampler(t, y):
+            g_prev = [ev.g(t, y) for ev in events]  # an event of f (lift-off) sees the input
         lin, f0 = stepper.linearize(t, y)
         en = max(en, 1e-8)
         factor = 0.9 * en ** -0.25

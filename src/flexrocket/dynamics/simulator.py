@@ -136,6 +136,36 @@ class FlightRun:
         return float(self.times[-1])
 
 
+class Sampler:
+    """What a `Simulator` calls at discrete sample times (a controller's sensors and
+    actuators, `control.closedloop`): ``times`` (sorted, [s]) become breakpoints of the steps,
+    and ``sampler(t, y, phase) -> bool`` is called at every step end and segment start; it
+    acts when a sample is due at t and says whether it changed the right-hand side (the
+    Simulator's ``sys`` or the kernel's packed inputs). The interface only; `control` builds
+    them."""
+
+    times: np.ndarray
+
+    def __call__(self, t: float, y: np.ndarray, phase: int) -> bool:  # pragma: no cover
+        """Act if a sample is due at ``t``.
+
+        Parameters
+        ----------
+        t : float
+            Time [s].
+        y : ndarray
+            The state there, (size,).
+        phase : int
+            The segment's phase (FREE, RAIL, HOLD).
+
+        Returns
+        -------
+        bool
+            Whether the right-hand side changed from ``t`` on.
+        """
+        raise NotImplementedError
+
+
 class Simulator:
     """Integrates `FlightSystem` ``sys`` (see the module docstring)."""
 
@@ -155,6 +185,8 @@ class Simulator:
         if self.compiled:
             self._kernel = kernel
             self.P = kernel.pack(sys, self.gusts)
+        # a discrete-time sampler (`Sampler`: a controller's sensors and actuators), or None
+        self.sampler: Sampler | None = None
         # the last compiled read-out of each kind, by (t, the state array itself): the events,
         # the guard and the stepper ask for the same point one after another, and each call
         # into the kernel costs its arguments' unboxing (a few µs)
@@ -216,8 +248,8 @@ class Simulator:
             return f
         gs = self.gusts[:, 2]
 
-        def f_ref(t, y):
-            return rhs(sys, t, y, phase, gs)
+        def f_ref(t, y):  # self.sys at the call: a sampler may change it (held inputs)
+            return rhs(self.sys, t, y, phase, gs)
 
         return f_ref
 
@@ -445,6 +477,9 @@ class Simulator:
         knots = [] if motor is None else list(motor.curve.time)
         for sched in sys.loads:
             knots += list(sched.times)
+        sampler = self.sampler
+        if sampler is not None:
+            knots += list(sampler.times[sampler.times <= t_max])
         gust_t = [g.start_time for g in sys.wind.gusts]
         times, states, phases = [np.array([t0])], [y0[None, :].copy()], [np.array([plan[0].phase])]
         rates = [np.full((1, y0.size), np.nan)]
@@ -466,6 +501,8 @@ class Simulator:
             while True:  # sub-segments between gust starts (each sets a gust's path origin)
                 pending = [tg for tg in gust_t if t + 1e-12 < tg < t_end]
                 t_stop = min(pending) if pending else t_end
+                if sampler is not None:
+                    sampler(t, y, seg.phase)
                 res = self._segment(f, seg.phase, t, y, t_stop, settings, seg_events,
                                     knots, out_t, stats, progress)
                 times.append(res.times)
@@ -515,8 +552,9 @@ class Simulator:
         opts = self.options
         times = np.concatenate([out_t[(out_t > t) & (out_t < t_stop)], [t_stop]]) \
             if np.isfinite(t_stop) else out_t[out_t > t]
-        if opts.method == "etd4" and self.compiled and opts.compiled_loop and all(
-                ev.name in EVENT_CODES and ev.terminal for ev in seg_events):
+        sampler = self.sampler
+        if opts.method == "etd4" and self.compiled and opts.compiled_loop and sampler is None \
+                and all(ev.name in EVENT_CODES and ev.terminal for ev in seg_events):
             return self._compiled_segment(phase, t, y, t_stop, settings, seg_events, knots,
                                           times, stats, progress)
         if opts.method == "etd4":
@@ -524,7 +562,11 @@ class Simulator:
                 self.stepper(phase, stats), t, y, t_stop, settings, elastic=self.layout.elastic,
                 events=seg_events,
                 breakpoints=knots, output_times=times, progress=progress, stats=stats,
-                guard=self.guard)
+                guard=self.guard,
+                sampler=None if sampler is None else lambda tt, yy: sampler(tt, yy, phase))
+        if sampler is not None:
+            raise ValueError(f"a sampler (a controller) needs the etd4 method, not "
+                             f"{opts.method!r}")
         return _solve_ivp_segment(f, t, y, t_stop, opts, self.atol, seg_events, knots, times,
                                   stats)
 
@@ -787,4 +829,4 @@ def _solve_ivp_segment(f, t0, y0, t_stop, opts, atol, events, knots, times, stat
                          states=np.array(ys).reshape(-1, y0.size), events=rec)
 
 
-__all__ = ["FlightRun", "Segment", "Simulator", "SolverOptions"]
+__all__ = ["FlightRun", "Sampler", "Segment", "Simulator", "SolverOptions"]

@@ -15,7 +15,7 @@ from the horizontal.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -34,6 +34,37 @@ class Flight:
     summary: dict
     run: object
     descent: object = None  # dynamics.recovery.Descent, when the case has [[recovery]] devices
+    control: object = None  # control.closedloop.ControlRecord of a controlled flight
+
+    def with_control(self, record, name: str) -> Flight:
+        """This flight with a controller's ``record`` (`control.closedloop.ControlRecord`):
+        its samples join the dataset over ``control_time`` (``reading_*``, ``command_*``,
+        ``actuator_*``, ``saturated_*``, ``elastic_*``, with their units), its
+        ``summary()`` the summary as ``control``.
+
+        Parameters
+        ----------
+        record : control.closedloop.ControlRecord
+            The loop's record.
+        name : str
+            The controller's name (the dataset's ``controller`` attribute).
+
+        Returns
+        -------
+        Flight
+            A copy with the record, the dataset and the summary extended.
+        """
+        import xarray as xr
+
+        arrays = record.arrays()
+        t = arrays.pop("time")
+        data = {k: ("control_time", v, {"units": record.units.get(k, "1")})
+                for k, v in arrays.items()}
+        extra = xr.Dataset(data, coords={"control_time": ("control_time", t, {"units": "s"})})
+        ds = xr.merge([self.dataset, extra], combine_attrs="override")
+        ds.attrs["controller"] = name
+        summary = {**self.summary, "control": {"controller": name, **record.summary()}}
+        return replace(self, dataset=ds, summary=summary, control=record)
 
     def to_netcdf(self, path) -> None:
         """Write the dataset to a netCDF file (`netcdf.write_netcdf`).
@@ -335,6 +366,11 @@ def summary_text(summary: dict, what: str) -> str:
               f"  events             {ev}",
               f"  integration        {summary['n_steps']} steps, {summary['n_rhs']} "
               f"right-hand sides, {summary['wall_s']:.3f} s"]
+    ctl = summary.get("control")
+    if ctl is not None:
+        sat = ", ".join(f"{k} {v * 100:.1f} %" for k, v in ctl["saturated_fraction"].items())
+        lines.append(f"  control            {ctl['controller']} at {ctl['rate_hz']:g} Hz, "
+                     f"{ctl['samples']} samples; at a limit: {sat or 'none'}")
     settling = summary.get("settling")
     if settling is not None:
         lines.append("  settled            " + ("yes: the fall reached its terminal speed" + (
