@@ -12,10 +12,12 @@ from flexrocket.demo import run_demo
 from flexrocket.netcdf import read_netcdf
 
 FILES = ("model.npz", "body.npz", "modes.nc", "frequencies.csv", "flight.nc",
-         "flight_rigid.nc", "drop.nc", "sweep.nc", "tvc_plant.mat", "flutter.nc",
+         "flight_rigid.nc", "drop.nc", "sweep.nc", "tvc_plant.mat", "controlled_burn.nc",
+         "flutter.nc",
          "montecarlo.nc", "loads.nc", "report.md", "report.html")
 FIGURES = ("modes_free_free.png", "modes_fin_root.png", "aero.png", "flight.png", "drop.png",
-           "stability_diagram.png", "bode.png", "flutter_vg_set1.png", "flutter_margins.png",
+           "stability_diagram.png", "bode.png", "csi.png", "controlled_burn.png",
+           "flutter_vg_set1.png", "flutter_margins.png",
            "flutter_thickness.png", "loads.png", "montecarlo.png")
 
 
@@ -40,6 +42,10 @@ def test_demo_writes_every_result(tmp_path):
     assert "## Monte Carlo dispersion" in report and "1 σ:" in report
     assert 0 < mc["min_flutter_margin"]["p01"] <= mc["min_flutter_margin"]["p99"]
     assert mc["descent_rate_mps"]["mean"] > 0
+    csi = out["control"]["csi"]["configs"]  # the CSI demonstration, and the controlled burn
+    assert not csi["flexible"]["stable"] and csi["rigid"]["stable"] and csi["notch"]["stable"]
+    assert "### Control–structure interaction" in report
+    assert out["control"]["controlled_burn"]["samples"] > 1000
     fl = out["flutter"]["fin_sets"][0]
     assert fl["tn4197"]["flutter_speed_mps"] > 0
     json.dumps(out)  # the demo's summary is plain JSON

@@ -157,6 +157,11 @@ def _flight_outputs(case, flight, rigid_flight, out_dir, stem: str, args) -> Non
     flight.to_netcdf(out / f"{stem}.nc")
     plot_flight(flight, out / f"{stem}.png", rigid=rigid_flight,
                 title=f"{case.spec.vehicle.name}: {stem}")
+    if getattr(flight, "control", None) is not None:
+        from .results.controlflightplot import plot_control_flight
+
+        plot_control_flight(flight, out / f"{stem}_control.png",
+                            title=f"{case.spec.vehicle.name}: {stem}, controlled")
 
 
 def _flight_command(args, case, flight, stem: str, title: str) -> dict:

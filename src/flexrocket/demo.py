@@ -7,7 +7,9 @@ flexible body), ``modes.nc`` (netCDF: frequencies, kinds, shapes), ``frequencies
 ``modes_free_free.png``, ``modes_fin_root.png``, ``aero.png``, ``flight.nc`` and
 ``flight_rigid.nc`` (the ascent's time histories), ``flight.png``, ``drop.nc``, ``drop.png``,
 ``sweep.nc`` and ``stability_diagram.png`` (a coarse fin thickness × Mach sweep of both models),
-``tvc_plant.mat`` and ``bode.png`` (the TVC plant), ``flutter.nc``, ``flutter_vg_set*.png``,
+``tvc_plant.mat`` and ``bode.png`` (the TVC plant), ``csi.png``, ``controlled_burn.nc`` and
+``controlled_burn.png`` (a TVC rate loop on the flexible vehicle: the control–structure
+interaction study, and the burn flown under its notched design), ``flutter.nc``, ``flutter_vg_set*.png``,
 ``flutter_margins.png`` and ``flutter_thickness.png`` (fin flutter), ``loads.nc`` and
 ``loads.png`` (the structural loads of the ascent, force summation), ``montecarlo.nc``,
 ``montecarlo.png`` and ``landing.kml`` (a Monte Carlo of the case's ``[dispersion]``, when it
@@ -158,7 +160,9 @@ def run_demo(config: str | None, out_dir: str | Path) -> dict:
             "reduced_frequencies_hz": body.frequencies_reduced_hz.tolist(), "aero": aero_report,
             "flights": {k: f.summary for k, f in flights.items()}, "drop": drop.summary,
             "sweep": None if sweep is None else sweep.as_dict(),
-            "control": None if control is None else control["plant"].as_dict(),
+            "control": None if control is None else {
+                **control["plant"].as_dict(), "csi": control["csi"].summary(),
+                "controlled_burn": control["burn"].summary["control"]},
             "flutter": None if flutter is None else flutter["json"],
             "montecarlo": None if dispersion is None else dispersion["summary"],
             "loads": None if loads is None else loads["summary"]}
@@ -198,8 +202,61 @@ def demo_control(case, out: Path) -> dict | None:
     study = bode_study(case, mach=mach, altitude=alt)
     plot_bode(study, out / "bode.png")
     write_plant(study["flexible"], out / "tvc_plant.mat")
+    csi, burn = demo_csi(case, out)
     return {"plant": study["flexible"], "stations": study["stations"],
-            "antinode": study["antinode"]}
+            "antinode": study["antinode"], "csi": csi, "burn": burn}
+
+
+def demo_csi(case, out: Path):
+    """The control–structure interaction study (`control.csi.csi_study`, `csi.png`) and the
+    burn flown under its stable design — the rate loop with the notch — with a noisy gyro
+    (`controlled_burn.nc`, `controlled_burn.png`).
+
+    Parameters
+    ----------
+    case : case.Case
+        The loaded case (with a motor and bending shapes).
+    out : pathlib.Path
+        Output folder (existing).
+
+    Returns
+    -------
+    csi : control.csi.CSIStudy
+        The study.
+    burn : results.flight.Flight
+        The ascent to burnout + 0.5 s under the controller.
+    """
+    from .control.actuators import ActuatorModel, ActuatorSpec
+    from .control.controllers import PIDController, PIDLoop
+    from .control.csi import csi_study
+    from .control.sensors import SensorModel, SensorSpec
+    from .results.controlflightplot import plot_control_flight, plot_csi_study
+
+    csi = csi_study(case)
+    plot_csi_study(csi, out / "csi.png")
+    notch = csi.configs["notch"]
+    curve = case.spec.motor.curve
+    burn_time = float(curve.burn_time)
+    # the gains scaled from the trim's thrust to the burn's mean: the same loop gain
+    scale = csi.thrust / (float(curve.total_impulse) / burn_time)
+    ctrl = PIDController(tuple(PIDLoop(f"gyro_{ax}", f"gimbal_{cmd}", kp=csi.kp * scale,
+                                       ki=csi.ki * scale, notch_hz=notch.notch_hz)
+                               for ax, cmd in (("y", "pitch"), ("z", "yaw"))), csi.rate,
+                         until=burn_time)
+    gyro = SensorModel(noise_density=DEMO_GYRO_NOISE)
+    servo = ActuatorModel(frequency=csi.servo_hz, damping=0.7, limit=np.radians(5.0),
+                          rate_limit=np.radians(300.0))
+    burn = case.fly(controller=ctrl, options=case.solver_options(max_time=burn_time + 0.5),
+                    sensors=[SensorSpec("gyro", f"gyro@station:{notch.station:.4f}m", gyro)],
+                    actuators=[ActuatorSpec("gimbal", "tvc", servo)])
+    burn.to_netcdf(out / "controlled_burn.nc")
+    plot_control_flight(burn, out / "controlled_burn.png",
+                        title=f"{case.spec.vehicle.name}: the burn under the notched TVC "
+                              "rate loop")
+    return csi, burn
+
+
+DEMO_GYRO_NOISE = 1e-4  # [rad/s/√Hz] the demo gyro's white noise (a MEMS rate gyro's order)
 
 
 def demo_vtk(case, out: Path, modes, flight, drop) -> list[str] | None:

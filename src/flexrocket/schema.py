@@ -276,7 +276,9 @@ CASE = {
                        "commands run at the rate)"),
         "rate": ("frequency", "100 Hz", "the controller's sample rate (and the sensors' and "
                  "actuators' unless they give their own)"),
-        "seed": ("integer", "0", "the sensors' noise seed")}),
+        "seed": ("integer", "0", "the sensors' noise seed"),
+        "until": ("time", "none", "the pid controller's commands are zero from this time "
+                  "on (e.g. the burn time: a gimbal without thrust has no authority)")}),
 }
 
 

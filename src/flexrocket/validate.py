@@ -179,7 +179,8 @@ def check_case(path: str | Path) -> list[Problem]:
         _check(problems, "[wind]", casefile.parse_wind, extra["wind"], base,
                launch or casefile.parse_launch({}))
     for key, parse in (("sensors", casefile.parse_sensors),
-                       ("actuators", casefile.parse_actuators)):
+                       ("actuators", casefile.parse_actuators),
+                       ("control", casefile.parse_control)):
         if key in extra:
             _check(problems, f"[{key}]", parse, extra[key])
     if "recovery" in extra:

@@ -36,14 +36,16 @@ CONTROL_TABLES = ("loop", "apogee")
 class ControlSpec:
     """The ``[control]`` table: the ``controller`` (``pid``, ``apogee``, a
     ``module:function`` or ``file.py:function``; None: none), its ``rate`` [Hz], the noise
-    ``seed``, the PID ``loops`` and the ``apogee`` settings (a dict of `control.controllers.
-    ApogeeController` arguments without the vehicle's drag and density, or None)."""
+    ``seed``, the PID ``loops`` and their end ``until`` [s], and the ``apogee`` settings (a
+    dict of `control.controllers.ApogeeController` arguments without the vehicle's drag and
+    density, or None)."""
 
     controller: str | None
     rate: float
     seed: int
     loops: tuple[PIDLoop, ...] = ()
     apogee: dict | None = None
+    until: float = np.inf
 
 
 def _entries(value, table: str):
@@ -188,9 +190,10 @@ def parse_control(value) -> ControlSpec:
             and ":" not in controller:
         raise ConfigError(f"control.controller: expected pid, apogee, none or "
                           f"module:function, got {controller!r}")
+    until = t.quantity("until", "time", default=None)
     return ControlSpec(controller=None if controller == "none" else controller, rate=rate,
                        seed=t.integer("seed", 0, default=d["seed"]), loops=loops,
-                       apogee=apogee)
+                       apogee=apogee, until=np.inf if until is None else until)
 
 
 def _loop(t: ConfigTable) -> PIDLoop:

@@ -260,10 +260,12 @@ class PIDLoopState:
 @dataclass
 class PIDController:
     """Loops of `PIDLoop` sampled together at ``rate`` [Hz] (module docstring); a command
-    driven by two loops gets their sum."""
+    driven by two loops gets their sum. From ``until`` [s] on (e.g. burnout, after which a
+    gimbal has no authority) every command is zero and the loops rest."""
 
     loops: tuple[PIDLoop, ...]
     rate: float
+    until: float = np.inf
     _state: list = field(default_factory=list, init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -303,6 +305,8 @@ class PIDController:
             The commands by name.
         """
         out: dict[str, float] = {}
+        if t >= self.until:
+            return dict.fromkeys(self.commands, 0.0)
         for s in self._state:
             lp = s.loop
             u = s.update(float(_reading(readings, lp.measurement)))

@@ -64,13 +64,15 @@ class CSIConfig:
 
 @dataclass(frozen=True)
 class CSIStudy:
-    """The study (module docstring): the trim's ``mach`` and ``altitude`` [m], the law's
-    gains, ``rate`` [Hz], ``servo_hz``, the first bending frequency ``bending_hz`` of the
-    flexible plant, the ``frequency_hz`` grid of the loop gains, the rigid loop's crossover
-    and phase margin [deg], and the ``configs``."""
+    """The study (module docstring): the trim's ``mach``, ``altitude`` [m] and held thrust
+    ``thrust`` [N] (drag + weight: the loop gain scales with it), the law's gains, ``rate``
+    [Hz], ``servo_hz``, the first bending frequency ``bending_hz`` of the flexible plant, the
+    ``frequency_hz`` grid of the loop gains, the rigid loop's crossover and phase margin
+    [deg], and the ``configs``."""
 
     mach: float
     altitude: float
+    thrust: float
     kp: float
     ki: float
     rate: float
@@ -88,14 +90,15 @@ class CSIStudy:
         -------
         dict
             The settings, ``bending_hz``, the rigid loop's ``crossover_hz`` and
-            ``phase_margin_deg``, and per configuration its ``station_m``, ``notch_hz``,
+            ``phase_margin_deg``, the trim's ``thrust_n``, and per configuration its ``station_m``, ``notch_hz``,
             ``stable``, the least damped elastic pole (``elastic_pole``: [real, imag] 1/s)
             and, when flown, the ``fitted_pole``.
         """
         def pair(p):
             return None if p is None else [float(p.real), float(p.imag)]
 
-        return {"mach": self.mach, "altitude_m": self.altitude, "kp": self.kp, "ki": self.ki,
+        return {"mach": self.mach, "altitude_m": self.altitude, "thrust_n": self.thrust,
+                "kp": self.kp, "ki": self.ki,
                 "rate_hz": self.rate, "servo_hz": self.servo_hz,
                 "bending_hz": self.bending_hz, "crossover_hz": self.crossover_hz,
                 "phase_margin_deg": self.phase_margin_deg,
@@ -184,7 +187,9 @@ def csi_study(case, *, mach: float = 0.4, altitude: float = 1000.0, kp: float = 
         out[name] = cfg
     L = out["rigid"].loop
     k = int(np.argmin(np.abs(np.abs(L) - 1.0)))
-    return CSIStudy(mach=mach, altitude=altitude, kp=kp, ki=ki, rate=rate, servo_hz=servo_hz,
+    pt = plants[False].point
+    return CSIStudy(mach=mach, altitude=altitude, thrust=float(pt.drag + pt.weight), kp=kp,
+                    ki=ki, rate=rate, servo_hz=servo_hz,
                     bending_hz=bending_hz, frequency_hz=freq, crossover_hz=float(freq[k]),
                     phase_margin_deg=float(180.0 + np.degrees(np.angle(L[k]))),
                     configs=out)

@@ -59,7 +59,7 @@ def make_controller(case, controller):
     if controller == "pid":
         if spec is None or not spec.loops:
             raise ConfigError(f"{case.path}: the pid controller needs [[control.loop]] tables")
-        return PIDController(spec.loops, rate)
+        return PIDController(spec.loops, rate, until=spec.until)
     if controller == "apogee":
         if spec is None or spec.apogee is None:
             raise ConfigError(f"{case.path}: the apogee controller needs a [control.apogee] "

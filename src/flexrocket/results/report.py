@@ -103,7 +103,46 @@ def _control_rows(control: dict) -> list[str]:
         if e["imag"] >= 0 and abs(e["real"]) + abs(e["imag"]) > 1e-6:
             lines.append(f"| {e['kind']} | {e['frequency_hz']:.2f} | {e['damping_ratio']:.4f} "
                          f"| {e['real']:.4g} |")
-    return lines + [""]
+    lines.append("")
+    if control.get("csi") is not None:
+        lines += _csi_rows(control["csi"], control["burn"])
+    return lines
+
+
+CSI_LABELS = {"rigid": "rigid vehicle", "flexible": "flexible, gyro near the tail",
+              "notch": "flexible, notch at the bending frequency",
+              "moved": "flexible, gyro at the bending slope's node"}
+
+
+def _csi_rows(csi, burn) -> list[str]:
+    """The control–structure interaction section: the four configurations and the burn flown
+    under the stable one."""
+    lines = ["### Control–structure interaction", "",
+             f"A TVC rate loop (δ = {csi.kp:g} ω + {csi.ki:g} ∫ω, {csi.rate:g} Hz, a "
+             f"{csi.servo_hz:g} Hz servo) designed on the rigid vehicle: phase margin "
+             f"{csi.phase_margin_deg:.0f}° at {csi.crossover_hz:.1f} Hz. Flown on the "
+             f"flexible one (Mach {csi.mach:g}, {csi.altitude:.0f} m, powered vertical "
+             f"climb) with the gyro near the tail, it feeds the first bending mode "
+             f"({csi.bending_hz:.1f} Hz) back into itself: `csi.png` (the pitch gyro's "
+             "elastic part after a rate kick, and the loop gain at the gimbal).", "",
+             "| configuration | gyro station [m] | stable | least damped elastic pole [1/s] "
+             "| flight's fitted pole [1/s] |", "|---|---:|---|---:|---:|"]
+    for name, c in csi.configs.items():
+        p, f = c.elastic_pole, c.fitted_pole
+        lines.append(f"| {CSI_LABELS[name]} | {c.station:.2f} | {'yes' if c.stable else 'NO'} "
+                     f"| {_pole(p)} | {_pole(f)} |")
+    ctl = burn.summary["control"]
+    cmd = ", ".join(f"{k} {np.degrees(v):.2f}°" for k, v in ctl["max_command"].items())
+    sat = ", ".join(f"{k} {v * 100:.1f} %" for k, v in ctl["saturated_fraction"].items())
+    el = ", ".join(f"{k} {v:.2e} rad/s" for k, v in ctl["elastic_rms"].items())
+    lines += ["", f"The burn flown under the notched loop with a noisy gyro: "
+              f"`controlled_burn.png`, `controlled_burn.nc` — largest commands {cmd}; at a "
+              f"limit {sat or 'never'}; RMS of the gyros' elastic part {el}.", ""]
+    return lines
+
+
+def _pole(p) -> str:
+    return "—" if p is None else f"{p.real:+.3f} ± {abs(p.imag):.1f}j"
 
 
 def _fmt(v, fmt: str = "{:.1f}") -> str:
@@ -409,7 +448,8 @@ def demo_report(path, vehicle, summary, free, fin, body, shapes_spec, aero, flig
                "(`pip install -e \".[vtk]\"`, meshio) and run the demo again."), ""]
     lines += ["Plots: `modes_free_free.png`, `modes_fin_root.png`, `aero.png`, `flight.png`, "
               "`drop.png`" + (", `stability_diagram.png`" if sweep is not None else "")
-              + (", `bode.png`" if control is not None else "")
+              + (", `bode.png`, `csi.png`, `controlled_burn.png`" if control is not None
+                 else "")
               + (", `flutter_vg_set1.png`, `flutter_margins.png`, `flutter_thickness.png`"
                  if flutter is not None else "")
               + (", `loads.png`" if loads is not None else "")
@@ -417,7 +457,7 @@ def demo_report(path, vehicle, summary, free, fin, body, shapes_spec, aero, flig
               + ". Data: `modes.nc`, `frequencies.csv`, `model.npz`, `body.npz`, "
               "`flight.nc`, `flight_rigid.nc`, `drop.nc`"
               + (", `sweep.nc`" if sweep is not None else "")
-              + (", `tvc_plant.mat`" if control is not None else "")
+              + (", `tvc_plant.mat`, `controlled_burn.nc`" if control is not None else "")
               + (", `flutter.nc`" if flutter is not None else "")
               + (", `loads.nc`" if loads is not None else "")
               + (", `montecarlo.nc`" if dispersion is not None else "") + ".", ""]
