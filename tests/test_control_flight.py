@@ -298,3 +298,52 @@ def test_loop_gain_and_poles_need_a_linear_controller(plants):
         closed_loop_poles(plants[True], CallableController(lambda t, r: {}, RATE), act)
     with pytest.raises(ConfigError, match="not a plant output"):
         loop_gain(plants[True], _pid("x", 1.0, 0.0), act, [1.0])
+
+
+@pytest.mark.parametrize("rigid", [True, False], ids=["rigid", "flexible"])
+def test_an_lqr_designed_on_the_exported_plant_flies_its_closed_loop_poles(
+        example_case, plants, rigid, validation):
+    """A discrete LQR (`control.controllers.lqr_controller`) on the plant's pitch and yaw
+    states (and, flexible, every elastic one), fed the true state: its gain against
+    python-control's ``dlqr`` of the same sampled plant, and the nonlinear flight's attitude
+    pole against dlqr's closed-loop eigenvalues within 2 % (measured ~1e-4)."""
+    control = pytest.importorskip("control")
+    from flexrocket.control.controllers import lqr_controller
+    from flexrocket.control.flown import controlled_simulator
+    from flexrocket.control.plant import powered_trim
+    from flexrocket.control.sensors import state_sensors
+    from flexrocket.dynamics.equations import FREE
+    from flexrocket.dynamics.simulator import Segment, SolverOptions
+    from flexrocket.stability.timedomain import frozen_atmosphere, matrix_pencil
+
+    plant = plants[rigid]
+    states = ["theta_y", "theta_z", "v_y", "v_z", "omega_y", "omega_z"] + \
+        [s for s in plant.states if s.startswith("q")]
+    idx = [plant.states.index(s) for s in states]
+    Q = np.diag([10.0, 10.0, 0.01, 0.01, 1.0, 1.0] + [1.0] * (len(states) - 6))
+    R = 10.0 * np.eye(2)
+    rate = 100.0
+    ctrl = lqr_controller(plant, Q, R, rate, states=states)
+    G = control.c2d(control.ss(plant.A[np.ix_(idx, idx)], plant.B[idx], np.eye(len(idx)), 0),
+                    1 / rate)
+    K, _, E = control.dlqr(G.A, G.B, Q, R)
+    assert np.abs(K - ctrl.gain).max() < 1e-8 * np.abs(K).max()
+    ref = _dominant(np.log(E.astype(complex)) * rate, hi=30.0)
+
+    sys = example_case.flight_system(rigid=rigid, rail=False)
+    sys, trim = powered_trim(sys, mach=MACH, altitude=ALTITUDE, gamma=np.pi / 2)
+    sys = frozen_atmosphere(sys, trim)
+    opts = SolverOptions(rtol=1e-8, output_rate=rate, max_time=5.0)
+    sim, loop = controlled_simulator(example_case, sys, opts, ctrl,
+                                     sensors=state_sensors(states),
+                                     actuators=[ActuatorSpec("gim", "tvc")], reference=trim)
+    y0 = trim.y.copy()
+    y0[sim.layout.omega.start + 1] += 0.01
+    sim.run(y0, 0.0, [Segment(FREE, (), t_end=4.0)])
+    a = loop.record.arrays()
+    keep = a["time"] > 0.2
+    fit = _dominant(matrix_pencil(a["time"][keep], a["reading_omega_y"][keep], order=3))
+    assert abs(fit) == pytest.approx(abs(ref), rel=0.02)
+    assert -fit.real / abs(fit) == pytest.approx(-ref.real / abs(ref), rel=0.02)
+    validation(f"LQR closed loop ({'rigid' if rigid else 'flexible'}): attitude pole",
+               "python-control dlqr on the exported plant", abs(fit - ref) / abs(ref), "2 %")

@@ -9,12 +9,12 @@ flexible body), ``modes.nc`` (netCDF: frequencies, kinds, shapes), ``frequencies
 ``sweep.nc`` and ``stability_diagram.png`` (a coarse fin thickness × Mach sweep of both models),
 ``tvc_plant.mat`` and ``bode.png`` (the TVC plant), ``csi.png``, ``controlled_burn.nc`` and
 ``controlled_burn.png`` (a TVC rate loop on the flexible vehicle: the control–structure
-interaction study, and the burn flown under its notched design), ``flutter.nc``, ``flutter_vg_set*.png``,
-``flutter_margins.png`` and ``flutter_thickness.png`` (fin flutter), ``loads.nc`` and
-``loads.png`` (the structural loads of the ascent, force summation), ``montecarlo.nc``,
-``montecarlo.png`` and ``landing.kml`` (a Monte Carlo of the case's ``[dispersion]``, when it
-has one), ``report.md`` and
-``report.html`` (one self-contained page with every figure). Every file is written atomically.
+interaction study, and the burn flown under its notched design), ``flutter.nc``,
+``flutter_vg_set*.png``, ``flutter_margins.png`` and ``flutter_thickness.png`` (fin flutter),
+``loads.nc`` and ``loads.png`` (the structural loads of the ascent, force summation),
+``montecarlo.nc``, ``montecarlo.png`` and ``landing.kml`` (a Monte Carlo of the case's
+``[dispersion]``, when it has one), ``report.md`` and ``report.html`` (one self-contained page
+with every figure). Every file is written atomically.
 """
 
 from __future__ import annotations

@@ -29,6 +29,7 @@ import numpy as np
 from ..dynamics.equations import LoadSchedule
 from ..dynamics.simulator import Sampler, Simulator
 from ..errors import ConfigError
+from ..vecmath import quat_log, quat_multiply, quat_to_matrix
 from .actuators import ActuatorChannel, channel_bounds
 from .plant import brake_component, with_inputs
 from .readout import READING_SIZE, structure_reading
@@ -38,7 +39,7 @@ from .signals import Signal, parse_inputs, parse_outputs
 TIME_TOL = 1e-9  # [s] a sample is due within this of its time
 CA_COLUMN = 1  # C_A's column in the aerodynamic kernel's packed table (`aero.kernels.pack`)
 # the output kinds a sensor flown in time may read
-FLOWN_OUTPUTS = ("gyro", "accel", "baro", "gnss", "alpha", "beta")
+FLOWN_OUTPUTS = ("gyro", "accel", "baro", "gnss", "alpha", "beta", "state")
 # the input kinds an actuator may drive
 FLOWN_INPUTS = ("tvc", "fin", "fins", "airbrake", "force", "moment")
 
@@ -148,10 +149,15 @@ class ControlLoop(Sampler):
         The run's start and last possible time [s].
     seed : int
         The sensors' noise seed: each sensor draws from its own stream of it.
+    reference : stability.trim.Trim, optional
+        The trim whose attitude the ``state:LABEL`` sensors' θ is measured from (the plant's
+        minimal state, `stability.linear.state_map`: θ = log(Q₀* ⊗ Q), v_B, ω_B, q, q̇);
+        needed only for those sensors.
     """
 
     def __init__(self, sim: Simulator, sensors, actuators, controller, *, nozzle,
-                 cg_station: float, t0: float, t_end: float, seed: int = 0) -> None:
+                 cg_station: float, t0: float, t_end: float, seed: int = 0,
+                 reference=None) -> None:
         # Read whole (over 120 lines): the setup of every sensor, actuator and patch.
         self.sim = sim
         self.base_sys = sim.sys
@@ -164,6 +170,14 @@ class ControlLoop(Sampler):
         grids = [self.clock.times(t_end)]
         # Sensors: their signals, channels and clocks.
         self.sensors = []
+        self.reference = reference
+        labels: tuple[str, ...] = ()
+        if reference is not None:
+            from ..stability.linear import state_map
+
+            labels = state_map(sys, reference)[2]
+            q0 = reference.y[sys.layout.Q]
+            self._q0_conj = np.array([q0[0], -q0[1], -q0[2], -q0[3]])
         seeds = np.random.SeedSequence(seed).spawn(max(len(sensors), 1))
         names: set[str] = set()
         for spec, ss in zip(sensors, seeds, strict=False):
@@ -171,8 +185,11 @@ class ControlLoop(Sampler):
                 raise ConfigError(f"sensors: {spec.name!r} is given twice")
             names.add(spec.name)
             sig = parse_outputs({spec.name: spec.signal}, body, n_fins=n_fins, nozzle=nozzle,
-                                cg_station=cg_station, state_labels=(),
+                                cg_station=cg_station, state_labels=labels,
                                 where=f"sensors.{spec.name}")
+            if sig[0].kind == "state" and reference is None:
+                raise ConfigError(f"sensors.{spec.name}: a state:LABEL sensor needs the "
+                                  "reference trim its state is measured from")
             if sig[0].kind not in FLOWN_OUTPUTS:
                 raise ConfigError(f"sensors.{spec.name}: a {sig[0].kind!r} output cannot be "
                                   f"flown as a sensor; the flown kinds are "
@@ -300,6 +317,11 @@ class ControlLoop(Sampler):
             return np.concatenate([r, v])
         if s.kind in READING_SIZE:
             return structure_reading(sys, sys.mass.full, s.kind, s.node, y, rates)
+        if s.kind == "state":  # the plant's minimal state (`stability.linear.state_map`)
+            lay = sys.layout
+            theta = quat_log(quat_multiply(self._q0_conj, y[lay.Q]))
+            x = np.concatenate([theta, y[lay.v], y[lay.omega], y[lay.q], y[lay.qdot]])
+            return x[s.index:s.index + 1]
         # α, β of the CG's air-relative velocity (`control.plant.read_outputs`)
         lay = sys.layout
         r, vel = self.sim.cg_state(t, y)
@@ -334,8 +356,6 @@ class ControlLoop(Sampler):
 
 
 def _matrix(Qt):
-    from ..vecmath import quat_to_matrix
-
     return quat_to_matrix(Qt)
 
 

@@ -402,6 +402,52 @@ def lqr_gain(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray,
     return np.linalg.solve(R + Gam.T @ S @ Gam, Gam.T @ S @ Phi)
 
 
+def lqr_controller(plant, Q, R, rate: float, *, states=None, limit: float = np.inf,
+                   sensor_prefix: str = "") -> StateFeedback:
+    """A discrete LQR state feedback designed on a `control.plant.Plant` (`lqr_gain` of its
+    (A, B) on the chosen ``states``), about the plant's flight point: u = −K (x − x₀), its
+    readings the plant's state labels (fly them with `state_sensors`).
+
+    Parameters
+    ----------
+    plant : control.plant.Plant
+        The plant; its inputs the commands.
+    Q, R : array_like
+        The weights on the chosen states (k, k) and the inputs (m, m).
+    rate : float
+        The sample rate [Hz].
+    states : sequence of str, optional
+        The state labels fed back (default all; leave out the states the inputs cannot
+        reach, such as the roll of a TVC plant, or the Riccati equation has no solution).
+    limit : float
+        ±limit on every command.
+    sensor_prefix : str
+        Prefix of the readings' names (as `state_sensors` gives them).
+
+    Returns
+    -------
+    StateFeedback
+        The law, its reference x₀ the plant's flight point.
+    """
+    from ..dynamics.equations import ELASTIC_START, OMEGA_START, VELOCITY_START
+
+    labels = list(plant.states)
+    states = labels if states is None else list(states)
+    try:
+        idx = [labels.index(s) for s in states]
+    except ValueError as exc:
+        raise ConfigError(f"lqr: {exc}; the plant's states are: {', '.join(labels)}") from None
+    A, B = plant.A[np.ix_(idx, idx)], plant.B[idx]
+    K = lqr_gain(A, B, np.atleast_2d(Q), np.atleast_2d(R), rate)
+    y = plant.point.y
+    n = (len(labels) - 9) // 2
+    x0 = np.concatenate([np.zeros(3), y[VELOCITY_START:VELOCITY_START + 3],
+                         y[OMEGA_START:OMEGA_START + 3],
+                         y[ELASTIC_START:ELASTIC_START + 2 * n]])[idx]
+    return StateFeedback(K, tuple(sensor_prefix + s for s in states),
+                         tuple(plant.input_names), rate, reference=x0, limit=limit)
+
+
 @dataclass
 class ApogeeController:
     """Air brakes aimed at ``target`` [m above the site] (module docstring): from ``after``
@@ -544,4 +590,5 @@ def _check_rate(rate) -> None:
 
 __all__ = ["ApogeeController", "Biquad", "CallableController", "PIDController", "PIDLoop",
            "PIDLoopState",
-           "StateFeedback", "bilinear_biquad", "lowpass", "lqr_gain", "notch"]
+           "StateFeedback", "bilinear_biquad", "lowpass", "lqr_controller", "lqr_gain",
+           "notch"]

@@ -90,9 +90,9 @@ class CSIStudy:
         -------
         dict
             The settings, ``bending_hz``, the rigid loop's ``crossover_hz`` and
-            ``phase_margin_deg``, the trim's ``thrust_n``, and per configuration its ``station_m``, ``notch_hz``,
-            ``stable``, the least damped elastic pole (``elastic_pole``: [real, imag] 1/s)
-            and, when flown, the ``fitted_pole``.
+            ``phase_margin_deg``, the trim's ``thrust_n``, and per configuration its
+            ``station_m``, ``notch_hz``, ``stable``, the least damped elastic pole
+            (``elastic_pole``: [real, imag] 1/s) and, when flown, the ``fitted_pole``.
         """
         def pair(p):
             return None if p is None else [float(p.real), float(p.imag)]

@@ -133,7 +133,7 @@ def _apogee(case, settings: dict, rate: float) -> ApogeeController:
 
 
 def controlled_simulator(case, sys, options, controller, *, sensors=None, actuators=None,
-                         seed: int | None = None, t0: float = 0.0):
+                         seed: int | None = None, t0: float = 0.0, reference=None):
     """The simulator of ``sys`` flown under ``controller``, with its `ControlLoop` attached.
 
     Parameters
@@ -153,6 +153,8 @@ def controlled_simulator(case, sys, options, controller, *, sensors=None, actuat
         The noise seed (default ``[control] seed``, else 0).
     t0 : float
         The flight's start [s].
+    reference : stability.trim.Trim, optional
+        The trim the ``state:LABEL`` sensors measure from (`control.closedloop.ControlLoop`).
 
     Returns
     -------
@@ -177,7 +179,7 @@ def controlled_simulator(case, sys, options, controller, *, sensors=None, actuat
     spec = case.spec.control
     seed = (spec.seed if spec is not None else 0) if seed is None else int(seed)
     loop = ControlLoop(sim, sensors, actuators, ctrl, nozzle=nozzle, cg_station=cg_station,
-                       t0=t0, t_end=t0 + options.max_time, seed=seed)
+                       t0=t0, t_end=t0 + options.max_time, seed=seed, reference=reference)
     sim.sampler = loop
     return sim, loop
 

@@ -82,6 +82,24 @@ class SensorSpec:
     model: SensorModel = SensorModel()
 
 
+def state_sensors(labels, prefix: str = "") -> list[SensorSpec]:
+    """Ideal sensors of a plant's states (``state:LABEL``, the truth: for state feedback).
+
+    Parameters
+    ----------
+    labels : sequence of str
+        The state labels (`control.plant.Plant.states`).
+    prefix : str
+        Prefix of the sensors' names (the readings are named ``prefix + label``).
+
+    Returns
+    -------
+    list of SensorSpec
+        One per label.
+    """
+    return [SensorSpec(prefix + lab, f"state:{lab}") for lab in labels]
+
+
 class SensorChannels:
     """The running state of a sensor's channels: the bias walk and the generator.
 
@@ -201,4 +219,5 @@ def allan_model(taus, noise_density: float, bias_instability: float) -> np.ndarr
     return np.sqrt(noise_density**2 / t + bias_instability**2 * t / 3.0)
 
 
-__all__ = ["SensorChannels", "SensorModel", "SensorSpec", "allan_deviation", "allan_model"]
+__all__ = ["SensorChannels", "SensorModel", "SensorSpec", "allan_deviation", "allan_model",
+           "state_sensors"]
