@@ -24,7 +24,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 SCRIPTS = ("fem", "flexbody", "io", "aero", "exudyn", "flight", "stability", "control",
-           "flutter", "loads", "demo")
+           "closedloop", "flutter", "loads", "demo")
 
 
 def main(argv=None) -> int:

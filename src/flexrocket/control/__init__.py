@@ -11,7 +11,7 @@ __getattr__, __dir__, __all__ = attach(__name__, {
     "closedloop": ("ControlLoop", "ControlRecord", "controlled_system"),
     "controllers": ("ApogeeController", "Biquad", "CallableController", "PIDController",
         "PIDLoop", "PIDLoopState", "StateFeedback", "bilinear_biquad", "lowpass",
-        "lqr_gain", "notch"),
+        "lqr_controller", "lqr_gain", "notch"),
     "csi": ("CONFIGS", "CSIConfig", "CSIStudy", "csi_study"),
     "export": ("FORMATS", "plant_arrays", "to_control", "to_dataset", "write_plant"),
     "flown": ("BUILT_IN", "controlled_simulator", "make_controller"),
@@ -23,7 +23,7 @@ __getattr__, __dir__, __all__ = attach(__name__, {
         "plants_along_ascent"),
     "readout": ("READING_SIZE", "structure_reading"),
     "sensors": ("SensorChannels", "SensorModel", "SensorSpec", "allan_deviation",
-        "allan_model"),
+        "allan_model", "state_sensors"),
     "signals": ("INPUT_KINDS", "OUTPUT_KINDS", "Signal", "check_location", "check_spec",
         "parse_inputs", "parse_outputs", "resolve_location"),
 })

@@ -4,6 +4,7 @@ from ..lazy import attach
 
 __getattr__, __dir__, __all__ = attach(__name__, {
     "aeroplot": ("plot_aero",),
+    "controlflightplot": ("plot_control_flight", "plot_csi_study"),
     "controlplot": ("plot_bode",),
     "dispersionplot": ("plot_dispersion",),
     "flight": ("Flight", "flight_result", "flight_summary", "summary_text"),
