@@ -170,6 +170,7 @@ class ControlLoop(Sampler):
         grids = [self.clock.times(t_end)]
         # Sensors: their signals, channels and clocks.
         self.sensors = []
+        self._rows: dict[int, int] = {}  # a located sensor's node → its row in the body
         self.reference = reference
         labels: tuple[str, ...] = ()
         if reference is not None:
@@ -198,6 +199,8 @@ class ControlLoop(Sampler):
             clock = _Clock(rate, t0)
             grids.append(clock.times(t_end))
             ch = SensorChannels(spec.model, len(sig), 1.0 / rate, ss)
+            if sig[0].node >= 0:
+                self._rows[sig[0].node] = int(body.node_index([sig[0].node])[0])
             self.sensors.append((spec, sig, ch, clock))
             for s in sig:
                 self.record.readings[s.name] = []
@@ -207,6 +210,7 @@ class ControlLoop(Sampler):
                     self.record.units[f"elastic_{s.name}"] = s.unit
         self.latest: dict[str, float] = {}
         self._elastic: dict[str, float] = {}
+        self._f: dict = {}  # the simulator's right-hand side per phase (the accelerometers')
         # Actuators: their signals, channels, clocks; the commands they take.
         self.actuators = []
         self.commands: dict[str, float] = {}
@@ -279,7 +283,10 @@ class ControlLoop(Sampler):
             if not due:
                 continue
             if sig[0].kind == "accel" and rates is None:
-                rates = self.sim.f(phase)(t, y)
+                f = self._f.get(phase)
+                if f is None:
+                    f = self._f[phase] = self.sim.f(phase)
+                rates = f(t, y)
             ideal = self._ideal(sig[0], t, y, rates, len(sig))
             values = ch.read(ideal)
             for s, v in zip(sig, values, strict=True):
@@ -316,7 +323,8 @@ class ControlLoop(Sampler):
             r, v = self.sim.cg_state(t, y)
             return np.concatenate([r, v])
         if s.kind in READING_SIZE:
-            return structure_reading(sys, sys.mass.full, s.kind, s.node, y, rates)
+            return structure_reading(sys, sys.mass.full, s.kind, s.node, y, rates,
+                                     row=self._rows.get(s.node))
         if s.kind == "state":  # the plant's minimal state (`stability.linear.state_map`)
             lay = sys.layout
             theta = quat_log(quat_multiply(self._q0_conj, y[lay.Q]))

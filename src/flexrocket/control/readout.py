@@ -19,14 +19,14 @@ from __future__ import annotations
 import numpy as np
 
 from ..dynamics.equations import FlightSystem, cg_position
-from ..vecmath import quat_to_matrix
+from ..vecmath import cross3, quat_to_matrix
 
 # the located kinds' number of components
 READING_SIZE = {"gyro": 3, "accel": 3, "baro": 1, "gnss": 6}
 
 
 def structure_reading(sys: FlightSystem, body, kind: str, node: int, y: np.ndarray,
-                      ydot: np.ndarray | None) -> np.ndarray:
+                      ydot: np.ndarray | None, *, row: int | None = None) -> np.ndarray:
     """The ideal reading of a ``kind`` sensor (module docstring) at ``node`` in state ``y``.
 
     Parameters
@@ -43,7 +43,10 @@ def structure_reading(sys: FlightSystem, body, kind: str, node: int, y: np.ndarr
     y : ndarray
         The flight state (R, Q, v_B, ω_B, q, q̇, s).
     ydot : ndarray or None
-        ẏ at the same point (needed for ``accel`` and ``gnss``; None otherwise).
+        ẏ at the same point (needed for ``accel``; None otherwise).
+    row : int, optional
+        The node's row in the body's node tables, when the caller knows it (a flown sensor
+        reads every sample).
 
     Returns
     -------
@@ -56,9 +59,9 @@ def structure_reading(sys: FlightSystem, body, kind: str, node: int, y: np.ndarr
     C = quat_to_matrix(Qt)
     if kind == "gnss":
         cg = (body.c + body.P @ q) / body.mass
-        vel = v + np.cross(w, cg) + body.P @ qd / body.mass
+        vel = v + cross3(w, cg) + body.P @ qd / body.mass
         return np.concatenate([cg_position(body, R, C, q), C @ vel])
-    r = int(body.node_index([node])[0])
+    r = int(body.node_index([node])[0]) if row is None else row
     S = body.node_shapes[r]
     if kind == "baro":
         pos = body.coords[r] + S[:3] @ q
@@ -68,16 +71,15 @@ def structure_reading(sys: FlightSystem, body, kind: str, node: int, y: np.ndarr
     if kind == "gyro":
         m = w + S[3:] @ qd
     else:
-        a_b = ydot[lay.v] + np.cross(w, v)  # the B origin's acceleration, B axes
+        a_b = ydot[lay.v] + cross3(w, v)  # the B origin's acceleration, B axes
         wd, qdd = ydot[lay.omega], ydot[lay.qdot]
         pos = body.coords[r] + S[:3] @ q
         ud, udd = S[:3] @ qd, S[:3] @ qdd
-        acc = a_b + np.cross(wd, pos) + np.cross(w, np.cross(w, pos)) \
-            + 2.0 * np.cross(w, ud) + udd
+        acc = a_b + cross3(wd, pos) + cross3(w, cross3(w, pos)) + 2.0 * cross3(w, ud) + udd
         z = float((R + C @ pos)[2] + sys.site_altitude)  # gravity at the sensor itself
         g_b = C.T @ np.array([0.0, 0.0, -float(sys.atmosphere.gravity(z))])
         m = acc - g_b  # specific force: what the accelerometer's proof mass feels
-    return m - np.cross(rot, m)
+    return m - cross3(rot, m)
 
 
 __all__ = ["READING_SIZE", "structure_reading"]
