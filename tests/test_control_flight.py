@@ -12,6 +12,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -109,19 +111,26 @@ def test_the_nonlinear_closed_loop_has_the_poles_of_the_plant_and_controller(
                "of the exported plant", z_fit / z_ref - 1, "2 %")
 
 
-@pytest.fixture(scope="module")
-def csi(example_case):
+LONG = Path(__file__).resolve().parents[1] / "examples" / "long_tvc_rocket.toml"
+
+
+@pytest.fixture(scope="module", params=["example", "long"])
+def csi(request, example_case):
+    """The study on the example (first bending 56.6 Hz) and on its longer, more flexible
+    variant (`examples/long_tvc_rocket.toml`, 21.6 Hz), with the same rigid-designed gains."""
+    from flexrocket.case import load_case
     from flexrocket.control.csi import csi_study
 
-    return csi_study(example_case)
+    case = example_case if request.param == "example" else load_case(LONG)
+    return csi_study(case)
 
 
 def test_a_rate_loop_designed_rigid_goes_unstable_on_the_bending_mode(csi, validation):
-    """The classic demonstration on the example: stable rigid (a sound design: phase margin
-    ≥ 45°), unstable flexible with the gyro near the tail where the first bending mode's slope
-    is large, restored by a notch at the bending frequency or by the gyro moved to the mode's
-    slope node. The flights' fitted elastic poles agree with the linear loop's (growth rate
-    within 5 % of the frequency's scale, frequency within 0.5 %)."""
+    """The classic demonstration on the example and its long variant: stable rigid (a sound
+    design: phase margin ≥ 45°), unstable flexible with the gyro near the tail where the first
+    bending mode's slope is large, restored by a notch at the bending frequency or by the gyro
+    moved to the mode's slope node. The flights' fitted elastic poles agree with the linear
+    loop's (growth rate within 5 % of the frequency's scale, frequency within 0.5 %)."""
     c = csi.configs
     assert csi.phase_margin_deg > 45
     assert c["rigid"].stable
@@ -129,32 +138,50 @@ def test_a_rate_loop_designed_rigid_goes_unstable_on_the_bending_mode(csi, valid
     assert c["notch"].stable and c["moved"].stable
     bend = 2 * np.pi * csi.bending_hz
     p = c["flexible"].elastic_pole
-    assert p.real > 0 and abs(p.imag) == pytest.approx(bend, rel=0.05)
+    # the first bending's branch: the loop stiffens it (+0.6 % on the example, +18 % on the
+    # long variant), far from the next elastic mode (135 Hz and up)
+    assert p.real > 0 and abs(p.imag) == pytest.approx(bend, rel=0.25)
     for name in ("flexible", "notch", "moved"):
         lin, fit = c[name].elastic_pole, c[name].fitted_pole
         assert abs(fit.imag) == pytest.approx(abs(lin.imag), rel=0.005)
         assert fit.real == pytest.approx(lin.real, abs=0.05 * max(abs(lin.real), 1.0))
     assert c["flexible"].fitted_pole.real > 0 > c["notch"].fitted_pole.real
-    validation("CSI: unstable bending pole, flight vs linear loop (growth rate)",
+    validation(f"CSI ({csi.bending_hz:.1f} Hz bending): unstable pole, flight vs linear loop",
                "the sampled-data closed loop of the exported plant",
                c["flexible"].fitted_pole.real / p.real - 1, "5 %")
 
 
-def test_the_loop_gain_crosses_minus_one_at_the_frequency_that_goes_unstable(csi):
-    """Nyquist: the flexible loop gain passes outside −1 (|L| > 1 with phase near −180°) at
-    the bending frequency, the rigid one stays below 1 there, and the notch takes it under 1.
-    The peak's frequency is the unstable pole's within 2 %."""
+def test_the_loop_gain_and_the_poles_agree_on_the_frequency_that_goes_unstable(csi):
+    """Nyquist on the flexible loop gain: near the bending frequency its phase crosses ±180°
+    with |L| > 1 (a gain margin below 1: unstable, as the poles say), while the rigid, notched
+    and moved loops stay below 1 there. At the critical gain (the law scaled by the margin)
+    the closed loop's bending pole sits on the imaginary axis at that phase crossover's
+    frequency, within 2 %."""
+    from flexrocket.control.csi import rate_loop
+
     f = csi.frequency_hz
     c = csi.configs
-    band = f > 0.5 * csi.bending_hz
+    band = (f > 0.5 * csi.bending_hz) & (f < 2.0 * csi.bending_hz)
     L = c["flexible"].loop
-    k = int(np.argmax(np.abs(L) * band))
-    f_unstable = abs(c["flexible"].elastic_pole.imag) / (2 * np.pi)
-    assert f[k] == pytest.approx(f_unstable, rel=0.02)
-    assert abs(L[k]) > 1.0
-    assert abs(np.degrees(np.angle(L[k]))) > 150.0  # near −180°: the encirclement
+    phase = np.angle(L)
+    # the phase crossover: Im L changes sign where Re L < 0
+    k = np.nonzero(band[:-1] & (np.sign(L.imag[:-1]) != np.sign(L.imag[1:]))
+                   & (L.real[:-1] < 0))[0]
+    assert k.size
+    k = k[np.argmax(np.abs(L[k]))]
+    w = abs(L.imag[k]) / (abs(L.imag[k]) + abs(L.imag[k + 1]))
+    f180 = f[k] + w * (f[k + 1] - f[k])
+    gain = abs(L[k] + w * (L[k + 1] - L[k]))
+    assert gain > 1.0 and abs(abs(np.degrees(phase[k])) - 180) < 5
     for name in ("rigid", "notch", "moved"):
         assert np.abs(c[name].loop[band]).max() < 1.0
+    scale = 1.0 / gain
+    ctrl = rate_loop("gyro", csi.kp * scale, csi.ki * scale, csi.rate)
+    poles = closed_loop_poles(csi.plants[False], ctrl, csi.actuators)
+    el = poles[(np.abs(poles.imag) > np.pi * csi.bending_hz) & (poles.imag > 0)]
+    p = el[np.argmax(el.real)]
+    assert abs(p.real) < 0.01 * abs(p.imag)
+    assert abs(p.imag) / (2 * np.pi) == pytest.approx(f180, rel=0.02)
 
 
 def test_the_compiled_inputs_are_the_numpy_reference_systems(example_case):

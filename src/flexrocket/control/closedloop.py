@@ -146,7 +146,8 @@ class ControlLoop(Sampler):
     cg_station : float
         The CG's station [m aft of the nose tip] (for ``@cg``).
     t0, t_end : float
-        The run's start and last possible time [s].
+        The run's start and last possible time [s] (the samples end there, or one sample
+        after the controller's ``until``).
     seed : int
         The sensors' noise seed: each sensor draws from its own stream of it.
     reference : stability.trim.Trim, optional
@@ -167,6 +168,9 @@ class ControlLoop(Sampler):
         n_fins = sum(1 for c in sys.vehicle.components.components if c.kind == "fin")
         self.record = ControlRecord(rate=float(controller.rate))
         self.clock = _Clock(controller.rate, t0)
+        # a controller that ends (`until`: a gimbal after burnout) ends the sampling one
+        # sample later, when its zero commands have been applied: the rest flies freely
+        t_end = min(t_end, float(getattr(controller, "until", np.inf)) + self.clock.period)
         grids = [self.clock.times(t_end)]
         # Sensors: their signals, channels and clocks.
         self.sensors = []

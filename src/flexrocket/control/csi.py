@@ -82,6 +82,10 @@ class CSIStudy:
     crossover_hz: float
     phase_margin_deg: float
     configs: dict = field(default_factory=dict)
+    # the rigid (True) and flexible (False) plants and the servos' discrete system, for
+    # further loops (`rate_loop`, `control.loop`)
+    plants: dict = field(default_factory=dict, repr=False)
+    actuators: object = field(default=None, repr=False)
 
     def summary(self) -> dict:
         """The study in numbers (JSON-ready).
@@ -108,7 +112,27 @@ class CSIStudy:
                             for k, c in self.configs.items()}}
 
 
-def _controller(sensor: str, kp: float, ki: float, rate: float, notch: float | None):
+def rate_loop(sensor: str, kp: float, ki: float, rate: float,
+              notch: float | None = None) -> PIDController:
+    """The study's law: PI loops on ``sensor``'s y and z rates driving ``gimbal_pitch`` and
+    ``gimbal_yaw``, with an optional notch [Hz].
+
+    Parameters
+    ----------
+    sensor : str
+        The gyro's name (its readings ``sensor_y``, ``sensor_z``).
+    kp, ki : float
+        The gains (`csi_study`).
+    rate : float
+        The controller's rate [Hz].
+    notch : float, optional
+        A notch's frequency [Hz] on both measurements.
+
+    Returns
+    -------
+    control.controllers.PIDController
+        The two loops.
+    """
     return PIDController(tuple(PIDLoop(f"{sensor}_{ax}", f"gimbal_{cmd}", kp=kp, ki=ki,
                                        notch_hz=notch)
                                for ax, cmd in (("y", "pitch"), ("z", "yaw"))), rate)
@@ -117,7 +141,7 @@ def _controller(sensor: str, kp: float, ki: float, rate: float, notch: float | N
 def csi_study(case, *, mach: float = 0.4, altitude: float = 1000.0, kp: float = -2.0,
               ki: float = -10.0, rate: float = 400.0, servo_hz: float = 25.0,
               station: float | None = None, moved_station: float | None = None,
-              fly: bool = True, duration: float = 1.5) -> CSIStudy:
+              fly: bool = True, duration: float = 1.0) -> CSIStudy:
     """The study of ``case`` (module docstring).
 
     Parameters
@@ -175,7 +199,7 @@ def csi_study(case, *, mach: float = 0.4, altitude: float = 1000.0, kp: float = 
                      "moved": (False, "moved", moved, None)}
     out = {}
     for name, (rigid, sensor, st, notch) in study_configs.items():
-        ctrl = _controller(sensor, kp, ki, rate, notch)
+        ctrl = rate_loop(sensor, kp, ki, rate, notch)
         poles = closed_loop_poles(plants[rigid], ctrl, act)
         el = poles[np.abs(poles.imag) > 2 * np.pi * ELASTIC_HZ]
         pole = None if rigid or not el.size else complex(el[np.argmax(el.real)])
@@ -192,7 +216,7 @@ def csi_study(case, *, mach: float = 0.4, altitude: float = 1000.0, kp: float = 
                     ki=ki, rate=rate, servo_hz=servo_hz,
                     bending_hz=bending_hz, frequency_hz=freq, crossover_hz=float(freq[k]),
                     phase_margin_deg=float(180.0 + np.degrees(np.angle(L[k]))),
-                    configs=out)
+                    configs=out, plants=plants, actuators=act)
 
 
 def _flown(case, cfg: CSIConfig, rigid: bool, sensor: str, signal: str, ctrl, servo,
@@ -230,4 +254,4 @@ def _flown(case, cfg: CSIConfig, rigid: bool, sensor: str, signal: str, ctrl, se
     return replace(cfg, time=t, gyro=g, elastic=el, fitted_pole=fitted)
 
 
-__all__ = ["CONFIGS", "CSIConfig", "CSIStudy", "csi_study"]
+__all__ = ["CONFIGS", "CSIConfig", "CSIStudy", "csi_study", "rate_loop"]
