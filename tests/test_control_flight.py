@@ -374,3 +374,34 @@ def test_an_lqr_designed_on_the_exported_plant_flies_its_closed_loop_poles(
     assert -fit.real / abs(fit) == pytest.approx(-ref.real / abs(ref), rel=0.02)
     validation(f"LQR closed loop ({'rigid' if rigid else 'flexible'}): attitude pole",
                "python-control dlqr on the exported plant", abs(fit - ref) / abs(ref), "2 %")
+
+
+def test_a_linear_controller_is_the_pid_it_was_written_from(plants):
+    """`LinearController` (what a python-control design becomes) built from the PID loops'
+    own state spaces closes the same loop: the same poles; a continuous state space is
+    refused."""
+    from scipy.linalg import block_diag
+
+    from flexrocket.control.controllers import LinearController, from_statespace
+    from flexrocket.control.loop import pid_system
+
+    pid = _pid("g", -0.1, -0.5)
+    parts = [pid_system(lp, RATE) for lp in pid.loops]
+    lin = LinearController(block_diag(*[p.A for p in parts]), block_diag(*[p.B for p in parts]),
+                           block_diag(*[p.C for p in parts]), block_diag(*[p.D for p in parts]),
+                           ("g_y", "g_z"), ("gim_pitch", "gim_yaw"), RATE)
+    act = actuator_system([SERVO, SERVO], ["tvc", "tvc"], 1.0 / RATE)
+    a = np.sort_complex(closed_loop_poles(plants[False], pid, act))
+    b = np.sort_complex(closed_loop_poles(plants[False], lin, act))
+    assert np.allclose(a, b, rtol=1e-9, atol=1e-9)
+    # its running law is the same as the PID's
+    rng = np.random.default_rng(1)
+    for _ in range(50):
+        r = {"g_y": rng.standard_normal(), "g_z": rng.standard_normal()}
+        u1, u2 = pid.update(0.0, r), lin.update(0.0, r)
+        assert u1 == pytest.approx(u2, rel=1e-12, abs=1e-14)
+
+    class Continuous:
+        A, B, C, D, dt = np.zeros((1, 1)), np.ones((1, 1)), np.ones((1, 1)), np.zeros((1, 1)), 0
+    with pytest.raises(ConfigError, match="dt > 0"):
+        from_statespace(Continuous(), ["g_y"], ["gim_pitch"])

@@ -19,7 +19,8 @@ def _run(script: str, tmp_path, monkeypatch, capsys) -> str:
 
 
 def test_every_example_is_tested():
-    assert sorted(p.name for p in EXAMPLES.glob("*.py")) == ["api_tour.py", "control_plant.py"]
+    assert sorted(p.name for p in EXAMPLES.glob("*.py")) == ["api_tour.py", "control_plant.py",
+                                                             "tvc_control.py"]
 
 
 def test_api_tour(tmp_path, monkeypatch, capsys):
@@ -53,3 +54,16 @@ def test_the_readme_python_example(tmp_path, monkeypatch, capsys):
     out = capsys.readouterr().out
     apogee = float(re.search(r"^(\d+\.\d+) ", out, re.M).group(1))
     assert apogee > 1000.0 and "56.5" in out  # the apogee [m]; the first bending [Hz]
+
+
+def test_tvc_control(tmp_path, monkeypatch, capsys):
+    """A controller designed in python-control and flown: the flight's fitted elastic pole is
+    the sampled-data loop's, within 2 % (frequency) and 5 % (growth rate)."""
+    pytest.importorskip("control")
+    out = _run("tvc_control.py", tmp_path, monkeypatch, capsys)
+    pole = r"([+-][\d.]+) ± ([\d.]+)j"
+    lin = [float(x) for x in re.search("least damped elastic pole " + pole, out).groups()]
+    fit = [float(x) for x in re.search("fitted elastic pole " + pole, out).groups()]
+    assert "(stable)" in out
+    assert fit[1] == pytest.approx(lin[1], rel=0.02)
+    assert fit[0] == pytest.approx(lin[0], rel=0.05)

@@ -11,7 +11,10 @@ controller keeps its own state between calls. Built in:
   transform, prewarped at their frequencies: Franklin, Powell & Workman, *Digital Control of
   Dynamic Systems*, §6.3), the derivative through a first-order filter, the integral clamped
   against wind-up when the output saturates;
-* `StateFeedback` — u = −K (x − x₀) on a plant's state (a discrete LQR gain: `lqr_gain`);
+* `StateFeedback` — u = −K (x − x₀) on a plant's state (a discrete LQR gain: `lqr_gain`,
+  `lqr_controller`);
+* `LinearController` — any discrete linear law z⁺ = A z + B m, u = C z + D m, such as a
+  python-control design (`from_statespace`);
 * `ApogeeController` — air brakes that aim at an apogee: the coast's apogee predicted from
   the GNSS height and vertical speed with quadratic drag, h + ln(1 + k v_z²/g)/(2k), k =
   ρ C_D A/(2m), and the deployment driven by a PI law on its excess;
@@ -374,6 +377,97 @@ class StateFeedback:
         return dict(zip(self.commands, u.tolist(), strict=True))
 
 
+@dataclass
+class LinearController:
+    """A discrete linear controller z_{k+1} = A z_k + B m_k, u_k = C z_k + D m_k at ``rate``
+    [Hz], from the named readings m to the named commands u — what a design in
+    python-control gives (`from_statespace`).
+
+    A, B, C, D
+        Its matrices (n, n), (n, p), (m, n), (m, p).
+    readings, commands
+        The names of m's and u's entries.
+    limit
+        ±limit on every command.
+    """
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    readings: tuple[str, ...]
+    commands: tuple[str, ...]
+    rate: float
+    limit: float = np.inf
+
+    def __post_init__(self) -> None:
+        _check_rate(self.rate)
+        self.A, self.B, self.C, self.D = (np.atleast_2d(np.asarray(m, dtype=float))
+                                          for m in (self.A, self.B, self.C, self.D))
+        n, p, m = self.A.shape[0], len(self.readings), len(self.commands)
+        want = {"A": (n, n), "B": (n, p), "C": (m, n), "D": (m, p)}
+        for name, shape in want.items():
+            got = getattr(self, name).shape
+            if n == 0 and name in "BC" and 0 in got:
+                setattr(self, name, np.zeros(shape))
+                continue
+            if got != shape:
+                raise ConfigError(f"linear controller: {name} is {got}, expected {shape} for "
+                                  f"{p} readings and {m} commands")
+        self.reset()
+
+    def reset(self) -> None:
+        """Zero the controller's state."""
+        self.z = np.zeros(self.A.shape[0])
+
+    def update(self, t: float, readings: Mapping[str, float]) -> dict[str, float]:
+        """One sample.
+
+        Parameters
+        ----------
+        t : float
+            The sample's time [s].
+        readings : mapping of str to float
+            The readings by name (every name in ``readings``).
+
+        Returns
+        -------
+        dict of str to float
+            The commands by name.
+        """
+        m = np.array([_reading(readings, r) for r in self.readings])
+        u = self.C @ self.z + self.D @ m
+        self.z = self.A @ self.z + self.B @ m
+        u = np.clip(u, -self.limit, self.limit)
+        return dict(zip(self.commands, u.tolist(), strict=True))
+
+
+def from_statespace(sys, readings, commands, *, limit: float = np.inf) -> LinearController:
+    """A `LinearController` of a discrete state space — a python-control ``StateSpace``
+    with its ``dt`` (or anything with ``A``, ``B``, ``C``, ``D`` and ``dt``).
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        The discrete controller, from the readings to the commands.
+    readings, commands : sequence of str
+        Its inputs' and outputs' names.
+    limit : float
+        ±limit on every command.
+
+    Returns
+    -------
+    LinearController
+        At the rate 1/dt.
+    """
+    dt = getattr(sys, "dt", None)
+    if dt is None or dt is True or not dt or dt <= 0:
+        raise ConfigError(f"a flown controller is discrete: its state space needs a sample "
+                          f"time dt > 0 (got dt = {dt!r}); discretize it first (control.c2d)")
+    return LinearController(sys.A, sys.B, sys.C, sys.D, tuple(readings), tuple(commands),
+                            1.0 / float(dt), limit=limit)
+
+
 def lqr_gain(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray,
              rate: float) -> np.ndarray:
     """The discrete LQR gain of the continuous plant (A, B) sampled with a zero-order hold
@@ -588,7 +682,8 @@ def _check_rate(rate) -> None:
         raise ConfigError(f"controller rate: expected a frequency > 0 [Hz], got {rate!r}")
 
 
-__all__ = ["ApogeeController", "Biquad", "CallableController", "PIDController", "PIDLoop",
+__all__ = ["ApogeeController", "Biquad", "CallableController", "LinearController",
+           "PIDController", "PIDLoop", "from_statespace",
            "PIDLoopState",
            "StateFeedback", "bilinear_biquad", "lowpass", "lqr_controller", "lqr_gain",
            "notch"]

@@ -22,7 +22,7 @@ from scipy.linalg import block_diag, expm
 
 from ..errors import ConfigError
 from .actuators import ActuatorChannel, ActuatorModel, channel_bounds
-from .controllers import PIDController, PIDLoop, PIDLoopState, StateFeedback
+from .controllers import LinearController, PIDController, PIDLoop, PIDLoopState, StateFeedback
 
 
 @dataclass(frozen=True)
@@ -143,7 +143,7 @@ def controller_system(controller, measurements: list[str],
 
     Parameters
     ----------
-    controller : PIDController or StateFeedback
+    controller : PIDController, StateFeedback or LinearController
         The controller.
     measurements : list of str
         The plant outputs' names, in the plant's order.
@@ -164,8 +164,21 @@ def controller_system(controller, measurements: list[str],
                 D[_index(commands, c, "command"), _index(measurements, s, "reading")] -= \
                     controller.gain[i, j]
         return DiscreteSystem(np.zeros((0, 0)), np.zeros((0, ny)), np.zeros((nu, 0)), D, T)
+    if isinstance(controller, LinearController):
+        B = np.zeros((controller.A.shape[0], ny))
+        C = np.zeros((nu, controller.A.shape[0]))
+        D = np.zeros((nu, ny))
+        for j, r in enumerate(controller.readings):
+            B[:, _index(measurements, r, "reading")] += controller.B[:, j]
+        for i, c in enumerate(controller.commands):
+            ii = _index(commands, c, "command")
+            C[ii] += controller.C[i]
+            for j, r in enumerate(controller.readings):
+                D[ii, _index(measurements, r, "reading")] += controller.D[i, j]
+        return DiscreteSystem(controller.A, B, C, D, T)
     if not isinstance(controller, PIDController):
-        raise ConfigError(f"a linear loop needs a built-in PID or state-feedback controller, "
+        raise ConfigError(f"a linear loop needs a built-in PID, state-feedback or linear "
+                          f"controller, "
                           f"got {type(controller).__name__}")
     parts = [pid_system(lp, controller.rate) for lp in controller.loops]
     A = block_diag(*[p.A for p in parts]) if parts else np.zeros((0, 0))
@@ -231,7 +244,7 @@ def closed_loop(plant, controller, actuators: DiscreteSystem) -> DiscreteSystem:
     plant : control.plant.Plant
         The continuous plant; its inputs the actuators' (in order), its outputs the
         controller's readings.
-    controller : PIDController or StateFeedback
+    controller : PIDController, StateFeedback or LinearController
         The controller.
     actuators : DiscreteSystem
         `actuator_system` of the plant's inputs, at the controller's period.
@@ -272,7 +285,7 @@ def closed_loop_poles(plant, controller, actuators: DiscreteSystem) -> np.ndarra
     ----------
     plant : control.plant.Plant
         The continuous plant.
-    controller : PIDController or StateFeedback
+    controller : PIDController, StateFeedback or LinearController
         The controller.
     actuators : DiscreteSystem
         `actuator_system` at the controller's period.
@@ -297,7 +310,7 @@ def loop_gain(plant, controller, actuators: DiscreteSystem, frequency_hz) -> np.
     ----------
     plant : control.plant.Plant
         The continuous plant.
-    controller : PIDController or StateFeedback
+    controller : PIDController, StateFeedback or LinearController
         The controller.
     actuators : DiscreteSystem
         `actuator_system` at the controller's period.
