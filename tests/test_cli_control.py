@@ -84,7 +84,7 @@ def test_fly_with_the_case_controller_writes_its_record(case_file, capsys, tmp_p
     out = _json(capsys, "fly", str(case_file), "--out", str(tmp_path))
     ctl = out["control"]
     assert ctl["controller"] == "pid" and ctl["rate_hz"] == 400.0
-    assert ctl["samples"] == pytest.approx(4.0 * 400, abs=2)
+    assert ctl["samples"] == 3.5 * 400 + 2  # to one sample after until = 3.5 s, t = 0 included
     assert set(ctl["max_command"]) == {"gimbal_pitch", "gimbal_yaw"}
     assert 0 < ctl["max_position"]["gimbal_pitch"] <= np.radians(5.0) + 1e-12
     assert set(ctl["elastic_rms"]) == {"rate_gyro_x", "rate_gyro_y", "rate_gyro_z"}

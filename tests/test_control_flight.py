@@ -12,6 +12,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -405,3 +406,55 @@ def test_a_linear_controller_is_the_pid_it_was_written_from(plants):
         A, B, C, D, dt = np.zeros((1, 1)), np.ones((1, 1)), np.ones((1, 1)), np.zeros((1, 1)), 0
     with pytest.raises(ConfigError, match="dt > 0"):
         from_statespace(Continuous(), ["g_y"], ["gim_pitch"])
+
+
+def test_the_apogee_controller_brings_the_apogee_to_its_target(tmp_path):
+    """The built-in apogee controller (`[control.apogee]`): air brakes of ΔC_D 1.2 on the
+    reference area, a 20 Hz GNSS, aiming at 8.5 km where the ascent reaches 10.55 km without
+    them. Its prediction (a vertical coast with the vehicle's C_D over Mach in the
+    atmosphere's density) is checked against the uncontrolled flight first: from the state
+    at 4 s it predicts that flight's apogee within 0.5 % (the coast is not vertical: the
+    flight leans 6°). Flown, the apogee is the target within 0.5 %, the brakes half-way out."""
+    from flexrocket.case import load_case
+    from flexrocket.control.flown import make_controller
+    from rocketpy_spec import case_with_drag
+
+    base, _ = case_with_drag(tmp_path, Path(__file__).resolve().parents[1] / "examples"
+                             / "sounding_rocket.toml")
+    text = base.path.read_text() + '''
+[sensors.nav]
+signal = "gnss"
+rate = "20 Hz"
+
+[actuators.brake]
+signal = "airbrake"
+drag_coefficient = 1.2
+rate_limit = 0.5
+
+[control]
+controller = "apogee"
+rate = "20 Hz"
+
+[control.apogee]
+target = "8500 m"
+command = "brake"
+height = "nav_z"
+vertical_speed = "nav_vz"
+'''
+    path = tmp_path / "brakes.toml"
+    path.write_text(text)
+    case = load_case(path)
+    free = case.fly(rigid=True, controller="none")
+    ds = free.dataset
+    k = int(np.searchsorted(ds["time"].values, 4.0))
+    ctrl = make_controller(case, "apogee")
+    predicted = ctrl.predicted_apogee(float(ds["height_m"][k]), float(ds["velocity_mps"][k, 2]))
+    assert predicted == pytest.approx(free.summary["apogee_m"], rel=0.005)
+    flight = case.fly(rigid=True)
+    assert flight.summary["apogee_m"] == pytest.approx(8500.0, rel=0.005)
+    t = flight.dataset["control_time"].values
+    level = flight.dataset["actuator_brake"].values
+    coast = (t > 6.0) & (t < 25.0)
+    assert 0.05 < level[coast].min() <= level[coast].max() < 0.5
+    with pytest.raises(ConfigError, match="not an air-brake actuator"):
+        make_controller(case.derived(replace(case.spec, actuator_specs=())), "apogee")

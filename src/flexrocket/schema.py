@@ -329,12 +329,11 @@ SUBTABLES = {
         "offset": ("angle", "0", "added to the command (a bare number: SI)")}),
     "control.apogee": Table("[control.apogee]", False, "The apogee controller: air brakes "
                             "aimed at a target apogee from the GNSS height and vertical "
-                            "speed.", {
+                            "speed (each sample commands the level whose predicted apogee, "
+                            "the brakes held, is the target).", {
         "target": ("length", REQUIRED, "the apogee aimed at, above the site"),
         "command": ("string", REQUIRED, "the air brakes' command name"),
         "after": ("time", "the motor's burn time", "no deployment before this time"),
-        "kp": ("number", "20", "deployment per relative apogee excess"),
-        "ki": ("number", "0", "integral gain [1/s]"),
         "height": ("string", "gnss_z", "the height reading"),
         "vertical_speed": ("string", "gnss_vz", "the vertical-speed reading")}),
     "wind.gust": Table("[[wind.gust]]", True, "1-cosine discrete gusts (MIL-F-8785C); "

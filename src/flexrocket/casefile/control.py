@@ -176,8 +176,6 @@ def parse_control(value) -> ControlSpec:
         apogee = {"target": at.quantity("target", "length"),
                   "command": at.string("command"),
                   "after": at.quantity("after", "time", default=None),
-                  "kp": at.number("kp", default=da["kp"]),
-                  "ki": at.number("ki", default=da["ki"]),
                   "height": at.string("height", default=da["height"]),
                   "vertical_speed": at.string("vertical_speed", default=da["vertical_speed"])}
         if not apogee["target"] > 0:

@@ -104,19 +104,21 @@ class ControlRecord:
 
 
 class _Clock:
-    """The sample grid t0 + k/rate of one component: `due` at its next time."""
+    """The sample grid t0 + k/rate of one component: `due` at its next time (none after the
+    loop's end, `stop`)."""
 
     def __init__(self, rate: float, t0: float) -> None:
         self.period = 1.0 / rate
         self.t0 = t0
         self.k = 0
+        self.stop = np.inf
 
     @property
     def next(self) -> float:
         return self.t0 + self.k * self.period
 
     def due(self, t: float) -> bool:
-        if self.next <= t + TIME_TOL:
+        if self.next <= min(t, self.stop) + TIME_TOL:
             self.k = max(self.k + 1, int(math.floor((t + TIME_TOL - self.t0) / self.period)) + 1)
             return True
         return False
@@ -253,6 +255,9 @@ class ControlLoop(Sampler):
                                for spec, sig, _, _ in self.actuators for s in sig])
         self.times = np.unique(np.round(np.concatenate(grids), 12))
         self.times = self.times[self.times <= t_end]
+        for clock in [self.clock] + [c for *_, c in self.sensors] + [c for *_, c in
+                                                                      self.actuators]:
+            clock.stop = t_end
         self._patch = _KernelPatch(sim, self.inputs) if sim.compiled else None
         controller.reset()
 

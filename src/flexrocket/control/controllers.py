@@ -16,14 +16,14 @@ controller keeps its own state between calls. Built in:
 * `LinearController` — any discrete linear law z⁺ = A z + B m, u = C z + D m, such as a
   python-control design (`from_statespace`);
 * `ApogeeController` — air brakes that aim at an apogee: the coast's apogee predicted from
-  the GNSS height and vertical speed with quadratic drag, h + ln(1 + k v_z²/g)/(2k), k =
-  ρ C_D A/(2m), and the deployment driven by a PI law on its excess;
+  the GNSS height and vertical speed, a vertical coast with quadratic drag in the
+  atmosphere's density (`ApogeeController.predicted_apogee`), and the deployment level whose
+  predicted apogee is the target commanded at each sample;
 * `CallableController` — a plain function ``f(t, readings) -> commands`` at a rate.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
@@ -544,47 +544,103 @@ def lqr_controller(plant, Q, R, rate: float, *, states=None, limit: float = np.i
 
 @dataclass
 class ApogeeController:
-    """Air brakes aimed at ``target`` [m above the site] (module docstring): from ``after``
-    [s] on (burnout), the predicted apogee's excess e = h_pred − target drives the deployment
-    d = k_p e/target + k_i Σ e Δt/target, in [0, 1].
+    """Air brakes aimed at ``target`` [m above the site] (module docstring). From ``after``
+    [s] on (burnout), each sample commands the deployment level whose predicted apogee — the
+    brakes held at that level for the rest of the coast (`predicted_apogee`) — is the target:
+    1 while even full brakes leave it above, 0 once the stowed vehicle falls short of it,
+    between them the root (regula falsi, to 0.5 m). A model-predictive law: no gain to tune;
+    the actuator's rate limit bounds how fast it follows.
 
     height, vertical_speed
         The readings' names (GNSS: ``gnss_z``, ``gnss_vz``).
     command
         The air brakes' command name.
     drag_area_per_mass
-        C_D A/m of the vehicle with the brakes stowed [m²/kg] (the prediction's drag).
+        C_D A/m of the vehicle with the brakes stowed [m²/kg]: a number, or a callable of
+        the Mach number (then ``speed_of_sound`` is needed).
+    brake_area_per_mass
+        ΔC_D,max S_ref/m of the brakes at full deployment [m²/kg].
     density
-        ρ(h) [kg/m³], a callable of the height above the site.
+        ρ(h) [kg/m³], a callable of the height above the site (vectorized).
+    speed_of_sound
+        a(h) [m/s], a callable of the height above the site (vectorized), for a
+        Mach-dependent drag.
     gravity
         g [m/s²].
     """
 
     target: float
     command: str
-    drag_area_per_mass: float
-    density: Callable[[float], float]
+    drag_area_per_mass: float | Callable
+    brake_area_per_mass: float
+    density: Callable
     rate: float
+    speed_of_sound: Callable | None = None
     height: str = "gnss_z"
     vertical_speed: str = "gnss_vz"
     after: float = 0.0
-    kp: float = 20.0
-    ki: float = 0.0
     gravity: float = 9.80665
 
     def __post_init__(self) -> None:
         _check_rate(self.rate)
         if not self.target > 0:
             raise ConfigError(f"apogee controller: target {self.target!r} m must be > 0")
-        self.reset()
+        if not self.brake_area_per_mass > 0:
+            raise ConfigError("apogee controller: the brakes' drag area per mass must be > 0")
 
     def reset(self) -> None:
-        """Zero the integral."""
-        self.integral = 0.0
+        """Nothing to reset: the law has no state."""
 
-    def predicted_apogee(self, h: float, vz: float) -> float:
-        """h + ln(1 + k v_z²/g)/(2k), k = ρ(h) C_D A/(2m): a vertical coast with quadratic
-        drag at the present density (exact for constant ρ and g).
+    def predicted_apogee(self, h: float, vz: float, level: float = 0.0) -> float:
+        """The apogee of a vertical coast from height h with speed v_z and the brakes at
+        ``level``, quadratic drag in the atmosphere's density: w = v² obeys dw/dh = −2g −
+        2k(h) w, k = ρ(h) (C_D A/m + level ΔC_D S/m)/2, solved with its integrating factor,
+        w(h) = e^{−2K}(w₀ − 2g ∫ e^{2K} dh), K = ∫ k dh (trapezoids on 300 heights up to the
+        drag-free apogee h + v²/2g; a Mach-dependent C_D at the speeds of a first pass); the
+        apogee is where w reaches 0.
+
+        Parameters
+        ----------
+        h : float
+            Height [m].
+        vz : float
+            Vertical speed [m/s].
+        level : float
+            The brakes' deployment level [0, 1], held.
+
+        Returns
+        -------
+        float
+            The predicted apogee [m]; h when descending.
+        """
+        if vz <= 0:
+            return h
+        g = self.gravity
+        top = h + vz * vz / (2 * g)
+        z = np.linspace(h, top, 300)
+        dz = z[1] - z[0]
+        rho = np.asarray(self.density(z), dtype=float)
+        w = vz * vz - 2 * g * (z - h)  # the drag-free coast: the first pass's speeds
+        for _ in range(2 if callable(self.drag_area_per_mass) else 1):
+            cda = self.drag_area_per_mass
+            if callable(cda):  # C_D A/m at the Mach of the previous pass's speed
+                mach = np.sqrt(np.maximum(w, 0.0)) / np.asarray(self.speed_of_sound(z))
+                cda = np.asarray(cda(mach), dtype=float)
+            k = 0.5 * rho * (cda + level * self.brake_area_per_mass)
+            K = np.concatenate([[0.0], np.cumsum(0.5 * (k[1:] + k[:-1]) * dz)])
+            e2K = np.exp(2 * K)
+            inner = np.concatenate([[0.0], np.cumsum(0.5 * (e2K[1:] + e2K[:-1]) * dz)])
+            w = (vz * vz - 2 * g * inner) / e2K
+        below = np.nonzero(w <= 0)[0]
+        if not below.size:
+            return float(top)
+        j = int(below[0])
+        if j == 0:
+            return h
+        return float(z[j - 1] + w[j - 1] / (w[j - 1] - w[j]) * dz)
+
+    def level_for_target(self, h: float, vz: float) -> float:
+        """The deployment level whose predicted apogee is the target (class docstring).
 
         Parameters
         ----------
@@ -596,15 +652,32 @@ class ApogeeController:
         Returns
         -------
         float
-            The predicted apogee [m]; h when descending.
+            The level in [0, 1].
         """
-        if vz <= 0:
-            return h
-        k = 0.5 * float(self.density(h)) * self.drag_area_per_mass
-        g = self.gravity
-        if k <= 0:
-            return h + vz * vz / (2 * g)
-        return h + math.log1p(k * vz * vz / g) / (2 * k)
+        lo, hi = 0.0, 1.0
+        f_lo = self.predicted_apogee(h, vz, lo) - self.target
+        if f_lo <= 0:
+            return 0.0
+        f_hi = self.predicted_apogee(h, vz, hi) - self.target
+        if f_hi >= 0:
+            return 1.0
+        side = 0
+        for _ in range(30):  # Illinois regula falsi
+            x = (lo * f_hi - hi * f_lo) / (f_hi - f_lo)
+            fx = self.predicted_apogee(h, vz, x) - self.target
+            if abs(fx) < 0.5:
+                return x
+            if fx > 0:
+                lo, f_lo = x, fx
+                if side == 1:
+                    f_hi *= 0.5
+                side = 1
+            else:
+                hi, f_hi = x, fx
+                if side == -1:
+                    f_lo *= 0.5
+                side = -1
+        return x
 
     def update(self, t: float, readings: Mapping[str, float]) -> dict[str, float]:
         """One sample.
@@ -625,12 +698,7 @@ class ApogeeController:
             return {self.command: 0.0}
         h = float(_reading(readings, self.height))
         vz = float(_reading(readings, self.vertical_speed))
-        e = (self.predicted_apogee(h, vz) - self.target) / self.target
-        self.integral += e / self.rate
-        d = self.kp * e + self.ki * self.integral
-        if d < 0 or d > 1:
-            self.integral -= e / self.rate  # anti-wind-up
-        return {self.command: min(max(d, 0.0), 1.0)}
+        return {self.command: self.level_for_target(h, vz)}
 
 
 @dataclass

@@ -5,8 +5,8 @@ A controller is named by ``--controller`` or ``[control] controller``:
 
 * ``pid`` — `control.controllers.PIDController` of the case's ``[[control.loop]]``;
 * ``apogee`` — `control.controllers.ApogeeController` of ``[control.apogee]``, its drag
-  C_D A/m that of the burnt-out vehicle at Mach 0.3 (the case's axial-force table on the
-  reference area) and the density the case's atmosphere;
+  C_D A/m that of the burnt-out vehicle over Mach (the components' axial force at zero α,
+  power off) and the density and speed of sound the case's atmosphere;
 * ``module:function`` or ``path/to/file.py:function`` (a relative path from the case's
   folder) — the function is called with the `case.Case` and returns a controller (``rate``,
   ``reset``, ``update``) or a control law ``f(t, readings) -> commands``, run at ``[control]
@@ -109,26 +109,36 @@ def _function(text: str, base: Path):
 
 
 def _apogee(case, settings: dict, rate: float) -> ApogeeController:
-    """The apogee controller with the burnt-out vehicle's drag (module docstring)."""
+    """The apogee controller with the burnt-out vehicle's drag and the brakes' (module
+    docstring: the actuator its command names)."""
     fv = case.flight_vehicle(rigid=True)
-    ca = sum(float(np.interp(0.3, c.table.mach, np.asarray(c.table.coefficients["ca"])
-                             * c.table.reference_area))
-             for c in fv.components.components if c.table.has("ca")
-             and np.ndim(c.table.coefficients["ca"]) == 1)
     sys = case.flight_system(rigid=True)
     m_dry = float(sys.mass.mass(0.0))
+    # C_D A over Mach: the components' axial force at α = 0, power off (the coast's)
+    comps = [c for c in fv.components.components
+             if c.table.has("ca") and np.ndim(c.table.coefficients["ca"]) == 1]
+    mach = np.unique(np.concatenate([c.table.mach for c in comps]))
+    cda = sum(np.interp(mach, c.table.mach, np.asarray(c.table.coefficients["ca"]))
+              * c.table.reference_area for c in comps)
     atm = sys.atmosphere
     site = case.spec.launch.site_altitude
     after = settings["after"]
     if after is None:
         after = float(case.spec.motor.curve.burn_time) if case.spec.motor is not None else 0.0
+    brakes = [a for a in case.spec.actuator_specs if a.name == settings["command"]
+              or settings["command"].startswith(f"{a.name}_")]
+    if not brakes or not brakes[0].signal.strip().startswith("airbrake"):
+        raise ConfigError(f"{case.path}: control.apogee.command {settings['command']!r} is not "
+                          "an air-brake actuator of [actuators]")
+    brake = brakes[0].model.drag_coefficient * fv.components.reference_area / m_dry
     return ApogeeController(target=settings["target"], command=settings["command"],
-                            drag_area_per_mass=ca / m_dry,
-                            density=lambda h: float(atm.density(h + site)), rate=rate,
+                            drag_area_per_mass=lambda m: np.interp(m, mach, cda) / m_dry,
+                            brake_area_per_mass=brake,
+                            density=lambda h: atm.density(np.asarray(h) + site),
+                            speed_of_sound=lambda h: atm.speed_of_sound(np.asarray(h) + site),
+                            rate=rate,
                             height=settings["height"],
-                            vertical_speed=settings["vertical_speed"], after=after,
-                            kp=settings["kp"], ki=settings["ki"])
-
+                            vertical_speed=settings["vertical_speed"], after=after)
 
 
 
