@@ -1,7 +1,8 @@
 """Benchmark (issue 33): a 30 s flexible ascent of the example flown under a 100 Hz built-in
 controller (a PI rate loop on a gyro driving the TVC gimbal through a servo) with two
 sensors (the gyro and an accelerometer), against the same ascent without control, in the same
-run; and the same at 400 Hz.
+run; the same at 400 Hz; and the 100 Hz loop ended at burnout (`until`: a TVC loop has nothing
+to do in the coast), after which the flight steps freely.
 
 A controller's samples are breakpoints of the integrator: the flight takes at least one step
 per sample (3000 at 100 Hz over 30 s, where the free ascent needs a few hundred), and each
@@ -39,10 +40,13 @@ EXAMPLE = ROOT / "examples" / "sounding_rocket.toml"
 DURATION = 30.0
 
 
-def controller(rate: float) -> PIDController:
-    # gains for the burn's thrust (the CSI study's, scaled from its trim thrust)
+def controller(rate: float, until: float = float("inf")) -> PIDController:
+    # gains for the burn's thrust (the CSI study's, scaled from its trim thrust); the
+    # commands are zero after burnout (no thrust to gimbal), but the loop keeps sampling
+    # unless `until` ends it
     return PIDController(tuple(PIDLoop(f"gyro_{ax}", f"gimbal_{c}", kp=-0.1, ki=-0.5)
-                               for ax, c in (("y", "pitch"), ("z", "yaw"))), rate, until=3.5)
+                               for ax, c in (("y", "pitch"), ("z", "yaw"))), rate,
+                         until=until)
 
 
 SENSORS = [SensorSpec("gyro", "gyro@station:1.5m", SensorModel(noise_density=1e-4)),
@@ -70,12 +74,14 @@ def main() -> None:
     repeat = int(sys.argv[1]) if len(sys.argv) > 1 else 3
     case = load_case(EXAMPLE)
     opts = case.solver_options(max_time=DURATION)
-    kinds = {"no control": None, "100 Hz controller": 100.0, "400 Hz controller": 400.0}
+    burn = float(case.spec.motor.curve.burn_time)
+    kinds = {"no control": None, "100 Hz controller": (100.0, np.inf),
+             "400 Hz controller": (400.0, np.inf), "100 Hz, burn only": (100.0, burn)}
 
-    def fly(rate):
-        if rate is None:
+    def fly(kind):
+        if kind is None:
             return case.fly(options=opts, to_ground=False)
-        return case.fly(options=opts, to_ground=False, controller=controller(rate),
+        return case.fly(options=opts, to_ground=False, controller=controller(*kind),
                         sensors=SENSORS, actuators=ACTUATORS)
 
     for rate in kinds.values():  # warm-up: model, body, aerodynamics, kernels
@@ -88,10 +94,11 @@ def main() -> None:
             if f.run.wall_s < best[name]:
                 best[name], runs[name] = f.run.wall_s, f
     spent, original = timed_sampler()
-    fly(100.0)
+    fly((100.0, np.inf))
     ControlLoop.__call__ = original
     base = best["no control"]
-    print(f"30 s flexible ascent of the example (best of {repeat}):")
+    print(f"30 s flexible ascent of the example (best of {repeat}); the controller samples the "
+          f"whole flight, or ('burn only') ends at burnout, {burn:g} s:")
     print(f"{'':<20} {'wall s':>8} {'÷ none':>7} {'steps':>6} {'rhs':>7} {'samples':>8}")
     for name in kinds:
         f = runs[name]
