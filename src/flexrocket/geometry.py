@@ -27,6 +27,7 @@ from scipy import integrate, optimize
 from . import schema
 from .configtable import did_you_mean
 from .errors import ConfigError
+from .laminate import Laminate
 from .materials import Material
 from .planform import PLANFORMS, Planform, free_form
 
@@ -121,10 +122,12 @@ def _positive(obj: Any, name: str, unit: str = "m", allow_zero: bool = False) ->
         raise FieldError(type(obj).__name__, name, f"expected {rel} {unit}, got {value!r} {unit}")
 
 
-def _check_material(obj: Any) -> None:
-    if not isinstance(obj.material, Material):
+def _check_material(obj: Any, laminate: bool = False) -> None:
+    kinds = (Material, Laminate) if laminate else (Material,)
+    if not isinstance(obj.material, kinds):
+        what = "a Material or a Laminate" if laminate else "a Material"
         raise FieldError(
-            type(obj).__name__, "material", f"expected a Material, got {obj.material!r}"
+            type(obj).__name__, "material", f"expected {what}, got {obj.material!r}"
         )
 
 
@@ -349,7 +352,7 @@ class FinSet:
     thickness: float
     position: float
     roll_offset: float
-    material: Material
+    material: Material | Laminate  # a symmetric laminate for composite fins (`laminate`)
     planform: str = schema.default_value("fins", "planform")  # the case file's, its one home
     points: tuple = ()
 
@@ -387,7 +390,7 @@ class FinSet:
         _positive(self, "span")
         _positive(self, "thickness")
         _positive(self, "position", allow_zero=True)
-        _check_material(self)
+        _check_material(self, laminate=True)
 
     def shape(self) -> Planform:
         """The exact planform (`planform.Planform`).

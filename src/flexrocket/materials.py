@@ -1,8 +1,9 @@
 """Isotropic linear-elastic materials and a small library of rocketry materials.
 
-Every material is idealised as isotropic (E, ν, ρ). For the laminates (G10/FR4, carbon/epoxy,
-plywood) that is an engineering approximation of the in-plane behaviour; give a custom table
-``{E = ..., nu = ..., rho = ...}`` in the configuration when better data are known.
+Every material here is idealised as isotropic (E, ν, ρ). For the laminates (G10/FR4,
+carbon/epoxy, plywood) that is an engineering approximation of the in-plane behaviour; give a
+custom table ``{E = ..., nu = ..., rho = ...}`` when better data are known, or — for fins — an
+orthotropic ply and its ``layup`` (`laminate`: classical laminate theory in the shells).
 """
 
 from __future__ import annotations

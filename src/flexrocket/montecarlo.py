@@ -40,6 +40,7 @@ import numpy as np
 
 from .dispersion import draw, parse_dispersion
 from .errors import ConfigError, FlexrocketError, ParameterError
+from .laminate import Laminate
 
 OUTPUTS = ("apogee_m", "apogee_time_s", "max_speed_mps", "max_q_pa", "max_alpha_deg",
            "max_fin_tip_deflection_m", "landing_x_m", "landing_y_m", "descent_rate_mps",
@@ -83,6 +84,10 @@ def _scaled_vehicle(vehicle, mass: float, stiffness: float, keep: tuple[str, ...
     its point masses (and their inertias) × ``mass``, but those named in ``keep`` (the
     motor's)."""
     def mat(m):
+        if isinstance(m, Laminate):  # the plies' moduli and density
+            p = m.ply
+            return replace(m, ply=replace(p, rho=p.rho * mass, E1=p.E1 * stiffness,
+                                          E2=p.E2 * stiffness, G12=p.G12 * stiffness))
         return replace(m, rho=m.rho * mass, E=m.E * stiffness)
 
     return replace(

@@ -82,6 +82,10 @@ VEHICLE = {
         "position": ("length", REQUIRED, "station of the root leading edge"),
         "roll_offset": ("angle", "0 deg", "roll angle of fin 1 from +y"),
         "material": MATERIAL,
+        "layup": ("list of numbers", "none", "a symmetric laminate: ply angles in degrees from the "
+                  "body axis, first to last through the thickness (e.g. [0, 45, -45, 90, 90, "
+                  "-45, 45, 0]), equal plies filling the thickness; material then names the "
+                  "ply (carbon-epoxy-ud, e-glass-epoxy-ud) or gives {E1, E2, G12, nu12, rho}"),
         "planform": ("string", "trapezoid", "trapezoid, elliptical (the half ellipse on the root "
                      "chord) or free-form"),
         "points": ("list of [x, y] lengths", "free-form only", "the outline: x aft of the root "

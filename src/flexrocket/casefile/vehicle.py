@@ -37,7 +37,7 @@ VEHICLE_KEYS: dict[str, tuple[str, ...]] = {
              "allowable_axial"),
     "boattail": ("length", "aft_diameter", "wall_thickness", "material"),
     "fins": ("count", "root_chord", "tip_chord", "span", "sweep", "thickness", "position",
-             "roll_offset", "material", "planform", "points"),
+             "roll_offset", "material", "layup", "planform", "points"),
     "point_mass": ("name", "station", "mass", "inertia", "off_body"),
     "mesh": ("body_element_length", "fin_chordwise", "fin_spanwise", "fin_mesh"),
 }  # fmt: skip
@@ -255,10 +255,30 @@ def parse_fins(path: str, value: Any) -> FinSet:
         position=t.quantity("position", "length"),
         roll_offset=t.quantity("roll_offset", "angle",
                                default=schema.default_value("fins", "roll_offset")),
-        material=t.material(),
+        material=_fin_material(t, path),
         planform=kind,
         points=points,
     )  # fmt: skip
+
+
+def _fin_material(t, path: str):
+    """The fins' material: isotropic, or with ``layup`` a symmetric laminate of the ply
+    ``material`` names (`laminate`)."""
+    if not t.has("layup"):
+        return t.material()
+    from ..laminate import Laminate, parse_layup, ply_from_config
+
+    raw = t.d.get("material")
+    if raw is None:
+        raise ConfigError(f"{path}.material: a layup needs its ply: a name "
+                          "(carbon-epoxy-ud, e-glass-epoxy-ud) or a table {E1, E2, G12, nu12, "
+                          "rho}")
+    ply = ply_from_config(raw, f"{path}.material")
+    angles = parse_layup(t.d["layup"], f"{path}.layup")
+    try:
+        return Laminate(f"{ply.name} {list(angles)}", ply, angles)
+    except ConfigError as exc:
+        raise ConfigError(f"{path}.layup: {exc}") from None
 
 
 def parse_point_mass(path: str, value: Any, index: int) -> PointMass:

@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from ..geometry import FinSet, Vehicle
+from ..laminate import PLIES, Laminate
 from ..materials import LIBRARY, Material
 from .vehicle import VEHICLE_TABLES, is_table_like
 
@@ -38,8 +39,15 @@ def _fin_to_dict(f: FinSet) -> dict[str, Any]:
             out.update(tip_chord=f.tip_chord, sweep=f.sweep)
         else:
             out["planform"] = f.planform
-    out.update(thickness=f.thickness, position=f.position, roll_offset=f.roll_offset,
-               material=_material_to_config(f.material))
+    out.update(thickness=f.thickness, position=f.position, roll_offset=f.roll_offset)
+    if isinstance(f.material, Laminate):  # a ply and its layup
+        ply = f.material.ply
+        out["material"] = ply.name if PLIES.get(ply.name) == ply else {
+            "name": ply.name, "E1": ply.E1, "E2": ply.E2, "G12": ply.G12, "nu12": ply.nu12,
+            "rho": ply.rho}
+        out["layup"] = [float(a) for a in f.material.angles]
+    else:
+        out["material"] = _material_to_config(f.material)
     return out
 
 

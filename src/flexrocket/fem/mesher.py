@@ -25,6 +25,7 @@ import scipy.sparse as sp
 
 from ..errors import ConfigError
 from ..geometry import FinSet, MeshSettings, Vehicle
+from ..laminate import Laminate
 from ..vecmath import skew
 from .assembly import assemble, rotate_element_matrices
 from .beam import BeamSection, beam_frame, beam_matrices, cowper_kappa_hollow_circle
@@ -115,6 +116,35 @@ def _body_stations(vehicle: Vehicle, fin_roots: list[np.ndarray]) -> np.ndarray:
 def _segment_of(vehicle: Vehicle, s_mid: np.ndarray) -> np.ndarray:
     ends = np.array([seg.s1 for seg in vehicle.segments()])
     return np.minimum(np.searchsorted(ends, s_mid), len(ends) - 1)
+
+
+def laminate_section(material, rot: np.ndarray) -> dict:
+    """The shell section of a laminate in each element's axes (`laminate.Laminate`): its
+    0° direction is the body axis, its angles about each element's normal; an empty dict for
+    an isotropic material.
+
+    Parameters
+    ----------
+    material : materials.Material or laminate.Laminate
+        The fin's material.
+    rot : ndarray
+        ``(n_el, 3, 3)`` the elements' local axes (rows e1, e2, e3 in B; `shell.local_frame`).
+
+    Returns
+    -------
+    dict
+        ``membrane``, ``bending`` (n_el, 3, 3) and ``shear_modulus`` for `shell_matrices`, or
+        nothing.
+    """
+    if not isinstance(material, Laminate):
+        return {}
+    ref = np.array([1.0, 0.0, 0.0])  # the body axis
+    # the reference direction's angle in each element's (e1, e2): the plies turn with it
+    psi = np.arctan2(rot[:, 1] @ ref, rot[:, 0] @ ref)
+    membrane = np.stack([material.membrane(-p) for p in psi])
+    bending = np.stack([material.bending(-p) for p in psi])
+    return {"membrane": membrane, "bending": bending,
+            "shear_modulus": material.transverse_shear_modulus}
 
 
 def _body_elements(vehicle: Vehicle, stations: np.ndarray):
@@ -331,9 +361,12 @@ def mesh_vehicle(vehicle: Vehicle) -> FEModel:
             rows = np.vectorize(row_of.get)(f.quads)
             xyz = all_xyz[rows]
             rot, xy = local_frame(xyz)
-            sm = shell_matrices(xy, fs.material.E, fs.material.nu, fs.material.rho)
-            shell_data.append(ShellElements(nodes=rows, xy=xy, frame=rot, E=fs.material.E,
-                                            nu=fs.material.nu, thickness=fs.thickness,
+            mat = fs.material
+            e_mod, nu = mat.penalty_constants if isinstance(mat, Laminate) else (mat.E, mat.nu)
+            sm = shell_matrices(xy, e_mod, nu, mat.rho, **laminate_section(mat, rot))
+            # the geometric stiffness takes an isotropic equivalent of a laminate
+            shell_data.append(ShellElements(nodes=rows, xy=xy, frame=rot, E=e_mod,
+                                            nu=nu, thickness=fs.thickness,
                                             part=f"finset-{set_no}"))
             edof = (6 * rows[:, :, None] + np.arange(6)[None, None, :]).reshape(-1, 24)
             for i, local in enumerate((sm.K1, sm.K3, sm.M1, sm.M3)):
@@ -440,5 +473,5 @@ def mesh_beam_line(
     )
 
 
-__all__ = ["FinMesh", "MIN_TIP_CHORD", "mesh_beam_line", "mesh_vehicle", "offset_mass_block",
-           "planform_mesh"]
+__all__ = ["FinMesh", "MIN_TIP_CHORD", "laminate_section", "mesh_beam_line", "mesh_vehicle",
+           "offset_mass_block", "planform_mesh"]

@@ -195,6 +195,9 @@ def shell_matrices(
     *,
     kappa: float = 5.0 / 6.0,
     drill_factor: float = DEFAULT_DRILL_FACTOR,
+    membrane: np.ndarray | None = None,
+    bending: np.ndarray | None = None,
+    shear_modulus: float | np.ndarray | None = None,
 ) -> ShellMatrices:
     """Thickness-split stiffness and mass of 4-node flat shell elements, in element axes.
 
@@ -211,6 +214,13 @@ def shell_matrices(
     drill_factor
         Drilling penalty modulus γ as a fraction of G (-); see the module docstring for why
         the default is 1e-3.
+    membrane, bending : ndarray, optional
+        ``(n_el, 3, 3)``: an anisotropic section in each element's axes — the membrane
+        stiffness per unit thickness A/t and the bending stiffness 12 D/t³ [Pa] (a symmetric
+        laminate: `laminate.Laminate`); None: the isotropic Cm of E, ν. ``E`` and ``nu`` still
+        set the drilling penalty and its inertia.
+    shear_modulus : float or ndarray, optional
+        The transverse shear modulus [Pa] (default E/2(1 + ν)).
 
     Returns
     -------
@@ -272,6 +282,14 @@ def shell_matrices(
     cb = cm / 12.0
     gamma = drill_factor * g_mod
     ks = kappa * g_mod
+    if membrane is not None or bending is not None:
+        if membrane is None or bending is None:
+            raise ModelError("an anisotropic section needs both its membrane and bending "
+                             "matrices")
+        cm = np.broadcast_to(np.asarray(membrane, dtype=float), (n_el, 3, 3))
+        cb = np.broadcast_to(np.asarray(bending, dtype=float), (n_el, 3, 3)) / 12.0
+    if shear_modulus is not None:
+        ks = kappa * _as_element_array(shear_modulus, n_el, "shear_modulus")
 
     # MITC4 tying points: γ_ξ at B = (0, −1), D = (0, 1); γ_η at A = (−1, 0), C = (1, 0).
     gxi_b = _covariant_shear(xy, 0.0, -1.0)[:, 0]
