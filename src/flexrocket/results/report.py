@@ -118,7 +118,7 @@ def _csi_rows(csi, burn) -> list[str]:
     """The control–structure interaction section: the four configurations and the burn flown
     under the stable one."""
     lines = ["### Control–structure interaction", "",
-             f"A TVC rate loop (δ = {csi.kp:g} ω + {csi.ki:g} ∫ω, {csi.rate:g} Hz, a "
+             f"A TVC rate loop (δ = {-csi.kp:g} ω + {-csi.ki:g} ∫ω, {csi.rate:g} Hz, a "
              f"{csi.servo_hz:g} Hz servo) designed on the rigid vehicle: phase margin "
              f"{csi.phase_margin_deg:.0f}° at {csi.crossover_hz:.1f} Hz. Flown on the "
              f"flexible one (Mach {csi.mach:g}, {csi.altitude:.0f} m, powered vertical "
