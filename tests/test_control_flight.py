@@ -458,3 +458,51 @@ vertical_speed = "nav_vz"
     assert 0.05 < level[coast].min() <= level[coast].max() < 0.5
     with pytest.raises(ConfigError, match="not an air-brake actuator"):
         make_controller(case.derived(replace(case.spec, actuator_specs=())), "apogee")
+
+
+def test_a_roll_loop_on_the_fins_flies_its_closed_loop_pole(example_case, validation):
+    """Active fins: the four fins deflected together (a roll moment) by a PI roll-rate loop on
+    a gyro, from a steady powered climb with a roll-rate kick. The flight's roll pole against
+    the sampled-data loop's of the exported plant (its fin inputs from the rebuilt systems of
+    `control.plant.with_inputs`, the flight's from the kernel's arrays changed in place):
+    within 2 %."""
+    from flexrocket.control.flown import controlled_simulator
+    from flexrocket.control.plant import powered_trim
+    from flexrocket.control.plants import plant_at
+    from flexrocket.dynamics.equations import FREE
+    from flexrocket.dynamics.simulator import Segment, SolverOptions
+    from flexrocket.stability.timedomain import frozen_atmosphere, matrix_pencil
+
+    mach, altitude, rate = 0.8, 1000.0, 100.0
+    plant = plant_at(example_case, mach=mach, altitude=altitude, gamma=np.pi / 2,
+                     powered=True, rigid=True, inputs={"fin": "fins"},
+                     outputs={"g": "gyro@cg"})
+    fins = plant.input_names
+    ctrl = PIDController(tuple(PIDLoop("g_x", name, kp=-0.002, ki=-0.01) for name in fins),
+                         rate)
+    act = actuator_system([ActuatorModel()] * len(fins), ["fin"] * len(fins), 1 / rate)
+    poles = closed_loop_poles(plant, ctrl, act)
+    # the roll poles: real, between the free heading and the fast ones (the weathercock
+    # pair stays where it was: pitch and yaw do not see the roll loop)
+    roll = poles[(np.abs(poles.imag) < 1e-9) & (np.abs(poles) > 0.5) & (np.abs(poles) < 60)]
+    ref = roll[np.argmax(roll.real)]  # the slow one (−4.6 1/s; the roll damping's −5.9)
+
+    sys = example_case.flight_system(rigid=True, rail=False)
+    sys, trim = powered_trim(sys, mach=mach, altitude=altitude, gamma=np.pi / 2)
+    sys = frozen_atmosphere(sys, trim)
+    sim, loop = controlled_simulator(example_case, sys,
+                                     SolverOptions(rtol=1e-8, output_rate=rate, max_time=4.0),
+                                     ctrl, sensors=[SensorSpec("g", "gyro@cg")],
+                                     actuators=[ActuatorSpec("fin", "fins")])
+    y0 = trim.y.copy()
+    y0[sim.layout.omega.start] += 0.5  # a roll-rate kick [rad/s]
+    sim.run(y0, 0.0, [Segment(FREE, (), t_end=3.0)])
+    a = loop.record.arrays()
+    keep = a["time"] > 0.05
+    fit = matrix_pencil(a["time"][keep], a["reading_g_x"][keep], order=2)
+    got = fit[np.argmin(np.abs(fit - ref))]
+    assert abs(ref.real + 5.878) > 0.5  # the loop did move the roll mode
+    assert abs(got - ref) < 0.02 * abs(ref)
+    assert np.abs(a["actuator_fin_fin1_deflection"]).max() > 0
+    validation("roll loop on the fins: closed-loop roll pole", "the sampled-data loop of the "
+               "exported plant (fin inputs)", abs(got - ref) / abs(ref), "2 %")

@@ -53,7 +53,10 @@ def test_frequencies_match_scipys_shift_invert(block, solver):
     ref = spla.eigsh(block.K.tocsc(), k=14, M=block.M.tocsc(), sigma=sigma, which="LM",
                      v0=np.ones(block.n_dof), tol=1e-12, return_eigenvectors=False)
     f_ref = np.sqrt(np.sort(ref)[6:]) / (2 * np.pi)
-    assert res.frequencies_hz[6:] == pytest.approx(f_ref, rel=1e-8)
+    # 1e-7: PARDISO's threaded factorization of the shifted K − σM is not bit-reproducible,
+    # and its solves' accuracy on this nearly singular matrix bounds the eigenvalues': one
+    # clean-clone run gave 1.14e-8 on the top mode (953 Hz), past the former 1e-8
+    assert res.frequencies_hz[6:] == pytest.approx(f_ref, rel=1e-7)
     # The first bending (about the 0.2 m side) against Euler–Bernoulli free-free: a conforming
     # mesh bounds it from above (Rayleigh–Ritz), and three linear tetrahedra through the depth
     # lock in bending by ~20 % (shear deformation would lower the beam's value by ~1 %).
