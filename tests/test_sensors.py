@@ -18,15 +18,19 @@ from flexrocket.errors import ConfigError
 
 
 def test_the_gyro_at_rest_has_the_allan_deviation_of_its_noise_and_bias_walk(validation):
-    """A gyro channel at rest (ideal reading 0) sampled at 100 Hz for 10⁴ s: its overlapping
-    Allan deviation against √(N²/τ + K²τ/3) from 0.02 s to 10 s — white noise below the
+    """A gyro at rest (ideal reading 0) sampled at 100 Hz for 2500 s on its four channels
+    (independent streams): their mean overlapping Allan variance against N²/τ + K²τ/3 from
+    0.02 s to 10 s — white noise below the
     crossover √3 N/K = 0.87 s, the bias walk above — within 10 % (the estimate's own scatter
     over 16 seeds: 1.7 % at τ = 10 s, 0.5 % at 1 s, its mean within 0.3 % of the model)."""
     N, K, rate = 1e-3, 2e-3, 100.0
-    ch = SensorChannels(SensorModel(noise_density=N, bias_instability=K), 1, 1 / rate, 7)
-    x = np.array([ch.read(np.zeros(1))[0] for _ in range(1_000_000)])
-    taus, adev = allan_deviation(x, rate, np.logspace(np.log10(0.02), 1.0, 13))
-    ratio = adev / allan_model(taus, N, K)
+    ch = SensorChannels(SensorModel(noise_density=N, bias_instability=K), 4, 1 / rate, 7)
+    zero = np.zeros(4)
+    x = np.array([ch.read(zero) for _ in range(250_000)])  # four channels of 2500 s each
+    want = np.logspace(np.log10(0.02), 1.0, 13)
+    taus = allan_deviation(x[:, 0], rate, want)[0]  # rounded to whole samples
+    avar = np.mean([allan_deviation(x[:, i], rate, want)[1] ** 2 for i in range(4)], axis=0)
+    ratio = np.sqrt(avar) / allan_model(taus, N, K)
     assert np.all(np.abs(ratio - 1) < 0.10), ratio
     white = ratio[taus < 0.1]
     assert np.all(np.abs(white - 1) < 0.02)  # many averages: tight

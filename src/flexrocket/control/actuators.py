@@ -103,6 +103,10 @@ class ActuatorChannel:
         self.mean = self.x
         self.limited = False  # whether the last update met a rate or position limit
         self.Phi, self.Gamma, self.H, self.J = self.discrete()
+        if self.Phi.size:  # the same numbers as Python floats: the update is scalar work
+            self._phi = self.Phi.tolist()
+            self._gamma = self.Gamma[:, 0].tolist()
+            self._mean_row = [*self.H[0].tolist(), float(self.J[0, 0])]
 
     def discrete(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """The unsaturated channel as a linear discrete system over Δt: z_{k+1} = Φ z_k + Γ
@@ -158,9 +162,12 @@ class ActuatorChannel:
             self.x = x1
             self.mean = x1
             return x1
-        z = np.array([self.x, self.v])
-        mean = float(self.H[0] @ z + self.J[0, 0] * c)
-        x1, v1 = self.Phi @ z + self.Gamma[:, 0] * c
+        (p11, p12), (p21, p22) = self._phi
+        g1, g2 = self._gamma
+        h1, h2, j = self._mean_row
+        x, v = self.x, self.v
+        mean = h1 * x + h2 * v + j * c
+        x1, v1 = p11 * x + p12 * v + g1 * c, p21 * x + p22 * v + g2 * c
         step = m.rate_limit * self.period
         limited = False
         if abs(x1 - self.x) > step:  # rate limited: the travel bounded, the mean with it

@@ -55,8 +55,14 @@ def structure_reading(sys: FlightSystem, body, kind: str, node: int, y: np.ndarr
         frame, [Pa], or the CG's position [m] and velocity [m/s] in I.
     """
     lay = sys.layout
-    R, Qt, v, w, q, qd, s = lay.split(y)
-    C = quat_to_matrix(Qt)
+    w, q, qd = y[lay.omega], y[lay.q], y[lay.qdot]
+    if kind == "gyro":  # the cheapest and the commonest: no attitude needed
+        S = body.node_shapes[int(body.node_index([node])[0]) if row is None else row]
+        rot = S[3:] @ q
+        m = w + S[3:] @ qd
+        return m - cross3(rot, m)
+    R, v = y[lay.R], y[lay.v]
+    C = quat_to_matrix(y[lay.Q])
     if kind == "gnss":
         cg = (body.c + body.P @ q) / body.mass
         vel = v + cross3(w, cg) + body.P @ qd / body.mass
@@ -68,17 +74,14 @@ def structure_reading(sys: FlightSystem, body, kind: str, node: int, y: np.ndarr
         z = float((R + C @ pos)[2] + sys.site_altitude)
         return np.array([float(sys.atmosphere.pressure(z))])
     rot = S[3:] @ q  # the node's elastic rotation: its frame is turned by it
-    if kind == "gyro":
-        m = w + S[3:] @ qd
-    else:
-        a_b = ydot[lay.v] + cross3(w, v)  # the B origin's acceleration, B axes
-        wd, qdd = ydot[lay.omega], ydot[lay.qdot]
-        pos = body.coords[r] + S[:3] @ q
-        ud, udd = S[:3] @ qd, S[:3] @ qdd
-        acc = a_b + cross3(wd, pos) + cross3(w, cross3(w, pos)) + 2.0 * cross3(w, ud) + udd
-        z = float((R + C @ pos)[2] + sys.site_altitude)  # gravity at the sensor itself
-        g_b = C.T @ np.array([0.0, 0.0, -float(sys.atmosphere.gravity(z))])
-        m = acc - g_b  # specific force: what the accelerometer's proof mass feels
+    a_b = ydot[lay.v] + cross3(w, v)  # the B origin's acceleration, B axes
+    wd, qdd = ydot[lay.omega], ydot[lay.qdot]
+    pos = body.coords[r] + S[:3] @ q
+    ud, udd = S[:3] @ qd, S[:3] @ qdd
+    acc = a_b + cross3(wd, pos) + cross3(w, cross3(w, pos)) + 2.0 * cross3(w, ud) + udd
+    z = float((R + C @ pos)[2] + sys.site_altitude)  # gravity at the sensor itself
+    g = float(sys.atmosphere.gravity(z))
+    m = acc + g * C[2]  # the specific force a − g_B, g_B = Cᵀ(0, 0, −g) = −g C[2]
     return m - cross3(rot, m)
 
 
