@@ -133,44 +133,47 @@ class Laminate:
                               "the full symmetric stack, e.g. [0, 90, 90, 0]")
         object.__setattr__(self, "angles", angles)
 
-    def _stack(self, phi: float):
+    def _stack(self, phi):
+        """Ply interfaces ζ = z/t and Q̄ of each ply in axes turned by ``phi`` (one angle,
+        or an array of them: Q̄ then (..., n_ply, 3, 3))."""
         n = len(self.angles)
         zeta = np.linspace(-0.5, 0.5, n + 1)  # ply interfaces over the thickness
-        qbar = rotated_stiffness(self.ply.reduced_stiffness(),
-                                 np.radians(np.array(self.angles)) - phi)
-        return zeta, qbar
+        theta = np.radians(np.array(self.angles)) - np.asarray(phi, dtype=float)[..., None]
+        return zeta, rotated_stiffness(self.ply.reduced_stiffness(), theta)
 
-    def membrane(self, phi: float = 0.0) -> np.ndarray:
+    def membrane(self, phi=0.0) -> np.ndarray:
         """A/t [Pa] (3, 3) in axes turned by ``phi`` [rad] from the 0° direction.
 
         Parameters
         ----------
-        phi : float
-            The axes' angle from the laminate's 0° direction [rad].
+        phi : float or array_like
+            The axes' angle from the laminate's 0° direction [rad] (an array: one matrix
+            each).
 
         Returns
         -------
         ndarray
-            The membrane stiffness per unit thickness.
+            The membrane stiffness per unit thickness, (..., 3, 3).
         """
         zeta, qbar = self._stack(phi)
-        return np.einsum("k,kij->ij", np.diff(zeta), qbar)
+        return np.einsum("k,...kij->...ij", np.diff(zeta), qbar)
 
-    def bending(self, phi: float = 0.0) -> np.ndarray:
+    def bending(self, phi=0.0) -> np.ndarray:
         """12 D/t³ [Pa] (3, 3) in axes turned by ``phi`` [rad] from the 0° direction.
 
         Parameters
         ----------
-        phi : float
-            The axes' angle from the laminate's 0° direction [rad].
+        phi : float or array_like
+            The axes' angle from the laminate's 0° direction [rad] (an array: one matrix
+            each).
 
         Returns
         -------
         ndarray
-            The bending stiffness per t³/12.
+            The bending stiffness per t³/12, (..., 3, 3).
         """
         zeta, qbar = self._stack(phi)
-        return 4.0 * np.einsum("k,kij->ij", np.diff(zeta**3), qbar)
+        return 4.0 * np.einsum("k,...kij->...ij", np.diff(zeta**3), qbar)
 
     @property
     def rho(self) -> float:

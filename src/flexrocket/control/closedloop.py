@@ -342,7 +342,7 @@ class ControlLoop(Sampler):
         # α, β of the CG's air-relative velocity (`control.plant.read_outputs`)
         lay = sys.layout
         r, vel = self.sim.cg_state(t, y)
-        C = _matrix(y[lay.Q])
+        C = quat_to_matrix(y[lay.Q])
         rel = C.T @ (vel - sys.wind.velocity(r[2], y[lay.s], self.sim.gusts[:, 2]))
         if s.kind == "alpha":
             return np.array([math.atan2(rel[2], rel[0])])
@@ -370,10 +370,6 @@ class ControlLoop(Sampler):
             self.sim._last.clear()
         else:
             self.sim.sys = with_inputs(self.base_sys, self.inputs, u, np.eye(3))
-
-
-def _matrix(Qt):
-    return quat_to_matrix(Qt)
 
 
 def controlled_system(sys, actuators, *, nozzle, cg_station: float):

@@ -19,6 +19,7 @@ import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from typing import Protocol
 
 import numpy as np
 
@@ -136,7 +137,7 @@ class FlightRun:
         return float(self.times[-1])
 
 
-class Sampler:
+class Sampler(Protocol):
     """What a `Simulator` calls at discrete sample times (a controller's sensors and
     actuators, `control.closedloop`): ``times`` (sorted, [s]) become breakpoints of the steps,
     and ``sampler(t, y, phase) -> bool`` is called at every step end and segment start; it
@@ -146,7 +147,7 @@ class Sampler:
 
     times: np.ndarray
 
-    def __call__(self, t: float, y: np.ndarray, phase: int) -> bool:  # pragma: no cover
+    def __call__(self, t: float, y: np.ndarray, phase: int) -> bool:
         """Act if a sample is due at ``t``.
 
         Parameters
@@ -163,7 +164,7 @@ class Sampler:
         bool
             Whether the right-hand side changed from ``t`` on.
         """
-        raise NotImplementedError
+        ...
 
 
 class Simulator:

@@ -141,8 +141,7 @@ def laminate_section(material, rot: np.ndarray) -> dict:
     ref = np.array([1.0, 0.0, 0.0])  # the body axis
     # the reference direction's angle in each element's (e1, e2): the plies turn with it
     psi = np.arctan2(rot[:, 1] @ ref, rot[:, 0] @ ref)
-    membrane = np.stack([material.membrane(-p) for p in psi])
-    bending = np.stack([material.bending(-p) for p in psi])
+    membrane, bending = material.membrane(-psi), material.bending(-psi)  # (n_el, 3, 3)
     return {"membrane": membrane, "bending": bending,
             "shear_modulus": material.transverse_shear_modulus}
 
